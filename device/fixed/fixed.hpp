@@ -1,0 +1,148 @@
+// Fixed-point numbers for the portable core.
+//
+// The core is built without floating-point registers, so every quantity the renderer, the
+// locator and the ink raster touch is an integer. `fx` is Q16.16 in an int32: world units are
+// scaled so an object fits in a box a few units wide, which leaves 15 integer bits of headroom
+// and a resolution of 1/65536 (500 times finer than one cell of a 128^3 voxel grid).
+//
+// Overflow is defined: +, -, * and / saturate to [fx::min(), fx::max()] instead of wrapping,
+// and division by zero gives the saturated value with the sign of the dividend (0/0 gives 0).
+// The math functions document their worst-case error in units of the last place (ulp = 2^-16),
+// measured against a double reference by tests/test_fixed.cpp.
+#pragma once
+
+#include <compare>
+#include <cstdint>
+
+namespace furrow {
+
+struct fx {
+  static constexpr int frac_bits = 16;
+  static constexpr int32_t one_raw = 1 << frac_bits;
+
+  int32_t raw = 0;
+
+  constexpr fx() = default;
+  static constexpr fx from_raw(int32_t r) { fx v; v.raw = r; return v; }
+  static constexpr fx from_int(int32_t i) { return saturate(int64_t(i) * one_raw); }
+  // n / d as the nearest fixed value, for constants written as ratios (no float literals here).
+  static constexpr fx ratio(int64_t n, int64_t d) {
+    if (d == 0) return n == 0 ? fx{} : (n > 0 ? max() : min());
+    const int64_t scaled = n * one_raw;
+    const int64_t half = (d > 0 ? d : -d) / 2;
+    const bool neg = (scaled < 0) != (d < 0);
+    const int64_t q = ((scaled < 0 ? -scaled : scaled) + half) / (d < 0 ? -d : d);
+    return saturate(neg ? -q : q);
+  }
+  static constexpr fx max() { return from_raw(INT32_MAX); }
+  static constexpr fx min() { return from_raw(-INT32_MAX); }  // symmetric, so -min() is max()
+  static constexpr fx saturate(int64_t r) {
+    return from_raw(r > INT32_MAX ? INT32_MAX : (r < -INT32_MAX ? -INT32_MAX : int32_t(r)));
+  }
+
+  constexpr int32_t to_int_floor() const { return raw >> frac_bits; }
+  constexpr int32_t to_int_round() const { return int32_t((int64_t(raw) + (one_raw / 2)) >> frac_bits); }
+
+  friend constexpr fx operator+(fx a, fx b) { return saturate(int64_t(a.raw) + b.raw); }
+  friend constexpr fx operator-(fx a, fx b) { return saturate(int64_t(a.raw) - b.raw); }
+  friend constexpr fx operator-(fx a) { return saturate(-int64_t(a.raw)); }
+  // Rounds to nearest (ties away from zero), so the error is at most half an ulp.
+  friend constexpr fx operator*(fx a, fx b) {
+    const int64_t p = int64_t(a.raw) * b.raw;
+    const int64_t half = int64_t(1) << (frac_bits - 1);
+    return saturate(p >= 0 ? (p + half) >> frac_bits : -((-p + half) >> frac_bits));
+  }
+  // Rounds to nearest; error at most half an ulp.
+  friend constexpr fx operator/(fx a, fx b) { return ratio(a.raw, b.raw); }
+  friend constexpr fx operator*(fx a, int32_t k) { return saturate(int64_t(a.raw) * k); }
+  friend constexpr fx operator*(int32_t k, fx a) { return saturate(int64_t(a.raw) * k); }
+  friend constexpr fx operator/(fx a, int32_t k) { return ratio(a.raw, int64_t(k) * one_raw); }
+  constexpr fx& operator+=(fx b) { return *this = *this + b; }
+  constexpr fx& operator-=(fx b) { return *this = *this - b; }
+  constexpr fx& operator*=(fx b) { return *this = *this * b; }
+  constexpr fx& operator/=(fx b) { return *this = *this / b; }
+
+  friend constexpr bool operator==(fx a, fx b) { return a.raw == b.raw; }
+  friend constexpr auto operator<=>(fx a, fx b) { return a.raw <=> b.raw; }
+};
+
+constexpr fx operator""_fx(unsigned long long i) { return fx::from_int(int32_t(i)); }
+
+constexpr fx fabs(fx a) { return a.raw < 0 ? -a : a; }
+constexpr fx fmin(fx a, fx b) { return a.raw < b.raw ? a : b; }
+constexpr fx fmax(fx a, fx b) { return a.raw > b.raw ? a : b; }
+constexpr fx clamp(fx v, fx lo, fx hi) { return fmin(fmax(v, lo), hi); }
+// a + (b - a) * t with t in [0, 1]
+constexpr fx lerp(fx a, fx b, fx t) { return a + (b - a) * t; }
+
+// Q2.30 constants, the precision the trigonometric kernels work in.
+inline constexpr int64_t q30_pi = 3373259426;        // pi * 2^30
+inline constexpr int64_t q30_half_pi = 1686629713;   // pi/2 * 2^30
+inline constexpr int64_t q30_two_pi = 6746518852;    // 2 pi * 2^30
+inline constexpr fx fx_pi = fx::from_raw(205887);     // pi * 2^16
+inline constexpr fx fx_half_pi = fx::from_raw(102944);
+inline constexpr fx fx_two_pi = fx::from_raw(411775);
+
+// Integer square roots, exact floor.
+constexpr uint32_t isqrt64(uint64_t v) {
+  uint64_t r = 0;
+  uint64_t bit = uint64_t(1) << 62;
+  while (bit > v) bit >>= 2;
+  while (bit != 0) {
+    if (v >= r + bit) {
+      v -= r + bit;
+      r = (r >> 1) + bit;
+    } else {
+      r >>= 1;
+    }
+    bit >>= 2;
+  }
+  return uint32_t(r);
+}
+
+// sqrt of a non-negative value; negative input gives 0. Error: below 1 ulp (floor of exact).
+fx sqrt(fx a);
+// 1/sqrt(a); a <= 0 gives fx::max(). Error: at most 1 ulp plus the saturation for a < 2^-16*4.
+fx rsqrt(fx a);
+// Any angle in radians. Error: at most 1 ulp.
+fx sin(fx a);
+fx cos(fx a);
+void sincos(fx a, fx& s, fx& c);
+// Angle of (x, y) in (-pi, pi]; atan2(0, 0) = 0. Error: at most 1 ulp.
+fx atan2(fx y, fx x);
+// e^a, saturating. Relative error below 2^-20 plus 1 ulp.
+fx exp(fx a);
+// Natural log for a > 0; a <= 0 gives fx::min(). Error: at most 2 ulp.
+fx log(fx a);
+
+struct vec3 {
+  fx x, y, z;
+  friend constexpr vec3 operator+(const vec3& a, const vec3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+  friend constexpr vec3 operator-(const vec3& a, const vec3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+  friend constexpr vec3 operator-(const vec3& a) { return {-a.x, -a.y, -a.z}; }
+  friend constexpr vec3 operator*(const vec3& a, fx s) { return {a.x * s, a.y * s, a.z * s}; }
+  friend constexpr vec3 operator*(fx s, const vec3& a) { return a * s; }
+  friend constexpr bool operator==(const vec3& a, const vec3& b) = default;
+  constexpr vec3& operator+=(const vec3& b) { return *this = *this + b; }
+  constexpr vec3& operator-=(const vec3& b) { return *this = *this - b; }
+};
+
+constexpr fx saturate_shift(int64_t sum) {
+  const int64_t half = int64_t(1) << (fx::frac_bits - 1);
+  return fx::saturate(sum >= 0 ? (sum + half) >> fx::frac_bits : -((-sum + half) >> fx::frac_bits));
+}
+// Accumulated in 64 bits and rounded once, so a dot product loses at most half an ulp.
+constexpr fx dot(const vec3& a, const vec3& b) {
+  return saturate_shift(int64_t(a.x.raw) * b.x.raw + int64_t(a.y.raw) * b.y.raw + int64_t(a.z.raw) * b.z.raw);
+}
+constexpr vec3 cross(const vec3& a, const vec3& b) {
+  return {saturate_shift(int64_t(a.y.raw) * b.z.raw - int64_t(a.z.raw) * b.y.raw),
+          saturate_shift(int64_t(a.z.raw) * b.x.raw - int64_t(a.x.raw) * b.z.raw),
+          saturate_shift(int64_t(a.x.raw) * b.y.raw - int64_t(a.y.raw) * b.x.raw)};
+}
+// Euclidean length without intermediate overflow for any components.
+fx length(const vec3& a);
+// a / |a|; the zero vector stays zero.
+vec3 normalize(const vec3& a);
+
+}  // namespace furrow

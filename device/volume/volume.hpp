@@ -1,0 +1,190 @@
+// Volumes: the objects the visitor paints on.
+//
+// Every object is a scalar field f over space with the sign convention f < 0 inside, f > 0
+// outside and the surface at f = 0. A field also promises a Lipschitz bound L (|grad f| <= L
+// wherever the renderer may step), so |f(p)| / L is a distance the ray marcher can skip safely,
+// and a box that contains the whole surface.
+//
+// Two kinds exist: voxel grids (from scans, stored as .fvol files) sampled trilinearly, and
+// analytic objects (sphere, torus, CSG, a procedural seashell) evaluated directly.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "device/fixed/fixed.hpp"
+
+namespace furrow {
+
+struct Box {
+  vec3 lo, hi;
+  constexpr vec3 center() const { return {(lo.x + hi.x) / 2, (lo.y + hi.y) / 2, (lo.z + hi.z) / 2}; }
+  constexpr bool contains(const vec3& p) const {
+    return p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y && p.z >= lo.z && p.z <= hi.z;
+  }
+};
+
+class Field {
+ public:
+  virtual ~Field() = default;
+  virtual fx value(const vec3& p) const = 0;
+  // Default: central differences with step gradient_step().
+  virtual vec3 gradient(const vec3& p) const;
+  virtual fx lipschitz() const = 0;
+  virtual Box bounds() const = 0;
+  // Finite-difference step that resolves the field's detail (a voxel for grids).
+  virtual fx gradient_step() const { return fx::ratio(1, 512); }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Voxel grids and the .fvol file (format documented in docs/FVOL.md).
+
+enum class FvolError : uint8_t {
+  ok,
+  truncated,         // fewer bytes than the header or the payload needs
+  bad_magic,         // not an .fvol file
+  bad_version,       // a version this build does not read
+  bad_header,        // inconsistent sizes, zero or oversized dimensions, non-positive cell
+  header_checksum,   // header bytes do not match their CRC-32
+  payload_checksum,  // sample bytes do not match their CRC-32
+  too_large,         // more samples than fvol_max_samples
+};
+const char* fvol_error_text(FvolError e);
+
+inline constexpr uint32_t fvol_version = 1;
+inline constexpr size_t fvol_header_size = 64;
+inline constexpr uint32_t fvol_max_dim = 1024;
+inline constexpr uint64_t fvol_max_samples = uint64_t(1) << 28;
+
+uint32_t crc32(const uint8_t* data, size_t size, uint32_t crc = 0);
+
+class VoxelGrid final : public Field {
+ public:
+  VoxelGrid() = default;
+  // Allocates nx*ny*nz samples at `origin` with cubic cells of edge `cell`, all set to `fill`.
+  VoxelGrid(uint32_t nx, uint32_t ny, uint32_t nz, vec3 origin, fx cell, fx fill);
+
+  uint32_t nx() const { return nx_; }
+  uint32_t ny() const { return ny_; }
+  uint32_t nz() const { return nz_; }
+  vec3 origin() const { return origin_; }
+  fx cell() const { return cell_; }
+  fx& at(uint32_t i, uint32_t j, uint32_t k) { return samples_[index(i, j, k)]; }
+  fx at(uint32_t i, uint32_t j, uint32_t k) const { return samples_[index(i, j, k)]; }
+  const std::vector<fx>& samples() const { return samples_; }
+
+  // Outside the grid the field is continued as distance-to-grid plus the clamped sample, so
+  // rays that start outside still march towards it.
+  fx value(const vec3& p) const override;
+  // Gradient of the trilinear interpolant (exact derivative, not finite differences).
+  vec3 gradient(const vec3& p) const override;
+  fx lipschitz() const override { return lipschitz_; }
+  Box bounds() const override;
+  fx gradient_step() const override { return cell_; }
+
+  // Recomputes the Lipschitz bound from the samples (largest difference between neighbours
+  // over the cell, times sqrt(3)). Called by load and by tools after filling the grid.
+  void update_lipschitz();
+  void set_lipschitz(fx l) { lipschitz_ = l; }
+
+  // Serialises to the .fvol layout; `out` is resized to the file size.
+  void serialize(std::vector<uint8_t>& out) const;
+  // Parses an .fvol image already in memory; on error `out` is left unchanged.
+  static FvolError parse(const uint8_t* data, size_t size, VoxelGrid& out);
+
+ private:
+  size_t index(uint32_t i, uint32_t j, uint32_t k) const { return (size_t(k) * ny_ + j) * nx_ + i; }
+  uint32_t nx_ = 0, ny_ = 0, nz_ = 0;
+  vec3 origin_{};
+  fx cell_ = fx::from_int(1);
+  fx lipschitz_ = fx::from_int(1);
+  std::vector<fx> samples_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Analytic objects. They own no heap memory and may be nested by reference.
+
+class Sphere final : public Field {
+ public:
+  Sphere(vec3 center, fx radius) : c_(center), r_(radius) {}
+  fx value(const vec3& p) const override;
+  vec3 gradient(const vec3& p) const override;
+  fx lipschitz() const override { return fx::from_int(1); }
+  Box bounds() const override;
+ private:
+  vec3 c_;
+  fx r_;
+};
+
+// Torus around the y axis through `center`: ring radius R, tube radius r.
+class Torus final : public Field {
+ public:
+  Torus(vec3 center, fx ring_radius, fx tube_radius) : c_(center), R_(ring_radius), r_(tube_radius) {}
+  fx value(const vec3& p) const override;
+  fx lipschitz() const override { return fx::from_int(1); }
+  Box bounds() const override;
+ private:
+  vec3 c_;
+  fx R_, r_;
+};
+
+enum class CsgOp : uint8_t { unite, intersect, subtract };
+
+// min / max combinations keep the Lipschitz bound of the larger operand.
+class Csg final : public Field {
+ public:
+  Csg(CsgOp op, const Field& a, const Field& b) : op_(op), a_(a), b_(b) {}
+  fx value(const vec3& p) const override;
+  fx lipschitz() const override { return fmax(a_.lipschitz(), b_.lipschitz()); }
+  Box bounds() const override;
+  fx gradient_step() const override { return fmin(a_.gradient_step(), b_.gradient_step()); }
+ private:
+  CsgOp op_;
+  const Field& a_;
+  const Field& b_;
+};
+
+// A spiral seashell like the paper's Figure 1(b): a tube wound on a logarithmic spiral around
+// the y axis, with radial ribs and a little deterministic value noise ("noisy objects").
+// noise_amplitude 0 gives the smooth shell.
+class Seashell final : public Field {
+ public:
+  explicit Seashell(fx noise_amplitude = fx::ratio(1, 100));
+  fx value(const vec3& p) const override;
+  fx lipschitz() const override { return lipschitz_; }
+  Box bounds() const override;
+  fx gradient_step() const override { return fx::ratio(1, 256); }
+ private:
+  fx noise_;
+  fx lipschitz_;
+};
+
+// Deterministic 3D value noise in [-1, 1] with unit feature size (integer hash, trilinear).
+fx value_noise(const vec3& p);
+
+// ---------------------------------------------------------------------------------------------
+// Builtin models by name ("sphere", "torus", "seashell", "csg"). The objects live in static
+// storage; the returned pointer is valid for the program's life. nullptr for an unknown name.
+const Field* builtin_model(const char* name);
+// Names accepted by builtin_model, nullptr-terminated.
+const char* const* builtin_model_names();
+
+// ---------------------------------------------------------------------------------------------
+// Locator: moves a point near the surface onto it along the gradient (the paper's ray
+// marching locator): Newton steps p -= f grad / |grad|^2, each clamped to `max_step`, bracketed
+// by bisection once the sign changes.
+struct Located {
+  bool ok = false;
+  vec3 point{};
+  vec3 normal{};  // unit outward normal (grad f / |grad f|)
+  int iterations = 0;
+};
+struct LocatorParams {
+  fx tolerance = fx::from_raw(8);  // stop when |f| / L is below this (world units)
+  fx max_step = fx::ratio(1, 8);   // no single move longer than this
+  int max_iterations = 24;
+};
+Located locate(const Field& field, const vec3& near, const LocatorParams& params = {});
+
+}  // namespace furrow

@@ -1,0 +1,54 @@
+// Gestures: pen samples in, strokes out.
+//
+// The segmenter watches tip-down/tip-up and proximity and emits stroke begin / point / end
+// events with screen positions and normalised pressure. Later gestures (taps to pick a motif,
+// the eraser, turtle polylines from strokes) grow here.
+#pragma once
+
+#include <cstdint>
+
+#include "calib/calib.hpp"
+#include "device/fixed/fixed.hpp"
+#include "hal/hal.hpp"
+
+namespace furrow::gesture {
+
+enum class StrokeEventType : uint8_t { begin, point, end };
+
+struct StrokeEvent {
+  StrokeEventType type;
+  furrow::fx x, y;      // pixels
+  furrow::fx pressure;  // [0, 1]
+  int64_t t_us;
+  bool eraser;
+};
+
+class StrokeSegmenter {
+ public:
+  StrokeSegmenter(const hal::PenDeviceInfo& info, const calib::PenToScreen& mapping);
+  // Calls sink(event) for each event the sample produces (0 to 3 events).
+  template <typename Sink>
+  void feed(const hal::PenSample& s, Sink&& sink) {
+    StrokeEvent ev[3];
+    const int n = step(s, ev);
+    for (int i = 0; i < n; ++i) sink(ev[i]);
+  }
+  // Ends an open stroke (the source went away or playback ended).
+  template <typename Sink>
+  void finish(Sink&& sink) {
+    StrokeEvent ev;
+    if (close(ev)) sink(ev);
+  }
+  bool in_stroke() const { return down_; }
+
+ private:
+  int step(const hal::PenSample& s, StrokeEvent* out);
+  bool close(StrokeEvent& out);
+  furrow::fx normalise_pressure(int32_t p) const;
+  hal::AxisRange pressure_;
+  calib::PenToScreen mapping_;
+  bool down_ = false;
+  StrokeEvent last_{};
+};
+
+}  // namespace furrow::gesture

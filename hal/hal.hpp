@@ -1,0 +1,78 @@
+// Pen input: the sample every backend fills and the source interface they implement.
+//
+// A source is polled from the display loop and never blocks it: read() hands over the samples
+// that are due by `now_us` and returns at once. Backends live in their own folders (replay/,
+// and later evdev/, hidapi/, libusb/); open_pen_source() picks one from a spec string.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace furrow::hal {
+
+enum class PenTool : uint8_t { none, pen, eraser };
+
+// Bits of PenSample::buttons.
+inline constexpr uint32_t button_stylus = 1u << 0;   // lower barrel button
+inline constexpr uint32_t button_stylus2 = 1u << 1;  // upper barrel button
+inline constexpr uint32_t button_stylus3 = 1u << 2;
+
+struct PenSample {
+  int64_t t_us = 0;  // microseconds, monotonic, from the source's own clock origin
+  int32_t x = 0, y = 0;  // device units within PenDeviceInfo::x / y
+  int32_t pressure = 0;
+  int32_t tilt_x = 0, tilt_y = 0;
+  PenTool tool = PenTool::none;
+  uint32_t buttons = 0;
+  bool in_proximity = false;
+  bool tip_down = false;
+  friend bool operator==(const PenSample&, const PenSample&) = default;
+};
+
+struct AxisRange {
+  int32_t min = 0, max = 0;
+  int32_t resolution = 0;  // units per millimetre (x, y) or per degree (tilt); 0 if unknown
+  friend bool operator==(const AxisRange&, const AxisRange&) = default;
+};
+
+struct PenDeviceInfo {
+  std::string name;
+  AxisRange x, y, pressure, tilt_x, tilt_y;
+  friend bool operator==(const PenDeviceInfo&, const PenDeviceInfo&) = default;
+};
+
+enum class SourceState : uint8_t {
+  active,        // samples may come
+  disconnected,  // the device went away; the source is waiting for it to come back
+  finished,      // a recording played to its end
+  failed,        // unrecoverable; error() says why
+};
+
+class PenSource {
+ public:
+  virtual ~PenSource() = default;
+  virtual const PenDeviceInfo& info() const = 0;
+  // Appends every sample due by now_us (the caller's monotonic clock, µs) and returns at once.
+  virtual SourceState read(std::vector<PenSample>& out, int64_t now_us) = 0;
+  // A descriptor to poll() for readability, or -1 when the source has none (replay).
+  virtual int poll_fd() const { return -1; }
+  virtual const std::string& error() const = 0;
+};
+
+enum class ReplayPace : uint8_t {
+  realtime,  // samples come at their recorded times, relative to the first read()
+  fast,      // everything is due at once
+};
+
+struct SourceOptions {
+  ReplayPace pace = ReplayPace::realtime;
+};
+
+// "replay:FILE" (or a bare path); later "evdev[:PATH]", "hidapi[:VID:PID]", "libusb[:VID:PID]",
+// "auto". On failure returns nullptr and sets `error` to one line naming the input and problem.
+std::unique_ptr<PenSource> open_pen_source(const std::string& spec, const SourceOptions& options,
+                                           std::string& error);
+
+}  // namespace furrow::hal

@@ -1,0 +1,22 @@
+find_package(cmocka CONFIG REQUIRED)
+
+set(FURROW_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "The shared real-data folder")
+get_filename_component(FURROW_SHARED_DATA "${FURROW_SHARED_DATA}" ABSOLUTE)
+
+# furrow_test(NAME LIBS...): tests/NAME.cpp as a CMocka test under CTest.
+function(furrow_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN} cmocka::cmocka furrow_warnings)
+  target_compile_definitions(${name} PRIVATE
+    FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    FURROW_SHARED_DATA="${FURROW_SHARED_DATA}"
+    FURROW_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout")
+endfunction()
+
+# Each area adds its tests in its own file so work on one area does not touch another's.
+file(GLOB furrow_test_lists ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
+foreach(f IN LISTS furrow_test_lists)
+  include(${f})
+endforeach()
