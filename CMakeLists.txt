@@ -60,6 +60,7 @@ add_subdirectory(device)
 add_subdirectory(hal)
 add_subdirectory(calib)
 add_subdirectory(gesture)
+add_subdirectory(scan)
 add_subdirectory(host)
 add_subdirectory(tools)
 

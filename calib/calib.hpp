@@ -3,6 +3,12 @@
 // The tablet's active area is fitted to the screen with its aspect ratio kept (the unused
 // margin of the tablet maps off-screen), optionally rotated by a multiple of 90 degrees.
 // Integer arithmetic only, so the same recording lands on the same pixels everywhere.
+//
+// The area's edges land on the centres of the outermost pixels (x + 1/2 in the renderer's
+// convention): along the axis that limits the fit, area min maps to 0.5 and area max to
+// size - 0.5; along the other axis the area is centred (letterbox or pillarbox bars). The
+// centre of the area always maps to the centre of the screen, and rounding is symmetric about
+// it, so a half turn is an exact mirror of the unrotated mapping.
 #pragma once
 
 #include <cstdint>
@@ -11,6 +17,10 @@
 
 namespace furrow::calib {
 
+// How the tablet lies relative to the screen. cw90: the tablet is turned a quarter turn
+// clockwise, so its top edge (y_min) faces the screen's right edge and its left edge (x_min)
+// faces the top. half: upside down (its top edge at the bottom). ccw90: a quarter turn
+// counter-clockwise (its top edge faces the screen's left).
 enum class Rotation : uint8_t { none, cw90, half, ccw90 };
 
 struct Area {
@@ -19,15 +29,29 @@ struct Area {
 
 class PenToScreen {
  public:
+  // The identity: one pixel per device unit, no offset.
   PenToScreen() = default;
+  // An area with min > max on an axis is taken with the two swapped. Screen sides are clamped
+  // to 1..32767 (the pixel range of fx). An area of zero width and height maps everything to
+  // the screen's centre.
   PenToScreen(const Area& tablet, int screen_width, int screen_height, Rotation rotation = Rotation::none);
-  // Device units to pixels (fx). Points outside the mapped area may land off-screen.
+  // Device units to pixels (fx). Points outside the mapped area may land off-screen; results
+  // beyond the fx range saturate. Any int32 input is safe.
   void map(int32_t x, int32_t y, furrow::fx& px, furrow::fx& py) const;
+
+  const Area& area() const { return area_; }
+  Rotation rotation() const { return rotation_; }
+  int screen_width() const { return screen_w_; }
+  int screen_height() const { return screen_h_; }
+
  private:
   Area area_{};
   Rotation rotation_ = Rotation::none;
-  int64_t num_ = 1, den_ = 1;  // pixels per device unit = num / den
-  int64_t off_x_ = 0, off_y_ = 0;  // fx raw offsets that centre the area
+  // Pixels per device unit = num / den. Offsets from the area's centre are taken doubled
+  // (2x - x_min - x_max) so the centre is exact, which puts a factor 2 into den.
+  int64_t num_ = 1, den_ = 2;
+  int64_t sum_x_ = 0, sum_y_ = 0;  // x_min + x_max, y_min + y_max
+  int64_t off_x_ = 0, off_y_ = 0;  // fx raw position of the area's centre on screen
   int screen_w_ = 0, screen_h_ = 0;
 };
 

@@ -15,6 +15,9 @@ namespace furrow::gesture {
 
 enum class StrokeEventType : uint8_t { begin, point, end };
 
+// begin carries the stroke's first point and point each further one (canvas: stroke_begin then
+// stroke_to for begin, stroke_to for point). end carries the last point again, with the time of
+// the sample that ended the stroke (canvas: stroke_end).
 struct StrokeEvent {
   StrokeEventType type;
   furrow::fx x, y;      // pixels
@@ -23,6 +26,17 @@ struct StrokeEvent {
   bool eraser;
 };
 
+// The device's whole x/y range, the usual tablet area for calib::PenToScreen.
+inline calib::Area full_area(const hal::PenDeviceInfo& info) {
+  return calib::Area{info.x.min, info.y.min, info.x.max, info.y.max};
+}
+
+// A stroke begins when the tip touches while in proximity and ends when the tip lifts, the pen
+// leaves proximity or the tool changes between pen and eraser (the eraser's strokes are flagged).
+// A sample whose tool is unknown (none) keeps the current stroke's tool. Pressure is normalised
+// from the device's pressure range and clamped to [0, 1]; a device without a pressure range
+// (min == max) presses with 1. A point equal to the previous one in position and pressure is
+// dropped.
 class StrokeSegmenter {
  public:
   StrokeSegmenter(const hal::PenDeviceInfo& info, const calib::PenToScreen& mapping);

@@ -2,3 +2,11 @@
 add_library(furrow_hal STATIC hal.cpp replay/replay.cpp)
 target_include_directories(furrow_hal PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(furrow_hal PRIVATE furrow_warnings)
+
+# Device backends, the HID parser, importers and pen processing: one folder, one library each.
+foreach(dir hid evdev import process tablets hidapi libusb input)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+target_link_libraries(furrow_hal PUBLIC furrow_hal_input)

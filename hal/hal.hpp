@@ -55,6 +55,9 @@ class PenSource {
   virtual ~PenSource() = default;
   virtual const PenDeviceInfo& info() const = 0;
   // Appends every sample due by now_us (the caller's monotonic clock, µs) and returns at once.
+  // The samples appended are valid whatever state is returned: the call that hands over the
+  // last samples of a recording already returns `finished`, so process `out` before acting on
+  // the state.
   virtual SourceState read(std::vector<PenSample>& out, int64_t now_us) = 0;
   // A descriptor to poll() for readability, or -1 when the source has none (replay).
   virtual int poll_fd() const { return -1; }
@@ -68,11 +71,18 @@ enum class ReplayPace : uint8_t {
 
 struct SourceOptions {
   ReplayPace pace = ReplayPace::realtime;
+  // A replay hands over at most this many samples per read(), so a fast replay (or a realtime
+  // one after a stall) cannot hold the caller's loop for long; the rest stay due.
+  int max_samples_per_read = 2048;
 };
 
 // "replay:FILE" (or a bare path); later "evdev[:PATH]", "hidapi[:VID:PID]", "libusb[:VID:PID]",
 // "auto". On failure returns nullptr and sets `error` to one line naming the input and problem.
 std::unique_ptr<PenSource> open_pen_source(const std::string& spec, const SourceOptions& options,
                                            std::string& error);
+
+// The accepted spec forms, for --help texts.
+inline constexpr const char* pen_source_spec_help =
+    "replay:FILE or FILE (a .fpen recording), evdev[:PATH], hidapi[:VID:PID], libusb[:VID:PID], auto";
 
 }  // namespace furrow::hal

@@ -1,4 +1,10 @@
 find_package(cmocka CONFIG REQUIRED)
+# Debian's cmocka 1.1 config sets only CMOCKA_INCLUDE_DIR/CMOCKA_LIBRARIES, no imported target.
+if(NOT TARGET cmocka::cmocka)
+  add_library(cmocka::cmocka INTERFACE IMPORTED)
+  target_include_directories(cmocka::cmocka INTERFACE ${CMOCKA_INCLUDE_DIR})
+  target_link_libraries(cmocka::cmocka INTERFACE ${CMOCKA_LIBRARIES})
+endif()
 
 set(FURROW_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "The shared real-data folder")
 get_filename_component(FURROW_SHARED_DATA "${FURROW_SHARED_DATA}" ABSOLUTE)

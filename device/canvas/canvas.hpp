@@ -62,6 +62,14 @@ class Canvas {
   void stroke_end();
   bool in_stroke() const { return in_stroke_; }
 
+  // Paths whose points are already on the surface (the turtle's steps): no casting, the same
+  // joining of skeleton, raster and depth test. `drawn` false lifts the pen before `point`.
+  void path_begin(const PenStyle& style);
+  void path_to(const vec3& point, const vec3& normal, bool drawn, fx pressure);
+  // Composites what was drawn since the last flush, marks it dirty and returns it
+  // (stroke_to flushes by itself).
+  Rect flush();
+
   // Removes all ink (the background stays); marks the frame dirty.
   void clear_ink();
 
@@ -99,6 +107,7 @@ class Canvas {
   bool have_last_ = false;
   Sample last_{};
   Sample last_drawn_{};
+  Rect pending_{};  // pixels drawn since the last flush()
 };
 
 }  // namespace furrow

@@ -45,11 +45,9 @@ void reduce_angle(fx a, int& quadrant, int64_t& rem) {
   quadrant = int(k & 3);
 }
 
-constexpr int64_t atan_table[31] = {
-    843314857, 497837829, 263043837, 133525159, 67021687, 33543516, 16775851, 8388437,
-    4194283,   2097149,   1048576,   524288,    262144,   131072,   65536,    32768,
-    16384,     8192,      4096,      2048,      1024,     512,      256,      128,
-    64,        32,        16,        8,         4,        2,        1};
+// atan(2^-i) in Q30.
+constexpr int64_t atan_table[8] = {843314857, 497837829, 263043837, 133525159,
+                                   67021687,  33543516,  16775851,  8388437};
 
 int highest_bit(uint64_t v) { return 63 - __builtin_clzll(v); }
 
@@ -112,17 +110,25 @@ fx atan2(fx fy, fx fx_) {
       const int64_t t = x; x = -y; y = t; angle = -q30_half_pi;
     }
   }
-  // Scale so the larger component is about 2^28: room for the CORDIC gain (1.65) in 31 bits.
+  // Scale so the larger component is 2^36: after the CORDIC gain (1.65) x stays below 2^38, and
+  // the residual y (under x * 2^-7) can be shifted up by 30 bits for the final division.
   const uint64_t m = uint64_t(x > (y < 0 ? -y : y) ? x : (y < 0 ? -y : y));
-  const int hb = highest_bit(m);
-  if (hb < 28) { x <<= (28 - hb); y <<= (28 - hb); }
-  else if (hb > 28) { x >>= (hb - 28); y >>= (hb - 28); }
-  for (int i = 0; i < 31; ++i) {
+  const int64_t scale = int64_t(1) << (36 - highest_bit(m));
+  x *= scale;
+  y *= scale;
+  // Eight branchless CORDIC rotations (the direction is data-dependent, so branches would
+  // mispredict half the time) leave a residual angle below 2^-7 ...
+  for (int i = 0; i < 8; ++i) {
+    const int64_t s = y >> 63;  // 0 when y >= 0, -1 when y < 0: rotate by -sign(y) atan(2^-i)
     const int64_t xs = x >> i, ys = y >> i;
-    if (y > 0) { x += ys; y -= xs; angle += atan_table[i]; }
-    else if (y < 0) { x -= ys; y += xs; angle -= atan_table[i]; }
-    else break;
+    x += (ys ^ s) - s;
+    y -= (xs ^ s) - s;
+    angle += (atan_table[i] ^ s) - s;
   }
+  // ... where atan(t) = t - t^3/3 to 2^-35, t = y / x rounded in Q30.
+  const int64_t num = y * q30_one;
+  const int64_t t = (num + (y < 0 ? -x / 2 : x / 2)) / x;
+  angle += t - mul30(mul30(t, t), t) / 3;
   return q30_to_fx(angle);
 }
 
@@ -184,15 +190,26 @@ int prescale(const vec3& a, int64_t& x, int64_t& y, int64_t& z) {
 }
 }  // namespace
 
+// Correctly rounded. Large components are squared unscaled: three squares of up to 2^62 sum
+// below 2^64 in unsigned arithmetic, so no low bits are dropped. Small ones are scaled up by 2^s
+// for precision; then floor(sqrt) followed by one rounding shift equals the rounded root (the
+// discarded fraction of the floor cannot carry across a multiple of 2^s).
 fx length(const vec3& a) {
-  int64_t x, y, z;
-  const int shift = prescale(a, x, y, z);
-  const uint64_t sum = uint64_t(x * x + y * y + z * z);
-  if (sum == 0) return fx{};
-  uint64_t r = isqrt64(sum);
-  if (sum - r * r > r) ++r;
-  if (shift >= 0) return fx::saturate(int64_t((r + ((uint64_t(1) << shift) >> 1)) >> shift));
-  return fx::saturate(int64_t(r) << -shift);
+  const auto magnitude = [](int32_t c) { return c < 0 ? 0 - uint64_t(c) : uint64_t(c); };
+  uint64_t x = magnitude(a.x.raw), y = magnitude(a.y.raw), z = magnitude(a.z.raw);
+  uint64_t m = x > y ? x : y;
+  if (z > m) m = z;
+  if (m == 0) return fx{};
+  const int shift = 29 - highest_bit(m);
+  if (shift <= 0) {
+    const uint64_t sum = x * x + y * y + z * z;
+    uint64_t r = isqrt64(sum);
+    if (sum - r * r > r) ++r;  // (r + 1/2)^2 = r^2 + r + 1/4
+    return fx::saturate(int64_t(r));
+  }
+  x <<= shift; y <<= shift; z <<= shift;
+  const uint64_t r = isqrt64(x * x + y * y + z * z);
+  return fx::saturate(int64_t((r + (uint64_t(1) << (shift - 1))) >> shift));
 }
 
 vec3 normalize(const vec3& a) {

@@ -26,13 +26,29 @@ struct fx {
   static constexpr fx from_raw(int32_t r) { fx v; v.raw = r; return v; }
   static constexpr fx from_int(int32_t i) { return saturate(int64_t(i) * one_raw); }
   // n / d as the nearest fixed value, for constants written as ratios (no float literals here).
+  // Defined for every int64 pair: magnitudes are taken unsigned, and a numerator too large to be
+  // scaled by 2^16 in 64 bits is divided in two steps (integer part, then 16 fraction bits).
   static constexpr fx ratio(int64_t n, int64_t d) {
     if (d == 0) return n == 0 ? fx{} : (n > 0 ? max() : min());
-    const int64_t scaled = n * one_raw;
-    const int64_t half = (d > 0 ? d : -d) / 2;
-    const bool neg = (scaled < 0) != (d < 0);
-    const int64_t q = ((scaled < 0 ? -scaled : scaled) + half) / (d < 0 ? -d : d);
-    return saturate(neg ? -q : q);
+    const bool neg = (n < 0) != (d < 0);
+    const uint64_t un = n < 0 ? 0 - uint64_t(n) : uint64_t(n);
+    const uint64_t ud = d < 0 ? 0 - uint64_t(d) : uint64_t(d);
+    uint64_t q;
+    if (un < (uint64_t(1) << 47)) {
+      q = (un * one_raw + ud / 2) / ud;
+    } else {
+      q = un / ud;
+      if (q > uint64_t(INT32_MAX >> frac_bits)) return neg ? min() : max();
+      uint64_t rem = un % ud;
+      for (int i = 0; i < frac_bits; ++i) {
+        const bool bit = rem >= ud - rem;  // 2 rem >= ud without overflow
+        rem = bit ? rem - (ud - rem) : rem * 2;
+        q = q * 2 + (bit ? 1 : 0);
+      }
+      if (rem >= ud - rem) ++q;  // round half away from zero, as the short path does
+    }
+    const int64_t mag = q > uint64_t(INT32_MAX) ? int64_t(INT32_MAX) : int64_t(q);
+    return from_raw(int32_t(neg ? -mag : mag));
   }
   static constexpr fx max() { return from_raw(INT32_MAX); }
   static constexpr fx min() { return from_raw(-INT32_MAX); }  // symmetric, so -min() is max()
@@ -84,7 +100,8 @@ inline constexpr fx fx_half_pi = fx::from_raw(102944);
 inline constexpr fx fx_two_pi = fx::from_raw(411775);
 
 // Integer square roots, exact floor.
-constexpr uint32_t isqrt64(uint64_t v) {
+// Bit by bit: slow (about 30 unpredictable branches) but needs nothing; seeds the fast one.
+constexpr uint32_t isqrt64_bitwise(uint64_t v) {
   uint64_t r = 0;
   uint64_t bit = uint64_t(1) << 62;
   while (bit > v) bit >>= 2;
@@ -99,20 +116,50 @@ constexpr uint32_t isqrt64(uint64_t v) {
   }
   return uint32_t(r);
 }
+// sqrt(m * 2^56 + 2^55) >> 16 for m in [64, 256): an 8-bit-accurate start for Newton.
+struct IsqrtSeeds {
+  uint16_t v[192];
+  constexpr IsqrtSeeds() : v{} {
+    for (int i = 0; i < 192; ++i)
+      v[i] = uint16_t(isqrt64_bitwise((uint64_t(i + 64) << 56) | (uint64_t(1) << 55)) >> 16);
+  }
+};
+inline constexpr IsqrtSeeds isqrt_seeds{};
+// Same result as isqrt64_bitwise, about 25 times faster: every length, normalize and sphere
+// or torus evaluation goes through here. Normalises v to [2^62, 2^64) by an even shift, takes
+// an 8-bit seed from the table, two Newton steps (8 -> 16 -> 32 bits), then a +-1 correction.
+constexpr uint32_t isqrt64(uint64_t v) {
+  if (v == 0) return 0;
+  const int shift = __builtin_clzll(v) & ~1;
+  const uint64_t n = v << shift;
+  uint64_t r = uint64_t(isqrt_seeds.v[(n >> 56) - 64]) << 16;
+  r = (r + n / r) >> 1;
+  r = (r + n / r) >> 1;
+  if (r > 0xffffffffu) r = 0xffffffffu;
+  if (r * r > n) {
+    --r;
+  } else if (r < 0xffffffffu && (r + 1) * (r + 1) <= n) {
+    ++r;
+  }
+  return uint32_t(r >> (shift / 2));
+}
 
-// sqrt of a non-negative value; negative input gives 0. Error: below 1 ulp (floor of exact).
+// sqrt of a non-negative value; negative input gives 0. Correctly rounded (<= 0.5 ulp).
 fx sqrt(fx a);
-// 1/sqrt(a); a <= 0 gives fx::max(). Error: at most 1 ulp plus the saturation for a < 2^-16*4.
+// 1/sqrt(a); a <= 0 gives fx::max(). Every a > 0 has a representable result (at most 256).
+// Error: at most 0.5005 ulp.
 fx rsqrt(fx a);
-// Any angle in radians. Error: at most 1 ulp.
+// Any angle in radians. Error: at most 0.501 ulp.
 fx sin(fx a);
 fx cos(fx a);
 void sincos(fx a, fx& s, fx& c);
-// Angle of (x, y) in (-pi, pi]; atan2(0, 0) = 0. Error: at most 1 ulp.
+// Angle of (x, y) in (-pi, pi]; atan2(0, 0) = 0. Error: at most 0.501 ulp.
 fx atan2(fx y, fx x);
-// e^a, saturating. Relative error below 2^-20 plus 1 ulp.
+// e^a, saturating: a >= ln 2^15 (10.39721) gives fx::max(), a < ln 2^-17 (-11.78350) gives 0.
+// Error: at most 0.501 ulp for results below 1; above, 0.5 ulp plus 2^-27 relative (<= 1 ulp up
+// to 2048, about 8 ulp next to 32767).
 fx exp(fx a);
-// Natural log for a > 0; a <= 0 gives fx::min(). Error: at most 2 ulp.
+// Natural log for a > 0; a <= 0 gives fx::min(). Error: at most 0.508 ulp.
 fx log(fx a);
 
 struct vec3 {
@@ -131,18 +178,24 @@ constexpr fx saturate_shift(int64_t sum) {
   const int64_t half = int64_t(1) << (fx::frac_bits - 1);
   return fx::saturate(sum >= 0 ? (sum + half) >> fx::frac_bits : -((-sum + half) >> fx::frac_bits));
 }
-// Accumulated in 64 bits and rounded once, so a dot product loses at most half an ulp.
+// Accumulated in 64 bits and rounded once, so a dot product loses at most half an ulp. Three
+// products of up to 2^62 can pass the int64 range; such a sum is far outside the fx range, so an
+// overflowing addition saturates with its sign (both addends then share it).
 constexpr fx dot(const vec3& a, const vec3& b) {
-  return saturate_shift(int64_t(a.x.raw) * b.x.raw + int64_t(a.y.raw) * b.y.raw + int64_t(a.z.raw) * b.z.raw);
+  int64_t sum = int64_t(a.x.raw) * b.x.raw;
+  const int64_t py = int64_t(a.y.raw) * b.y.raw, pz = int64_t(a.z.raw) * b.z.raw;
+  if (__builtin_add_overflow(sum, py, &sum)) return py > 0 ? fx::max() : fx::min();
+  if (__builtin_add_overflow(sum, pz, &sum)) return pz > 0 ? fx::max() : fx::min();
+  return saturate_shift(sum);
 }
 constexpr vec3 cross(const vec3& a, const vec3& b) {
   return {saturate_shift(int64_t(a.y.raw) * b.z.raw - int64_t(a.z.raw) * b.y.raw),
           saturate_shift(int64_t(a.z.raw) * b.x.raw - int64_t(a.x.raw) * b.z.raw),
           saturate_shift(int64_t(a.x.raw) * b.y.raw - int64_t(a.y.raw) * b.x.raw)};
 }
-// Euclidean length without intermediate overflow for any components.
+// Euclidean length without intermediate overflow for any components; correctly rounded, saturating.
 fx length(const vec3& a);
-// a / |a|; the zero vector stays zero.
+// a / |a|; the zero vector stays zero. Error: at most 0.501 ulp per component.
 vec3 normalize(const vec3& a);
 
 }  // namespace furrow

@@ -4,6 +4,31 @@
 // carries an interpolated view depth and is dropped where the surface is nearer than that
 // depth by more than a tolerance, so ink on the far side of the object stays hidden.
 // Every drawing call reports the pixels it touched as a rectangle for the dirty tracker.
+//
+// The raster, exactly (pixel centres at (x + 1/2, y + 1/2)):
+// - Shape: the union of discs along a -> b whose centre and radius move linearly from the ends
+//   (radius = width / 2), i.e. the convex hull of the two end discs, so caps are round and a
+//   polyline joins without gaps whatever the widths. Coverage = clamp(1/2 - signed distance of
+//   the pixel centre to that shape, 0, 1): exact box-filter area along straight edges, one
+//   pixel of antialiasing, nothing beyond width/2 + 1/2 from the axis.
+// - Widths below one pixel draw a one-pixel-wide line whose coverage is scaled by the width,
+//   so the ink per unit length stays proportional to the width and a thin line fades instead
+//   of breaking up. Widths are clamped to [0, max_width].
+// - Colour, depth and width are interpolated by the projection of the pixel centre on a -> b.
+// - Depth: with a depth buffer, a pixel is drawn only where there is a surface
+//   (depth != INT32_MAX: strokes live on the object) and the surface is not nearer than the
+//   ink by more than the tolerance (hidden where surface < ink - tolerance). Without one
+//   (nullptr) every pixel is drawn.
+// - Blending: a stroke is laid once. Within one stroke every pixel keeps the largest coverage
+//   any of its segments gave it (ink over what was under the stroke, at that coverage), so
+//   joints, overlapping pieces and a stroke crossing itself do not darken; a new stroke is
+//   laid "over" the ink already there. The eraser works the same way: within one erase stroke
+//   a pixel is multiplied by (1 - largest eraser coverage), so eraser joints do not erase more.
+//   A stroke is the run of segments since begin_stroke() in which each segment starts exactly
+//   where the previous one ended (same x and y) with the same tool; a segment that starts
+//   elsewhere, or switches between ink and eraser, begins a new stroke by itself.
+// - Everything is integer arithmetic; coordinates anywhere in the fx range are clipped
+//   before rasterising, so results do not depend on how far off the layer a segment reaches.
 #pragma once
 
 #include <cstddef>
@@ -26,7 +51,9 @@ Rect rect_intersection(const Rect& a, const Rect& b);
 
 // Keeps at most `capacity` rectangles. A new rectangle that overlaps or touches one already
 // held is merged with it (and merging repeats while merged rectangles overlap others); when the
-// list is full, the pair whose union wastes the least area is merged.
+// list is full, the pair whose union wastes the least area is merged. "Touches" means sharing
+// a piece of border; rectangles meeting only at a corner stay apart. Rectangles held never
+// overlap, and together they cover every rectangle added since clear(). Empty ones are ignored.
 class DirtyRects {
  public:
   static constexpr int capacity = 32;
@@ -40,7 +67,8 @@ class DirtyRects {
   int64_t area() const;  // sum of areas (rectangles held never overlap)
  private:
   void merge_cascade(int index);
-  Rect rects_[capacity];
+  void remove(int index);
+  Rect rects_[capacity + 1];  // one spare: a new rectangle goes in before a pair is merged
   int count_ = 0;
 };
 
@@ -56,6 +84,9 @@ struct InkVertex {
 
 class InkLayer {
  public:
+  static constexpr fx max_width = fx::from_int(16384);
+
+  // Allocates (the only allocation) and clears. Sides are clamped to [0, 16384].
   void resize(int width, int height);
   void clear();
   int width() const { return width_; }
@@ -63,21 +94,34 @@ class InkLayer {
   const Rgba* pixels() const { return pixels_.data(); }
   Rgba at(int x, int y) const { return pixels_[size_t(y) * width_ + x]; }
 
-  // Draws the capsule from a to b over `surface_depth` (fx raw per pixel, INT32_MAX where
-  // there is no surface; nullptr draws without the test). Returns the touched rectangle.
+  // The next segment starts a new stroke even if it begins where the last one ended.
+  void begin_stroke() { stroke_open_ = false; }
+
+  // Draws the capsule from a to b over `surface_depth` (width() * height() values, fx raw,
+  // INT32_MAX where there is no surface; nullptr draws without the test). Returns the
+  // rectangle of pixels whose value changed (clipped to the layer; empty if none did).
   Rect draw_segment(const InkVertex& a, const InkVertex& b, const int32_t* surface_depth,
                     fx depth_tolerance);
-  // Removes ink inside a capsule (the eraser). Returns the touched rectangle.
+  // Removes ink inside the capsule (the eraser: widths as for drawing, colour and depth
+  // unused, full strength in the core, antialiased edges). Returns the changed rectangle.
   Rect erase_segment(const InkVertex& a, const InkVertex& b);
 
  private:
   template <bool Erase>
   Rect raster(const InkVertex& a, const InkVertex& b, const int32_t* surface_depth, fx depth_tolerance);
+  void continue_or_begin_stroke(const InkVertex& a, const InkVertex& b, bool erase);
   int width_ = 0, height_ = 0;
   std::vector<Rgba> pixels_;
+  // Per pixel: (stroke serial << 8) | the largest coverage (0..255) that stroke laid there.
+  std::vector<uint32_t> stroke_cover_;
+  uint32_t serial_ = 0;  // 24 bits; 0 marks pixels no stroke has touched since the last reset
+  bool stroke_open_ = false;
+  bool stroke_erases_ = false;
+  fx stroke_end_x_{}, stroke_end_y_{};
 };
 
-// frame = background over which ink is laid, inside r only.
+// frame = ink over background, inside r (clipped to the layer) only; pixels outside r are not
+// written. background, frame: ink.width() * ink.height() pixels, 0xAARRGGBB.
 void composite(const uint32_t* background, const InkLayer& ink, uint32_t* frame, const Rect& r);
 
 }  // namespace furrow

@@ -1,1 +1,760 @@
-// (to be written)
+#include "device/render/render.hpp"
+
+namespace furrow {
+namespace {
+
+constexpr fx raw(int32_t r) { return fx::from_raw(r); }
+
+// n / d rounded to nearest, d > 0.
+constexpr int64_t round_div(int64_t n, int64_t d) { return n >= 0 ? (n + d / 2) / d : -((-n + d / 2) / d); }
+
+// Pixel centre of integer pixel coordinate i.
+constexpr fx pixel_centre(int i) { return raw(int32_t((int64_t(i) << fx::frac_bits) + fx::one_raw / 2)); }
+
+fx deg_to_rad(fx deg) {
+  // deg * pi / 180 with pi in Q30: the product stays below 2^63 for every fx.
+  return fx::saturate(round_div(int64_t(deg.raw) * q30_pi, int64_t(180) << 30));
+}
+
+// Unit vector along (x, y, z) given in any common fixed scale, without first rounding the
+// components to Q16.16 (rays are formed in Q32 pixel units, where rounding would cost ~1e-4).
+vec3 normalize_wide(int64_t x, int64_t y, int64_t z) {
+  auto mag = [](int64_t v) { return uint64_t(v < 0 ? -v : v); };
+  uint64_t m = mag(x);
+  if (mag(y) > m) m = mag(y);
+  if (mag(z) > m) m = mag(z);
+  if (m == 0) return {};
+  const int shift = 29 - (63 - __builtin_clzll(m));
+  if (shift >= 0) {
+    x *= int64_t(1) << shift; y *= int64_t(1) << shift; z *= int64_t(1) << shift;
+  } else {
+    x >>= -shift; y >>= -shift; z >>= -shift;
+  }
+  // Components are below 2^30 and len is in [2^29, 2^31): one reciprocal in Q47 keeps about
+  // 17 bits, so each component is within one raw unit of the rounded quotient.
+  const uint64_t len = isqrt64(uint64_t(x * x + y * y + z * z));
+  const int64_t inv = int64_t(((uint64_t(1) << 47) + len / 2) / len);
+  auto scale = [inv](int64_t c) {
+    const int64_t p = c * inv;
+    return raw(int32_t(p >= 0 ? (p + (int64_t(1) << 30)) >> 31 : -((-p + (int64_t(1) << 30)) >> 31)));
+  };
+  return {scale(x), scale(y), scale(z)};
+}
+
+// floor(a / b) for a >= 0, b > 0: never more than the exact quotient, so a distance computed
+// with it never exceeds what the bound proves.
+fx div_floor(fx a, fx b) {
+  if (a.raw <= 0) return fx{};
+  const int64_t q = (int64_t(a.raw) << fx::frac_bits) / b.raw;
+  return raw(q > INT32_MAX ? INT32_MAX : int32_t(q));
+}
+
+// Distance the Lipschitz bound proves free of the surface around a point where f > 0:
+// f / L rounded down, as a multiply by floor(2^48 / L) (exact for L = 1).
+struct SafeDistance {
+  explicit SafeDistance(fx lipschitz) : inv_q32((int64_t(1) << 48) / fmax(lipschitz, raw(1)).raw) {}
+  fx operator()(fx f) const {
+    if (f.raw <= 0) return fx{};
+    // f.raw < 2^31, so the product fits while inv_q32 <= 2^32 (L >= 1); smaller bounds drop
+    // 16 bits of the reciprocal first, still rounding down.
+    const int64_t d = inv_q32 <= (int64_t(1) << 32) ? (int64_t(f.raw) * inv_q32) >> 32
+                                                   : (int64_t(f.raw) * (inv_q32 >> 16)) >> 16;
+    return raw(d > INT32_MAX ? INT32_MAX : int32_t(d));
+  }
+  int64_t inv_q32;
+};
+
+fx box_distance(const Box& b, const vec3& p) {
+  const fx dx = fmax(fmax(b.lo.x - p.x, p.x - b.hi.x), fx{});
+  const fx dy = fmax(fmax(b.lo.y - p.y, p.y - b.hi.y), fx{});
+  const fx dz = fmax(fmax(b.lo.z - p.z, p.z - b.hi.z), fx{});
+  if ((dx.raw | dy.raw | dz.raw) == 0) return fx{};
+  return length(vec3{dx, dy, dz});
+}
+
+vec3 point_at(const Ray& r, fx t) { return r.origin + r.dir * t; }
+
+// Secant root of the line through (ta, fa > 0) and (tb, fb <= 0), clamped to [lo, hi].
+fx secant(fx ta, fx fa, fx tb, fx fb, fx lo, fx hi) {
+  const int64_t den = int64_t(fa.raw) - fb.raw;
+  fx t = tb;
+  if (den > 0) t = fx::saturate(int64_t(ta.raw) + (int64_t(tb.raw) - ta.raw) * fa.raw / den);
+  return clamp(t, lo, hi);
+}
+
+void box_corners(const Box& b, vec3 out[8]) {
+  for (int i = 0; i < 8; ++i)
+    out[i] = {(i & 1) ? b.hi.x : b.lo.x, (i & 2) ? b.hi.y : b.lo.y, (i & 4) ? b.hi.z : b.lo.z};
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Camera
+
+Camera Camera::orbit(vec3 target, fx distance, fx yaw_deg, fx pitch_deg, fx view_height, int width,
+                     int height, Projection projection) {
+  Camera c;
+  auto clamp_size = [](int v) { return v < 1 ? 1 : (v > camera_max_size ? camera_max_size : v); };
+  c.width_ = clamp_size(width);
+  c.height_ = clamp_size(height);
+  c.projection_ = projection;
+  distance = fmax(distance, fx::ratio(1, 256));
+  view_height = fmax(view_height, fx::ratio(1, 4096));
+  fx sy, cy, sp, cp;
+  sincos(deg_to_rad(yaw_deg), sy, cy);
+  sincos(deg_to_rad(pitch_deg), sp, cp);
+  // Yaw 0, pitch 0 looks down -z from +z. Right comes from the yaw alone, so it stays defined
+  // when the eye is straight above or below the target.
+  c.forward_ = normalize(vec3{-(cp * sy), -sp, -(cp * cy)});
+  c.right_ = normalize(vec3{cy, fx{}, -sy});
+  c.up_ = normalize(cross(c.right_, c.forward_));
+  c.eye_ = target - c.forward_ * distance;
+  const int64_t focal = projection == Projection::perspective
+                            ? round_div(int64_t(distance.raw) * c.height_ * fx::one_raw, view_height.raw)
+                            : round_div(int64_t(c.height_) << (2 * fx::frac_bits), view_height.raw);
+  c.focal_ = raw(int32_t(focal < 1 ? 1 : (focal > INT32_MAX ? INT32_MAX : focal)));
+  return c;
+}
+
+namespace {
+struct Framing {
+  vec3 target;
+  fx distance, view_height;
+};
+
+// Orbit parameters that fit the box's corners into 85% of the shorter side.
+Framing frame_box(const Box& box, fx yaw_deg, fx pitch_deg, int width, int height, Projection projection) {
+  const vec3 centre = box.center();
+  const fx radius = fmax(length(box.hi - box.lo) / 2, fx::ratio(1, 256));
+  const fx distance = radius * 3;
+  const Camera probe = Camera::orbit(centre, distance, yaw_deg, pitch_deg, fx::from_int(1), width, height, projection);
+  // Largest half extent of the box corners on screen: world units (orthographic) or the
+  // tangent of the angle off the view axis (perspective; every corner is at least 2r deep).
+  vec3 corners[8];
+  box_corners(box, corners);
+  fx extent = fx::ratio(1, 4096);
+  for (const vec3& k : corners) {
+    const vec3 d = k - probe.eye();
+    const fx side = fmax(fabs(dot(d, probe.right())), fabs(dot(d, probe.up())));
+    extent = fmax(extent, projection == Projection::perspective ? side / dot(d, probe.forward()) : side);
+  }
+  const int shorter = probe.width() < probe.height() ? probe.width() : probe.height();
+  const fx half_pixels = fx::from_int(shorter) * fx::ratio(85, 200);
+  fx view_height = extent * probe.height() / half_pixels;
+  if (projection == Projection::perspective) view_height = view_height * distance;
+  return {centre, distance, view_height};
+}
+}  // namespace
+
+Camera Camera::framing(const Box& box, fx yaw_deg, fx pitch_deg, int width, int height, Projection projection) {
+  const Framing f = frame_box(box, yaw_deg, pitch_deg, width, height, projection);
+  return orbit(f.target, f.distance, yaw_deg, pitch_deg, f.view_height, width, height, projection);
+}
+
+Camera Camera::framing(const Field& field, fx yaw_deg, fx pitch_deg, int width, int height, Projection projection) {
+  const Box box = field.bounds();
+  const Framing f = frame_box(box, yaw_deg, pitch_deg, width, height, projection);
+  const Camera cam = orbit(f.target, f.distance, yaw_deg, pitch_deg, f.view_height, width, height, projection);
+  // The probe only needs the silhouette to a fraction of its own spacing.
+  const fx spacing_x = fx::from_int(cam.width()) / framing_probe;
+  const fx spacing_y = fx::from_int(cam.height()) / framing_probe;
+  const fx step = cam.pixel_size_at(f.distance);
+  fx x0 = fx::max(), y0 = fx::max(), x1 = fx::min(), y1 = fx::min();
+  for (int gy = 0; gy < framing_probe; ++gy) {
+    for (int gx = 0; gx < framing_probe; ++gx) {
+      const fx px = spacing_x * gx + spacing_x / 2, py = spacing_y * gy + spacing_y / 2;
+      const Ray r = cam.ray(px, py);
+      fx t_near, t_far;
+      if (!ray_box(r, box, t_near, t_far)) continue;
+      if (!march(field, r, t_near, t_far, step, step).hit) continue;
+      x0 = fmin(x0, px); x1 = fmax(x1, px);
+      y0 = fmin(y0, py); y1 = fmax(y1, py);
+    }
+  }
+  if (x1 < x0) return cam;
+  // The silhouette lies between the outermost hit and the next probe: count half a spacing.
+  x0 -= spacing_x / 2; x1 += spacing_x / 2;
+  y0 -= spacing_y / 2; y1 += spacing_y / 2;
+  const fx half_extent = fmax(fmax(x1 - x0, y1 - y0) / 2, fx::from_int(1));
+  const int shorter = cam.width() < cam.height() ? cam.width() : cam.height();
+  const fx scale = fx::from_int(shorter) * fx::ratio(85, 200) / half_extent;
+  // Move the target so the silhouette's centre comes to the image centre (at the target's
+  // depth, where a pixel is pixel_size_at(distance) wide).
+  const fx du = (x0 + x1) / 2 - fx::from_int(cam.width()) / 2;
+  const fx dv = fx::from_int(cam.height()) / 2 - (y0 + y1) / 2;
+  const vec3 target = f.target + (cam.right() * du + cam.up() * dv) * step;
+  return orbit(target, f.distance, yaw_deg, pitch_deg, f.view_height / scale, width, height, projection);
+}
+
+Ray Camera::ray(fx px, fx py) const {
+  const fx u = px - fx::from_int(width_) / 2;
+  const fx v = fx::from_int(height_) / 2 - py;
+  if (projection_ == Projection::orthographic) {
+    auto offset = [&](fx r, fx w) {
+      return raw(int32_t(round_div(int64_t(r.raw) * u.raw + int64_t(w.raw) * v.raw, focal_.raw)));
+    };
+    const vec3 origin{eye_.x + offset(right_.x, up_.x), eye_.y + offset(right_.y, up_.y),
+                      eye_.z + offset(right_.z, up_.z)};
+    return {origin, forward_};
+  }
+  // forward * focal + right * u + up * v, all in Q32 pixel units.
+  auto comp = [&](fx f, fx r, fx w) {
+    return int64_t(f.raw) * focal_.raw + int64_t(r.raw) * u.raw + int64_t(w.raw) * v.raw;
+  };
+  return {eye_, normalize_wide(comp(forward_.x, right_.x, up_.x), comp(forward_.y, right_.y, up_.y),
+                               comp(forward_.z, right_.z, up_.z))};
+}
+
+Projected Camera::project(const vec3& p) const {
+  const vec3 d = p - eye_;
+  Projected out;
+  out.depth = dot(d, forward_);
+  const fx xc = dot(d, right_), yc = dot(d, up_);
+  const int64_t cx = int64_t(width_) << (fx::frac_bits - 1), cy = int64_t(height_) << (fx::frac_bits - 1);
+  if (projection_ == Projection::orthographic) {
+    out.in_front = out.depth.raw >= 0;
+    out.x = fx::saturate(cx + round_div(int64_t(xc.raw) * focal_.raw, fx::one_raw));
+    out.y = fx::saturate(cy - round_div(int64_t(yc.raw) * focal_.raw, fx::one_raw));
+    return out;
+  }
+  // Points closer than this to the eye plane have no meaningful pixel position.
+  out.in_front = out.depth > fx::ratio(1, 1024);
+  if (!out.in_front) return out;
+  out.x = fx::saturate(cx + round_div(int64_t(xc.raw) * focal_.raw, out.depth.raw));
+  out.y = fx::saturate(cy - round_div(int64_t(yc.raw) * focal_.raw, out.depth.raw));
+  return out;
+}
+
+fx Camera::pixel_size_at(fx depth) const {
+  if (projection_ == Projection::orthographic) return fx::from_int(1) / focal_;
+  return fmax(depth, fx{}) / focal_;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Ray marching
+
+bool ray_box(const Ray& r, const Box& b, fx& t_near, fx& t_far) {
+  fx tn{}, tf = fx::max();
+  const fx o[3] = {r.origin.x, r.origin.y, r.origin.z};
+  const fx d[3] = {r.dir.x, r.dir.y, r.dir.z};
+  const fx lo[3] = {b.lo.x, b.lo.y, b.lo.z};
+  const fx hi[3] = {b.hi.x, b.hi.y, b.hi.z};
+  for (int i = 0; i < 3; ++i) {
+    if (d[i].raw == 0) {
+      if (o[i] < lo[i] || o[i] > hi[i]) return false;
+      continue;
+    }
+    fx t1 = (lo[i] - o[i]) / d[i], t2 = (hi[i] - o[i]) / d[i];
+    if (t1 > t2) {
+      const fx s = t1; t1 = t2; t2 = s;
+    }
+    tn = fmax(tn, t1);
+    tf = fmin(tf, t2);
+    if (tn > tf) return false;
+  }
+  t_near = tn;
+  t_far = tf;
+  return true;
+}
+
+Hit march(const Field& field, const Ray& r, fx t_min, fx t_max, fx min_step, fx tolerance) {
+  Hit h;
+  if (t_max < t_min) return h;
+  const SafeDistance safe_distance(field.lipschitz());
+  min_step = fmax(min_step, raw(1));
+  tolerance = fmax(tolerance, raw(1));
+  fx t = t_min;
+  fx f = field.value(point_at(r, t));
+  int evaluations = 1;
+  if (f.raw <= 0) {
+    h.hit = true;
+    h.t = t;
+    h.point = point_at(r, t);
+    h.steps = evaluations;
+    return h;
+  }
+  for (;;) {
+    const fx safe_end = t + safe_distance(f);
+    if (safe_end > t_max) break;
+    const fx t_next = fmin(safe_end + min_step, t_max);
+    const fx f_next = field.value(point_at(r, t_next));
+    ++evaluations;
+    if (f_next.raw <= 0) {
+      // The first crossing lies in [lo, hi]; (ta, fa) is the last sample outside.
+      fx lo = safe_end, hi = t_next, ta = t, fa = f, fb = f_next;
+      fx estimate = secant(ta, fa, hi, fb, lo, hi);
+      bool bisect = false;
+      for (int i = 0; i < 40 && hi - lo > tolerance; ++i) {
+        const fx width = hi - lo;
+        fx m = bisect ? lo + (hi - lo) / 2 : estimate;
+        if (m <= lo || m >= hi) m = lo + (hi - lo) / 2;
+        const fx fm = field.value(point_at(r, m));
+        ++evaluations;
+        if (fm.raw > 0) {
+          ta = m;
+          fa = fm;
+          lo = fmin(fmax(lo, m + safe_distance(fm)), hi);
+        } else {
+          hi = m;
+          fb = fm;
+        }
+        const fx next = secant(ta, fa, hi, fb, lo, hi);
+        // A secant step that moves the estimate by less than half the tolerance has converged
+        // (on a smooth surface its error is far smaller than the move).
+        const bool converged = !bisect && fabs(next - m) <= tolerance / 2;
+        estimate = next;
+        if (converged) break;
+        // A secant step that leaves most of the bracket on one side is followed by bisection.
+        bisect = (hi - lo) > width / 2;
+      }
+      h.hit = true;
+      h.t = estimate;
+      h.point = point_at(r, h.t);
+      h.steps = evaluations;
+      return h;
+    }
+    if (t_next >= t_max || evaluations >= march_max_evaluations) break;
+    t = t_next;
+    f = f_next;
+  }
+  h.steps = evaluations;
+  return h;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Buffers
+
+void SurfaceBuffers::resize(int w, int h) {
+  width = w < 0 ? 0 : w;
+  height = h < 0 ? 0 : h;
+  const size_t n = size_t(width) * size_t(height);
+  depth.assign(n, depth_none);
+  normal.assign(n * 3, 0);
+  shade.assign(n, 0);
+  background.assign(n, 0xff000000u);
+}
+
+MarchTolerances render_tolerances(const Field& field, const Camera& camera) {
+  const fx depth = dot(field.bounds().center() - camera.eye(), camera.forward());
+  const fx pixel = camera.pixel_size_at(fmax(depth, fx::ratio(1, 16)));
+  return {fmax(pixel / 2, raw(2)), fmax(pixel / 16, raw(1))};
+}
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// The shaded background: a warm paper backdrop and the object lit softly in light tones, so
+// dark ink reads on every part of it.
+
+struct Rgb {
+  int32_t r, g, b;
+};
+constexpr Rgb paper_top{0xf3, 0xee, 0xe3};
+constexpr Rgb paper_bottom{0xe3, 0xdb, 0xcc};
+// Shadows a little cooler than the warm lit tone, the way a pencil study on cream paper reads.
+constexpr Rgb object_shadow{0x9c, 0x9a, 0x98};
+constexpr Rgb object_lit{0xfd, 0xf8, 0xee};
+
+constexpr uint32_t pack(int32_t r, int32_t g, int32_t b) {
+  auto c = [](int32_t v) { return uint32_t(v < 0 ? 0 : (v > 255 ? 255 : v)); };
+  return 0xff000000u | (c(r) << 16) | (c(g) << 8) | c(b);
+}
+
+// A faint deterministic grain (-1, 0 or +1 level) so large flat areas read as paper.
+int32_t grain(int x, int y) {
+  uint32_t h = uint32_t(x) * 0x9e3779b1u ^ uint32_t(y) * 0x85ebca77u;
+  h ^= h >> 15;
+  h *= 0x2c1b3c6du;
+  h ^= h >> 12;
+  const uint32_t k = h & 7;
+  return k < 2 ? -1 : (k > 5 ? 1 : 0);
+}
+
+// Reciprocals of the image size, so the per-pixel paper tone needs no division.
+struct PaperScale {
+  PaperScale(int width, int height)
+      : w(width), h(height), inv_w((int64_t(1) << 32) / (width > 0 ? width : 1)),
+        inv_h((int64_t(1) << 32) / (height > 0 ? height : 1)),
+        inv_h1(height > 1 ? (int64_t(1) << 32) / (height - 1) : 0) {}
+  int w, h;
+  int64_t inv_w, inv_h, inv_h1;
+};
+
+// Paper colour in 1/256 levels: a vertical gradient, a slight darkening towards the corners.
+Rgb paper_256(const PaperScale& ps, int x, int y) {
+  const int64_t t = (int64_t(y) * 256 * ps.inv_h1) >> 32;  // 0..256
+  auto mix = [t](int32_t a, int32_t b) { return int32_t(a * 256 + (b - a) * t); };
+  // Squared distance from the centre in Q16: 0 at the centre, 2 in a corner.
+  const int64_t dx = (int64_t(2 * x + 1 - ps.w) * ps.inv_w) >> 16;
+  const int64_t dy = (int64_t(2 * y + 1 - ps.h) * ps.inv_h) >> 16;
+  const int64_t r2 = (dx * dx + dy * dy) >> 16;
+  const int64_t keep = 65536 - ((r2 * 1966) >> 16);  // 3% per unit: 6% darker in the corners
+  auto v = [keep](int32_t c) { return int32_t((int64_t(c) * keep) >> 16); };
+  return {v(mix(paper_top.r, paper_bottom.r)), v(mix(paper_top.g, paper_bottom.g)),
+          v(mix(paper_top.b, paper_bottom.b))};
+}
+
+uint32_t paper_pixel(const PaperScale& ps, int x, int y) {
+  const Rgb c = paper_256(ps, x, y);
+  const int32_t n = grain(x, y);
+  return pack(((c.r + 128) >> 8) + n, ((c.g + 128) >> 8) + n, ((c.b + 128) >> 8) + n);
+}
+
+struct View {
+  const Field* field = nullptr;
+  const Camera* camera = nullptr;
+  Box box{};
+  SafeDistance safe_distance{fx::from_int(1)};
+  bool perspective = true;
+  bool visible = false;           // some of the box is in front of the camera
+  fx z_near{}, z_far{};           // depth range of the box (z_near >= 0)
+  int rx0 = 0, ry0 = 0, rx1 = 0, ry1 = 0;  // pixels whose rays can meet the box
+  MarchTolerances tol{};
+  vec3 key{}, fill{};             // world directions towards the lights
+  vec3 half{};                    // between the key and the eye (along the view axis)
+  PaperScale paper{1, 1};
+};
+
+// Light directions in view space (x right, y up, z towards the viewer).
+constexpr vec3 key_view{fx::from_raw(-36000), fx::from_raw(41000), fx::from_raw(26000)};
+constexpr vec3 fill_view{fx::from_raw(42000), fx::from_raw(-14000), fx::from_raw(40000)};
+
+View make_view(const Field& field, const Camera& camera) {
+  View v;
+  v.field = &field;
+  v.camera = &camera;
+  v.box = field.bounds();
+  v.safe_distance = SafeDistance(field.lipschitz());
+  v.perspective = camera.projection() == Projection::perspective;
+  v.tol = render_tolerances(field, camera);
+  v.paper = PaperScale(camera.width(), camera.height());
+  auto to_world = [&](const vec3& l) {
+    const vec3 n = normalize(l);
+    return normalize(camera.right() * n.x + camera.up() * n.y - camera.forward() * n.z);
+  };
+  v.key = to_world(key_view);
+  v.fill = to_world(fill_view);
+  v.half = normalize(v.key - camera.forward());
+
+  vec3 corners[8];
+  box_corners(v.box, corners);
+  fx zmin = fx::max(), zmax = fx::min();
+  for (const vec3& k : corners) {
+    const fx z = dot(k - camera.eye(), camera.forward());
+    zmin = fmin(zmin, z);
+    zmax = fmax(zmax, z);
+  }
+  const fx eps = fx::ratio(1, 1024);
+  v.visible = zmax > eps;
+  if (!v.visible) return v;
+  v.z_near = v.perspective ? fmax(zmin, eps) : fmax(zmin, fx{});
+  v.z_far = zmax;
+  v.rx0 = 0;
+  v.ry0 = 0;
+  v.rx1 = camera.width();
+  v.ry1 = camera.height();
+  // The box projects inside the bounding rectangle of its projected corners when all of them
+  // are in front of the eye (always, for parallel projection). Two pixels of margin cover
+  // rounding.
+  if (!v.perspective || zmin > eps) {
+    fx x0 = fx::max(), y0 = fx::max(), x1 = fx::min(), y1 = fx::min();
+    for (const vec3& k : corners) {
+      const Projected p = camera.project(k);
+      x0 = fmin(x0, p.x); y0 = fmin(y0, p.y);
+      x1 = fmax(x1, p.x); y1 = fmax(y1, p.y);
+    }
+    auto clampi = [](int32_t a, int32_t lo, int32_t hi) { return a < lo ? lo : (a > hi ? hi : a); };
+    v.rx0 = clampi(x0.to_int_floor() - 2, 0, camera.width());
+    v.ry0 = clampi(y0.to_int_floor() - 2, 0, camera.height());
+    v.rx1 = clampi(x1.to_int_floor() + 3, 0, camera.width());
+    v.ry1 = clampi(y1.to_int_floor() + 3, 0, camera.height());
+  }
+  return v;
+}
+
+void write_miss(const View& v, SurfaceBuffers& out, int x, int y) {
+  const size_t i = size_t(y) * out.width + x;
+  out.depth[i] = depth_none;
+  out.normal[3 * i] = out.normal[3 * i + 1] = out.normal[3 * i + 2] = 0;
+  out.shade[i] = 0;
+  out.background[i] = paper_pixel(v.paper, x, y);
+}
+
+int16_t to_q14(fx c) {
+  const int32_t q = (c.raw + (c.raw >= 0 ? 2 : -2)) / 4;
+  return int16_t(q > 16384 ? 16384 : (q < -16384 ? -16384 : q));
+}
+
+// Soft light: a wrapped diffuse key from the upper left (light reaches a little past the
+// terminator, so the shadow side is a gradation rather than a flat tone), a weak fill from
+// the lower right, a touch of sky light on faces turned up, and a gentle darkening where the
+// surface turns away from the eye so the silhouette reads without an outline.
+struct Lighting {
+  fx light;  // 0..1, mixes the shadow tone into the lit tone
+  fx sheen;  // 0..1, a broad soft highlight mixed towards white
+};
+
+Lighting light_surface(const View& v, const vec3& n, const vec3& dir) {
+  const fx one = fx::from_int(1);
+  const fx wrap = fx::ratio(3, 10);
+  const fx key = clamp((dot(n, v.key) + wrap) * fx::ratio(10, 13), fx{}, one);  // (n.l + w) / (1 + w)
+  const fx fill = fmax(dot(n, v.fill), fx{});
+  const fx sky = raw((dot(n, v.camera->up()) + one).raw >> 1);
+  const fx facing = clamp(-dot(n, dir), fx{}, one);
+  const fx away = one - facing;
+  const fx rim = away * away;
+  fx light = fx::ratio(6, 100) + key * fx::ratio(80, 100) + fill * fx::ratio(8, 100) + sky * fx::ratio(8, 100);
+  light = clamp(light * (one - rim * rim * fx::ratio(40, 100) - rim * fx::ratio(8, 100)), fx{}, one);
+  // Blinn highlight, with the half vector taken along the view axis for the whole image (the
+  // per-pixel one would cost a normalisation and look the same); a low power keeps it broad.
+  fx h = clamp(dot(n, v.half), fx{}, one);
+  h = h * h; h = h * h; h = h * h; h = h * h;  // ^16
+  return {light, h * fx::ratio(18, 100)};
+}
+
+void write_hit(const View& v, SurfaceBuffers& out, int x, int y, const Ray& r, const Hit& h, RenderStats& s) {
+  const size_t i = size_t(y) * out.width + x;
+  const fx depth = v.camera->depth_of(r, h.t);
+  out.depth[i] = depth.raw == depth_none ? depth_none - 1 : depth.raw;
+  vec3 n = normalize(v.field->gradient(h.point));
+  ++s.gradients;
+  ++s.hits;
+  if (n == vec3{}) n = -r.dir;
+  out.normal[3 * i] = to_q14(n.x);
+  out.normal[3 * i + 1] = to_q14(n.y);
+  out.normal[3 * i + 2] = to_q14(n.z);
+  const Lighting lit = light_surface(v, n, r.dir);
+  const int32_t level = (lit.light.raw * 255 + fx::one_raw / 2) >> fx::frac_bits;  // 0..255
+  const int32_t sheen = (lit.sheen.raw * 256) >> fx::frac_bits;                    // 0..256
+  out.shade[i] = uint8_t(level);
+  // The object sits on the same paper: its colour takes a little of the paper tone so the two
+  // belong together, and the same grain.
+  const Rgb p = paper_256(v.paper, x, y);
+  auto channel = [&](int32_t lo, int32_t hi, int32_t paper) {
+    int32_t c = lo * 256 + (hi - lo) * level;  // 1/256 levels
+    c = (c * 7 + paper) / 8;
+    c += ((255 * 256 - c) * sheen) >> 8;
+    return ((c + 128) >> 8);
+  };
+  const int32_t g = grain(x, y);
+  out.background[i] = pack(channel(object_shadow.r, object_lit.r, p.r) + g, channel(object_shadow.g, object_lit.g, p.g) + g,
+                           channel(object_shadow.b, object_lit.b, p.b) + g);
+}
+
+bool buffers_fit(const Camera& camera, const SurfaceBuffers& out) {
+  const size_t n = size_t(camera.width()) * size_t(camera.height());
+  return out.width == camera.width() && out.height == camera.height() && out.depth.size() == n &&
+         out.normal.size() == 3 * n && out.shade.size() == n && out.background.size() == n;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Cone marching over tiles.
+
+constexpr fx no_surface = fx::max();
+constexpr int cone_max_steps = 48;
+// Leaf tiles of this size hand their safe depth to per-pixel marching.
+constexpr int leaf_tile = 2;
+
+// Rounding allowances: a field value may be off by a few raw units, and the per-pixel rays
+// (normalised in fixed point) may stray from the exact pixel ray by about one raw unit per
+// unit of distance.
+constexpr fx value_margin = raw(4);
+constexpr fx spread_margin = raw(4);
+
+// A tile's cone: its pixel-centre rays, their axis through the centre of the tile and the
+// radius around the axis that holds all of them.
+struct TileCone {
+  vec3 base, axis;   // axis point at depth z: base + axis * z
+  fx radius0, spread;  // every ray of the tile passes within radius0 + spread * z of it
+  fx speed;          // the axis point moves this far per unit of depth
+  fx radius_at(fx z) const { return radius0 + spread * z; }
+};
+
+TileCone tile_cone(const View& v, int x0, int y0, int x1, int y1) {
+  const Camera& cam = *v.camera;
+  const fx f = cam.focal();
+  // Axis through the centre of the tile's pixel centres; hd: pixels from it to the farthest.
+  const fx u = raw(int32_t((int64_t(x0) + x1 - cam.width()) << (fx::frac_bits - 1)));
+  const fx w = raw(int32_t((int64_t(cam.height()) - y0 - y1) << (fx::frac_bits - 1)));
+  const fx hd = length(vec3{raw((x1 - x0 - 1) << (fx::frac_bits - 1)), raw((y1 - y0 - 1) << (fx::frac_bits - 1)),
+                            fx{}}) + raw(1);
+  auto lateral = [&](fx right_c, fx up_c) {
+    return raw(int32_t(round_div(int64_t(right_c.raw) * u.raw + int64_t(up_c.raw) * w.raw, f.raw)));
+  };
+  const vec3 off{lateral(cam.right().x, cam.up().x), lateral(cam.right().y, cam.up().y),
+                 lateral(cam.right().z, cam.up().z)};
+  TileCone c;
+  if (v.perspective) {
+    c.base = cam.eye();
+    c.axis = cam.forward() + off;
+    c.radius0 = value_margin;
+    c.spread = div_floor(hd, f) + raw(1) + spread_margin;
+    c.speed = length(c.axis) + raw(2);
+  } else {
+    c.base = cam.eye() + off;
+    c.axis = cam.forward();
+    c.radius0 = div_floor(hd, f) + raw(1) + value_margin;
+    c.spread = spread_margin;
+    c.speed = fx::from_int(1) + raw(2);
+  }
+  return c;
+}
+
+struct ConeResult {
+  fx z;      // no ray of the tile meets the surface at a depth in [start, z); no_surface: none at all
+  fx empty;  // radius of a ball around the axis point at z known to hold no surface (or 0)
+};
+
+// Marches the cone from depth z. `seed` is an empty-ball radius already known around the
+// axis point at z (inherited from the parent tile), which saves the first evaluation.
+ConeResult cone_safe_depth(const View& v, const TileCone& c, fx z, fx seed, uint64_t& evaluations) {
+  const fx advance_div = c.speed + c.spread;
+  for (int i = 0; i < cone_max_steps; ++i) {
+    if (z >= v.z_far) return {no_surface, fx{}};
+    const fx radius = c.radius_at(z);
+    fx empty = seed;
+    seed = fx{};
+    if (empty <= radius + radius / 2) {
+      const vec3 p = c.base + c.axis * z;
+      empty = fmax(empty, box_distance(v.box, p));
+      if (empty < radius * 2) {
+        const fx value = v.field->value(p);
+        ++evaluations;
+        if (value <= value_margin) return {z, fx{}};
+        empty = fmax(empty, v.safe_distance(value - value_margin));
+      }
+    }
+    // Stop once the cone is nearly as wide as the empty ball: smaller tiles take over.
+    if (empty <= radius + radius / 2) return {z, empty};
+    z = z + div_floor(empty - radius, advance_div);
+  }
+  return {z, fx{}};
+}
+
+// The ray starts at the tile's safe depth (which the cone reached from the box's near side),
+// moved on by what is left of the tile's empty ball around this ray, and ends at the box's far
+// depth: no slab test per pixel, since the cone already skipped the empty space in front and
+// beyond the box the field has no zero to find.
+void march_pixel(const View& v, SurfaceBuffers& out, int x, int y, fx z_safe, fx free, RenderStats& s) {
+  const Ray r = v.camera->ray(pixel_centre(x), pixel_centre(y));
+  const fx along = dot(r.dir, v.camera->forward());
+  if (along.raw <= 0) {
+    write_miss(v, out, x, y);
+    return;
+  }
+  const fx t_start = div_floor(z_safe, along) + free;
+  const fx t_end = v.z_far / along;
+  ++s.rays;
+  const Hit h = march(*v.field, r, t_start, t_end, v.tol.min_step, v.tol.tolerance);
+  s.field_evaluations += uint64_t(h.steps);
+  if (h.hit) {
+    write_hit(v, out, x, y, r, h, s);
+  } else {
+    write_miss(v, out, x, y);
+  }
+}
+
+void fill_miss(const View& v, SurfaceBuffers& out, int x0, int y0, int x1, int y1) {
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) write_miss(v, out, x, y);
+}
+
+// One tile: its cone result depends only on its own position and its parent's, never on the
+// requested rows, which is what makes any row split give the same pixels. `parent` is the
+// parent tile's cone and result (nullptr for a top tile).
+void render_tile(const View& v, SurfaceBuffers& out, int x0, int y0, int size, fx z_start, const TileCone* parent,
+                 fx parent_empty, int row_begin, int row_end, RenderStats& s) {
+  const int x1 = x0 + size < out.width ? x0 + size : out.width;
+  const int y1 = y0 + size < out.height ? y0 + size : out.height;
+  const int ry0 = y0 > row_begin ? y0 : row_begin;
+  const int ry1 = y1 < row_end ? y1 : row_end;
+  if (ry0 >= ry1 || x0 >= x1) return;
+  if (!v.visible || x1 <= v.rx0 || x0 >= v.rx1 || y1 <= v.ry0 || y0 >= v.ry1) {
+    fill_miss(v, out, x0, ry0, x1, ry1);
+    return;
+  }
+  const TileCone cone = tile_cone(v, x0, y0, x1, y1);
+  // What is left of the parent's empty ball around this tile's own axis point.
+  fx seed{};
+  if (parent && parent_empty.raw > 0) {
+    const vec3 gap = (parent->base + parent->axis * z_start) - (cone.base + cone.axis * z_start);
+    seed = fmax(parent_empty - length(gap) - value_margin, fx{});
+  }
+  const ConeResult c = cone_safe_depth(v, cone, z_start, seed, s.field_evaluations);
+  if (c.z == no_surface) {
+    fill_miss(v, out, x0, ry0, x1, ry1);
+    return;
+  }
+  if (size <= leaf_tile) {
+    // Every pixel ray at depth z lies within the cone's radius of the axis point.
+    const fx free = fmax(c.empty - cone.radius_at(c.z), fx{});
+    for (int y = ry0; y < ry1; ++y)
+      for (int x = x0; x < x1; ++x) march_pixel(v, out, x, y, c.z, free, s);
+    return;
+  }
+  const int half = size / 2;
+  render_tile(v, out, x0, y0, half, c.z, &cone, c.empty, row_begin, row_end, s);
+  render_tile(v, out, x0 + half, y0, half, c.z, &cone, c.empty, row_begin, row_end, s);
+  render_tile(v, out, x0, y0 + half, half, c.z, &cone, c.empty, row_begin, row_end, s);
+  render_tile(v, out, x0 + half, y0 + half, half, c.z, &cone, c.empty, row_begin, row_end, s);
+}
+
+}  // namespace
+
+bool render_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin, int row_end,
+                 RenderStats* stats) {
+  if (!buffers_fit(camera, out)) return false;
+  if (row_begin < 0) row_begin = 0;
+  if (row_end > out.height) row_end = out.height;
+  if (row_begin >= row_end) return true;
+  const View v = make_view(field, camera);
+  RenderStats s;
+  const int band = render_band_rows;
+  for (int y0 = (row_begin / band) * band; y0 < row_end; y0 += band)
+    for (int x0 = 0; x0 < out.width; x0 += band)
+      render_tile(v, out, x0, y0, band, v.z_near, nullptr, fx{}, row_begin, row_end, s);
+  if (stats) {
+    stats->field_evaluations += s.field_evaluations;
+    stats->rays += s.rays;
+    stats->hits += s.hits;
+    stats->gradients += s.gradients;
+  }
+  return true;
+}
+
+bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin,
+                           int row_end, RenderStats* stats) {
+  if (!buffers_fit(camera, out)) return false;
+  if (row_begin < 0) row_begin = 0;
+  if (row_end > out.height) row_end = out.height;
+  const View v = make_view(field, camera);
+  RenderStats s;
+  for (int y = row_begin; y < row_end; ++y) {
+    for (int x = 0; x < out.width; ++x) {
+      const Ray r = camera.ray(pixel_centre(x), pixel_centre(y));
+      fx t_near, t_far;
+      if (!ray_box(r, v.box, t_near, t_far)) {
+        write_miss(v, out, x, y);
+        continue;
+      }
+      ++s.rays;
+      const Hit h = march(field, r, t_near, t_far, v.tol.min_step, v.tol.tolerance);
+      s.field_evaluations += uint64_t(h.steps);
+      if (h.hit) {
+        write_hit(v, out, x, y, r, h, s);
+      } else {
+        write_miss(v, out, x, y);
+      }
+    }
+  }
+  if (stats) {
+    stats->field_evaluations += s.field_evaluations;
+    stats->rays += s.rays;
+    stats->hits += s.hits;
+    stats->gradients += s.gradients;
+  }
+  return true;
+}
+
+}  // namespace furrow

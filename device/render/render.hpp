@@ -26,6 +26,9 @@ struct Projected {
   bool in_front = false;
 };
 
+// Image sizes are clamped to [1, camera_max_size] pixels.
+inline constexpr int camera_max_size = 16384;
+
 class Camera {
  public:
   // Orbits `target` at `distance`: yaw turns about the world y axis, pitch raises the eye
@@ -35,6 +38,14 @@ class Camera {
   // Frames `box` so it fills about 85% of the shorter image side.
   static Camera framing(const Box& box, fx yaw_deg, fx pitch_deg, int width, int height,
                         Projection projection = Projection::perspective);
+  // Frames the object itself: starts from the box framing, marches a coarse grid of rays
+  // (framing_probe x framing_probe) to find the silhouette's extent on screen, then centres it
+  // and scales it to about 85% of the shorter side. A box's corners reach much further than
+  // most objects do (a sphere framed by its box fills only about half the image at an oblique
+  // angle). Falls back to the box framing when no probe ray hits.
+  static Camera framing(const Field& field, fx yaw_deg, fx pitch_deg, int width, int height,
+                        Projection projection = Projection::perspective);
+  static constexpr int framing_probe = 64;
 
   Ray ray(fx px, fx py) const;
   Projected project(const vec3& p) const;
@@ -50,10 +61,14 @@ class Camera {
   Projection projection() const { return projection_; }
   // World size of one pixel at depth d (constant for orthographic).
   fx pixel_size_at(fx depth) const;
+  // Perspective: focal length in pixels; orthographic: pixels per world unit.
+  fx focal() const { return focal_; }
 
  private:
   vec3 eye_{}, forward_{}, right_{}, up_{};
-  fx scale_{};  // perspective: tan(fov/2) / (height/2); orthographic: world units per pixel
+  // Kept as pixels (not as a world size per pixel, which would be ~40 raw units at 1080p and
+  // lose 2% to rounding); rays and projections are formed in 64-bit pixel units from it.
+  fx focal_{};
   int width_ = 0, height_ = 0;
   Projection projection_ = Projection::perspective;
 };
@@ -62,13 +77,24 @@ struct Hit {
   bool hit = false;
   fx t{};       // distance along the ray
   vec3 point{};
-  int steps = 0;
+  int steps = 0;  // field evaluations spent on this ray
 };
 
 // Marches `r` from t_min to t_max with steps of f / L (at least `min_step`), then refines the
 // first sign change by bisection to `tolerance`.
+// Each step goes to t + f/L + min_step: the Lipschitz bound proves [t, t + f/L) free of the
+// surface, so a sign change at the new point brackets the first crossing in an interval no
+// wider than min_step (only a sliver thinner than min_step can be stepped over). The bracket
+// is then refined by secant steps (bisection when a secant step leaves most of it on one
+// side), each positive sample also raising the lower end by its own f/L, until the bracket is
+// no wider than `tolerance` or a secant step moves the estimate by less than tolerance / 2;
+// the hit is the secant estimate inside the final bracket. A ray that starts inside (f <= 0 at
+// t_min) hits at t_min. A ray that needs more than march_max_evaluations evaluations is
+// reported as a miss.
 Hit march(const Field& field, const Ray& r, fx t_min, fx t_max, fx min_step, fx tolerance);
-// Slab test against a box; false when the ray misses it.
+inline constexpr int march_max_evaluations = 4096;
+// Slab test against a box; false when the ray misses it (or the box is behind the origin).
+// t_near is clamped to 0 when the origin is inside the box.
 bool ray_box(const Ray& r, const Box& b, fx& t_near, fx& t_far);
 
 inline constexpr int32_t depth_none = INT32_MAX;
@@ -79,21 +105,45 @@ struct SurfaceBuffers {
   std::vector<int32_t> depth;      // fx raw view depth, depth_none where the ray misses
   std::vector<int16_t> normal;     // 3 per pixel, unit normal in Q1.14
   std::vector<uint8_t> shade;      // 0..255 light intensity
-  std::vector<uint32_t> background;  // 0xAARRGGBB shaded picture
+  std::vector<uint32_t> background;  // 0xFFRRGGBB shaded picture
 
   void resize(int w, int h);
   fx depth_at(int x, int y) const { return fx::from_raw(depth[size_t(y) * width + x]); }
 };
 
+// Counters are added to (not reset), so each thread keeps its own RenderStats.
 struct RenderStats {
-  uint64_t field_evaluations = 0;
-  uint64_t rays = 0;
+  uint64_t field_evaluations = 0;  // Field::value calls made by the renderer itself
+  uint64_t rays = 0;               // per-pixel rays marched
+  uint64_t hits = 0;               // pixels that show the surface
+  uint64_t gradients = 0;          // Field::gradient calls (one per hit)
 };
 
 // Renders rows [row_begin, row_end) of the view; disjoint row ranges may run on different
 // threads at once. The result does not depend on how rows are split.
-void render_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin, int row_end,
+// `out` must already be sized to the camera (out.resize(camera.width(), camera.height()));
+// otherwise nothing is written and the result is false. Rows outside the image are ignored.
+//
+// Empty space is skipped per tile of render_band_rows x render_band_rows pixels, refined to
+// 4x4 and 2x2: a cone enclosing the rays of a tile is marched with the field's Lipschitz bound
+// (and the distance to the bounding box, outside it), and every ray of the tile starts where
+// the cone stopped being provably empty; a tile whose cone leaves the box is a miss without
+// any per-pixel work. The tile grid is fixed to the image, so any row split gives the same
+// pixels.
+bool render_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin, int row_end,
                  RenderStats* stats = nullptr);
+// The unaccelerated reference: every pixel marches its own ray from the box entry to the box
+// exit with the same march() settings and shading. For tests and benchmarks.
+bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin,
+                           int row_end, RenderStats* stats = nullptr);
+
+// The march() settings render_rows uses for a view: min_step half and tolerance a sixteenth of
+// the pixel footprint at the depth of the box centre (a sliver thinner than half a pixel may
+// be stepped over; hits are refined to a small fraction of a pixel).
+struct MarchTolerances {
+  fx min_step, tolerance;
+};
+MarchTolerances render_tolerances(const Field& field, const Camera& camera);
 
 // Rows are rendered in bands of this many (coherence works inside a band).
 inline constexpr int render_band_rows = 8;

@@ -1,6 +1,11 @@
 #include "device/volume/volume.hpp"
 
+#include "device/volume/fast_sqrt.hpp"
+
 namespace furrow {
+
+using volume_detail::fast_length;
+using volume_detail::fast_normalize;
 
 vec3 Field::gradient(const vec3& p) const {
   const fx h = gradient_step();
@@ -10,9 +15,159 @@ vec3 Field::gradient(const vec3& p) const {
           (value({p.x, p.y, p.z + h}) - value({p.x, p.y, p.z - h})) * inv};
 }
 
-fx Sphere::value(const vec3& p) const { return length(p - c_) - r_; }
+// ---------------------------------------------------------------------------------------------
+// Voxel grids
 
-vec3 Sphere::gradient(const vec3& p) const { return normalize(p - c_); }
+namespace {
+
+int64_t lerp_raw(int64_t a, int64_t b, int64_t t) {
+  const int64_t d = (b - a) * t;  // t in [0, 2^16]
+  return a + (d >= 0 ? (d + (1 << 15)) >> 16 : -((-d + (1 << 15)) >> 16));
+}
+
+int64_t abs64(int64_t v) { return v < 0 ? -v : v; }
+
+}  // namespace
+
+// Where a point falls: the cell, the position inside it, and how far outside the grid it is.
+struct VoxelGrid::Local {
+  uint32_t i[3];
+  int64_t t[3];       // Q16 position inside the cell, [0, 2^16]
+  int64_t out[3];     // raw offset from the grid box (0 inside along that axis)
+};
+
+VoxelGrid::VoxelGrid(uint32_t nx, uint32_t ny, uint32_t nz, vec3 origin, fx cell, fx fill)
+    : nx_(nx), ny_(ny), nz_(nz), origin_(origin), cell_(cell) {
+  const int64_t c = cell.raw > 0 ? cell.raw : 1;
+  inv_cell_ = uint64_t(((int64_t(1) << 47) + c - 1) / c);
+  samples_.assign(size_t(nx) * ny * nz, fill);
+}
+
+bool VoxelGrid::locate_cell(const vec3& p, Local& l) const {
+  if (nx_ < 2 || ny_ < 2 || nz_ < 2) return false;
+  const int32_t pc[3] = {p.x.raw, p.y.raw, p.z.raw};
+  const int32_t oc[3] = {origin_.x.raw, origin_.y.raw, origin_.z.raw};
+  const uint32_t n[3] = {nx_, ny_, nz_};
+  for (int a = 0; a < 3; ++a) {
+    const int64_t extent = int64_t(n[a] - 1) * cell_.raw;
+    const int64_t d = int64_t(pc[a]) - oc[a];
+    const int64_t dc = d < 0 ? 0 : (d > extent ? extent : d);
+    l.out[a] = d - dc;
+    // dc < 2^31 and inv_cell_ * cell.raw < 2^47 + cell.raw, so the product stays below 2^58
+    // and the ceiling makes exact node positions land exactly on their node.
+    const int64_t u = int64_t((uint64_t(dc) * inv_cell_) >> 31);
+    int64_t i = u >> 16;
+    int64_t t = u & 0xffff;
+    if (i >= int64_t(n[a] - 1)) { i = n[a] - 2; t = 1 << 16; }
+    l.i[a] = uint32_t(i);
+    l.t[a] = t;
+  }
+  return true;
+}
+
+fx VoxelGrid::value(const vec3& p) const {
+  Local l;
+  if (!locate_cell(p, l)) return fx::max();
+  const size_t sx = 1, sy = nx_, sz = size_t(nx_) * ny_;
+  const fx* s = &samples_[index(l.i[0], l.i[1], l.i[2])];
+  const int64_t c00 = lerp_raw(s[0].raw, s[sx].raw, l.t[0]);
+  const int64_t c10 = lerp_raw(s[sy].raw, s[sy + sx].raw, l.t[0]);
+  const int64_t c01 = lerp_raw(s[sz].raw, s[sz + sx].raw, l.t[0]);
+  const int64_t c11 = lerp_raw(s[sz + sy].raw, s[sz + sy + sx].raw, l.t[0]);
+  const int64_t c0 = lerp_raw(c00, c10, l.t[1]);
+  const int64_t c1 = lerp_raw(c01, c11, l.t[1]);
+  const fx inside = fx::saturate(lerp_raw(c0, c1, l.t[2]));
+  if (l.out[0] == 0 && l.out[1] == 0 && l.out[2] == 0) return inside;
+  return inside + fast_length(fx::saturate(l.out[0]), fx::saturate(l.out[1]), fx::saturate(l.out[2]));
+}
+
+vec3 VoxelGrid::gradient(const vec3& p) const {
+  Local l;
+  if (!locate_cell(p, l)) return {};
+  const size_t st[3] = {1, nx_, size_t(nx_) * ny_};
+  const fx* s = &samples_[index(l.i[0], l.i[1], l.i[2])];
+  fx g[3];
+  for (int a = 0; a < 3; ++a) {
+    if (l.out[a] != 0) { g[a] = fx{}; continue; }
+    // Difference along axis a, bilinearly blended over the other two axes.
+    const int b = (a + 1) % 3, c = (a + 2) % 3;
+    auto diff = [&](size_t off) { return int64_t(s[off + st[a]].raw) - s[off].raw; };
+    const int64_t d00 = diff(0), d10 = diff(st[b]), d01 = diff(st[c]), d11 = diff(st[b] + st[c]);
+    const int64_t d = lerp_raw(lerp_raw(d00, d10, l.t[b]), lerp_raw(d01, d11, l.t[b]), l.t[c]);
+    g[a] = fx::ratio(d, cell_.raw);
+  }
+  vec3 grad{g[0], g[1], g[2]};
+  if (l.out[0] != 0 || l.out[1] != 0 || l.out[2] != 0) {
+    grad += normalize(vec3{fx::saturate(l.out[0]), fx::saturate(l.out[1]), fx::saturate(l.out[2])});
+  }
+  return grad;
+}
+
+Box VoxelGrid::bounds() const {
+  const auto far = [this](fx o, uint32_t n) { return fx::saturate(int64_t(o.raw) + int64_t(n > 0 ? n - 1 : 0) * cell_.raw); };
+  return {origin_, {far(origin_.x, nx_), far(origin_.y, ny_), far(origin_.z, nz_)}};
+}
+
+void VoxelGrid::update_lipschitz() {
+  if (nx_ < 2 || ny_ < 2 || nz_ < 2) { lipschitz_ = fx::from_int(1); return; }
+  const size_t st[3] = {1, nx_, size_t(nx_) * ny_};
+  const uint32_t n[3] = {nx_, ny_, nz_};
+  // Largest |difference| along each axis over the four parallel edges of a cell (or the two
+  // edges of a face square): that bounds the gradient component everywhere in the cell.
+  auto edge_max = [&](size_t base, int a, int b, int c, bool face) {
+    int64_t m = 0;
+    for (int jb = 0; jb < 2; ++jb) {
+      for (int jc = 0; jc < (face ? 1 : 2); ++jc) {
+        const size_t off = base + jb * st[b] + jc * st[c];
+        const int64_t d = abs64(int64_t(samples_[off + st[a]].raw) - samples_[off].raw);
+        if (d > m) m = d;
+      }
+    }
+    return fx::ratio(m, cell_.raw);
+  };
+  fx inner{}, face{};
+  for (uint32_t k = 0; k + 1 < nz_; ++k) {
+    for (uint32_t j = 0; j + 1 < ny_; ++j) {
+      for (uint32_t i = 0; i + 1 < nx_; ++i) {
+        const size_t base = index(i, j, k);
+        const vec3 g{edge_max(base, 0, 1, 2, false), edge_max(base, 1, 2, 0, false), edge_max(base, 2, 0, 1, false)};
+        inner = fmax(inner, length(g));
+      }
+    }
+  }
+  // Faces: the two tangential components on each of the six boundary planes.
+  for (int a = 0; a < 3; ++a) {
+    const int b = (a + 1) % 3, c = (a + 2) % 3;
+    for (uint32_t side = 0; side < 2; ++side) {
+      const uint32_t ia = side == 0 ? 0 : n[a] - 1;
+      for (uint32_t jc = 0; jc + 1 < n[c]; ++jc) {
+        for (uint32_t jb = 0; jb + 1 < n[b]; ++jb) {
+          uint32_t idx[3];
+          idx[a] = ia; idx[b] = jb; idx[c] = jc;
+          const size_t base = index(idx[0], idx[1], idx[2]);
+          // Along b the two edges differ in c, along c they differ in b.
+          const fx gb = edge_max(base, b, c, a, true);
+          const fx gc = edge_max(base, c, b, a, true);
+          face = fmax(face, length(vec3{gb, gc, fx{}}));
+        }
+      }
+    }
+  }
+  const fx outside = length(vec3{fx::from_int(1), face, fx{}});
+  const fx l = fmax(inner, outside);
+  // Trilinear rounding adds a fraction of an ulp per step; a small relative margin covers it.
+  lipschitz_ = l + l / 512 + fx::from_raw(2);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Analytic objects
+
+fx Sphere::value(const vec3& p) const {
+  const vec3 d = p - c_;
+  return fast_length(d.x, d.y, d.z) - r_;
+}
+
+vec3 Sphere::gradient(const vec3& p) const { return fast_normalize(p - c_); }
 
 Box Sphere::bounds() const {
   const vec3 r{r_, r_, r_};
@@ -21,13 +176,46 @@ Box Sphere::bounds() const {
 
 fx Torus::value(const vec3& p) const {
   const vec3 d = p - c_;
-  const fx ring = length(vec3{d.x, fx{}, d.z}) - R_;
-  return length(vec3{ring, d.y, fx{}}) - r_;
+  const fx ring = fast_length(d.x, fx{}, d.z) - R_;
+  return fast_length(ring, d.y, fx{}) - r_;
+}
+
+vec3 Torus::gradient(const vec3& p) const {
+  const vec3 d = p - c_;
+  vec3 radial = fast_normalize(vec3{d.x, fx{}, d.z});
+  if (radial == vec3{}) radial = {fx::from_int(1), fx{}, fx{}};  // on the axis: any direction
+  const fx ring = fast_length(d.x, fx{}, d.z) - R_;
+  const vec3 n = fast_normalize(vec3{radial.x * ring, d.y, radial.z * ring});
+  return n == vec3{} ? radial : n;  // on the core circle: point outwards
 }
 
 Box Torus::bounds() const {
   const fx o = R_ + r_;
   return {c_ - vec3{o, r_, o}, c_ + vec3{o, r_, o}};
+}
+
+fx RoundBox::value(const vec3& p) const {
+  const vec3 d = p - c_;
+  const vec3 q{fabs(d.x) - h_.x + r_, fabs(d.y) - h_.y + r_, fabs(d.z) - h_.z + r_};
+  const vec3 outside{fmax(q.x, fx{}), fmax(q.y, fx{}), fmax(q.z, fx{})};
+  const fx inside = fmin(fmax(q.x, fmax(q.y, q.z)), fx{});
+  return fast_length(outside.x, outside.y, outside.z) + inside - r_;
+}
+
+vec3 RoundBox::gradient(const vec3& p) const {
+  const vec3 d = p - c_;
+  const vec3 q{fabs(d.x) - h_.x + r_, fabs(d.y) - h_.y + r_, fabs(d.z) - h_.z + r_};
+  vec3 g;
+  if (q.x > fx{} || q.y > fx{} || q.z > fx{}) {
+    g = fast_normalize(vec3{fmax(q.x, fx{}), fmax(q.y, fx{}), fmax(q.z, fx{})});
+  } else if (q.x >= q.y && q.x >= q.z) {
+    g = {fx::from_int(1), fx{}, fx{}};
+  } else if (q.y >= q.z) {
+    g = {fx{}, fx::from_int(1), fx{}};
+  } else {
+    g = {fx{}, fx{}, fx::from_int(1)};
+  }
+  return {d.x.raw < 0 ? -g.x : g.x, d.y.raw < 0 ? -g.y : g.y, d.z.raw < 0 ? -g.z : g.z};
 }
 
 fx Csg::value(const vec3& p) const {
@@ -37,6 +225,16 @@ fx Csg::value(const vec3& p) const {
     case CsgOp::unite: return fmin(a, b);
     case CsgOp::intersect: return fmax(a, b);
     default: return fmax(a, -b);
+  }
+}
+
+vec3 Csg::gradient(const vec3& p) const {
+  const fx a = a_.value(p);
+  const fx b = b_.value(p);
+  switch (op_) {
+    case CsgOp::unite: return a <= b ? a_.gradient(p) : b_.gradient(p);
+    case CsgOp::intersect: return a >= b ? a_.gradient(p) : b_.gradient(p);
+    default: return a >= -b ? a_.gradient(p) : -b_.gradient(p);
   }
 }
 
@@ -52,5 +250,48 @@ Box Csg::bounds() const {
     default: return a;
   }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Builtin models. Namespace-scope objects: constructed before main, never destroyed early, and
+// the CSG nodes only keep references to objects defined above them in this file.
+
+namespace {
+
+constexpr fx r(int64_t n, int64_t d) { return fx::ratio(n, d); }
+
+const Sphere builtin_sphere({}, r(85, 100));
+const Torus builtin_torus({}, r(62, 100), r(26, 100));
+
+// A dice-like body (rounded box intersected with a sphere), a groove cut around its waist by a
+// torus, and a ball set on its top face: each CSG operation is visible from the default view.
+const RoundBox csg_box({}, {r(62, 100), r(62, 100), r(62, 100)}, r(6, 100));
+const Sphere csg_ball({}, r(84, 100));
+const Csg csg_body(CsgOp::intersect, csg_box, csg_ball);
+const Torus csg_groove({}, r(70, 100), r(14, 100));
+const Csg csg_cut(CsgOp::subtract, csg_body, csg_groove);
+const Sphere csg_cap({fx{}, r(62, 100), fx{}}, r(30, 100));
+const Csg builtin_csg(CsgOp::unite, csg_cut, csg_cap);
+
+const Seashell builtin_seashell;
+
+const char* const model_names[] = {"seashell", "sphere", "torus", "csg", nullptr};
+
+bool same(const char* a, const char* b) {
+  while (*a != '\0' && *a == *b) { ++a; ++b; }
+  return *a == *b;
+}
+
+}  // namespace
+
+const Field* builtin_model(const char* name) {
+  if (name == nullptr) return nullptr;
+  if (same(name, "seashell")) return &builtin_seashell;
+  if (same(name, "sphere")) return &builtin_sphere;
+  if (same(name, "torus")) return &builtin_torus;
+  if (same(name, "csg")) return &builtin_csg;
+  return nullptr;
+}
+
+const char* const* builtin_model_names() { return model_names; }
 
 }  // namespace furrow

@@ -49,6 +49,7 @@ enum class FvolError : uint8_t {
   header_checksum,   // header bytes do not match their CRC-32
   payload_checksum,  // sample bytes do not match their CRC-32
   too_large,         // more samples than fvol_max_samples
+  trailing_data,     // bytes after the payload (the file is not what its header describes)
 };
 const char* fvol_error_text(FvolError e);
 
@@ -56,6 +57,8 @@ inline constexpr uint32_t fvol_version = 1;
 inline constexpr size_t fvol_header_size = 64;
 inline constexpr uint32_t fvol_max_dim = 1024;
 inline constexpr uint64_t fvol_max_samples = uint64_t(1) << 28;
+// Sample format codes (header field `sample_format`).
+inline constexpr uint32_t fvol_format_q16_16 = 1;  // int32 little-endian, Q16.16
 
 uint32_t crc32(const uint8_t* data, size_t size, uint32_t crc = 0);
 
@@ -83,8 +86,10 @@ class VoxelGrid final : public Field {
   Box bounds() const override;
   fx gradient_step() const override { return cell_; }
 
-  // Recomputes the Lipschitz bound from the samples (largest difference between neighbours
-  // over the cell, times sqrt(3)). Called by load and by tools after filling the grid.
+  // Recomputes the Lipschitz bound from the samples: per cell, the largest neighbour difference
+  // along each axis over the cell bounds that component of the interpolant's gradient; outside
+  // the grid the distance term adds a unit component orthogonal to the face's own gradient.
+  // Called by parse and by tools after filling the grid.
   void update_lipschitz();
   void set_lipschitz(fx l) { lipschitz_ = l; }
 
@@ -95,10 +100,13 @@ class VoxelGrid final : public Field {
 
  private:
   size_t index(uint32_t i, uint32_t j, uint32_t k) const { return (size_t(k) * ny_ + j) * nx_ + i; }
+  struct Local;
+  bool locate_cell(const vec3& p, Local& l) const;
   uint32_t nx_ = 0, ny_ = 0, nz_ = 0;
   vec3 origin_{};
   fx cell_ = fx::from_int(1);
   fx lipschitz_ = fx::from_int(1);
+  uint64_t inv_cell_ = 0;  // ceil(2^47 / cell.raw): world offset to Q16 cell units by a multiply
   std::vector<fx> samples_;
 };
 
@@ -122,11 +130,25 @@ class Torus final : public Field {
  public:
   Torus(vec3 center, fx ring_radius, fx tube_radius) : c_(center), R_(ring_radius), r_(tube_radius) {}
   fx value(const vec3& p) const override;
+  vec3 gradient(const vec3& p) const override;
   fx lipschitz() const override { return fx::from_int(1); }
   Box bounds() const override;
  private:
   vec3 c_;
   fx R_, r_;
+};
+
+// Box with rounded edges: half extents `half` (including the rounding), corner radius `round`.
+class RoundBox final : public Field {
+ public:
+  RoundBox(vec3 center, vec3 half, fx round) : c_(center), h_(half), r_(round) {}
+  fx value(const vec3& p) const override;
+  vec3 gradient(const vec3& p) const override;
+  fx lipschitz() const override { return fx::from_int(1); }
+  Box bounds() const override { return {c_ - h_, c_ + h_}; }
+ private:
+  vec3 c_, h_;
+  fx r_;
 };
 
 enum class CsgOp : uint8_t { unite, intersect, subtract };
@@ -136,6 +158,8 @@ class Csg final : public Field {
  public:
   Csg(CsgOp op, const Field& a, const Field& b) : op_(op), a_(a), b_(b) {}
   fx value(const vec3& p) const override;
+  // Gradient of the operand that decides the value (negated for the subtracted one).
+  vec3 gradient(const vec3& p) const override;
   fx lipschitz() const override { return fmax(a_.lipschitz(), b_.lipschitz()); }
   Box bounds() const override;
   fx gradient_step() const override { return fmin(a_.gradient_step(), b_.gradient_step()); }
@@ -146,22 +170,41 @@ class Csg final : public Field {
 };
 
 // A spiral seashell like the paper's Figure 1(b): a tube wound on a logarithmic spiral around
-// the y axis, with radial ribs and a little deterministic value noise ("noisy objects").
-// noise_amplitude 0 gives the smooth shell.
+// a vertical axis (each turn 1.7 times wider than the last, descending from the apex so the
+// whorls form a conical spire), with ribs across the tube, a spindle-shaped columella along the
+// axis, an open aperture with a rounded lip, and a little deterministic value noise ("noisy
+// objects"). It fits in [-1, 1]^3. noise_amplitude 0 gives the smooth shell.
+//
+// The field is the distance, in the half-plane through the axis, to the tube's circular cross-
+// sections (two candidates, chosen in closed form); docs/performance/volume.md gives its cost.
 class Seashell final : public Field {
  public:
   explicit Seashell(fx noise_amplitude = fx::ratio(1, 100));
   fx value(const vec3& p) const override;
+  // Exact derivative of the evaluated pieces (no finite differences): one evaluation's cost.
+  vec3 gradient(const vec3& p) const override;
   fx lipschitz() const override { return lipschitz_; }
   Box bounds() const override;
   fx gradient_step() const override { return fx::ratio(1, 256); }
+  fx noise_amplitude() const { return noise_; }
+
+  // Bound on |grad| of the noise-free shell (measured sup 1.131 over [-1.3, 1.3]^3, plus 4%).
+  static constexpr fx smooth_lipschitz() { return fx::ratio(118, 100); }
+  // Frequency of the noise lattice in cells per world unit.
+  static constexpr int32_t noise_frequency = 5;
+
  private:
+  template <bool WithGradient>
+  fx evaluate(const vec3& p, vec3* gradient) const;
   fx noise_;
   fx lipschitz_;
 };
 
-// Deterministic 3D value noise in [-1, 1] with unit feature size (integer hash, trilinear).
+// Deterministic 3D value noise in [-1, 1] with unit feature size: hashed lattice values blended
+// with smoothstep weights, so it is C1 and its gradient is bounded by value_noise_lipschitz.
 fx value_noise(const vec3& p);
+vec3 value_noise_gradient(const vec3& p);
+inline constexpr fx value_noise_lipschitz = fx::from_int(3);
 
 // ---------------------------------------------------------------------------------------------
 // Builtin models by name ("sphere", "torus", "seashell", "csg"). The objects live in static

@@ -2,6 +2,7 @@
 // docs/RECORDING.md. The replay backend plays it; the recorder writes it.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -13,6 +14,10 @@
 namespace furrow::hal {
 
 inline constexpr int recording_version = 1;
+// Longer lines are rejected before they are looked at (a valid line is under 120 characters).
+inline constexpr size_t recording_max_line_length = 4096;
+// load_recording refuses bigger files: about 5 million samples, 7 hours at 200 Hz.
+inline constexpr int64_t recording_max_file_bytes = int64_t(256) << 20;
 
 struct Recording {
   PenDeviceInfo info;
@@ -25,24 +30,61 @@ bool parse_recording(std::string_view text, Recording& out, std::string& error);
 // Reads and parses a file; errors are "PATH:LINE: problem" or "PATH: problem".
 bool load_recording(const std::string& path, Recording& out, std::string& error);
 
-// Writes the header on construction and one line per sample; flushes each line so an
-// interrupted recording keeps every sample written so far.
+// Writes the header on open() and one line per sample; flushes each line so an interrupted
+// recording keeps every sample written so far (in the temporary file, see docs/RECORDING.md).
+// The file it writes always parses: a sample value outside the declared axis range is clamped
+// into it, and a timestamp earlier than the previous one (or negative) is raised to it.
 class RecordingWriter {
  public:
+  RecordingWriter() = default;
+  RecordingWriter(const RecordingWriter&) = delete;
+  RecordingWriter& operator=(const RecordingWriter&) = delete;
   // Writes to a temporary file beside `path`; close() renames it into place.
   bool open(const std::string& path, const PenDeviceInfo& info, std::string& error);
+  // False once a write has failed (disk full...); error() says why. Later samples are dropped.
   bool write(const PenSample& s);
+  // A comment line ("# text"); control characters become spaces.
+  bool write_comment(std::string_view text);
+  // Forces what was written so far onto the disk (fdatasync), so a power cut loses nothing
+  // before this point. It may take milliseconds on slow storage: call it at natural pauses, such
+  // as the end of a stroke, not for every sample.
+  bool sync();
+  // Syncs and renames the temporary file into place. After a failed write the samples written
+  // before the failure are still kept (renamed into place) but close() returns false.
   bool close(std::string& error);
+  // Like close(): what was written is kept.
   ~RecordingWriter();
+
+  bool is_open() const { return fd_ >= 0; }
+  const std::string& temp_path() const { return tmp_path_; }
+  const std::string& error() const { return error_; }
+  int64_t samples_written() const { return samples_; }
+
  private:
+  bool append_line(const std::string& line);
+
   std::string path_, tmp_path_;
-  void* file_ = nullptr;  // FILE*
+  int fd_ = -1;  // plain write(2) per line: a crash cannot leave half a line in a buffer
+  PenDeviceInfo info_;
+  std::string error_;
+  int64_t last_t_us_ = 0;
+  int64_t samples_ = 0;
+  int64_t good_bytes_ = 0;  // file length after the last complete line
+  bool failed_ = false;
 };
 
+// Complete lines, each ending in '\n': format_recording_header(info) followed by format_sample
+// for each sample is a recording that parse_recording reads back exactly. Control characters in
+// the device name become spaces, surrounding blanks are dropped and it is cut to 256 bytes;
+// buttons above button_stylus3 are not recorded.
 std::string format_recording_header(const PenDeviceInfo& info);
 std::string format_sample(const PenSample& s);
 
-// A replay source over a parsed recording.
-std::unique_ptr<PenSource> make_replay_source(Recording recording, ReplayPace pace);
+// A replay source over a parsed recording: realtime plays the samples at their recorded times
+// (the first sample is due at the first read(), the others at their offsets from it), fast makes
+// them all due at once. Each read() hands over at most `max_samples_per_read`. Samples keep their
+// recorded timestamps.
+std::unique_ptr<PenSource> make_replay_source(Recording recording, ReplayPace pace,
+                                              int max_samples_per_read = SourceOptions{}.max_samples_per_read);
 
 }  // namespace furrow::hal

@@ -1,0 +1,282 @@
+// Full-frame background rendering (ray march + shade): the accelerated renderer on two threads
+// and on one, against the naive per-pixel reference march on one thread, in the same run.
+//
+//   build/bin/bench_render [--size WxH]... [--model NAME]... [--repeat N] [--naive-repeat N]
+//                          [--png DIR] [--pitch DEG] [--yaw DEG] [--ortho]
+//
+// Without --size it runs 1280x800 and 1920x1080; without --model, every model. --png writes
+// each accelerated frame's background as DIR/render_MODEL_WxH.png.
+#include <png.h>
+
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "device/render/render.hpp"
+
+using namespace furrow;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+struct Model {
+  std::string name;
+  const Field* field;
+};
+
+std::vector<Model> all_models() {
+  std::vector<Model> out;
+  for (const char* const* n = builtin_model_names(); *n; ++n) out.push_back({*n, builtin_model(*n)});
+  return out;
+}
+
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// CPU time of the calling thread: on a machine shared with other work it still shows what the
+// render itself costs.
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n == 0 ? 0 : (n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2);
+}
+
+// Interleaved bands of render_band_rows so both threads see a similar share of the object.
+void render_threads(const Field& f, const Camera& cam, SurfaceBuffers& out, int threads, RenderStats* stats) {
+  std::vector<RenderStats> per(static_cast<size_t>(threads));
+  auto work = [&](int k) {
+    for (int y = k * render_band_rows; y < cam.height(); y += threads * render_band_rows)
+      render_rows(f, cam, out, y, y + render_band_rows, &per[size_t(k)]);
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < threads; ++k) pool.emplace_back(work, k);
+  work(0);
+  for (auto& t : pool) t.join();
+  if (stats)
+    for (const RenderStats& s : per) {
+      stats->field_evaluations += s.field_evaluations;
+      stats->rays += s.rays;
+      stats->hits += s.hits;
+      stats->gradients += s.gradients;
+    }
+}
+
+// libpng reports errors by longjmp: nothing this function changes after setjmp is read after it.
+bool encode_png(png_structp png, png_infop info, FILE* f, const SurfaceBuffers& b, std::vector<uint8_t>& row) {
+  if (setjmp(png_jmpbuf(png))) return false;
+  png_init_io(png, f);
+  png_set_IHDR(png, info, uint32_t(b.width), uint32_t(b.height), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  for (int y = 0; y < b.height; ++y) {
+    for (int x = 0; x < b.width; ++x) {
+      const uint32_t c = b.background[size_t(y) * b.width + x];
+      row[3 * x] = uint8_t(c >> 16);
+      row[3 * x + 1] = uint8_t(c >> 8);
+      row[3 * x + 2] = uint8_t(c);
+    }
+    png_write_row(png, row.data());
+  }
+  png_write_end(png, nullptr);
+  return true;
+}
+
+// Written to a temporary name and renamed, so a failed run leaves no half-written picture.
+bool write_png(const std::string& path, const SurfaceBuffers& b) {
+  const std::string tmp = path + ".tmp";
+  FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) return false;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  std::vector<uint8_t> row(size_t(b.width) * 3);
+  bool ok = png && info && encode_png(png, info, f, b, row);
+  png_destroy_write_struct(png ? &png : nullptr, info ? &info : nullptr);
+  if (std::fclose(f) != 0) ok = false;
+  if (ok && std::rename(tmp.c_str(), path.c_str()) != 0) ok = false;
+  if (!ok) std::remove(tmp.c_str());
+  return ok;
+}
+
+struct Compare {
+  long mask_differs = 0;
+  int32_t max_depth_diff = 0;
+};
+Compare compare(const SurfaceBuffers& a, const SurfaceBuffers& b) {
+  Compare c;
+  for (size_t i = 0; i < a.depth.size(); ++i) {
+    const bool ha = a.depth[i] != depth_none, hb = b.depth[i] != depth_none;
+    if (ha != hb) ++c.mask_differs;
+    else if (ha) c.max_depth_diff = std::max(c.max_depth_diff, std::abs(a.depth[i] - b.depth[i]));
+  }
+  return c;
+}
+
+// Cost of one Field::value and one Field::gradient at points spread over the box (median of
+// five runs of 100k), to relate frame times to the field's own speed.
+void field_cost(const Field& f, double& value_ns, double& gradient_ns) {
+  const Box b = f.bounds();
+  const int n = 100000;
+  std::vector<vec3> pts(static_cast<size_t>(n));
+  uint32_t h = 12345;
+  auto next = [&h](fx lo, fx hi) {
+    h = h * 1664525u + 1013904223u;
+    return lo + fx::from_raw(int32_t((int64_t(hi.raw - lo.raw) * (h >> 8)) >> 24));
+  };
+  for (vec3& p : pts) p = {next(b.lo.x, b.hi.x), next(b.lo.y, b.hi.y), next(b.lo.z, b.hi.z)};
+  std::vector<double> tv, tg;
+  int64_t sink = 0;
+  for (int r = 0; r < 5; ++r) {
+    auto a = Clock::now();
+    for (const vec3& p : pts) sink += f.value(p).raw;
+    tv.push_back(ms_since(a) * 1e6 / n);
+    a = Clock::now();
+    for (const vec3& p : pts) sink += f.gradient(p).x.raw;
+    tg.push_back(ms_since(a) * 1e6 / n);
+  }
+  value_ns = median(tv);
+  gradient_ns = median(tg);
+  if (sink == 42) std::printf(" ");
+}
+
+bool identical(const SurfaceBuffers& a, const SurfaceBuffers& b) {
+  return a.depth == b.depth && a.normal == b.normal && a.shade == b.shade && a.background == b.background;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::pair<int, int>> sizes;
+  std::vector<std::string> names;
+  int repeat = 7, naive_repeat = 3;
+  std::string png_dir;
+  fx yaw = fx::from_int(30), pitch = fx::from_int(25);
+  Projection projection = Projection::perspective;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> const char* {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "bench_render: %s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--size") {
+      int w = 0, h = 0;
+      const char* v = next();
+      if (std::sscanf(v, "%dx%d", &w, &h) != 2 || w < 1 || h < 1 || w > 8192 || h > 8192) {
+        std::fprintf(stderr, "bench_render: --size %s: expected WxH, e.g. 1920x1080\n", v);
+        return 2;
+      }
+      sizes.push_back({w, h});
+    } else if (a == "--model") {
+      names.push_back(next());
+    } else if (a == "--repeat") {
+      repeat = std::max(1, std::atoi(next()));
+    } else if (a == "--naive-repeat") {
+      naive_repeat = std::max(0, std::atoi(next()));
+    } else if (a == "--png") {
+      png_dir = next();
+    } else if (a == "--yaw") {
+      yaw = fx::from_int(std::atoi(next()));
+    } else if (a == "--pitch") {
+      pitch = fx::from_int(std::atoi(next()));
+    } else if (a == "--ortho") {
+      projection = Projection::orthographic;
+    } else {
+      std::fprintf(stderr, "bench_render: unknown argument %s\n", a.c_str());
+      return 2;
+    }
+  }
+  if (sizes.empty()) sizes = {{1280, 800}, {1920, 1080}};
+  std::printf("%u hardware threads; each model framed at yaw %d pitch %d, %s\n", std::thread::hardware_concurrency(),
+              yaw.to_int_round(), pitch.to_int_round(), projection == Projection::perspective ? "perspective" : "orthographic");
+  std::vector<Model> models;
+  for (const Model& m : all_models())
+    if (names.empty() || std::find(names.begin(), names.end(), m.name) != names.end()) models.push_back(m);
+  for (const std::string& n : names) {
+    if (std::none_of(models.begin(), models.end(), [&](const Model& m) { return m.name == n; })) {
+      std::fprintf(stderr, "bench_render: unknown model %s\n", n.c_str());
+      return 2;
+    }
+  }
+  for (const Model& m : models) {
+    double v = 0, g = 0;
+    field_cost(*m.field, v, g);
+    std::printf("%-9s Field::value %6.1f ns, Field::gradient %6.1f ns\n", m.name.c_str(), v, g);
+  }
+
+  std::printf("%-9s %-10s %10s %10s %9s %10s %8s %8s %9s %9s %7s %9s\n", "model", "size", "accel2 ms", "accel1 ms",
+              "cpu1 ms", "naive1 ms", "n1/a1", "n1/a2", "evals/px", "naive e/px", "hit%", "mask diff");
+  for (const auto& [w, h] : sizes) {
+    for (const Model& m : models) {
+      const Camera cam = Camera::framing(*m.field, yaw, pitch, w, h, projection);
+      SurfaceBuffers two, one, naive;
+      two.resize(w, h);
+      one.resize(w, h);
+      naive.resize(w, h);
+      std::vector<double> t2, t1, tn, c1;
+      RenderStats s_accel, s_naive;
+      for (int r = 0; r < repeat; ++r) {
+        const auto a = Clock::now();
+        render_threads(*m.field, cam, two, 2, nullptr);
+        t2.push_back(ms_since(a));
+      }
+      for (int r = 0; r < repeat; ++r) {
+        const auto a = Clock::now();
+        const double c = thread_cpu_ms();
+        RenderStats s;
+        render_rows(*m.field, cam, one, 0, h, &s);
+        t1.push_back(ms_since(a));
+        c1.push_back(thread_cpu_ms() - c);
+        s_accel = s;
+      }
+      for (int r = 0; r < naive_repeat; ++r) {
+        const auto a = Clock::now();
+        RenderStats s;
+        render_rows_reference(*m.field, cam, naive, 0, h, &s);
+        tn.push_back(ms_since(a));
+        s_naive = s;
+      }
+      if (!identical(one, two)) {
+        std::fprintf(stderr, "bench_render: %s %dx%d: two-thread frame differs from one-thread frame\n",
+                     m.name.c_str(), w, h);
+        return 1;
+      }
+      const double px = double(w) * h;
+      const double a2 = median(t2), a1 = median(t1), n1 = median(tn);
+      char size[32];
+      std::snprintf(size, sizeof size, "%dx%d", w, h);
+      if (naive_repeat > 0) {
+        const Compare c = compare(one, naive);
+        std::printf("%-9s %-10s %10.1f %10.1f %9.1f %10.1f %8.2f %8.2f %9.2f %9.2f %7.1f %5ld (%d raw)\n",
+                    m.name.c_str(), size, a2, a1, median(c1), n1, n1 / a1, n1 / a2, double(s_accel.field_evaluations) / px,
+                    double(s_naive.field_evaluations) / px, 100.0 * double(s_accel.hits) / px, c.mask_differs,
+                    c.max_depth_diff);
+      } else {
+        std::printf("%-9s %-10s %10.1f %10.1f %9.1f %10s %8s %8s %9.2f %9s %7.1f\n", m.name.c_str(), size, a2, a1,
+                    median(c1), "-", "-", "-", double(s_accel.field_evaluations) / px, "-", 100.0 * double(s_accel.hits) / px);
+      }
+      std::fflush(stdout);
+      if (!png_dir.empty()) {
+        const std::string path = png_dir + "/render_" + m.name + "_" + size + ".png";
+        if (!write_png(path, one)) {
+          std::fprintf(stderr, "bench_render: %s: cannot write the PNG\n", path.c_str());
+          return 1;
+        }
+      }
+    }
+  }
+  return 0;
+}

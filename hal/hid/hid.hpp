@@ -1,0 +1,190 @@
+// HID report descriptors and reports: a generic descriptor parser, the pen field map built on it,
+// and a bit-exact report decoder. Pure code: no OS, no I/O, so tests and fuzzers drive it with
+// recorded descriptors and reports.
+//
+// The parser follows the HID 1.11 item grammar the way the Linux HID core reads it (signedness of
+// logical maxima, 4-bit unit exponents, the last usage page applied to trailing usages), and
+// rejects what the kernel rejects: truncated items, long items, Pop without Push, unbalanced
+// collections, report ID 0, oversized report sizes and counts.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "hal/hal.hpp"
+
+namespace furrow::hal::hid {
+
+// Usages are 32-bit: page << 16 | id.
+constexpr uint32_t usage(uint16_t page, uint16_t id) { return uint32_t(page) << 16 | id; }
+
+inline constexpr uint16_t page_generic_desktop = 0x01;
+inline constexpr uint16_t page_button = 0x09;
+inline constexpr uint16_t page_digitizer = 0x0d;
+
+inline constexpr uint32_t usage_x = usage(page_generic_desktop, 0x30);
+inline constexpr uint32_t usage_y = usage(page_generic_desktop, 0x31);
+inline constexpr uint32_t usage_digitizer = usage(page_digitizer, 0x01);
+inline constexpr uint32_t usage_pen = usage(page_digitizer, 0x02);
+inline constexpr uint32_t usage_light_pen = usage(page_digitizer, 0x03);
+inline constexpr uint32_t usage_stylus = usage(page_digitizer, 0x20);
+inline constexpr uint32_t usage_tip_pressure = usage(page_digitizer, 0x30);
+inline constexpr uint32_t usage_in_range = usage(page_digitizer, 0x32);
+inline constexpr uint32_t usage_invert = usage(page_digitizer, 0x3c);
+inline constexpr uint32_t usage_x_tilt = usage(page_digitizer, 0x3d);
+inline constexpr uint32_t usage_y_tilt = usage(page_digitizer, 0x3e);
+inline constexpr uint32_t usage_tip_switch = usage(page_digitizer, 0x42);
+inline constexpr uint32_t usage_barrel_switch = usage(page_digitizer, 0x44);
+inline constexpr uint32_t usage_eraser = usage(page_digitizer, 0x45);
+inline constexpr uint32_t usage_secondary_barrel_switch = usage(page_digitizer, 0x5a);
+
+// Limits (the kernel's, where it has one).
+inline constexpr uint32_t max_report_size_bits = 256;   // one field element
+inline constexpr uint32_t max_report_count = 12288;     // elements in one main item
+inline constexpr uint32_t max_report_bytes = 16384;     // one report, ID byte included
+inline constexpr uint32_t max_push_depth = 4;
+inline constexpr uint32_t max_collection_depth = 32;
+inline constexpr uint32_t max_local_usages = 12288;
+inline constexpr uint32_t max_descriptor_bytes = 65536;
+// A pen field wider than this cannot be decoded into a sample's int32.
+inline constexpr uint32_t max_pen_field_bits = 32;
+
+enum class MainKind : uint8_t { input, output, feature };
+
+// Bits of Field::flags (the main item's data).
+inline constexpr uint32_t flag_constant = 1u << 0;
+inline constexpr uint32_t flag_variable = 1u << 1;
+inline constexpr uint32_t flag_relative = 1u << 2;
+inline constexpr uint32_t flag_null_state = 1u << 6;
+
+struct Collection {
+  uint32_t usage = 0;  // 0 when the collection item had no usage before it
+  uint8_t type = 0;    // 0 physical, 1 application, 2 logical, ...
+  int parent = -1;
+};
+
+// One main item (Input, Output or Feature) with the global state it was declared under.
+struct Field {
+  MainKind kind = MainKind::input;
+  uint8_t report_id = 0;
+  uint32_t bit_offset = 0;  // of the first element, from the start of the report after its ID byte
+  uint32_t bit_size = 0;    // of one element
+  uint32_t count = 0;       // elements
+  uint32_t flags = 0;
+  // Variable fields: the usage of each element (the last usage repeats, as the HID spec says).
+  // Array fields: the usages the array can report.
+  std::vector<uint32_t> usages;
+  uint32_t usage_min = 0, usage_max = 0;  // array fields declared with a usage range
+  int64_t logical_min = 0, logical_max = 0;
+  int64_t physical_min = 0, physical_max = 0;
+  uint32_t unit = 0;
+  int32_t unit_exponent = 0;
+  int collection = -1;  // innermost enclosing collection, index into ReportDescriptor::collections
+  size_t descriptor_offset = 0;  // byte offset of the main item, for messages
+
+  bool is_constant() const { return flags & flag_constant; }
+  bool is_variable() const { return flags & flag_variable; }
+  bool is_relative() const { return flags & flag_relative; }
+  bool is_signed() const { return logical_min < 0; }
+};
+
+struct ReportInfo {
+  MainKind kind = MainKind::input;
+  uint8_t id = 0;
+  uint32_t bits = 0;  // data bits, ID byte excluded
+};
+
+struct ReportDescriptor {
+  std::vector<Field> fields;
+  std::vector<Collection> collections;
+  std::vector<ReportInfo> reports;
+  bool uses_report_ids = false;
+  // Bytes of a report on the wire, the ID byte included when the descriptor uses report IDs;
+  // 0 when there is no such report.
+  uint32_t report_bytes(MainKind kind, uint8_t id) const;
+};
+
+// On error returns false and sets `error` to "offset N: problem".
+bool parse_descriptor(std::span<const uint8_t> bytes, ReportDescriptor& out, std::string& error);
+
+// `bit_size` bits starting at `bit_offset` in little-endian bit order (HID's), zero-extended.
+// Bits past the end of `data` read as 0. bit_size <= 32.
+uint32_t extract_bits(std::span<const uint8_t> data, uint32_t bit_offset, uint32_t bit_size);
+// The same, sign-extended from bit_size bits.
+int32_t extract_signed_bits(std::span<const uint8_t> data, uint32_t bit_offset, uint32_t bit_size);
+
+// Where one pen value sits in a report.
+struct PenField {
+  bool present = false;
+  uint32_t bit_offset = 0;  // from the start of the report data (after the ID byte)
+  uint32_t bit_size = 0;
+  bool is_signed = false;
+  int64_t logical_min = 0, logical_max = 0;
+  int64_t physical_min = 0, physical_max = 0;
+  uint32_t unit = 0;
+  int32_t unit_exponent = 0;
+};
+
+// The pen values of one input report.
+struct PenReportLayout {
+  uint8_t report_id = 0;
+  bool has_report_id = false;
+  uint32_t report_bytes = 0;  // on the wire, the ID byte included
+  int collection = -1;        // the pen (or stylus) collection the fields were found in
+  PenField x, y, pressure, tilt_x, tilt_y;
+  PenField tip_switch, in_range, barrel, secondary_barrel, eraser, invert;
+};
+
+// Finds every input report that carries a pen: absolute X and Y inside a Digitizer-page
+// Digitizer, Pen, Light Pen or Stylus collection (not Finger, Puck or Touch Screen), with a tip
+// switch, in-range bit or tip pressure beside them. Sets `error` and returns false when a pen
+// field cannot be decoded (wider than 32 bits, or zero bits). An empty result with true means
+// the descriptor has no pen.
+bool find_pen_reports(const ReportDescriptor& d, std::vector<PenReportLayout>& out, std::string& error);
+
+// One decoded pen report, in logical units.
+struct PenReport {
+  int32_t x = 0, y = 0, pressure = 0, tilt_x = 0, tilt_y = 0;
+  bool tip_switch = false, in_range = false, barrel = false, secondary_barrel = false;
+  bool eraser = false, invert = false;
+};
+
+// The layout whose report ID matches the report's first byte (or the only layout when the
+// descriptor uses no IDs); nullptr when the report is not a pen report.
+const PenReportLayout* match_pen_report(std::span<const PenReportLayout> layouts,
+                                        std::span<const uint8_t> report);
+
+// Decodes `report` (as read from the device: the ID byte first when the layout has one). A report
+// shorter than the layout reads as zero-padded, as the kernel does.
+PenReport decode_pen_report(const PenReportLayout& layout, std::span<const uint8_t> report);
+
+// Axis ranges and resolutions (units per mm for X/Y, per degree for tilt) from the layout.
+PenDeviceInfo pen_device_info(const PenReportLayout& layout, const std::string& name);
+
+// One pen report as a sample: In Range gives proximity (a pen whose report has no In Range bit is
+// in proximity while reports come), Invert or Eraser selects the eraser, and the eraser end's
+// contact (Eraser while inverted) counts as tip down.
+PenSample pen_sample(const PenReportLayout& layout, const PenReport& r, int64_t t_us);
+
+// A HID pen as the device backends see it: the descriptor's pen reports, raw reports in,
+// samples out, and the pen-up that ends a stroke when the device goes away.
+class PenDecoder {
+ public:
+  // False with `error` when the descriptor is malformed or has no pen.
+  bool init(std::span<const uint8_t> descriptor, const std::string& name, std::string& error);
+  // True when `report` is a pen report; `out` is its sample.
+  bool decode(std::span<const uint8_t> report, int64_t t_us, PenSample& out);
+  bool lost(int64_t t_us, PenSample& out);
+  const PenDeviceInfo& info() const { return info_; }
+  // False when the pen report has no In Range bit: proximity must end on silence.
+  bool reports_proximity() const { return !layouts_.empty() && layouts_.front().in_range.present; }
+
+ private:
+  std::vector<PenReportLayout> layouts_;
+  PenDeviceInfo info_;
+  PenSample last_;
+};
+
+}  // namespace furrow::hal::hid

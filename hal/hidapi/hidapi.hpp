@@ -1,0 +1,32 @@
+// The hidapi backend (hidapi-hidraw): pen tablets through /dev/hidraw*, found by USB VID:PID or
+// by the Digitizer usage page. hidapi 0.13 has no call for the report descriptor, so it is read
+// from sysfs (/sys/class/hidraw/hidrawN/device/report_descriptor) and decoded by hal/hid.
+// Reads never block; an unplugged tablet ends the stroke with a pen-up and is looked for again
+// once a second.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hal/hal.hpp"
+
+namespace furrow::hal::hidapi {
+
+struct Candidate {
+  std::string path;  // /dev/hidrawN
+  uint16_t vendor = 0, product = 0;
+  std::string name;
+};
+
+// Whether the backend was built (hidapi-hidraw found at configure time).
+bool available();
+// HID interfaces with a pen: the given VID:PID (0:0 for any) whose report descriptor has pen fields.
+std::vector<Candidate> find_tablets(uint16_t vendor, uint16_t product, std::string& error);
+std::unique_ptr<PenSource> open_source(uint16_t vendor, uint16_t product, std::string& error);
+
+// Where sysfs keeps the report descriptor of a hidraw node ("/dev/hidraw3" -> ".../hidraw3/...").
+std::string sysfs_descriptor_path(const std::string& hidraw_path);
+
+}  // namespace furrow::hal::hidapi

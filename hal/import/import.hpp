@@ -1,0 +1,74 @@
+// Recordings in the Linux input community's formats, read as pen recordings:
+//   evemu-record (EVEMU 1.1 to 1.3: the "# EVEMU" comment header or the N:/I:/P:/B:/A: lines
+//     describe the device, E: lines are input events; the description may be a separate file),
+//   hid-recorder (hid-tools: R: report descriptor, N:, P:, I:, E: reports, decoded through the
+//     HID parser), and
+//   `libinput record` YAML, version 1 (the evdev description and the evdev event frames).
+// The format is told from the content, whatever the file is called. Every importer produces one
+// sample per input frame that carries pen state, with timestamps from the first event on.
+// Pure code apart from import_file(), which reads the file (and a .desc beside it).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hal/evdev/evdev.hpp"
+#include "hal/hal.hpp"
+#include "hal/replay/replay.hpp"
+#include "hal/tablets/tablets.hpp"
+
+namespace furrow::hal::import {
+
+enum class Format : uint8_t { unknown, evemu, evemu_description, hid_recorder, libinput_record };
+
+// The format of a file's content; unknown for anything else (the project's own .fpen included).
+Format detect_format(std::string_view text);
+const char* format_name(Format f);
+
+// Refuses larger inputs before parsing them (a day of 200 Hz events is well under this).
+inline constexpr size_t max_import_bytes = size_t(512) << 20;
+// Longer lines are refused (the longest real line, a hid-recorder R: line, is under 50 KB).
+inline constexpr size_t max_import_line = 1 << 20;
+
+struct Imported {
+  Recording recording;
+  Format format = Format::unknown;
+  int64_t frames = 0;          // input frames (evdev SYN_REPORT frames, HID reports) read
+  int64_t dropped_frames = 0;  // evdev frames cut by SYN_DROPPED
+  // What the importer had to assume ("device description read from X.desc"); for '#' comments.
+  std::vector<std::string> notes;
+};
+
+// Errors are "LINE: problem" (the caller prefixes the file name).
+
+struct ImportOptions {
+  // An evemu device description for an event file that has none; when empty, a single .desc
+  // file beside the input whose name shares the input's stem (before the first '.') is used.
+  std::string description_path;
+  // Known tablets: their quirks apply to the recorded device (matched by USB VID:PID).
+  const tablets::Database* tablets = nullptr;
+};
+
+// `description` may be empty when `text` carries the description itself.
+bool import_evemu(std::string_view text, std::string_view description, Imported& out, std::string& error,
+                  const ImportOptions& options = {});
+bool parse_evemu_description(std::string_view text, evdev::DeviceDescription& out, std::string& error);
+// A descriptor with no pen field is an error; a pen descriptor without reports is zero samples.
+bool import_hid_recorder(std::string_view text, Imported& out, std::string& error);
+bool import_libinput_record(std::string_view text, Imported& out, std::string& error,
+                            const ImportOptions& options = {});
+// By detected format.
+bool import_text(std::string_view text, std::string_view description, Imported& out, std::string& error,
+                 const ImportOptions& options = {});
+
+// Reads and imports a file; errors are "PATH:LINE: problem" or "PATH: problem".
+bool import_file(const std::string& path, const ImportOptions& options, Imported& out, std::string& error);
+
+// Writes an evemu-record file (EVEMU 1.3) that plays the samples back as a pen tablet: the
+// device description and one frame per sample.
+std::string format_evemu(const Recording& r);
+
+}  // namespace furrow::hal::import

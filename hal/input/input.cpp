@@ -1,0 +1,210 @@
+#include "hal/input/input.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+
+#include "hal/evdev/evdev.hpp"
+#include "hal/hidapi/hidapi.hpp"
+#include "hal/import/import.hpp"
+#include "hal/libusb/libusb.hpp"
+
+namespace furrow::hal::input {
+namespace {
+
+bool parse_hex16(const std::string& s, uint16_t& v) {
+  if (s.empty() || s.size() > 4) return false;
+  unsigned long n = 0;
+  for (char c : s) {
+    const int d = (c >= '0' && c <= '9') ? c - '0' : (c >= 'a' && c <= 'f') ? c - 'a' + 10 : (c >= 'A' && c <= 'F') ? c - 'A' + 10 : -1;
+    if (d < 0) return false;
+    n = n * 16 + unsigned(d);
+  }
+  v = uint16_t(n);
+  return true;
+}
+
+bool parse_usb_id(const std::string& arg, uint16_t& vendor, uint16_t& product) {
+  const size_t colon = arg.find(':');
+  return colon != std::string::npos && parse_hex16(arg.substr(0, colon), vendor) && parse_hex16(arg.substr(colon + 1), product);
+}
+
+std::string usb_id(uint16_t v, uint16_t p) {
+  char b[16];
+  std::snprintf(b, sizeof b, "%04x:%04x", v, p);
+  return b;
+}
+
+process::ProcessOptions with_quirks(process::ProcessOptions o, uint16_t vendor, uint16_t product, bool reports_proximity) {
+  if (const tablets::Tablet* t = known_tablets().find(vendor, product)) {
+    if (t->quirks.stuck_tip_timeout_us) o.stuck_tip_timeout_us = t->quirks.stuck_tip_timeout_us;
+    if (t->quirks.proximity_timeout_us) o.proximity_timeout_us = t->quirks.proximity_timeout_us;
+  }
+  // A tablet that never says the pen left: end proximity on silence.
+  if (!reports_proximity && o.proximity_timeout_us == 0) o.proximity_timeout_us = 500000;
+  return o;
+}
+
+std::unique_ptr<PenSource> open_evdev(const std::string& path, const DeviceOptions& o, std::string& error) {
+  evdev::EvdevOptions eo;
+  eo.grab = o.grab;
+  auto s = evdev::open_evdev_source(path, eo, error);
+  if (!s) return nullptr;
+  // Which device was opened decides the quirks: look it up again by its description.
+  uint16_t vendor = 0, product = 0;
+  bool prox = true;
+  std::string e;
+  for (const auto& c : evdev::find_evdev_tablets(eo, e)) {
+    if (c.description.name != s->info().name) continue;
+    vendor = c.description.vendor;
+    product = c.description.product;
+    prox = evdev::TabletState(c.description).reports_proximity();
+    break;
+  }
+  return process::make_processed_source(std::move(s), with_quirks(o.processing, vendor, product, prox));
+}
+
+std::unique_ptr<PenSource> open_hidapi(uint16_t v, uint16_t p, const DeviceOptions& o, std::string& error) {
+  auto s = hidapi::open_source(v, p, error);
+  if (!s) return nullptr;
+  return process::make_processed_source(std::move(s), with_quirks(o.processing, v, p, true));
+}
+
+std::unique_ptr<PenSource> open_libusb(uint16_t v, uint16_t p, const DeviceOptions& o, std::string& error) {
+  libusb::Options lo;
+  lo.detach_kernel_driver = o.detach_kernel_driver;
+  lo.tablets = &known_tablets();
+  auto s = libusb::open_source(v, p, lo, error);
+  if (!s) return nullptr;
+  return process::make_processed_source(std::move(s), with_quirks(o.processing, v, p, true));
+}
+
+// Tries evdev, then hidapi, then libusb (known tablets only).
+std::unique_ptr<PenSource> try_all(const DeviceOptions& o, std::string& error) {
+  std::string e1, e2, e3;
+  if (auto s = open_evdev("", o, e1)) return s;
+  if (auto s = open_hidapi(0, 0, o, e2)) return s;
+  if (auto s = open_libusb(0, 0, o, e3)) return s;
+  error = "no pen tablet found (" + e1 + "; " + e2 + "; " + e3 + ")";
+  return nullptr;
+}
+
+// "auto" with no tablet plugged in yet: a kiosk that boots before the tablet is connected
+// waits for it instead of failing.
+class AutoSource final : public PenSource {
+ public:
+  AutoSource(const DeviceOptions& o, std::string first_error) : options_(o), error_(std::move(first_error)) {}
+  const PenDeviceInfo& info() const override { return inner_ ? inner_->info() : info_; }
+  const std::string& error() const override { return inner_ ? inner_->error() : error_; }
+  int poll_fd() const override { return inner_ ? inner_->poll_fd() : -1; }
+  SourceState read(std::vector<PenSample>& out, int64_t now_us) override {
+    if (inner_) return inner_->read(out, now_us);
+    if (now_us < next_try_us_) return SourceState::disconnected;
+    next_try_us_ = now_us + 1000000;
+    std::string e;
+    inner_ = try_all(options_, e);
+    if (!inner_) {
+      error_ = e;
+      return SourceState::disconnected;
+    }
+    return inner_->read(out, now_us);
+  }
+
+ private:
+  DeviceOptions options_;
+  std::unique_ptr<PenSource> inner_;
+  PenDeviceInfo info_;
+  std::string error_;
+  int64_t next_try_us_ = 0;
+};
+
+}  // namespace
+
+const tablets::Database& known_tablets() {
+  static tablets::Database db;
+  static std::once_flag once;
+  std::call_once(once, [] {
+    std::string e;
+    if (!db.load_directory(tablets::default_directory(), e)) std::cerr << "furrow: tablets: " << e << std::endl;
+  });
+  return db;
+}
+
+bool is_device_spec(const std::string& spec) {
+  const std::string name = spec.substr(0, spec.find(':'));
+  return name == "evdev" || name == "hidapi" || name == "libusb" || name == "auto";
+}
+
+std::unique_ptr<PenSource> open_device(const std::string& spec, const DeviceOptions& o, std::string& error) {
+  const size_t colon = spec.find(':');
+  const std::string name = spec.substr(0, colon);
+  const bool has_arg = colon != std::string::npos;
+  const std::string arg = has_arg ? spec.substr(colon + 1) : std::string();
+  if (name == "evdev") {
+    if (has_arg && arg.empty()) return error = spec + ": expected evdev or evdev:PATH (e.g. evdev:/dev/input/event5)", nullptr;
+    return open_evdev(arg, o, error);
+  }
+  if (name == "hidapi" || name == "libusb") {
+    uint16_t v = 0, p = 0;
+    if (has_arg && !parse_usb_id(arg, v, p))
+      return error = spec + ": expected " + name + " or " + name + ":VID:PID with hexadecimal USB ids (e.g. " + name + ":056a:0374)",
+             nullptr;
+    return name == "hidapi" ? open_hidapi(v, p, o, error) : open_libusb(v, p, o, error);
+  }
+  if (name == "auto") {
+    if (has_arg) return error = spec + ": 'auto' takes no argument", nullptr;
+    std::string e;
+    if (auto s = try_all(o, e)) return s;
+    return std::make_unique<AutoSource>(o, e);
+  }
+  error = spec + ": not a device source";
+  return nullptr;
+}
+
+std::vector<Device> list_devices(std::vector<std::string>& problems) {
+  std::vector<Device> out;
+  std::string e;
+  if (!evdev::evdev_available()) problems.push_back("evdev: not built (libevdev missing)");
+  for (const auto& c : evdev::find_evdev_tablets(evdev::EvdevOptions{}, e)) {
+    const PenDeviceInfo i = evdev::pen_device_info(c.description);
+    out.push_back({"evdev", "evdev:" + c.path, c.description.name,
+                   c.path + " " + usb_id(c.description.vendor, c.description.product) + " x 0.." + std::to_string(i.x.max) +
+                       " y 0.." + std::to_string(i.y.max) + " pressure 0.." + std::to_string(i.pressure.max)});
+  }
+  if (!e.empty()) problems.push_back("evdev: " + e);
+  e.clear();
+  for (const auto& c : hidapi::find_tablets(0, 0, e))
+    out.push_back({"hidapi", "hidapi:" + usb_id(c.vendor, c.product), c.name, c.path + " " + usb_id(c.vendor, c.product)});
+  if (!e.empty()) problems.push_back("hidapi: " + e);
+  e.clear();
+  libusb::Options lo;
+  lo.tablets = &known_tablets();
+  for (const auto& c : libusb::find_tablets(0, 0, lo, e))
+    out.push_back({"libusb", "libusb:" + usb_id(c.vendor, c.product), c.name,
+                   "bus " + std::to_string(c.bus) + " device " + std::to_string(c.address) + " " + usb_id(c.vendor, c.product)});
+  if (!e.empty()) problems.push_back("libusb: " + e);
+  return out;
+}
+
+bool is_foreign_recording(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return false;
+  std::string head(64 * 1024, '\0');
+  f.read(head.data(), long(head.size()));
+  head.resize(size_t(f.gcount()));
+  // A line cut at the end of the sample would only hide the last line from the sniffer.
+  return import::detect_format(head) != import::Format::unknown;
+}
+
+bool load_foreign_recording(const std::string& path, Recording& out, std::string& error, std::vector<std::string>* notes) {
+  import::ImportOptions o;
+  o.tablets = &known_tablets();
+  import::Imported im;
+  if (!import::import_file(path, o, im, error)) return false;
+  out = std::move(im.recording);
+  if (notes) notes->insert(notes->end(), im.notes.begin(), im.notes.end());
+  return true;
+}
+
+}  // namespace furrow::hal::input

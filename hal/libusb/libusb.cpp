@@ -1,0 +1,301 @@
+// Thin: device lookup, interface claim, descriptor fetch, mode switch, async interrupt reads.
+#include "hal/libusb/libusb.hpp"
+
+#include <sys/time.h>
+#include <time.h>
+
+#include <deque>
+#include <map>
+
+#include <libusb.h>
+
+#include "hal/hid/hid.hpp"
+
+namespace furrow::hal::libusb {
+namespace {
+
+int64_t monotonic_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
+
+// Control transfers go to a device that is there; they finish in milliseconds, and this bounds
+// the rare slow one (they run only while connecting).
+constexpr unsigned control_timeout_ms = 250;
+
+libusb_context* context(std::string& error) {
+  static libusb_context* ctx = [] {
+    libusb_context* c = nullptr;
+    return libusb_init(&c) == 0 ? c : nullptr;
+  }();
+  if (!ctx) error = "libusb: libusb_init failed";
+  return ctx;
+}
+
+std::string usb_id(uint16_t v, uint16_t p) {
+  char b[16];
+  std::snprintf(b, sizeof b, "%04x:%04x", v, p);
+  return b;
+}
+
+class LibusbSource final : public PenSource {
+ public:
+  LibusbSource(uint16_t vendor, uint16_t product, const Options& o) : vendor_(vendor), product_(product), options_(o) {}
+  ~LibusbSource() override { disconnect(); }
+
+  bool connect(std::string& error) {
+    libusb_context* ctx = context(error);
+    if (!ctx) return false;
+    libusb_device** list = nullptr;
+    const ssize_t n = libusb_get_device_list(ctx, &list);
+    if (n < 0) return error = "libusb: cannot list USB devices", false;
+    bool ok = false;
+    for (ssize_t i = 0; i < n && !ok; ++i) {
+      libusb_device_descriptor dd{};
+      if (libusb_get_device_descriptor(list[i], &dd) != 0) continue;
+      const bool wanted = (vendor_ || product_) ? (dd.idVendor == vendor_ && dd.idProduct == product_)
+                                                : (options_.tablets && options_.tablets->find(dd.idVendor, dd.idProduct));
+      if (wanted) ok = try_device(list[i], dd, error);
+    }
+    libusb_free_device_list(list, 1);
+    if (!ok && error.empty())
+      error = vendor_ || product_ ? "libusb: no USB device " + usb_id(vendor_, product_)
+                                  : "libusb: no known tablet on USB (give libusb:VID:PID)";
+    return ok;
+  }
+
+  const PenDeviceInfo& info() const override { return info_; }
+  const std::string& error() const override { return error_; }
+
+  SourceState read(std::vector<PenSample>& out, int64_t now_us) override {
+    if (state_ == SourceState::disconnected) {
+      if (now_us < next_retry_us_) return state_;
+      next_retry_us_ = now_us + 1000000;
+      std::string e;
+      if (!connect(e)) return state_;
+    }
+    std::string e;
+    if (libusb_context* ctx = context(e)) {
+      timeval zero{0, 0};
+      libusb_handle_events_timeout_completed(ctx, &zero, nullptr);
+    }
+    while (!reports_.empty()) {
+      PenSample s;
+      if (decoder_.decode(reports_.front().second, reports_.front().first, s)) out.push_back(s);
+      reports_.pop_front();
+    }
+    if (gone_) {
+      PenSample s;
+      if (decoder_.lost(monotonic_us(), s)) out.push_back(s);
+      disconnect();
+      state_ = SourceState::disconnected;
+      error_ = "libusb " + usb_id(vendor_, product_) + ": tablet unplugged; waiting for it to come back";
+      next_retry_us_ = now_us + 1000000;
+    }
+    return state_;
+  }
+
+ private:
+  bool try_device(libusb_device* dev, const libusb_device_descriptor& dd, std::string& error) {
+    libusb_config_descriptor* cfg = nullptr;
+    if (libusb_get_active_config_descriptor(dev, &cfg) != 0) return error = "libusb: no active configuration", false;
+    libusb_device_handle* h = nullptr;
+    if (const int rc = libusb_open(dev, &h); rc != 0) {
+      libusb_free_config_descriptor(cfg);
+      return error = "libusb " + usb_id(dd.idVendor, dd.idProduct) + ": cannot open (" + libusb_error_name(rc) + ")", false;
+    }
+    const tablets::Tablet* known = options_.tablets ? options_.tablets->find(dd.idVendor, dd.idProduct) : nullptr;
+    bool ok = false;
+    for (int i = 0; i < cfg->bNumInterfaces && !ok; ++i) {
+      if (cfg->interface[i].num_altsetting < 1) continue;
+      const libusb_interface_descriptor& alt = cfg->interface[i].altsetting[0];
+      if (alt.bInterfaceClass != LIBUSB_CLASS_HID) continue;
+      const libusb_endpoint_descriptor* in = nullptr;
+      for (int e = 0; e < alt.bNumEndpoints; ++e) {
+        const libusb_endpoint_descriptor& ep = alt.endpoint[e];
+        if ((ep.bEndpointAddress & LIBUSB_ENDPOINT_IN) && (ep.bmAttributes & 3) == LIBUSB_TRANSFER_TYPE_INTERRUPT) in = &ep;
+      }
+      if (!in) continue;
+      ok = try_interface(h, dd, alt, *in, known, error);
+    }
+    libusb_free_config_descriptor(cfg);
+    if (!ok) libusb_close(h);
+    return ok;
+  }
+
+  bool try_interface(libusb_device_handle* h, const libusb_device_descriptor& dd, const libusb_interface_descriptor& alt,
+                     const libusb_endpoint_descriptor& in, const tablets::Tablet* known, std::string& error) {
+    const int iface = alt.bInterfaceNumber;
+    bool detached = false;
+    if (libusb_kernel_driver_active(h, iface) == 1) {
+      if (!options_.detach_kernel_driver)
+        return error = "libusb " + usb_id(dd.idVendor, dd.idProduct) +
+                       ": a kernel driver has the tablet (use evdev or hidapi, or ask libusb to detach it)",
+               false;
+      if (libusb_detach_kernel_driver(h, iface) != 0) return error = "libusb: cannot detach the kernel driver", false;
+      detached = true;
+    }
+    auto undo = [&] {
+      if (detached) libusb_attach_kernel_driver(h, iface);
+    };
+    if (const int rc = libusb_claim_interface(h, iface); rc != 0) {
+      undo();
+      return error = std::string("libusb: cannot claim the HID interface (") + libusb_error_name(rc) + ")", false;
+    }
+    uint16_t length = report_descriptor_length(std::span<const uint8_t>(alt.extra, size_t(std::max(alt.extra_length, 0))));
+    if (length == 0) length = 4096;
+    std::vector<uint8_t> rdesc(length);
+    const int got = libusb_control_transfer(h, uint8_t(int(LIBUSB_ENDPOINT_IN) | int(LIBUSB_RECIPIENT_INTERFACE)), LIBUSB_REQUEST_GET_DESCRIPTOR,
+                                            uint16_t(LIBUSB_DT_REPORT << 8), uint16_t(iface), rdesc.data(), length,
+                                            control_timeout_ms);
+    if (got <= 0) {
+      libusb_release_interface(h, iface);
+      undo();
+      return error = "libusb: GET_DESCRIPTOR (report) failed", false;
+    }
+    rdesc.resize(size_t(got));
+    std::string name = known ? known->name : "USB tablet " + usb_id(dd.idVendor, dd.idProduct);
+    if (known && known->mode_switch.string_descriptor > 0) {
+      // The vendor mode switch: reading this string descriptor turns the full-resolution reports
+      // on; its bytes carry the parameters of the descriptor those reports follow.
+      unsigned char sd[256];
+      const int n = libusb_get_string_descriptor(h, uint8_t(known->mode_switch.string_descriptor), 0x0409, sd, sizeof sd);
+      std::map<std::string, int64_t> params;
+      std::vector<uint8_t> switched;
+      if (n > 0 && tablets::read_mode_switch_params(known->mode_switch, std::span<const uint8_t>(sd, size_t(n)), params, error) &&
+          !known->mode_switch.report_descriptor_template.empty() &&
+          tablets::fill_report_descriptor(known->mode_switch.report_descriptor_template, params, switched, error))
+        rdesc = switched;
+    }
+    hid::PenDecoder dec;
+    if (!dec.init(rdesc, name, error)) {
+      libusb_release_interface(h, iface);
+      undo();
+      return false;
+    }
+    handle_ = h;
+    iface_ = iface;
+    detached_ = detached;
+    decoder_ = dec;
+    info_ = dec.info();
+    vendor_ = dd.idVendor;
+    product_ = dd.idProduct;
+    buffer_.assign(std::max<size_t>(in.wMaxPacketSize, 64), 0);
+    transfer_ = libusb_alloc_transfer(0);
+    libusb_fill_interrupt_transfer(transfer_, h, in.bEndpointAddress, buffer_.data(), int(buffer_.size()), &LibusbSource::done,
+                                   this, 0);
+    gone_ = false;
+    if (libusb_submit_transfer(transfer_) != 0) {
+      libusb_free_transfer(transfer_);
+      transfer_ = nullptr;
+      libusb_release_interface(h, iface);
+      undo();
+      handle_ = nullptr;
+      return error = "libusb: cannot start reading the interrupt endpoint", false;
+    }
+    in_flight_ = true;
+    state_ = SourceState::active;
+    error_.clear();
+    return true;
+  }
+
+  static void LIBUSB_CALL done(libusb_transfer* t) {
+    auto* self = static_cast<LibusbSource*>(t->user_data);
+    self->in_flight_ = false;
+    switch (t->status) {
+      case LIBUSB_TRANSFER_COMPLETED:
+        if (self->reports_.size() < 4096)
+          self->reports_.emplace_back(monotonic_us(), std::vector<uint8_t>(t->buffer, t->buffer + t->actual_length));
+        break;
+      case LIBUSB_TRANSFER_TIMED_OUT:
+        break;
+      case LIBUSB_TRANSFER_CANCELLED:
+        return;
+      default:  // no device, stall, error: the tablet is gone or broken; reconnect
+        self->gone_ = true;
+        return;
+    }
+    if (libusb_submit_transfer(t) == 0) self->in_flight_ = true;
+    else self->gone_ = true;
+  }
+
+  void disconnect() {
+    if (transfer_) {
+      if (in_flight_ && libusb_cancel_transfer(transfer_) == 0) {
+        std::string e;
+        libusb_context* ctx = context(e);
+        // The cancelled transfer completes through the event loop; bounded wait.
+        for (int i = 0; i < 50 && in_flight_ && ctx; ++i) {
+          timeval tv{0, 10000};
+          libusb_handle_events_timeout_completed(ctx, &tv, nullptr);
+        }
+      }
+      if (!in_flight_) libusb_free_transfer(transfer_);  // else leaked rather than freed under libusb
+      transfer_ = nullptr;
+    }
+    if (handle_) {
+      libusb_release_interface(handle_, iface_);
+      if (detached_) libusb_attach_kernel_driver(handle_, iface_);
+      libusb_close(handle_);
+      handle_ = nullptr;
+    }
+    reports_.clear();
+  }
+
+  uint16_t vendor_, product_;
+  Options options_;
+  libusb_device_handle* handle_ = nullptr;
+  int iface_ = 0;
+  bool detached_ = false;
+  libusb_transfer* transfer_ = nullptr;
+  bool in_flight_ = false;
+  bool gone_ = false;
+  std::vector<uint8_t> buffer_;
+  std::deque<std::pair<int64_t, std::vector<uint8_t>>> reports_;
+  hid::PenDecoder decoder_;
+  PenDeviceInfo info_;
+  SourceState state_ = SourceState::failed;
+  std::string error_;
+  int64_t next_retry_us_ = 0;
+};
+
+}  // namespace
+
+bool available() { return true; }
+
+std::vector<Candidate> find_tablets(uint16_t vendor, uint16_t product, const Options& options, std::string& error) {
+  std::vector<Candidate> out;
+  libusb_context* ctx = context(error);
+  if (!ctx) return out;
+  libusb_device** list = nullptr;
+  const ssize_t n = libusb_get_device_list(ctx, &list);
+  if (n < 0) {
+    error = "libusb: cannot list USB devices";
+    return out;
+  }
+  for (ssize_t i = 0; i < n; ++i) {
+    libusb_device_descriptor dd{};
+    if (libusb_get_device_descriptor(list[i], &dd) != 0) continue;
+    const tablets::Tablet* known = options.tablets ? options.tablets->find(dd.idVendor, dd.idProduct) : nullptr;
+    const bool wanted = (vendor || product) ? (dd.idVendor == vendor && dd.idProduct == product) : known != nullptr;
+    if (!wanted) continue;
+    Candidate c;
+    c.vendor = dd.idVendor;
+    c.product = dd.idProduct;
+    c.bus = libusb_get_bus_number(list[i]);
+    c.address = libusb_get_device_address(list[i]);
+    if (known) c.name = known->name;
+    out.push_back(c);
+  }
+  libusb_free_device_list(list, 1);
+  return out;
+}
+
+std::unique_ptr<PenSource> open_source(uint16_t vendor, uint16_t product, const Options& options, std::string& error) {
+  auto s = std::make_unique<LibusbSource>(vendor, product, options);
+  if (!s->connect(error)) return nullptr;
+  return s;
+}
+
+}  // namespace furrow::hal::libusb

@@ -1,0 +1,65 @@
+// furrow devices: the pen tablets every backend can see, and the --input spec that reads each.
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hal/evdev/evdev.hpp"
+#include "hal/hal.hpp"
+#include "hal/hidapi/hidapi.hpp"
+#include "hal/input/input.hpp"
+#include "hal/libusb/libusb.hpp"
+#include "host/commands.hpp"
+
+namespace furrow::host {
+
+namespace {
+
+struct DevicesOptions {
+  std::string input;
+};
+
+void run_devices(const DevicesOptions& o) {
+  if (!o.input.empty()) {
+    std::string error;
+    auto source = hal::input::is_device_spec(o.input) ? hal::input::open_device(o.input, hal::input::DeviceOptions{}, error)
+                                                      : hal::open_pen_source(o.input, hal::SourceOptions{}, error);
+    if (!source) throw CommandError(error);
+    const hal::PenDeviceInfo& i = source->info();
+    std::printf("%s: %s, x %d..%d, y %d..%d, pressure %d..%d, tilt %d..%d\n", o.input.c_str(),
+                i.name.empty() ? "(waiting for a tablet)" : i.name.c_str(), i.x.min, i.x.max, i.y.min, i.y.max,
+                i.pressure.min, i.pressure.max, i.tilt_x.min, i.tilt_x.max);
+    if (!source->error().empty()) std::printf("  %s\n", source->error().c_str());
+    return;
+  }
+  std::printf("backends: evdev %s, hidapi %s, libusb %s\n", hal::evdev::evdev_available() ? "built" : "not built",
+              hal::hidapi::available() ? "built" : "not built", hal::libusb::available() ? "built" : "not built");
+  std::vector<std::string> problems;
+  const auto devices = hal::input::list_devices(problems);
+  if (devices.empty()) std::printf("no pen tablet found\n");
+  // 'auto' takes the first: evdev before hidapi before libusb, the order listed.
+  bool first = true;
+  for (const auto& d : devices) {
+    std::printf("%s %-7s %-32s %s  [%s]\n", first ? "*" : " ", d.backend.c_str(), d.spec.c_str(), d.name.c_str(),
+                d.detail.c_str());
+    first = false;
+  }
+  if (!devices.empty()) std::printf("(* the one --input auto reads)\n");
+  for (const std::string& p : problems) std::printf("note: %s\n", p.c_str());
+}
+
+}  // namespace
+
+void add_devices_command(CLI::App& app) {
+  auto options = std::make_shared<DevicesOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "devices", "List the pen tablets the evdev, hidapi and libusb backends can see, with the --input spec for each.");
+  cmd->add_option("--input", options->input, std::string("Open this source and describe it instead: ") + hal::pen_source_spec_help)
+      ->type_name("SPEC");
+  cmd->callback([options] { run_devices(*options); });
+}
+
+}  // namespace furrow::host

@@ -1,0 +1,126 @@
+// furrow record: pen samples from a tablet (or any pen source) into a recording.
+
+#include <CLI/CLI.hpp>
+
+#include <poll.h>
+#include <signal.h>
+#include <time.h>
+
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hal/hal.hpp"
+#include "hal/input/input.hpp"
+#include "hal/replay/replay.hpp"
+#include "host/commands.hpp"
+#include "host/recording_files.hpp"
+
+namespace furrow::host {
+
+namespace {
+
+struct RecordOptions {
+  std::string input = "auto";
+  std::string output;
+  std::string format = "fpen";
+  double seconds = 0;
+  bool grab = false;
+  bool detach = false;
+};
+
+volatile std::sig_atomic_t stop_requested = 0;
+void on_signal(int) { stop_requested = 1; }
+
+int64_t now_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
+
+void run_record(const RecordOptions& o) {
+  std::string error;
+  std::unique_ptr<hal::PenSource> source;
+  if (hal::input::is_device_spec(o.input)) {
+    hal::input::DeviceOptions d;
+    d.grab = o.grab;
+    d.detach_kernel_driver = o.detach;
+    d.processing.tip_on = d.processing.tip_off = 0;  // record the tablet's own tip
+    source = hal::input::open_device(o.input, d, error);
+  } else {
+    source = hal::open_pen_source(o.input, hal::SourceOptions{}, error);
+  }
+  if (!source) throw CommandError(error);
+
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  // .fpen is written as the samples come, so an interrupted recording keeps them; evemu is
+  // written at the end, once the device description is final.
+  hal::RecordingWriter writer;
+  hal::Recording kept;
+  bool writer_open = false;
+  int64_t count = 0;
+  const int64_t start = now_us();
+  const int64_t end = o.seconds > 0 ? start + int64_t(o.seconds * 1e6) : INT64_MAX;
+  std::vector<hal::PenSample> samples;
+  hal::SourceState last_state = hal::SourceState::active;
+  std::fprintf(stderr, "furrow record: reading %s (%s); Ctrl-C stops\n", o.input.c_str(), source->info().name.c_str());
+  while (!stop_requested && now_us() < end) {
+    samples.clear();
+    const hal::SourceState st = source->read(samples, now_us());
+    if (!samples.empty() && o.format == "fpen" && !writer_open) {
+      if (!writer.open(o.output, source->info(), error)) throw CommandError(error);
+      writer_open = true;
+    }
+    for (const hal::PenSample& s : samples) {
+      if (o.format == "fpen") {
+        if (!writer.write(s)) throw CommandError(o.output + ": " + writer.error());
+      } else {
+        kept.samples.push_back(s);
+      }
+      ++count;
+    }
+    if (st != last_state && st == hal::SourceState::disconnected)
+      std::fprintf(stderr, "furrow record: %s\n", source->error().c_str());
+    last_state = st;
+    if (st == hal::SourceState::finished) break;
+    if (st == hal::SourceState::failed) throw CommandError(source->error());
+    pollfd p{source->poll_fd(), POLLIN, 0};
+    if (p.fd >= 0) poll(&p, 1, 20);
+    else poll(nullptr, 0, 4);
+  }
+  if (o.format == "fpen") {
+    if (!writer_open && !writer.open(o.output, source->info(), error)) throw CommandError(error);
+    if (!writer.close(error)) throw CommandError(error);
+  } else {
+    kept.info = source->info();
+    write_recording(kept, o.output, "evemu");
+  }
+  std::printf("%lld samples written to %s\n", static_cast<long long>(count), o.output.c_str());
+}
+
+}  // namespace
+
+void add_record_command(CLI::App& app) {
+  auto options = std::make_shared<RecordOptions>();
+  CLI::App* cmd = app.add_subcommand("record", "Record pen samples from a tablet (or any pen source) into a recording.");
+  cmd->add_option("--input", options->input, std::string("Pen source: ") + hal::pen_source_spec_help)
+      ->type_name("SPEC")
+      ->capture_default_str();
+  cmd->add_option("-o,--output", options->output, "File to write")->type_name("FILE")->required();
+  cmd->add_option("--format", options->format, "fpen (default, written as it comes) or evemu")
+      ->check(CLI::IsMember({"fpen", "evemu"}))
+      ->capture_default_str();
+  cmd->add_option("--seconds", options->seconds, "Stop after this long (default: at Ctrl-C or the end of a replay)")
+      ->check(CLI::Range(0.0, 1e7));
+  cmd->add_flag("--grab", options->grab, "evdev: take the tablet exclusively while recording");
+  cmd->add_flag("--detach", options->detach, "libusb: detach the tablet's kernel driver");
+  cmd->callback([options] { run_record(*options); });
+}
+
+}  // namespace furrow::host

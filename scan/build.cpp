@@ -1,0 +1,291 @@
+// The build pipeline, files and the cache.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+
+#include "scan/parallel.hpp"
+#include "scan/scan.hpp"
+
+namespace furrow::scan {
+
+namespace {
+
+constexpr int normal_neighbours = 12;
+constexpr int max_grid_growths = 2;
+// Bumped whenever a change to the method changes the grids it makes, so cached grids of an
+// older build are not reused.
+constexpr const char* cache_format = "scan-v1";
+// Point files larger than this are refused rather than read (no real scan is this big).
+constexpr uint64_t max_input_bytes = uint64_t(4) << 30;
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string hex64(uint64_t v) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+}  // namespace
+
+bool read_file(const std::string& path, std::vector<uint8_t>& bytes, std::string& error) {
+  bytes.clear();
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    error = path + ": cannot open: " + std::strerror(errno);
+    return false;
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    error = path + ": not a regular file";
+    return false;
+  }
+  if (uint64_t(st.st_size) > max_input_bytes) {
+    ::close(fd);
+    error = path + ": too large (" + std::to_string(st.st_size) + " bytes)";
+    return false;
+  }
+  bytes.resize(size_t(st.st_size));
+  size_t got = 0;
+  while (got < bytes.size()) {
+    const ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      ::close(fd);
+      error = path + ": read error" + (n < 0 ? std::string(": ") + std::strerror(errno) : std::string(" (file shrank)"));
+      bytes.clear();
+      return false;
+    }
+    got += size_t(n);
+  }
+  ::close(fd);
+  return true;
+}
+
+bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& bytes, std::string& error) {
+  std::string tmp = path + ".tmp-XXXXXX";
+  const int fd = ::mkstemp(tmp.data());
+  if (fd < 0) {
+    error = path + ": cannot write: " + std::strerror(errno);
+    return false;
+  }
+  auto fail = [&](const char* what) {
+    const int e = errno;
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    error = path + ": " + what + ": " + std::strerror(e);
+    return false;
+  };
+  size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return fail("cannot write");
+    done += size_t(n);
+  }
+  // Other users may read the result (a shared model folder); mkstemp made it private.
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  if (::fchmod(fd, 0666 & ~mask) != 0) return fail("cannot set permissions");
+  if (::fsync(fd) != 0) return fail("cannot flush");
+  if (::close(fd) != 0) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    error = path + ": cannot write: " + std::strerror(e);
+    return false;
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    error = path + ": cannot rename into place: " + std::strerror(e);
+    return false;
+  }
+  return true;
+}
+
+bool save_fvol(const VoxelGrid& grid, const std::string& path, std::string& error) {
+  std::vector<uint8_t> bytes;
+  grid.serialize(bytes);
+  return write_file_atomic(path, bytes, error);
+}
+
+bool load_fvol(const std::string& path, VoxelGrid& grid, std::string& error) {
+  std::vector<uint8_t> bytes;
+  if (!read_file(path, bytes, error)) return false;
+  const FvolError e = VoxelGrid::parse(bytes.data(), bytes.size(), grid);
+  if (e != FvolError::ok) {
+    error = path + ": not a usable .fvol volume: " + fvol_error_text(e);
+    return false;
+  }
+  return true;
+}
+
+uint64_t content_hash(const uint8_t* data, size_t size, uint64_t seed) {
+  uint64_t h = seed;
+  for (size_t i = 0; i < size; ++i) {
+    h ^= data[i];
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+std::string cache_directory() {
+  const char* xdg = std::getenv("XDG_CACHE_HOME");
+  if (xdg && xdg[0] == '/') return std::string(xdg) + "/furrow";
+  const char* home = std::getenv("HOME");
+  if (home && home[0] != '\0') return std::string(home) + "/.cache/furrow";
+  return {};
+}
+
+std::string cache_path_for(const std::vector<uint8_t>& file_bytes, const BuildOptions& options) {
+  const std::string dir = cache_directory();
+  if (dir.empty()) return {};
+  const std::string key = std::string(cache_format) + " " + options_key(options);
+  const uint64_t content = content_hash(file_bytes.data(), file_bytes.size());
+  const uint64_t h = content_hash(reinterpret_cast<const uint8_t*>(key.data()), key.size(), content);
+  return dir + "/" + hex64(h) + ".fvol";
+}
+
+bool build_volume(PointCloud cloud, const BuildOptions& options, VoxelGrid& out, BuildReport* report,
+                  const Progress& progress, std::string& problem) {
+  BuildReport local;
+  BuildReport& r = report ? *report : local;
+  r = BuildReport{};
+  if (!check_options(options, problem)) return false;
+  auto t0 = std::chrono::steady_clock::now();
+  r.points_read = cloud.points.size();
+  CleanReport clean;
+  if (!clean_points(cloud, clean, problem)) return false;
+  r.points_used = cloud.points.size();
+  r.duplicates_merged = clean.duplicates_merged;
+
+  r.normalization = normalization_for(bounds_of(cloud.points));
+  std::vector<Point3> points(cloud.points.size());
+  for (size_t i = 0; i < points.size(); ++i) points[i] = r.normalization.to_model(cloud.points[i]);
+  const Bounds model_bounds = bounds_of(points);
+  const Point3 margin{model_margin, model_margin, model_margin};
+  Bounds box{model_bounds.lo - margin, model_bounds.hi + margin};
+  GridShape shape;
+  if (!grid_shape(box, options.resolution, shape, problem)) return false;
+
+  auto t1 = std::chrono::steady_clock::now();
+  if (progress) progress(0, "normals");
+  std::vector<Point3> normals = std::move(cloud.normals);
+  Octree tree;
+  tree.build(points);
+  if (!normals.empty()) {
+    r.normals_from_file = true;
+    r.normals_flipped = make_normals_outward(points, normals);
+  } else {
+    estimate_normals(points, tree, normal_neighbours, normals, options.threads);
+    orient_normals(points, tree, normal_neighbours, normals);
+  }
+  r.seconds_normals = seconds_since(t1);
+
+  auto t2 = std::chrono::steady_clock::now();
+  RbfField field;
+  const Progress fit_progress = [&](double f, const char* stage) {
+    if (progress) progress(f, stage);
+  };
+  if (!fit_field(points, normals, options, field, &r.levels, fit_progress, problem)) return false;
+  r.seconds_fit = seconds_since(t2);
+
+  auto t3 = std::chrono::steady_clock::now();
+  // Closing a large hole can bulge past the margin; the box then grows on that side (the fit
+  // does not depend on the grid) so the closure is not cut flat.
+  for (int attempt = 0;; ++attempt) {
+    VoxelizeReport vr;
+    if (!voxelize(field, shape, points, options.threads, out, &vr, progress, problem)) return false;
+    r.components_flipped = vr.components_flipped;
+    bool grew = false;
+    if (attempt < max_grid_growths)
+      for (int side = 0; side < 6; ++side) {
+        if (!vr.cut[side]) continue;
+        const int axis = side / 2;
+        if (side % 2 == 0) box.lo[axis] -= model_margin;
+        else box.hi[axis] += model_margin;
+        grew = true;
+      }
+    if (!grew) break;
+    ++r.grid_growths;
+    if (!grid_shape(box, options.resolution, shape, problem)) return false;
+  }
+  r.seconds_grid = seconds_since(t3);
+  r.seconds_read = std::chrono::duration<double>(t1 - t0).count();
+  return true;
+}
+
+bool build_volume_from_file(const std::string& path, const BuildOptions& options, VoxelGrid& out,
+                            BuildReport* report, const Progress& progress, std::string& error) {
+  std::string problem;
+  if (!check_options(options, problem)) {
+    error = path + ": " + problem;
+    return false;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  PointCloud cloud;
+  if (!read_point_file(path, cloud, error)) return false;
+  const double read_seconds = seconds_since(t0);
+  if (!build_volume(std::move(cloud), options, out, report, progress, problem)) {
+    error = path + ": " + problem;
+    return false;
+  }
+  if (report) report->seconds_read += read_seconds;
+  return true;
+}
+
+bool load_or_build_cached(const std::string& path, const BuildOptions& options, VoxelGrid& out, std::string& error,
+                          const Progress& progress) {
+  std::string problem;
+  if (!check_options(options, problem)) {
+    error = path + ": " + problem;
+    return false;
+  }
+  const PointFormat format = point_format_of(path);
+  if (format == PointFormat::unknown) {
+    error = path + ": unknown extension (expected .off, .obj, .xyz, .pwn or .ply)";
+    return false;
+  }
+  std::vector<uint8_t> bytes;
+  if (!read_file(path, bytes, error)) return false;
+  const std::string cached = cache_path_for(bytes, options);
+  if (!cached.empty()) {
+    std::string ignored;
+    VoxelGrid grid;
+    // A damaged or foreign cache file is rebuilt, never trusted.
+    if (::access(cached.c_str(), R_OK) == 0 && load_fvol(cached, grid, ignored)) {
+      out = std::move(grid);
+      return true;
+    }
+  }
+  PointCloud cloud;
+  if (!parse_points(bytes.data(), bytes.size(), format, cloud, problem)) {
+    error = path + ": " + problem;
+    return false;
+  }
+  VoxelGrid grid;
+  if (!build_volume(std::move(cloud), options, grid, nullptr, progress, problem)) {
+    error = path + ": " + problem;
+    return false;
+  }
+  if (!cached.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(std::filesystem::path(cached).parent_path(), ec);
+    std::string ignored;
+    if (!ec) save_fvol(grid, cached, ignored);  // a read-only cache only costs a rebuild next time
+  }
+  out = std::move(grid);
+  return true;
+}
+
+}  // namespace furrow::scan

@@ -1,0 +1,320 @@
+// The multi-level compactly supported RBF fit.
+//
+// Level 0 has a support about half the object's diagonal and a handful of centres (one point per
+// octree-sized cell); each further level halves the support, uses smaller cells and fits what the
+// levels before it left over; the last level uses every point. Each level interpolates
+//   f = 0 at its points and f = +-e at p +- e n,
+// so near the surface the sum behaves like a signed distance. Coarse levels give the field its
+// sign away from the data and close holes of open scans; fine levels put the surface through the
+// points without one large support (which would make the matrix dense).
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+
+#include "scan/parallel.hpp"
+#include "scan/scan.hpp"
+
+namespace furrow::scan {
+
+namespace {
+
+// Tuning, explained in docs/SCAN.md.
+constexpr double finest_support_spacings = 3.0;    // finest support radius in point spacings
+constexpr double coarsest_support_diagonals = 0.25;  // the coarsest support is at least this
+constexpr double support_per_cell = 2.0;           // support radius over the level's cell size
+constexpr double offset_per_support = 0.2;         // off-surface distance over the support radius
+constexpr double offset_clearance = 0.8;           // an off-surface point must be this far (x e) from every point
+constexpr double regularization = 1e-6;            // added to the diagonal, relative to phi(0) = 1
+constexpr size_t direct_solve_limit = 2000;        // unknowns; larger systems use conjugate gradients
+constexpr double solver_tolerance = 1e-6;          // relative residual of the iterative solver
+constexpr int max_levels = 12;
+
+using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+
+struct Constraint {
+  Point3 p;
+  double value;
+};
+
+double median_spacing(const std::vector<Point3>& points, const Octree& tree, int threads) {
+  // Mean distance to the six nearest neighbours, median over (a sample of) the points.
+  const size_t stride = std::max<size_t>(1, points.size() / 20000);
+  const size_t samples = (points.size() + stride - 1) / stride;
+  std::vector<double> spacing(samples);
+  detail::parallel_for(samples, 512, threads, [&](size_t begin, size_t end, int) {
+    std::vector<uint32_t> idx;
+    std::vector<double> d2;
+    for (size_t s = begin; s < end; ++s) {
+      tree.nearest(points[s * stride], 7, idx, d2);
+      double sum = 0;
+      for (size_t j = 1; j < d2.size(); ++j) sum += std::sqrt(d2[j]);
+      spacing[s] = d2.size() > 1 ? sum / double(d2.size() - 1) : 0;
+    }
+  });
+  std::nth_element(spacing.begin(), spacing.begin() + long(samples / 2), spacing.end());
+  return spacing[samples / 2];
+}
+
+// One representative per occupied cell of edge `cell`: the point nearest the cell's centroid,
+// with the cell's mean normal (or its own if the cell's normals disagree, as across a thin sheet).
+void representatives(const std::vector<Point3>& points, const std::vector<Point3>& normals, double cell,
+                     std::vector<Point3>& rep_points, std::vector<Point3>& rep_normals) {
+  struct Acc {
+    Point3 sum, normal_sum;
+    size_t count = 0;
+    size_t best = SIZE_MAX;
+    double best_d2 = 0;
+  };
+  const Bounds b = bounds_of(points);
+  auto key = [&](const Point3& p) {
+    const uint64_t i = uint64_t(std::floor((p.x - b.lo.x) / cell));
+    const uint64_t j = uint64_t(std::floor((p.y - b.lo.y) / cell));
+    const uint64_t k = uint64_t(std::floor((p.z - b.lo.z) / cell));
+    return (i << 42) | (j << 21) | k;
+  };
+  std::unordered_map<uint64_t, Acc> cells;
+  cells.reserve(points.size() / 4 + 16);
+  for (size_t i = 0; i < points.size(); ++i) {
+    Acc& a = cells[key(points[i])];
+    a.sum = a.sum + points[i];
+    a.normal_sum = a.normal_sum + normals[i];
+    ++a.count;
+  }
+  for (size_t i = 0; i < points.size(); ++i) {
+    Acc& a = cells[key(points[i])];
+    const double d2 = distance2(points[i], a.sum * (1.0 / double(a.count)));
+    if (a.best == SIZE_MAX || d2 < a.best_d2) {
+      a.best = i;
+      a.best_d2 = d2;
+    }
+  }
+  rep_points.clear();
+  rep_normals.clear();
+  // Deterministic output order regardless of hashing: by representative index.
+  std::vector<std::pair<size_t, Point3>> picked;
+  picked.reserve(cells.size());
+  for (const auto& [k, a] : cells) {
+    const double len = norm(a.normal_sum);
+    Point3 n = len > 0.5 * double(a.count) ? a.normal_sum * (1 / len) : normals[a.best];
+    picked.emplace_back(a.best, n);
+  }
+  std::sort(picked.begin(), picked.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  for (const auto& [i, n] : picked) {
+    rep_points.push_back(points[i]);
+    rep_normals.push_back(n);
+  }
+}
+
+// Surface constraints and off-surface pairs; an off-surface point that would lie nearer to some
+// other part of the scan than to its own point is pulled in (halved) up to three times, then
+// dropped, so thin parts and concave folds get no constraint on the wrong side.
+void make_constraints(const std::vector<Point3>& pts, const std::vector<Point3>& nrm, double offset,
+                      const Octree& all_points, int threads, std::vector<Constraint>& out) {
+  std::vector<Constraint> off(pts.size() * 2);
+  std::vector<uint8_t> valid(pts.size() * 2, 0);
+  detail::parallel_for(pts.size(), 512, threads, [&](size_t begin, size_t end, int) {
+    std::vector<uint32_t> idx;
+    std::vector<double> d2;
+    for (size_t i = begin; i < end; ++i)
+      for (int side = 0; side < 2; ++side) {
+        const double sign = side == 0 ? 1 : -1;
+        double e = offset;
+        for (int attempt = 0; attempt < 4; ++attempt, e *= 0.5) {
+          const Point3 q = pts[i] + nrm[i] * (sign * e);
+          all_points.nearest(q, 1, idx, d2);
+          if (d2.empty() || d2[0] >= offset_clearance * offset_clearance * e * e) {
+            off[2 * i + size_t(side)] = {q, sign * e};
+            valid[2 * i + size_t(side)] = 1;
+            break;
+          }
+        }
+      }
+  });
+  out.clear();
+  out.reserve(pts.size() * 3);
+  for (size_t i = 0; i < pts.size(); ++i) {
+    out.push_back({pts[i], 0});
+    for (int side = 0; side < 2; ++side)
+      if (valid[2 * i + size_t(side)]) out.push_back(off[2 * i + size_t(side)]);
+  }
+}
+
+}  // namespace
+
+double RbfField::value(const Point3& p) const {
+  double v = base_;
+  for (const Level& level : levels_) {
+    const double inv = 1 / level.support;
+    level.tree.for_each_in_radius(p, level.support, [&](uint32_t i, double d2) {
+      v += level.weights[i] * wendland(std::sqrt(d2) * inv);
+    });
+  }
+  return v;
+}
+
+Point3 RbfField::gradient(const Point3& p) const {
+  Point3 g;
+  for (const Level& level : levels_) {
+    const double inv = 1 / level.support;
+    level.tree.for_each_in_radius(p, level.support, [&](uint32_t i, double d2) {
+      const double d = std::sqrt(d2);
+      if (d <= 0) return;
+      const double s = level.weights[i] * wendland_derivative(d * inv) * inv / d;
+      g = g + (p - level.centers[i]) * s;
+    });
+  }
+  return g;
+}
+
+bool fit_field(const std::vector<Point3>& points, const std::vector<Point3>& normals, const BuildOptions& options,
+               RbfField& out, std::vector<LevelReport>* report, const Progress& progress, std::string& problem) {
+  out = RbfField{};
+  if (report) report->clear();
+  if (points.size() < min_points || normals.size() != points.size()) {
+    problem = "too few points to fit";
+    return false;
+  }
+  const int threads = options.threads;
+  Octree all;
+  all.build(points);
+  const double diagonal = bounds_of(points).diagonal();
+  const double spacing = median_spacing(points, all, threads);
+  const double finest = options.support > 0 ? options.support * diagonal
+                                            : std::max(finest_support_spacings * spacing, 1e-6 * diagonal);
+  int level_count = options.levels;
+  if (level_count <= 0) {
+    const double ratio = coarsest_support_diagonals * diagonal / finest;
+    level_count = ratio > 1 ? 1 + int(std::ceil(std::log2(ratio))) : 1;
+  }
+  level_count = std::clamp(level_count, 1, max_levels);
+
+  // Outside every support the field is this small positive value: "outside".
+  const double coarsest = finest * std::ldexp(1.0, level_count - 1);
+  out.base_ = offset_per_support * coarsest;
+
+  std::vector<Point3> level_points, level_normals;
+  std::vector<Constraint> constraints;
+  for (int l = 0; l < level_count; ++l) {
+    const double support = finest * std::ldexp(1.0, level_count - 1 - l);
+    const double offset = offset_per_support * support;
+    const double cell = support / support_per_cell;
+    const bool every_point = l == level_count - 1 || cell <= 0.7 * spacing;
+    if (progress) progress(double(l) / level_count, "fitting");
+    if (l == level_count - 1 && level_count > 1) {
+      // The last level only pulls the surface through every point: the coarser levels already
+      // give the field its slope, and a third of the unknowns makes this largest system cheap.
+      constraints.clear();
+      for (const Point3& p : points) constraints.push_back({p, 0});
+    } else if (every_point) {
+      make_constraints(points, normals, offset, all, threads, constraints);
+    } else {
+      representatives(points, normals, cell, level_points, level_normals);
+      make_constraints(level_points, level_normals, offset, all, threads, constraints);
+    }
+    const size_t n = constraints.size();
+
+    // Unknowns in octree order: neighbours get nearby indices, so the matrix is banded.
+    std::vector<Point3> centre(n);
+    for (size_t i = 0; i < n; ++i) centre[i] = constraints[i].p;
+    RbfField::Level level;
+    level.support = support;
+    {
+      Octree order_tree;
+      order_tree.build(centre);
+      std::vector<Constraint> sorted(n);
+      for (size_t i = 0; i < n; ++i) sorted[i] = constraints[order_tree.order()[i]];
+      constraints = std::move(sorted);
+      for (size_t i = 0; i < n; ++i) centre[i] = constraints[i].p;
+    }
+    level.tree.build(centre);
+
+    // What the coarser levels left over.
+    Eigen::VectorXd rhs(static_cast<Eigen::Index>(n));
+    detail::parallel_for(n, 256, threads, [&](size_t begin, size_t end, int) {
+      for (size_t i = begin; i < end; ++i) rhs[long(i)] = constraints[i].value - out.value(constraints[i].p);
+    });
+
+    // Assembly, row by row in parallel; the matrix is symmetric so rows serve as columns.
+    std::vector<std::vector<std::pair<int, double>>> rows(n);
+    const double inv = 1 / support;
+    detail::parallel_for(n, 256, threads, [&](size_t begin, size_t end, int) {
+      for (size_t i = begin; i < end; ++i) {
+        auto& row = rows[i];
+        level.tree.for_each_in_radius(centre[i], support, [&](uint32_t j, double d2) {
+          row.emplace_back(int(j), wendland(std::sqrt(d2) * inv) + (j == i ? regularization : 0));
+        });
+        std::sort(row.begin(), row.end());
+      }
+    });
+    size_t nonzeros = 0;
+    for (const auto& r : rows) nonzeros += r.size();
+    SparseMatrix a(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+    a.resizeNonZeros(long(nonzeros));
+    {
+      int* outer = a.outerIndexPtr();
+      int* inner = a.innerIndexPtr();
+      double* values = a.valuePtr();
+      size_t k = 0;
+      for (size_t i = 0; i < n; ++i) {
+        outer[i] = int(k);
+        for (const auto& [j, v] : rows[i]) {
+          inner[k] = j;
+          values[k] = v;
+          ++k;
+        }
+        std::vector<std::pair<int, double>>().swap(rows[i]);
+      }
+      outer[n] = int(k);
+    }
+
+    LevelReport lr;
+    lr.centers = n;
+    lr.nonzeros = nonzeros;
+    lr.support = support;
+    lr.offset = offset;
+    Eigen::VectorXd w;
+    auto solve_direct = [&]() {
+      Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::AMDOrdering<int>> solver(a);
+      if (solver.info() != Eigen::Success) return false;
+      w = solver.solve(rhs);
+      lr.direct = true;
+      lr.iterations = 0;
+      return true;
+    };
+    if (n <= direct_solve_limit) {
+      if (!solve_direct()) {
+        problem = "the fit failed at level " + std::to_string(l + 1) + " (matrix not positive definite)";
+        return false;
+      }
+    } else {
+      Eigen::ConjugateGradient<SparseMatrix, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>> cg;
+      cg.setTolerance(solver_tolerance);
+      cg.setMaxIterations(4000);
+      cg.compute(a);
+      w = cg.solve(rhs);
+      lr.iterations = int(cg.iterations());
+    }
+    const double bnorm = rhs.norm();
+    lr.solver_error = bnorm > 0 ? (a * w - rhs).norm() / bnorm : 0;
+    // A badly conditioned level (points far closer together than the spacing) can stall the
+    // iterative solver; the factorisation costs memory but always gets there.
+    if (!lr.direct && !(lr.solver_error < 1e-4) && solve_direct())
+      lr.solver_error = bnorm > 0 ? (a * w - rhs).norm() / bnorm : 0;
+    if (!w.allFinite() || !(lr.solver_error < 1e-3)) {
+      problem = "the fit failed at level " + std::to_string(l + 1) + " (solver did not converge)";
+      return false;
+    }
+    level.centers = std::move(centre);
+    level.weights.assign(w.data(), w.data() + n);
+    out.levels_.push_back(std::move(level));
+    if (report) report->push_back(lr);
+  }
+  if (progress) progress(1, "fitting");
+  return true;
+}
+
+}  // namespace furrow::scan

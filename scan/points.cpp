@@ -1,0 +1,134 @@
+// Cleaning a parsed point set, the model normalisation and the build options.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+
+#include <Eigen/Dense>
+
+#include "scan/scan.hpp"
+
+namespace furrow::scan {
+
+bool clean_points(PointCloud& cloud, CleanReport& report, std::string& problem) {
+  report = CleanReport{};
+  std::vector<Point3>& pts = cloud.points;
+  if (pts.empty()) {
+    problem = "no points";
+    return false;
+  }
+  if (!cloud.normals.empty() && cloud.normals.size() != pts.size()) {
+    cloud.normals.clear();
+    report.normals_dropped = true;
+  }
+  for (Point3& n : cloud.normals) {
+    const double len = norm(n);
+    if (!(len > 1e-12) || !std::isfinite(len)) {
+      cloud.normals.clear();
+      report.normals_dropped = true;
+      break;
+    }
+    n = n * (1 / len);
+  }
+
+  // Exact duplicates would make two rows of the interpolation matrix equal; the first copy
+  // stays (with its normal).
+  std::vector<uint32_t> idx(pts.size());
+  std::iota(idx.begin(), idx.end(), 0u);
+  auto less = [&](uint32_t a, uint32_t b) {
+    const Point3& p = pts[a];
+    const Point3& q = pts[b];
+    if (p.x != q.x) return p.x < q.x;
+    if (p.y != q.y) return p.y < q.y;
+    if (p.z != q.z) return p.z < q.z;
+    return a < b;
+  };
+  std::sort(idx.begin(), idx.end(), less);
+  std::vector<uint8_t> keep(pts.size(), 1);
+  for (size_t i = 1; i < idx.size(); ++i)
+    if (pts[idx[i]] == pts[idx[i - 1]]) keep[idx[i]] = 0;
+  const size_t distinct = size_t(std::count(keep.begin(), keep.end(), uint8_t(1)));
+  if (distinct == 1 && pts.size() > 1) {
+    problem = "all " + std::to_string(pts.size()) + " points are identical";
+    return false;
+  }
+  if (distinct < min_points) {
+    problem = distinct == pts.size()
+                  ? "only " + std::to_string(pts.size()) + " points (at least " + std::to_string(min_points) +
+                        " needed)"
+                  : "only " + std::to_string(distinct) + " distinct points among " + std::to_string(pts.size()) +
+                        " (at least " + std::to_string(min_points) + " needed)";
+    return false;
+  }
+  report.duplicates_merged = pts.size() - distinct;
+  if (report.duplicates_merged > 0) {
+    size_t w = 0;
+    for (size_t i = 0; i < pts.size(); ++i) {
+      if (!keep[i]) continue;
+      pts[w] = pts[i];
+      if (!cloud.normals.empty()) cloud.normals[w] = cloud.normals[i];
+      ++w;
+    }
+    pts.resize(w);
+    if (!cloud.normals.empty()) cloud.normals.resize(w);
+  }
+
+  // A line (or a near-line) spans no surface: every point within a tiny fraction of the extent
+  // from the principal axis.
+  Point3 c;
+  for (const Point3& p : pts) c = c + p;
+  c = c * (1.0 / double(pts.size()));
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Point3& p : pts) {
+    const Eigen::Vector3d d(p.x - c.x, p.y - c.y, p.z - c.z);
+    cov += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const Eigen::Vector3d axis = eig.eigenvectors().col(2);
+  const Point3 a{axis.x(), axis.y(), axis.z()};
+  double along = 0, off = 0;
+  for (const Point3& p : pts) {
+    const Point3 d = p - c;
+    const double t = dot(d, a);
+    along = std::max(along, std::fabs(t));
+    off = std::max(off, norm(d - a * t));
+  }
+  if (off <= 1e-9 * along) {
+    problem = "all points lie on one line";
+    return false;
+  }
+  return true;
+}
+
+Normalization normalization_for(const Bounds& b) {
+  Normalization n;
+  n.center = b.center();
+  const Point3 e = b.extent();
+  const double longest = std::max({e.x, e.y, e.z});
+  n.scale = longest > 0 ? 2 * model_half_extent / longest : 1;
+  return n;
+}
+
+bool check_options(const BuildOptions& o, std::string& problem) {
+  if (o.resolution < 2 || o.resolution > max_resolution) {
+    problem = "resolution " + std::to_string(o.resolution) + " is out of range (2.." + std::to_string(max_resolution) + ")";
+    return false;
+  }
+  if (!std::isfinite(o.support) || o.support < 0 || o.support > 1) {
+    problem = "support " + std::to_string(o.support) + " is out of range (0 for automatic, or up to 1 diagonal)";
+    return false;
+  }
+  if (o.levels < 0 || o.levels > 16) {
+    problem = "levels " + std::to_string(o.levels) + " is out of range (0 for automatic, or 1..16)";
+    return false;
+  }
+  return true;
+}
+
+std::string options_key(const BuildOptions& o) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "res=%u support=%.17g levels=%d", o.resolution, o.support, o.levels);
+  return buf;
+}
+
+}  // namespace furrow::scan

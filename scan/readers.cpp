@@ -1,0 +1,644 @@
+// Point file readers: OFF, OBJ (vertices), XYZ / PWN, PLY (ascii and binary).
+//
+// Every reader works on the whole file image in memory, reports the first problem with its line
+// (text) or vertex number (binary), and never trusts a count in a header further than the bytes
+// that are actually there.
+#include <algorithm>
+#include <bit>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <string_view>
+
+#include "scan/scan.hpp"
+
+namespace furrow::scan {
+
+namespace {
+
+std::string lower(std::string s) {
+  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v'; }
+
+// Splits a buffer into lines, counting them from 1.
+class Lines {
+ public:
+  Lines(const char* begin, const char* end) : p_(begin), end_(end) {}
+  bool next(std::string_view& line) {
+    if (p_ >= end_) return false;
+    const char* nl = static_cast<const char*>(std::memchr(p_, '\n', size_t(end_ - p_)));
+    const char* stop = nl ? nl : end_;
+    line = std::string_view(p_, size_t(stop - p_));
+    p_ = nl ? nl + 1 : end_;
+    ++number_;
+    return true;
+  }
+  size_t number() const { return number_; }
+  const char* position() const { return p_; }
+
+ private:
+  const char* p_;
+  const char* end_;
+  size_t number_ = 0;
+};
+
+std::string_view strip_comment(std::string_view line) {
+  const size_t hash = line.find('#');
+  return hash == std::string_view::npos ? line : line.substr(0, hash);
+}
+
+// Whitespace-separated tokens of one line.
+class Tokens {
+ public:
+  explicit Tokens(std::string_view s) : s_(s) {}
+  bool next(std::string_view& token) {
+    while (i_ < s_.size() && is_space(s_[i_])) ++i_;
+    if (i_ >= s_.size()) return false;
+    const size_t start = i_;
+    while (i_ < s_.size() && !is_space(s_[i_])) ++i_;
+    token = s_.substr(start, i_ - start);
+    return true;
+  }
+  size_t count() const {
+    Tokens copy(s_);
+    std::string_view t;
+    size_t n = 0;
+    while (copy.next(t)) ++n;
+    return n;
+  }
+
+ private:
+  std::string_view s_;
+  size_t i_ = 0;
+};
+
+enum class NumberStatus { ok, not_a_number, non_finite };
+
+NumberStatus parse_double(std::string_view token, double& out) {
+  if (!token.empty() && token[0] == '+') token.remove_prefix(1);
+  const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), out);
+  if (ec == std::errc::result_out_of_range) return NumberStatus::non_finite;
+  if (ec != std::errc() || ptr != token.data() + token.size()) return NumberStatus::not_a_number;
+  return std::isfinite(out) ? NumberStatus::ok : NumberStatus::non_finite;
+}
+
+bool parse_count(std::string_view token, uint64_t& out) {
+  const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), out);
+  return ec == std::errc() && ptr == token.data() + token.size();
+}
+
+std::string quoted(std::string_view token) {
+  std::string t(token.substr(0, 40));
+  for (char& c : t)
+    if (!std::isprint(static_cast<unsigned char>(c))) c = '?';
+  return "'" + t + (token.size() > 40 ? "...'" : "'");
+}
+
+std::string at_line(size_t line, const std::string& what) { return "line " + std::to_string(line) + ": " + what; }
+
+// Reads `n` numbers from `tokens` into `values`; false with `problem` set otherwise.
+bool read_numbers(Tokens& tokens, size_t n, double* values, size_t line, std::string& problem) {
+  for (size_t i = 0; i < n; ++i) {
+    std::string_view t;
+    if (!tokens.next(t)) {
+      problem = at_line(line, "expected " + std::to_string(n) + " numbers, found " + std::to_string(i));
+      return false;
+    }
+    const NumberStatus s = parse_double(t, values[i]);
+    if (s == NumberStatus::non_finite) {
+      problem = at_line(line, "non-finite number " + quoted(t));
+      return false;
+    }
+    if (s != NumberStatus::ok) {
+      problem = at_line(line, "not a number: " + quoted(t));
+      return false;
+    }
+  }
+  return true;
+}
+
+// A header count that promises more vertices than bytes left cannot be honoured; reserving it
+// would only risk a huge allocation.
+size_t safe_reserve(uint64_t claimed, size_t bytes_left, size_t min_bytes_per_item) {
+  const uint64_t possible = bytes_left / std::max<size_t>(min_bytes_per_item, 1) + 1;
+  return size_t(std::min<uint64_t>(claimed, possible));
+}
+
+// ---------------------------------------------------------------------------------------------
+
+bool parse_off(const char* begin, const char* end, PointCloud& out, std::string& problem) {
+  Lines lines(begin, end);
+  std::string_view line;
+  // The header keyword, possibly followed by the counts on the same line.
+  std::string_view rest;
+  bool normals = false;
+  for (;;) {
+    if (!lines.next(line)) {
+      problem = "no OFF header";
+      return false;
+    }
+    line = strip_comment(line);
+    Tokens t(line);
+    std::string_view keyword;
+    if (!t.next(keyword)) continue;
+    if (keyword.size() < 3 || keyword.substr(keyword.size() - 3) != "OFF") {
+      problem = at_line(lines.number(), "expected an OFF header, found " + quoted(keyword));
+      return false;
+    }
+    for (char c : keyword.substr(0, keyword.size() - 3)) {
+      if (c == 'N') {
+        normals = true;
+      } else if (c != 'C' && c != 'S' && c != 'T') {
+        problem = at_line(lines.number(), "unsupported OFF variant " + quoted(keyword));
+        return false;
+      }
+    }
+    rest = line.substr(size_t(keyword.data() + keyword.size() - line.data()));
+    break;
+  }
+  if (Tokens(rest).count() > 0 && Tokens(rest).count() < 3) {
+    std::string_view w;
+    Tokens(rest).next(w);
+    if (w == "BINARY") {
+      problem = "binary OFF is not supported";
+      return false;
+    }
+  }
+  // Counts: vertices faces [edges].
+  uint64_t vertex_count = 0;
+  {
+    std::string_view counts = rest;
+    while (Tokens(counts).count() == 0) {
+      if (!lines.next(line)) {
+        problem = "no vertex count after the OFF header";
+        return false;
+      }
+      counts = strip_comment(line);
+    }
+    Tokens t(counts);
+    std::string_view first;
+    t.next(first);
+    if (first == "BINARY") {
+      problem = "binary OFF is not supported";
+      return false;
+    }
+    if (!parse_count(first, vertex_count)) {
+      problem = at_line(lines.number(), "bad vertex count " + quoted(first));
+      return false;
+    }
+  }
+  if (vertex_count == 0) {
+    problem = "no points (vertex count is 0)";
+    return false;
+  }
+  const size_t columns = normals ? 6 : 3;
+  out.points.reserve(safe_reserve(vertex_count, size_t(end - lines.position()), 6));
+  if (normals) out.normals.reserve(out.points.capacity());
+  while (out.points.size() < vertex_count) {
+    if (!lines.next(line)) {
+      problem = "truncated: " + std::to_string(out.points.size()) + " of " + std::to_string(vertex_count) +
+                " vertices";
+      return false;
+    }
+    line = strip_comment(line);
+    Tokens t(line);
+    if (t.count() == 0) continue;
+    double v[6];
+    if (!read_numbers(t, columns, v, lines.number(), problem)) return false;
+    out.points.push_back({v[0], v[1], v[2]});
+    if (normals) out.normals.push_back({v[3], v[4], v[5]});
+  }
+  return true;
+}
+
+bool parse_obj(const char* begin, const char* end, PointCloud& out, std::string& problem) {
+  Lines lines(begin, end);
+  std::string_view line;
+  out.points.reserve(size_t(end - begin) / 64);
+  while (lines.next(line)) {
+    if (line.size() < 2 || line[0] != 'v' || !is_space(line[1])) continue;
+    Tokens t(strip_comment(line.substr(2)));
+    double v[3];
+    if (!read_numbers(t, 3, v, lines.number(), problem)) return false;
+    // Further numbers are a weight or a colour: ignored, but they must be numbers.
+    std::string_view extra;
+    while (t.next(extra)) {
+      double ignored;
+      if (parse_double(extra, ignored) == NumberStatus::not_a_number) {
+        problem = at_line(lines.number(), "not a number: " + quoted(extra));
+        return false;
+      }
+    }
+    out.points.push_back({v[0], v[1], v[2]});
+  }
+  if (out.points.empty()) {
+    problem = "no vertices ('v' lines)";
+    return false;
+  }
+  return true;
+}
+
+// x y z, or x y z nx ny nz, one point a line; an optional first line with just the count.
+bool parse_xyz(const char* begin, const char* end, PointCloud& out, std::string& problem) {
+  Lines lines(begin, end);
+  std::string_view line;
+  size_t columns = 0;
+  size_t first_line = 0;
+  bool count_line_allowed = true;
+  out.points.reserve(size_t(end - begin) / 24);
+  while (lines.next(line)) {
+    line = strip_comment(line);
+    Tokens t(line);
+    const size_t n = t.count();
+    if (n == 0) continue;
+    if (count_line_allowed && n == 1) {
+      std::string_view token;
+      t.next(token);
+      uint64_t ignored;
+      count_line_allowed = false;
+      if (parse_count(token, ignored)) continue;
+      problem = at_line(lines.number(), "expected 3 or 6 numbers, found 1");
+      return false;
+    }
+    count_line_allowed = false;
+    if (n != 3 && n != 6) {
+      problem = at_line(lines.number(), "expected 3 or 6 numbers, found " + std::to_string(n));
+      return false;
+    }
+    if (columns == 0) {
+      columns = n;
+      first_line = lines.number();
+    } else if (n != columns) {
+      problem = at_line(lines.number(), std::to_string(n) + " numbers, but line " + std::to_string(first_line) +
+                                            " has " + std::to_string(columns));
+      return false;
+    }
+    double v[6];
+    if (!read_numbers(t, n, v, lines.number(), problem)) return false;
+    out.points.push_back({v[0], v[1], v[2]});
+    if (n == 6) out.normals.push_back({v[3], v[4], v[5]});
+  }
+  if (out.points.empty()) {
+    problem = "no points";
+    return false;
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// PLY
+
+enum class PlyType : uint8_t { none, i8, u8, i16, u16, i32, u32, f32, f64 };
+
+PlyType ply_type(std::string_view name) {
+  if (name == "char" || name == "int8") return PlyType::i8;
+  if (name == "uchar" || name == "uint8") return PlyType::u8;
+  if (name == "short" || name == "int16") return PlyType::i16;
+  if (name == "ushort" || name == "uint16") return PlyType::u16;
+  if (name == "int" || name == "int32") return PlyType::i32;
+  if (name == "uint" || name == "uint32") return PlyType::u32;
+  if (name == "float" || name == "float32") return PlyType::f32;
+  if (name == "double" || name == "float64") return PlyType::f64;
+  return PlyType::none;
+}
+
+size_t ply_size(PlyType t) {
+  switch (t) {
+    case PlyType::i8: case PlyType::u8: return 1;
+    case PlyType::i16: case PlyType::u16: return 2;
+    case PlyType::i32: case PlyType::u32: case PlyType::f32: return 4;
+    case PlyType::f64: return 8;
+    default: return 0;
+  }
+}
+
+struct PlyProperty {
+  std::string name;
+  PlyType type = PlyType::none;
+  PlyType count_type = PlyType::none;  // set for list properties
+};
+
+struct PlyElement {
+  std::string name;
+  uint64_t count = 0;
+  std::vector<PlyProperty> properties;
+};
+
+double read_binary(const uint8_t* p, PlyType t, bool swap) {
+  uint8_t b[8];
+  const size_t n = ply_size(t);
+  std::memcpy(b, p, n);
+  if (swap) std::reverse(b, b + n);
+  switch (t) {
+    case PlyType::i8: { int8_t v; std::memcpy(&v, b, 1); return v; }
+    case PlyType::u8: return b[0];
+    case PlyType::i16: { int16_t v; std::memcpy(&v, b, 2); return v; }
+    case PlyType::u16: { uint16_t v; std::memcpy(&v, b, 2); return v; }
+    case PlyType::i32: { int32_t v; std::memcpy(&v, b, 4); return v; }
+    case PlyType::u32: { uint32_t v; std::memcpy(&v, b, 4); return v; }
+    case PlyType::f32: { float v; std::memcpy(&v, b, 4); return double(v); }
+    case PlyType::f64: { double v; std::memcpy(&v, b, 8); return v; }
+    default: return 0;
+  }
+}
+
+bool parse_ply(const char* begin, const char* end, PointCloud& out, std::string& problem) {
+  Lines lines(begin, end);
+  std::string_view line;
+  if (!lines.next(line) || (line != "ply" && line != "ply\r")) {
+    problem = "not a PLY file (no 'ply' magic line)";
+    return false;
+  }
+  enum class Format { none, ascii, little, big } format = Format::none;
+  std::vector<PlyElement> elements;
+  bool header_done = false;
+  while (lines.next(line)) {
+    Tokens t(line);
+    std::string_view word;
+    if (!t.next(word)) continue;
+    if (word == "end_header") {
+      header_done = true;
+      break;
+    }
+    if (word == "comment" || word == "obj_info") continue;
+    if (word == "format") {
+      std::string_view f;
+      t.next(f);
+      if (f == "ascii") format = Format::ascii;
+      else if (f == "binary_little_endian") format = Format::little;
+      else if (f == "binary_big_endian") format = Format::big;
+      else {
+        problem = at_line(lines.number(), "unknown PLY format " + quoted(f));
+        return false;
+      }
+    } else if (word == "element") {
+      std::string_view name, count;
+      PlyElement e;
+      if (!t.next(name) || !t.next(count) || !parse_count(count, e.count)) {
+        problem = at_line(lines.number(), "bad element line");
+        return false;
+      }
+      e.name = std::string(name);
+      elements.push_back(std::move(e));
+    } else if (word == "property") {
+      if (elements.empty()) {
+        problem = at_line(lines.number(), "property before any element");
+        return false;
+      }
+      PlyProperty p;
+      std::string_view type, name;
+      if (!t.next(type)) {
+        problem = at_line(lines.number(), "bad property line");
+        return false;
+      }
+      if (type == "list") {
+        std::string_view count_type, item_type;
+        if (!t.next(count_type) || !t.next(item_type) || !t.next(name)) {
+          problem = at_line(lines.number(), "bad list property line");
+          return false;
+        }
+        p.count_type = ply_type(count_type);
+        p.type = ply_type(item_type);
+        if (p.count_type == PlyType::none || p.count_type == PlyType::f32 || p.count_type == PlyType::f64 ||
+            p.type == PlyType::none) {
+          problem = at_line(lines.number(), "bad list property types");
+          return false;
+        }
+      } else {
+        p.type = ply_type(type);
+        if (p.type == PlyType::none || !t.next(name)) {
+          problem = at_line(lines.number(), "unknown property type " + quoted(type));
+          return false;
+        }
+      }
+      p.name = std::string(name);
+      elements.back().properties.push_back(std::move(p));
+    } else {
+      problem = at_line(lines.number(), "unknown header line " + quoted(word));
+      return false;
+    }
+  }
+  if (!header_done) {
+    problem = "truncated header (no end_header)";
+    return false;
+  }
+  if (format == Format::none) {
+    problem = "no format line in the header";
+    return false;
+  }
+  size_t vertex_element = elements.size();
+  for (size_t i = 0; i < elements.size(); ++i)
+    if (elements[i].name == "vertex") {
+      vertex_element = i;
+      break;
+    }
+  if (vertex_element == elements.size()) {
+    problem = "no vertex element";
+    return false;
+  }
+  const PlyElement& vertex = elements[vertex_element];
+  int slot[6] = {-1, -1, -1, -1, -1, -1};  // x y z nx ny nz
+  const char* names[6] = {"x", "y", "z", "nx", "ny", "nz"};
+  for (size_t i = 0; i < vertex.properties.size(); ++i)
+    for (int s = 0; s < 6; ++s)
+      if (vertex.properties[i].name == names[s]) {
+        if (vertex.properties[i].count_type != PlyType::none) {
+          problem = std::string("vertex property ") + names[s] + " is a list";
+          return false;
+        }
+        slot[s] = int(i);
+      }
+  if (slot[0] < 0 || slot[1] < 0 || slot[2] < 0) {
+    problem = "vertex element lacks x, y or z";
+    return false;
+  }
+  const bool normals = slot[3] >= 0 && slot[4] >= 0 && slot[5] >= 0;
+  if (vertex.count == 0) {
+    problem = "no points (vertex count is 0)";
+    return false;
+  }
+
+  const char* body = lines.position();
+  const size_t body_size = size_t(end - body);
+  if (format == Format::ascii) {
+    // Elements before the vertices are skipped line by line (one item per line).
+    for (size_t e = 0; e < vertex_element; ++e)
+      for (uint64_t i = 0; i < elements[e].count; ++i) {
+        if (!lines.next(line)) {
+          problem = "truncated: file ends in element '" + elements[e].name + "'";
+          return false;
+        }
+        if (Tokens(line).count() == 0) --i;
+      }
+    out.points.reserve(safe_reserve(vertex.count, body_size, 6));
+    if (normals) out.normals.reserve(out.points.capacity());
+    std::vector<double> values;
+    while (out.points.size() < vertex.count) {
+      if (!lines.next(line)) {
+        problem = "truncated: " + std::to_string(out.points.size()) + " of " + std::to_string(vertex.count) +
+                  " vertices";
+        return false;
+      }
+      Tokens t(line);
+      if (t.count() == 0) continue;
+      values.clear();
+      for (const PlyProperty& p : vertex.properties) {
+        uint64_t items = 1;
+        if (p.count_type != PlyType::none) {
+          std::string_view c;
+          if (!t.next(c) || !parse_count(c, items)) {
+            problem = at_line(lines.number(), "bad list count");
+            return false;
+          }
+        }
+        for (uint64_t k = 0; k < items; ++k) {
+          double v = 0;
+          if (!read_numbers(t, 1, &v, lines.number(), problem)) return false;
+          if (k == 0) values.push_back(v);
+        }
+        if (items == 0) values.push_back(0);
+      }
+      out.points.push_back({values[size_t(slot[0])], values[size_t(slot[1])], values[size_t(slot[2])]});
+      if (normals) out.normals.push_back({values[size_t(slot[3])], values[size_t(slot[4])], values[size_t(slot[5])]});
+    }
+    return true;
+  }
+
+  const bool swap = (format == Format::big) != (std::endian::native == std::endian::big);
+  const uint8_t* p = reinterpret_cast<const uint8_t*>(body);
+  const uint8_t* stop = reinterpret_cast<const uint8_t*>(end);
+  // Skips one item of `e` (lists need their counts read); false when the file ends inside it.
+  auto skip_item = [&](const PlyElement& e) {
+    for (const PlyProperty& prop : e.properties) {
+      uint64_t items = 1;
+      if (prop.count_type != PlyType::none) {
+        if (size_t(stop - p) < ply_size(prop.count_type)) return false;
+        const double c = read_binary(p, prop.count_type, swap);
+        p += ply_size(prop.count_type);
+        if (c < 0) return false;
+        items = uint64_t(c);
+      }
+      const uint64_t bytes = items * ply_size(prop.type);
+      if (uint64_t(stop - p) < bytes) return false;
+      p += bytes;
+    }
+    return true;
+  };
+  for (size_t e = 0; e < vertex_element; ++e)
+    for (uint64_t i = 0; i < elements[e].count; ++i)
+      if (!skip_item(elements[e])) {
+        problem = "truncated: file ends in element '" + elements[e].name + "'";
+        return false;
+      }
+  bool fixed_size = true;
+  size_t stride = 0;
+  std::vector<size_t> offset(vertex.properties.size());
+  for (size_t i = 0; i < vertex.properties.size(); ++i) {
+    offset[i] = stride;
+    if (vertex.properties[i].count_type != PlyType::none) fixed_size = false;
+    stride += ply_size(vertex.properties[i].type);
+  }
+  if (fixed_size && uint64_t(stop - p) / stride < vertex.count) {
+    problem = "truncated: binary vertex data holds " + std::to_string(uint64_t(stop - p) / stride) + " of " +
+              std::to_string(vertex.count) + " vertices";
+    return false;
+  }
+  out.points.reserve(safe_reserve(vertex.count, size_t(stop - p), stride));
+  if (normals) out.normals.reserve(out.points.capacity());
+  double v[6] = {0, 0, 0, 0, 0, 0};
+  // A vertex with list properties: read item by item; false when the file ends inside it.
+  auto read_variable_vertex = [&]() {
+    for (size_t k = 0; k < vertex.properties.size(); ++k) {
+      const PlyProperty& prop = vertex.properties[k];
+      uint64_t items = 1;
+      if (prop.count_type != PlyType::none) {
+        if (size_t(stop - p) < ply_size(prop.count_type)) return false;
+        const double c = read_binary(p, prop.count_type, swap);
+        p += ply_size(prop.count_type);
+        items = c < 0 ? 0 : uint64_t(c);
+      }
+      if (uint64_t(stop - p) / ply_size(prop.type) < items) return false;
+      for (int s = 0; s < 6; ++s)
+        if (slot[s] == int(k)) v[s] = read_binary(p, prop.type, swap);
+      p += items * ply_size(prop.type);
+    }
+    return true;
+  };
+  for (uint64_t i = 0; i < vertex.count; ++i) {
+    if (fixed_size) {
+      for (int s = 0; s < 6; ++s)
+        if (slot[s] >= 0) v[s] = read_binary(p + offset[size_t(slot[s])], vertex.properties[size_t(slot[s])].type, swap);
+      p += stride;
+    } else if (!read_variable_vertex()) {
+      problem = "truncated: binary vertex data holds " + std::to_string(out.points.size()) + " of " +
+                std::to_string(vertex.count) + " vertices";
+      return false;
+    }
+    for (int s = 0; s < (normals ? 6 : 3); ++s)
+      if (!std::isfinite(v[s])) {
+        problem = "vertex " + std::to_string(i) + ": non-finite number";
+        return false;
+      }
+    out.points.push_back({v[0], v[1], v[2]});
+    if (normals) out.normals.push_back({v[3], v[4], v[5]});
+  }
+  return true;
+}
+
+}  // namespace
+
+PointFormat point_format_of(const std::string& path) {
+  const size_t dot = path.find_last_of('.');
+  const size_t slash = path.find_last_of('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return PointFormat::unknown;
+  const std::string ext = lower(path.substr(dot + 1));
+  if (ext == "off") return PointFormat::off;
+  if (ext == "obj") return PointFormat::obj;
+  if (ext == "xyz") return PointFormat::xyz;
+  if (ext == "pwn") return PointFormat::pwn;
+  if (ext == "ply") return PointFormat::ply;
+  return PointFormat::unknown;
+}
+
+bool parse_points(const uint8_t* data, size_t size, PointFormat format, PointCloud& out, std::string& problem) {
+  out = PointCloud{};
+  const char* begin = reinterpret_cast<const char*>(data);
+  const char* end = begin + size;
+  if (std::all_of(begin, end, is_space)) {
+    problem = "empty file";
+    return false;
+  }
+  bool ok = false;
+  switch (format) {
+    case PointFormat::off: ok = parse_off(begin, end, out, problem); break;
+    case PointFormat::obj: ok = parse_obj(begin, end, out, problem); break;
+    case PointFormat::xyz:
+    case PointFormat::pwn: ok = parse_xyz(begin, end, out, problem); break;
+    case PointFormat::ply: ok = parse_ply(begin, end, out, problem); break;
+    default: problem = "unknown point file format"; break;
+  }
+  if (!ok) out = PointCloud{};
+  return ok;
+}
+
+bool read_point_file(const std::string& path, PointCloud& out, std::string& error) {
+  const PointFormat format = point_format_of(path);
+  if (format == PointFormat::unknown) {
+    error = path + ": unknown extension (expected .off, .obj, .xyz, .pwn or .ply)";
+    return false;
+  }
+  std::vector<uint8_t> bytes;
+  if (!read_file(path, bytes, error)) return false;
+  std::string problem;
+  if (!parse_points(bytes.data(), bytes.size(), format, out, problem)) {
+    error = path + ": " + problem;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace furrow::scan

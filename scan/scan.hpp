@@ -1,0 +1,351 @@
+// Scattered range data to volumes: point files in, voxel grids (.fvol) out.
+//
+// A scan is a set of surface points, with or without normals. It becomes a signed field with
+// compactly supported radial basis functions (Wendland's phi_3,1), the method of the hatching
+// paper: f = 0 at the points, f = +-e a little way out and in along the normals, solved level by
+// level from coarse to fine so open scans still close. Neighbour queries and the ordering of the
+// unknowns come from an octree, each level's system is sparse and goes to an Eigen sparse
+// solver. The fitted field is then sampled on a grid, turned into a signed distance (so the
+// renderer's Lipschitz bound stays near 1) and stored as fixed-point samples.
+//
+// Host-side code: doubles and threads are fine here. docs/SCAN.md describes the method, the
+// parameters and the measurements.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "device/volume/volume.hpp"
+
+namespace furrow::scan {
+
+struct Point3 {
+  double x = 0, y = 0, z = 0;
+  friend Point3 operator+(const Point3& a, const Point3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+  friend Point3 operator-(const Point3& a, const Point3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+  friend Point3 operator-(const Point3& a) { return {-a.x, -a.y, -a.z}; }
+  friend Point3 operator*(const Point3& a, double s) { return {a.x * s, a.y * s, a.z * s}; }
+  friend Point3 operator*(double s, const Point3& a) { return a * s; }
+  friend bool operator==(const Point3& a, const Point3& b) = default;
+  double operator[](int axis) const { return axis == 0 ? x : (axis == 1 ? y : z); }
+  double& operator[](int axis) { return axis == 0 ? x : (axis == 1 ? y : z); }
+};
+inline double dot(const Point3& a, const Point3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline Point3 cross(const Point3& a, const Point3& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+inline double norm2(const Point3& a) { return dot(a, a); }
+inline double norm(const Point3& a) { return std::sqrt(dot(a, a)); }
+inline double distance2(const Point3& a, const Point3& b) { return norm2(a - b); }
+
+struct Bounds {
+  Point3 lo, hi;
+  Point3 extent() const { return hi - lo; }
+  Point3 center() const { return (lo + hi) * 0.5; }
+  double diagonal() const { return norm(hi - lo); }
+};
+Bounds bounds_of(const std::vector<Point3>& points);
+
+// ---------------------------------------------------------------------------------------------
+// Point files. Faces, colours and anything else beyond positions and normals are ignored.
+
+enum class PointFormat { unknown, off, obj, xyz, pwn, ply };
+// By extension, case-insensitive: .off .obj .xyz .pwn .ply.
+PointFormat point_format_of(const std::string& path);
+
+struct PointCloud {
+  std::vector<Point3> points;
+  std::vector<Point3> normals;  // empty, or one per point as given by the file
+};
+
+// Parses a file image. On failure returns false and `problem` says what is wrong (without the
+// file name), e.g. "line 12: non-finite coordinate".
+bool parse_points(const uint8_t* data, size_t size, PointFormat format, PointCloud& out, std::string& problem);
+// Reads and parses a file; `error` is one line: "PATH: problem".
+bool read_point_file(const std::string& path, PointCloud& out, std::string& error);
+
+// Makes a parsed cloud ready for fitting: fewer than min_points, all points identical or on
+// one line are errors; exact duplicates are merged (first one kept); normals that are zero or
+// not finite make the whole set count as unoriented (they are estimated instead).
+inline constexpr size_t min_points = 10;
+struct CleanReport {
+  size_t duplicates_merged = 0;
+  bool normals_dropped = false;  // the file had normals but some were unusable
+};
+bool clean_points(PointCloud& cloud, CleanReport& report, std::string& problem);
+
+// ---------------------------------------------------------------------------------------------
+// Wendland's compactly supported phi_3,1 (positive definite in R^3, C2): r is distance over
+// support radius, zero for r >= 1.
+inline double wendland(double r) {
+  if (r >= 1) return 0;
+  const double s = 1 - r;
+  const double s2 = s * s;
+  return s2 * s2 * (4 * r + 1);
+}
+// d phi / d r = -20 r (1 - r)^3 for r < 1.
+inline double wendland_derivative(double r) {
+  if (r >= 1) return 0;
+  const double s = 1 - r;
+  return -20 * r * s * s * s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Octree over a point set: cells split in eight until a leaf holds at most `leaf_size` points.
+// Points are stored in depth-first octant order (a Morton order), which is also the order used
+// for the unknowns of a fit so that neighbours get nearby indices.
+class Octree {
+ public:
+  void build(const std::vector<Point3>& points, int leaf_size = 12);
+  size_t size() const { return order_.size(); }
+  bool empty() const { return order_.empty(); }
+  // order()[i] is the original index of the i-th point in octree order.
+  const std::vector<uint32_t>& order() const { return order_; }
+  const Point3& point_in_order(size_t i) const { return sorted_[i]; }
+
+  // Calls visit(original_index, squared_distance) for every point with |p - q| <= radius.
+  template <class Visit>
+  void for_each_in_radius(const Point3& q, double radius, Visit&& visit) const;
+  // Original indices of points within `radius` (unsorted).
+  void radius_search(const Point3& q, double radius, std::vector<uint32_t>& out) const;
+  // The k nearest points (fewer if the set is smaller), nearest first, with squared distances.
+  void nearest(const Point3& q, size_t k, std::vector<uint32_t>& index, std::vector<double>& dist2) const;
+  // Nearest point's original index; its squared distance in *dist2. SIZE_MAX when empty.
+  size_t nearest_one(const Point3& q, double* dist2 = nullptr) const;
+
+  size_t node_count() const { return nodes_.size(); }
+  int depth() const { return depth_; }
+
+ private:
+  struct Node {
+    Point3 lo, hi;  // tight box of the points below
+    uint32_t begin = 0, end = 0;
+    int32_t first_child = -1;  // children are contiguous; -1 for a leaf
+    uint8_t child_count = 0;
+  };
+  static double box_distance2(const Node& n, const Point3& q);
+  void build_node(size_t node, uint32_t begin, uint32_t end, Point3 cube_lo, double cube_size, int depth,
+                  int leaf_size, std::vector<uint32_t>& scratch);
+
+  std::vector<Node> nodes_;
+  std::vector<Point3> sorted_;
+  std::vector<uint32_t> order_;
+  int depth_ = 0;
+};
+
+template <class Visit>
+void Octree::for_each_in_radius(const Point3& q, double radius, Visit&& visit) const {
+  if (nodes_.empty()) return;
+  const double r2 = radius * radius;
+  int32_t stack[256];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& n = nodes_[size_t(stack[--top])];
+    if (box_distance2(n, q) > r2) continue;
+    if (n.first_child < 0) {
+      for (uint32_t i = n.begin; i < n.end; ++i) {
+        const double d2 = distance2(sorted_[i], q);
+        if (d2 <= r2) visit(order_[i], d2);
+      }
+    } else {
+      for (int c = 0; c < n.child_count; ++c) stack[top++] = n.first_child + c;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Normals for unoriented scans: PCA of the k nearest neighbours gives each point's tangent
+// plane; orientation is propagated over the k-neighbour graph along a minimum spanning tree of
+// the weights 1 - |n_i . n_j| (Hoppe et al. 1992), starting in every connected piece from its
+// point farthest from the centre, whose normal is turned outward.
+void estimate_normals(const std::vector<Point3>& points, const Octree& tree, int k, std::vector<Point3>& normals,
+                      int threads = 0);
+void orient_normals(const std::vector<Point3>& points, const Octree& tree, int k, std::vector<Point3>& normals);
+// Given normals may all point inward; flips them all when the extreme points say so.
+// Returns true when it flipped.
+bool make_normals_outward(const std::vector<Point3>& points, std::vector<Point3>& normals);
+
+// ---------------------------------------------------------------------------------------------
+// Building a volume.
+
+struct BuildOptions {
+  uint32_t resolution = 128;  // samples along the longest axis of the grid (2..1024)
+  double support = 0;         // finest level's support radius, fraction of the bbox diagonal; 0 = auto
+  int levels = 0;             // number of levels, 0 = auto (coarsest support about the object's size)
+  int threads = 0;            // 0 = all cores
+};
+inline constexpr uint32_t max_resolution = 1024;
+// "resolution 0 is out of range (2..1024)" and the like.
+bool check_options(const BuildOptions& options, std::string& problem);
+// A short stable text of the options that change the result (for cache keys).
+std::string options_key(const BuildOptions& options);
+
+// Points are moved and scaled so the bounding box is centred on the origin and its longest side
+// spans [-model_half_extent, model_half_extent]; the grid adds model_margin on every side, so
+// along the longest axis the grid spans exactly [-1, 1].
+inline constexpr double model_half_extent = 0.8;
+inline constexpr double model_margin = 0.2;
+struct Normalization {
+  Point3 center;
+  double scale = 1;  // model units per file unit
+  Point3 to_model(const Point3& p) const { return (p - center) * scale; }
+  Point3 to_file(const Point3& p) const { return p * (1 / scale) + center; }
+};
+Normalization normalization_for(const Bounds& file_bounds);
+
+struct LevelReport {
+  size_t centers = 0;          // unknowns (surface points plus off-surface points)
+  size_t nonzeros = 0;         // in the full symmetric matrix
+  double support = 0;          // model units
+  double offset = 0;           // off-surface distance, model units
+  int iterations = 0;          // solver iterations (0 for a direct solve)
+  double solver_error = 0;     // relative residual |Ax - b| / |b|
+  bool direct = false;
+};
+
+struct BuildReport {
+  size_t points_read = 0;
+  size_t points_used = 0;
+  size_t duplicates_merged = 0;
+  bool normals_from_file = false;
+  bool normals_flipped = false;
+  Normalization normalization;
+  std::vector<LevelReport> levels;
+  size_t components_flipped = 0;  // unsupported blobs removed from the sign grid
+  int grid_growths = 0;           // times the box grew because the surface ran out of it
+  double seconds_read = 0, seconds_normals = 0, seconds_fit = 0, seconds_grid = 0;
+};
+
+// Progress in [0, 1] with a short stage name; called from the building thread only.
+using Progress = std::function<void(double fraction, const char* stage)>;
+
+// The fitted field in model units: f < 0 inside, roughly a signed distance near the points.
+class RbfField {
+ public:
+  struct Level {
+    double support = 0;
+    std::vector<Point3> centers;   // octree order
+    std::vector<double> weights;
+    Octree tree;                   // over centers
+  };
+  double value(const Point3& p) const;
+  Point3 gradient(const Point3& p) const;
+  double base() const { return base_; }
+  const std::vector<Level>& levels() const { return levels_; }
+
+ private:
+  friend bool fit_field(const std::vector<Point3>&, const std::vector<Point3>&, const BuildOptions&, RbfField&,
+                        std::vector<LevelReport>*, const Progress&, std::string&);
+  double base_ = 0;  // value where no basis function reaches (outside)
+  std::vector<Level> levels_;
+};
+
+// Fits points (model units) with oriented unit normals. False with `problem` if the system
+// cannot be solved.
+bool fit_field(const std::vector<Point3>& points, const std::vector<Point3>& normals, const BuildOptions& options,
+               RbfField& out, std::vector<LevelReport>* report, const Progress& progress, std::string& problem);
+
+// The grid that covers `box` (model units): `resolution` samples along its longest side, cubic
+// cells, centred on the box. origin and cell are rounded to fx, and every sample position is
+// computed from the rounded values. False if the grid would exceed the .fvol limits.
+struct GridShape {
+  uint32_t n[3] = {0, 0, 0};
+  vec3 origin{};
+  fx cell{};
+  Point3 origin_model() const;
+  double cell_model() const { return double(cell.raw) / fx::one_raw; }
+  uint64_t samples() const { return uint64_t(n[0]) * n[1] * n[2]; }
+};
+bool grid_shape(const Bounds& box, uint32_t resolution, GridShape& out, std::string& problem);
+
+// Samples `field` on the grid, then makes the samples a signed distance to the zero set:
+// first-order distance |f| / |grad f| next to the surface, chamfer distance beyond, the sign of
+// f everywhere except blobs of one sign that touch no input point, which take the sign around
+// them. False (with `problem`) if the field has no surface inside the grid.
+struct VoxelizeReport {
+  size_t components_flipped = 0;
+  bool cut[6] = {};  // the inside reaches the grid's -x, +x, -y, +y, -z, +z face
+};
+bool voxelize(const RbfField& field, const GridShape& shape, const std::vector<Point3>& model_points,
+              int threads, VoxelGrid& out, VoxelizeReport* report, const Progress& progress,
+              std::string& problem);
+
+// The whole pipeline on a cloud read from a file (file units). `problem` has no file name.
+bool build_volume(PointCloud cloud, const BuildOptions& options, VoxelGrid& out, BuildReport* report,
+                  const Progress& progress, std::string& problem);
+// Reads, builds; `error` is one line naming the file.
+bool build_volume_from_file(const std::string& path, const BuildOptions& options, VoxelGrid& out,
+                            BuildReport* report, const Progress& progress, std::string& error);
+
+// ---------------------------------------------------------------------------------------------
+// Measuring a grid against its points.
+
+struct Triangle {
+  Point3 a, b, c;
+};
+// The zero level set of the grid's trilinear field, cut into triangles (each cell split into six
+// tetrahedra, linear along every edge). Model units.
+void extract_zero_set(const VoxelGrid& grid, std::vector<Triangle>& out);
+
+// Exact point-to-triangle-soup distance with a uniform bucket grid.
+class MeshDistance {
+ public:
+  explicit MeshDistance(const std::vector<Triangle>& triangles);
+  // Distance to the nearest triangle, or `limit` if none is within `limit`.
+  double distance(const Point3& p, double limit) const;
+
+ private:
+  std::vector<Triangle> triangles_;
+  Point3 lo_;
+  double cell_ = 1;
+  int n_[3] = {1, 1, 1};
+  std::vector<uint32_t> start_, items_;
+};
+
+struct Residual {
+  double mean = 0;  // fractions of the points' bounding-box diagonal
+  double max = 0;
+  size_t points = 0;
+  size_t beyond_limit = 0;  // points with no surface within the search limit (counted at the limit)
+};
+// Distance from each point to the triangles; limit is a fraction of the diagonal (default 10 %).
+Residual point_residual(const std::vector<Point3>& points, const std::vector<Triangle>& surface,
+                        double limit_fraction = 0.1, int threads = 0);
+// Zero-crossing cells (cells whose corners change sign) against the points: the largest
+// distance from a crossing cell's centre to the nearest point, as a fraction of the points'
+// bounding-box diagonal, and the crossing cells farther than `fraction` (the "no spurious
+// sheets" check asks that there be none beyond 0.05, except where a hole of the scan is closed).
+struct CrossingReport {
+  double farthest = 0;
+  size_t cells = 0;
+  std::vector<Point3> far_cells;  // centres of the cells beyond `fraction`
+};
+CrossingReport crossing_report(const VoxelGrid& grid, const std::vector<Point3>& points, double fraction = 0.05);
+
+// ---------------------------------------------------------------------------------------------
+// Files and the cache.
+
+// Writes to PATH.tmp-XXXXXX beside the target and renames over it: no half-written file.
+bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& bytes, std::string& error);
+bool read_file(const std::string& path, std::vector<uint8_t>& bytes, std::string& error);
+bool save_fvol(const VoxelGrid& grid, const std::string& path, std::string& error);
+bool load_fvol(const std::string& path, VoxelGrid& grid, std::string& error);
+
+// 64-bit FNV-1a, for cache keys.
+uint64_t content_hash(const uint8_t* data, size_t size, uint64_t seed = 0xcbf29ce484222325ull);
+// $XDG_CACHE_HOME/furrow, else $HOME/.cache/furrow; empty if neither is set.
+std::string cache_directory();
+// The cache file a point file with these options maps to (content hash + options).
+std::string cache_path_for(const std::vector<uint8_t>& file_bytes, const BuildOptions& options);
+// A point file given as a model: loads the cached grid if one exists for this content and these
+// options, otherwise builds it and stores it in the cache (a cache that cannot be written is not
+// an error). `error` is one line naming the file.
+bool load_or_build_cached(const std::string& path, const BuildOptions& options, VoxelGrid& out, std::string& error,
+                          const Progress& progress = {});
+
+}  // namespace furrow::scan

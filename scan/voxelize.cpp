@@ -1,0 +1,321 @@
+// Sampling the fitted field on the voxel grid and turning it into a signed distance.
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+
+#include "scan/parallel.hpp"
+#include "scan/scan.hpp"
+
+namespace furrow::scan {
+
+namespace {
+
+fx to_fx(double v) {
+  const double raw = std::round(v * fx::one_raw);
+  const double limit = double(INT32_MAX);
+  return fx::from_raw(int32_t(std::clamp(raw, -limit, limit)));
+}
+
+struct Dims {
+  size_t nx, ny, nz;
+  size_t index(size_t i, size_t j, size_t k) const { return (k * ny + j) * nx + i; }
+  size_t size() const { return nx * ny * nz; }
+};
+
+// Adds `level` into planes [k0, k1) of the grid; acc holds those planes (x fastest). Each
+// centre touches only the samples inside its support, so the cost is samples x neighbours.
+void splat(const RbfField::Level& level, const std::vector<uint32_t>& by_z, const GridShape& shape, size_t k0,
+           size_t k1, double* acc) {
+  const double h = shape.cell_model();
+  const Point3 o = shape.origin_model();
+  const size_t nx = shape.n[0], ny = shape.n[1], nz = shape.n[2];
+  const double r = level.support, r2 = r * r, inv = 1 / r;
+  const double z0 = o.z + double(k0) * h, z1 = o.z + double(k1 - 1) * h;
+  const auto lo_index = [&](double v, double origin, size_t n) {
+    return size_t(std::clamp(std::ceil((v - origin) / h), 0.0, double(n)));
+  };
+  const auto hi_index = [&](double v, double origin, size_t n) {  // exclusive
+    return size_t(std::clamp(std::floor((v - origin) / h) + 1, 0.0, double(n)));
+  };
+  auto first = std::lower_bound(by_z.begin(), by_z.end(), z0 - r,
+                                [&](uint32_t a, double z) { return level.centers[a].z < z; });
+  for (auto it = first; it != by_z.end() && level.centers[*it].z <= z1 + r; ++it) {
+    const Point3& c = level.centers[*it];
+    const double w = level.weights[*it];
+    const size_t ka = std::max(k0, lo_index(c.z - r, o.z, nz)), kb = std::min(k1, hi_index(c.z + r, o.z, nz));
+    const size_t ja = lo_index(c.y - r, o.y, ny), jb = hi_index(c.y + r, o.y, ny);
+    for (size_t k = ka; k < kb; ++k) {
+      const double dz = o.z + double(k) * h - c.z;
+      const double rz2 = r2 - dz * dz;
+      if (rz2 <= 0) continue;
+      for (size_t j = ja; j < jb; ++j) {
+        const double dy = o.y + double(j) * h - c.y;
+        const double ryz2 = rz2 - dy * dy;
+        if (ryz2 <= 0) continue;
+        const double half = std::sqrt(ryz2);
+        const size_t ia = lo_index(c.x - half, o.x, nx), ib = hi_index(c.x + half, o.x, nx);
+        double* row = acc + ((k - k0) * ny + j) * nx;
+        const double base2 = dz * dz + dy * dy;
+        for (size_t i = ia; i < ib; ++i) {
+          const double dx = o.x + double(i) * h - c.x;
+          const double t = std::sqrt(base2 + dx * dx) * inv;
+          if (t < 1) {
+            const double s = 1 - t;
+            const double s2 = s * s;
+            row[i] += w * s2 * s2 * (4 * t + 1);
+          }
+        }
+      }
+    }
+  }
+}
+
+// The field on every sample, a few z planes at a time (summed in double, stored as float).
+void sample_field(const RbfField& field, const GridShape& shape, int threads, std::vector<float>& f,
+                  const Progress& progress) {
+  const Dims d{shape.n[0], shape.n[1], shape.n[2]};
+  f.assign(d.size(), 0.f);
+  const auto& levels = field.levels();
+  // Centres of each level sorted by z, to find those that reach a chunk of planes.
+  std::vector<std::vector<uint32_t>> by_z(levels.size());
+  for (size_t l = 0; l < levels.size(); ++l) {
+    auto& ids = by_z[l];
+    ids.resize(levels[l].centers.size());
+    for (uint32_t i = 0; i < ids.size(); ++i) ids[i] = i;
+    std::sort(ids.begin(), ids.end(),
+              [&](uint32_t a, uint32_t b) { return levels[l].centers[a].z < levels[l].centers[b].z; });
+  }
+  constexpr size_t planes_per_chunk = 4;
+  const size_t chunks = (d.nz + planes_per_chunk - 1) / planes_per_chunk;
+  std::atomic<size_t> finished{0};
+  detail::parallel_for(chunks, 1, threads, [&](size_t begin, size_t end, int worker) {
+    std::vector<double> acc;
+    for (size_t chunk = begin; chunk < end; ++chunk) {
+      const size_t k0 = chunk * planes_per_chunk;
+      const size_t k1 = std::min(d.nz, k0 + planes_per_chunk);
+      acc.assign((k1 - k0) * d.ny * d.nx, field.base());
+      for (size_t l = 0; l < levels.size(); ++l) splat(levels[l], by_z[l], shape, k0, k1, acc.data());
+      std::copy(acc.begin(), acc.end(), f.begin() + long(k0 * d.ny * d.nx));
+      const size_t done = finished.fetch_add(1) + 1;
+      if (worker == 0 && progress) progress(double(done) / double(chunks), "sampling");
+    }
+  });
+}
+
+// Flips every 6-connected region of one sign that contains no corner of a cell holding an input
+// point: such a region is an artefact far from the data (a spurious blob or bubble), and taking
+// the sign of its surroundings removes it.
+size_t remove_unsupported(std::vector<float>& f, const Dims& d, const GridShape& shape,
+                          const std::vector<Point3>& points) {
+  std::vector<uint8_t> flag(d.size(), 0);  // bit 0: supported, bit 1: visited
+  const Point3 o = shape.origin_model();
+  const double h = shape.cell_model();
+  for (const Point3& p : points) {
+    const double fi = std::floor((p.x - o.x) / h), fj = std::floor((p.y - o.y) / h), fk = std::floor((p.z - o.z) / h);
+    for (int c = 0; c < 8; ++c) {
+      const double ii = fi + (c & 1), jj = fj + ((c >> 1) & 1), kk = fk + ((c >> 2) & 1);
+      if (ii < 0 || jj < 0 || kk < 0 || ii >= double(d.nx) || jj >= double(d.ny) || kk >= double(d.nz)) continue;
+      flag[d.index(size_t(ii), size_t(jj), size_t(kk))] |= 1;
+    }
+  }
+  size_t flipped = 0;
+  std::vector<uint32_t> queue;
+  for (size_t start = 0; start < d.size(); ++start) {
+    if (flag[start] & 2) continue;
+    const bool inside = f[start] < 0;
+    queue.clear();
+    queue.push_back(uint32_t(start));
+    flag[start] |= 2;
+    bool supported = false;
+    for (size_t q = 0; q < queue.size(); ++q) {
+      const size_t v = queue[q];
+      supported = supported || (flag[v] & 1);
+      const size_t i = v % d.nx, j = (v / d.nx) % d.ny, k = v / (d.nx * d.ny);
+      const size_t nb[6] = {i > 0 ? v - 1 : SIZE_MAX,
+                            i + 1 < d.nx ? v + 1 : SIZE_MAX,
+                            j > 0 ? v - d.nx : SIZE_MAX,
+                            j + 1 < d.ny ? v + d.nx : SIZE_MAX,
+                            k > 0 ? v - d.nx * d.ny : SIZE_MAX,
+                            k + 1 < d.nz ? v + d.nx * d.ny : SIZE_MAX};
+      for (size_t u : nb)
+        if (u != SIZE_MAX && !(flag[u] & 2) && (f[u] < 0) == inside) {
+          flag[u] |= 2;
+          queue.push_back(uint32_t(u));
+        }
+    }
+    if (!supported) {
+      ++flipped;
+      for (uint32_t v : queue) f[v] = inside ? -f[v] : -f[v] - 1e-20f;
+    }
+  }
+  return flipped;
+}
+
+// Distance in cells to the zero set for samples next to a sign change (first order, at most the
+// nearest crossing along an axis), +inf elsewhere. False if there is no sign change at all.
+bool seed_distances(const std::vector<float>& f, const Dims& d, std::vector<float>& dist) {
+  dist.assign(d.size(), std::numeric_limits<float>::infinity());
+  bool any = false;
+  for (size_t k = 0; k < d.nz; ++k)
+    for (size_t j = 0; j < d.ny; ++j)
+      for (size_t i = 0; i < d.nx; ++i) {
+        const size_t v = d.index(i, j, k);
+        const float fv = f[v];
+        const bool inside = fv < 0;
+        const size_t step[3] = {1, d.nx, d.nx * d.ny};
+        const size_t pos[3] = {i, j, k};
+        const size_t len[3] = {d.nx, d.ny, d.nz};
+        double nearest_crossing = 2;
+        double grad2 = 0;
+        for (int a = 0; a < 3; ++a) {
+          const bool has_lo = pos[a] > 0, has_hi = pos[a] + 1 < len[a];
+          const float lo = has_lo ? f[v - step[a]] : fv, hi = has_hi ? f[v + step[a]] : fv;
+          for (int side = 0; side < 2; ++side) {
+            if (!(side ? has_hi : has_lo)) continue;
+            const float u = side ? hi : lo;
+            if ((u < 0) != inside) nearest_crossing = std::min(nearest_crossing, double(fv) / (double(fv) - double(u)));
+          }
+          const double g = (has_lo && has_hi) ? (double(hi) - double(lo)) / 2 : double(hi) - double(lo);
+          grad2 += g * g;
+        }
+        if (nearest_crossing > 1) continue;
+        any = true;
+        const double g = std::sqrt(grad2);
+        double dv = g > 0 ? std::fabs(double(fv)) / g : nearest_crossing;
+        dist[v] = float(std::min(dv, nearest_crossing));
+      }
+  return any;
+}
+
+// Chamfer distance (weights 1, sqrt 2, sqrt 3 over the 26 neighbours) from the seeds, by
+// forward and backward raster sweeps until nothing changes.
+void chamfer(std::vector<float>& dist, const Dims& d) {
+  struct Offset {
+    int di, dj, dk;
+    float w;
+  };
+  Offset forward[13];
+  int n = 0;
+  for (int dk = -1; dk <= 0; ++dk)
+    for (int dj = -1; dj <= 1; ++dj)
+      for (int di = -1; di <= 1; ++di) {
+        if (dk == 0 && (dj > 0 || (dj == 0 && di >= 0))) continue;
+        const int m = std::abs(di) + std::abs(dj) + std::abs(dk);
+        forward[n++] = {di, dj, dk, float(std::sqrt(double(m)))};
+      }
+  const long nx = long(d.nx), ny = long(d.ny), nz = long(d.nz);
+  // Two sweeps settle a 3x3x3 chamfer distance; a further pair only runs if the second sweep
+  // still changed something far from its start (it rarely does).
+  for (int pass = 0; pass < 6; ++pass) {
+    bool changed = false;
+    const int sgn = pass % 2 == 0 ? 1 : -1;
+    for (long kk = 0; kk < nz; ++kk) {
+      const long k = sgn > 0 ? kk : nz - 1 - kk;
+      for (long jj = 0; jj < ny; ++jj) {
+        const long j = sgn > 0 ? jj : ny - 1 - jj;
+        for (long ii = 0; ii < nx; ++ii) {
+          const long i = sgn > 0 ? ii : nx - 1 - ii;
+          float& here = dist[size_t((k * ny + j) * nx + i)];
+          float best = here;
+          for (const Offset& o : forward) {
+            const long a = i + sgn * o.di, b = j + sgn * o.dj, c = k + sgn * o.dk;
+            if (a < 0 || b < 0 || c < 0 || a >= nx || b >= ny || c >= nz) continue;
+            best = std::min(best, dist[size_t((c * ny + b) * nx + a)] + o.w);
+          }
+          if (best < here) {
+            here = best;
+            changed = true;
+          }
+        }
+      }
+    }
+    if (pass % 2 == 1 && !changed) break;
+  }
+}
+
+}  // namespace
+
+Point3 GridShape::origin_model() const {
+  return {double(origin.x.raw) / fx::one_raw, double(origin.y.raw) / fx::one_raw, double(origin.z.raw) / fx::one_raw};
+}
+
+bool grid_shape(const Bounds& box, uint32_t resolution, GridShape& out, std::string& problem) {
+  if (resolution < 2 || resolution > max_resolution) {
+    problem = "resolution " + std::to_string(resolution) + " is out of range (2.." + std::to_string(max_resolution) + ")";
+    return false;
+  }
+  const Point3 e = box.extent();
+  const double longest = std::max({e.x, e.y, e.z});
+  out.cell = to_fx(longest / double(resolution - 1));
+  if (out.cell.raw <= 0) {
+    problem = "resolution " + std::to_string(resolution) + " is too fine for the model's size";
+    return false;
+  }
+  const double h = out.cell_model();
+  const Point3 c = box.center();
+  fx origin[3];
+  for (int a = 0; a < 3; ++a) {
+    const double cells = std::ceil(e[a] / h - 1e-6);
+    out.n[a] = uint32_t(std::clamp(cells + 1, 2.0, double(max_resolution)));
+    origin[a] = to_fx(c[a] - double(out.n[a] - 1) * h / 2);
+  }
+  out.origin = {origin[0], origin[1], origin[2]};
+  if (out.samples() > fvol_max_samples) {
+    problem = "resolution " + std::to_string(resolution) + " gives " + std::to_string(out.n[0]) + "x" +
+              std::to_string(out.n[1]) + "x" + std::to_string(out.n[2]) + " samples, more than the .fvol limit of " +
+              std::to_string(fvol_max_samples);
+    return false;
+  }
+  return true;
+}
+
+bool voxelize(const RbfField& field, const GridShape& shape, const std::vector<Point3>& model_points, int threads,
+              VoxelGrid& out, VoxelizeReport* report, const Progress& progress, std::string& problem) {
+  const Dims d{shape.n[0], shape.n[1], shape.n[2]};
+  std::vector<float> f;
+  sample_field(field, shape, threads, f, progress);
+  VoxelizeReport local;
+  VoxelizeReport& r = report ? *report : local;
+  r = VoxelizeReport{};
+  r.components_flipped = remove_unsupported(f, d, shape, model_points);
+  // Inside samples on a face of the grid: the surface runs out of the box there.
+  for (size_t k = 0; k < d.nz; ++k)
+    for (size_t j = 0; j < d.ny; ++j)
+      for (size_t i = 0; i < d.nx; ++i) {
+        if (!(f[d.index(i, j, k)] < 0)) continue;
+        r.cut[0] |= i == 0;
+        r.cut[1] |= i + 1 == d.nx;
+        r.cut[2] |= j == 0;
+        r.cut[3] |= j + 1 == d.ny;
+        r.cut[4] |= k == 0;
+        r.cut[5] |= k + 1 == d.nz;
+      }
+  std::vector<float> dist;
+  if (!seed_distances(f, d, dist)) {
+    problem = "the fitted field has no surface inside the grid";
+    return false;
+  }
+  if (progress) progress(0, "distance");
+  chamfer(dist, d);
+  const double h = shape.cell_model();
+  // Nothing is farther than the grid's own diagonal; this also bounds what the sweeps left at inf.
+  const double cap = std::sqrt(double(d.nx * d.nx + d.ny * d.ny + d.nz * d.nz));
+  VoxelGrid grid(shape.n[0], shape.n[1], shape.n[2], shape.origin, shape.cell, fx{});
+  for (size_t k = 0; k < d.nz; ++k)
+    for (size_t j = 0; j < d.ny; ++j)
+      for (size_t i = 0; i < d.nx; ++i) {
+        const size_t v = d.index(i, j, k);
+        const double dv = std::min(double(dist[v]), cap) * h;
+        fx s = to_fx(f[v] < 0 ? -dv : dv);
+        // The sign decides inside and outside: a distance that rounds to zero keeps it.
+        if (s.raw == 0) s = fx::from_raw(f[v] < 0 ? -1 : 1);
+        grid.at(uint32_t(i), uint32_t(j), uint32_t(k)) = s;
+      }
+  grid.update_lipschitz();
+  out = std::move(grid);
+  if (progress) progress(1, "distance");
+  return true;
+}
+
+}  // namespace furrow::scan

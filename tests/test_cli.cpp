@@ -1,0 +1,327 @@
+// The furrow command line, run as a program: --help texts, wrong flags and bad inputs (unknown
+// model, corrupt .fvol, bad recording, bad sizes, unwritable output) give one line on stderr and
+// a non-zero status and leave no output file; a good render prints its hash and writes a PNG;
+// the headless kiosk draws the same picture as render.
+#include <dirent.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "device/volume/volume.hpp"
+
+// cmocka last: its fail() macro clashes with the standard library.
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+extern "C" {
+#include <cmocka.h>
+}
+
+extern char** environ;
+
+namespace {
+
+const std::string furrow_binary = std::string(FURROW_BINARY_DIR) + "/bin/furrow";
+const std::string demo_recording = std::string(FURROW_SOURCE_DIR) + "/data/demo.fpen";
+
+struct Result {
+  int status = -1;  // exit status, or 128 + signal
+  std::string out, err;
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string temp_dir() {
+  char pattern[] = "/tmp/furrow-test-cli-XXXXXX";
+  const char* d = mkdtemp(pattern);
+  assert_non_null(d);
+  return d;
+}
+
+std::vector<std::string> entries(const std::string& dir) {
+  std::vector<std::string> names;
+  DIR* d = opendir(dir.c_str());
+  assert_non_null(d);
+  while (dirent* e = readdir(d)) {
+    if (std::strcmp(e->d_name, ".") != 0 && std::strcmp(e->d_name, "..") != 0) names.push_back(e->d_name);
+  }
+  closedir(d);
+  return names;
+}
+
+void remove_dir(const std::string& dir) {
+  for (const std::string& n : entries(dir)) unlink((dir + "/" + n).c_str());
+  rmdir(dir.c_str());
+}
+
+// Environment changes for the child: a value sets, nullopt removes.
+using EnvChanges = std::map<std::string, std::optional<std::string>>;
+
+// Headless by default: no test may need a display.
+const EnvChanges headless{{"SDL_VIDEODRIVER", "dummy"}};
+
+Result run(const std::vector<std::string>& args, const EnvChanges& env = headless) {
+  const std::string dir = temp_dir();
+  const std::string out_path = dir + "/stdout", err_path = dir + "/stderr";
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+
+  std::vector<std::string> argv_s{furrow_binary};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+
+  std::vector<std::string> env_s;
+  for (char** e = environ; *e; ++e) {
+    const std::string entry = *e;
+    const std::string name = entry.substr(0, entry.find('='));
+    if (env.count(name) == 0) env_s.push_back(entry);
+  }
+  for (const auto& [name, value] : env)
+    if (value) env_s.push_back(name + "=" + *value);
+  std::vector<char*> envp;
+  for (std::string& e : env_s) envp.push_back(e.data());
+  envp.push_back(nullptr);
+
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, furrow_binary.c_str(), &actions, nullptr, argv.data(), envp.data());
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) fail_msg("cannot start %s: %s", furrow_binary.c_str(), std::strerror(rc));
+
+  // A hang is a failure, not a stuck test run.
+  Result r;
+  int wstatus = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  for (;;) {
+    const pid_t w = waitpid(pid, &wstatus, WNOHANG);
+    if (w == pid) break;
+    if (std::chrono::steady_clock::now() > deadline) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &wstatus, 0);
+      fail_msg("furrow %s: did not finish", args.empty() ? "" : args[0].c_str());
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  r.status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128 + WTERMSIG(wstatus);
+  r.out = slurp(out_path);
+  r.err = slurp(err_path);
+  remove_dir(dir);
+  return r;
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+// A failure: non-zero status and exactly one line "furrow: ..." on stderr naming `names`.
+void expect_one_line_error(const Result& r, const std::string& names, int status = 0) {
+  if (r.status == 0) fail_msg("expected failure, got status 0; stderr: %s", r.err.c_str());
+  if (status && r.status != status) fail_msg("status %d, expected %d; stderr: %s", r.status, status, r.err.c_str());
+  if (r.status >= 128) fail_msg("killed by signal %d; stderr: %s", r.status - 128, r.err.c_str());
+  if (r.err.compare(0, 8, "furrow: ") != 0) fail_msg("stderr does not start with 'furrow: ': %s", r.err.c_str());
+  if (r.err.empty() || r.err.back() != '\n' || r.err.find('\n') != r.err.size() - 1)
+    fail_msg("stderr is not one line: [%s]", r.err.c_str());
+  if (!names.empty() && !contains(r.err, names)) fail_msg("stderr does not name '%s': %s", names.c_str(), r.err.c_str());
+}
+
+std::string hash_line(const std::string& out) {
+  const size_t at = out.find("hash: ");
+  if (at == std::string::npos || out.size() < at + 22) fail_msg("no hash in: %s", out.c_str());
+  const std::string h = out.substr(at + 6, 16);
+  for (char c : h)
+    if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) fail_msg("not a hash: %s", h.c_str());
+  if (out[at + 22] != '\n') fail_msg("hash line has more: %s", out.c_str());
+  return h;
+}
+
+void write_file(const std::string& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  f << text;
+}
+
+// ------------------------------------------------------------------------------------------
+
+void help_lists_subcommands(void**) {
+  const Result r = run({"--help"});
+  assert_int_equal(r.status, 0);
+  assert_true(contains(r.out, "kiosk"));
+  assert_true(contains(r.out, "render"));
+  const Result render = run({"render", "--help"});
+  assert_int_equal(render.status, 0);
+  for (const char* opt : {"--model", "--replay", "--size", "--view", "--output", "FNV-1a"}) {
+    if (!contains(render.out, opt)) fail_msg("render --help lacks %s", opt);
+  }
+  const Result kiosk = run({"kiosk", "--help"});
+  assert_int_equal(kiosk.status, 0);
+  for (const char* opt : {"--exit-when-done", "--windowed", "--replay", "--snapshot", "--stats", "SDL_VIDEODRIVER"}) {
+    if (!contains(kiosk.out, opt)) fail_msg("kiosk --help lacks %s", opt);
+  }
+  const Result version = run({"--version"});
+  assert_int_equal(version.status, 0);
+  assert_true(contains(version.out, "furrow "));
+}
+
+void wrong_flags(void**) {
+  expect_one_line_error(run({}), "", 2);
+  expect_one_line_error(run({"--bogus"}), "--bogus", 2);
+  expect_one_line_error(run({"paint"}), "paint", 2);
+  expect_one_line_error(run({"render", "--bogus", "-o", "/tmp/x.png"}), "--bogus", 2);
+  expect_one_line_error(run({"render", "-o", "/tmp/x.png"}), "--model", 2);
+  expect_one_line_error(run({"render", "--model", "builtin:sphere"}), "--output", 2);
+  expect_one_line_error(run({"render", "--model", "builtin:sphere", "--threads", "-3", "-o", "/tmp/x.png"}), "--threads", 2);
+  expect_one_line_error(run({"kiosk", "--replay", "a.fpen", "--demo"}), "", 2);
+  expect_one_line_error(run({"kiosk", "--frobnicate"}), "--frobnicate", 2);
+}
+
+void bad_inputs_leave_no_output(void**) {
+  const std::string dir = temp_dir();
+  const std::string out = dir + "/out.png";
+  const auto render = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args{"render", "-o", out};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return run(args);
+  };
+
+  expect_one_line_error(render({"--model", "builtin:nope"}), "builtin:nope", 1);
+
+  const std::string garbage = dir + "/garbage.fvol";
+  write_file(garbage, std::string(300, 'z'));
+  expect_one_line_error(render({"--model", garbage}), garbage, 1);
+
+  // A real volume with one sample byte flipped: the checksum catches it.
+  furrow::VoxelGrid grid(8, 8, 8, furrow::vec3{}, furrow::fx::ratio(1, 4), furrow::fx::from_int(1));
+  grid.at(3, 3, 3) = furrow::fx::from_int(-1);
+  grid.update_lipschitz();
+  std::vector<uint8_t> bytes;
+  grid.serialize(bytes);
+  bytes[bytes.size() - 5] ^= 0x10;
+  const std::string corrupt = dir + "/corrupt.fvol";
+  write_file(corrupt, std::string(bytes.begin(), bytes.end()));
+  expect_one_line_error(render({"--model", corrupt}), corrupt, 1);
+  expect_one_line_error(render({"--model", dir + "/missing.fvol"}), dir + "/missing.fvol", 1);
+
+  const std::string bad_recording = dir + "/bad.fpen";
+  write_file(bad_recording, "furrow-pen 1\nthis line is not part of the format\n");
+  expect_one_line_error(render({"--model", "builtin:sphere", "--replay", bad_recording}), bad_recording, 1);
+  expect_one_line_error(render({"--model", "builtin:sphere", "--replay", dir + "/none.fpen"}), dir + "/none.fpen", 1);
+
+  expect_one_line_error(render({"--model", "builtin:sphere", "--size", "10x10"}), "--size", 2);
+  expect_one_line_error(render({"--model", "builtin:sphere", "--size", "big"}), "--size", 2);
+  expect_one_line_error(render({"--model", "builtin:sphere", "--view", "0,95"}), "--view", 2);
+  expect_one_line_error(render({"--model", "builtin:sphere", "--view", "left"}), "--view", 2);
+
+  expect_one_line_error(run({"render", "--model", "builtin:sphere", "-o", dir + "/no/such/out.png"}),
+                        dir + "/no/such/out.png", 1);
+
+  // The kiosk refuses the same inputs before opening anything.
+  const std::string snap = dir + "/snap.png";
+  expect_one_line_error(run({"kiosk", "--model", "builtin:nope", "--snapshot", snap}), "builtin:nope", 1);
+  expect_one_line_error(run({"kiosk", "--replay", bad_recording, "--snapshot", snap}), bad_recording, 1);
+  expect_one_line_error(run({"kiosk", "--model", corrupt, "--exit-when-done", "--snapshot", snap}), corrupt, 1);
+  expect_one_line_error(run({"kiosk", "--windowed", "1x1", "--snapshot", snap}), "--windowed", 2);
+
+  // Nothing was written: only the inputs made above remain.
+  const std::vector<std::string> left = entries(dir);
+  assert_int_equal(left.size(), 3);
+  for (const std::string& n : left) {
+    if (n != "garbage.fvol" && n != "corrupt.fvol" && n != "bad.fpen") fail_msg("left behind: %s", n.c_str());
+  }
+
+  // A failed render leaves an existing output file as it was.
+  write_file(out, "previous picture");
+  expect_one_line_error(render({"--model", "builtin:nope"}), "builtin:nope", 1);
+  assert_string_equal(slurp(out).c_str(), "previous picture");
+  remove_dir(dir);
+}
+
+void render_writes_png_and_hash(void**) {
+  const std::string dir = temp_dir();
+  const std::string out = dir + "/sphere.png";
+  const std::vector<std::string> args{"render", "--model", "builtin:sphere", "--size", "80x50", "--view", "15.5,-10",
+                                      "--replay", demo_recording, "-o", out};
+  const Result r = run(args);
+  if (r.status != 0) fail_msg("render failed: %s", r.err.c_str());
+  assert_true(r.err.empty());
+  const std::string hash = hash_line(r.out);
+  const std::string png = slurp(out);
+  assert_true(png.size() > 8);
+  assert_memory_equal(png.data(), "\x89PNG\r\n\x1a\n", 8);
+  assert_int_equal(entries(dir).size(), 1);
+
+  // Same inputs, same hash; the thread count does not matter; another view differs.
+  std::vector<std::string> one_thread = args;
+  one_thread.insert(one_thread.end(), {"--threads", "1"});
+  assert_string_equal(hash_line(run(one_thread).out).c_str(), hash.c_str());
+  std::vector<std::string> turned = args;
+  turned[6] = "100,-10";
+  assert_string_not_equal(hash_line(run(turned).out).c_str(), hash.c_str());
+  remove_dir(dir);
+}
+
+void headless_kiosk_matches_render(void**) {
+  const std::string dir = temp_dir();
+  const Result render = run({"render", "--model", "builtin:torus", "--size", "120x80", "--replay", demo_recording, "-o",
+                             dir + "/render.png"});
+  if (render.status != 0) fail_msg("render failed: %s", render.err.c_str());
+  const std::string expected = hash_line(render.out);
+
+  for (const char* driver : {"dummy", "offscreen"}) {
+    const std::string snap = dir + "/kiosk-" + driver + ".png";
+    const Result k = run({"kiosk", "--model", "builtin:torus", "--size", "120x80", "--replay", demo_recording,
+                          "--exit-when-done", "--snapshot", snap, "--stats"},
+                         EnvChanges{{"SDL_VIDEODRIVER", std::string(driver)}});
+    if (k.status != 0) fail_msg("kiosk on %s failed: %s", driver, k.err.c_str());
+    assert_true(contains(k.out, "snapshot: " + snap + "\n"));
+    assert_string_equal(hash_line(k.out).c_str(), expected.c_str());
+    assert_true(contains(k.out, "displayed frame matches the canvas framebuffer"));
+    assert_true(contains(k.out, "stats: while drawing:"));
+    assert_memory_equal(slurp(snap).data(), "\x89PNG", 4);
+  }
+
+  // No display at all and no driver named: the kiosk picks the offscreen driver by itself,
+  // plays the embedded demo and saves to $XDG_RUNTIME_DIR. The embedded demo is data/demo.fpen,
+  // so the picture is the one render drew.
+  const Result k = run({"kiosk", "--model", "builtin:torus", "--size", "120x80", "--exit-when-done"},
+                       EnvChanges{{"SDL_VIDEODRIVER", std::nullopt},
+                                  {"DISPLAY", std::nullopt},
+                                  {"WAYLAND_DISPLAY", std::nullopt},
+                                  {"XDG_RUNTIME_DIR", dir}});
+  if (k.status != 0) fail_msg("kiosk failed: %s", k.err.c_str());
+  assert_true(contains(k.out, "snapshot: " + dir + "/furrow-kiosk.png\n"));
+  assert_string_equal(hash_line(k.out).c_str(), expected.c_str());
+  remove_dir(dir);
+}
+
+}  // namespace
+
+int main() {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(help_lists_subcommands),
+      cmocka_unit_test(wrong_flags),
+      cmocka_unit_test(bad_inputs_leave_no_output),
+      cmocka_unit_test(render_writes_png_and_hash),
+      cmocka_unit_test(headless_kiosk_matches_render),
+  };
+  return cmocka_run_group_tests(tests, nullptr, nullptr);
+}

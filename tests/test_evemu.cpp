@@ -1,0 +1,217 @@
+// evemu recordings of real Wacom and UC-Logic tablets (shared/data/evemu) through the importer and
+// the evdev tablet state machine, checked against facts read from the files line by line.
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "hal/evdev/evdev.hpp"
+#include "hal/import/import.hpp"
+#include "hal_input_testutil.hpp"
+
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+extern "C" {
+#include <cmocka.h>
+}
+
+using namespace furrow::hal;
+using namespace furrow::hal::import;
+
+static const std::string evemu_dir = std::string(FURROW_SHARED_DATA) + "/evemu";
+static const std::string intuos_desc = evemu_dir + "/Wacom_Intuos4_6x9_Pen.desc";
+
+// The description that goes with each events file (SOURCES.md): inline, or the Intuos4 .desc.
+static std::string description_for(const std::string& events) {
+  return events.find("Wacom_Intuos4_6x9.") != std::string::npos ? hal_test::read_text(intuos_desc) : std::string{};
+}
+
+static void every_recording_decodes(void** state) {
+  (void)state;
+  const auto files = hal_test::files_with_suffix(evemu_dir, ".events");
+  assert_int_equal(files.size(), 5);
+  for (const std::string& path : files) {
+    const std::string text = hal_test::read_text(path);
+    const std::string desc = description_for(path);
+    const hal_test::EvemuFacts facts = hal_test::evemu_facts(text, desc);
+
+    // Through import_file, which finds the .desc beside the Intuos4 event files by itself.
+    Imported im;
+    std::string error;
+    const bool ok = import_file(path, ImportOptions{}, im, error);
+    if (!ok) print_message("%s\n", error.c_str());
+    assert_true(ok);
+    assert_int_equal(int(im.format), int(Format::evemu));
+    const auto& s = im.recording.samples;
+    print_message("%s: %zu samples, %d pen frames, %d down, %d up\n", path.c_str(), s.size(),
+                  facts.frames_with_pen_state, facts.touch_down, facts.touch_up);
+    assert_int_equal(s.size(), facts.frames_with_pen_state);
+
+    // The same with the description handed over explicitly.
+    Imported direct;
+    assert_true(import_evemu(text, desc, direct, error));
+    assert_true(direct.recording.samples == s);
+
+    // Values stay within the absinfo the file declares.
+    const auto ax = facts.absinfo.at(0x00), ay = facts.absinfo.at(0x01), ap = facts.absinfo.at(0x18);
+    assert_int_equal(im.recording.info.x.max, ax.second);
+    assert_int_equal(im.recording.info.y.max, ay.second);
+    assert_int_equal(im.recording.info.pressure.max, ap.second);
+    int downs = 0, ups = 0;
+    bool tip = false;
+    int64_t last_t = 0;
+    for (const PenSample& p : s) {
+      assert_in_range(p.x, ax.first, ax.second);
+      assert_in_range(p.y, ay.first, ay.second);
+      assert_in_range(p.pressure, ap.first, ap.second);
+      assert_true(p.t_us >= last_t);
+      last_t = p.t_us;
+      if (p.tip_down && !tip) ++downs;
+      if (!p.tip_down && tip) ++ups;
+      tip = p.tip_down;
+      if (p.tip_down) assert_true(p.in_proximity);
+    }
+    // Pen-down and pen-up counts match the BTN_TOUCH transitions in the file.
+    assert_int_equal(downs, facts.touch_down);
+    assert_int_equal(ups, facts.touch_up);
+    assert_int_equal(s.front().t_us, 0);
+  }
+}
+
+static void tools_and_proximity(void** state) {
+  (void)state;
+  Imported im;
+  std::string error;
+  // The Cintiq recording flips the pen over: the eraser comes into proximity and touches.
+  assert_true(import_file(evemu_dir + "/Wacom_Cintiq_12WX.events", ImportOptions{}, im, error));
+  int eraser_down = 0, pen_down = 0;
+  for (const PenSample& p : im.recording.samples) {
+    if (p.tip_down && p.tool == PenTool::eraser) ++eraser_down;
+    if (p.tip_down && p.tool == PenTool::pen) ++pen_down;
+  }
+  assert_true(eraser_down > 0);
+  assert_true(pen_down > 0);
+  // The tap recording ends with BTN_TOOL_PEN 0: the last sample is out of proximity, at the
+  // last position (the driver's zeroed axes in that frame are not a position).
+  assert_true(import_file(evemu_dir + "/Wacom_Intuos4_6x9.stylus-tap.events", ImportOptions{}, im, error));
+  const auto& s = im.recording.samples;
+  assert_false(s.back().in_proximity);
+  assert_int_equal(int(s.back().tool), int(PenTool::none));
+  assert_int_equal(s.back().x, s[s.size() - 2].x);
+  assert_true(s.back().x != 0);
+  // The UC-Logic tablet has no tool keys: in proximity while events come.
+  assert_true(import_file(evemu_dir + "/UC-LOGIC_Tablet_WP5540U_Pen.events", ImportOptions{}, im, error));
+  for (const PenSample& p : im.recording.samples) assert_true(p.in_proximity);
+  assert_false(im.notes.empty());
+}
+
+static std::vector<evdev::InputEvent> events_of(const std::string& text) {
+  std::vector<evdev::InputEvent> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("E:", 0) != 0) continue;
+    std::istringstream w(line.substr(2));
+    std::string t, type, code;
+    long long value = 0;
+    w >> t >> type >> code >> value;
+    const size_t dot = t.find('.');
+    evdev::InputEvent e;
+    e.t_us = std::atoll(t.substr(0, dot).c_str()) * 1000000 + std::atoll(t.substr(dot + 1).c_str());
+    e.type = uint16_t(std::strtol(type.c_str(), nullptr, 16));
+    e.code = uint16_t(std::strtol(code.c_str(), nullptr, 16));
+    e.value = int32_t(value);
+    out.push_back(e);
+  }
+  return out;
+}
+
+// Unplugged mid-stroke: the state machine ends the stroke with a synthesized pen-up.
+static void unplug_mid_stroke(void** state) {
+  (void)state;
+  evdev::DeviceDescription d;
+  std::string error;
+  assert_true(parse_evemu_description(hal_test::read_text(intuos_desc), d, error));
+  assert_true(evdev::is_pen_tablet(d));
+  const auto events = events_of(hal_test::read_text(evemu_dir + "/Wacom_Intuos4_6x9.stylus-drag.events"));
+  evdev::TabletState t(d);
+  PenSample s, last;
+  for (size_t i = 0; i < events.size(); ++i) {
+    if (t.feed(events[i], s)) last = s;
+    if (last.tip_down && i > events.size() / 2) break;
+  }
+  assert_true(last.tip_down);
+  PenSample up;
+  assert_true(t.lost(last.t_us + 5000, up));
+  assert_false(up.tip_down);
+  assert_false(up.in_proximity);
+  assert_int_equal(up.x, last.x);
+  assert_int_equal(up.t_us, last.t_us + 5000);
+  // Nothing more to end the second time.
+  assert_false(t.lost(last.t_us + 6000, up));
+}
+
+// A SYN_DROPPED in the middle of a frame discards that frame (the kernel's rule: everything up
+// to the next SYN_REPORT is unreliable); the frames after it decode as before.
+static void syn_dropped_discards_the_frame(void** state) {
+  (void)state;
+  const std::string path = evemu_dir + "/Wacom_Intuos4_6x9.stylus-move.events";
+  std::string text = hal_test::read_text(path);
+  const std::string desc = hal_test::read_text(intuos_desc);
+  const int frames = hal_test::evemu_facts(text, desc).frames_with_pen_state;
+  // Insert a SYN_DROPPED after the first event of the 100th frame.
+  size_t pos = 0;
+  for (int syn = 0; syn < 99; ++syn) pos = text.find(" 0000 0000 ", pos) + 1;
+  pos = text.find('\n', text.find("\nE:", pos) + 1) + 1;
+  text.insert(pos, "E: 1364787605.000000 0000 0003 0\n");
+  Imported im;
+  std::string error;
+  assert_true(import_evemu(text, desc, im, error));
+  assert_int_equal(im.recording.samples.size(), frames - 1);
+  assert_int_equal(im.dropped_frames, 1);
+}
+
+static void malformed_recordings(void** state) {
+  (void)state;
+  const std::string desc = hal_test::read_text(intuos_desc);
+  const std::string good = hal_test::read_text(evemu_dir + "/Wacom_Intuos4_6x9.stylus-tap.events");
+  Imported im;
+  std::string e;
+  // Garbage lines, with the line number in the message.
+  assert_false(import_evemu(good + "this is not evemu\n", desc, im, e));
+  assert_non_null(strstr(e.c_str(), "not an evemu line"));
+  assert_true(e[0] >= '1' && e[0] <= '9');
+  assert_false(import_evemu("E: 0.1 0003 0000\n", desc, im, e));
+  assert_false(import_evemu("E: x.1 0003 0000 5\n", desc, im, e));
+  assert_false(import_evemu("E: 0.1 zz 0000 5\n", desc, im, e));
+  assert_false(import_evemu("A: 00 0 banana 0 0\n", "", im, e));
+  assert_false(import_evemu("B: 99 00\n", "", im, e));
+  // Events without any description.
+  assert_false(import_evemu(good, "", im, e));
+  assert_non_null(strstr(e.c_str(), "description"));
+  // A description of something that is not a pen tablet (a keyboard: keys only).
+  assert_false(import_evemu(good, "N: kbd\nI: 0003 0001 0001 0001\nB: 01 fe ff ff ff 00 00 00 00\n", im, e));
+  assert_non_null(strstr(e.c_str(), "not a pen tablet"));
+  // Truncated anywhere: a clean result or a clean error, never a crash.
+  for (size_t n = 0; n < good.size(); n += 61) {
+    std::string err;
+    Imported part;
+    if (!import_evemu(good.substr(0, n), desc, part, err)) assert_false(err.empty());
+  }
+  // Byte garbage inside lines.
+  std::string noisy = good;
+  for (size_t i = 7; i < noisy.size(); i += 331) noisy[i] = char(0x80 + i % 100);
+  assert_false(import_evemu(noisy, desc, im, e));
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(every_recording_decodes),
+      cmocka_unit_test(tools_and_proximity),
+      cmocka_unit_test(unplug_mid_stroke),
+      cmocka_unit_test(syn_dropped_discards_the_frame),
+      cmocka_unit_test(malformed_recordings),
+  };
+  return cmocka_run_group_tests(tests, nullptr, nullptr);
+}

@@ -1,0 +1,179 @@
+// PNG output: the pixels read back by libpng are the ones written (RGB when opaque, RGBA
+// otherwise), the file appears only complete (temporary file + rename, nothing left behind on
+// failure), and unusable output paths are refused up front.
+#include <dirent.h>
+#include <png.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "host/png.hpp"
+
+// cmocka last: its fail() macro clashes with the standard library.
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+extern "C" {
+#include <cmocka.h>
+}
+
+using namespace furrow::host;
+
+namespace {
+
+std::string temp_dir() {
+  char pattern[] = "/tmp/furrow-test-png-XXXXXX";
+  const char* d = mkdtemp(pattern);
+  assert_non_null(d);
+  return d;
+}
+
+std::vector<std::string> entries(const std::string& dir) {
+  std::vector<std::string> names;
+  DIR* d = opendir(dir.c_str());
+  assert_non_null(d);
+  while (dirent* e = readdir(d)) {
+    if (std::strcmp(e->d_name, ".") != 0 && std::strcmp(e->d_name, "..") != 0) names.push_back(e->d_name);
+  }
+  closedir(d);
+  return names;
+}
+
+void remove_dir(const std::string& dir) {
+  for (const std::string& n : entries(dir)) unlink((dir + "/" + n).c_str());
+  rmdir(dir.c_str());
+}
+
+struct Decoded {
+  int width = 0, height = 0;
+  bool has_alpha = false;
+  std::vector<uint32_t> argb;
+};
+
+Decoded read_png(const std::string& path) {
+  png_image image;
+  std::memset(&image, 0, sizeof image);
+  image.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&image, path.c_str())) fail_msg("read %s: %s", path.c_str(), image.message);
+  Decoded d;
+  d.width = int(image.width);
+  d.height = int(image.height);
+  d.has_alpha = (image.format & PNG_FORMAT_FLAG_ALPHA) != 0;
+  image.format = PNG_FORMAT_RGBA;
+  std::vector<uint8_t> rgba(PNG_IMAGE_SIZE(image));
+  if (!png_image_finish_read(&image, nullptr, rgba.data(), 0, nullptr)) fail_msg("decode: %s", image.message);
+  for (size_t i = 0; i + 3 < rgba.size(); i += 4) {
+    d.argb.push_back(uint32_t(rgba[i + 3]) << 24 | uint32_t(rgba[i]) << 16 | uint32_t(rgba[i + 1]) << 8 | rgba[i + 2]);
+  }
+  return d;
+}
+
+std::vector<uint32_t> pattern(int w, int h, bool opaque) {
+  std::vector<uint32_t> p(size_t(w) * size_t(h));
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const uint32_t a = opaque ? 0xffu : uint32_t(40 + 7 * x + 3 * y) & 0xffu;
+      p[size_t(y) * w + x] = a << 24 | uint32_t(x * 37 & 0xff) << 16 | uint32_t(y * 91 & 0xff) << 8 | uint32_t((x ^ y) * 13 & 0xff);
+    }
+  return p;
+}
+
+void opaque_round_trip(void**) {
+  const std::string dir = temp_dir();
+  const std::string path = dir + "/frame.png";
+  const std::vector<uint32_t> px = pattern(7, 5, true);
+  std::string error;
+  assert_true(write_png(path, px.data(), 7, 5, error));
+  const Decoded d = read_png(path);
+  assert_int_equal(d.width, 7);
+  assert_int_equal(d.height, 5);
+  assert_false(d.has_alpha);
+  assert_memory_equal(d.argb.data(), px.data(), px.size() * 4);
+  // Only the picture: the temporary file is gone.
+  assert_int_equal(entries(dir).size(), 1);
+  remove_dir(dir);
+}
+
+void translucent_round_trip(void**) {
+  const std::string dir = temp_dir();
+  const std::string path = dir + "/frame.png";
+  const std::vector<uint32_t> px = pattern(9, 4, false);
+  std::string error;
+  assert_true(write_png(path, px.data(), 9, 4, error));
+  const Decoded d = read_png(path);
+  assert_true(d.has_alpha);
+  assert_memory_equal(d.argb.data(), px.data(), px.size() * 4);
+  remove_dir(dir);
+}
+
+void replaces_existing_file(void**) {
+  const std::string dir = temp_dir();
+  const std::string path = dir + "/frame.png";
+  {
+    std::ofstream f(path);
+    f << "old";
+  }
+  const std::vector<uint32_t> px = pattern(3, 3, true);
+  std::string error;
+  assert_true(write_png(path, px.data(), 3, 3, error));
+  assert_memory_equal(read_png(path).argb.data(), px.data(), px.size() * 4);
+  assert_int_equal(entries(dir).size(), 1);
+  remove_dir(dir);
+}
+
+void failures_leave_nothing(void**) {
+  const std::string dir = temp_dir();
+  const std::vector<uint32_t> px = pattern(3, 3, true);
+  std::string error;
+  const std::string missing = dir + "/no/such/folder/frame.png";
+  assert_false(write_png(missing, px.data(), 3, 3, error));
+  assert_int_equal(error.compare(0, missing.size() + 2, missing + ": "), 0);
+  assert_false(check_output_path(missing, error));
+  assert_int_equal(error.compare(0, missing.size() + 2, missing + ": "), 0);
+
+  // A folder in the way of the output name.
+  const std::string folder = dir + "/taken.png";
+  assert_int_equal(mkdir(folder.c_str(), 0755), 0);
+  assert_false(check_output_path(folder, error));
+  assert_false(write_png(folder, px.data(), 3, 3, error));
+  // An empty picture is refused before anything is created.
+  assert_false(write_png(dir + "/empty.png", px.data(), 0, 3, error));
+  assert_int_equal(entries(dir).size(), 1);  // only the folder made above
+  rmdir(folder.c_str());
+
+  assert_true(check_output_path(dir + "/fine.png", error));
+  assert_false(check_output_path("", error));
+  remove_dir(dir);
+}
+
+void writes_into_current_folder(void**) {
+  const std::string dir = temp_dir();
+  char old[4096];
+  assert_non_null(getcwd(old, sizeof old));
+  assert_int_equal(chdir(dir.c_str()), 0);
+  const std::vector<uint32_t> px = pattern(4, 4, true);
+  std::string error;
+  assert_true(check_output_path("here.png", error));
+  assert_true(write_png("here.png", px.data(), 4, 4, error));
+  assert_int_equal(chdir(old), 0);
+  assert_memory_equal(read_png(dir + "/here.png").argb.data(), px.data(), px.size() * 4);
+  remove_dir(dir);
+}
+
+}  // namespace
+
+int main() {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(opaque_round_trip),
+      cmocka_unit_test(translucent_round_trip),
+      cmocka_unit_test(replaces_existing_file),
+      cmocka_unit_test(failures_leave_nothing),
+      cmocka_unit_test(writes_into_current_folder),
+  };
+  return cmocka_run_group_tests(tests, nullptr, nullptr);
+}

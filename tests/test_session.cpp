@@ -1,0 +1,355 @@
+// Session glue: option parsing into exact fixed-point values, model specs and their errors,
+// the frame hash (checked against the published FNV-1a test vector), the threaded background
+// (the same pixels however many threads), pen samples into strokes, and the embedded demo.
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "hal/replay/replay.hpp"
+#include "host/session.hpp"
+
+// cmocka last: its fail() macro clashes with the standard library.
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+extern "C" {
+#include <cmocka.h>
+}
+
+using namespace furrow;
+using namespace furrow::host;
+
+namespace {
+
+std::string temp_dir() {
+  char pattern[] = "/tmp/furrow-test-session-XXXXXX";
+  const char* d = mkdtemp(pattern);
+  assert_non_null(d);
+  return d;
+}
+
+void write_bytes(const std::string& path, const std::vector<uint8_t>& bytes) {
+  std::ofstream f(path, std::ios::binary);
+  f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+}
+
+// Runs f, which must throw CommandError; returns its message and code.
+template <typename F>
+std::string error_of(F&& f, int* code = nullptr) {
+  try {
+    f();
+  } catch (const CommandError& e) {
+    if (code) *code = e.code;
+    return e.what();
+  }
+  fail_msg("expected a CommandError");
+  return {};
+}
+
+bool starts_with(const std::string& s, const std::string& prefix) { return s.compare(0, prefix.size(), prefix) == 0; }
+
+// ------------------------------------------------------------------------------------------
+
+void decimals_are_exact(void**) {
+  fx v;
+  assert_true(parse_decimal("30", v));
+  assert_int_equal(v.raw, 30 * 65536);
+  assert_true(parse_decimal("-12.5", v));
+  assert_int_equal(v.raw, -12 * 65536 - 32768);
+  assert_true(parse_decimal("+7.", v));
+  assert_int_equal(v.raw, 7 * 65536);
+  assert_true(parse_decimal(".25", v));
+  assert_int_equal(v.raw, 16384);
+  // 0.1 * 65536 = 6553.6: nearest is 6554; -0.1 mirrors it.
+  assert_true(parse_decimal("0.1", v));
+  assert_int_equal(v.raw, 6554);
+  assert_true(parse_decimal("-0.1", v));
+  assert_int_equal(v.raw, -6554);
+  assert_true(parse_decimal("9999.999999", v));
+  assert_int_equal(v.raw, 655360000);  // 9999.999999 * 65536 = 655359999.934464
+}
+
+void decimals_rejected(void**) {
+  fx v;
+  for (const char* bad : {"", "-", "+", ".", "1e3", "12345", "1.1234567", "1,2", " 1", "1 ", "0x10", "--1", "1.2.3"}) {
+    assert_false(parse_decimal(bad, v));
+  }
+}
+
+void sizes(void**) {
+  assert_true(parse_size("640x400") == (Size{640, 400}));
+  assert_true(parse_size("16X8192") == (Size{16, 8192}));
+  int code = 0;
+  const std::string e = error_of([] { parse_size("640"); }, &code);
+  assert_int_equal(code, 2);
+  assert_true(starts_with(e, "--size '640': "));
+  for (const char* bad : {"15x400", "8193x16", "-640x400", "640x400x", "x400", "640x", "7680x4321", "6a0x400"}) {
+    error_of([bad] { parse_size(bad); });
+  }
+  assert_true(starts_with(error_of([] { parse_size("1x1", "--windowed"); }), "--windowed '1x1': "));
+  assert_string_equal(format_size({1280, 800}).c_str(), "1280x800");
+}
+
+void views(void**) {
+  const ViewAngles v = parse_view("-12.5,30.25");
+  assert_int_equal(v.yaw.raw, -12 * 65536 - 32768);
+  assert_int_equal(v.pitch.raw, 30 * 65536 + 16384);
+  assert_true(parse_view("360,-89") == (ViewAngles{fx::from_int(360), fx::from_int(-89)}));
+  int code = 0;
+  assert_true(starts_with(error_of([] { parse_view("30"); }, &code), "--view '30': "));
+  assert_int_equal(code, 2);
+  for (const char* bad : {"30,90", "30,-89.5", "361,0", "a,b", "30,20,10", ",", "30;20"}) {
+    error_of([bad] { parse_view(bad); });
+  }
+  // The defaults the --help texts show parse back to themselves.
+  assert_true(parse_view(format_view(default_view)) == default_view);
+  assert_string_equal(format_view(ViewAngles{fx::ratio(-25, 2), fx::from_int(20)}).c_str(), "-12.5,20");
+}
+
+void builtin_models(void**) {
+  int count = 0;
+  for (const char* const* n = builtin_model_names(); *n; ++n, ++count) {
+    const Model m = Model::load(std::string("builtin:") + *n);
+    assert_true(m.is_builtin());
+    assert_ptr_equal(&m.field(), builtin_model(*n));
+  }
+  assert_true(count >= 4);
+  const Model shell = Model::load(default_model_spec);
+  assert_ptr_equal(&shell.field(), builtin_model("seashell"));
+
+  const std::string e = error_of([] { Model::load("builtin:nope"); });
+  assert_true(starts_with(e, "builtin:nope: unknown builtin model"));
+  assert_non_null(std::strstr(e.c_str(), "seashell"));
+  assert_true(starts_with(error_of([] { Model::load("builtin:"); }), "builtin:: "));
+  error_of([] { Model::load(""); });
+}
+
+void fvol_models(void**) {
+  const std::string dir = temp_dir();
+  // A small grid: a ball of radius 0.6 sampled on 12^3 cells of 0.125.
+  VoxelGrid grid(13, 13, 13, vec3{fx::ratio(-3, 4), fx::ratio(-3, 4), fx::ratio(-3, 4)}, fx::ratio(1, 8), fx{});
+  for (uint32_t k = 0; k < 13; ++k)
+    for (uint32_t j = 0; j < 13; ++j)
+      for (uint32_t i = 0; i < 13; ++i) {
+        const vec3 p = grid.origin() + vec3{grid.cell() * int32_t(i), grid.cell() * int32_t(j), grid.cell() * int32_t(k)};
+        grid.at(i, j, k) = length(p) - fx::ratio(3, 5);
+      }
+  grid.update_lipschitz();
+  std::vector<uint8_t> bytes;
+  grid.serialize(bytes);
+
+  const std::string good = dir + "/ball.fvol";
+  write_bytes(good, bytes);
+  const Model m = Model::load(good);
+  assert_false(m.is_builtin());
+  assert_true(m.field().bounds().lo == grid.bounds().lo);
+  assert_true(m.field().bounds().hi == grid.bounds().hi);
+  assert_true(m.field().value(vec3{}) < fx{});
+
+  std::vector<uint8_t> flipped = bytes;
+  flipped[flipped.size() - 3] ^= 0x40;
+  const std::string bad = dir + "/flipped.fvol";
+  write_bytes(bad, flipped);
+  const std::string e = error_of([&] { Model::load(bad); });
+  assert_true(starts_with(e, bad + ": "));
+  assert_non_null(std::strstr(e.c_str(), fvol_error_text(FvolError::payload_checksum)));
+
+  const std::string cut = dir + "/cut.fvol";
+  write_bytes(cut, std::vector<uint8_t>(bytes.begin(), bytes.begin() + long(bytes.size() / 2)));
+  assert_non_null(std::strstr(error_of([&] { Model::load(cut); }).c_str(), fvol_error_text(FvolError::truncated)));
+
+  const std::string garbage = dir + "/garbage.fvol";
+  write_bytes(garbage, std::vector<uint8_t>(200, 0x5a));
+  assert_true(starts_with(error_of([&] { Model::load(garbage); }), garbage + ": "));
+
+  assert_true(starts_with(error_of([&] { Model::load(dir + "/missing.fvol"); }), dir + "/missing.fvol: cannot open"));
+  assert_true(starts_with(error_of([&] { Model::load(dir); }), dir + ": not a regular file"));
+
+  for (const char* f : {"/ball.fvol", "/flipped.fvol", "/cut.fvol", "/garbage.fvol"}) unlink((dir + f).c_str());
+  rmdir(dir.c_str());
+}
+
+// A straightforward byte-at-a-time FNV-1a 64, checked against the published vector for "a".
+uint64_t fnv1a_reference(const std::string& bytes) {
+  uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+void frame_hash_is_fnv1a_over_little_endian_pixels(void**) {
+  assert_true(fnv1a_reference("a") == 0xaf63dc4c8601ec8cull);
+  assert_true(frame_hash(nullptr, 0, 0) == 14695981039346656037ull);
+  // 0x64636261 is "abcd" in little-endian byte order; rows follow each other.
+  const uint32_t pixels[6] = {0x64636261u, 0xff000000u, 0x00ff00ffu, 0x12345678u, 0x9abcdef0u, 0x0u};
+  std::string bytes;
+  for (uint32_t p : pixels)
+    for (int b = 0; b < 4; ++b) bytes.push_back(char((p >> (8 * b)) & 0xff));
+  assert_true(frame_hash(pixels, 3, 2) == fnv1a_reference(bytes));
+  assert_true(frame_hash(pixels, 1, 1) == fnv1a_reference("abcd"));
+  assert_string_equal(hash_hex(0x0123456789abcdefull).c_str(), "0123456789abcdef");
+  assert_string_equal(hash_hex(0).c_str(), "0000000000000000");
+}
+
+std::vector<uint32_t> frame_of(const Session& s) {
+  const Canvas& c = s.canvas();
+  return std::vector<uint32_t>(c.framebuffer(), c.framebuffer() + size_t(c.width()) * size_t(c.height()));
+}
+
+void background_independent_of_threads(void**) {
+  const Size size{96, 61};  // not a multiple of the band height
+  std::vector<uint32_t> first;
+  for (int threads : {1, 2, 3, 7}) {
+    Session s(Model::load("builtin:torus"), size, default_view);
+    s.render_background(threads);
+    const std::vector<uint32_t> f = frame_of(s);
+    if (first.empty()) {
+      first = f;
+      // The object is in view: not every pixel is the same.
+      size_t differing = 0;
+      for (uint32_t p : f) differing += p != f[0];
+      assert_true(differing > f.size() / 10);
+    } else {
+      assert_memory_equal(first.data(), f.data(), f.size() * sizeof(uint32_t));
+    }
+  }
+}
+
+void background_job_reports_every_row_once(void**) {
+  Session s(Model::load("builtin:sphere"), {64, 45}, default_view);
+  BackgroundJob job(s.canvas(), 2);
+  std::vector<Rect> rows;
+  while (!job.done()) job.take_finished(rows);
+  job.take_finished(rows);
+  assert_true(job.wait());
+  std::vector<int> seen(45, 0);
+  for (const Rect& r : rows) {
+    assert_int_equal(r.x0, 0);
+    assert_int_equal(r.x1, 64);
+    for (int y = r.y0; y < r.y1; ++y) ++seen[size_t(y)];
+  }
+  for (int n : seen) assert_int_equal(n, 1);
+  assert_true(job.stats().rays > 0);
+  // Once composed, the frame is fully dirty.
+  assert_true(s.canvas().dirty().area() == int64_t(64) * 45);
+}
+
+hal::Recording stroke_recording(bool touch) {
+  hal::PenDeviceInfo info;
+  info.name = "test pen";
+  info.x = {0, 10000, 100};
+  info.y = {0, 10000, 100};
+  info.pressure = {0, 1023, 0};
+  std::string text = hal::format_recording_header(info);
+  int64_t t = 0;
+  for (int i = 0; i <= 40; ++i, t += 5000) {
+    hal::PenSample s;
+    s.t_us = t;
+    s.x = 3000 + i * 100;
+    s.y = 5000 + (i % 7) * 30;
+    s.tool = hal::PenTool::pen;
+    s.in_proximity = true;
+    s.tip_down = touch && i > 0 && i < 40;
+    s.pressure = s.tip_down ? 300 + i * 10 : 0;
+    text += hal::format_sample(s);
+  }
+  hal::Recording rec;
+  std::string error;
+  if (!hal::parse_recording(text, rec, error)) fail_msg("recording: %s", error.c_str());
+  return rec;
+}
+
+void strokes_reach_the_canvas(void**) {
+  Session plain(Model::load("builtin:sphere"), {96, 64}, default_view);
+  plain.render_background();
+  const std::vector<uint32_t> background = frame_of(plain);
+
+  Session hover(Model::load("builtin:sphere"), {96, 64}, default_view);
+  hover.render_background();
+  StrokeFeeder hover_feeder(hal::make_replay_source(stroke_recording(false), hal::ReplayPace::fast), {96, 64});
+  hover_feeder.play_to_end(hover.canvas());
+  assert_int_equal(hover_feeder.strokes(), 0);
+  assert_int_equal(hover_feeder.samples_read(), 41);
+  assert_memory_equal(frame_of(hover).data(), background.data(), background.size() * 4);
+
+  Session drawn(Model::load("builtin:sphere"), {96, 64}, default_view);
+  drawn.render_background();
+  StrokeFeeder feeder(hal::make_replay_source(stroke_recording(true), hal::ReplayPace::fast), {96, 64});
+  feeder.play_to_end(drawn.canvas());
+  assert_int_equal(feeder.strokes(), 1);
+  assert_false(drawn.canvas().in_stroke());
+  assert_true(drawn.canvas().skeleton_size() > 0);
+  const std::vector<uint32_t> ink = frame_of(drawn);
+  size_t changed = 0;
+  for (size_t i = 0; i < ink.size(); ++i) changed += ink[i] != background[i];
+  assert_true(changed > 20);
+
+  // Fed in small realtime steps (as the kiosk does, one display frame at a time) the same
+  // samples give the same picture.
+  Session stepped(Model::load("builtin:sphere"), {96, 64}, default_view);
+  stepped.render_background();
+  StrokeFeeder step_feeder(hal::make_replay_source(stroke_recording(true), hal::ReplayPace::realtime), {96, 64});
+  int64_t now = 1000;
+  for (int frames = 0; frames < 1000; ++frames, now += 16667) {
+    if (step_feeder.pump(stepped.canvas(), now) != hal::SourceState::active) break;
+  }
+  step_feeder.finish(stepped.canvas());
+  assert_int_equal(step_feeder.samples_read(), 41);
+  assert_memory_equal(frame_of(stepped).data(), ink.data(), ink.size() * 4);
+}
+
+void embedded_demo_is_the_data_file(void**) {
+  std::ifstream f(std::string(FURROW_SOURCE_DIR) + "/data/demo.fpen", std::ios::binary);
+  assert_true(f.good());
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string file = ss.str();
+  const std::string_view embedded = embedded_demo_text();
+  assert_int_equal(embedded.size(), file.size());
+  assert_true(embedded == file);
+  const hal::Recording demo = embedded_demo();
+  assert_true(demo.samples.size() > 100);
+}
+
+void recording_errors_name_the_file(void**) {
+  const std::string dir = temp_dir();
+  const std::string bad = dir + "/bad.fpen";
+  {
+    std::ofstream f(bad);
+    f << "this is not a pen recording\n";
+  }
+  assert_true(starts_with(error_of([&] { open_recording(bad, hal::ReplayPace::fast); }), bad));
+  assert_true(starts_with(error_of([&] { open_recording(dir + "/none.fpen", hal::ReplayPace::fast); }),
+                          dir + "/none.fpen"));
+  unlink(bad.c_str());
+  rmdir(dir.c_str());
+}
+
+}  // namespace
+
+int main() {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(decimals_are_exact),
+      cmocka_unit_test(decimals_rejected),
+      cmocka_unit_test(sizes),
+      cmocka_unit_test(views),
+      cmocka_unit_test(builtin_models),
+      cmocka_unit_test(fvol_models),
+      cmocka_unit_test(frame_hash_is_fnv1a_over_little_endian_pixels),
+      cmocka_unit_test(background_independent_of_threads),
+      cmocka_unit_test(background_job_reports_every_row_once),
+      cmocka_unit_test(strokes_reach_the_canvas),
+      cmocka_unit_test(embedded_demo_is_the_data_file),
+      cmocka_unit_test(recording_errors_name_the_file),
+  };
+  return cmocka_run_group_tests(tests, nullptr, nullptr);
+}

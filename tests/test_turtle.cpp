@@ -1,0 +1,164 @@
+// The surface turtle: stays on the surface, walks the distance asked, keeps its heading
+// tangent and unit, closes a square on a plane, and lifts the pen over a sharp edge.
+#include <cmath>
+#include <vector>
+
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+// cmocka 1.1 declares most of its API without C linkage.
+extern "C" {
+#include <cmocka.h>
+}
+
+#include "device/turtle/turtle.hpp"
+
+using namespace furrow;
+
+namespace {
+
+double d(fx v) { return v.raw / 65536.0; }
+fx f(double v) { return fx::from_raw(int32_t(std::lround(v * 65536))); }
+double len(const vec3& v) { return std::sqrt(d(v.x) * d(v.x) + d(v.y) * d(v.y) + d(v.z) * d(v.z)); }
+double dotd(const vec3& a, const vec3& b) { return d(a.x) * d(b.x) + d(a.y) * d(b.y) + d(a.z) * d(b.z); }
+
+// The plane y = 0 (inside below).
+class Plane final : public Field {
+ public:
+  fx value(const vec3& p) const override { return p.y; }
+  vec3 gradient(const vec3&) const override { return {fx{}, fx::from_int(1), fx{}}; }
+  fx lipschitz() const override { return fx::from_int(1); }
+  Box bounds() const override { return {{-4_fx, -1_fx, -4_fx}, {4_fx, 1_fx, 4_fx}}; }
+};
+
+// An axis-aligned cube of half-size a: sharp edges where the normal jumps by 90 degrees.
+class Cube final : public Field {
+ public:
+  explicit Cube(fx a) : a_(a) {}
+  fx value(const vec3& p) const override { return fmax(fmax(fabs(p.x), fabs(p.y)), fabs(p.z)) - a_; }
+  fx lipschitz() const override { return fx::from_int(1); }
+  Box bounds() const override { return {{-a_, -a_, -a_}, {a_, a_, a_}}; }
+  fx gradient_step() const override { return fx::ratio(1, 1024); }
+ private:
+  fx a_;
+};
+
+struct Collect final : TurtleSink {
+  std::vector<vec3> points;
+  std::vector<bool> drawn;
+  void moved(const vec3& p, const vec3&, bool dr) override { points.push_back(p); drawn.push_back(dr); }
+};
+
+void forward_on_a_sphere_stays_on_it_and_walks_the_distance(void**) {
+  const double r = 0.8;
+  const Sphere sphere({fx{}, fx{}, fx{}}, f(r));
+  for (int k = 0; k < 12; ++k) {
+    Turtle t(sphere);
+    const double a = 0.5 * k;
+    assert_true(t.place({f(std::cos(a)), f(0.3 * std::sin(3 * a)), f(std::sin(a))}, {fx{}, 1_fx, fx{}}));
+    const vec3 start = t.state().position;
+    const double dist = 0.2 + 0.1 * k;  // up to ~1.8 rad of arc
+    Collect sink;
+    assert_true(t.forward(f(dist), &sink));
+    for (const vec3& p : sink.points) assert_true(std::fabs(len(p) - r) < 1e-3);
+    // Geodesic distance on the sphere between start and end (the walk is a great circle).
+    const double cosang = dotd(start, t.state().position) / (len(start) * len(t.state().position));
+    const double geo = r * std::acos(std::fmax(-1.0, std::fmin(1.0, cosang)));
+    assert_true(std::fabs(geo - dist) < 0.01 * dist + 1e-3);
+    // The path length equals the distance asked too.
+    double walked = 0;
+    vec3 prev = start;
+    for (const vec3& p : sink.points) {
+      walked += len(p - prev);
+      prev = p;
+    }
+    assert_true(std::fabs(walked - dist) < 0.01 * dist + 1e-3);
+  }
+}
+
+void heading_stays_tangent_and_unit(void**) {
+  const Sphere sphere({fx{}, fx{}, fx{}}, 1_fx);
+  Turtle t(sphere);
+  assert_true(t.place({1_fx, fx::ratio(1, 5), fx{}}, {fx{}, fx{}, 1_fx}));
+  for (int i = 0; i < 200; ++i) {
+    t.turn(f(0.37 * ((i % 7) - 3)));
+    if (i % 5 == 0) t.turn_to({f(std::sin(i * 0.1)), f(std::cos(i * 0.3)), f(0.5)});
+    assert_true(t.forward(f(0.05), nullptr));
+    const TurtleState& s = t.state();
+    assert_true(std::fabs(len(s.heading) - 1) < 1e-3);
+    assert_true(std::fabs(len(s.normal) - 1) < 1e-3);
+    assert_true(std::fabs(dotd(s.heading, s.normal)) < 2e-3);
+  }
+}
+
+void turn_rotates_about_the_normal(void**) {
+  const Plane plane;
+  Turtle t(plane);
+  assert_true(t.place({fx{}, fx::ratio(1, 10), fx{}}, {1_fx, fx{}, fx{}}));
+  t.turn(f(M_PI / 2));
+  // Counter-clockwise seen from +y (outside): x turns towards -z.
+  const TurtleState& s = t.state();
+  assert_true(std::fabs(d(s.heading.x)) < 1e-4);
+  assert_true(std::fabs(d(s.heading.z) + 1) < 1e-4);
+}
+
+void closed_square_on_a_plane_returns_to_start(void**) {
+  const Plane plane;
+  Turtle t(plane);
+  assert_true(t.place({f(0.3), f(0.05), f(-0.2)}, {f(0.6), fx{}, f(0.8)}));
+  const vec3 start = t.state().position;
+  for (int side = 0; side < 4; ++side) {
+    assert_true(t.forward(f(1.25), nullptr));
+    t.turn(f(M_PI / 2));
+  }
+  assert_true(len(t.state().position - start) < 2e-3);
+  assert_true(std::fabs(d(t.state().position.y)) < 1e-3);
+}
+
+void line_to_reaches_the_target(void**) {
+  const Sphere sphere({fx{}, fx{}, fx{}}, 1_fx);
+  Turtle t(sphere);
+  assert_true(t.place({1_fx, fx{}, fx{}}, {fx{}, 1_fx, fx{}}));
+  const vec3 target{fx{}, f(0.6), f(0.8)};
+  Collect sink;
+  assert_true(t.line_to(target, &sink));
+  assert_true(len(t.state().position - target) < 0.02);
+  for (const vec3& p : sink.points) assert_true(std::fabs(len(p) - 1) < 1e-3);
+}
+
+void sharp_edge_lifts_the_pen(void**) {
+  const Cube cube(fx::ratio(1, 2));
+  Turtle t(cube);
+  // On the top face, heading to +x, walk over the edge at x = 0.5 and down the side.
+  assert_true(t.place({fx{}, f(0.52), fx{}}, {1_fx, fx{}, fx{}}));
+  Collect sink;
+  assert_true(t.forward(f(0.9), &sink));
+  int drawn = 0, lifted = 0;
+  for (bool dr : sink.drawn) (dr ? drawn : lifted)++;
+  assert_true(lifted >= 1);
+  assert_true(drawn > lifted);
+  // It went over the edge: ends on the side face below the top.
+  assert_true(d(t.state().position.y) < 0.45);
+  assert_true(std::fabs(d(t.state().position.x) - 0.5) < 0.01);
+  // Pen up: nothing is drawn at all.
+  Turtle u(cube);
+  assert_true(u.place({fx{}, f(0.52), fx{}}, {1_fx, fx{}, fx{}}));
+  u.pen(false);
+  Collect none;
+  assert_true(u.forward(f(0.3), &none));
+  for (bool dr : none.drawn) assert_false(dr);
+}
+
+}  // namespace
+
+int main() {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(forward_on_a_sphere_stays_on_it_and_walks_the_distance),
+      cmocka_unit_test(heading_stays_tangent_and_unit),
+      cmocka_unit_test(turn_rotates_about_the_normal),
+      cmocka_unit_test(closed_square_on_a_plane_returns_to_start),
+      cmocka_unit_test(line_to_reaches_the_target),
+      cmocka_unit_test(sharp_edge_lifts_the_pen),
+  };
+  return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
