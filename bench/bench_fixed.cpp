@@ -1,6 +1,8 @@
 // ns/op of every fx operation next to float and double (libm) on the same inputs, in the same
-// run. Each operation maps an input array (4096 values, L1-resident) to an output array; one
-// repetition times several passes; the table shows the median over the repetitions.
+// run. Each operation maps an input array (4096 values, L1-resident) to an output array. Every
+// repetition times the fx, float and double passes one after the other (about 1 ms each), so
+// other load on the machine disturbs all three alike; the table shows the medians over the
+// repetitions, the medians of the per-repetition ratios, and the fastest repetition of each.
 //
 // The core is compiled without vector registers, so the loops here are kept scalar too
 // (bench/fixed.cmake turns off auto-vectorisation): fx, float and double are compared as the
@@ -66,22 +68,47 @@ Inputs make_inputs(Gen&& gen) {
 
 using Clock = std::chrono::steady_clock;
 
-// Median ns per element of `pass`, which processes kN elements.
-template <class Pass>
-double time_pass(Pass&& pass, int reps) {
-  pass();  // warm caches and branch predictors
-  const auto t0 = Clock::now();
-  pass();
-  const double one = std::chrono::duration<double>(Clock::now() - t0).count();
-  const int passes = std::max(1, int(2e-3 / std::max(one, 1e-9)));  // about 2 ms per repetition
-  std::vector<double> ns;
-  for (int r = 0; r < reps; ++r) {
+struct Timing {
+  double median, min;
+};
+
+struct Measured {
+  Timing fx, flt, dbl;
+  double fx_over_float, fx_over_double;  // medians of the per-repetition ratios
+};
+
+Timing summary(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return {v[v.size() / 2], v.front()};
+}
+
+// Times three passes (fx, float, double; each processes kN elements) in turn inside every
+// repetition, so a burst of other load on the machine hits all three alike and the ratio of
+// the same repetition stays meaningful. Returns ns per element.
+template <class A, class B, class C>
+Measured time_three(int reps, A&& a, B&& b, C&& c) {
+  auto passes_for = [](auto& pass) {
+    pass();  // warm caches and branch predictors
+    const auto t0 = Clock::now();
+    pass();
+    const double one = std::chrono::duration<double>(Clock::now() - t0).count();
+    return std::max(1, int(1e-3 / std::max(one, 1e-9)));  // about 1 ms per timing
+  };
+  const int na = passes_for(a), nb = passes_for(b), nc = passes_for(c);
+  auto run = [](auto& pass, int n) {
     const auto s = Clock::now();
-    for (int p = 0; p < passes; ++p) pass();
-    ns.push_back(std::chrono::duration<double, std::nano>(Clock::now() - s).count() / (double(passes) * kN));
+    for (int p = 0; p < n; ++p) pass();
+    return std::chrono::duration<double, std::nano>(Clock::now() - s).count() / (double(n) * kN);
+  };
+  std::vector<double> ta, tb, tc, rb, rc;
+  for (int r = 0; r < reps; ++r) {
+    ta.push_back(run(a, na));
+    tb.push_back(run(b, nb));
+    tc.push_back(run(c, nc));
+    rb.push_back(ta.back() / tb.back());
+    rc.push_back(ta.back() / tc.back());
   }
-  std::sort(ns.begin(), ns.end());
-  return ns[ns.size() / 2];
+  return {summary(ta), summary(tb), summary(tc), summary(rb).median, summary(rc).median};
 }
 
 // Results go to memory so nothing is optimised away and no add chain limits the throughput.
@@ -124,25 +151,25 @@ fx atan2_cordic31_branching(fx fy, fx fx_) {
 struct Row {
   const char* name;
   const char* inputs;
-  double fx_ns, float_ns, double_ns;
+  Measured m;
 };
 std::vector<Row> rows;
 
 // Unary op: F maps fx -> fx, G float -> float, H double -> double.
 template <class F, class G, class H>
 void unary(const char* name, const char* what, const Inputs& in, int reps, F f, G g, H h) {
-  const double tf = time_pass([&] { for (int i = 0; i < kN; ++i) out_i[i] = f(in.a[i]).raw; clobber(out_i.data()); }, reps);
-  const double tg = time_pass([&] { for (int i = 0; i < kN; ++i) out_f[i] = g(in.af[i]); clobber(out_f.data()); }, reps);
-  const double th = time_pass([&] { for (int i = 0; i < kN; ++i) out_d[i] = h(in.ad[i]); clobber(out_d.data()); }, reps);
-  rows.push_back({name, what, tf, tg, th});
+  rows.push_back({name, what, time_three(reps,
+      [&] { for (int i = 0; i < kN; ++i) out_i[i] = f(in.a[i]).raw; clobber(out_i.data()); },
+      [&] { for (int i = 0; i < kN; ++i) out_f[i] = g(in.af[i]); clobber(out_f.data()); },
+      [&] { for (int i = 0; i < kN; ++i) out_d[i] = h(in.ad[i]); clobber(out_d.data()); })});
 }
 
 template <class F, class G, class H>
 void binary(const char* name, const char* what, const Inputs& in, int reps, F f, G g, H h) {
-  const double tf = time_pass([&] { for (int i = 0; i < kN; ++i) out_i[i] = f(in.a[i], in.b[i]).raw; clobber(out_i.data()); }, reps);
-  const double tg = time_pass([&] { for (int i = 0; i < kN; ++i) out_f[i] = g(in.af[i], in.bf[i]); clobber(out_f.data()); }, reps);
-  const double th = time_pass([&] { for (int i = 0; i < kN; ++i) out_d[i] = h(in.ad[i], in.bd[i]); clobber(out_d.data()); }, reps);
-  rows.push_back({name, what, tf, tg, th});
+  rows.push_back({name, what, time_three(reps,
+      [&] { for (int i = 0; i < kN; ++i) out_i[i] = f(in.a[i], in.b[i]).raw; clobber(out_i.data()); },
+      [&] { for (int i = 0; i < kN; ++i) out_f[i] = g(in.af[i], in.bf[i]); clobber(out_f.data()); },
+      [&] { for (int i = 0; i < kN; ++i) out_d[i] = h(in.ad[i], in.bd[i]); clobber(out_d.data()); })});
 }
 
 template <class T>
@@ -167,44 +194,33 @@ V3<T> normalize3(V3<T> a) {
   return {a.x * s, a.y * s, a.z * s};
 }
 
+template <class V>
+void store3(int32_t* out, int i, const V& v) { out[3 * i] = v.x.raw; out[3 * i + 1] = v.y.raw; out[3 * i + 2] = v.z.raw; }
+template <class T>
+void store3(T* out, int i, const V3<T>& v) { out[3 * i] = v.x; out[3 * i + 1] = v.y; out[3 * i + 2] = v.z; }
+
 void vector_ops(const Inputs& in, int reps) {
   const char* what = "components uniform in [-4, 4]";
-  {
-    const double tf = time_pass([&] { for (int i = 0; i < kN; ++i) out_i[i] = dot(load_fx(in, i), load_fx2(in, i)).raw; clobber(out_i.data()); }, reps);
-    const double tg = time_pass([&] { for (int i = 0; i < kN; ++i) out_f[i] = dot3(load(in.af, in.bf, in.cf, i), load(in.df, in.ef, in.ff, i)); clobber(out_f.data()); }, reps);
-    const double th = time_pass([&] { for (int i = 0; i < kN; ++i) out_d[i] = dot3(load(in.ad, in.bd, in.cd, i), load(in.dd, in.ed, in.fd, i)); clobber(out_d.data()); }, reps);
-    rows.push_back({"dot", what, tf, tg, th});
-  }
-  {
-    const double tf = time_pass([&] {
-      for (int i = 0; i < kN; ++i) { const vec3 c = cross(load_fx(in, i), load_fx2(in, i)); out_i[3 * i] = c.x.raw; out_i[3 * i + 1] = c.y.raw; out_i[3 * i + 2] = c.z.raw; }
-      clobber(out_i.data()); }, reps);
-    const double tg = time_pass([&] {
-      for (int i = 0; i < kN; ++i) { const auto c = cross3(load(in.af, in.bf, in.cf, i), load(in.df, in.ef, in.ff, i)); out_f[3 * i] = c.x; out_f[3 * i + 1] = c.y; out_f[3 * i + 2] = c.z; }
-      clobber(out_f.data()); }, reps);
-    const double th = time_pass([&] {
-      for (int i = 0; i < kN; ++i) { const auto c = cross3(load(in.ad, in.bd, in.cd, i), load(in.dd, in.ed, in.fd, i)); out_d[3 * i] = c.x; out_d[3 * i + 1] = c.y; out_d[3 * i + 2] = c.z; }
-      clobber(out_d.data()); }, reps);
-    rows.push_back({"cross", what, tf, tg, th});
-  }
-  {
-    const double tf = time_pass([&] { for (int i = 0; i < kN; ++i) out_i[i] = length(load_fx(in, i)).raw; clobber(out_i.data()); }, reps);
-    const double tg = time_pass([&] { for (int i = 0; i < kN; ++i) out_f[i] = length3(load(in.af, in.bf, in.cf, i)); clobber(out_f.data()); }, reps);
-    const double th = time_pass([&] { for (int i = 0; i < kN; ++i) out_d[i] = length3(load(in.ad, in.bd, in.cd, i)); clobber(out_d.data()); }, reps);
-    rows.push_back({"length", what, tf, tg, th});
-  }
-  {
-    const double tf = time_pass([&] {
-      for (int i = 0; i < kN; ++i) { const vec3 c = normalize(load_fx(in, i)); out_i[3 * i] = c.x.raw; out_i[3 * i + 1] = c.y.raw; out_i[3 * i + 2] = c.z.raw; }
-      clobber(out_i.data()); }, reps);
-    const double tg = time_pass([&] {
-      for (int i = 0; i < kN; ++i) { const auto c = normalize3(load(in.af, in.bf, in.cf, i)); out_f[3 * i] = c.x; out_f[3 * i + 1] = c.y; out_f[3 * i + 2] = c.z; }
-      clobber(out_f.data()); }, reps);
-    const double th = time_pass([&] {
-      for (int i = 0; i < kN; ++i) { const auto c = normalize3(load(in.ad, in.bd, in.cd, i)); out_d[3 * i] = c.x; out_d[3 * i + 1] = c.y; out_d[3 * i + 2] = c.z; }
-      clobber(out_d.data()); }, reps);
-    rows.push_back({"normalize", what, tf, tg, th});
-  }
+  auto a_f = [&](int i) { return load(in.af, in.bf, in.cf, i); };
+  auto b_f = [&](int i) { return load(in.df, in.ef, in.ff, i); };
+  auto a_d = [&](int i) { return load(in.ad, in.bd, in.cd, i); };
+  auto b_d = [&](int i) { return load(in.dd, in.ed, in.fd, i); };
+  rows.push_back({"dot", what, time_three(reps,
+      [&] { for (int i = 0; i < kN; ++i) out_i[i] = dot(load_fx(in, i), load_fx2(in, i)).raw; clobber(out_i.data()); },
+      [&] { for (int i = 0; i < kN; ++i) out_f[i] = dot3(a_f(i), b_f(i)); clobber(out_f.data()); },
+      [&] { for (int i = 0; i < kN; ++i) out_d[i] = dot3(a_d(i), b_d(i)); clobber(out_d.data()); })});
+  rows.push_back({"cross", what, time_three(reps,
+      [&] { for (int i = 0; i < kN; ++i) store3(out_i.data(), i, cross(load_fx(in, i), load_fx2(in, i))); clobber(out_i.data()); },
+      [&] { for (int i = 0; i < kN; ++i) store3(out_f.data(), i, cross3(a_f(i), b_f(i))); clobber(out_f.data()); },
+      [&] { for (int i = 0; i < kN; ++i) store3(out_d.data(), i, cross3(a_d(i), b_d(i))); clobber(out_d.data()); })});
+  rows.push_back({"length", what, time_three(reps,
+      [&] { for (int i = 0; i < kN; ++i) out_i[i] = length(load_fx(in, i)).raw; clobber(out_i.data()); },
+      [&] { for (int i = 0; i < kN; ++i) out_f[i] = length3(a_f(i)); clobber(out_f.data()); },
+      [&] { for (int i = 0; i < kN; ++i) out_d[i] = length3(a_d(i)); clobber(out_d.data()); })});
+  rows.push_back({"normalize", what, time_three(reps,
+      [&] { for (int i = 0; i < kN; ++i) store3(out_i.data(), i, normalize(load_fx(in, i))); clobber(out_i.data()); },
+      [&] { for (int i = 0; i < kN; ++i) store3(out_f.data(), i, normalize3(a_f(i))); clobber(out_f.data()); },
+      [&] { for (int i = 0; i < kN; ++i) store3(out_d.data(), i, normalize3(a_d(i))); clobber(out_d.data()); })});
 }
 
 }  // namespace
@@ -253,11 +269,11 @@ int main(int argc, char** argv) {
 
   long long check = 0;
   for (int i = 0; i < kN; ++i) check += out_i[i] + int64_t(out_f[i]) + int64_t(out_d[i]);
-  printf("bench_fixed: %d values per pass, median of %d repetitions, ns per operation (checksum %lld)\n\n", kN, reps, check);
-  printf("| operation | inputs | fx ns | float ns | double ns | fx / float | fx / double |\n");
-  printf("|---|---|---:|---:|---:|---:|---:|\n");
+  printf("bench_fixed: %d values per pass, %d repetitions, ns per operation (checksum %lld)\n\n", kN, reps, check);
+  printf("| operation | inputs | fx ns | float ns | double ns | fx / float | fx / double | fastest fx / float / double |\n");
+  printf("|---|---|---:|---:|---:|---:|---:|---:|\n");
   for (const Row& r : rows)
-    printf("| %s | %s | %.2f | %.2f | %.2f | %.2f | %.2f |\n", r.name, r.inputs, r.fx_ns, r.float_ns, r.double_ns,
-           r.fx_ns / r.float_ns, r.fx_ns / r.double_ns);
+    printf("| %s | %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f / %.2f / %.2f |\n", r.name, r.inputs, r.m.fx.median,
+           r.m.flt.median, r.m.dbl.median, r.m.fx_over_float, r.m.fx_over_double, r.m.fx.min, r.m.flt.min, r.m.dbl.min);
   return 0;
 }

@@ -54,11 +54,15 @@ double median(std::vector<double> v) {
 }
 
 // Interleaved bands of render_band_rows so both threads see a similar share of the object.
-void render_threads(const Field& f, const Camera& cam, SurfaceBuffers& out, int threads, RenderStats* stats) {
+// `antialias` runs the edge pass instead (the frame must be rendered already).
+void render_threads(const Field& f, const Camera& cam, SurfaceBuffers& out, int threads, RenderStats* stats,
+                    bool antialias = false) {
   std::vector<RenderStats> per(static_cast<size_t>(threads));
   auto work = [&](int k) {
-    for (int y = k * render_band_rows; y < cam.height(); y += threads * render_band_rows)
-      render_rows(f, cam, out, y, y + render_band_rows, &per[size_t(k)]);
+    for (int y = k * render_band_rows; y < cam.height(); y += threads * render_band_rows) {
+      if (antialias) antialias_rows(f, cam, out, y, y + render_band_rows, &per[size_t(k)]);
+      else render_rows(f, cam, out, y, y + render_band_rows, &per[size_t(k)]);
+    }
   };
   std::vector<std::thread> pool;
   for (int k = 1; k < threads; ++k) pool.emplace_back(work, k);
@@ -217,8 +221,8 @@ int main(int argc, char** argv) {
     std::printf("%-9s Field::value %6.1f ns, Field::gradient %6.1f ns\n", m.name.c_str(), v, g);
   }
 
-  std::printf("%-9s %-10s %10s %10s %9s %10s %8s %8s %9s %9s %7s %9s\n", "model", "size", "accel2 ms", "accel1 ms",
-              "cpu1 ms", "naive1 ms", "n1/a1", "n1/a2", "evals/px", "naive e/px", "hit%", "mask diff");
+  std::printf("%-9s %-10s %10s %8s %10s %9s %10s %8s %8s %9s %9s %7s %9s\n", "model", "size", "accel2 ms", "+aa2 ms",
+              "accel1 ms", "cpu1 ms", "naive1 ms", "n1/a1", "n1/a2", "evals/px", "naive e/px", "hit%", "mask diff");
   for (const auto& [w, h] : sizes) {
     for (const Model& m : models) {
       const Camera cam = Camera::framing(*m.field, yaw, pitch, w, h, projection);
@@ -226,12 +230,18 @@ int main(int argc, char** argv) {
       two.resize(w, h);
       one.resize(w, h);
       naive.resize(w, h);
-      std::vector<double> t2, t1, tn, c1;
+      std::vector<double> t2, t1, tn, c1, taa;
       RenderStats s_accel, s_naive;
       for (int r = 0; r < repeat; ++r) {
         const auto a = Clock::now();
         render_threads(*m.field, cam, two, 2, nullptr);
         t2.push_back(ms_since(a));
+      }
+      SurfaceBuffers smooth = two;
+      for (int r = 0; r < repeat; ++r) {
+        const auto a = Clock::now();
+        render_threads(*m.field, cam, smooth, 2, nullptr, true);
+        taa.push_back(ms_since(a));
       }
       for (int r = 0; r < repeat; ++r) {
         const auto a = Clock::now();
@@ -260,18 +270,18 @@ int main(int argc, char** argv) {
       std::snprintf(size, sizeof size, "%dx%d", w, h);
       if (naive_repeat > 0) {
         const Compare c = compare(one, naive);
-        std::printf("%-9s %-10s %10.1f %10.1f %9.1f %10.1f %8.2f %8.2f %9.2f %9.2f %7.1f %5ld (%d raw)\n",
-                    m.name.c_str(), size, a2, a1, median(c1), n1, n1 / a1, n1 / a2, double(s_accel.field_evaluations) / px,
+        std::printf("%-9s %-10s %10.1f %8.1f %10.1f %9.1f %10.1f %8.2f %8.2f %9.2f %9.2f %7.1f %5ld (%d raw)\n",
+                    m.name.c_str(), size, a2, median(taa), a1, median(c1), n1, n1 / a1, n1 / a2, double(s_accel.field_evaluations) / px,
                     double(s_naive.field_evaluations) / px, 100.0 * double(s_accel.hits) / px, c.mask_differs,
                     c.max_depth_diff);
       } else {
-        std::printf("%-9s %-10s %10.1f %10.1f %9.1f %10s %8s %8s %9.2f %9s %7.1f\n", m.name.c_str(), size, a2, a1,
-                    median(c1), "-", "-", "-", double(s_accel.field_evaluations) / px, "-", 100.0 * double(s_accel.hits) / px);
+        std::printf("%-9s %-10s %10.1f %8.1f %10.1f %9.1f %10s %8s %8s %9.2f %9s %7.1f\n", m.name.c_str(), size, a2,
+                    median(taa), a1, median(c1), "-", "-", "-", double(s_accel.field_evaluations) / px, "-", 100.0 * double(s_accel.hits) / px);
       }
       std::fflush(stdout);
       if (!png_dir.empty()) {
         const std::string path = png_dir + "/render_" + m.name + "_" + size + ".png";
-        if (!write_png(path, one)) {
+        if (!write_png(path, smooth)) {
           std::fprintf(stderr, "bench_render: %s: cannot write the PNG\n", path.c_str());
           return 1;
         }

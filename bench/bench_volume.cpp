@@ -104,7 +104,7 @@ int run_timings() {
       {"seashell", [](D3 p) { return ref::seashell(p, 0.01); }},
       {"sphere", ref::sphere},
       {"torus", ref::torus},
-      {"csg", nullptr},
+      {"csg", ref::csg},
   };
   for (const Model& m : models) {
     const Field& f = *builtin_model(m.name);
@@ -148,6 +148,8 @@ int run_timings() {
   return 0;
 }
 
+// Values round to 1/65536, so the shortest pairs (0.002 apart) can show slopes up to 0.008
+// above the true one; a bound below the slope found by more than that would be dishonest.
 int run_lipschitz() {
   std::mt19937_64 rng(7);
   for (const char* const* name = builtin_model_names(); *name != nullptr; ++name) {

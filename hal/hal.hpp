@@ -76,8 +76,9 @@ struct SourceOptions {
   int max_samples_per_read = 2048;
 };
 
-// "replay:FILE" (or a bare path); later "evdev[:PATH]", "hidapi[:VID:PID]", "libusb[:VID:PID]",
-// "auto". On failure returns nullptr and sets `error` to one line naming the input and problem.
+// "replay:FILE" (or a bare path), "evdev[:PATH]", "hidapi[:VID:PID]", "libusb[:VID:PID]" or
+// "auto" (docs/RECORDING.md). On failure returns nullptr and sets `error` to one line naming the
+// input and problem.
 std::unique_ptr<PenSource> open_pen_source(const std::string& spec, const SourceOptions& options,
                                            std::string& error);
 

@@ -25,5 +25,7 @@ void add_decode_command(CLI::App& app);
 void add_import_command(CLI::App& app);
 void add_record_command(CLI::App& app);
 void add_devices_command(CLI::App& app);
+void add_volume_command(CLI::App& app);
+void add_hatch_command(CLI::App& app);
 
 }  // namespace furrow::host

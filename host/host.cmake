@@ -49,3 +49,7 @@ file(GLOB furrow_command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/c
 add_executable(furrow ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp ${furrow_command_sources})
 target_compile_definitions(furrow PRIVATE FURROW_VERSION="${PROJECT_VERSION}")
 target_link_libraries(furrow PRIVATE furrow_session furrow_display CLI11::CLI11 furrow_warnings)
+# Host-side libraries the subcommands use (scan: furrow volume).
+if(TARGET furrow_scan)
+  target_link_libraries(furrow PRIVATE furrow_scan)
+endif()

@@ -62,6 +62,8 @@ int main(int argc, char** argv) {
   furrow::host::add_import_command(app);
   furrow::host::add_record_command(app);
   furrow::host::add_devices_command(app);
+  furrow::host::add_volume_command(app);
+  furrow::host::add_hatch_command(app);
 
   try {
     app.parse(argc, argv);

@@ -152,38 +152,47 @@ size_t remove_unsupported(std::vector<float>& f, const Dims& d, const GridShape&
   return flipped;
 }
 
-// Distance in cells to the zero set for samples next to a sign change (first order, at most the
-// nearest crossing along an axis), +inf elsewhere. False if there is no sign change at all.
+// Distance in cells to the zero set for every corner of a cell the surface crosses (any of the
+// 26 neighbours has the other sign): first order |f| / |grad f|, at most the nearest linear
+// crossing towards a neighbour. +inf elsewhere. False if there is no sign change at all.
+// Seeding only the 6-neighbours of a change would leave corners of diagonally crossed cells to
+// the chamfer sweeps, which overestimate there and shift the surface by a fraction of a cell.
 bool seed_distances(const std::vector<float>& f, const Dims& d, std::vector<float>& dist) {
   dist.assign(d.size(), std::numeric_limits<float>::infinity());
   bool any = false;
-  for (size_t k = 0; k < d.nz; ++k)
-    for (size_t j = 0; j < d.ny; ++j)
-      for (size_t i = 0; i < d.nx; ++i) {
-        const size_t v = d.index(i, j, k);
-        const float fv = f[v];
+  const long nx = long(d.nx), ny = long(d.ny), nz = long(d.nz);
+  for (long k = 0; k < nz; ++k)
+    for (long j = 0; j < ny; ++j)
+      for (long i = 0; i < nx; ++i) {
+        const size_t v = size_t((k * ny + j) * nx + i);
+        const double fv = f[v];
         const bool inside = fv < 0;
-        const size_t step[3] = {1, d.nx, d.nx * d.ny};
-        const size_t pos[3] = {i, j, k};
-        const size_t len[3] = {d.nx, d.ny, d.nz};
-        double nearest_crossing = 2;
+        double nearest_crossing = std::numeric_limits<double>::infinity();
+        for (long dk = -1; dk <= 1; ++dk)
+          for (long dj = -1; dj <= 1; ++dj)
+            for (long di = -1; di <= 1; ++di) {
+              const long a = i + di, b = j + dj, c = k + dk;
+              if ((di | dj | dk) == 0 || a < 0 || b < 0 || c < 0 || a >= nx || b >= ny || c >= nz) continue;
+              const double fu = f[size_t((c * ny + b) * nx + a)];
+              if ((fu < 0) == inside) continue;
+              const double length = std::sqrt(double(di * di + dj * dj + dk * dk));
+              nearest_crossing = std::min(nearest_crossing, fv / (fv - fu) * length);
+            }
+        if (!std::isfinite(nearest_crossing)) continue;
+        any = true;
+        // Central differences (one-sided on the faces), in cells.
         double grad2 = 0;
+        const long pos[3] = {i, j, k}, len[3] = {nx, ny, nz};
+        const size_t step[3] = {1, d.nx, d.nx * d.ny};
         for (int a = 0; a < 3; ++a) {
           const bool has_lo = pos[a] > 0, has_hi = pos[a] + 1 < len[a];
-          const float lo = has_lo ? f[v - step[a]] : fv, hi = has_hi ? f[v + step[a]] : fv;
-          for (int side = 0; side < 2; ++side) {
-            if (!(side ? has_hi : has_lo)) continue;
-            const float u = side ? hi : lo;
-            if ((u < 0) != inside) nearest_crossing = std::min(nearest_crossing, double(fv) / (double(fv) - double(u)));
-          }
-          const double g = (has_lo && has_hi) ? (double(hi) - double(lo)) / 2 : double(hi) - double(lo);
+          const double lo = has_lo ? f[v - step[a]] : fv, hi = has_hi ? f[v + step[a]] : fv;
+          const double g = (has_lo && has_hi) ? (hi - lo) / 2 : hi - lo;
           grad2 += g * g;
         }
-        if (nearest_crossing > 1) continue;
-        any = true;
         const double g = std::sqrt(grad2);
-        double dv = g > 0 ? std::fabs(double(fv)) / g : nearest_crossing;
-        dist[v] = float(std::min(dv, nearest_crossing));
+        const double first_order = g > 0 ? std::fabs(fv) / g : nearest_crossing;
+        dist[v] = float(std::min(first_order, nearest_crossing));
       }
   return any;
 }

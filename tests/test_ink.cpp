@@ -332,7 +332,7 @@ void touched_rect_is_tight_and_holds_every_change(void**) {
   int nonempty = 0;
   for (int i = 0; i < 600; ++i) {
     const auto before = snapshot(l);
-    const InkVertex a = V(rng.uniform(-30, 126), rng.uniform(-30, 102), rng.uniform(0, 12), 0xff000000u | rng.next() | (rng.next() << 24),
+    const InkVertex a = V(rng.uniform(-30, 126), rng.uniform(-30, 102), rng.uniform(0, 12), rng.next() << 1 ^ rng.next(),
                           rng.uniform(4, 11));
     const bool chain = rng.range(0, 2) == 0;
     const InkVertex b = chain ? V(a.x.raw / 65536.0 + rng.uniform(-4, 4), a.y.raw / 65536.0 + rng.uniform(-4, 4),
@@ -527,8 +527,7 @@ void eraser_removes_ink_with_soft_edges(void**) {
   // Erasing nothing touches nothing.
   assert_true(l.erase_segment(V(10, 10, 8), V(100, 70, 8)).empty());
 
-  const Rgba ink = 0xff3366ccu;
-  l.draw_segment(V(10, 40, 12), V(110, 40, 12), nullptr, fx{});
+  l.draw_segment(V(10, 40, 12, 0xff3366ccu), V(110, 40, 12, 0xff3366ccu), nullptr, fx{});
   const auto before = snapshot(l);
   const Rect r = l.erase_segment(V(60.3, 20, 6), V(60.3, 60, 6));
   assert_true(contains(r, changed_box(before, l)));
@@ -540,7 +539,6 @@ void eraser_removes_ink_with_soft_edges(void**) {
       if (cover == 0) assert_int_equal(l.at(x, y), before[y * W + x]);
     }
   assert_true(alpha_at(l, 57, 40) > 0 && alpha_at(l, 57, 40) < 255);  // the soft edge
-  (void)ink;
 
   // The eraser's joints do not erase more than one pass.
   InkLayer one, many;

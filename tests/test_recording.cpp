@@ -688,15 +688,9 @@ void rejects_bad_specs_with_one_line(void**) {
       {"replay:" + dir + "/broken.fpen", dir + "/broken.fpen:2: the file ends inside the header"},
       {"replay:" + dir, "is a directory"},
       {"bluetooth:00:11", "bluetooth:00:11: unknown pen source 'bluetooth'"},
-      {"evdev", "evdev: the evdev pen backend is not available yet"},
-      {"evdev:/dev/input/event5", "evdev:/dev/input/event5: the evdev pen backend is not available yet"},
       {"evdev:", "expected evdev or evdev:PATH"},
-      {"hidapi", "hidapi: the hidapi pen backend is not available yet"},
-      {"hidapi:056a:00b9", "hidapi:056a:00b9: the hidapi pen backend is not available yet"},
       {"hidapi:wacom", "hidapi:wacom: expected hidapi or hidapi:VID:PID"},
-      {"libusb:056a:0374", "libusb:056a:0374: the libusb pen backend is not available yet"},
       {"libusb:12345:1", "expected libusb or libusb:VID:PID"},
-      {"auto", "auto: no pen device backend is available yet"},
       {"auto:x", "'auto' takes no argument"},
       {"replay:bad\nname", "bad?name"},
   };
@@ -709,6 +703,23 @@ void rejects_bad_specs_with_one_line(void**) {
     }
   }
   remove_dir(dir);
+}
+
+// Device specs go to the device backends (hal/input), never to the recording or unknown-spec
+// paths. Without a tablet each either fails with one line, or gives a source that waits for a
+// device.
+void device_specs_reach_their_backends(void**) {
+  for (const char* spec : {"evdev", "evdev:/dev/input/event-furrow-none", "hidapi", "hidapi:056a:00b9", "libusb:056a:0374"}) {
+    std::string error;
+    auto src = open_pen_source(spec, SourceOptions{}, error);
+    if (src) continue;
+    // The wording is the backend's; here only that it is one line from the device side.
+    if (error.empty() || error.find('\n') != std::string::npos ||
+        error.find("unknown pen source") != std::string::npos || error.find("not a Furrow pen recording") != std::string::npos) {
+      print_error("spec '%s': unexpected error '%s'\n", spec, error.c_str());
+      fail();
+    }
+  }
 }
 
 // ------------------------------------------------------------------------------------------
@@ -807,6 +818,7 @@ int main() {
       cmocka_unit_test(empty_replay_is_finished_at_once),
       cmocka_unit_test(opens_replay_specs),
       cmocka_unit_test(rejects_bad_specs_with_one_line),
+      cmocka_unit_test(device_specs_reach_their_backends),
       cmocka_unit_test(demo_tool_regenerates_the_committed_file),
       cmocka_unit_test(demo_is_a_plausible_session),
   };

@@ -559,6 +559,60 @@ void background_is_a_light_soft_picture(void**) {
   assert_true(b.shade[centre_px] > 100);
 }
 
+// The edge pass: any split gives the same bits; it changes only the background, only next to
+// a silhouette or an occlusion edge, and only to colours between those around the pixel.
+void antialias_softens_only_edges(void**) {
+  for (const View& v : views) {
+    const Camera cam = Camera::framing(*v.field, deg(v.yaw), deg(v.pitch), RW, RH, v.proj);
+    const SurfaceBuffers first = render(*v.field, cam);
+    SurfaceBuffers whole = first;
+    assert_true(antialias_rows(*v.field, cam, whole, 0, RH));
+    SurfaceBuffers split = first;
+    for (int y0 : {77, 3, 0, 40, 41}) {
+      const int y1 = y0 == 77 ? RH : y0 == 3 ? 40 : y0 == 0 ? 3 : y0 == 40 ? 41 : 77;
+      assert_true(antialias_rows(*v.field, cam, split, y0, y1));
+    }
+    assert_true(same(whole, split));
+    assert_true(whole.depth == first.depth && whole.normal == first.normal && whole.shade == first.shade);
+    int changed = 0;
+    for (int y = 0; y < RH; ++y) {
+      for (int x = 0; x < RW; ++x) {
+        const size_t i = size_t(y) * RW + x;
+        if (whole.background[i] == first.background[i]) continue;
+        ++changed;
+        bool edge = false;
+        int lo[3] = {255, 255, 255}, hi[3] = {0, 0, 0};
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int qx = x + dx, qy = y + dy;
+            if (qx < 0 || qy < 0 || qx >= RW || qy >= RH) continue;
+            const size_t j = size_t(qy) * RW + qx;
+            if ((dx == 0) != (dy == 0) && (first.depth[j] == depth_none) != (first.depth[i] == depth_none)) edge = true;
+            if ((dx == 0) != (dy == 0) && first.depth[j] != depth_none && first.depth[i] != depth_none &&
+                std::abs(first.depth[j] - first.depth[i]) > 3 * cam.pixel_size_at(fx::from_raw(first.depth[i])).raw)
+              edge = true;  // an occlusion edge
+            for (int c = 0; c < 3; ++c) {
+              const int value = int((first.background[j] >> (16 - 8 * c)) & 255);
+              lo[c] = std::min(lo[c], value);
+              hi[c] = std::max(hi[c], value);
+            }
+          }
+        }
+        assert_true(edge);
+        for (int c = 0; c < 3; ++c) {
+          const int value = int((whole.background[i] >> (16 - 8 * c)) & 255);
+          assert_true(value >= lo[c] - 2 && value <= hi[c] + 2);
+        }
+      }
+    }
+    // Silhouettes exist in every view, and most pixels are untouched.
+    assert_true(changed > 100 && changed < RW * RH / 10);
+  }
+  SurfaceBuffers wrong;
+  wrong.resize(10, 10);
+  assert_false(antialias_rows(sphere, Camera::framing(sphere, deg(0), deg(0), 64, 48), wrong, 0, 48));
+}
+
 void buffers_must_fit_the_camera(void**) {
   const Camera cam = Camera::framing(sphere, deg(0), deg(0), 64, 48);
   SurfaceBuffers b;
@@ -623,6 +677,7 @@ int main() {
       cmocka_unit_test(accelerated_matches_the_naive_march),
       cmocka_unit_test(misses_are_depth_none),
       cmocka_unit_test(background_is_a_light_soft_picture),
+      cmocka_unit_test(antialias_softens_only_edges),
       cmocka_unit_test(buffers_must_fit_the_camera),
       cmocka_unit_test(builtin_models_render),
   };

@@ -74,6 +74,23 @@ double lipschitz_excess(const Field& f, D3 centre, double radius, int pairs, uin
   return excess;
 }
 
+// The guarantee a sphere tracer relies on: from any point p outside (f > 0), no surface lies
+// within f(p) / L, so every point of a step that long in any direction is still outside.
+// Returns the most negative value found on such steps (>= -rounding when the bound is honest).
+double marcher_overshoot(const Field& f, D3 centre, double radius, int steps, uint64_t seed) {
+  SplitMix64 rng{seed};
+  const double lip = to_d(f.lipschitz());
+  double worst = 0;
+  for (int i = 0; i < steps; ++i) {
+    const D3 p = centre + D3{rng.uniform(-radius, radius), rng.uniform(-radius, radius), rng.uniform(-radius, radius)};
+    const double v = to_d(f.value(to_fx(p)));
+    if (v <= 0) continue;
+    const D3 dir = reference::unit(D3{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)});
+    for (int k = 1; k <= 16; ++k) worst = std::min(worst, to_d(f.value(to_fx(p + dir * (v / lip * k / 16)))));
+  }
+  return worst;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Voxel grids
 
@@ -130,10 +147,31 @@ void test_grid_nodes_equal_samples(void**) {
                      fx::from_raw(g.origin().z.raw + int32_t(k) * g.cell().raw)};
         assert_int_equal(g.value(p).raw, g.at(i, j, k).raw);
       }
-  // Random samples: the bound must be honest for the interpolant, inside and out.
+  // Random samples: the bound must be honest for the interpolant wherever a marcher steps.
   const Box b = g.bounds();
   const D3 centre = to_d(b.center());
+  assert_true(marcher_overshoot(g, centre, 1.5, 60000, 3) >= -4 * ulp);
+  // With no solid cell (all samples positive) the bound holds for any pair of points.
+  for (fx& s : const_cast<std::vector<fx>&>(g.samples())) s = fabs(s) + fx::from_raw(1);
+  g.update_lipschitz();
   assert_true(lipschitz_excess(g, centre, 1.0, 60000, 3) <= 4 * ulp);
+}
+
+// Solid cells are left out of the bound: a distance field's kink at the centre of a sphere does
+// not slow the marcher down, and a bound that ignored an outside cell would be caught.
+void test_grid_bound_ignores_solid_cells(void**) {
+  VoxelGrid g(9, 9, 9, {to_fx(-1.0), to_fx(-1.0), to_fx(-1.0)}, fx::ratio(1, 4), fx{});
+  for (uint32_t k = 0; k < 9; ++k)
+    for (uint32_t j = 0; j < 9; ++j)
+      for (uint32_t i = 0; i < 9; ++i) g.at(i, j, k) = to_fx(reference::len(D3{-1.0 + i / 4.0, -1.0 + j / 4.0, -1.0 + k / 4.0}) - 0.9);
+  g.update_lipschitz();
+  const double kinked = to_d(g.lipschitz());
+  // The centre node's kink (slopes of 1 along all three axes) lives in solid cells only.
+  assert_true(kinked < 1.5);
+  // A steep jump in a cell that touches the outside must raise the bound.
+  g.at(8, 8, 8) = to_fx(3.0);
+  g.update_lipschitz();
+  assert_true(to_d(g.lipschitz()) > (3.0 - 1.0) / 0.25);
 }
 
 void test_grid_outside_continues_towards_grid(void**) {
@@ -171,8 +209,8 @@ void test_grid_sphere_marching(void**) {
   g.update_lipschitz();
   const double lip = to_d(g.lipschitz());
   std::printf("sphere grid: lipschitz %.4f\n", lip);
-  assert_true(lip >= 1.0 && lip < 1.8);  // sqrt(3) at the centre node, where the distance has its kink
-  assert_true(lipschitz_excess(g, {0, 0, 0}, 1.6, 60000, 4) <= 4 * ulp);
+  assert_true(lip >= 1.0 && lip < 1.45);  // the kink at the centre node is in solid cells
+  assert_true(marcher_overshoot(g, {0, 0, 0}, 2.0, 60000, 4) >= -4 * ulp);
   SplitMix64 rng{5};
   for (int r = 0; r < 300; ++r) {
     const D3 dir = reference::unit(D3{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)});
@@ -478,9 +516,12 @@ void test_seashell_lipschitz_is_honest(void**) {
     // Near the aperture and its lip.
     double slope_lip = 0;
     const double excess_lip = lipschitz_excess(shell, shell_world(reference::centre_at(reference::kTauMax)), 0.45, 100000, 19, &slope_lip);
+    // Far away too, out to where coordinates are clamped (64 units) and beyond.
+    const double excess_far = lipschitz_excess(shell, {0, 0, 0}, 90.0, 40000, 25);
     std::printf("seashell (noise %.2f): L = %.3f, steepest slope found %.3f (axis %.3f, aperture %.3f)\n", amp,
                 to_d(shell.lipschitz()), slope, slope_axis, slope_lip);
-    assert_true(excess <= 12 * ulp && excess_axis <= 12 * ulp && excess_lip <= 12 * ulp);
+    assert_true(excess <= 12 * ulp && excess_axis <= 12 * ulp && excess_lip <= 12 * ulp && excess_far <= 12 * ulp);
+    assert_true(marcher_overshoot(shell, {0, 0, 0}, 1.3, 100000, 26) >= -4 * ulp);
     assert_true(to_d(shell.lipschitz()) < 1.4);  // small, so the marcher steps far
   }
 }
@@ -600,6 +641,22 @@ void test_builtin_models(void**) {
     assert_true(lipschitz_excess(*f, {0, 0, 0}, 1.2, 40000, 23) <= 12 * ulp);
   }
   assert_int_equal(count, 4);
+  // The simple builtins against their double-precision definitions.
+  SplitMix64 rng{24};
+  for (int i = 0; i < 20000; ++i) {
+    const vec3 p = to_fx(D3{rng.uniform(-1.2, 1.2), rng.uniform(-1.2, 1.2), rng.uniform(-1.2, 1.2)});
+    const D3 q = to_d(p);
+    assert_true(std::fabs(to_d(builtin_model("sphere")->value(p)) - reference::sphere(q)) <= 3 * ulp);
+    assert_true(std::fabs(to_d(builtin_model("torus")->value(p)) - reference::torus(q)) <= 3 * ulp);
+    assert_true(std::fabs(to_d(builtin_model("csg")->value(p)) - reference::csg(q)) <= 3 * ulp);
+  }
+  // The CSG model shows all three operations: the torus groove is cut out of the body at its
+  // waist, the cap ball is added on top, and the box corners are cut off by the sphere.
+  const Field& csg = *builtin_model("csg");
+  assert_true(csg.value(to_fx(D3{0.0, 0.0, 0.6})).raw > 0);    // in the groove (difference)
+  assert_true(csg.value(to_fx(D3{0.0, 0.3, 0.6})).raw < 0);    // body above the groove
+  assert_true(csg.value(to_fx(D3{0.0, 0.85, 0.0})).raw < 0);   // the cap ball (union)
+  assert_true(csg.value(to_fx(D3{0.6, 0.6, 0.6})).raw > 0);    // box corner outside the sphere (intersection)
   for (const char* n : {"sphere", "torus", "csg", "seashell"}) assert_non_null(builtin_model(n));
   assert_null(builtin_model("cube"));
   assert_null(builtin_model(""));
@@ -614,6 +671,7 @@ int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_grid_reproduces_linear_function),
       cmocka_unit_test(test_grid_nodes_equal_samples),
+      cmocka_unit_test(test_grid_bound_ignores_solid_cells),
       cmocka_unit_test(test_grid_outside_continues_towards_grid),
       cmocka_unit_test(test_grid_sphere_marching),
       cmocka_unit_test(test_crc32_check_value),

@@ -86,5 +86,18 @@ inline double seashell(D3 p, double noise_amplitude) {
 inline double sphere(D3 p) { return len(p) - 0.85; }
 inline double torus(D3 p) { return std::hypot(std::hypot(p.x, p.z) - 0.62, p.y) - 0.26; }
 
+// The builtin "csg": (rounded box ∩ sphere) − torus ∪ sphere, as in device/volume/volume.cpp.
+inline double round_box(D3 p, D3 half, double round) {
+  const D3 q{std::fabs(p.x) - half.x + round, std::fabs(p.y) - half.y + round, std::fabs(p.z) - half.z + round};
+  const D3 out{std::max(q.x, 0.0), std::max(q.y, 0.0), std::max(q.z, 0.0)};
+  return len(out) + std::min(std::max(q.x, std::max(q.y, q.z)), 0.0) - round;
+}
+inline double csg(D3 p) {
+  const double body = std::max(round_box(p, {0.62, 0.62, 0.62}, 0.06), len(p) - 0.84);
+  const double groove = std::hypot(std::hypot(p.x, p.z) - 0.70, p.y) - 0.14;
+  const double cap = len(p - D3{0, 0.62, 0}) - 0.30;
+  return std::min(std::max(body, -groove), cap);
+}
+
 
 }  // namespace furrow::reference

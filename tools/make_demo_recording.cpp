@@ -307,19 +307,19 @@ Visitor perform() {
   v.enter(Point{11000, 9000});
 
   // Hatching waves across the upper middle, all drawn left to right like a hand hatches.
-  Point start = Point{-8600, -6600};
+  Point start = Point{-9200, -5800};
   v.hover_to(start, 520);
   for (int64_t k = 0; k < 5; ++k) {
-    const Point a = Point{-8600 + 150 * k, -6600 + 1250 * k};
-    const Point b = Point{8400 + 100 * k, -5700 + 1250 * k};
+    const Point a = Point{-9200 + 150 * k, -5800 + 1250 * k};
+    const Point b = Point{8600 + 100 * k, -4900 + 1250 * k};
     v.stroke(wave(a, b, 620 + 40 * k, 7, 4, turns(k * 9, 100)), int(760 - 20 * k), int(620 + 30 * k), turns(k, 5));
-    if (k < 4) v.hover_to(Point{-8600 + 150 * (k + 1), -6600 + 1250 * (k + 1)}, 300);
+    if (k < 4) v.hover_to(Point{-9200 + 150 * (k + 1), -5800 + 1250 * (k + 1)}, 300);
   }
   v.pause(350);
 
   // A spiral, lower left.
-  const Point spiral_centre = Point{-4800, 2900};
-  const auto sp = spiral(spiral_centre, 160, 2700, 11, 4, turns(1, 8));
+  const Point spiral_centre = Point{-5000, 3500};
+  const auto sp = spiral(spiral_centre, 150, 2400, 11, 4, turns(1, 8));
   v.hover_to(sp(0), 450);
   v.stroke(sp, 2800, 700, turns(1, 3));
 
@@ -328,7 +328,7 @@ Visitor perform() {
   v.leave(600);
 
   // A flower with a centre, a stem and a leaf, lower right.
-  const Point flower_centre = Point{4700, 2700};
+  const Point flower_centre = Point{5000, 3300};
   const int64_t up = turns(3, 4);  // screen y grows downwards
   const auto fl = flower(flower_centre, 2300, up);
   v.enter(flower_centre + Point{900, -4200});
@@ -347,7 +347,7 @@ Visitor perform() {
   v.pause(300);
 
   // A looping flourish along the bottom, like an underline signed with a flourish.
-  const auto fr = flourish(Point{-8200, 7400}, Point{2200, 7000}, 700, 6);
+  const auto fr = flourish(Point{-8200, 7800}, Point{2200, 7400}, 700, 6);
   v.hover_to(fr(0), 650);
   v.stroke(fr, 3200, 660, turns(1, 6));
 

@@ -30,6 +30,7 @@ void Canvas::stroke_begin(const PenStyle& style) {
   style_ = style;
   in_stroke_ = true;
   have_last_ = false;
+  ink_.begin_stroke();
 }
 
 void Canvas::stroke_end() {
@@ -59,6 +60,14 @@ bool Canvas::cast(fx px, fx py, Sample& out) const {
   out.normal = normalize(field_.gradient(hit.point));
   out.screen = camera_.project(hit.point);
   return out.screen.in_front;
+}
+
+bool Canvas::pick(fx px, fx py, vec3& point, vec3& normal) const {
+  Sample s;
+  if (!cast(px, py, s)) return false;
+  point = s.point;
+  normal = s.normal;
+  return true;
 }
 
 InkVertex Canvas::vertex(const Sample& s) const {
@@ -139,6 +148,7 @@ void Canvas::stroke_to(fx px, fx py, fx pressure) {
 void Canvas::path_begin(const PenStyle& style) {
   style_ = style;
   have_last_ = false;
+  ink_.begin_stroke();
 }
 
 void Canvas::path_to(const vec3& point, const vec3& normal, bool drawn, fx pressure) {

@@ -70,6 +70,9 @@ class Canvas {
   // (stroke_to flushes by itself).
   Rect flush();
 
+  // The surface point and unit normal seen through pixel position (px, py); false off the object.
+  bool pick(fx px, fx py, vec3& point, vec3& normal) const;
+
   // Removes all ink (the background stays); marks the frame dirty.
   void clear_ink();
 

@@ -167,9 +167,10 @@ struct SqrtTable {
 };
 constexpr SqrtTable sqrt_table{};
 
-// sqrt(v) to a relative error below 2^-17 without a division: normalise by an even shift and
-// interpolate the table. The antialiased rim of every cap needs one per pixel, and there the
-// two divisions of an exact root were a fifth of the whole raster time.
+// sqrt(v) without a division, never above the exact root and below it by at most
+// 2^-17 * sqrt(v) + 1: normalise by an even shift and interpolate the table. The antialiased
+// rim of every cap needs one per pixel, and there the two divisions of an exact root were a
+// fifth of the whole raster time.
 inline uint64_t sqrt_approx(uint64_t v) {
   if (v == 0) return 0;
   const int shift = __builtin_clzll(v) & ~1;
@@ -180,7 +181,7 @@ inline uint64_t sqrt_approx(uint64_t v) {
   return r >> (shift / 2);
 }
 
-// Radii up to this (Q8, 256 px) take the approximate root: its error stays below 1/512 px.
+// Radii up to this (Q8, 256 px) take the approximate root: its error stays below 1.5/256 px.
 constexpr int64_t approx_root_radius = int64_t(256) * sub;
 
 // Coverage (0..256) of a pixel centre at squared distance d2 (Q16) from a disc of radius r (Q8).

@@ -360,7 +360,7 @@ LSystemError LSystem::check(int order, uint64_t limit) const {
 }
 
 LSystemWalker::LSystemWalker(const LSystem& sys, int order)
-    : sys_(sys), order_(order < 0 ? 0 : (order > LSystem::max_order ? LSystem::max_order : order)) {
+    : sys_(&sys), order_(order < 0 ? 0 : (order > LSystem::max_order ? LSystem::max_order : order)) {
   uint64_t level = 0;
   for (int i = 0; i < LSystem::letters; ++i) {
     const char ch = char(i < 26 ? 'A' + i : 'a' + (i - 26));
@@ -389,7 +389,7 @@ LSystemWalker::LSystemWalker(const LSystem& sys, int order)
 
 void LSystemWalker::restart() {
   top_ = 0;
-  frames_[0] = {sys_.symbols_ + sys_.axiom_start_, sys_.axiom_len_, 0, uint8_t(order_)};
+  frames_[0] = {sys_->symbols_ + sys_->axiom_start_, sys_->axiom_len_, 0, uint8_t(order_)};
   emitted_ = 0;
 }
 
@@ -402,10 +402,10 @@ bool LSystemWalker::next(TurtleCommand& out) {
     }
     const char ch = f.symbols[f.pos++];
     if (is_letter(ch) && f.depth > 0) {
-      const LSystem::Rule& r = sys_.rules_[letter_index(ch)];
+      const LSystem::Rule& r = sys_->rules_[letter_index(ch)];
       if (r.defined) {
         if ((emits_commands_[f.depth] >> letter_index(ch)) & 1)
-          frames_[++top_] = {sys_.symbols_ + r.start, r.length, 0, uint8_t(f.depth - 1)};
+          frames_[++top_] = {sys_->symbols_ + r.start, r.length, 0, uint8_t(f.depth - 1)};
         continue;
       }
     }

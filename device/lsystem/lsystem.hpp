@@ -153,7 +153,7 @@ class LSystemWalker {
     uint16_t length, pos;
     uint8_t depth;  // rewritings still to apply to the symbols of this frame
   };
-  const LSystem& sys_;
+  const LSystem* sys_;
   int order_;
   uint64_t emits_commands_[LSystem::max_order + 1];  // bit per letter: its level-k expansion has a command
   Frame frames_[LSystem::max_order + 1];

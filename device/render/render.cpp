@@ -495,6 +495,14 @@ struct Lighting {
   fx sheen;  // 0..1, a broad soft highlight mixed towards white
 };
 
+// Blinn highlight, with the half vector taken along the view axis for the whole image (the
+// per-pixel one would cost a normalisation and look the same); a low power keeps it broad.
+fx sheen_of(const View& v, const vec3& n) {
+  fx h = clamp(dot(n, v.half), fx{}, fx::from_int(1));
+  h = h * h; h = h * h; h = h * h; h = h * h;  // ^16
+  return h * fx::ratio(18, 100);
+}
+
 Lighting light_surface(const View& v, const vec3& n, const vec3& dir) {
   const fx one = fx::from_int(1);
   const fx wrap = fx::ratio(3, 10);
@@ -506,40 +514,50 @@ Lighting light_surface(const View& v, const vec3& n, const vec3& dir) {
   const fx rim = away * away;
   fx light = fx::ratio(6, 100) + key * fx::ratio(80, 100) + fill * fx::ratio(8, 100) + sky * fx::ratio(8, 100);
   light = clamp(light * (one - rim * rim * fx::ratio(40, 100) - rim * fx::ratio(8, 100)), fx{}, one);
-  // Blinn highlight, with the half vector taken along the view axis for the whole image (the
-  // per-pixel one would cost a normalisation and look the same); a low power keeps it broad.
-  fx h = clamp(dot(n, v.half), fx{}, one);
-  h = h * h; h = h * h; h = h * h; h = h * h;  // ^16
-  return {light, h * fx::ratio(18, 100)};
+  return {light, sheen_of(v, n)};
 }
+
+// Unit normal from the field's gradient (facing the eye where the gradient vanishes).
+vec3 surface_normal(const View& v, const vec3& point, const vec3& dir, RenderStats& s) {
+  const vec3 n = normalize(v.field->gradient(point));
+  ++s.gradients;
+  return n == vec3{} ? -dir : n;
+}
+
+// The object's colour in 1/256 levels (before grain). It sits on the same paper: it takes a
+// little of the paper tone so the two belong together.
+Rgb object_256(const View& v, int x, int y, const Lighting& lit, int32_t level) {
+  const int32_t sheen = (lit.sheen.raw * 256) >> fx::frac_bits;  // 0..256
+  const Rgb p = paper_256(v.paper, x, y);
+  auto channel = [&](int32_t lo, int32_t hi, int32_t paper) {
+    int32_t c = lo * 256 + (hi - lo) * level;
+    c = (c * 7 + paper) / 8;
+    return c + (((255 * 256 - c) * sheen) >> 8);
+  };
+  return {channel(object_shadow.r, object_lit.r, p.r), channel(object_shadow.g, object_lit.g, p.g),
+          channel(object_shadow.b, object_lit.b, p.b)};
+}
+
+uint32_t pack_256(const Rgb& c, int x, int y) {
+  const int32_t g = grain(x, y);
+  return pack(((c.r + 128) >> 8) + g, ((c.g + 128) >> 8) + g, ((c.b + 128) >> 8) + g);
+}
+
+int32_t light_level(const Lighting& lit) { return (lit.light.raw * 255 + fx::one_raw / 2) >> fx::frac_bits; }
 
 void write_hit(const View& v, SurfaceBuffers& out, int x, int y, const Ray& r, const Hit& h, RenderStats& s) {
   const size_t i = size_t(y) * out.width + x;
   const fx depth = v.camera->depth_of(r, h.t);
   out.depth[i] = depth.raw == depth_none ? depth_none - 1 : depth.raw;
-  vec3 n = normalize(v.field->gradient(h.point));
-  ++s.gradients;
+  const vec3 n = surface_normal(v, h.point, r.dir, s);
   ++s.hits;
-  if (n == vec3{}) n = -r.dir;
   out.normal[3 * i] = to_q14(n.x);
   out.normal[3 * i + 1] = to_q14(n.y);
   out.normal[3 * i + 2] = to_q14(n.z);
   const Lighting lit = light_surface(v, n, r.dir);
-  const int32_t level = (lit.light.raw * 255 + fx::one_raw / 2) >> fx::frac_bits;  // 0..255
-  const int32_t sheen = (lit.sheen.raw * 256) >> fx::frac_bits;                    // 0..256
+  const int32_t level = light_level(lit);
   out.shade[i] = uint8_t(level);
-  // The object sits on the same paper: its colour takes a little of the paper tone so the two
-  // belong together, and the same grain.
-  const Rgb p = paper_256(v.paper, x, y);
-  auto channel = [&](int32_t lo, int32_t hi, int32_t paper) {
-    int32_t c = lo * 256 + (hi - lo) * level;  // 1/256 levels
-    c = (c * 7 + paper) / 8;
-    c += ((255 * 256 - c) * sheen) >> 8;
-    return ((c + 128) >> 8);
-  };
-  const int32_t g = grain(x, y);
-  out.background[i] = pack(channel(object_shadow.r, object_lit.r, p.r) + g, channel(object_shadow.g, object_lit.g, p.g) + g,
-                           channel(object_shadow.b, object_lit.b, p.b) + g);
+  out.background[i] = pack_256(object_256(v, x, y, lit, level), x, y);
 }
 
 bool buffers_fit(const Camera& camera, const SurfaceBuffers& out) {
@@ -718,6 +736,78 @@ bool render_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, 
     stats->field_evaluations += s.field_evaluations;
     stats->rays += s.rays;
     stats->hits += s.hits;
+    stats->gradients += s.gradients;
+  }
+  return true;
+}
+
+namespace {
+
+// A pixel on a silhouette or an occlusion edge: a 4-neighbour differs in whether it shows the
+// surface, or shows it at a depth more than edge_depth_pixels footprints away.
+constexpr int edge_depth_pixels = 3;
+
+bool is_edge(const View& v, const SurfaceBuffers& b, int x, int y) {
+  const int32_t z = b.depth[size_t(y) * b.width + x];
+  const int32_t jump =
+      z == depth_none ? 0 : v.camera->pixel_size_at(fx::from_raw(z)).raw * edge_depth_pixels;
+  const int nx[4] = {x - 1, x + 1, x, x};
+  const int ny[4] = {y, y, y - 1, y + 1};
+  for (int k = 0; k < 4; ++k) {
+    if (nx[k] < 0 || ny[k] < 0 || nx[k] >= b.width || ny[k] >= b.height) continue;
+    const int32_t n = b.depth[size_t(ny[k]) * b.width + nx[k]];
+    if ((n == depth_none) != (z == depth_none)) return true;
+    if (z != depth_none && (n - z > jump || z - n > jump)) return true;
+  }
+  return false;
+}
+
+// The first pass's colour of a pixel, rebuilt from depth, normal and shade (which the edge
+// pass never writes), so the pass can read its neighbours while other rows are being
+// smoothed and still give the same bits.
+Rgb first_pass_256(const View& v, const SurfaceBuffers& b, int x, int y) {
+  const size_t i = size_t(y) * b.width + x;
+  if (b.depth[i] == depth_none) return paper_256(v.paper, x, y);
+  const vec3 n{raw(b.normal[3 * i] * 4), raw(b.normal[3 * i + 1] * 4), raw(b.normal[3 * i + 2] * 4)};
+  Lighting lit{fx{}, sheen_of(v, n)};
+  return object_256(v, x, y, lit, b.shade[i]);
+}
+
+// A 3x3 tent (1 2 1 / 2 4 2 / 1 2 1) over the first pass's colours: the staircase of a
+// silhouette becomes a soft edge one pixel either side, without a single field evaluation.
+uint32_t smooth_edge(const View& v, const SurfaceBuffers& b, int x, int y) {
+  int64_t r = 0, g = 0, bl = 0, weight = 0;
+  for (int dy = -1; dy <= 1; ++dy) {
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int qx = x + dx, qy = y + dy;
+      if (qx < 0 || qy < 0 || qx >= b.width || qy >= b.height) continue;
+      const int w = (dx == 0 ? 2 : 1) * (dy == 0 ? 2 : 1);
+      const Rgb c = first_pass_256(v, b, qx, qy);
+      r += c.r * w;
+      g += c.g * w;
+      bl += c.b * w;
+      weight += w;
+    }
+  }
+  return pack_256({int32_t((r + weight / 2) / weight), int32_t((g + weight / 2) / weight),
+                   int32_t((bl + weight / 2) / weight)}, x, y);
+}
+
+}  // namespace
+
+bool antialias_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin, int row_end,
+                    RenderStats* stats) {
+  if (!buffers_fit(camera, out)) return false;
+  if (row_begin < 0) row_begin = 0;
+  if (row_end > out.height) row_end = out.height;
+  const View v = make_view(field, camera);
+  RenderStats s;
+  for (int y = row_begin; y < row_end; ++y)
+    for (int x = 0; x < out.width; ++x)
+      if (is_edge(v, out, x, y)) out.background[size_t(y) * out.width + x] = smooth_edge(v, out, x, y);
+  if (stats) {
+    stats->field_evaluations += s.field_evaluations;
+    stats->rays += s.rays;
     stats->gradients += s.gradients;
   }
   return true;

@@ -137,6 +137,16 @@ bool render_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, 
 bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin,
                            int row_end, RenderStats* stats = nullptr);
 
+// Softens the background's silhouettes and occlusion edges in rows [row_begin, row_end): a
+// pixel whose 4-neighbour differs in showing the surface (or shows it much nearer or farther)
+// gets a 3x3 tent filter of the colours around it (no field evaluations). Run it after
+// render_rows has filled every row: it reads depth, normal and shade of the neighbouring rows
+// and writes only `background` in its own rows, so disjoint row ranges may again run on
+// different threads, and any split gives the same pixels. `stats` is accepted for symmetry and
+// stays unchanged.
+bool antialias_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin, int row_end,
+                    RenderStats* stats = nullptr);
+
 // The march() settings render_rows uses for a view: min_step half and tolerance a sixteenth of
 // the pixel footprint at the depth of the box centre (a sliver thinner than half a pixel may
 // be stepped over; hits are refined to a small fraction of a pixel).

@@ -228,7 +228,6 @@ constexpr int64_t cavity_t = raw(46, 100);      // hollow of the last turn, same
 constexpr int64_t inv_1_h2 = raw(25706941, 100000000);  // 1 / (1 + H^2)
 constexpr int64_t inv_c = raw(50702013, 100000000);     // 1 / sqrt(1 + H^2)
 constexpr int64_t k_outer = raw(16789421, 100000000);   // T / (c sqrt(c^2 - T^2)), c^2 = 1 + H^2
-constexpr int64_t k_cavity = raw(12160559, 100000000);  // same with T_in
 constexpr int64_t log2_lambda_q30 = 821986675;          // log2(1.7)
 constexpr int64_t inv_log2_lambda_q30 = 1402603643;     // 1 / log2(1.7)
 constexpr int64_t lambda_q30 = 1825361101;              // 1.7

@@ -125,11 +125,20 @@ void VoxelGrid::update_lipschitz() {
     }
     return fx::ratio(m, cell_.raw);
   };
+  // A cell whose eight samples are all negative is solid throughout (the interpolant is a convex
+  // blend of them): a marcher stops before it ever steps there, so its slopes do not count. That
+  // leaves out the kinks of a distance field's medial axis deep inside scanned objects.
+  auto solid = [&](size_t base) {
+    for (int c = 0; c < 8; ++c)
+      if (samples_[base + ((c & 1) ? st[0] : 0) + ((c & 2) ? st[1] : 0) + ((c & 4) ? st[2] : 0)].raw >= 0) return false;
+    return true;
+  };
   fx inner{}, face{};
   for (uint32_t k = 0; k + 1 < nz_; ++k) {
     for (uint32_t j = 0; j + 1 < ny_; ++j) {
       for (uint32_t i = 0; i + 1 < nx_; ++i) {
         const size_t base = index(i, j, k);
+        if (solid(base)) continue;
         const vec3 g{edge_max(base, 0, 1, 2, false), edge_max(base, 1, 2, 0, false), edge_max(base, 2, 0, 1, false)};
         inner = fmax(inner, length(g));
       }

@@ -89,6 +89,7 @@ class VoxelGrid final : public Field {
   // Recomputes the Lipschitz bound from the samples: per cell, the largest neighbour difference
   // along each axis over the cell bounds that component of the interpolant's gradient; outside
   // the grid the distance term adds a unit component orthogonal to the face's own gradient.
+  // Cells with all eight samples negative are solid and skipped (a marcher never steps there).
   // Called by parse and by tools after filling the grid.
   void update_lipschitz();
   void set_lipschitz(fx l) { lipschitz_ = l; }
@@ -188,7 +189,7 @@ class Seashell final : public Field {
   fx gradient_step() const override { return fx::ratio(1, 256); }
   fx noise_amplitude() const { return noise_; }
 
-  // Bound on |grad| of the noise-free shell (measured sup 1.131 over [-1.3, 1.3]^3, plus 4%).
+  // Bound on |grad| of the noise-free shell (measured sup 1.133 over [-1.5, 1.5]^3, plus 4%).
   static constexpr fx smooth_lipschitz() { return fx::ratio(118, 100); }
   // Frequency of the noise lattice in cells per world unit.
   static constexpr int32_t noise_frequency = 5;

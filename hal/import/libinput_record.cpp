@@ -32,7 +32,9 @@ bool read_description(const Node& dev, evdev::DeviceDescription& d, std::string&
   }
   if (const Node* codes = ev->get("codes")) {
     if (!codes->is_mapping()) return error = at(*codes, "codes must map event types to code lists"), false;
-    for (const auto& [k, list] : codes->pairs) {
+    for (size_t ci = 0; ci < codes->keys.size(); ++ci) {
+      const std::string& k = codes->keys[ci];
+      const Node& list = codes->values[ci];
       unsigned type = 0;
       if (!text::parse_int(std::string_view(k), type) || type >= EV_CNT || !list.is_sequence())
         return error = at(list, "codes: bad event type '" + k.substr(0, 20) + "'"), false;
@@ -47,7 +49,9 @@ bool read_description(const Node& dev, evdev::DeviceDescription& d, std::string&
   }
   if (const Node* abs = ev->get("absinfo")) {
     if (!abs->is_mapping()) return error = at(*abs, "absinfo must map codes to [min, max, fuzz, flat, res]"), false;
-    for (const auto& [k, v] : abs->pairs) {
+    for (size_t ai = 0; ai < abs->keys.size(); ++ai) {
+      const std::string& k = abs->keys[ai];
+      const Node& v = abs->values[ai];
       unsigned code = 0;
       evdev::AbsInfo a;
       if (!text::parse_int(std::string_view(k), code) || code >= ABS_CNT || !v.is_sequence() || v.items.size() < 5 ||

@@ -131,7 +131,8 @@ class Parser {
       } else if (!inline_value(rest, number, indent, value, depth + 1, error)) {
         return false;
       }
-      out.pairs.emplace_back(std::move(key), std::move(value));
+      out.keys.push_back(std::move(key));
+      out.values.push_back(std::move(value));
     }
     if (i_ < lines_.size() && lines_[i_].indent > indent)
       return error = at(lines_[i_].number, "unexpected indentation"), false;
@@ -264,7 +265,8 @@ class Parser {
           ++pos;
           Node value;
           if (!flow(s, pos, value, number, depth + 1, error)) return false;
-          out.pairs.emplace_back(key.scalar, std::move(value));
+          out.keys.push_back(key.scalar);
+          out.values.push_back(std::move(value));
         }
         skip_space(s, pos);
         if (pos >= s.size()) return error = at(number, "unterminated flow collection"), false;

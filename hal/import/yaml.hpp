@@ -7,7 +7,6 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
-#include <utility>
 #include <vector>
 
 namespace furrow::hal::import::yaml {
@@ -15,13 +14,15 @@ namespace furrow::hal::import::yaml {
 struct Node {
   enum class Kind : uint8_t { null, scalar, sequence, mapping } kind = Kind::null;
   std::string scalar;
-  std::vector<Node> items;                          // sequence
-  std::vector<std::pair<std::string, Node>> pairs;  // mapping, in file order
+  std::vector<Node> items;  // sequence
+  // mapping, in file order (two vectors: a vector of pairs holding Node is not complete here)
+  std::vector<std::string> keys;
+  std::vector<Node> values;
   int line = 0;
 
   const Node* get(std::string_view key) const {
-    for (const auto& [k, v] : pairs)
-      if (k == key) return &v;
+    for (size_t i = 0; i < keys.size(); ++i)
+      if (keys[i] == key) return &values[i];
     return nullptr;
   }
   bool is_scalar() const { return kind == Kind::scalar; }

@@ -102,7 +102,6 @@ class Parser {
   explicit Parser(std::string_view text) : rest_(text) {}
 
   bool run(Recording& out, std::string& error) {
-    out = Recording{};
     // A UTF-8 byte order mark from an editor is not content.
     if (rest_.substr(0, 3) == "\xEF\xBB\xBF") rest_.remove_prefix(3);
     if (rest_.empty()) return fail(1, "empty file (expected the version line 'furrow-pen 1')", error);
@@ -334,8 +333,12 @@ std::string dir_of(const std::string& path) {
 }  // namespace
 
 bool parse_recording(std::string_view text, Recording& out, std::string& error) {
+  // Into a fresh recording, so a failed parse leaves `out` as it was.
+  Recording parsed;
   Parser p(text);
-  return p.run(out, error);
+  if (!p.run(parsed, error)) return false;
+  out = std::move(parsed);
+  return true;
 }
 
 bool load_recording(const std::string& path, Recording& out, std::string& error) {

@@ -24,8 +24,8 @@ struct Recording {
   std::vector<PenSample> samples;
 };
 
-// Parses a whole recording. On error returns false and sets `error` to "LINE: problem"
-// (the caller prefixes the file name).
+// Parses a whole recording. On error returns false, leaves `out` unchanged and sets `error` to
+// "LINE: problem" (the caller prefixes the file name).
 bool parse_recording(std::string_view text, Recording& out, std::string& error);
 // Reads and parses a file; errors are "PATH:LINE: problem" or "PATH: problem".
 bool load_recording(const std::string& path, Recording& out, std::string& error);

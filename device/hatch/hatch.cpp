@@ -1,0 +1,248 @@
+#include "device/hatch/hatch.hpp"
+
+namespace furrow {
+namespace {
+
+// Stands in for the L-system when the motif is a hand-drawn polyline.
+const LSystem& empty_lsystem() {
+  static const LSystem none;
+  return none;
+}
+
+vec3 tangent_part(const vec3& v, const vec3& n) { return v - n * dot(v, n); }
+
+}  // namespace
+
+HatchPainter::HatchPainter(Canvas& canvas, const LSystem& lsys, const HatchParams& params)
+    : canvas_(canvas), lsys_(&lsys), params_(params), turtle_(canvas.field(), params.turtle),
+      sobol_(3, params.seed), walker_(lsys, params.order), rng_(0x9e3779b97f4a7c15ull ^ params.seed) {
+  turn_angle_ = lsys.angle_radians();
+  measure_extent();
+}
+
+HatchPainter::HatchPainter(Canvas& canvas, const PolylineStep* steps, int count, const HatchParams& params)
+    : canvas_(canvas), poly_(steps), poly_count_(count), params_(params), turtle_(canvas.field(), params.turtle),
+      sobol_(3, params.seed), walker_(empty_lsystem(), 0), rng_(0x9e3779b97f4a7c15ull ^ params.seed) {
+  measure_extent();
+}
+
+// Walks the motif once in the plane to learn its size, so any order scales to motif_size.
+void HatchPainter::measure_extent() {
+  fx x{}, y{}, heading{};
+  fx lo_x{}, hi_x{}, lo_y{}, hi_y{};
+  struct Planar { fx x, y, heading; };
+  Planar stack[max_stack];
+  int top = 0;
+  auto advance = [&](fx len) {
+    fx s, c;
+    sincos(heading, s, c);
+    x += c * len;
+    y += s * len;
+    lo_x = fmin(lo_x, x); hi_x = fmax(hi_x, x);
+    lo_y = fmin(lo_y, y); hi_y = fmax(hi_y, y);
+  };
+  if (poly_) {
+    for (int i = 0; i < poly_count_; ++i) {
+      heading += poly_[i].turn;
+      advance(poly_[i].forward);
+    }
+  } else {
+    LSystemWalker w(*lsys_, params_.order);
+    TurtleCommand cmd;
+    while (w.next(cmd)) {
+      switch (cmd.op) {
+        case TurtleOp::draw:
+        case TurtleOp::move: advance(fx::from_int(1)); break;
+        case TurtleOp::turn_left: heading += turn_angle_; break;
+        case TurtleOp::turn_right: heading -= turn_angle_; break;
+        case TurtleOp::turn_back: heading += fx_pi; break;
+        case TurtleOp::push: if (top < max_stack) stack[top++] = {x, y, heading}; break;
+        case TurtleOp::pop: if (top > 0) { --top; x = stack[top].x; y = stack[top].y; heading = stack[top].heading; } break;
+      }
+      // Keep the heading bounded so long walks never saturate it.
+      if (heading > fx_pi) heading -= fx_two_pi;
+      if (heading < -fx_pi) heading += fx_two_pi;
+    }
+  }
+  extent_ = fmax(fmax(hi_x - lo_x, hi_y - lo_y), fx::from_int(1));
+  step_ = params_.motif_size / extent_;
+}
+
+fx HatchPainter::noise(fx amplitude) {
+  if (amplitude.raw == 0) return fx{};
+  rng_ ^= rng_ >> 12;
+  rng_ ^= rng_ << 25;
+  rng_ ^= rng_ >> 27;
+  const uint64_t r = rng_ * 0x2545f4914f6cdd1dull;
+  const fx unit = fx::from_raw(int32_t(r >> 47) - 65536);  // [-1, 1)
+  return unit * amplitude;
+}
+
+fx HatchPainter::darkness(const vec3& point, const vec3& normal) const {
+  const Camera& cam = canvas_.camera();
+  if (params_.tone_source == ToneSource::light) {
+    const Projected pr = cam.project(point);
+    const int x = pr.x.to_int_floor(), y = pr.y.to_int_floor();
+    if (x >= 0 && y >= 0 && x < canvas_.width() && y < canvas_.height()) {
+      const int shade = canvas_.surface().shade[size_t(y) * canvas_.width() + x];
+      return fx::ratio(255 - shade, 255);
+    }
+  }
+  const vec3 to_eye = cam.projection() == Projection::perspective ? normalize(cam.eye() - point) : -cam.forward();
+  return fx::from_int(1) - clamp(dot(normal, to_eye), fx{}, fx::from_int(1));
+}
+
+vec3 HatchPainter::reference_direction(const vec3& point, const vec3& normal) const {
+  const Camera& cam = canvas_.camera();
+  vec3 t1 = tangent_part(cam.up(), normal);
+  if (length(t1) < fx::ratio(1, 100)) t1 = tangent_part(cam.right(), normal);
+  t1 = normalize(t1);
+  if (params_.reference == HatchReference::view_up) return t1;
+  // Principal curvature direction: the eigenvector with the larger |eigenvalue| of the
+  // shape operator restricted to the tangent plane, from finite differences of the gradient.
+  const vec3 t2 = cross(normal, t1);
+  const Field& f = canvas_.field();
+  const fx h = fmax(f.gradient_step() * 2, fx::ratio(1, 128));
+  const vec3 g1 = f.gradient(point + t1 * h) - f.gradient(point - t1 * h);
+  const vec3 g2 = f.gradient(point + t2 * h) - f.gradient(point - t2 * h);
+  const fx a = dot(t1, g1), b = (dot(t1, g2) + dot(t2, g1)) / 2, c = dot(t2, g2);
+  if (fabs(a - c) + fabs(b) < fx::from_raw(16)) return t1;  // umbilic: any direction
+  const fx theta = atan2(b * 2, a - c) / 2;
+  fx s, co;
+  sincos(theta, s, co);
+  return normalize(t1 * co + t2 * s);
+}
+
+bool HatchPainter::start_motif() {
+  const int w = canvas_.width(), h = canvas_.height();
+  for (int attempt = 0; attempt < params_.attempts_per_motif; ++attempt) {
+    fx u[3];
+    sobol_.next(u);
+    vec3 point, normal;
+    if (!canvas_.pick(u[0] * w, u[1] * h, point, normal)) continue;
+    const fx dark = darkness(point, normal);
+    if (params_.tone == ToneMode::density && u[2] >= dark) continue;
+    if (params_.tone == ToneMode::threshold && dark <= params_.threshold) continue;
+    TurtleState st;
+    st.position = point;
+    st.normal = normal;
+    st.heading = reference_direction(point, normal);
+    st.pen_down = true;
+    turtle_.set_state(st);
+    turtle_.turn(params_.rotation + noise(params_.rotation_jitter));
+    PenStyle style = params_.style;
+    pressure_ = params_.tone == ToneMode::width ? dark : fx::ratio(1, 2);
+    if (params_.tone == ToneMode::color) {
+      // Lighter where the surface is lit, full colour in the dark.
+      const uint32_t alpha = style.color >> 24;
+      const uint32_t scaled = uint32_t(((fx::ratio(1, 4) + dark * fx::ratio(3, 4)) * int32_t(alpha)).to_int_round());
+      style.color = (style.color & 0x00ffffffu) | (scaled > 255 ? 255u : scaled) << 24;
+    }
+    canvas_.path_begin(style);
+    canvas_.path_to(point, normal, false, pressure_);
+    last_point_ = point;
+    walker_.restart();
+    poly_pos_ = 0;
+    repeats_left_ = (lsys_ && lsys_->counts(params_.order).symbols == lsys_->counts(0).symbols && params_.order > 1)
+                        ? params_.order - 1 : 0;
+    stack_top_ = 0;
+    dash_walked_ = fx{};
+    dash_on_ = true;
+    return true;
+  }
+  return false;
+}
+
+bool HatchPainter::step_command() {
+  TurtleOp op;
+  if (poly_) {
+    if (poly_pos_ >= poly_count_) return false;
+    turtle_.turn(poly_[poly_pos_].turn);
+    turtle_.turn(noise(params_.heading_noise));
+    turtle_.pen(true);
+    const fx len = poly_[poly_pos_++].forward * step_;
+    return turtle_.forward(len + len * noise(params_.step_noise), this);
+  }
+  TurtleCommand cmd;
+  if (!walker_.next(cmd)) {
+    // A motif without rules (the meander) is its own every order: repeat it along the way.
+    if (repeats_left_ <= 0) return false;
+    --repeats_left_;
+    walker_.restart();
+    if (!walker_.next(cmd)) return false;
+  }
+  op = cmd.op;
+  switch (op) {
+    case TurtleOp::draw:
+    case TurtleOp::move: {
+      turtle_.turn(noise(params_.heading_noise));
+      turtle_.pen(op == TurtleOp::draw);
+      const fx len = step_ + step_ * noise(params_.step_noise);
+      const bool ok = turtle_.forward(len, this);
+      turtle_.pen(true);
+      return ok;
+    }
+    case TurtleOp::turn_left: turtle_.turn(turn_angle_); return true;
+    case TurtleOp::turn_right: turtle_.turn(-turn_angle_); return true;
+    case TurtleOp::turn_back: turtle_.turn(fx_pi); return true;
+    case TurtleOp::push:
+      if (stack_top_ < max_stack) stack_[stack_top_++] = turtle_.state();
+      return true;
+    case TurtleOp::pop:
+      if (stack_top_ > 0) {
+        turtle_.set_state(stack_[--stack_top_]);
+        const TurtleState& s = turtle_.state();
+        canvas_.path_to(s.position, s.normal, false, pressure_);
+        last_point_ = s.position;
+      }
+      return true;
+  }
+  return true;
+}
+
+void HatchPainter::moved(const vec3& point, const vec3& normal, bool drawn) {
+  if (params_.dash.raw > 0) {
+    dash_walked_ += length(point - last_point_);
+    const fx limit = dash_on_ ? params_.dash : (params_.gap.raw > 0 ? params_.gap : params_.dash);
+    if (dash_walked_ >= limit) {
+      dash_walked_ -= limit;
+      dash_on_ = !dash_on_;
+    }
+  }
+  last_point_ = point;
+  const Camera& cam = canvas_.camera();
+  const vec3 to_eye = cam.projection() == Projection::perspective ? cam.eye() - point : -cam.forward();
+  const bool facing = dot(normal, to_eye).raw > 0;
+  canvas_.path_to(point, normal, drawn && dash_on_ && facing, pressure_);
+}
+
+Rect HatchPainter::run(int step_budget) {
+  if (progress_.finished) return canvas_.flush();
+  const int start = turtle_.steps();
+  // Turns and pushes cost no sub-steps; the command cap keeps a motif made only of them
+  // from spinning past the budget.
+  int commands = 0;
+  const int max_commands = step_budget * 4 + 64;
+  while (turtle_.steps() - start < step_budget && commands < max_commands) {
+    if (!in_motif_) {
+      if (progress_.motifs_done + progress_.motifs_skipped >= params_.count) {
+        progress_.finished = true;
+        break;
+      }
+      if (!start_motif()) {
+        ++progress_.motifs_skipped;
+        continue;
+      }
+      in_motif_ = true;
+    }
+    ++commands;
+    if (!step_command()) {
+      in_motif_ = false;
+      ++progress_.motifs_done;
+    }
+  }
+  progress_.turtle_steps += uint64_t(turtle_.steps() - start);
+  return canvas_.flush();
+}
+
+}  // namespace furrow

@@ -1,0 +1,110 @@
+// Hatching with motifs: the paper's painting procedure.
+//
+// For each motif the painter picks a start point on the visible surface from a Sobol'
+// sequence, sets up the master coordinate system there (origin on the surface, z along the
+// gradient, x along a reference direction: the projected view-up, or the principal curvature
+// direction), scales the motif to the asked size and rotates it, then lets the surface turtle
+// walk the motif's commands. Tone (from the angle between normal and view, or the light)
+// controls width, colour, density or a threshold, so hatching gathers in the dark and near
+// silhouettes. Work runs in bounded increments so the kiosk stays responsive and a visitor can
+// stop it; each increment composites what it drew and marks it dirty.
+#pragma once
+
+#include <cstdint>
+
+#include "device/canvas/canvas.hpp"
+#include "device/fixed/fixed.hpp"
+#include "device/lsystem/lsystem.hpp"
+#include "device/sobol/sobol.hpp"
+#include "device/turtle/turtle.hpp"
+
+namespace furrow {
+
+enum class HatchReference : uint8_t { view_up, curvature };
+enum class ToneMode : uint8_t { none, width, color, density, threshold };
+enum class ToneSource : uint8_t { view, light };
+
+// A motif drawn by hand: turn then walk, per piece (lengths in motif units).
+struct PolylineStep {
+  fx turn;     // radians, counter-clockwise seen from outside
+  fx forward;  // motif units
+};
+
+struct HatchParams {
+  int count = 200;                    // motifs to paint
+  int order = 3;                      // L-system order
+  fx motif_size = fx::ratio(1, 4);    // world extent of one motif's larger side
+  fx rotation{};                      // radians added to every motif's orientation
+  fx rotation_jitter{};               // each motif turned by up to +- this (radians)
+  uint32_t seed = 0;
+  HatchReference reference = HatchReference::view_up;
+  ToneMode tone = ToneMode::width;
+  ToneSource tone_source = ToneSource::view;
+  fx threshold = fx::ratio(1, 2);     // threshold mode: hatch where darkness is above this
+  fx step_noise{};                    // relative, each step scaled by 1 +- up to this
+  fx heading_noise{};                 // radians, each step turned by up to +- this
+  fx dash{}, gap{};                   // world lengths; dash 0 draws solid lines
+  PenStyle style{};
+  TurtleParams turtle{};
+  int attempts_per_motif = 8;         // start points tried before a motif is skipped
+};
+
+struct HatchProgress {
+  int motifs_done = 0;
+  int motifs_skipped = 0;  // no visible start point (or the tone rejected every candidate)
+  uint64_t turtle_steps = 0;
+  bool finished = false;
+};
+
+class HatchPainter final : private TurtleSink {
+ public:
+  static constexpr int max_stack = 64;
+
+  // The L-system is walked at params.order; `lsys` must outlive the painter.
+  HatchPainter(Canvas& canvas, const LSystem& lsys, const HatchParams& params);
+  // A hand-drawn motif instead; `steps` must outlive the painter.
+  HatchPainter(Canvas& canvas, const PolylineStep* steps, int count, const HatchParams& params);
+
+  // Runs until about `step_budget` turtle sub-steps are done or everything is painted;
+  // returns the rectangle it changed (already composited and in canvas.dirty()).
+  Rect run(int step_budget);
+  void cancel() { progress_.finished = true; }
+  const HatchProgress& progress() const { return progress_; }
+  bool finished() const { return progress_.finished; }
+  // Motif extent in motif units (the larger side of its planar bounding box).
+  fx motif_extent() const { return extent_; }
+
+ private:
+  void moved(const vec3& point, const vec3& normal, bool drawn) override;
+  void measure_extent();
+  bool start_motif();
+  bool step_command();  // false when the motif is done
+  fx noise(fx amplitude);
+  fx darkness(const vec3& point, const vec3& normal) const;
+  vec3 reference_direction(const vec3& point, const vec3& normal) const;
+
+  Canvas& canvas_;
+  const LSystem* lsys_ = nullptr;
+  const PolylineStep* poly_ = nullptr;
+  int poly_count_ = 0;
+  HatchParams params_;
+  Turtle turtle_;
+  Sobol sobol_;
+  LSystemWalker walker_;
+  HatchProgress progress_{};
+  fx extent_ = fx::from_int(1);
+  fx step_{};        // world length of one motif unit
+  fx turn_angle_{};  // the L-system's angle in radians
+  bool in_motif_ = false;
+  int poly_pos_ = 0;
+  int repeats_left_ = 0;  // further passes of a motif without rules
+  TurtleState stack_[max_stack];
+  int stack_top_ = 0;
+  fx pressure_{};     // width from tone for the current motif
+  fx dash_walked_{};  // distance into the current dash or gap
+  bool dash_on_ = true;
+  vec3 last_point_{};
+  uint64_t rng_ = 0;
+};
+
+}  // namespace furrow

@@ -1,0 +1,306 @@
+// furrow volume: make .fvol volumes from point scans or builtin objects, and inspect them.
+
+#include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "device/volume/volume.hpp"
+#include "host/commands.hpp"
+#include "host/png.hpp"
+#include "scan/scan.hpp"
+
+namespace furrow::host {
+
+namespace {
+
+double fx_to_double(fx v) { return double(v.raw) / fx::one_raw; }
+
+// A one-line bar on stderr, redrawn at most ten times a second; nothing when stderr is not a
+// terminal (logs and pipes get only the final summary).
+class ProgressBar {
+ public:
+  ProgressBar(std::string label, bool enabled) : label_(std::move(label)), enabled_(enabled && isatty(STDERR_FILENO)) {}
+  ~ProgressBar() { finish(); }
+
+  // Stages in pipeline order with their share of the whole bar.
+  void update(double fraction, const char* stage) {
+    if (!enabled_) return;
+    struct Share {
+      const char* stage;
+      double start, width;
+    };
+    static constexpr Share shares[] = {
+        {"normals", 0.00, 0.05}, {"fitting", 0.05, 0.45}, {"sampling", 0.50, 0.40}, {"distance", 0.90, 0.10}};
+    double overall = fraction;
+    for (const Share& s : shares)
+      if (std::string(stage) == s.stage) overall = s.start + s.width * std::clamp(fraction, 0.0, 1.0);
+    const auto now = std::chrono::steady_clock::now();
+    if (drawn_ && now - last_draw_ < std::chrono::milliseconds(100)) return;
+    last_draw_ = now;
+    const int percent = std::clamp(int(overall * 100), 0, 100);
+    constexpr int width = 30;
+    const int filled = std::clamp(int(overall * width + 0.5), 0, width);
+    std::fprintf(stderr, "\r%s [%s%s] %3d%% %-8s", label_.c_str(), std::string(size_t(filled), '#').c_str(),
+                 std::string(size_t(width - filled), ' ').c_str(), percent, stage);
+    std::fflush(stderr);
+    drawn_ = true;
+  }
+  void finish() {
+    if (enabled_ && drawn_) {
+      std::fprintf(stderr, "\r\033[K");
+      std::fflush(stderr);
+    }
+    drawn_ = false;
+  }
+
+ private:
+  std::string label_;
+  bool enabled_;
+  bool drawn_ = false;
+  std::chrono::steady_clock::time_point last_draw_{};
+};
+
+std::string base_name(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+// ---------------------------------------------------------------------------------------------
+
+struct BuildArgs {
+  std::string input, output;
+  long long resolution = 128;
+  double support = 0;
+  int levels = 0;
+  int threads = 0;
+  bool quiet = false;
+  bool measure = false;
+};
+
+void run_build(const BuildArgs& a) {
+  // Everything that can be refused is refused before the fit starts.
+  if (a.resolution < 2 || a.resolution > scan::max_resolution)
+    throw CommandError(a.input + ": --res " + std::to_string(a.resolution) + " is out of range (2.." +
+                       std::to_string(scan::max_resolution) + ")");
+  scan::BuildOptions options;
+  options.resolution = uint32_t(a.resolution);
+  options.support = a.support;
+  options.levels = a.levels;
+  options.threads = a.threads;
+  std::string problem;
+  if (!scan::check_options(options, problem)) throw CommandError(a.input + ": " + problem);
+  if (scan::point_format_of(a.input) == scan::PointFormat::unknown)
+    throw CommandError(a.input + ": unknown extension (expected .off, .obj, .xyz, .pwn or .ply)");
+  std::string error;
+  if (!check_output_path(a.output, error)) throw CommandError(error);
+  if (a.output == a.input) throw CommandError(a.output + ": the output would overwrite the input scan");
+
+  const auto t0 = std::chrono::steady_clock::now();
+  ProgressBar bar(base_name(a.input), !a.quiet);
+  VoxelGrid grid;
+  scan::BuildReport report;
+  const bool ok = scan::build_volume_from_file(
+      a.input, options, grid, &report, [&](double f, const char* stage) { bar.update(f, stage); }, error);
+  bar.finish();
+  if (!ok) throw CommandError(error);
+  if (!scan::save_fvol(grid, a.output, error)) throw CommandError(error);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  if (report.duplicates_merged > 0)
+    std::fprintf(stderr, "furrow: %s: warning: %zu duplicate points merged\n", a.input.c_str(), report.duplicates_merged);
+  if (a.quiet && !a.measure) return;
+  std::printf("%s: %ux%ux%u samples from %zu points (normals %s), %zu levels, %.2f s\n", a.output.c_str(), grid.nx(),
+              grid.ny(), grid.nz(), report.points_used,
+              report.normals_from_file ? (report.normals_flipped ? "from the file, flipped outward" : "from the file")
+                                       : "estimated",
+              report.levels.size(), seconds);
+  if (a.measure) {
+    scan::PointCloud cloud;
+    if (!scan::read_point_file(a.input, cloud, error)) throw CommandError(error);
+    scan::CleanReport clean;
+    scan::clean_points(cloud, clean, problem);
+    std::vector<scan::Point3> points(cloud.points.size());
+    for (size_t i = 0; i < points.size(); ++i) points[i] = report.normalization.to_model(cloud.points[i]);
+    std::vector<scan::Triangle> surface;
+    scan::extract_zero_set(grid, surface);
+    const scan::Residual r = scan::point_residual(points, surface, 0.1, a.threads);
+    const scan::CrossingReport c = scan::crossing_report(grid, points);
+    std::printf("residual: mean %.4f%%, max %.4f%% of the diagonal%s\n", 100 * r.mean, 100 * r.max,
+                r.beyond_limit ? " (some points have no surface within 10%)" : "");
+    std::printf("zero crossings: %zu cells, farthest %.2f%% of the diagonal from a point, %zu beyond 5%%\n", c.cells,
+                100 * c.farthest, c.far_cells.size());
+  }
+  std::fflush(stdout);
+}
+
+// ---------------------------------------------------------------------------------------------
+
+struct FunctionArgs {
+  std::string name, output;
+  long long resolution = 128;
+  int threads = 0;
+};
+
+void run_from_function(const FunctionArgs& a) {
+  std::string name = a.name;
+  if (name.rfind("builtin:", 0) == 0) name = name.substr(8);
+  const Field* field = builtin_model(name.c_str());
+  if (!field) {
+    std::string known;
+    for (const char* const* n = builtin_model_names(); n && *n; ++n) known += std::string(known.empty() ? "" : ", ") + *n;
+    throw CommandError(a.name + ": unknown builtin object (known: " + known + ")");
+  }
+  if (a.resolution < 2 || a.resolution > scan::max_resolution)
+    throw CommandError(a.name + ": --res " + std::to_string(a.resolution) + " is out of range (2.." +
+                       std::to_string(scan::max_resolution) + ")");
+  std::string error;
+  if (!check_output_path(a.output, error)) throw CommandError(error);
+
+  // The object's box plus a few cells, so the surface never touches the grid's faces.
+  const Box b = field->bounds();
+  scan::Bounds box{{fx_to_double(b.lo.x), fx_to_double(b.lo.y), fx_to_double(b.lo.z)},
+                   {fx_to_double(b.hi.x), fx_to_double(b.hi.y), fx_to_double(b.hi.z)}};
+  const scan::Point3 e = box.extent();
+  const double longest = std::max({e.x, e.y, e.z});
+  const double pad = std::max(0.05 * longest, 3 * longest / double(a.resolution));
+  box.lo = box.lo - scan::Point3{pad, pad, pad};
+  box.hi = box.hi + scan::Point3{pad, pad, pad};
+  scan::GridShape shape;
+  if (!scan::grid_shape(box, uint32_t(a.resolution), shape, error)) throw CommandError(a.name + ": " + error);
+
+  VoxelGrid grid(shape.n[0], shape.n[1], shape.n[2], shape.origin, shape.cell, fx{});
+  // Planes of z in parallel; the samples are the core's own fixed-point values.
+  const int threads = a.threads > 0 ? a.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t)
+    pool.emplace_back([&, t] {
+      for (uint32_t k = uint32_t(t); k < shape.n[2]; k += uint32_t(threads))
+        for (uint32_t j = 0; j < shape.n[1]; ++j)
+          for (uint32_t i = 0; i < shape.n[0]; ++i) {
+            const vec3 p{shape.origin.x + shape.cell * int32_t(i), shape.origin.y + shape.cell * int32_t(j),
+                         shape.origin.z + shape.cell * int32_t(k)};
+            grid.at(i, j, k) = field->value(p);
+          }
+    });
+  for (std::thread& t : pool) t.join();
+  grid.update_lipschitz();
+  if (!scan::save_fvol(grid, a.output, error)) throw CommandError(error);
+  std::printf("%s: %ux%ux%u samples of builtin:%s, Lipschitz bound %.3f\n", a.output.c_str(), grid.nx(), grid.ny(),
+              grid.nz(), name.c_str(), fx_to_double(grid.lipschitz()));
+  std::fflush(stdout);
+}
+
+// ---------------------------------------------------------------------------------------------
+
+uint32_t le32(const uint8_t* p) {
+  return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
+}
+
+void run_info(const std::string& path) {
+  std::vector<uint8_t> bytes;
+  std::string error;
+  if (!scan::read_file(path, bytes, error)) throw CommandError(error);
+  VoxelGrid grid;
+  const FvolError e = VoxelGrid::parse(bytes.data(), bytes.size(), grid);
+  if (e == FvolError::ok) {
+    const Box b = grid.bounds();
+    int32_t lo = INT32_MAX, hi = INT32_MIN;
+    size_t inside = 0;
+    for (const fx s : grid.samples()) {
+      lo = std::min(lo, s.raw);
+      hi = std::max(hi, s.raw);
+      inside += s.raw < 0;
+    }
+    std::printf("%s: %u x %u x %u samples, cell %.5f\n", path.c_str(), grid.nx(), grid.ny(), grid.nz(),
+                fx_to_double(grid.cell()));
+    std::printf("  bounds (%.4f, %.4f, %.4f) .. (%.4f, %.4f, %.4f)\n", fx_to_double(b.lo.x), fx_to_double(b.lo.y),
+                fx_to_double(b.lo.z), fx_to_double(b.hi.x), fx_to_double(b.hi.y), fx_to_double(b.hi.z));
+    std::printf("  size %zu bytes; values %.4f .. %.4f, %.1f%% of samples inside; Lipschitz bound %.3f\n",
+                bytes.size(), lo / 65536.0, hi / 65536.0, 100.0 * double(inside) / double(grid.samples().size()),
+                fx_to_double(grid.lipschitz()));
+    std::printf("  checksums: header ok, payload ok\n");
+    std::fflush(stdout);
+    return;
+  }
+  // A damaged file: say what its header claims and which checksum fails, then fail.
+  static constexpr uint8_t magic[8] = {'F', 'V', 'O', 'L', '\r', '\n', 0x1a, '\n'};
+  if (bytes.size() >= fvol_header_size && std::equal(magic, magic + 8, bytes.begin())) {
+    const uint8_t* h = bytes.data();
+    const bool header_ok = crc32(h, 60) == le32(h + 60);
+    const uint64_t payload = le32(h + 52);
+    const bool complete = bytes.size() >= fvol_header_size + payload;
+    const bool payload_ok = complete && crc32(h + fvol_header_size, size_t(payload)) == le32(h + 56);
+    std::printf("%s: header claims %u x %u x %u samples, %zu bytes present\n", path.c_str(), le32(h + 16), le32(h + 20),
+                le32(h + 24), bytes.size());
+    std::printf("  checksums: header %s, payload %s\n", header_ok ? "ok" : "MISMATCH",
+                !complete ? "incomplete" : (payload_ok ? "ok" : "MISMATCH"));
+    std::fflush(stdout);
+  }
+  throw CommandError(path + ": not a usable .fvol volume: " + fvol_error_text(e));
+}
+
+}  // namespace
+
+void add_volume_command(CLI::App& app) {
+  CLI::App* volume = app.add_subcommand(
+      "volume", "Make .fvol volumes from scanned points (compactly supported RBF fit) or builtin objects, and "
+                "inspect them.");
+  volume->require_subcommand(1);
+
+  auto b = std::make_shared<BuildArgs>();
+  CLI::App* build = volume->add_subcommand(
+      "build", "Fit a scan (.off, .obj vertices, .xyz, .pwn, .ply) with Wendland RBFs and write its signed-distance grid.");
+  build->add_option("INPUT", b->input, "Point file; faces and colours are ignored, normals used when present")
+      ->type_name("FILE")
+      ->required();
+  build->add_option("-o,--output", b->output, ".fvol file to write (replaced atomically)")->type_name("FILE")->required();
+  build->add_option("--res", b->resolution, "Samples along the grid's longest side (2..1024)")
+      ->type_name("N")
+      ->capture_default_str();
+  build->add_option("--support", b->support,
+                    "Finest support radius as a fraction of the bounding-box diagonal; 0: from the point spacing")
+      ->type_name("R")
+      ->capture_default_str();
+  build->add_option("--levels", b->levels, "Levels of the coarse-to-fine fit; 0: enough to span a quarter diagonal")
+      ->type_name("L")
+      ->capture_default_str();
+  build->add_option("--threads", b->threads, "Worker threads; 0: one per core (the result is the same)")
+      ->type_name("N")
+      ->check(CLI::Range(0, 256).description(""))
+      ->capture_default_str();
+  build->add_flag("-q,--quiet", b->quiet, "No progress bar and no summary");
+  build->add_flag("--measure", b->measure,
+                  "Also print the residual (points to the grid's zero set) and the zero crossings' distance to the data");
+  build->footer(
+      "The model is centred and scaled so its longest side spans [-0.8, 0.8], with a margin of 0.2 around it\n"
+      "(the grid grows where a closed-up hole bulges further). See docs/SCAN.md.");
+  build->callback([b] { run_build(*b); });
+
+  auto f = std::make_shared<FunctionArgs>();
+  CLI::App* from = volume->add_subcommand("from-function", "Sample a builtin analytic object on a grid.");
+  from->add_option("NAME", f->name, "sphere, torus, seashell, csg, ... (builtin:NAME also accepted)")->required();
+  from->add_option("-o,--output", f->output, ".fvol file to write (replaced atomically)")->type_name("FILE")->required();
+  from->add_option("--res", f->resolution, "Samples along the grid's longest side (2..1024)")
+      ->type_name("N")
+      ->capture_default_str();
+  from->add_option("--threads", f->threads, "Worker threads; 0: one per core")
+      ->type_name("N")
+      ->check(CLI::Range(0, 256).description(""))
+      ->capture_default_str();
+  from->callback([f] { run_from_function(*f); });
+
+  auto path = std::make_shared<std::string>();
+  CLI::App* info = volume->add_subcommand("info", "Print an .fvol file's resolution, bounds, size and checksum state.");
+  info->add_option("FILE", *path, ".fvol file")->required();
+  info->callback([path] { run_info(*path); });
+}
+
+}  // namespace furrow::host

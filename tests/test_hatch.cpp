@@ -1,0 +1,185 @@
+// Motif hatching: motifs are walked on the surface from visible start points, the work is the
+// same however it is split into increments, it is deterministic per seed, cancellable, and the
+// tone rules pick where hatching goes.
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+// cmocka 1.1 declares most of its API without C linkage.
+extern "C" {
+#include <cmocka.h>
+}
+
+#include "device/hatch/hatch.hpp"
+
+using namespace furrow;
+
+namespace {
+
+constexpr int W = 240, H = 180;
+const Sphere unit_sphere({fx{}, fx{}, fx{}}, fx::from_int(1));
+
+double d(fx v) { return v.raw / 65536.0; }
+
+std::unique_ptr<Canvas> make_canvas() {
+  const Camera cam = Camera::framing(unit_sphere.bounds(), fx::from_int(10), fx::from_int(10), W, H);
+  auto c = std::make_unique<Canvas>(unit_sphere, cam);
+  c->render_background_rows(0, H);
+  c->finish_background();
+  c->dirty().clear();
+  return c;
+}
+
+HatchParams small_params() {
+  HatchParams p;
+  p.count = 12;
+  p.order = 2;
+  p.motif_size = fx::ratio(1, 3);
+  p.turtle.max_substep = fx::ratio(1, 64);
+  return p;
+}
+
+LSystem motif(const char* name) {
+  LSystem l;
+  assert_false(bool(builtin_lsystem(name, l)));
+  return l;
+}
+
+void motifs_lie_on_the_surface(void**) {
+  auto c = make_canvas();
+  const LSystem l = motif("hilbert");
+  HatchPainter p(*c, l, small_params());
+  while (!p.finished()) p.run(500);
+  assert_int_equal(p.progress().motifs_done + p.progress().motifs_skipped, 12);
+  assert_true(p.progress().motifs_done >= 6);
+  assert_true(c->skeleton_size() > 200);
+  for (const SkeletonPoint& s : c->skeleton()) {
+    const double r = std::sqrt(d(s.point.x) * d(s.point.x) + d(s.point.y) * d(s.point.y) + d(s.point.z) * d(s.point.z));
+    assert_true(std::fabs(r - 1.0) < 0.003);
+  }
+  // A Hilbert motif of order 2 is 15 steps of motif_size / extent (extent 3 steps).
+  const fx extent = p.motif_extent();
+  assert_int_equal(extent.raw, fx::from_int(3).raw);
+}
+
+void increments_do_not_change_the_picture(void**) {
+  const LSystem l = motif("gosper");
+  auto a = make_canvas(), b = make_canvas();
+  HatchPainter pa(*a, l, small_params()), pb(*b, l, small_params());
+  int increments = 0;
+  while (!pa.finished()) {
+    const Rect r = pa.run(37);
+    (void)r;
+    ++increments;
+  }
+  while (!pb.finished()) pb.run(1000000);
+  assert_true(increments > 10);
+  assert_memory_equal(a->framebuffer(), b->framebuffer(), size_t(W) * H * 4);
+  assert_int_equal(a->skeleton_size(), b->skeleton_size());
+}
+
+void increments_report_what_they_changed(void**) {
+  const LSystem l = motif("dragon");
+  auto c = make_canvas();
+  HatchPainter p(*c, l, small_params());
+  std::vector<uint32_t> before(c->framebuffer(), c->framebuffer() + W * H);
+  while (!p.finished()) {
+    const Rect r = p.run(50);
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const uint32_t now = c->framebuffer()[y * W + x];
+        if (now != before[y * W + x]) {
+          assert_true(x >= r.x0 && x < r.x1 && y >= r.y0 && y < r.y1);
+          before[y * W + x] = now;
+        }
+      }
+  }
+}
+
+void seed_decides_and_repeats(void**) {
+  const LSystem l = motif("sierpinski");
+  auto a = make_canvas(), b = make_canvas(), e = make_canvas();
+  HatchParams pa = small_params(), pe = small_params();
+  pe.seed = 7;
+  HatchPainter x(*a, l, pa), y(*b, l, pa), z(*e, l, pe);
+  while (!x.finished()) x.run(400);
+  while (!y.finished()) y.run(400);
+  while (!z.finished()) z.run(400);
+  assert_memory_equal(a->framebuffer(), b->framebuffer(), size_t(W) * H * 4);
+  assert_memory_not_equal(a->framebuffer(), e->framebuffer(), size_t(W) * H * 4);
+}
+
+void cancel_stops_painting(void**) {
+  const LSystem l = motif("koch");
+  auto c = make_canvas();
+  HatchParams params = small_params();
+  params.count = 1000;
+  HatchPainter p(*c, l, params);
+  p.run(100);
+  p.cancel();
+  const int points = c->skeleton_size();
+  const Rect r = p.run(100000);
+  assert_true(r.empty());
+  assert_int_equal(c->skeleton_size(), points);
+  assert_true(p.finished());
+  assert_true(p.progress().motifs_done < 1000);
+}
+
+void threshold_hatches_only_the_dark(void**) {
+  const LSystem l = motif("meander");
+  auto c = make_canvas();
+  HatchParams params = small_params();
+  params.tone = ToneMode::threshold;
+  params.threshold = fx::ratio(1, 2);
+  params.count = 20;
+  params.attempts_per_motif = 32;
+  HatchPainter p(*c, l, params);
+  while (!p.finished()) p.run(1000);
+  assert_true(p.progress().motifs_done > 0);
+  // Every motif starts (pen up) where 1 - n.v > 1/2: the rim of the sphere as seen.
+  const vec3 eye = c->camera().eye();
+  int starts = 0;
+  for (const SkeletonPoint& s : c->skeleton()) {
+    if (s.pen_down) continue;
+    const double ex = d(eye.x) - d(s.point.x), ey = d(eye.y) - d(s.point.y), ez = d(eye.z) - d(s.point.z);
+    const double el = std::sqrt(ex * ex + ey * ey + ez * ez);
+    const double ndv = (d(s.normal.x) * ex + d(s.normal.y) * ey + d(s.normal.z) * ez) / el;
+    assert_true(1.0 - ndv > 0.5 - 0.01);
+    ++starts;
+  }
+  assert_true(starts >= p.progress().motifs_done);
+}
+
+void polyline_motif_is_walked(void**) {
+  // A hand-drawn square: four sides of 1 unit with left turns.
+  const fx q = fx_half_pi;
+  const PolylineStep square[] = {{fx{}, 1_fx}, {q, 1_fx}, {q, 1_fx}, {q, 1_fx}};
+  auto c = make_canvas();
+  HatchParams params = small_params();
+  params.count = 3;
+  params.motif_size = fx::ratio(1, 4);
+  HatchPainter p(*c, square, 4, params);
+  while (!p.finished()) p.run(1000);
+  assert_true(std::abs(p.motif_extent().raw - fx::from_int(1).raw) <= 4);  // cos(pi/2) rounds to 1 ulp
+  assert_true(p.progress().motifs_done >= 1);
+  assert_true(c->skeleton_size() > 40);
+}
+
+}  // namespace
+
+int main() {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(motifs_lie_on_the_surface),
+      cmocka_unit_test(increments_do_not_change_the_picture),
+      cmocka_unit_test(increments_report_what_they_changed),
+      cmocka_unit_test(seed_decides_and_repeats),
+      cmocka_unit_test(cancel_stops_painting),
+      cmocka_unit_test(threshold_hatches_only_the_dark),
+      cmocka_unit_test(polyline_motif_is_walked),
+  };
+  return cmocka_run_group_tests(tests, nullptr, nullptr);
+}

@@ -1,0 +1,377 @@
+// Building volumes from scans: a sampled sphere keeps its radius, the paper's open head scan
+// becomes a closed surface through its points, a torus keeps its hole and grows no spurious
+// sheets, the written .fvol loads in the core and ray-marches onto the scan, results do not
+// depend on the thread count, the cache and atomic writes behave, bad options are refused.
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "device/render/render.hpp"
+#include "device/volume/volume.hpp"
+#include "scan/scan.hpp"
+#include "tests/scan_testutil.hpp"
+
+// cmocka last: its fail() macro clashes with the standard library.
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+extern "C" {
+#include <cmocka.h>
+}
+
+using namespace furrow;
+using namespace furrow::scan;
+
+namespace {
+
+const std::string head_path = std::string(FURROW_SHARED_DATA) + "/models/head.off";
+std::string g_dir;
+
+double to_d(fx v) { return v.raw / 65536.0; }
+fx to_fx(double v) { return fx::from_raw(int32_t(std::lround(v * 65536.0))); }
+
+VoxelGrid build_ok(const PointCloud& cloud, const BuildOptions& options, BuildReport* report = nullptr) {
+  VoxelGrid grid;
+  std::string problem;
+  const bool ok = build_volume(cloud, options, grid, report, {}, problem);
+  if (!ok) std::fprintf(stderr, "build failed: %s\n", problem.c_str());
+  assert_true(ok);
+  return grid;
+}
+
+PointCloud read_ok(const std::string& path) {
+  PointCloud c;
+  std::string error;
+  assert_true(read_point_file(path, c, error));
+  return c;
+}
+
+std::vector<Point3> to_model(const PointCloud& c, const Normalization& n) {
+  std::vector<Point3> p;
+  for (const Point3& q : c.points) p.push_back(n.to_model(q));
+  return p;
+}
+
+// Radial deviation of the zero set's vertices, relative to the radius.
+void sphere_error(const VoxelGrid& grid, const Normalization& n, Point3 centre, double radius, double& mean,
+                  double& worst) {
+  std::vector<Triangle> surface;
+  extract_zero_set(grid, surface);
+  assert_true(surface.size() > 1000);
+  mean = worst = 0;
+  size_t count = 0;
+  for (const Triangle& t : surface)
+    for (const Point3* v : {&t.a, &t.b, &t.c}) {
+      const double e = std::fabs(norm(n.to_file(*v) - centre) - radius) / radius;
+      mean += e;
+      worst = std::max(worst, e);
+      ++count;
+    }
+  mean /= double(count);
+}
+
+void test_sphere_radius(void**) {
+  const Point3 centre{3, -2, 5};
+  const double radius = 1.7;
+  PointCloud cloud;
+  std::vector<Point3> normals;
+  scan_test::fibonacci_sphere(500, centre, radius, cloud.points, &normals);
+  BuildOptions options;
+  options.resolution = 96;
+  for (bool given_normals : {false, true}) {
+    cloud.normals = given_normals ? normals : std::vector<Point3>{};
+    BuildReport report;
+    const VoxelGrid grid = build_ok(cloud, options, &report);
+    assert_true(report.normals_from_file == given_normals);
+    double mean = 0, worst = 0;
+    sphere_error(grid, report.normalization, centre, radius, mean, worst);
+    std::printf("sphere (%s normals): radius error mean %.4f%%, max %.4f%%\n", given_normals ? "given" : "estimated",
+                100 * mean, 100 * worst);
+    assert_true(worst <= 0.005);
+  }
+}
+
+// The paper's head: 1,487 points, open at the neck.
+void test_head_closed_and_through_points(void**) {
+  const PointCloud cloud = read_ok(head_path);
+  BuildOptions options;
+  options.resolution = 64;
+  BuildReport report;
+  const VoxelGrid grid = build_ok(cloud, options, &report);
+  assert_false(report.normals_from_file);
+  const std::vector<Point3> points = to_model(cloud, report.normalization);
+
+  std::vector<Triangle> surface;
+  extract_zero_set(grid, surface);
+  const Residual r = point_residual(points, surface);
+  std::printf("head at 64: residual mean %.4f%%, max %.4f%%\n", 100 * r.mean, 100 * r.max);
+  assert_true(r.mean <= 0.003);
+  assert_true(r.max <= 0.02);
+  assert_int_equal(r.beyond_limit, 0);
+
+  // Closed: the grid's faces are all outside, and a ray up the neck meets the closure at the
+  // bottom instead of entering the head.
+  for (uint32_t k = 0; k < grid.nz(); ++k)
+    for (uint32_t j = 0; j < grid.ny(); ++j)
+      for (uint32_t i = 0; i < grid.nx(); ++i)
+        if (i == 0 || j == 0 || k == 0 || i + 1 == grid.nx() || j + 1 == grid.ny() || k + 1 == grid.nz())
+          assert_true(grid.at(i, j, k).raw > 0);
+  const Bounds b = bounds_of(points);
+  Point3 neck;
+  size_t rim = 0;
+  for (const Point3& p : points)
+    if (p.y < b.lo.y + 0.05) {
+      neck = neck + p;
+      ++rim;
+    }
+  neck = neck * (1.0 / double(rim));
+  const Ray up{{to_fx(neck.x), to_fx(-1.5), to_fx(neck.z)}, {fx{}, fx::from_int(1), fx{}}};
+  const Hit hit = march(grid, up, fx{}, fx::from_int(3), fx::ratio(1, 256), fx::ratio(1, 4096));
+  assert_true(hit.hit);
+  assert_true(to_d(hit.point.y) < b.lo.y + 0.05);
+
+  // The only zero crossings far from the data close that opening: all below the lowest point.
+  const CrossingReport c = crossing_report(grid, points);
+  std::printf("head at 64: %zu of %zu crossing cells beyond 5%% of the diagonal, all below y=%.3f\n",
+              c.far_cells.size(), c.cells, b.lo.y);
+  for (const Point3& p : c.far_cells) assert_true(p.y < b.lo.y);
+}
+
+void torus_points(std::vector<Point3>& p) {
+  const double R = 1, r = 0.4;
+  for (int i = 0; i < 100; ++i)
+    for (int j = 0; j < 36; ++j) {
+      const double u = 2 * M_PI * (i + 0.5 * (j % 2)) / 100, v = 2 * M_PI * j / 36;
+      const Point3 ring{std::cos(u), 0, std::sin(u)};
+      p.push_back(ring * (R + r * std::cos(v)) + Point3{0, r * std::sin(v), 0});
+    }
+}
+
+void test_torus_keeps_its_hole(void**) {
+  PointCloud cloud;
+  torus_points(cloud.points);
+  BuildOptions options;
+  options.resolution = 64;
+  BuildReport report;
+  const VoxelGrid grid = build_ok(cloud, options, &report);
+  const std::vector<Point3> points = to_model(cloud, report.normalization);
+  // No spurious sheets: every zero crossing within 5 % of the diagonal of some point.
+  const CrossingReport c = crossing_report(grid, points);
+  std::printf("torus: farthest zero crossing %.3f%% of the diagonal\n", 100 * c.farthest);
+  assert_true(c.farthest <= 0.05);
+  assert_true(c.far_cells.empty());
+  // The hole stays open: a ray down the axis passes, one through the tube hits it.
+  const Point3 axis = report.normalization.to_model({0, 0, 0});
+  const Ray down{{to_fx(axis.x), fx::from_int(2), to_fx(axis.z)}, {fx{}, -fx::from_int(1), fx{}}};
+  assert_false(march(grid, down, fx{}, fx::from_int(4), fx::ratio(1, 256), fx::ratio(1, 4096)).hit);
+  const Point3 tube = report.normalization.to_model({1, 0, 0});
+  const Ray through{{to_fx(tube.x), fx::from_int(2), to_fx(tube.z)}, {fx{}, -fx::from_int(1), fx{}}};
+  const Hit h = march(grid, through, fx{}, fx::from_int(4), fx::ratio(1, 256), fx::ratio(1, 4096));
+  assert_true(h.hit);
+  const double expected = 2 - 0.4 * report.normalization.scale;  // the top of the tube
+  assert_true(std::fabs(to_d(h.t) - expected) < 0.01);
+}
+
+// The builder's file is what the core reads, and the core's ray marcher lands on the scan.
+void test_fvol_loads_and_marches(void**) {
+  const PointCloud cloud = read_ok(head_path);
+  BuildOptions options;
+  options.resolution = 64;
+  BuildReport report;
+  const VoxelGrid built = build_ok(cloud, options, &report);
+  const std::string path = g_dir + "/head.fvol";
+  std::string error;
+  assert_true(save_fvol(built, path, error));
+  std::vector<uint8_t> bytes;
+  assert_true(read_file(path, bytes, error));
+  VoxelGrid grid;
+  assert_int_equal(VoxelGrid::parse(bytes.data(), bytes.size(), grid), FvolError::ok);
+  assert_true(grid.samples() == built.samples());
+  assert_true(grid.nx() == built.nx() && grid.ny() == built.ny() && grid.nz() == built.nz());
+  assert_true(grid.origin() == built.origin() && grid.cell() == built.cell());
+  // A signed distance: the Lipschitz bound stays near 1 (sqrt 3 is the per-axis worst case).
+  assert_true(to_d(grid.lipschitz()) < 2.5);
+
+  const std::vector<Point3> points = to_model(cloud, report.normalization);
+  Octree tree;
+  tree.build(points);
+  const double diagonal = bounds_of(points).diagonal();
+  const int size = 32;
+  const Camera camera = Camera::framing(static_cast<const Field&>(grid), fx::from_int(-60), fx::from_int(10), size, size);
+  int hits = 0;
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      const Ray ray = camera.ray(fx::from_int(x) + fx::ratio(1, 2), fx::from_int(y) + fx::ratio(1, 2));
+      fx t0, t1;
+      if (!ray_box(ray, grid.bounds(), t0, t1)) continue;
+      const Hit h = march(grid, ray, t0, t1, fx::ratio(1, 512), fx::ratio(1, 8192));
+      if (!h.hit) continue;
+      ++hits;
+      // Every hit is on the scanned head (near its points), except on the closed neck.
+      const Point3 p{to_d(h.point.x), to_d(h.point.y), to_d(h.point.z)};
+      double d2 = 0;
+      tree.nearest_one(p, &d2);
+      if (p.y > bounds_of(points).lo.y) assert_true(std::sqrt(d2) < 0.05 * diagonal);
+    }
+  std::printf("marched %d of %d rays onto the head\n", hits, size * size);
+  // The middle of the picture is the head; the corners are background.
+  assert_true(hits > size * size / 5);
+  const Ray centre = camera.ray(fx::from_int(size / 2), fx::from_int(size / 2));
+  fx t0, t1;
+  assert_true(ray_box(centre, grid.bounds(), t0, t1));
+  assert_true(march(grid, centre, t0, t1, fx::ratio(1, 512), fx::ratio(1, 8192)).hit);
+  const Ray corner = camera.ray(fx::ratio(1, 2), fx::ratio(1, 2));
+  if (ray_box(corner, grid.bounds(), t0, t1)) assert_false(march(grid, corner, t0, t1, fx::ratio(1, 512), fx::ratio(1, 8192)).hit);
+}
+
+void test_same_result_on_any_thread_count(void**) {
+  const PointCloud cloud = read_ok(head_path);
+  BuildOptions one;
+  one.resolution = 40;
+  one.threads = 1;
+  BuildOptions three = one;
+  three.threads = 3;
+  assert_true(build_ok(cloud, one).samples() == build_ok(cloud, three).samples());
+}
+
+void test_options_refused(void**) {
+  VoxelGrid grid;
+  std::string error;
+  BuildOptions o;
+  for (uint32_t res : {0u, 1u, 1025u}) {
+    o.resolution = res;
+    assert_false(build_volume_from_file(head_path, o, grid, nullptr, {}, error));
+    assert_true(error == head_path + ": resolution " + std::to_string(res) + " is out of range (2..1024)");
+  }
+  o = {};
+  o.support = -0.1;
+  assert_false(build_volume_from_file(head_path, o, grid, nullptr, {}, error));
+  o.support = std::nan("");
+  assert_false(build_volume_from_file(head_path, o, grid, nullptr, {}, error));
+  o = {};
+  o.levels = 17;
+  assert_false(build_volume_from_file(head_path, o, grid, nullptr, {}, error));
+  assert_true(error.find("levels 17 is out of range") != std::string::npos);
+  // A near-cube at 1024 would exceed the .fvol sample limit: refused before any fitting.
+  PointCloud cube;
+  scan_test::fibonacci_sphere(200, {0, 0, 0}, 1, cube.points);
+  o = {};
+  o.resolution = 1024;
+  std::string problem;
+  assert_false(build_volume(cube, o, grid, nullptr, {}, problem));
+  assert_true(problem.find("more than the .fvol limit") != std::string::npos);
+  // Explicit support and levels are honoured.
+  o = {};
+  o.resolution = 32;
+  o.levels = 2;
+  o.support = 0.1;
+  BuildReport report;
+  build_ok(cube, o, &report);
+  assert_int_equal(report.levels.size(), 2);
+  const double diagonal = bounds_of(to_model(cube, report.normalization)).diagonal();
+  assert_true(std::fabs(report.levels[1].support - 0.1 * diagonal) < 1e-12);
+  assert_true(std::fabs(report.levels[0].support - 0.2 * diagonal) < 1e-12);
+}
+
+void test_atomic_write(void**) {
+  std::string error;
+  const std::vector<uint8_t> bytes(1000, 7);
+  assert_false(write_file_atomic(g_dir + "/missing/x.fvol", bytes, error));
+  assert_true(error.find(g_dir + "/missing/x.fvol: cannot write") == 0);
+  const std::string dir = g_dir + "/atomic";
+  mkdir(dir.c_str(), 0755);
+  const std::string path = dir + "/a.fvol";
+  scan_test::write_text(path, "old contents");
+  assert_true(write_file_atomic(path, bytes, error));
+  std::vector<uint8_t> back;
+  assert_true(read_file(path, back, error));
+  assert_true(back == bytes);
+  assert_int_equal(scan_test::dir_entries(dir).size(), 1);  // no temporary left behind
+  struct stat st {};
+  assert_int_equal(stat(path.c_str(), &st), 0);
+  assert_true((st.st_mode & 0044) != 0);  // readable by others, like any file the user writes
+}
+
+void test_cache(void**) {
+  const std::string cache = g_dir + "/cache";
+  setenv("XDG_CACHE_HOME", cache.c_str(), 1);
+  assert_true(cache_directory() == cache + "/furrow");
+  // A point file of our own, so its content is known and can be changed.
+  PointCloud sphere;
+  scan_test::fibonacci_sphere(300, {0, 0, 0}, 1, sphere.points);
+  const std::string input = g_dir + "/ball.xyz";
+  scan_test::write_text(input, scan_test::xyz_text(sphere.points));
+  BuildOptions o;
+  o.resolution = 32;
+  VoxelGrid first, second, third;
+  std::string error;
+  assert_true(load_or_build_cached(input, o, first, error));
+  std::vector<std::string> files = scan_test::dir_entries(cache + "/furrow");
+  assert_int_equal(files.size(), 1);
+  const std::string cached = cache + "/furrow/" + files[0];
+  // Second time: read from the cache (made unreadable as a point file would not matter).
+  assert_true(load_or_build_cached(input, o, second, error));
+  assert_true(second.samples() == first.samples());
+  // A damaged cache entry is rebuilt and repaired, not trusted.
+  std::vector<uint8_t> bytes;
+  assert_true(read_file(cached, bytes, error));
+  bytes[bytes.size() / 2] ^= 0x55;
+  scan_test::write_bytes(cached, bytes.data(), bytes.size());
+  assert_true(load_or_build_cached(input, o, third, error));
+  assert_true(third.samples() == first.samples());
+  VoxelGrid check;
+  assert_true(load_fvol(cached, check, error));
+  // Other options or other content: another entry.
+  o.resolution = 33;
+  assert_true(load_or_build_cached(input, o, third, error));
+  assert_int_equal(scan_test::dir_entries(cache + "/furrow").size(), 2);
+  sphere.points[0].x += 1e-9;
+  scan_test::write_text(input, scan_test::xyz_text(sphere.points));
+  assert_true(load_or_build_cached(input, o, third, error));
+  assert_int_equal(scan_test::dir_entries(cache + "/furrow").size(), 3);
+  // Without XDG_CACHE_HOME the cache is under HOME; an unusable cache only costs a rebuild.
+  unsetenv("XDG_CACHE_HOME");
+  const std::string home = g_dir + "/home";
+  mkdir(home.c_str(), 0755);
+  setenv("HOME", home.c_str(), 1);
+  assert_true(cache_directory() == home + "/.cache/furrow");
+  const std::string blocker = g_dir + "/blocker";
+  scan_test::write_text(blocker, "a file where the cache folder should be");
+  setenv("XDG_CACHE_HOME", blocker.c_str(), 1);
+  assert_true(load_or_build_cached(input, o, third, error));
+  // Errors still name the file.
+  assert_false(load_or_build_cached(g_dir + "/nothing.xyz", o, third, error));
+  assert_true(error.find(g_dir + "/nothing.xyz: cannot open") == 0);
+  unsetenv("XDG_CACHE_HOME");
+}
+
+int setup(void**) {
+  g_dir = scan_test::make_temp_dir("scan-build");
+  return g_dir.empty() ? -1 : 0;
+}
+int teardown(void**) {
+  scan_test::remove_tree(g_dir);
+  return 0;
+}
+
+}  // namespace
+
+int main() {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_sphere_radius),
+      cmocka_unit_test(test_head_closed_and_through_points),
+      cmocka_unit_test(test_torus_keeps_its_hole),
+      cmocka_unit_test(test_fvol_loads_and_marches),
+      cmocka_unit_test(test_same_result_on_any_thread_count),
+      cmocka_unit_test(test_options_refused),
+      cmocka_unit_test(test_atomic_write),
+      cmocka_unit_test(test_cache),
+  };
+  return cmocka_run_group_tests(tests, setup, teardown);
+}

@@ -1,0 +1,228 @@
+// `furrow volume` run as a program: a build writes a loadable .fvol and a summary; every bad
+// input (empty file, unknown extension, NaN or inf, fewer than 10 points, identical or collinear
+// points, truncated binary PLY, bad --res) gives exactly one line on stderr naming the file and
+// a non-zero exit, and leaves no output file (nor a temporary) behind; duplicates are merged with
+// a warning; from-function and info work, and info reports a damaged file's checksums.
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "device/volume/volume.hpp"
+#include "tests/scan_testutil.hpp"
+
+// cmocka last: its fail() macro clashes with the standard library.
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+extern "C" {
+#include <cmocka.h>
+}
+
+namespace {
+
+const std::string furrow_binary = std::string(FURROW_BINARY_DIR) + "/bin/furrow";
+const std::string head_path = std::string(FURROW_SHARED_DATA) + "/models/head.off";
+std::string g_dir;
+
+struct Result {
+  int status = -1;
+  std::string out, err;
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+Result run(const std::vector<std::string>& args) {
+  std::string cmd = quote(furrow_binary);
+  for (const std::string& a : args) cmd += " " + quote(a);
+  const std::string out = g_dir + "/stdout.txt", err = g_dir + "/stderr.txt";
+  cmd += " > " + quote(out) + " 2> " + quote(err) + " < /dev/null";
+  const int w = std::system(cmd.c_str());
+  Result r;
+  r.status = WIFEXITED(w) ? WEXITSTATUS(w) : 128 + (WIFSIGNALED(w) ? WTERMSIG(w) : 0);
+  r.out = slurp(out);
+  r.err = slurp(err);
+  unlink(out.c_str());
+  unlink(err.c_str());
+  return r;
+}
+
+size_t lines(const std::string& s) {
+  size_t n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+bool exists(const std::string& path) {
+  struct stat st {};
+  return stat(path.c_str(), &st) == 0;
+}
+
+// A refused build: one line naming the input, non-zero, nothing written in the output folder.
+void expect_refused(const std::string& input, const std::vector<std::string>& extra, const char* problem) {
+  const std::string out_dir = g_dir + "/out";
+  mkdir(out_dir.c_str(), 0755);
+  const std::string output = out_dir + "/result.fvol";
+  std::vector<std::string> args{"volume", "build", input, "-o", output};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const Result r = run(args);
+  if (r.status == 0 || r.err.find(problem) == std::string::npos) std::fprintf(stderr, "got: %s", r.err.c_str());
+  assert_true(r.status != 0 && r.status < 128);
+  assert_int_equal(lines(r.err), 1);
+  assert_true(r.err.rfind("furrow: " + input + ": ", 0) == 0);
+  assert_true(r.err.find(problem) != std::string::npos);
+  assert_true(scan_test::dir_entries(out_dir).empty());
+}
+
+void test_build_and_info(void**) {
+  const std::string output = g_dir + "/head.fvol";
+  const Result r = run({"volume", "build", head_path, "-o", output, "--res", "48", "--measure"});
+  assert_int_equal(r.status, 0);
+  assert_true(r.err.empty());  // no progress bar when stderr is not a terminal
+  assert_true(r.out.find(output + ": ") == 0);
+  assert_true(r.out.find("from 1487 points (normals estimated)") != std::string::npos);
+  assert_true(r.out.find("residual: mean ") != std::string::npos);
+  std::vector<uint8_t> bytes;
+  const std::string data = slurp(output);
+  bytes.assign(data.begin(), data.end());
+  furrow::VoxelGrid grid;
+  assert_int_equal(furrow::VoxelGrid::parse(bytes.data(), bytes.size(), grid), furrow::FvolError::ok);
+  assert_int_equal(std::max({grid.nx(), grid.ny(), grid.nz()}), 48);  // --res counts the longest side
+
+  const Result info = run({"volume", "info", output});
+  assert_int_equal(info.status, 0);
+  assert_true(info.out.find("samples") != std::string::npos);
+  assert_true(info.out.find("checksums: header ok, payload ok") != std::string::npos);
+
+  // A changed sample byte: the info still describes the header, then fails on the payload.
+  bytes[bytes.size() - 5] ^= 1;
+  scan_test::write_bytes(output, bytes.data(), bytes.size());
+  const Result bad = run({"volume", "info", output});
+  assert_true(bad.status != 0);
+  assert_true(bad.out.find("payload MISMATCH") != std::string::npos);
+  assert_int_equal(lines(bad.err), 1);
+  assert_true(bad.err.find(output + ": ") != std::string::npos);
+
+  const Result quiet = run({"volume", "build", head_path, "-o", output, "--res", "32", "-q"});
+  assert_int_equal(quiet.status, 0);
+  assert_true(quiet.out.empty() && quiet.err.empty());
+}
+
+void test_bad_inputs(void**) {
+  const std::string d = g_dir + "/in";
+  mkdir(d.c_str(), 0755);
+  std::vector<furrow::scan::Point3> sphere;
+  scan_test::fibonacci_sphere(100, {0, 0, 0}, 1, sphere);
+  const std::string good = scan_test::xyz_text(sphere);
+
+  scan_test::write_text(d + "/empty.xyz", "");
+  expect_refused(d + "/empty.xyz", {}, "empty file");
+  scan_test::write_text(d + "/points.stl", good);
+  expect_refused(d + "/points.stl", {}, "unknown extension");
+  expect_refused(d + "/missing.off", {}, "cannot open");
+  scan_test::write_text(d + "/nan.xyz", good + "1 nan 2\n");
+  expect_refused(d + "/nan.xyz", {}, "line 101: non-finite number 'nan'");
+  scan_test::write_text(d + "/inf.obj", "v 1 2 3\nv 1 inf 2\n");
+  expect_refused(d + "/inf.obj", {}, "line 2: non-finite number 'inf'");
+  scan_test::write_text(d + "/few.xyz", "0 0 0\n1 0 0\n0 1 0\n0 0 1\n");
+  expect_refused(d + "/few.xyz", {}, "only 4 points (at least 10 needed)");
+  std::string same, line;
+  for (int i = 0; i < 50; ++i) same += "1.5 2.5 3.5\n";
+  for (int i = 0; i < 50; ++i) line += std::to_string(i) + " " + std::to_string(2 * i) + " " + std::to_string(-i) + "\n";
+  scan_test::write_text(d + "/same.xyz", same);
+  expect_refused(d + "/same.xyz", {}, "all 50 points are identical");
+  scan_test::write_text(d + "/line.xyz", line);
+  expect_refused(d + "/line.xyz", {}, "all points lie on one line");
+  // A binary PLY cut short.
+  std::string ply = "ply\nformat binary_little_endian 1.0\nelement vertex 100\nproperty float x\nproperty float y\n"
+                    "property float z\nend_header\n";
+  for (const auto& p : sphere) {
+    const float v[3] = {float(p.x), float(p.y), float(p.z)};
+    ply.append(reinterpret_cast<const char*>(v), sizeof v);
+  }
+  scan_test::write_text(d + "/cut.ply", ply.substr(0, ply.size() - 100));
+  expect_refused(d + "/cut.ply", {}, "truncated: binary vertex data holds 91 of 100 vertices");
+  // Resolutions out of range, refused before anything is read.
+  scan_test::write_text(d + "/good.xyz", good);
+  expect_refused(d + "/good.xyz", {"--res", "0"}, "--res 0 is out of range (2..1024)");
+  expect_refused(d + "/good.xyz", {"--res", "1025"}, "--res 1025 is out of range (2..1024)");
+  expect_refused(d + "/good.xyz", {"--support", "-1"}, "support");
+  // A folder that does not exist is refused before the fit.
+  const Result nowhere = run({"volume", "build", d + "/good.xyz", "-o", g_dir + "/no/such/dir/x.fvol"});
+  assert_true(nowhere.status != 0);
+  assert_int_equal(lines(nowhere.err), 1);
+}
+
+void test_duplicates_are_merged(void**) {
+  std::vector<furrow::scan::Point3> sphere;
+  scan_test::fibonacci_sphere(200, {0, 0, 0}, 1, sphere);
+  const std::string input = g_dir + "/dup.xyz";
+  scan_test::write_text(input, scan_test::xyz_text(sphere) + scan_test::xyz_text({sphere.begin(), sphere.begin() + 7}));
+  const std::string output = g_dir + "/dup.fvol";
+  const Result r = run({"volume", "build", input, "-o", output, "--res", "24"});
+  assert_int_equal(r.status, 0);
+  assert_true(r.err == "furrow: " + input + ": warning: 7 duplicate points merged\n");
+  assert_true(exists(output));
+}
+
+void test_from_function(void**) {
+  const std::string output = g_dir + "/torus.fvol";
+  const Result r = run({"volume", "from-function", "torus", "-o", output, "--res", "40"});
+  assert_int_equal(r.status, 0);
+  const std::string data = slurp(output);
+  furrow::VoxelGrid grid;
+  assert_int_equal(furrow::VoxelGrid::parse(reinterpret_cast<const uint8_t*>(data.data()), data.size(), grid),
+                   furrow::FvolError::ok);
+  // The samples are the analytic field's own values at the sample points.
+  const furrow::Field* torus = furrow::builtin_model("torus");
+  for (uint32_t k = 0; k < grid.nz(); k += 7)
+    for (uint32_t j = 0; j < grid.ny(); j += 5)
+      for (uint32_t i = 0; i < grid.nx(); i += 3) {
+        const furrow::vec3 p{grid.origin().x + grid.cell() * int32_t(i), grid.origin().y + grid.cell() * int32_t(j),
+                             grid.origin().z + grid.cell() * int32_t(k)};
+        assert_true(grid.at(i, j, k) == torus->value(p));
+      }
+  const Result unknown = run({"volume", "from-function", "teapot", "-o", g_dir + "/teapot.fvol"});
+  assert_true(unknown.status != 0);
+  assert_int_equal(lines(unknown.err), 1);
+  assert_true(unknown.err.find("teapot: unknown builtin object") != std::string::npos);
+  assert_false(exists(g_dir + "/teapot.fvol"));
+}
+
+int setup(void**) {
+  g_dir = scan_test::make_temp_dir("scan-cli");
+  return g_dir.empty() ? -1 : 0;
+}
+int teardown(void**) {
+  scan_test::remove_tree(g_dir);
+  return 0;
+}
+
+}  // namespace
+
+int main() {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_build_and_info),
+      cmocka_unit_test(test_bad_inputs),
+      cmocka_unit_test(test_duplicates_are_merged),
+      cmocka_unit_test(test_from_function),
+  };
+  return cmocka_run_group_tests(tests, setup, teardown);
+}
