@@ -60,7 +60,7 @@ void render_threads(const Field& f, const Camera& cam, SurfaceBuffers& out, int 
   std::vector<RenderStats> per(static_cast<size_t>(threads));
   auto work = [&](int k) {
     for (int y = k * render_band_rows; y < cam.height(); y += threads * render_band_rows) {
-      if (antialias) antialias_rows(f, cam, out, y, y + render_band_rows, &per[size_t(k)]);
+      if (antialias) antialias_rows(f, cam, out, y, y + render_band_rows);
       else render_rows(f, cam, out, y, y + render_band_rows, &per[size_t(k)]);
     }
   };
@@ -154,6 +154,17 @@ void field_cost(const Field& f, double& value_ns, double& gradient_ns) {
   if (sink == 42) std::printf(" ");
 }
 
+// A fixed integer workload: on a machine shared with other work its time shows how much of a
+// core this run actually got (compare with the same line from a quiet run).
+double reference_loop_ms() {
+  const auto a = Clock::now();
+  uint64_t sink = 0;
+  for (uint32_t i = 0; i < 1000000; ++i) sink += isqrt64_bitwise(uint64_t(i) * 0x9E3779B97F4A7C15ull >> 4);
+  const double ms = ms_since(a);
+  if (sink == 42) std::printf(" ");
+  return ms;
+}
+
 bool identical(const SurfaceBuffers& a, const SurfaceBuffers& b) {
   return a.depth == b.depth && a.normal == b.normal && a.shade == b.shade && a.background == b.background;
 }
@@ -215,6 +226,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  std::printf("reference integer loop: %.1f ms\n", reference_loop_ms());
   for (const Model& m : models) {
     double v = 0, g = 0;
     field_cost(*m.field, v, g);
@@ -280,6 +292,7 @@ int main(int argc, char** argv) {
       }
       std::fflush(stdout);
       if (!png_dir.empty()) {
+        // The picture shows the finished background: render_rows, then the edge pass.
         const std::string path = png_dir + "/render_" + m.name + "_" + size + ".png";
         if (!write_png(path, smooth)) {
           std::fprintf(stderr, "bench_render: %s: cannot write the PNG\n", path.c_str());

@@ -46,7 +46,7 @@ struct HatchOptions {
   std::string gap = "0";
   std::string color = "2b2f3a";
   std::string width = "0.6,2.2";
-  int budget = 4000;
+  int budget = 1000;
   std::string output;
   std::string svg;
   bool stats = false;

@@ -243,7 +243,7 @@ RenderStats BackgroundJob::stats() const {
 
 Session::Session(Model model, Size size, ViewAngles view) : model_(std::move(model)) {
   const Camera camera =
-      Camera::framing(model_.field().bounds(), view.yaw, view.pitch, size.width, size.height, Projection::perspective);
+      Camera::framing(model_.field(), view.yaw, view.pitch, size.width, size.height, Projection::perspective);
   canvas_ = std::make_unique<Canvas>(model_.field(), camera);
 }
 

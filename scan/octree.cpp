@@ -146,7 +146,8 @@ void Octree::nearest(const Point3& q, size_t k, std::vector<uint32_t>& index, st
     std::pair<double, int32_t> kids[8];
     const int m = n.child_count;
     for (int c = 0; c < m; ++c) kids[c] = {box_distance2(nodes_[size_t(n.first_child + c)], q), n.first_child + c};
-    std::sort(kids, kids + m, [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (int a = 1; a < m; ++a)  // insertion sort, farthest first (at most eight)
+      for (int b = a; b > 0 && kids[b - 1].first < kids[b].first; --b) std::swap(kids[b - 1], kids[b]);
     for (int c = 0; c < m; ++c)
       if (kids[c].first <= worst) stack[top++] = kids[c].second;
   }

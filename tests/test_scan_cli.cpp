@@ -44,16 +44,27 @@ std::string slurp(const std::string& path) {
 }
 
 std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
+  std::string q(1, '\'');
+  for (char c : s) {
+    if (c == '\'') q.append("'\\''");
+    else q.push_back(c);
+  }
+  q.push_back('\'');
+  return q;
 }
 
 Result run(const std::vector<std::string>& args) {
   std::string cmd = quote(furrow_binary);
-  for (const std::string& a : args) cmd += " " + quote(a);
+  for (const std::string& a : args) {
+    cmd.push_back(' ');
+    cmd.append(quote(a));
+  }
   const std::string out = g_dir + "/stdout.txt", err = g_dir + "/stderr.txt";
-  cmd += " > " + quote(out) + " 2> " + quote(err) + " < /dev/null";
+  cmd.append(" > ");
+  cmd.append(quote(out));
+  cmd.append(" 2> ");
+  cmd.append(quote(err));
+  cmd.append(" < /dev/null");
   const int w = std::system(cmd.c_str());
   Result r;
   r.status = WIFEXITED(w) ? WEXITSTATUS(w) : 128 + (WIFSIGNALED(w) ? WTERMSIG(w) : 0);

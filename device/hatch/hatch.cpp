@@ -18,12 +18,32 @@ HatchPainter::HatchPainter(Canvas& canvas, const LSystem& lsys, const HatchParam
       sobol_(3, params.seed), walker_(lsys, params.order), rng_(0x9e3779b97f4a7c15ull ^ params.seed) {
   turn_angle_ = lsys.angle_radians();
   measure_extent();
+  find_target();
 }
 
 HatchPainter::HatchPainter(Canvas& canvas, const PolylineStep* steps, int count, const HatchParams& params)
     : canvas_(canvas), poly_(steps), poly_count_(count), params_(params), turtle_(canvas.field(), params.turtle),
       sobol_(3, params.seed), walker_(empty_lsystem(), 0), rng_(0x9e3779b97f4a7c15ull ^ params.seed) {
   measure_extent();
+  find_target();
+}
+
+// Start points are drawn over the object's box on screen, not the whole screen, so a small
+// object does not waste most of them on the background.
+void HatchPainter::find_target() {
+  const SurfaceBuffers& s = canvas_.surface();
+  Rect box{s.width, s.height, 0, 0};
+  for (int y = 0; y < s.height; ++y) {
+    const int32_t* row = s.depth.data() + size_t(y) * s.width;
+    for (int x = 0; x < s.width; ++x) {
+      if (row[x] == depth_none) continue;
+      if (x < box.x0) box.x0 = x;
+      if (x >= box.x1) box.x1 = x + 1;
+      if (y < box.y0) box.y0 = y;
+      if (y >= box.y1) box.y1 = y + 1;
+    }
+  }
+  target_ = box.empty() ? Rect{0, 0, s.width, s.height} : box;
 }
 
 // Walks the motif once in the plane to learn its size, so any order scales to motif_size.
@@ -114,12 +134,12 @@ vec3 HatchPainter::reference_direction(const vec3& point, const vec3& normal) co
 }
 
 bool HatchPainter::start_motif() {
-  const int w = canvas_.width(), h = canvas_.height();
+  const int w = target_.x1 - target_.x0, h = target_.y1 - target_.y0;
   for (int attempt = 0; attempt < params_.attempts_per_motif; ++attempt) {
     fx u[3];
     sobol_.next(u);
     vec3 point, normal;
-    if (!canvas_.pick(u[0] * w, u[1] * h, point, normal)) continue;
+    if (!canvas_.pick(u[0] * w + fx::from_int(target_.x0), u[1] * h + fx::from_int(target_.y0), point, normal)) continue;
     const fx dark = darkness(point, normal);
     if (params_.tone == ToneMode::density && u[2] >= dark) continue;
     if (params_.tone == ToneMode::threshold && dark <= params_.threshold) continue;

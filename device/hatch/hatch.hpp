@@ -77,6 +77,7 @@ class HatchPainter final : private TurtleSink {
  private:
   void moved(const vec3& point, const vec3& normal, bool drawn) override;
   void measure_extent();
+  void find_target();
   bool start_motif();
   bool step_command();  // false when the motif is done
   fx noise(fx amplitude);
@@ -92,6 +93,7 @@ class HatchPainter final : private TurtleSink {
   Sobol sobol_;
   LSystemWalker walker_;
   HatchProgress progress_{};
+  Rect target_{};  // screen box of the object: start points are drawn inside it
   fx extent_ = fx::from_int(1);
   fx step_{};        // world length of one motif unit
   fx turn_angle_{};  // the L-system's angle in radians

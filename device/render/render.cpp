@@ -795,21 +795,14 @@ uint32_t smooth_edge(const View& v, const SurfaceBuffers& b, int x, int y) {
 
 }  // namespace
 
-bool antialias_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin, int row_end,
-                    RenderStats* stats) {
+bool antialias_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin, int row_end) {
   if (!buffers_fit(camera, out)) return false;
   if (row_begin < 0) row_begin = 0;
   if (row_end > out.height) row_end = out.height;
   const View v = make_view(field, camera);
-  RenderStats s;
   for (int y = row_begin; y < row_end; ++y)
     for (int x = 0; x < out.width; ++x)
       if (is_edge(v, out, x, y)) out.background[size_t(y) * out.width + x] = smooth_edge(v, out, x, y);
-  if (stats) {
-    stats->field_evaluations += s.field_evaluations;
-    stats->rays += s.rays;
-    stats->gradients += s.gradients;
-  }
   return true;
 }
 

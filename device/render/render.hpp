@@ -3,6 +3,9 @@
 // The background is rendered once per view: every pixel gets the depth of the first surface
 // hit, the unit normal there and a soft shade, so strokes can later be mapped onto the surface
 // and hidden where they fall behind it. Pixel centres are at (x + 1/2, y + 1/2).
+//
+// Typical use: size a SurfaceBuffers to the camera, call render_rows over all rows (split over
+// threads as wanted), then antialias_rows over all rows.
 #pragma once
 
 #include <cstdint>
@@ -81,7 +84,7 @@ struct Hit {
 };
 
 // Marches `r` from t_min to t_max with steps of f / L (at least `min_step`), then refines the
-// first sign change by bisection to `tolerance`.
+// first sign change by secant and bisection steps to `tolerance`.
 // Each step goes to t + f/L + min_step: the Lipschitz bound proves [t, t + f/L) free of the
 // surface, so a sign change at the new point brackets the first crossing in an interval no
 // wider than min_step (only a sliver thinner than min_step can be stepped over). The bracket
@@ -129,7 +132,11 @@ struct RenderStats {
 // (and the distance to the bounding box, outside it), and every ray of the tile starts where
 // the cone stopped being provably empty; a tile whose cone leaves the box is a miss without
 // any per-pixel work. The tile grid is fixed to the image, so any row split gives the same
-// pixels.
+// pixels. The field is evaluated at points up to the box's far depth, some of them a little
+// outside the box (where its Lipschitz bound must still hold).
+//
+// The background is a warm paper tone (a gentle vertical gradient, a faint grain) with the
+// object lit softly in light tones from the upper left; `shade` is that light (0 on misses).
 bool render_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin, int row_end,
                  RenderStats* stats = nullptr);
 // The unaccelerated reference: every pixel marches its own ray from the box entry to the box
@@ -142,10 +149,8 @@ bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuff
 // gets a 3x3 tent filter of the colours around it (no field evaluations). Run it after
 // render_rows has filled every row: it reads depth, normal and shade of the neighbouring rows
 // and writes only `background` in its own rows, so disjoint row ranges may again run on
-// different threads, and any split gives the same pixels. `stats` is accepted for symmetry and
-// stays unchanged.
-bool antialias_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin, int row_end,
-                    RenderStats* stats = nullptr);
+// different threads, and any split gives the same pixels.
+bool antialias_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin, int row_end);
 
 // The march() settings render_rows uses for a view: min_step half and tolerance a sixteenth of
 // the pixel footprint at the depth of the box centre (a sliver thinner than half a pixel may

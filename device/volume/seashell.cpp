@@ -313,10 +313,6 @@ vec3 value_noise_gradient(const vec3& p) {
   return {fx::from_raw(int32_t(g[0])), fx::from_raw(int32_t(g[1])), fx::from_raw(int32_t(g[2]))};
 }
 
-Seashell::Seashell(fx noise_amplitude)
-    : noise_(fabs(noise_amplitude)),
-      lipschitz_(smooth_lipschitz() + fabs(noise_amplitude) * (noise_frequency * value_noise_lipschitz.to_int_floor())) {}
-
 Box Seashell::bounds() const {
   // Measured extent of the noise-free solid (dense sampling, see tests/test_volume.cpp) plus the
   // noise amplitude and a margin of 0.02.

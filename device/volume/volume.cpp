@@ -261,27 +261,27 @@ Box Csg::bounds() const {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Builtin models. Namespace-scope objects: constructed before main, never destroyed early, and
-// the CSG nodes only keep references to objects defined above them in this file.
+// Builtin models. Constant-initialized namespace-scope objects (every constructor is constexpr),
+// so they are ready before any code runs, whatever the order of static initialization.
 
 namespace {
 
 constexpr fx r(int64_t n, int64_t d) { return fx::ratio(n, d); }
 
-const Sphere builtin_sphere({}, r(85, 100));
-const Torus builtin_torus({}, r(62, 100), r(26, 100));
+constinit const Sphere builtin_sphere({}, r(85, 100));
+constinit const Torus builtin_torus({}, r(62, 100), r(26, 100));
 
 // A dice-like body (rounded box intersected with a sphere), a groove cut around its waist by a
 // torus, and a ball set on its top face: each CSG operation is visible from the default view.
-const RoundBox csg_box({}, {r(62, 100), r(62, 100), r(62, 100)}, r(6, 100));
-const Sphere csg_ball({}, r(84, 100));
-const Csg csg_body(CsgOp::intersect, csg_box, csg_ball);
-const Torus csg_groove({}, r(70, 100), r(14, 100));
-const Csg csg_cut(CsgOp::subtract, csg_body, csg_groove);
-const Sphere csg_cap({fx{}, r(62, 100), fx{}}, r(30, 100));
-const Csg builtin_csg(CsgOp::unite, csg_cut, csg_cap);
+constinit const RoundBox csg_box({}, {r(62, 100), r(62, 100), r(62, 100)}, r(6, 100));
+constinit const Sphere csg_ball({}, r(84, 100));
+constinit const Csg csg_body(CsgOp::intersect, csg_box, csg_ball);
+constinit const Torus csg_groove({}, r(70, 100), r(14, 100));
+constinit const Csg csg_cut(CsgOp::subtract, csg_body, csg_groove);
+constinit const Sphere csg_cap({fx{}, r(62, 100), fx{}}, r(30, 100));
+constinit const Csg builtin_csg(CsgOp::unite, csg_cut, csg_cap);
 
-const Seashell builtin_seashell;
+constinit const Seashell builtin_seashell;
 
 const char* const model_names[] = {"seashell", "sphere", "torus", "csg", nullptr};
 

@@ -116,7 +116,7 @@ class VoxelGrid final : public Field {
 
 class Sphere final : public Field {
  public:
-  Sphere(vec3 center, fx radius) : c_(center), r_(radius) {}
+  constexpr Sphere(vec3 center, fx radius) : c_(center), r_(radius) {}
   fx value(const vec3& p) const override;
   vec3 gradient(const vec3& p) const override;
   fx lipschitz() const override { return fx::from_int(1); }
@@ -129,7 +129,7 @@ class Sphere final : public Field {
 // Torus around the y axis through `center`: ring radius R, tube radius r.
 class Torus final : public Field {
  public:
-  Torus(vec3 center, fx ring_radius, fx tube_radius) : c_(center), R_(ring_radius), r_(tube_radius) {}
+  constexpr Torus(vec3 center, fx ring_radius, fx tube_radius) : c_(center), R_(ring_radius), r_(tube_radius) {}
   fx value(const vec3& p) const override;
   vec3 gradient(const vec3& p) const override;
   fx lipschitz() const override { return fx::from_int(1); }
@@ -142,7 +142,7 @@ class Torus final : public Field {
 // Box with rounded edges: half extents `half` (including the rounding), corner radius `round`.
 class RoundBox final : public Field {
  public:
-  RoundBox(vec3 center, vec3 half, fx round) : c_(center), h_(half), r_(round) {}
+  constexpr RoundBox(vec3 center, vec3 half, fx round) : c_(center), h_(half), r_(round) {}
   fx value(const vec3& p) const override;
   vec3 gradient(const vec3& p) const override;
   fx lipschitz() const override { return fx::from_int(1); }
@@ -157,7 +157,7 @@ enum class CsgOp : uint8_t { unite, intersect, subtract };
 // min / max combinations keep the Lipschitz bound of the larger operand.
 class Csg final : public Field {
  public:
-  Csg(CsgOp op, const Field& a, const Field& b) : op_(op), a_(a), b_(b) {}
+  constexpr Csg(CsgOp op, const Field& a, const Field& b) : op_(op), a_(a), b_(b) {}
   fx value(const vec3& p) const override;
   // Gradient of the operand that decides the value (negated for the subtracted one).
   vec3 gradient(const vec3& p) const override;
@@ -170,6 +170,12 @@ class Csg final : public Field {
   const Field& b_;
 };
 
+// Deterministic 3D value noise in [-1, 1] with unit feature size: hashed lattice values blended
+// with smoothstep weights, so it is C1 and its gradient is bounded by value_noise_lipschitz.
+fx value_noise(const vec3& p);
+vec3 value_noise_gradient(const vec3& p);
+inline constexpr fx value_noise_lipschitz = fx::from_int(3);
+
 // A spiral seashell like the paper's Figure 1(b): a tube wound on a logarithmic spiral around
 // a vertical axis (each turn 1.7 times wider than the last, descending from the apex so the
 // whorls form a conical spire), with ribs across the tube, a spindle-shaped columella along the
@@ -180,7 +186,9 @@ class Csg final : public Field {
 // sections (two candidates, chosen in closed form); docs/performance/volume.md gives its cost.
 class Seashell final : public Field {
  public:
-  explicit Seashell(fx noise_amplitude = fx::ratio(1, 100));
+  constexpr explicit Seashell(fx noise_amplitude = fx::ratio(1, 100))
+      : noise_(fabs(noise_amplitude)),
+        lipschitz_(smooth_lipschitz() + noise_ * (noise_frequency * value_noise_lipschitz.to_int_floor())) {}
   fx value(const vec3& p) const override;
   // Exact derivative of the evaluated pieces (no finite differences): one evaluation's cost.
   vec3 gradient(const vec3& p) const override;
@@ -201,15 +209,12 @@ class Seashell final : public Field {
   fx lipschitz_;
 };
 
-// Deterministic 3D value noise in [-1, 1] with unit feature size: hashed lattice values blended
-// with smoothstep weights, so it is C1 and its gradient is bounded by value_noise_lipschitz.
-fx value_noise(const vec3& p);
-vec3 value_noise_gradient(const vec3& p);
-inline constexpr fx value_noise_lipschitz = fx::from_int(3);
-
 // ---------------------------------------------------------------------------------------------
-// Builtin models by name ("sphere", "torus", "seashell", "csg"). The objects live in static
-// storage; the returned pointer is valid for the program's life. nullptr for an unknown name.
+// Builtin models by name: "seashell" (the default, first in builtin_model_names), "sphere",
+// "torus" and "csg" (a rounded box intersected with a sphere, a torus groove cut out of it, a
+// ball united on top), each sized to fit about [-1, 1]^3. The objects live in static storage,
+// constant-initialized; the returned pointer is valid for the program's life. nullptr for an
+// unknown name.
 const Field* builtin_model(const char* name);
 // Names accepted by builtin_model, nullptr-terminated.
 const char* const* builtin_model_names();

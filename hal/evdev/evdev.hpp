@@ -11,6 +11,7 @@
 #include <array>
 #include <bitset>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <utility>
@@ -106,6 +107,8 @@ class TabletState {
 struct EvdevOptions {
   bool grab = false;  // EVIOCGRAB: the kiosk gets the pen alone (no desktop cursor)
   std::string input_dir = "/dev/input";
+  // The quirks of the device opened (from the tablets files); none when empty.
+  std::function<TabletQuirks(const DeviceDescription&)> quirks_for;
 };
 
 // A pen tablet found among the event nodes.

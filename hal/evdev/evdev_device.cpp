@@ -201,7 +201,8 @@ class EvdevSource final : public PenSource {
     if (opened_path_.empty()) opened_path_ = path_;
     identity_ = node_.description;
     info_ = pen_device_info(node_.description);
-    tablet_ = std::make_unique<TabletState>(node_.description);
+    tablet_ = std::make_unique<TabletState>(node_.description,
+                                            options_.quirks_for ? options_.quirks_for(node_.description) : TabletQuirks{});
     state_ = SourceState::active;
     return true;
   }

@@ -49,6 +49,11 @@ process::ProcessOptions with_quirks(process::ProcessOptions o, uint16_t vendor, 
 std::unique_ptr<PenSource> open_evdev(const std::string& path, const DeviceOptions& o, std::string& error) {
   evdev::EvdevOptions eo;
   eo.grab = o.grab;
+  eo.quirks_for = [](const evdev::DeviceDescription& d) {
+    evdev::TabletQuirks q;
+    if (const tablets::Tablet* t = known_tablets().find(d.vendor, d.product)) q.tilt_reported_range = t->quirks.tilt_reported_range;
+    return q;
+  };
   auto s = evdev::open_evdev_source(path, eo, error);
   if (!s) return nullptr;
   // Which device was opened decides the quirks: look it up again by its description.

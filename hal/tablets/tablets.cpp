@@ -85,13 +85,18 @@ bool Database::load_directory(const std::string& dir, std::string& error) {
     if (e.path().extension() == ".tablet") files.push_back(e.path().string());
   if (ec) return error = dir + ": " + ec.message(), false;
   std::sort(files.begin(), files.end());
+  // One broken file does not lose the others; the first problem is reported.
+  bool all = true;
   for (const std::string& f : files) {
     bool ok = false;
     const std::string text = read_file(f, ok);
-    if (!ok) return error = f + ": cannot read", false;
-    if (!parse(text, f, error, dir)) return false;
+    std::string e;
+    if (!ok) e = f + ": cannot read";
+    else if (parse(text, f, e, dir)) continue;
+    if (all) error = e;
+    all = false;
   }
-  return true;
+  return all;
 }
 
 bool Database::parse(std::string_view text, const std::string& file, std::string& error, const std::string& template_dir) {

@@ -53,7 +53,8 @@ struct Tablet {
 
 class Database {
  public:
-  // Reads every *.tablet in `dir`; errors are "FILE:LINE: problem".
+  // Reads every *.tablet in `dir`; errors are "FILE:LINE: problem". A broken file is skipped
+  // (false and the first error are returned) and the others are still loaded.
   bool load_directory(const std::string& dir, std::string& error);
   // `read_template` loads a ModeSwitchReportDescriptor file named relative to the tablet file.
   bool parse(std::string_view text, const std::string& file, std::string& error,
