@@ -84,6 +84,7 @@ void HatchPainter::measure_extent() {
       if (heading < -fx_pi) heading += fx_two_pi;
     }
   }
+  net_turn_ = heading;
   extent_ = fmax(fmax(hi_x - lo_x, hi_y - lo_y), fx::from_int(1));
   step_ = params_.motif_size / extent_;
 }
@@ -188,6 +189,11 @@ bool HatchPainter::step_command() {
     // A motif without rules (the meander) is its own every order: repeat it along the way.
     if (repeats_left_ <= 0) return false;
     --repeats_left_;
+    // Face the way the first pass started and draw on by one motif width, so repeats make a
+    // band (a meander) instead of drawing over each other.
+    turtle_.turn(-net_turn_);
+    turtle_.pen(true);
+    if (!turtle_.forward(extent_ * step_, this)) return false;
     walker_.restart();
     if (!walker_.next(cmd)) return false;
   }

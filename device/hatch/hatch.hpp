@@ -97,6 +97,7 @@ class HatchPainter final : private TurtleSink {
   fx extent_ = fx::from_int(1);
   fx step_{};        // world length of one motif unit
   fx turn_angle_{};  // the L-system's angle in radians
+  fx net_turn_{};    // heading change over one pass of the motif
   bool in_motif_ = false;
   int poly_pos_ = 0;
   int repeats_left_ = 0;  // further passes of a motif without rules
