@@ -27,5 +27,6 @@ void add_record_command(CLI::App& app);
 void add_devices_command(CLI::App& app);
 void add_volume_command(CLI::App& app);
 void add_hatch_command(CLI::App& app);
+void add_motif_command(CLI::App& app);
 
 }  // namespace furrow::host
