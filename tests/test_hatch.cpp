@@ -14,7 +14,11 @@ extern "C" {
 #include <cmocka.h>
 }
 
+#include <fstream>
+#include <string>
+
 #include "device/hatch/hatch.hpp"
+#include "host/session.hpp"
 
 using namespace furrow;
 
@@ -169,6 +173,38 @@ void polyline_motif_is_walked(void**) {
   assert_true(c->skeleton_size() > 40);
 }
 
+// Golden pictures: small hatch renders on the builtin seashell must keep their committed
+// hashes (tests/golden/hatch-*.hash), so any change to what hatching paints is seen. Regenerate:
+//   build/bin/furrow hatch --model builtin:seashell --motif NAME --order N --count 60 \
+//     --motif-size 0.08 --size 320x200 --seed 3 -o /tmp/h.png | sed -n 's/^hash: //p'
+void hatch_renders_match_golden(void**) {
+  struct Case { const char* motif; int order; };
+  const Case cases[] = {{"gosper", 2}, {"hilbert", 3}, {"meander", 4}};
+  for (const Case& c : cases) {
+    host::Session session(host::Model::load("builtin:seashell"), {320, 200}, host::default_view);
+    session.render_background(2);
+    LSystem l = motif(c.motif);
+    HatchParams params;
+    params.count = 60;
+    params.order = c.order;
+    params.seed = 3;
+    const Box b = session.model().field().bounds();
+    const fx side = fmax(fmax(b.hi.x - b.lo.x, b.hi.y - b.lo.y), b.hi.z - b.lo.z);
+    params.motif_size = fx::ratio(8, 100) * side;
+    params.style.min_width = fx::ratio(6, 10);
+    params.style.max_width = fx::ratio(22, 10);
+    const Camera& cam = session.camera();
+    params.turtle.max_substep = fmax(cam.pixel_size_at(dot(b.center() - cam.eye(), cam.forward())) * 3 / 2, fx::ratio(1, 2048));
+    HatchPainter p(session.canvas(), l, params);
+    while (!p.finished()) p.run(1000);
+    const std::string hash = host::hash_hex(host::frame_hash(session.canvas().framebuffer(), 320, 200));
+    std::ifstream f(std::string(FURROW_SOURCE_DIR) + "/tests/golden/hatch-" + c.motif + ".hash");
+    std::string want;
+    f >> want;
+    if (hash != want) fail_msg("hatch %s order %d: hash %s, committed %s", c.motif, c.order, hash.c_str(), want.c_str());
+  }
+}
+
 }  // namespace
 
 int main() {
@@ -180,6 +216,7 @@ int main() {
       cmocka_unit_test(cancel_stops_painting),
       cmocka_unit_test(threshold_hatches_only_the_dark),
       cmocka_unit_test(polyline_motif_is_walked),
+      cmocka_unit_test(hatch_renders_match_golden),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
