@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
   SDL_Texture* texture = renderer ? SDL_CreateTexture(renderer, SDL_PIXELFORMAT_ARGB8888, SDL_TEXTUREACCESS_STREAMING, width, height) : nullptr;
   if (!texture) { std::fprintf(stderr, "bench_canvas: SDL: %s\n", SDL_GetError()); return 1; }
 
-  std::vector<double> sample_us, dirty_us, full_us;
+  std::vector<double> sample_us, dirty_us, full_us, present_us;
   uint64_t dirty_bytes = 0, full_bytes = 0, frames = 0;
   for (int r = 0; r < repeat; ++r) {
     Canvas canvas(*field, camera);
@@ -96,15 +96,18 @@ int main(int argc, char** argv) {
         SDL_UpdateTexture(texture, &sr, canvas.framebuffer() + size_t(d.y0) * width + d.x0, width * 4);
         dirty_bytes += uint64_t(sr.w) * sr.h * 4;
       }
-      SDL_RenderCopy(renderer, texture, nullptr, nullptr);
-      SDL_RenderPresent(renderer);
       dirty_us.push_back(us_since(t1));
       const auto t2 = Clock::now();
       SDL_UpdateTexture(texture, nullptr, canvas.framebuffer(), width * 4);
       full_bytes += uint64_t(width) * height * 4;
-      SDL_RenderCopy(renderer, texture, nullptr, nullptr);
-      SDL_RenderPresent(renderer);
       full_us.push_back(us_since(t2));
+      // Copy and present cost the same either way; measured once every 64 frames.
+      if (frames % 64 == 0) {
+        const auto t3 = Clock::now();
+        SDL_RenderCopy(renderer, texture, nullptr, nullptr);
+        SDL_RenderPresent(renderer);
+        present_us.push_back(us_since(t3));
+      }
       ++frames;
       canvas.dirty().clear();
     }
@@ -113,10 +116,12 @@ int main(int argc, char** argv) {
   std::printf("per sample (map + raster + composite): median %.1f us, p99 %.1f us, max %.1f us\n",
               percentile(sample_us, 0.5), percentile(sample_us, 0.99), percentile(sample_us, 1.0));
   const double md = percentile(dirty_us, 0.5), mf = percentile(full_us, 0.5);
-  std::printf("present, %llu frames: dirty rects median %.1f us (%.1f KiB/frame), full frame median %.1f us (%.1f KiB/frame), full/dirty %.2fx time, %.1fx bytes\n",
+  std::printf("texture upload, %llu frames: dirty rects median %.2f us (%.1f KiB/frame), full frame median %.1f us (%.1f KiB/frame), full/dirty %.1fx time, %.1fx bytes\n",
               (unsigned long long)frames, md, dirty_bytes / 1024.0 / double(frames ? frames : 1), mf,
               full_bytes / 1024.0 / double(frames ? frames : 1), mf / (md > 0 ? md : 1),
               double(full_bytes) / double(dirty_bytes ? dirty_bytes : 1));
+  std::printf("copy + present of the whole texture (SDL software renderer, same for both): median %.1f us\n",
+              percentile(present_us, 0.5));
   SDL_DestroyTexture(texture);
   SDL_DestroyRenderer(renderer);
   SDL_DestroyWindow(window);

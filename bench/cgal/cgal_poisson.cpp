@@ -3,11 +3,13 @@
 // CGAL). Points are read and cleaned by the scan module so both methods see the same input;
 // unoriented scans get CGAL's own normals (jet fitting + MST orientation), timed separately.
 //
-//   cgal_poisson INPUT OUTPUT.off
-// prints one line: normals=S poisson=S total=S peak_mb=M vertices=N faces=N
+//   cgal_poisson INPUT OUTPUT.off [SM_RADIUS SM_DISTANCE]
+// SM_RADIUS and SM_DISTANCE are the mesher's bounds relative to the average spacing (CGAL's
+// defaults 30 and 0.375; smaller values give a finer mesh). Prints one line: normals=S poisson=S total=S peak_mb=M vertices=N faces=N
 #include <sys/resource.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -35,8 +37,8 @@ static double seconds(std::chrono::steady_clock::time_point a, std::chrono::stea
 }
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: cgal_poisson INPUT OUTPUT.off\n");
+  if (argc != 3 && argc != 5) {
+    std::fprintf(stderr, "usage: cgal_poisson INPUT OUTPUT.off [SM_RADIUS SM_DISTANCE]\n");
     return 2;
   }
   const auto t0 = std::chrono::steady_clock::now();
@@ -74,8 +76,10 @@ int main(int argc, char** argv) {
   const double spacing =
       CGAL::compute_average_spacing<CGAL::Sequential_tag>(points, 6, CGAL::parameters::point_map(point_map));
   Mesh mesh;
+  const double sm_radius = argc == 5 ? std::atof(argv[3]) : 30.0;
+  const double sm_distance = argc == 5 ? std::atof(argv[4]) : 0.375;
   const bool ok = CGAL::poisson_surface_reconstruction_delaunay(points.begin(), points.end(), point_map, normal_map,
-                                                                mesh, spacing);
+                                                                mesh, spacing, 20.0, sm_radius, sm_distance);
   const auto t3 = std::chrono::steady_clock::now();
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
