@@ -174,8 +174,9 @@ void polyline_motif_is_walked(void**) {
 }
 
 // Golden pictures: small hatch renders on the builtin seashell must keep their committed
-// hashes (tests/golden/hatch-*.hash), so any change to what hatching paints is seen. Regenerate:
-//   build/bin/furrow hatch --model builtin:seashell --motif NAME --order N --count 60 \
+// hashes (tests/golden/hatch-*.hash), so any change to what hatching paints is seen. Regenerate
+// each with (NAME ORDER: gosper 2, hilbert 3, meander 4):
+//   build/bin/furrow hatch --model builtin:seashell --motif NAME --order ORDER --count 60
 //     --motif-size 0.08 --size 320x200 --seed 3 -o /tmp/h.png | sed -n 's/^hash: //p'
 void hatch_renders_match_golden(void**) {
   struct Case { const char* motif; int order; };
