@@ -76,20 +76,14 @@ int cmd_build(int argc, char** argv) {
   const Residual r = point_residual(points, surface);
   const CrossingReport crossings = crossing_report(grid, points);
   const double sheet = crossings.farthest;
-  if (std::getenv("SCAN_TRACE")) {
-    const Bounds b = bounds_of(points);
-    std::fprintf(stderr, "points y %.3f..%.3f; far crossing cells %zu of %zu\n", b.lo.y, b.hi.y, crossings.far_cells.size(), crossings.cells);
-    Bounds fb = bounds_of(crossings.far_cells);
-    if (!crossings.far_cells.empty()) std::fprintf(stderr, "far box %.3f %.3f %.3f .. %.3f %.3f %.3f\n", fb.lo.x, fb.lo.y, fb.lo.z, fb.hi.x, fb.hi.y, fb.hi.z);
-  }
-
   std::printf("file=%s points=%zu res=%u grid=%ux%ux%u levels=%zu seconds=%.3f read=%.3f normals=%.3f fit=%.3f "
               "grid_time=%.3f peak_mb=%.1f residual_mean=%.5f residual_max=%.5f beyond=%zu farthest_crossing=%.4f "
-              "lipschitz=%.3f flipped=%zu triangles=%zu\n",
+              "far_crossing_cells=%zu lipschitz=%.3f flipped=%zu grown=%d triangles=%zu\n",
               path.c_str(), report.points_used, options.resolution, grid.nx(), grid.ny(), grid.nz(),
               report.levels.size(), total, report.seconds_read, report.seconds_normals, report.seconds_fit,
               report.seconds_grid, peak, r.mean, r.max, r.beyond_limit, sheet,
-              double(grid.lipschitz().raw) / fx::one_raw, report.components_flipped, surface.size());
+              crossings.far_cells.size(), double(grid.lipschitz().raw) / fx::one_raw, report.components_flipped,
+              report.grid_growths, surface.size());
   for (size_t l = 0; l < report.levels.size(); ++l) {
     const LevelReport& lv = report.levels[l];
     std::printf("  level %zu: unknowns=%zu nonzeros=%zu support=%.4f offset=%.4f %s iterations=%d error=%.2e\n", l,

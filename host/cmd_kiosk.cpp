@@ -68,7 +68,7 @@ void print_stats(const Display& display, const DisplayStats& drawing, const Stro
               u(all.bytes_uploaded), u(all.max_bytes_in_frame), double(all.upload_us) / 1000.0);
   const double ratio = drawing.full_frame_bytes ? double(drawing.bytes_uploaded) / double(drawing.full_frame_bytes) : 0.0;
   std::printf("stats: while drawing: %llu batches, %llu bytes uploaded (%.0f per batch); full frames would be %llu "
-              "bytes (%.0f per batch); dirty/full = %.4f\n",
+              "bytes (%.0f per batch); dirty/full = %.3g\n",
               u(drawing.frames_with_upload), u(drawing.bytes_uploaded),
               drawing.frames_with_upload ? double(drawing.bytes_uploaded) / double(drawing.frames_with_upload) : 0.0,
               u(drawing.full_frame_bytes),

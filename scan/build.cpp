@@ -17,7 +17,6 @@ namespace furrow::scan {
 
 namespace {
 
-constexpr int normal_neighbours = 12;
 constexpr int max_grid_growths = 2;
 // Bumped whenever a change to the method changes the grids it makes, so cached grids of an
 // older build are not reused.
@@ -188,7 +187,7 @@ bool build_volume(PointCloud cloud, const BuildOptions& options, VoxelGrid& out,
     r.normals_flipped = make_normals_outward(points, normals);
   } else {
     estimate_normals(points, tree, normal_neighbours, normals, options.threads);
-    orient_normals(points, tree, normal_neighbours, normals);
+    orient_normals(points, tree, orientation_neighbours, normals);
   }
   r.seconds_normals = seconds_since(t1);
 

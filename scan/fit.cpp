@@ -1,12 +1,14 @@
 // The multi-level compactly supported RBF fit.
 //
-// Level 0 has a support about half the object's diagonal and a handful of centres (one point per
-// octree-sized cell); each further level halves the support, uses smaller cells and fits what the
-// levels before it left over; the last level uses every point. Each level interpolates
+// Level 0 has a support of a quarter to half the object's diagonal and a few dozen centres (one
+// point per cell of a grid half the support wide); each further level halves the support and the
+// cells and fits what the levels before it left over. Each level interpolates (with a little
+// regularisation)
 //   f = 0 at its points and f = +-e at p +- e n,
-// so near the surface the sum behaves like a signed distance. Coarse levels give the field its
-// sign away from the data and close holes of open scans; fine levels put the surface through the
-// points without one large support (which would make the matrix dense).
+// so near the surface the sum behaves like a signed distance; the last level uses every point and
+// only f = 0 (the slope is already there). Coarse levels give the field its sign away from the
+// data and close the holes of open scans; fine levels put the surface through the points without
+// one large support (which would make the matrix dense).
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
@@ -28,9 +30,10 @@ constexpr double coarsest_support_diagonals = 0.25;  // the coarsest support is 
 constexpr double support_per_cell = 2.0;           // support radius over the level's cell size
 constexpr double offset_per_support = 0.2;         // off-surface distance over the support radius
 constexpr double offset_clearance = 0.8;           // an off-surface point must be this far (x e) from every point
-constexpr double regularization = 1e-6;            // added to the diagonal, relative to phi(0) = 1
+constexpr double regularization = 1e-2;            // added to the diagonal, relative to phi(0) = 1
 constexpr size_t direct_solve_limit = 2000;        // unknowns; larger systems use conjugate gradients
 constexpr double solver_tolerance = 1e-6;          // relative residual of the iterative solver
+constexpr size_t direct_fallback_limit = 50000;    // unknowns a stalled iterative solve may factor
 constexpr int max_levels = 12;
 
 using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
@@ -302,7 +305,7 @@ bool fit_field(const std::vector<Point3>& points, const std::vector<Point3>& nor
     lr.solver_error = bnorm > 0 ? (a * w - rhs).norm() / bnorm : 0;
     // A badly conditioned level (points far closer together than the spacing) can stall the
     // iterative solver; the factorisation costs memory but always gets there.
-    if (!lr.direct && !(lr.solver_error < 1e-4) && solve_direct())
+    if (!lr.direct && !(lr.solver_error < 1e-4) && n <= direct_fallback_limit && solve_direct())
       lr.solver_error = bnorm > 0 ? (a * w - rhs).norm() / bnorm : 0;
     if (!w.allFinite() || !(lr.solver_error < 1e-3)) {
       problem = "the fit failed at level " + std::to_string(l + 1) + " (solver did not converge)";

@@ -94,12 +94,20 @@ void orient_normals(const std::vector<Point3>& points, const Octree& tree, int k
       }
     }
     if (dot(normals[seed], points[seed] - centre) < 0) normals[seed] = -normals[seed];
-    // Prim's minimum spanning tree over 1 - |n_i . n_j|: orientation travels first across
-    // flat regions where it is reliable, last across sharp creases.
+    // Prim's minimum spanning tree over 1 - |n_i . n_j| (Hoppe): orientation travels first
+    // across flat regions where it is reliable, last across sharp creases. An edge that leaves
+    // the tangent plane (a neighbour on the far side of a thin sheet, like an ear, whose normal
+    // is just as parallel) costs extra, so the tree goes around the rim instead of through.
     done[seed] = 1;
     auto push_edges = [&](uint32_t i) {
-      for (uint32_t j : adjacent[i])
-        if (!done[j]) heap.push({1 - std::fabs(dot(normals[i], normals[j])), {i, j}});
+      for (uint32_t j : adjacent[i]) {
+        if (done[j]) continue;
+        const Point3 d = points[j] - points[i];
+        const double len = norm(d);
+        const double off_plane =
+            len > 0 ? std::max(std::fabs(dot(d, normals[i])), std::fabs(dot(d, normals[j]))) / len : 0;
+        heap.push({1 - std::fabs(dot(normals[i], normals[j])) + off_plane, {i, j}});
+      }
     };
     push_edges(seed);
     while (!heap.empty()) {
@@ -111,6 +119,26 @@ void orient_normals(const std::vector<Point3>& points, const Octree& tree, int k
       done[to] = 1;
       push_edges(to);
     }
+  }
+  // A few points (where the tree had to cross a poorly sampled rim) can still disagree with
+  // all their neighbours along the surface: they follow the majority of those neighbours.
+  std::vector<uint8_t> flip(n, 0);
+  for (int round = 0; round < 4; ++round) {
+    size_t flips = 0;
+    for (size_t i = 0; i < n; ++i) {
+      double vote = 0;
+      for (uint32_t j : adjacent[i]) {
+        const Point3 d = points[j] - points[i];
+        const double len = norm(d);
+        if (len <= 0 || std::fabs(dot(d, normals[i])) > 0.3 * len || std::fabs(dot(d, normals[j])) > 0.3 * len) continue;
+        vote += dot(normals[i], normals[j]);
+      }
+      flip[i] = vote < 0;
+      flips += flip[i];
+    }
+    if (flips == 0) break;
+    for (size_t i = 0; i < n; ++i)
+      if (flip[i]) normals[i] = -normals[i];
   }
 }
 

@@ -163,6 +163,10 @@ void Octree::for_each_in_radius(const Point3& q, double radius, Visit&& visit) c
 // plane; orientation is propagated over the k-neighbour graph along a minimum spanning tree of
 // the weights 1 - |n_i . n_j| (Hoppe et al. 1992), starting in every connected piece from its
 // point farthest from the centre, whose normal is turned outward.
+// The neighbourhoods the builder uses: PCA over enough points to average out scanner noise, a
+// sparser graph for the orientation (fewer edges through thin parts).
+inline constexpr int normal_neighbours = 24;
+inline constexpr int orientation_neighbours = 12;
 void estimate_normals(const std::vector<Point3>& points, const Octree& tree, int k, std::vector<Point3>& normals,
                       int threads = 0);
 void orient_normals(const std::vector<Point3>& points, const Octree& tree, int k, std::vector<Point3>& normals);
@@ -264,9 +268,10 @@ struct GridShape {
 bool grid_shape(const Bounds& box, uint32_t resolution, GridShape& out, std::string& problem);
 
 // Samples `field` on the grid, then makes the samples a signed distance to the zero set:
-// first-order distance |f| / |grad f| next to the surface, chamfer distance beyond, the sign of
-// f everywhere except blobs of one sign that touch no input point, which take the sign around
-// them. False (with `problem`) if the field has no surface inside the grid.
+// first-order distance |f| / |grad f| at the corners of the cells the surface crosses, a
+// Euclidean distance transform from those beyond, the sign of f everywhere except blobs of one
+// sign that touch no input point, which take the sign around them. False (with `problem`) if
+// the field has no surface inside the grid.
 struct VoxelizeReport {
   size_t components_flipped = 0;
   bool cut[6] = {};  // the inside reaches the grid's -x, +x, -y, +y, -z, +z face

@@ -57,14 +57,14 @@ void splat(const RbfField::Level& level, const std::vector<uint32_t>& by_z, cons
         const size_t ia = lo_index(c.x - half, o.x, nx), ib = hi_index(c.x + half, o.x, nx);
         double* row = acc + ((k - k0) * ny + j) * nx;
         const double base2 = dz * dz + dy * dy;
+        // Branch-free (the range is the support's chord, so t < 1 but for rounding), which lets
+        // the compiler vectorise the row.
         for (size_t i = ia; i < ib; ++i) {
           const double dx = o.x + double(i) * h - c.x;
           const double t = std::sqrt(base2 + dx * dx) * inv;
-          if (t < 1) {
-            const double s = 1 - t;
-            const double s2 = s * s;
-            row[i] += w * s2 * s2 * (4 * t + 1);
-          }
+          const double s = std::max(0.0, 1 - t);
+          const double s2 = s * s;
+          row[i] += w * s2 * s2 * (4 * t + 1);
         }
       }
     }
@@ -156,7 +156,8 @@ size_t remove_unsupported(std::vector<float>& f, const Dims& d, const GridShape&
 // 26 neighbours has the other sign): first order |f| / |grad f|, at most the nearest linear
 // crossing towards a neighbour. +inf elsewhere. False if there is no sign change at all.
 // Seeding only the 6-neighbours of a change would leave corners of diagonally crossed cells to
-// the chamfer sweeps, which overestimate there and shift the surface by a fraction of a cell.
+// the distance transform, which only knows distances through seeds and overestimates there,
+// shifting the surface by a fraction of a cell.
 bool seed_distances(const std::vector<float>& f, const Dims& d, std::vector<float>& dist) {
   dist.assign(d.size(), std::numeric_limits<float>::infinity());
   bool any = false;
@@ -197,50 +198,78 @@ bool seed_distances(const std::vector<float>& f, const Dims& d, std::vector<floa
   return any;
 }
 
-// Chamfer distance (weights 1, sqrt 2, sqrt 3 over the 26 neighbours) from the seeds, by
-// forward and backward raster sweeps until nothing changes.
-void chamfer(std::vector<float>& dist, const Dims& d) {
-  struct Offset {
-    int di, dj, dk;
-    float w;
-  };
-  Offset forward[13];
-  int n = 0;
-  for (int dk = -1; dk <= 0; ++dk)
-    for (int dj = -1; dj <= 1; ++dj)
-      for (int di = -1; di <= 1; ++di) {
-        if (dk == 0 && (dj > 0 || (dj == 0 && di >= 0))) continue;
-        const int m = std::abs(di) + std::abs(dj) + std::abs(dk);
-        forward[n++] = {di, dj, dk, float(std::sqrt(double(m)))};
-      }
-  const long nx = long(d.nx), ny = long(d.ny), nz = long(d.nz);
-  // Two sweeps settle a 3x3x3 chamfer distance; a further pair only runs if the second sweep
-  // still changed something far from its start (it rarely does).
-  for (int pass = 0; pass < 6; ++pass) {
-    bool changed = false;
-    const int sgn = pass % 2 == 0 ? 1 : -1;
-    for (long kk = 0; kk < nz; ++kk) {
-      const long k = sgn > 0 ? kk : nz - 1 - kk;
-      for (long jj = 0; jj < ny; ++jj) {
-        const long j = sgn > 0 ? jj : ny - 1 - jj;
-        for (long ii = 0; ii < nx; ++ii) {
-          const long i = sgn > 0 ? ii : nx - 1 - ii;
-          float& here = dist[size_t((k * ny + j) * nx + i)];
-          float best = here;
-          for (const Offset& o : forward) {
-            const long a = i + sgn * o.di, b = j + sgn * o.dj, c = k + sgn * o.dk;
-            if (a < 0 || b < 0 || c < 0 || a >= nx || b >= ny || c >= nz) continue;
-            best = std::min(best, dist[size_t((c * ny + b) * nx + a)] + o.w);
-          }
-          if (best < here) {
-            here = best;
-            changed = true;
-          }
-        }
-      }
+// One line of the squared-distance transform (Felzenszwalb and Huttenlocher 2012): out[i] =
+// min_j ((i - j)^2 + f[j]) over the lower envelope of the parabolas rooted at finite f[j].
+void envelope_1d(const float* f, size_t n, float* out, std::vector<size_t>& v, std::vector<double>& z) {
+  v.resize(n);
+  z.resize(n + 1);
+  size_t k = 0;
+  bool any = false;
+  for (size_t q = 0; q < n; ++q) {
+    if (!std::isfinite(f[q])) continue;
+    if (!any) {
+      v[0] = q;
+      z[0] = -std::numeric_limits<double>::infinity();
+      z[1] = std::numeric_limits<double>::infinity();
+      any = true;
+      continue;
     }
-    if (pass % 2 == 1 && !changed) break;
+    for (;;) {
+      const size_t p = v[k];
+      const double s = ((double(f[q]) + double(q) * double(q)) - (double(f[p]) + double(p) * double(p))) /
+                       (2.0 * (double(q) - double(p)));
+      if (s <= z[k] && k > 0) {
+        --k;
+        continue;
+      }
+      if (s <= z[k]) {  // k == 0: q's parabola is below p's everywhere
+        v[0] = q;
+        z[1] = std::numeric_limits<double>::infinity();
+        break;
+      }
+      ++k;
+      v[k] = q;
+      z[k] = s;
+      z[k + 1] = std::numeric_limits<double>::infinity();
+      break;
+    }
   }
+  if (!any) {
+    for (size_t i = 0; i < n; ++i) out[i] = std::numeric_limits<float>::infinity();
+    return;
+  }
+  k = 0;
+  for (size_t i = 0; i < n; ++i) {
+    while (z[k + 1] < double(i)) ++k;
+    const double d = double(i) - double(v[k]);
+    out[i] = float(d * d + double(f[v[k]]));
+  }
+}
+
+// Distance in cells from every sample to the seeds: min over seeds q of
+// sqrt(|p - q|^2 + seed(q)^2), by three separable passes (each line of a pass is independent,
+// so they run in parallel). It is 1-Lipschitz, exact at the seeds, and never more than the
+// distance through the nearest seed.
+void distance_transform(std::vector<float>& dist, const Dims& d, int threads) {
+  for (float& v : dist) v = v * v;
+  const size_t stride[3] = {1, d.nx, d.nx * d.ny};
+  const size_t len[3] = {d.nx, d.ny, d.nz};
+  for (int axis = 0; axis < 3; ++axis) {
+    const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+    const size_t lines = len[a] * len[b];
+    detail::parallel_for(lines, 64, threads, [&](size_t begin, size_t end, int) {
+      std::vector<float> line(len[axis]), out(len[axis]);
+      std::vector<size_t> v;
+      std::vector<double> z;
+      for (size_t l = begin; l < end; ++l) {
+        const size_t base = (l % len[a]) * stride[a] + (l / len[a]) * stride[b];
+        for (size_t i = 0; i < len[axis]; ++i) line[i] = dist[base + i * stride[axis]];
+        envelope_1d(line.data(), len[axis], out.data(), v, z);
+        for (size_t i = 0; i < len[axis]; ++i) dist[base + i * stride[axis]] = out[i];
+      }
+    });
+  }
+  for (float& v : dist) v = std::sqrt(v);
 }
 
 }  // namespace
@@ -306,7 +335,7 @@ bool voxelize(const RbfField& field, const GridShape& shape, const std::vector<P
     return false;
   }
   if (progress) progress(0, "distance");
-  chamfer(dist, d);
+  distance_transform(dist, d, threads);
   const double h = shape.cell_model();
   // Nothing is farther than the grid's own diagonal; this also bounds what the sweeps left at inf.
   const double cap = std::sqrt(double(d.nx * d.nx + d.ny * d.ny + d.nz * d.nz));

@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -78,6 +79,14 @@ using EnvChanges = std::map<std::string, std::optional<std::string>>;
 
 // Headless by default: no test may need a display.
 const EnvChanges headless{{"SDL_VIDEODRIVER", "dummy"}};
+
+// SDL's offscreen driver loads Mesa for EGL, and Mesa leaks at exit; a sanitizer build must
+// not fail on that, so runs that may use the offscreen driver leave leak checking off.
+EnvChanges offscreen_env(EnvChanges env) {
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  env["ASAN_OPTIONS"] = std::string(asan ? asan : "") + (asan && *asan ? ":" : "") + "detect_leaks=0";
+  return env;
+}
 
 Result run(const std::vector<std::string>& args, const EnvChanges& env = headless) {
   const std::string dir = temp_dir();
@@ -290,7 +299,7 @@ void headless_kiosk_matches_render(void**) {
     const std::string snap = dir + "/kiosk-" + driver + ".png";
     const Result k = run({"kiosk", "--model", "builtin:torus", "--size", "120x80", "--replay", demo_recording,
                           "--exit-when-done", "--snapshot", snap, "--stats"},
-                         EnvChanges{{"SDL_VIDEODRIVER", std::string(driver)}});
+                         offscreen_env(EnvChanges{{"SDL_VIDEODRIVER", std::string(driver)}}));
     if (k.status != 0) fail_msg("kiosk on %s failed: %s", driver, k.err.c_str());
     assert_true(contains(k.out, "snapshot: " + snap + "\n"));
     assert_string_equal(hash_line(k.out).c_str(), expected.c_str());
@@ -303,10 +312,10 @@ void headless_kiosk_matches_render(void**) {
   // plays the embedded demo and saves to $XDG_RUNTIME_DIR. The embedded demo is data/demo.fpen,
   // so the picture is the one render drew.
   const Result k = run({"kiosk", "--model", "builtin:torus", "--size", "120x80", "--exit-when-done"},
-                       EnvChanges{{"SDL_VIDEODRIVER", std::nullopt},
-                                  {"DISPLAY", std::nullopt},
-                                  {"WAYLAND_DISPLAY", std::nullopt},
-                                  {"XDG_RUNTIME_DIR", dir}});
+                       offscreen_env(EnvChanges{{"SDL_VIDEODRIVER", std::nullopt},
+                                                {"DISPLAY", std::nullopt},
+                                                {"WAYLAND_DISPLAY", std::nullopt},
+                                                {"XDG_RUNTIME_DIR", dir}}));
   if (k.status != 0) fail_msg("kiosk failed: %s", k.err.c_str());
   assert_true(contains(k.out, "snapshot: " + dir + "/furrow-kiosk.png\n"));
   assert_string_equal(hash_line(k.out).c_str(), expected.c_str());

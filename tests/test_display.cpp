@@ -8,6 +8,10 @@
 
 #include "host/display/display.hpp"
 
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/lsan_interface.h>
+#endif
+
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>
 #include <stdarg.h>
@@ -103,7 +107,17 @@ void only_dirty_rectangles_are_uploaded(const char* driver) {
 }
 
 void dirty_rectangles_dummy(void**) { only_dirty_rectangles_are_uploaded("dummy"); }
-void dirty_rectangles_offscreen(void**) { only_dirty_rectangles_are_uploaded("offscreen"); }
+// SDL's offscreen driver loads Mesa for EGL, and Mesa leaks at exit: under the leak checker,
+// allocations made while this test runs are not counted.
+void dirty_rectangles_offscreen(void**) {
+#if defined(__SANITIZE_ADDRESS__)
+  __lsan_disable();
+#endif
+  only_dirty_rectangles_are_uploaded("offscreen");
+#if defined(__SANITIZE_ADDRESS__)
+  __lsan_enable();
+#endif
+}
 
 void full_frame_mode_uploads_everything(void**) {
   std::unique_ptr<Display> d = open_headless("dummy", true);

@@ -49,17 +49,25 @@ Run run_demo(ViewAngles view, int threads) {
   return r;
 }
 
-std::string committed_hash() {
+// Plain char arrays: a failing check jumps out of the test, and must not leak strings.
+struct HashText {
+  char text[17] = {};
+};
+
+HashText committed_hash() {
   const std::string path = std::string(FURROW_SOURCE_DIR) + "/tests/golden/seashell-demo.hash";
   std::ifstream f(path);
-  std::string text;
-  f >> text;
-  if (text.size() != 16) fail_msg("%s: expected 16 hex digits, found '%s'", path.c_str(), text.c_str());
-  return text;
+  std::string word;
+  f >> word;
+  HashText h;
+  const bool ok = word.size() == 16;
+  if (ok) std::snprintf(h.text, sizeof h.text, "%s", word.c_str());
+  assert_true(ok);  // tests/golden/seashell-demo.hash holds 16 hex digits
+  return h;
 }
 
 void demo_on_seashell_matches_golden(void**) {
-  const std::string expected = committed_hash();
+  const HashText expected = committed_hash();
   const Run first = run_demo(default_view, 0);
   // The demo really drew: several strokes landed on the shell and changed the picture.
   assert_true(first.strokes >= 5);
@@ -73,8 +81,9 @@ void demo_on_seashell_matches_golden(void**) {
   const Run turned = run_demo(ViewAngles{default_view.yaw + fx::from_int(90), default_view.pitch}, 0);
   assert_true(turned.hash != first.hash);
 
-  const std::string got = hash_hex(first.hash);
-  if (got != expected) fail_msg("seashell demo hash %s, committed %s", got.c_str(), expected.c_str());
+  HashText got;
+  std::snprintf(got.text, sizeof got.text, "%016llx", static_cast<unsigned long long>(first.hash));
+  assert_string_equal(got.text, expected.text);
 }
 
 }  // namespace

@@ -32,6 +32,10 @@ namespace {
 
 const std::string head_path = std::string(FURROW_SHARED_DATA) + "/models/head.off";
 std::string g_dir;
+// The head at 64 samples, built once for the tests that look at it.
+furrow::scan::PointCloud g_head;
+furrow::VoxelGrid g_head_grid;
+furrow::scan::BuildReport g_head_report;
 
 double to_d(fx v) { return v.raw / 65536.0; }
 fx to_fx(double v) { return fx::from_raw(int32_t(std::lround(v * 65536.0))); }
@@ -43,13 +47,6 @@ VoxelGrid build_ok(const PointCloud& cloud, const BuildOptions& options, BuildRe
   if (!ok) std::fprintf(stderr, "build failed: %s\n", problem.c_str());
   assert_true(ok);
   return grid;
-}
-
-PointCloud read_ok(const std::string& path) {
-  PointCloud c;
-  std::string error;
-  assert_true(read_point_file(path, c, error));
-  return c;
 }
 
 std::vector<Point3> to_model(const PointCloud& c, const Normalization& n) {
@@ -99,13 +96,11 @@ void test_sphere_radius(void**) {
 
 // The paper's head: 1,487 points, open at the neck.
 void test_head_closed_and_through_points(void**) {
-  const PointCloud cloud = read_ok(head_path);
-  BuildOptions options;
-  options.resolution = 64;
-  BuildReport report;
-  const VoxelGrid grid = build_ok(cloud, options, &report);
+  const VoxelGrid& grid = g_head_grid;
+  const BuildReport& report = g_head_report;
   assert_false(report.normals_from_file);
-  const std::vector<Point3> points = to_model(cloud, report.normalization);
+  assert_int_equal(report.points_used, 1487);
+  const std::vector<Point3> points = to_model(g_head, report.normalization);
 
   std::vector<Triangle> surface;
   extract_zero_set(grid, surface);
@@ -180,11 +175,9 @@ void test_torus_keeps_its_hole(void**) {
 
 // The builder's file is what the core reads, and the core's ray marcher lands on the scan.
 void test_fvol_loads_and_marches(void**) {
-  const PointCloud cloud = read_ok(head_path);
-  BuildOptions options;
-  options.resolution = 64;
-  BuildReport report;
-  const VoxelGrid built = build_ok(cloud, options, &report);
+  const VoxelGrid& built = g_head_grid;
+  const BuildReport& report = g_head_report;
+  const PointCloud& cloud = g_head;
   const std::string path = g_dir + "/head.fvol";
   std::string error;
   assert_true(save_fvol(built, path, error));
@@ -231,13 +224,12 @@ void test_fvol_loads_and_marches(void**) {
 }
 
 void test_same_result_on_any_thread_count(void**) {
-  const PointCloud cloud = read_ok(head_path);
   BuildOptions one;
-  one.resolution = 40;
+  one.resolution = 32;
   one.threads = 1;
   BuildOptions three = one;
   three.threads = 3;
-  assert_true(build_ok(cloud, one).samples() == build_ok(cloud, three).samples());
+  assert_true(build_ok(g_head, one).samples() == build_ok(g_head, three).samples());
 }
 
 void test_options_refused(void**) {
@@ -353,7 +345,11 @@ void test_cache(void**) {
 
 int setup(void**) {
   g_dir = scan_test::make_temp_dir("scan-build");
-  return g_dir.empty() ? -1 : 0;
+  std::string error, problem;
+  if (g_dir.empty() || !read_point_file(head_path, g_head, error)) return -1;
+  BuildOptions options;
+  options.resolution = 64;
+  return build_volume(g_head, options, g_head_grid, &g_head_report, {}, problem) ? 0 : -1;
 }
 int teardown(void**) {
   scan_test::remove_tree(g_dir);

@@ -3,6 +3,7 @@
 // orientation against analytic normals.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <set>
 #include <vector>
@@ -228,6 +229,50 @@ void test_normals_estimated_and_oriented(void**) {
   for (size_t i = 0; i < hemi.size(); ++i) assert_true(dot(n[i], hemi_truth[i]) > 0.97);
 }
 
+// Points on both faces of a thin disc (like a rabbit's ear) are each other's nearest
+// neighbours, and their normals are just as parallel as along a face: orientation must go
+// round the rim, not straight through the disc.
+void test_normals_on_a_thin_disc(void**) {
+  // A disc of radius R with a rounded rim of radius c, 6000 points: the faces 0.08 apart, the
+  // spacing about 0.035, so a point's nearest neighbours reach the other face.
+  const double R = 1, c = 0.04;
+  const double face_area = M_PI * R * R, rim_area = 2 * M_PI * (M_PI * R * c + 2 * c * c);
+  SplitMix64 rng{41};
+  std::vector<Point3> p, truth;
+  while (p.size() < 6000) {
+    if (rng.uniform(0, 2 * face_area + rim_area) < 2 * face_area) {
+      const double r = R * std::sqrt(rng.uniform(0, 1)), a = rng.uniform(0, 2 * M_PI);
+      const double side = p.size() % 2 ? 1 : -1;
+      p.push_back({r * std::cos(a), r * std::sin(a), side * c});
+      truth.push_back({0, 0, side});
+    } else {
+      const double u = rng.uniform(0, 2 * M_PI), v = rng.uniform(-M_PI / 2, M_PI / 2);
+      if (rng.uniform(0, R + c) > R + c * std::cos(v)) continue;  // area element (R + c cos v)
+      const Point3 n{std::cos(v) * std::cos(u), std::cos(v) * std::sin(u), std::sin(v)};
+      p.push_back(Point3{R * std::cos(u), R * std::sin(u), 0} + n * c);
+      truth.push_back(n);
+    }
+  }
+  Octree tree;
+  tree.build(p);
+  std::vector<Point3> normals;
+  estimate_normals(p, tree, normal_neighbours, normals, 2);
+  orient_normals(p, tree, orientation_neighbours, normals);
+  // A normal more than 120 degrees off is flipped (a PCA normal up to 90 degrees off, where the
+  // rim is sharper than the sampling, is an estimation error, not an orientation one).
+  size_t flipped = 0, faces = 0, faces_flipped = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    flipped += dot(normals[i], truth[i]) < -0.5;
+    if (std::fabs(truth[i].z) == 1) {
+      ++faces;
+      faces_flipped += dot(normals[i], truth[i]) < 0;
+    }
+  }
+  std::printf("thin disc: %zu of %zu normals flipped, %zu of %zu on the faces point inward\n", flipped, p.size(),
+              faces_flipped, faces);
+  assert_true(flipped <= p.size() / 100);
+}
+
 void test_given_normals_turned_outward(void**) {
   std::vector<Point3> p, n;
   scan_test::fibonacci_sphere(500, {1, 2, 3}, 0.5, p, &n);
@@ -252,6 +297,7 @@ int main() {
       cmocka_unit_test(test_octree_identical_points),
       cmocka_unit_test(test_octree_order_is_local),
       cmocka_unit_test(test_normals_estimated_and_oriented),
+      cmocka_unit_test(test_normals_on_a_thin_disc),
       cmocka_unit_test(test_given_normals_turned_outward),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
