@@ -261,7 +261,7 @@ void add_kiosk_command(CLI::App& app) {
   cmd->add_option("--windowed", options->windowed, "Open a window this size instead of full screen (Esc quits)")
       ->type_name("WxH");
   auto* replay = cmd->add_option("--replay", options->replay, "Draw a pen recording (.fpen) instead of the pen")->type_name("FILE");
-  auto* pen = cmd->add_option("--pen", options->pen, std::string("Pen source (default: auto): ") + hal::pen_source_spec_help)
+  auto* pen = cmd->add_option("--pen,--input", options->pen, std::string("Pen source (default: auto): ") + hal::pen_source_spec_help)
                   ->type_name("SPEC");
   auto* demo = cmd->add_flag("--demo", options->demo, "Draw the bundled demo recording");
   replay->excludes(pen)->excludes(demo);
