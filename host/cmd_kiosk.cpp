@@ -98,6 +98,14 @@ void run_kiosk(const KioskOptions& o) {
     recording = embedded_demo();
   } else {
     pen_spec = o.pen.empty() ? "auto" : o.pen;
+    const std::string kind = pen_spec.substr(0, pen_spec.find(':'));
+    const bool device = kind == "auto" || kind == "evdev" || kind == "hidapi" || kind == "libusb";
+    if (!device) {
+      // A tablet may be plugged in later, but a bad recording or a misspelt spec stays bad:
+      // refuse it now instead of retrying for ever.
+      std::string pen_error;
+      if (!hal::open_pen_source(pen_spec, hal::SourceOptions{}, pen_error)) throw CommandError("--input: " + pen_error);
+    }
   }
 
   DisplayOptions display_options;
