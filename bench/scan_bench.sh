@@ -3,7 +3,7 @@
 #
 #   bench/scan_bench.sh [BUILD_DIR] [REPEATS]      (run from the repository root)
 #
-# For head.off, kitten.xyz and bunny.obj at 128^3 and 256^3: wall time, peak memory (max RSS of
+# For head.off, kitten.xyz and bunny.obj at 64^3, 128^3 and 256^3: wall time, peak memory (max RSS of
 # the process) and the residual (mean / max distance from the input points to the surface, as a
 # fraction of the bounding-box diagonal), median of REPEATS runs (default 3), each in its own
 # process. Then CGAL (libcgal-dev, installed here if missing; the tests never need it) on the same
@@ -79,7 +79,7 @@ echo
 echo "| model | points | grid | levels | wall s | peak MB | residual mean | residual max | farthest crossing |"
 echo "|---|---:|---|---:|---:|---:|---:|---:|---:|"
 for m in head.off kitten.xyz bunny.obj; do
-  for res in 128 256; do
+  for res in 64 128 256; do
     set -- $(ours "$models/$m" "$res")
     echo "| $m | $8 | $6 | $5 | $1 | $2 | $(pct "$3") | $(pct "$4") | $(pct "$7") |"
   done

@@ -20,7 +20,7 @@ namespace {
 constexpr int max_grid_growths = 2;
 // Bumped whenever a change to the method changes the grids it makes, so cached grids of an
 // older build are not reused.
-constexpr const char* cache_format = "scan-v1";
+constexpr const char* cache_format = "scan-v2";
 // Point files larger than this are refused rather than read (no real scan is this big).
 constexpr uint64_t max_input_bytes = uint64_t(4) << 30;
 
@@ -187,7 +187,7 @@ bool build_volume(PointCloud cloud, const BuildOptions& options, VoxelGrid& out,
     r.normals_flipped = make_normals_outward(points, normals);
   } else {
     estimate_normals(points, tree, normal_neighbours, normals, options.threads);
-    orient_normals(points, tree, orientation_neighbours, normals);
+    orient_normals(points, tree, orientation_neighbours, normals, options.threads);
   }
   r.seconds_normals = seconds_since(t1);
 

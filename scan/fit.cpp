@@ -35,6 +35,7 @@ constexpr size_t direct_solve_limit = 2000;        // unknowns; larger systems u
 constexpr double solver_tolerance = 1e-6;          // relative residual of the iterative solver
 constexpr size_t direct_fallback_limit = 50000;    // unknowns a stalled iterative solve may factor
 constexpr int max_levels = 12;
+constexpr size_t max_nonzeros = 40000000;           // about 1 GB of matrix while it is assembled
 
 using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 
@@ -234,6 +235,22 @@ bool fit_field(const std::vector<Point3>& points, const std::vector<Point3>& nor
       for (size_t i = 0; i < n; ++i) centre[i] = constraints[i].p;
     }
     level.tree.build(centre);
+
+    // A support far larger than the spacing (asked for with --support) would make the matrix
+    // nearly dense: estimate its size from a sample of rows and refuse before allocating it.
+    {
+      const size_t sample = std::min<size_t>(n, 512);
+      double neighbours = 0;
+      for (size_t s = 0; s < sample; ++s)
+        level.tree.for_each_in_radius(centre[s * n / sample], support, [&](uint32_t, double) { neighbours += 1; });
+      const double estimate = neighbours / double(sample) * double(n);
+      if (estimate > double(max_nonzeros)) {
+        problem = "support " + std::to_string(support / diagonal) + " of the diagonal is too large for " +
+                  std::to_string(points.size()) + " points (about " + std::to_string(size_t(neighbours / double(sample))) +
+                  " neighbours each at level " + std::to_string(l + 1) + "); use a smaller --support";
+        return false;
+      }
+    }
 
     // What the coarser levels left over.
     Eigen::VectorXd rhs(static_cast<Eigen::Index>(n));

@@ -41,22 +41,33 @@ void estimate_normals(const std::vector<Point3>& points, const Octree& tree, int
   });
 }
 
-void orient_normals(const std::vector<Point3>& points, const Octree& tree, int k, std::vector<Point3>& normals) {
+void orient_normals(const std::vector<Point3>& points, const Octree& tree, int k, std::vector<Point3>& normals,
+                    int threads) {
   const size_t n = points.size();
   if (n == 0) return;
-  // Symmetric k-neighbour graph.
+  // Symmetric k-neighbour graph (queries in parallel, then each edge both ways).
   std::vector<std::vector<uint32_t>> adjacent(n);
   {
-    std::vector<uint32_t> idx;
-    std::vector<double> d2;
-    for (size_t i = 0; i < n; ++i) {
-      tree.nearest(points[i], size_t(k) + 1, idx, d2);
-      for (uint32_t j : idx)
-        if (j != i) {
-          adjacent[i].push_back(j);
-          adjacent[j].push_back(uint32_t(i));
-        }
-    }
+    const size_t kk = std::min(size_t(k), n - 1);
+    std::vector<uint32_t> nearest(n * kk);
+    detail::parallel_for(n, 512, threads, [&](size_t begin, size_t end, int) {
+      std::vector<uint32_t> idx;
+      std::vector<double> d2;
+      for (size_t i = begin; i < end; ++i) {
+        tree.nearest(points[i], kk + 1, idx, d2);
+        size_t w = 0;
+        for (uint32_t j : idx)
+          if (j != i && w < kk) nearest[i * kk + w++] = j;
+        for (; w < kk; ++w) nearest[i * kk + w] = uint32_t(i);
+      }
+    });
+    for (size_t i = 0; i < n; ++i)
+      for (size_t w = 0; w < kk; ++w) {
+        const uint32_t j = nearest[i * kk + w];
+        if (j == i) continue;
+        adjacent[i].push_back(j);
+        adjacent[j].push_back(uint32_t(i));
+      }
     for (auto& a : adjacent) {
       std::sort(a.begin(), a.end());
       a.erase(std::unique(a.begin(), a.end()), a.end());

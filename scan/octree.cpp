@@ -25,15 +25,6 @@ Bounds bounds_of(const std::vector<Point3>& points) {
   return b;
 }
 
-double Octree::box_distance2(const Node& n, const Point3& q) {
-  double d2 = 0;
-  for (int a = 0; a < 3; ++a) {
-    const double d = q[a] < n.lo[a] ? n.lo[a] - q[a] : (q[a] > n.hi[a] ? q[a] - n.hi[a] : 0);
-    d2 += d * d;
-  }
-  return d2;
-}
-
 void Octree::build(const std::vector<Point3>& points, int leaf_size) {
   nodes_.clear();
   depth_ = 0;

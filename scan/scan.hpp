@@ -127,7 +127,14 @@ class Octree {
     int32_t first_child = -1;  // children are contiguous; -1 for a leaf
     uint8_t child_count = 0;
   };
-  static double box_distance2(const Node& n, const Point3& q);
+  static double box_distance2(const Node& n, const Point3& q) {
+    double d2 = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double d = q[a] < n.lo[a] ? n.lo[a] - q[a] : (q[a] > n.hi[a] ? q[a] - n.hi[a] : 0);
+      d2 += d * d;
+    }
+    return d2;
+  }
   void build_node(size_t node, uint32_t begin, uint32_t end, Point3 cube_lo, double cube_size, int depth,
                   int leaf_size, std::vector<uint32_t>& scratch);
 
@@ -160,16 +167,19 @@ void Octree::for_each_in_radius(const Point3& q, double radius, Visit&& visit) c
 
 // ---------------------------------------------------------------------------------------------
 // Normals for unoriented scans: PCA of the k nearest neighbours gives each point's tangent
-// plane; orientation is propagated over the k-neighbour graph along a minimum spanning tree of
-// the weights 1 - |n_i . n_j| (Hoppe et al. 1992), starting in every connected piece from its
-// point farthest from the centre, whose normal is turned outward.
+// plane; orientation is propagated over the symmetric k-neighbour graph along a minimum spanning
+// tree of the weights 1 - |n_i . n_j| (Hoppe et al. 1992) plus how far the edge leaves the
+// tangent planes (so it does not cut through thin parts), starting in every connected piece from
+// its point farthest from the centre, whose normal is turned outward; then the few points that
+// disagree with their neighbours along the surface follow them.
 // The neighbourhoods the builder uses: PCA over enough points to average out scanner noise, a
 // sparser graph for the orientation (fewer edges through thin parts).
 inline constexpr int normal_neighbours = 24;
 inline constexpr int orientation_neighbours = 12;
 void estimate_normals(const std::vector<Point3>& points, const Octree& tree, int k, std::vector<Point3>& normals,
                       int threads = 0);
-void orient_normals(const std::vector<Point3>& points, const Octree& tree, int k, std::vector<Point3>& normals);
+void orient_normals(const std::vector<Point3>& points, const Octree& tree, int k, std::vector<Point3>& normals,
+                    int threads = 0);
 // Given normals may all point inward; flips them all when the extreme points say so.
 // Returns true when it flipped.
 bool make_normals_outward(const std::vector<Point3>& points, std::vector<Point3>& normals);
@@ -180,7 +190,7 @@ bool make_normals_outward(const std::vector<Point3>& points, std::vector<Point3>
 struct BuildOptions {
   uint32_t resolution = 128;  // samples along the longest axis of the grid (2..1024)
   double support = 0;         // finest level's support radius, fraction of the bbox diagonal; 0 = auto
-  int levels = 0;             // number of levels, 0 = auto (coarsest support about the object's size)
+  int levels = 0;             // number of levels, 0 = auto (coarsest support 1/4 to 1/2 of the diagonal)
   int threads = 0;            // 0 = all cores
 };
 inline constexpr uint32_t max_resolution = 1024;
@@ -276,9 +286,12 @@ struct VoxelizeReport {
   size_t components_flipped = 0;
   bool cut[6] = {};  // the inside reaches the grid's -x, +x, -y, +y, -z, +z face
 };
+// The sampler evaluates f exactly only in the blocks of cells the surface may cross, and takes
+// the rest from a coarse lattice (docs/SCAN.md); exact_everywhere evaluates every sample, which
+// is slower and must give the same grid (the tests hold it to that).
 bool voxelize(const RbfField& field, const GridShape& shape, const std::vector<Point3>& model_points,
               int threads, VoxelGrid& out, VoxelizeReport* report, const Progress& progress,
-              std::string& problem);
+              std::string& problem, bool exact_everywhere = false);
 
 // The whole pipeline on a cloud read from a file (file units). `problem` has no file name.
 bool build_volume(PointCloud cloud, const BuildOptions& options, VoxelGrid& out, BuildReport* report,

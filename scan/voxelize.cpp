@@ -11,6 +11,8 @@ namespace furrow::scan {
 
 namespace {
 
+constexpr size_t block_cells = 4;  // edge of the blocks the sampling skips or evaluates exactly
+
 fx to_fx(double v) {
   const double raw = std::round(v * fx::one_raw);
   const double limit = double(INT32_MAX);
@@ -23,13 +25,27 @@ struct Dims {
   size_t size() const { return nx * ny * nz; }
 };
 
-// Adds `level` into planes [k0, k1) of the grid; acc holds those planes (x fastest). Each
-// centre touches only the samples inside its support, so the cost is samples x neighbours.
-void splat(const RbfField::Level& level, const std::vector<uint32_t>& by_z, const GridShape& shape, size_t k0,
-           size_t k1, double* acc) {
-  const double h = shape.cell_model();
-  const Point3 o = shape.origin_model();
-  const size_t nx = shape.n[0], ny = shape.n[1], nz = shape.n[2];
+// A regular lattice of sample positions: the grid itself, or every S-th sample of it.
+struct Lattice {
+  Point3 origin;
+  double step = 1;
+  size_t n[3] = {0, 0, 0};
+};
+
+// Runs [begin, end) of x indices to evaluate in one row; a full row is one run.
+struct Run {
+  uint32_t begin, end;
+};
+
+// Adds `level` into planes [k0, k1) of `lat` (acc holds those planes, x fastest), only inside
+// the runs of each row (`runs(k, j)`; nullptr: every sample). Each centre touches only the
+// samples inside its support, so the cost is samples x neighbours.
+template <class RowRuns>
+void splat(const RbfField::Level& level, const std::vector<uint32_t>& by_z, const Lattice& lat, size_t k0, size_t k1,
+           double* acc, RowRuns&& runs) {
+  const double h = lat.step;
+  const Point3& o = lat.origin;
+  const size_t nx = lat.n[0], ny = lat.n[1], nz = lat.n[2];
   const double r = level.support, r2 = r * r, inv = 1 / r;
   const double z0 = o.z + double(k0) * h, z1 = o.z + double(k1 - 1) * h;
   const auto lo_index = [&](double v, double origin, size_t n) {
@@ -55,29 +71,36 @@ void splat(const RbfField::Level& level, const std::vector<uint32_t>& by_z, cons
         if (ryz2 <= 0) continue;
         const double half = std::sqrt(ryz2);
         const size_t ia = lo_index(c.x - half, o.x, nx), ib = hi_index(c.x + half, o.x, nx);
+        if (ia >= ib) continue;
         double* row = acc + ((k - k0) * ny + j) * nx;
         const double base2 = dz * dz + dy * dy;
-        // Branch-free (the range is the support's chord, so t < 1 but for rounding), which lets
-        // the compiler vectorise the row.
-        for (size_t i = ia; i < ib; ++i) {
-          const double dx = o.x + double(i) * h - c.x;
-          const double t = std::sqrt(base2 + dx * dx) * inv;
-          const double s = std::max(0.0, 1 - t);
-          const double s2 = s * s;
-          row[i] += w * s2 * s2 * (4 * t + 1);
+        auto add = [&](size_t from, size_t to) {
+          // Branch-free (the range is the support's chord, so t < 1 but for rounding), which
+          // lets the compiler vectorise the row.
+          for (size_t i = from; i < to; ++i) {
+            const double dx = o.x + double(i) * h - c.x;
+            const double t = std::sqrt(base2 + dx * dx) * inv;
+            const double s = std::max(0.0, 1 - t);
+            const double s2 = s * s;
+            row[i] += w * s2 * s2 * (4 * t + 1);
+          }
+        };
+        const std::vector<Run>* row_runs = runs(k, j);
+        if (!row_runs) {
+          add(ia, ib);
+          continue;
+        }
+        for (const Run& run : *row_runs) {
+          const size_t from = std::max<size_t>(ia, run.begin), to = std::min<size_t>(ib, run.end);
+          if (from < to) add(from, to);
         }
       }
     }
   }
 }
 
-// The field on every sample, a few z planes at a time (summed in double, stored as float).
-void sample_field(const RbfField& field, const GridShape& shape, int threads, std::vector<float>& f,
-                  const Progress& progress) {
-  const Dims d{shape.n[0], shape.n[1], shape.n[2]};
-  f.assign(d.size(), 0.f);
+std::vector<std::vector<uint32_t>> centres_by_z(const RbfField& field) {
   const auto& levels = field.levels();
-  // Centres of each level sorted by z, to find those that reach a chunk of planes.
   std::vector<std::vector<uint32_t>> by_z(levels.size());
   for (size_t l = 0; l < levels.size(); ++l) {
     auto& ids = by_z[l];
@@ -86,19 +109,169 @@ void sample_field(const RbfField& field, const GridShape& shape, int threads, st
     std::sort(ids.begin(), ids.end(),
               [&](uint32_t a, uint32_t b) { return levels[l].centers[a].z < levels[l].centers[b].z; });
   }
-  constexpr size_t planes_per_chunk = 4;
-  const size_t chunks = (d.nz + planes_per_chunk - 1) / planes_per_chunk;
+  return by_z;
+}
+
+// The field on the samples. Most of the grid is far from the surface, where only the sign of f
+// matters, and evaluating the coarse levels (whose supports cover most of the grid) at every
+// sample would dominate the cost. So the field is first evaluated exactly on every 4th sample;
+// a block of 4^3 cells is then evaluated exactly only if the surface could pass through it: it
+// is near an input point (within twice the finest support), its corners differ in sign, or a
+// corner is closer to zero than twice the steepest slope seen on the coarse lattice allows
+// across the block. Other blocks take the coarse values trilinearly, which keeps their sign.
+// Every corner of a cell the surface crosses therefore has its exact value.
+void sample_field(const RbfField& field, const GridShape& shape, const std::vector<Point3>& points, int threads,
+                  bool exact_everywhere, std::vector<float>& f, const Progress& progress) {
+  constexpr size_t S = block_cells;
+  const Dims d{shape.n[0], shape.n[1], shape.n[2]};
+  const Lattice full{shape.origin_model(), shape.cell_model(), {d.nx, d.ny, d.nz}};
+  const double h = full.step;
+  const auto& levels = field.levels();
+  const auto by_z = centres_by_z(field);
+  auto every_sample = [](size_t, size_t) { return static_cast<const std::vector<Run>*>(nullptr); };
+
+  // 1. The coarse lattice: sample (I, J, K) of it is grid sample (S I, S J, S K), past the
+  //    grid's far faces if need be (the field is defined everywhere).
+  Lattice coarse{full.origin, h * double(S), {}};
+  for (int a = 0; a < 3; ++a) coarse.n[a] = (full.n[a] - 1 + S - 1) / S + 1;
+  const size_t cplane = coarse.n[0] * coarse.n[1];
+  std::vector<double> cv(cplane * coarse.n[2], field.base());
+  detail::parallel_for(coarse.n[2], 1, threads, [&](size_t k0, size_t k1, int) {
+    for (size_t l = 0; l < levels.size(); ++l) splat(levels[l], by_z[l], coarse, k0, k1, cv.data() + k0 * cplane, every_sample);
+  });
+  auto cidx = [&](size_t i, size_t j, size_t k) { return (k * coarse.n[1] + j) * coarse.n[0] + i; };
+
+  // 2. Which blocks need exact samples.
+  const size_t bn[3] = {coarse.n[0] - 1, coarse.n[1] - 1, coarse.n[2] - 1};
+  auto bidx = [&](size_t i, size_t j, size_t k) { return (k * bn[1] + j) * bn[0] + i; };
+  std::vector<uint8_t> active(bn[0] * bn[1] * bn[2], 0);
+  {
+    // Within the finest support of the data, where the finest level could make a feature
+    // narrower than the lattice; beyond it only levels with supports of at least 2 x that remain.
+    const long dilate = 1;
+    std::vector<uint8_t> seed(active.size(), 0);
+    for (const Point3& p : points) {
+      long b[3];
+      for (int a = 0; a < 3; ++a) b[a] = std::clamp(long(std::floor((p[a] - full.origin[a]) / coarse.step)), 0L, long(bn[a]) - 1);
+      seed[bidx(size_t(b[0]), size_t(b[1]), size_t(b[2]))] = 1;
+    }
+    // Box dilation, one axis at a time.
+    const size_t stride[3] = {1, bn[0], bn[0] * bn[1]};
+    std::vector<uint8_t> next(seed.size());
+    for (int a = 0; a < 3; ++a) {
+      std::fill(next.begin(), next.end(), 0);
+      for (size_t v = 0; v < seed.size(); ++v) {
+        if (!seed[v]) continue;
+        const long pos = long((v / stride[a]) % bn[a]);
+        for (long o = -dilate; o <= dilate; ++o)
+          if (pos + o >= 0 && pos + o < long(bn[a])) next[size_t(long(v) + o * long(stride[a]))] = 1;
+      }
+      seed.swap(next);
+    }
+    // Elsewhere the field is smooth on the lattice's scale: a block can hold no zero if every
+    // lattice value around it (its 4^3 neighbourhood) has one sign and its corners are further
+    // from zero than three times the largest difference between neighbouring values there.
+    for (size_t k = 0; k < bn[2]; ++k)
+      for (size_t j = 0; j < bn[1]; ++j)
+        for (size_t i = 0; i < bn[0]; ++i) {
+          const size_t b = bidx(i, j, k);
+          if (seed[b]) {
+            active[b] = 1;
+            continue;
+          }
+          bool negative = false, positive = false;
+          double nearest = std::numeric_limits<double>::infinity(), step = 0;
+          const size_t i0 = i > 0 ? i - 1 : 0, j0 = j > 0 ? j - 1 : 0, k0 = k > 0 ? k - 1 : 0;
+          const size_t i1 = std::min(i + 2, coarse.n[0] - 1), j1 = std::min(j + 2, coarse.n[1] - 1),
+                       k1 = std::min(k + 2, coarse.n[2] - 1);
+          for (size_t c = k0; c <= k1; ++c)
+            for (size_t bb = j0; bb <= j1; ++bb)
+              for (size_t a = i0; a <= i1; ++a) {
+                const double v = cv[cidx(a, bb, c)];
+                (v < 0 ? negative : positive) = true;
+                if (a + 1 <= i1) step = std::max(step, std::fabs(cv[cidx(a + 1, bb, c)] - v));
+                if (bb + 1 <= j1) step = std::max(step, std::fabs(cv[cidx(a, bb + 1, c)] - v));
+                if (c + 1 <= k1) step = std::max(step, std::fabs(cv[cidx(a, bb, c + 1)] - v));
+              }
+          for (int c = 0; c < 8; ++c)
+            nearest = std::min(nearest, std::fabs(cv[cidx(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1))]));
+          active[b] = exact_everywhere || (negative && positive) || nearest <= 3 * step;
+        }
+  }
+
+  // 3. All samples from the lattice, then the active blocks exactly. A sample on a block face
+  //    belongs to every block that has it, so it is exact if any of them is active.
+  f.assign(d.size(), 0.f);
+  detail::parallel_for(d.nz, 4, threads, [&](size_t k0, size_t k1, int) {
+    for (size_t k = k0; k < k1; ++k) {
+      const size_t kc = std::min(k / S, coarse.n[2] - 2);
+      const double tk = double(k - kc * S) / double(S);
+      for (size_t j = 0; j < d.ny; ++j) {
+        const size_t jc = std::min(j / S, coarse.n[1] - 2);
+        const double tj = double(j - jc * S) / double(S);
+        for (size_t i = 0; i < d.nx; ++i) {
+          const size_t ic = std::min(i / S, coarse.n[0] - 2);
+          const double ti = double(i - ic * S) / double(S);
+          auto at = [&](size_t a, size_t b, size_t c) { return cv[cidx(ic + a, jc + b, kc + c)]; };
+          const double x00 = at(0, 0, 0) + (at(1, 0, 0) - at(0, 0, 0)) * ti;
+          const double x10 = at(0, 1, 0) + (at(1, 1, 0) - at(0, 1, 0)) * ti;
+          const double x01 = at(0, 0, 1) + (at(1, 0, 1) - at(0, 0, 1)) * ti;
+          const double x11 = at(0, 1, 1) + (at(1, 1, 1) - at(0, 1, 1)) * ti;
+          const double y0 = x00 + (x10 - x00) * tj, y1 = x01 + (x11 - x01) * tj;
+          f[d.index(i, j, k)] = float(y0 + (y1 - y0) * tk);
+        }
+      }
+    }
+  });
+  // Blocks that own sample index i along an axis: i / S, and i / S - 1 on a shared face.
+  auto owners = [&](size_t i, size_t count, size_t out[2]) {
+    size_t n = 0;
+    const size_t b = i / S;
+    if (b < count) out[n++] = b;
+    if (i % S == 0 && b > 0) out[n++] = b - 1;
+    if (n == 0) out[n++] = count - 1;  // the far face past the last full block
+    return n;
+  };
+  const size_t slabs = (d.nz + S - 1) / S;
   std::atomic<size_t> finished{0};
-  detail::parallel_for(chunks, 1, threads, [&](size_t begin, size_t end, int worker) {
+  detail::parallel_for(slabs, 1, threads, [&](size_t begin, size_t end, int worker) {
     std::vector<double> acc;
-    for (size_t chunk = begin; chunk < end; ++chunk) {
-      const size_t k0 = chunk * planes_per_chunk;
-      const size_t k1 = std::min(d.nz, k0 + planes_per_chunk);
-      acc.assign((k1 - k0) * d.ny * d.nx, field.base());
-      for (size_t l = 0; l < levels.size(); ++l) splat(levels[l], by_z[l], shape, k0, k1, acc.data());
-      std::copy(acc.begin(), acc.end(), f.begin() + long(k0 * d.ny * d.nx));
+    std::vector<std::vector<Run>> runs;
+    std::vector<uint8_t> row_blocks(bn[0]);
+    for (size_t slab = begin; slab < end; ++slab) {
+      const size_t k0 = slab * S, k1 = std::min(d.nz, k0 + S);
+      const size_t rows = (k1 - k0) * d.ny;
+      runs.assign(rows, {});
+      bool any = false;
+      for (size_t k = k0; k < k1; ++k)
+        for (size_t j = 0; j < d.ny; ++j) {
+          size_t kb[2], jb[2];
+          const size_t nk = owners(k, bn[2], kb), nj = owners(j, bn[1], jb);
+          for (size_t bi = 0; bi < bn[0]; ++bi) {
+            uint8_t on = 0;
+            for (size_t a = 0; a < nk; ++a)
+              for (size_t b = 0; b < nj; ++b) on |= active[bidx(bi, jb[b], kb[a])];
+            row_blocks[bi] = on;
+          }
+          std::vector<Run>& row = runs[(k - k0) * d.ny + j];
+          for (size_t bi = 0; bi < bn[0]; ++bi) {
+            if (!row_blocks[bi]) continue;
+            const uint32_t from = uint32_t(bi * S), to = uint32_t(std::min(d.nx, (bi + 1) * S + 1));
+            if (!row.empty() && row.back().end >= from) row.back().end = std::max(row.back().end, to);
+            else row.push_back({from, to});
+          }
+          any = any || !row.empty();
+        }
+      if (any) {
+        acc.assign(rows * d.nx, field.base());
+        auto row_runs = [&](size_t k, size_t j) { return &runs[(k - k0) * d.ny + j]; };
+        for (size_t l = 0; l < levels.size(); ++l) splat(levels[l], by_z[l], full, k0, k1, acc.data(), row_runs);
+        for (size_t r = 0; r < rows; ++r)
+          for (const Run& run : runs[r])
+            for (uint32_t i = run.begin; i < run.end; ++i) f[(k0 * d.ny + r) * d.nx + i] = float(acc[r * d.nx + i]);
+      }
       const size_t done = finished.fetch_add(1) + 1;
-      if (worker == 0 && progress) progress(double(done) / double(chunks), "sampling");
+      if (worker == 0 && progress) progress(double(done) / double(slabs), "sampling");
     }
   });
 }
@@ -158,44 +331,65 @@ size_t remove_unsupported(std::vector<float>& f, const Dims& d, const GridShape&
 // Seeding only the 6-neighbours of a change would leave corners of diagonally crossed cells to
 // the distance transform, which only knows distances through seeds and overestimates there,
 // shifting the surface by a fraction of a cell.
-bool seed_distances(const std::vector<float>& f, const Dims& d, std::vector<float>& dist) {
+bool seed_distances(const std::vector<float>& f, const Dims& d, std::vector<float>& dist, int threads) {
   dist.assign(d.size(), std::numeric_limits<float>::infinity());
-  bool any = false;
   const long nx = long(d.nx), ny = long(d.ny), nz = long(d.nz);
-  for (long k = 0; k < nz; ++k)
-    for (long j = 0; j < ny; ++j)
-      for (long i = 0; i < nx; ++i) {
-        const size_t v = size_t((k * ny + j) * nx + i);
-        const double fv = f[v];
-        const bool inside = fv < 0;
-        double nearest_crossing = std::numeric_limits<double>::infinity();
-        for (long dk = -1; dk <= 1; ++dk)
-          for (long dj = -1; dj <= 1; ++dj)
-            for (long di = -1; di <= 1; ++di) {
-              const long a = i + di, b = j + dj, c = k + dk;
-              if ((di | dj | dk) == 0 || a < 0 || b < 0 || c < 0 || a >= nx || b >= ny || c >= nz) continue;
-              const double fu = f[size_t((c * ny + b) * nx + a)];
-              if ((fu < 0) == inside) continue;
-              const double length = std::sqrt(double(di * di + dj * dj + dk * dk));
-              nearest_crossing = std::min(nearest_crossing, fv / (fv - fu) * length);
-            }
-        if (!std::isfinite(nearest_crossing)) continue;
-        any = true;
-        // Central differences (one-sided on the faces), in cells.
-        double grad2 = 0;
-        const long pos[3] = {i, j, k}, len[3] = {nx, ny, nz};
-        const size_t step[3] = {1, d.nx, d.nx * d.ny};
-        for (int a = 0; a < 3; ++a) {
-          const bool has_lo = pos[a] > 0, has_hi = pos[a] + 1 < len[a];
-          const double lo = has_lo ? f[v - step[a]] : fv, hi = has_hi ? f[v + step[a]] : fv;
-          const double g = (has_lo && has_hi) ? (hi - lo) / 2 : hi - lo;
-          grad2 += g * g;
+  // Cells whose corners differ in sign; a sample is a seed if one of its (up to) eight cells is.
+  const size_t cx = d.nx - 1, cy = d.ny - 1, cz = d.nz - 1;
+  std::vector<uint8_t> crossed(cx * cy * cz, 0);
+  detail::parallel_for(cz, 4, threads, [&](size_t k0, size_t k1, int) {
+    for (size_t k = k0; k < k1; ++k)
+      for (size_t j = 0; j < cy; ++j)
+        for (size_t i = 0; i < cx; ++i) {
+          int negative = 0;
+          for (int c = 0; c < 8; ++c) negative += f[d.index(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1))] < 0;
+          crossed[(k * cy + j) * cx + i] = negative != 0 && negative != 8;
         }
-        const double g = std::sqrt(grad2);
-        const double first_order = g > 0 ? std::fabs(fv) / g : nearest_crossing;
-        dist[v] = float(std::min(first_order, nearest_crossing));
-      }
-  return any;
+  });
+  std::atomic<bool> any{false};
+  detail::parallel_for(d.nz, 2, threads, [&](size_t kb, size_t ke, int) {
+    for (long k = long(kb); k < long(ke); ++k)
+      for (long j = 0; j < ny; ++j)
+        for (long i = 0; i < nx; ++i) {
+          bool seed = false;
+          for (int c = 0; c < 8 && !seed; ++c) {
+            const long a = i - (c & 1), b = j - ((c >> 1) & 1), e = k - ((c >> 2) & 1);
+            if (a < 0 || b < 0 || e < 0 || a >= long(cx) || b >= long(cy) || e >= long(cz)) continue;
+            seed = crossed[(size_t(e) * cy + size_t(b)) * cx + size_t(a)];
+          }
+          if (!seed) continue;
+          const size_t v = size_t((k * ny + j) * nx + i);
+          const double fv = f[v];
+          const bool inside = fv < 0;
+          double nearest_crossing = std::numeric_limits<double>::infinity();
+          for (long dk = -1; dk <= 1; ++dk)
+            for (long dj = -1; dj <= 1; ++dj)
+              for (long di = -1; di <= 1; ++di) {
+                const long a = i + di, b = j + dj, c = k + dk;
+                if ((di | dj | dk) == 0 || a < 0 || b < 0 || c < 0 || a >= nx || b >= ny || c >= nz) continue;
+                const double fu = f[size_t((c * ny + b) * nx + a)];
+                if ((fu < 0) == inside) continue;
+                const double length = std::sqrt(double(di * di + dj * dj + dk * dk));
+                nearest_crossing = std::min(nearest_crossing, fv / (fv - fu) * length);
+              }
+          if (!std::isfinite(nearest_crossing)) continue;
+          any.store(true, std::memory_order_relaxed);
+          // Central differences (one-sided on the faces), in cells.
+          double grad2 = 0;
+          const long pos[3] = {i, j, k}, len[3] = {nx, ny, nz};
+          const size_t step[3] = {1, d.nx, d.nx * d.ny};
+          for (int a = 0; a < 3; ++a) {
+            const bool has_lo = pos[a] > 0, has_hi = pos[a] + 1 < len[a];
+            const double lo = has_lo ? f[v - step[a]] : fv, hi = has_hi ? f[v + step[a]] : fv;
+            const double g = (has_lo && has_hi) ? (hi - lo) / 2 : hi - lo;
+            grad2 += g * g;
+          }
+          const double g = std::sqrt(grad2);
+          const double first_order = g > 0 ? std::fabs(fv) / g : nearest_crossing;
+          dist[v] = float(std::min(first_order, nearest_crossing));
+        }
+  });
+  return any.load();
 }
 
 // One line of the squared-distance transform (Felzenszwalb and Huttenlocher 2012): out[i] =
@@ -309,10 +503,11 @@ bool grid_shape(const Bounds& box, uint32_t resolution, GridShape& out, std::str
 }
 
 bool voxelize(const RbfField& field, const GridShape& shape, const std::vector<Point3>& model_points, int threads,
-              VoxelGrid& out, VoxelizeReport* report, const Progress& progress, std::string& problem) {
+              VoxelGrid& out, VoxelizeReport* report, const Progress& progress, std::string& problem,
+              bool exact_everywhere) {
   const Dims d{shape.n[0], shape.n[1], shape.n[2]};
   std::vector<float> f;
-  sample_field(field, shape, threads, f, progress);
+  sample_field(field, shape, model_points, threads, exact_everywhere, f, progress);
   VoxelizeReport local;
   VoxelizeReport& r = report ? *report : local;
   r = VoxelizeReport{};
@@ -330,12 +525,17 @@ bool voxelize(const RbfField& field, const GridShape& shape, const std::vector<P
         r.cut[5] |= k + 1 == d.nz;
       }
   std::vector<float> dist;
-  if (!seed_distances(f, d, dist)) {
+  if (!seed_distances(f, d, dist, threads)) {
     problem = "the fitted field has no surface inside the grid";
     return false;
   }
   if (progress) progress(0, "distance");
+  // The transform may lower a seed whose neighbour is nearer the surface; the seeds' own
+  // estimates are what places the surface, so they are put back.
+  const std::vector<float> seeds = dist;
   distance_transform(dist, d, threads);
+  for (size_t v = 0; v < dist.size(); ++v)
+    if (std::isfinite(seeds[v])) dist[v] = seeds[v];
   const double h = shape.cell_model();
   // Nothing is farther than the grid's own diagonal; this also bounds what the sweeps left at inf.
   const double cap = std::sqrt(double(d.nx * d.nx + d.ny * d.ny + d.nz * d.nz));

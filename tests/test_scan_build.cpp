@@ -223,6 +223,47 @@ void test_fvol_loads_and_marches(void**) {
   if (ray_box(corner, grid.bounds(), t0, t1)) assert_false(march(grid, corner, t0, t1, fx::ratio(1, 512), fx::ratio(1, 8192)).hit);
 }
 
+// The sampler evaluates the field exactly only in blocks the surface may cross and fills the
+// rest from a coarse lattice: the grid must be the one exact evaluation everywhere gives, and
+// every sample must have the sign of the exact field.
+void test_sampling_skips_only_what_does_not_matter(void**) {
+  const std::vector<Point3> points = to_model(g_head, g_head_report.normalization);
+  Octree tree;
+  tree.build(points);
+  std::vector<Point3> normals;
+  estimate_normals(points, tree, normal_neighbours, normals);
+  orient_normals(points, tree, orientation_neighbours, normals);
+  RbfField field;
+  std::string problem;
+  assert_true(fit_field(points, normals, BuildOptions{}, field, nullptr, {}, problem));
+  const Bounds b = bounds_of(points);
+  const Point3 margin{model_margin, model_margin, model_margin};
+  GridShape shape;
+  assert_true(grid_shape({b.lo - margin, b.hi + margin}, 72, shape, problem));
+  VoxelGrid grid, exact_grid;
+  VoxelizeReport report;
+  assert_true(voxelize(field, shape, points, 2, grid, &report, {}, problem));
+  assert_true(voxelize(field, shape, points, 2, exact_grid, nullptr, {}, problem, true));
+  assert_int_equal(report.components_flipped, 0);
+  assert_true(grid.samples() == exact_grid.samples());
+  // Every sample below the scan (where the closure of the neck lies, far from any point), every
+  // other one elsewhere.
+  const Point3 o = shape.origin_model();
+  const double h = shape.cell_model();
+  size_t inside = 0, checked = 0;
+  for (uint32_t k = 0; k < grid.nz(); ++k)
+    for (uint32_t j = 0; j < grid.ny(); ++j)
+      for (uint32_t i = 0; i < grid.nx(); ++i) {
+        const Point3 p = o + Point3{i * h, j * h, k * h};
+        if (p.y > b.lo.y && (i % 2 || j % 2 || k % 2)) continue;
+        const double exact = field.value(p);
+        assert_true((exact < 0) == (grid.at(i, j, k).raw < 0));
+        inside += exact < 0;
+        ++checked;
+      }
+  assert_true(inside > checked / 20);
+}
+
 void test_same_result_on_any_thread_count(void**) {
   BuildOptions one;
   one.resolution = 32;
@@ -364,6 +405,7 @@ int main() {
       cmocka_unit_test(test_head_closed_and_through_points),
       cmocka_unit_test(test_torus_keeps_its_hole),
       cmocka_unit_test(test_fvol_loads_and_marches),
+      cmocka_unit_test(test_sampling_skips_only_what_does_not_matter),
       cmocka_unit_test(test_same_result_on_any_thread_count),
       cmocka_unit_test(test_options_refused),
       cmocka_unit_test(test_atomic_write),
