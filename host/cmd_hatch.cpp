@@ -8,6 +8,7 @@
 #include <fstream>
 #include <memory>
 #include <sstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,7 +33,7 @@ struct HatchOptions {
   int order = 3;
   int count = 200;
   std::string size = format_size(default_size);
-  std::string view = format_view(default_view);
+  std::string view;  // empty: the model's preferred view
   std::string motif_size = "0.12";
   uint32_t seed = 0;
   std::string tone = "width";
@@ -178,7 +179,8 @@ void run_hatch(const HatchOptions& o) {
   if (!check_output_path(o.output, error)) throw CommandError(error);
   if (!o.svg.empty() && !check_output_path(o.svg, error)) throw CommandError(error);
   const Size size = parse_size(o.size);
-  const ViewAngles view = parse_view(o.view);
+  std::optional<ViewAngles> asked_view;
+  if (!o.view.empty()) asked_view = parse_view(o.view);
 
   // The motif: a builtin name, or a file (L-system text or a polyline).
   LSystem lsys;
@@ -241,6 +243,7 @@ void run_hatch(const HatchOptions& o) {
   params.gap = decimal(o.gap, "--gap") * side;
   if (params.dash.raw < 0 || params.gap.raw < 0) throw CommandError("--dash/--gap: must not be negative");
   // Sub-steps follow the surface at about a pixel and a half, never coarser than the motif's step.
+  const ViewAngles view = asked_view ? *asked_view : model.preferred_view();
   Session session(std::move(model), size, view);
   const Camera& cam = session.camera();
   const fx pixel = cam.pixel_size_at(dot(b.center() - cam.eye(), cam.forward()));
@@ -288,14 +291,14 @@ void add_hatch_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "hatch", "Hatch a model with motifs walked by the surface turtle (the paper's procedure); write a PNG, "
                "optionally an SVG of the visible skeletons, and print the frame's hash.");
-  cmd->add_option("-m,--model", o->model, "builtin:NAME or FILE.fvol")->type_name("SPEC")->capture_default_str();
+  cmd->add_option("-m,--model", o->model, "builtin:NAME, FILE.fvol, or a point file (.off .obj .xyz .pwn .ply: built once, then cached)")->type_name("SPEC")->capture_default_str();
   cmd->add_option("--motif", o->motif, "meander, dragon, hilbert, gosper, sierpinski, koch, or a motif file")
       ->type_name("NAME|FILE")->capture_default_str();
   cmd->add_option("--order", o->order, "L-system order (a motif without rules repeats this many times)")
       ->check(CLI::Range(0, LSystem::max_order))->capture_default_str();
   cmd->add_option("--count", o->count, "Motifs to paint")->check(CLI::Range(1, 1000000))->capture_default_str();
   cmd->add_option("--size", o->size, "Image size in pixels")->type_name("WxH")->capture_default_str();
-  cmd->add_option("--view", o->view, "Camera yaw and pitch in degrees")->type_name("YAW,PITCH")->capture_default_str();
+  cmd->add_option("--view", o->view, "Camera yaw and pitch in degrees (default: the model's own, 30,20 for the analytic objects, -60,10 for the head)")->type_name("YAW,PITCH");
   cmd->add_option("--motif-size", o->motif_size, "Motif extent as a fraction of the model's larger side")
       ->type_name("S")->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of the start points and the noise")->capture_default_str();

@@ -23,7 +23,7 @@ namespace {
 
 struct KioskOptions {
   std::string model = default_model_spec;
-  std::string view = format_view(default_view);
+  std::string view;  // empty: the model's preferred view
   std::string size;
   std::string windowed;
   std::string replay;
@@ -88,7 +88,8 @@ void run_kiosk(const KioskOptions& o) {
   std::optional<Size> size, window;
   if (!o.size.empty()) size = parse_size(o.size);
   if (!o.windowed.empty()) window = parse_size(o.windowed, "--windowed");
-  const ViewAngles view = parse_view(o.view);
+  std::optional<ViewAngles> asked_view;
+  if (!o.view.empty()) asked_view = parse_view(o.view);
   Model model = Model::load(o.model);
   std::optional<hal::Recording> recording;
   std::string pen_spec;
@@ -128,6 +129,7 @@ void run_kiosk(const KioskOptions& o) {
              std::clamp(display->output_height(), min_side, max_side)};
     if (int64_t(frame.width) * frame.height > max_pixels) frame = default_size;
   }
+  const ViewAngles view = asked_view ? *asked_view : model.preferred_view();
   Session session(std::move(model), frame, view);
   Canvas& canvas = session.canvas();
   if (!display->create_frame(frame.width, frame.height, error)) throw CommandError(error);
@@ -259,12 +261,11 @@ void add_kiosk_command(CLI::App& app) {
   auto options = std::make_shared<KioskOptions>();
   CLI::App* cmd = app.add_subcommand(
       "kiosk", "Run the installation: the object full screen, painted with the pen (or a recording).");
-  cmd->add_option("-m,--model", options->model, "builtin:seashell, builtin:sphere, builtin:torus, builtin:csg or FILE.fvol")
+  cmd->add_option("-m,--model", options->model, "builtin:head, builtin:seashell, builtin:sphere, builtin:torus, builtin:csg, FILE.fvol, or a point file (.off .obj .xyz .pwn .ply: built once, then cached)")
       ->type_name("SPEC")
       ->capture_default_str();
-  cmd->add_option("--view", options->view, "Camera yaw and pitch in degrees (decimals allowed)")
-      ->type_name("YAW,PITCH")
-      ->capture_default_str();
+  cmd->add_option("--view", options->view, "Camera yaw and pitch in degrees, decimals allowed (default: the model's own, 30,20 for the analytic objects, -60,10 for the head)")
+      ->type_name("YAW,PITCH");
   cmd->add_option("--size", options->size, "Canvas size (default: the screen's; headless: 1280x800)")->type_name("WxH");
   cmd->add_option("--windowed", options->windowed, "Open a window this size instead of full screen (Esc quits)")
       ->type_name("WxH");

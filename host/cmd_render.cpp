@@ -19,7 +19,7 @@ struct RenderOptions {
   std::string model;
   std::string replay;
   std::string size = format_size(default_size);
-  std::string view = format_view(default_view);
+  std::string view;  // empty: the model's preferred view
   std::string output;
   int threads = 0;
   bool stats = false;
@@ -30,11 +30,13 @@ void run_render(const RenderOptions& o) {
   std::string error;
   if (!check_output_path(o.output, error)) throw CommandError(error);
   const Size size = parse_size(o.size);
-  const ViewAngles view = parse_view(o.view);
+  std::optional<ViewAngles> asked_view;
+  if (!o.view.empty()) asked_view = parse_view(o.view);
   Model model = Model::load(o.model);
   std::unique_ptr<hal::PenSource> source;
   if (!o.replay.empty()) source = open_recording(o.replay, hal::ReplayPace::fast);
 
+  const ViewAngles view = asked_view ? *asked_view : model.preferred_view();
   Session session(std::move(model), size, view);
   const int64_t t0 = monotonic_us();
   const RenderStats render_stats = session.render_background(o.threads);
@@ -70,14 +72,13 @@ void add_render_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "render", "Render a model headless, replay a pen recording onto it as fast as possible, write a PNG and print "
                 "the frame's hash.");
-  cmd->add_option("-m,--model", options->model, "builtin:seashell, builtin:sphere, builtin:torus, builtin:csg or FILE.fvol")
+  cmd->add_option("-m,--model", options->model, "builtin:head, builtin:seashell, builtin:sphere, builtin:torus, builtin:csg, FILE.fvol, or a point file (.off .obj .xyz .pwn .ply: built once, then cached)")
       ->type_name("SPEC")
       ->required();
   cmd->add_option("--replay", options->replay, "Pen recording (.fpen) to draw onto the model")->type_name("FILE");
   cmd->add_option("--size", options->size, "Image size in pixels")->type_name("WxH")->capture_default_str();
-  cmd->add_option("--view", options->view, "Camera yaw and pitch in degrees (decimals allowed)")
-      ->type_name("YAW,PITCH")
-      ->capture_default_str();
+  cmd->add_option("--view", options->view, "Camera yaw and pitch in degrees, decimals allowed (default: the model's own, 30,20 for the analytic objects, -60,10 for the head)")
+      ->type_name("YAW,PITCH");
   cmd->add_option("-o,--output", options->output, "PNG file to write (replaced atomically)")->type_name("FILE")->required();
   cmd->add_option("--threads", options->threads, "Background threads; 0: one per core (the picture is the same)")
       ->type_name("N")

@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "calib/calib.hpp"
+#include "scan/scan.hpp"
 
 namespace furrow::host {
 
@@ -140,19 +141,58 @@ std::vector<uint8_t> read_file(const std::string& path, uint64_t max_bytes) {
   return data;
 }
 
+// Defined in the generated embedded_head.cpp.
+extern const unsigned char embedded_head_bytes[];
+extern const size_t embedded_head_size;
+
+namespace {
+constexpr std::string_view builtin_prefix = "builtin:";
+constexpr std::string_view head_name = "head";
+
+std::unique_ptr<VoxelGrid> build_points(const std::string& name, const std::vector<uint8_t>& bytes,
+                                        scan::PointFormat format) {
+  auto grid = std::make_unique<VoxelGrid>();
+  std::string error;
+  if (!scan::load_or_build_cached(name, bytes, format, scan::BuildOptions{}, *grid, error)) throw CommandError(error);
+  return grid;
+}
+}  // namespace
+
+std::vector<std::string> Model::builtin_names() {
+  std::vector<std::string> names;
+  for (const char* const* n = builtin_model_names(); n && *n; ++n) names.emplace_back(*n);
+  if (embedded_head_size > 0) names.emplace_back(head_name);
+  return names;
+}
+
 Model Model::load(const std::string& spec) {
   Model m;
   m.spec_ = spec;
-  static constexpr std::string_view prefix = "builtin:";
   if (spec.empty()) throw CommandError("--model: empty model spec");
-  if (spec.compare(0, prefix.size(), prefix) == 0) {
-    const std::string name = spec.substr(prefix.size());
+  if (spec.compare(0, builtin_prefix.size(), builtin_prefix) == 0) {
+    const std::string name = spec.substr(builtin_prefix.size());
+    if (name == head_name && embedded_head_size > 0) {
+      m.grid_ = build_points(spec, std::vector<uint8_t>(embedded_head_bytes, embedded_head_bytes + embedded_head_size),
+                             scan::PointFormat::off);
+      m.field_ = m.grid_.get();
+      m.view_ = head_view;
+      return m;
+    }
     m.field_ = name.empty() ? nullptr : builtin_model(name.c_str());
     if (!m.field_) {
       std::string known;
-      for (const char* const* n = builtin_model_names(); n && *n; ++n) known += std::string(known.empty() ? "" : ", ") + *n;
+      for (const std::string& n : builtin_names()) known += (known.empty() ? "" : ", ") + n;
       throw CommandError(spec + ": unknown builtin model (known: " + known + ")");
     }
+    return m;
+  }
+  const scan::PointFormat points = scan::point_format_of(spec);
+  if (points != scan::PointFormat::unknown) {
+    std::vector<uint8_t> bytes;
+    std::string error;
+    if (!scan::read_file(spec, bytes, error)) throw CommandError(error);
+    m.grid_ = build_points(spec, bytes, points);
+    m.field_ = m.grid_.get();
     return m;
   }
   const std::vector<uint8_t> bytes = read_file(spec, fvol_header_size + fvol_max_samples * sizeof(int32_t));

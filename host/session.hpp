@@ -38,9 +38,12 @@ struct ViewAngles {
   friend bool operator==(const ViewAngles&, const ViewAngles&) = default;
 };
 
-inline constexpr const char* default_model_spec = "builtin:seashell";
+// The paper's head: the kiosk's default object.
+inline constexpr const char* default_model_spec = "builtin:head";
 inline constexpr Size default_size{1280, 800};
 inline constexpr ViewAngles default_view{fx::from_int(30), fx::from_int(20)};
+// The head faces a visitor from here (its scan looks along -x).
+inline constexpr ViewAngles head_view{fx::from_int(-60), fx::from_int(10)};
 
 inline constexpr int min_side = 16;
 inline constexpr int max_side = 8192;
@@ -59,16 +62,23 @@ std::string format_view(ViewAngles view);  // "30,20"
 // decimals. Returns false on anything else.
 bool parse_decimal(std::string_view text, fx& out);
 
-// What a model spec names: "builtin:NAME" or a .fvol file.
+// What a model spec names: "builtin:NAME" (the analytic objects of device/volume, and
+// builtin:head, the paper's scanned head compiled into the program), a .fvol file, or a point
+// file (.off .obj .xyz .pwn .ply), built into a volume once and then taken from the user's cache.
 class Model {
  public:
   static Model load(const std::string& spec);
+  // Names load() accepts after "builtin:".
+  static std::vector<std::string> builtin_names();
   const Field& field() const { return *field_; }
   const std::string& spec() const { return spec_; }
   bool is_builtin() const { return grid_ == nullptr; }
+  // The view that shows this object best (a face from the front), used when none is given.
+  ViewAngles preferred_view() const { return view_; }
 
  private:
   std::string spec_;
+  ViewAngles view_ = default_view;
   const Field* field_ = nullptr;
   std::unique_ptr<VoxelGrid> grid_;  // on the heap so field_ stays valid when a Model moves
 };

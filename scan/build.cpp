@@ -245,11 +245,6 @@ bool build_volume_from_file(const std::string& path, const BuildOptions& options
 
 bool load_or_build_cached(const std::string& path, const BuildOptions& options, VoxelGrid& out, std::string& error,
                           const Progress& progress) {
-  std::string problem;
-  if (!check_options(options, problem)) {
-    error = path + ": " + problem;
-    return false;
-  }
   const PointFormat format = point_format_of(path);
   if (format == PointFormat::unknown) {
     error = path + ": unknown extension (expected .off, .obj, .xyz, .pwn or .ply)";
@@ -257,6 +252,16 @@ bool load_or_build_cached(const std::string& path, const BuildOptions& options, 
   }
   std::vector<uint8_t> bytes;
   if (!read_file(path, bytes, error)) return false;
+  return load_or_build_cached(path, bytes, format, options, out, error, progress);
+}
+
+bool load_or_build_cached(const std::string& name, const std::vector<uint8_t>& bytes, PointFormat format,
+                          const BuildOptions& options, VoxelGrid& out, std::string& error, const Progress& progress) {
+  std::string problem;
+  if (!check_options(options, problem)) {
+    error = name + ": " + problem;
+    return false;
+  }
   const std::string cached = cache_path_for(bytes, options);
   if (!cached.empty()) {
     std::string ignored;
@@ -269,12 +274,12 @@ bool load_or_build_cached(const std::string& path, const BuildOptions& options, 
   }
   PointCloud cloud;
   if (!parse_points(bytes.data(), bytes.size(), format, cloud, problem)) {
-    error = path + ": " + problem;
+    error = name + ": " + problem;
     return false;
   }
   VoxelGrid grid;
   if (!build_volume(std::move(cloud), options, grid, nullptr, progress, problem)) {
-    error = path + ": " + problem;
+    error = name + ": " + problem;
     return false;
   }
   if (!cached.empty()) {

@@ -365,5 +365,8 @@ std::string cache_path_for(const std::vector<uint8_t>& file_bytes, const BuildOp
 // an error). `error` is one line naming the file.
 bool load_or_build_cached(const std::string& path, const BuildOptions& options, VoxelGrid& out, std::string& error,
                           const Progress& progress = {});
+// The same for a file image already in memory (`name` is what errors call it).
+bool load_or_build_cached(const std::string& name, const std::vector<uint8_t>& bytes, PointFormat format,
+                          const BuildOptions& options, VoxelGrid& out, std::string& error, const Progress& progress = {});
 
 }  // namespace furrow::scan

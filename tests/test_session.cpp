@@ -4,7 +4,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <filesystem>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -14,6 +17,7 @@
 
 #include "hal/replay/replay.hpp"
 #include "host/session.hpp"
+#include "scan/scan.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>
@@ -121,14 +125,98 @@ void builtin_models(void**) {
     assert_ptr_equal(&m.field(), builtin_model(*n));
   }
   assert_true(count >= 4);
-  const Model shell = Model::load(default_model_spec);
-  assert_ptr_equal(&shell.field(), builtin_model("seashell"));
+  assert_true(Model::load("builtin:seashell").preferred_view() == default_view);
 
   const std::string e = error_of([] { Model::load("builtin:nope"); });
   assert_true(starts_with(e, "builtin:nope: unknown builtin model"));
   assert_non_null(std::strstr(e.c_str(), "seashell"));
+  assert_non_null(std::strstr(e.c_str(), "head"));
   assert_true(starts_with(error_of([] { Model::load("builtin:"); }), "builtin:: "));
   error_of([] { Model::load(""); });
+}
+
+// Points on a sphere of radius 2 around (1, 2, 3), from a golden-angle spiral, as .xyz text.
+std::string sphere_points_xyz(int n, double shift = 0) {
+  std::string text;
+  const double golden = 2.399963229728653;
+  for (int i = 0; i < n; ++i) {
+    const double z = 1 - (2 * i + 1.0) / n, r = std::sqrt(1 - z * z), a = golden * i + shift;
+    char line[96];
+    std::snprintf(line, sizeof line, "%.6f %.6f %.6f\n", 1 + 2 * r * std::cos(a), 2 + 2 * r * std::sin(a), 3 + 2 * z);
+    text += line;
+  }
+  return text;
+}
+
+std::vector<uint8_t> bytes_of(const std::string& text) { return {text.begin(), text.end()}; }
+
+bool exists(const std::string& path) { return ::access(path.c_str(), F_OK) == 0; }
+
+// A point file given as a model is fitted into a volume once, then read back from
+// $XDG_CACHE_HOME/furrow, keyed by the file's content; a damaged cache entry is rebuilt.
+void point_file_models(void**) {
+  const std::string dir = temp_dir();
+  assert_int_equal(setenv("XDG_CACHE_HOME", (dir + "/cache").c_str(), 1), 0);
+  const std::string path = dir + "/ball.xyz";
+  const std::vector<uint8_t> bytes = bytes_of(sphere_points_xyz(500));
+  write_bytes(path, bytes);
+  const std::string cached = scan::cache_path_for(bytes, scan::BuildOptions{});
+  assert_true(starts_with(cached, dir + "/cache/furrow/"));
+  assert_false(exists(cached));
+
+  const Model built = Model::load(path);
+  assert_false(built.is_builtin());
+  assert_true(exists(cached));
+  // The points are scaled so the longest side of their box spans [-0.8, 0.8]: the sphere's
+  // radius becomes 0.8 and its centre the origin.
+  const Field& f = built.field();
+  assert_true(f.value(vec3{}) < fx{});
+  for (const vec3& on : {vec3{fx::ratio(8, 10), fx{}, fx{}}, vec3{fx{}, fx::ratio(-8, 10), fx{}},
+                         vec3{fx{}, fx{}, fx::ratio(8, 10)}}) {
+    assert_true(fabs(f.value(on)) < fx::ratio(1, 100));
+    assert_true(f.value(on * fx::ratio(11, 10)) > fx{});
+  }
+
+  // The second load takes the cache entry: replace it by another volume and that one comes back.
+  VoxelGrid other(5, 5, 5, vec3{fx::from_int(-4), fx::from_int(-4), fx::from_int(-4)}, fx::from_int(2), fx::from_int(1));
+  other.update_lipschitz();
+  std::vector<uint8_t> other_bytes;
+  other.serialize(other_bytes);
+  write_bytes(cached, other_bytes);
+  assert_true(Model::load(path).field().bounds().lo == other.bounds().lo);
+
+  // A damaged entry is not trusted: the volume is fitted again and the entry replaced.
+  write_bytes(cached, std::vector<uint8_t>(other_bytes.begin(), other_bytes.begin() + 40));
+  const Model rebuilt = Model::load(path);
+  assert_true(rebuilt.field().bounds().lo == built.field().bounds().lo);
+  assert_true(rebuilt.field().bounds().hi == built.field().bounds().hi);
+  VoxelGrid reread;
+  std::string error;
+  assert_true(scan::load_fvol(cached, reread, error));
+
+  // Other content, other entry.
+  const std::vector<uint8_t> turned = bytes_of(sphere_points_xyz(500, 0.3));
+  assert_true(scan::cache_path_for(turned, scan::BuildOptions{}) != cached);
+
+  // A point file that does not parse names itself and the line.
+  const std::string bad = dir + "/bad.xyz";
+  write_bytes(bad, bytes_of(sphere_points_xyz(20) + "1 2 nan\n"));
+  const std::string e = error_of([&] { Model::load(bad); });
+  assert_true(starts_with(e, bad + ": line 21"));
+  assert_true(starts_with(error_of([&] { Model::load(dir + "/missing.ply"); }), dir + "/missing.ply: "));
+
+  // The kiosk's default object: the paper's head, compiled in, facing the visitor.
+  const Model head = Model::load(default_model_spec);
+  assert_string_equal(default_model_spec, "builtin:head");
+  assert_false(head.is_builtin());
+  assert_true(head.preferred_view() == head_view);
+  const Box hb = head.field().bounds();
+  assert_true(head.field().value(hb.center()) < fx{});  // the inside of the skull
+  assert_true(head.field().value(hb.lo) > fx{});
+
+  unsetenv("XDG_CACHE_HOME");
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
 }
 
 void fvol_models(void**) {
@@ -344,6 +432,7 @@ int main() {
       cmocka_unit_test(views),
       cmocka_unit_test(builtin_models),
       cmocka_unit_test(fvol_models),
+      cmocka_unit_test(point_file_models),
       cmocka_unit_test(frame_hash_is_fnv1a_over_little_endian_pixels),
       cmocka_unit_test(background_independent_of_threads),
       cmocka_unit_test(background_job_reports_every_row_once),
