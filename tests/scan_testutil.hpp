@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "scan/scan.hpp"
+#include "test_files.hpp"
 
 namespace scan_test {
 
@@ -46,39 +47,11 @@ inline void fibonacci_sphere(size_t n, Point3 centre, double radius, std::vector
   }
 }
 
-inline std::string make_temp_dir(const char* tag) {
-  std::string pattern = std::string("/tmp/furrow-") + tag + "-XXXXXX";
-  const char* d = mkdtemp(pattern.data());
-  return d ? std::string(d) : std::string();
-}
-
-inline std::vector<std::string> dir_entries(const std::string& dir) {
-  std::vector<std::string> names;
-  if (DIR* d = opendir(dir.c_str())) {
-    while (dirent* e = readdir(d))
-      if (std::strcmp(e->d_name, ".") != 0 && std::strcmp(e->d_name, "..") != 0) names.push_back(e->d_name);
-    closedir(d);
-  }
-  return names;
-}
-
-inline void remove_tree(const std::string& dir) {
-  for (const std::string& n : dir_entries(dir)) {
-    const std::string p = dir + "/" + n;
-    struct stat st {};
-    if (lstat(p.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) remove_tree(p);
-    else unlink(p.c_str());
-  }
-  rmdir(dir.c_str());
-}
-
-inline void write_bytes(const std::string& path, const void* data, size_t size) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) return;
-  if (size) std::fwrite(data, 1, size, f);
-  std::fclose(f);
-}
-inline void write_text(const std::string& path, const std::string& text) { write_bytes(path, text.data(), text.size()); }
+using furrow_test::make_temp_dir;
+using furrow_test::dir_entries;
+using furrow_test::remove_tree;
+using furrow_test::write_bytes;
+using furrow_test::write_text;
 
 inline std::string xyz_text(const std::vector<Point3>& points, const std::vector<Point3>* normals = nullptr) {
   std::string s;

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "device/volume/volume.hpp"
+#include "test_files.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>
@@ -44,35 +45,17 @@ struct Result {
   std::string out, err;
 };
 
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using furrow_test::slurp;
+using furrow_test::dir_entries;
+using furrow_test::remove_tree;
 
 std::string temp_dir() {
-  char pattern[] = "/tmp/furrow-test-cli-XXXXXX";
-  const char* d = mkdtemp(pattern);
-  assert_non_null(d);
+  const std::string d = furrow_test::make_temp_dir("test-cli");
+  assert_false(d.empty());
   return d;
 }
-
-std::vector<std::string> entries(const std::string& dir) {
-  std::vector<std::string> names;
-  DIR* d = opendir(dir.c_str());
-  assert_non_null(d);
-  while (dirent* e = readdir(d)) {
-    if (std::strcmp(e->d_name, ".") != 0 && std::strcmp(e->d_name, "..") != 0) names.push_back(e->d_name);
-  }
-  closedir(d);
-  return names;
-}
-
-void remove_dir(const std::string& dir) {
-  for (const std::string& n : entries(dir)) unlink((dir + "/" + n).c_str());
-  rmdir(dir.c_str());
-}
+std::vector<std::string> entries(const std::string& dir) { return dir_entries(dir); }
+void remove_dir(const std::string& dir) { remove_tree(dir); }
 
 // Environment changes for the child: a value sets, nullopt removes.
 using EnvChanges = std::map<std::string, std::optional<std::string>>;

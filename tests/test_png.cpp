@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "host/png.hpp"
+#include "test_files.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>
@@ -27,27 +28,12 @@ using namespace furrow::host;
 namespace {
 
 std::string temp_dir() {
-  char pattern[] = "/tmp/furrow-test-png-XXXXXX";
-  const char* d = mkdtemp(pattern);
-  assert_non_null(d);
+  const std::string d = furrow_test::make_temp_dir("test-png");
+  assert_false(d.empty());
   return d;
 }
-
-std::vector<std::string> entries(const std::string& dir) {
-  std::vector<std::string> names;
-  DIR* d = opendir(dir.c_str());
-  assert_non_null(d);
-  while (dirent* e = readdir(d)) {
-    if (std::strcmp(e->d_name, ".") != 0 && std::strcmp(e->d_name, "..") != 0) names.push_back(e->d_name);
-  }
-  closedir(d);
-  return names;
-}
-
-void remove_dir(const std::string& dir) {
-  for (const std::string& n : entries(dir)) unlink((dir + "/" + n).c_str());
-  rmdir(dir.c_str());
-}
+std::vector<std::string> entries(const std::string& dir) { return furrow_test::dir_entries(dir); }
+void remove_dir(const std::string& dir) { furrow_test::remove_tree(dir); }
 
 struct Decoded {
   int width = 0, height = 0;

@@ -18,6 +18,7 @@
 #include "hal/replay/replay.hpp"
 #include "host/session.hpp"
 #include "scan/scan.hpp"
+#include "scan_testutil.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>
@@ -135,17 +136,16 @@ void builtin_models(void**) {
   error_of([] { Model::load(""); });
 }
 
-// Points on a sphere of radius 2 around (1, 2, 3), from a golden-angle spiral, as .xyz text.
-std::string sphere_points_xyz(int n, double shift = 0) {
-  std::string text;
-  const double golden = 2.399963229728653;
-  for (int i = 0; i < n; ++i) {
-    const double z = 1 - (2 * i + 1.0) / n, r = std::sqrt(1 - z * z), a = golden * i + shift;
-    char line[96];
-    std::snprintf(line, sizeof line, "%.6f %.6f %.6f\n", 1 + 2 * r * std::cos(a), 2 + 2 * r * std::sin(a), 3 + 2 * z);
-    text += line;
+// 500 points on a sphere of radius 2 around (1, 2, 3), as .xyz text; `turn` rotates them.
+std::string sphere_points_xyz(size_t n, double turn = 0) {
+  std::vector<scan::Point3> points;
+  scan_test::fibonacci_sphere(n, scan::Point3{1, 2, 3}, 2, points);
+  for (scan::Point3& p : points) {
+    const double x = p.x - 1, y = p.y - 2;
+    p.x = 1 + x * std::cos(turn) - y * std::sin(turn);
+    p.y = 2 + x * std::sin(turn) + y * std::cos(turn);
   }
-  return text;
+  return scan_test::xyz_text(points);
 }
 
 std::vector<uint8_t> bytes_of(const std::string& text) { return {text.begin(), text.end()}; }

@@ -1,0 +1,62 @@
+// Temporary folders and whole-file reads and writes for the tests. Plain functions with no
+// cmocka in them, so any test can include this before or after cmocka.
+#pragma once
+
+#include <dirent.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace furrow_test {
+
+// A new folder /tmp/furrow-TAG-XXXXXX, or "" if none could be made.
+inline std::string make_temp_dir(const char* tag) {
+  std::string pattern = std::string("/tmp/furrow-") + tag + "-XXXXXX";
+  const char* d = mkdtemp(pattern.data());
+  return d ? std::string(d) : std::string();
+}
+
+// The names in a folder, without "." and "..".
+inline std::vector<std::string> dir_entries(const std::string& dir) {
+  std::vector<std::string> names;
+  if (DIR* d = opendir(dir.c_str())) {
+    while (dirent* e = readdir(d))
+      if (std::strcmp(e->d_name, ".") != 0 && std::strcmp(e->d_name, "..") != 0) names.push_back(e->d_name);
+    closedir(d);
+  }
+  return names;
+}
+
+inline void remove_tree(const std::string& dir) {
+  for (const std::string& n : dir_entries(dir)) {
+    const std::string p = dir + "/" + n;
+    struct stat st {};
+    if (lstat(p.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) remove_tree(p);
+    else unlink(p.c_str());
+  }
+  rmdir(dir.c_str());
+}
+
+inline std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+inline void write_bytes(const std::string& path, const void* data, size_t size) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) return;
+  if (size) std::fwrite(data, 1, size, f);
+  std::fclose(f);
+}
+inline void write_text(const std::string& path, const std::string& text) { write_bytes(path, text.data(), text.size()); }
+
+}  // namespace furrow_test
