@@ -6,12 +6,14 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "hal/settings/settings.hpp"
 #include "host/commands.hpp"
 #include "host/display/display.hpp"
 #include "host/png.hpp"
@@ -28,6 +30,8 @@ struct KioskOptions {
   std::string windowed;
   std::string replay;
   std::string pen;
+  std::string config;
+  std::map<std::string, std::string> pen_settings;  // --pressure-curve and the rest, by key
   bool demo = false;
   bool exit_when_done = false;
   std::string snapshot;
@@ -85,6 +89,15 @@ void run_kiosk(const KioskOptions& o) {
   // Refuse bad input before anything opens on screen.
   std::string error;
   if (!o.snapshot.empty() && !check_output_path(o.snapshot, error)) throw CommandError(error);
+  // Pen settings: the configuration file, then the command line over it.
+  hal::settings::PenSettings pen_settings;
+  const std::string config = o.config.empty() ? hal::settings::default_config_file() : o.config;
+  {
+    if (!config.empty() && !hal::settings::load_file(config, pen_settings, error)) throw CommandError(error);
+    hal::settings::PenSettings given;
+    if (!hal::settings::from_options(o.pen_settings, given, error)) throw CommandError(error);
+    pen_settings.merge(given);
+  }
   std::optional<Size> size, window;
   if (!o.size.empty()) size = parse_size(o.size);
   if (!o.windowed.empty()) window = parse_size(o.windowed, "--windowed");
@@ -95,17 +108,18 @@ void run_kiosk(const KioskOptions& o) {
   std::string pen_spec;
   if (!o.replay.empty()) {
     recording = load_recording_file(o.replay);
-  } else if (o.demo || (o.pen.empty() && o.exit_when_done)) {
+  } else if (o.demo || (o.pen.empty() && !pen_settings.input && o.exit_when_done)) {
     recording = embedded_demo();
   } else {
-    pen_spec = o.pen.empty() ? "auto" : o.pen;
+    pen_spec = o.pen.empty() ? pen_settings.input.value_or("auto") : o.pen;
     const std::string kind = pen_spec.substr(0, pen_spec.find(':'));
     const bool device = kind == "auto" || kind == "evdev" || kind == "hidapi" || kind == "libusb";
     if (!device) {
       // A tablet may be plugged in later, but a bad recording or a misspelt spec stays bad:
       // refuse it now instead of retrying for ever.
       std::string pen_error;
-      if (!hal::open_pen_source(pen_spec, hal::SourceOptions{}, pen_error)) throw CommandError("--input: " + pen_error);
+      if (!hal::open_pen_source(pen_spec, hal::SourceOptions{}, pen_error))
+        throw CommandError((o.pen.empty() ? config + ": input: " : std::string("--input: ")) + pen_error);
     }
   }
 
@@ -178,7 +192,8 @@ void run_kiosk(const KioskOptions& o) {
     next_pen_attempt = now + 2000000;
     hal::SourceOptions source_options;
     std::string pen_error;
-    std::unique_ptr<hal::PenSource> source = hal::open_pen_source(pen_spec, source_options, pen_error);
+    std::unique_ptr<hal::PenSource> source =
+        hal::settings::open_source(pen_spec, pen_settings, hal::input::DeviceOptions{}, source_options, pen_error);
     if (!source) {
       if (pen_error != last_pen_error) std::fprintf(stderr, "furrow: pen: %s (retrying)\n", pen_error.c_str());
       last_pen_error = pen_error;
@@ -275,6 +290,20 @@ void add_kiosk_command(CLI::App& app) {
   auto* demo = cmd->add_flag("--demo", options->demo, "Draw the bundled demo recording");
   replay->excludes(pen)->excludes(demo);
   pen->excludes(demo);
+  cmd->add_option("--config", options->config,
+                  "Pen settings file (default: $XDG_CONFIG_HOME/furrow/furrow.conf, else /etc/furrow/furrow.conf; "
+                  "docs/INPUT.md)")
+      ->type_name("FILE");
+  for (const hal::settings::OptionText& t : hal::settings::options) {
+    std::string& value = options->pen_settings[std::string(t.key)];
+    if (t.key == "left-handed") {
+      auto* left = cmd->add_flag_callback("--left-handed", [&value] { value = "true"; }, std::string(t.help));
+      cmd->add_flag_callback("--right-handed", [&value] { value = "false"; }, "Not left-handed (over the settings file)")
+          ->excludes(left);
+    } else {
+      cmd->add_option("--" + std::string(t.key), value, std::string(t.help))->type_name(std::string(t.value_name));
+    }
+  }
   cmd->add_flag("--exit-when-done", options->exit_when_done,
                 "Quit when the recording has played (with no input given: plays the bundled demo)");
   cmd->add_option("--snapshot", options->snapshot,

@@ -8,6 +8,7 @@
 
 #include <csignal>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,6 +16,7 @@
 #include "hal/hal.hpp"
 #include "hal/input/input.hpp"
 #include "hal/replay/replay.hpp"
+#include "hal/settings/settings.hpp"
 #include "host/commands.hpp"
 #include "host/recording_files.hpp"
 
@@ -29,6 +31,7 @@ struct RecordOptions {
   double seconds = 0;
   bool grab = false;
   bool detach = false;
+  std::map<std::string, std::string> pen_settings;  // --pressure-curve and the rest, by key
 };
 
 volatile std::sig_atomic_t stop_requested = 0;
@@ -42,16 +45,13 @@ int64_t now_us() {
 
 void run_record(const RecordOptions& o) {
   std::string error;
-  std::unique_ptr<hal::PenSource> source;
-  if (hal::input::is_device_spec(o.input)) {
-    hal::input::DeviceOptions d;
-    d.grab = o.grab;
-    d.detach_kernel_driver = o.detach;
-    d.processing.tip_on = d.processing.tip_off = 0;  // record the tablet's own tip
-    source = hal::input::open_device(o.input, d, error);
-  } else {
-    source = hal::open_pen_source(o.input, hal::SourceOptions{}, error);
-  }
+  hal::settings::PenSettings pen_settings;
+  if (!hal::settings::from_options(o.pen_settings, pen_settings, error)) throw CommandError(error);
+  hal::input::DeviceOptions d;
+  d.grab = o.grab;
+  d.detach_kernel_driver = o.detach;
+  d.processing.tip_on = d.processing.tip_off = 0;  // record the tablet's own tip unless asked
+  std::unique_ptr<hal::PenSource> source = hal::settings::open_source(o.input, pen_settings, d, hal::SourceOptions{}, error);
   if (!source) throw CommandError(error);
 
   struct sigaction sa {};
@@ -120,6 +120,17 @@ void add_record_command(CLI::App& app) {
       ->check(CLI::Range(0.0, 1e7));
   cmd->add_flag("--grab", options->grab, "evdev: take the tablet exclusively while recording");
   cmd->add_flag("--detach", options->detach, "libusb: detach the tablet's kernel driver");
+  // The pen settings, applied to what is recorded (none by default: the tablet as it reports).
+  for (const hal::settings::OptionText& t : hal::settings::options) {
+    std::string& value = options->pen_settings[std::string(t.key)];
+    if (t.key == "left-handed") {
+      auto* left = cmd->add_flag_callback("--left-handed", [&value] { value = "true"; }, std::string(t.help));
+      cmd->add_flag_callback("--right-handed", [&value] { value = "false"; }, "Not left-handed (over the settings file)")
+          ->excludes(left);
+    } else {
+      cmd->add_option("--" + std::string(t.key), value, std::string(t.help))->type_name(std::string(t.value_name));
+    }
+  }
   cmd->callback([options] { run_record(*options); });
 }
 

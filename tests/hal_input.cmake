@@ -10,3 +10,12 @@ if(TARGET furrow)
   furrow_test(test_cli_input)
   add_dependencies(test_cli_input furrow)
 endif()
+# Pen settings: the configuration file (inih) and the command-line values, and their effect on
+# the real recordings through the replay path.
+furrow_test(test_pen_settings furrow_hal furrow_hal_settings furrow_calib furrow_gesture)
+if(TARGET furrow)
+  furrow_test(test_cli_input_settings)
+  add_dependencies(test_cli_input_settings furrow)
+endif()
+# The reconnect loop of the HID device backends, on a stand-in device with a real descriptor.
+furrow_test(test_hal_reconnect furrow_hal_hid)

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -185,6 +186,39 @@ class PenDecoder {
   std::vector<PenReportLayout> layouts_;
   PenDeviceInfo info_;
   PenSample last_;
+};
+
+// What the hidapi and libusb backends share: a pen source over a HID device that may be
+// unplugged. A read error ends the stroke in progress with the decoder's synthesized sample (tip
+// up, out of proximity), the source goes `disconnected` and the device is looked for once a
+// second. A backend only opens the device, hands over the reports it has, and closes it.
+class ReconnectingSource : public PenSource {
+ public:
+  static constexpr int64_t retry_us = 1000000;
+  const PenDeviceInfo& info() const override { return info_; }
+  const std::string& error() const override { return error_; }
+  SourceState read(std::vector<PenSample>& out, int64_t now_us) final;
+  // Looks for the device and opens it; false with `error` when none could be.
+  bool connect(std::string& error);
+
+ protected:
+  using ReportSink = std::function<void(std::span<const uint8_t> report, int64_t t_us)>;
+  // Finds and opens the device, its report descriptor loaded into `decoder`.
+  virtual bool open_device(PenDecoder& decoder, std::string& error) = 0;
+  // Gives `sink` the reports the device has now (a bounded number); false once the device is gone.
+  virtual bool read_reports(const ReportSink& sink) = 0;
+  virtual void close_device() = 0;
+  // The device in messages: "/dev/hidraw3", "libusb 256c:006d".
+  virtual std::string device_name() const = 0;
+  // CLOCK_MONOTONIC in µs, the clock reports are stamped with.
+  static int64_t monotonic_us();
+
+ private:
+  PenDecoder decoder_;
+  PenDeviceInfo info_;
+  SourceState state_ = SourceState::failed;
+  std::string error_;
+  int64_t next_retry_us_ = 0;
 };
 
 }  // namespace furrow::hal::hid

@@ -1,9 +1,12 @@
-// Thin: enumeration, opening, non-blocking reads, reconnection. Decoding is hal/hid's.
+// Thin: enumeration, opening, non-blocking reads. Decoding and the reconnect loop are hal/hid's.
 #include "hal/hidapi/hidapi.hpp"
 
-#include <time.h>
+#include <fcntl.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <cwchar>
 #include <fstream>
 #include <iterator>
@@ -14,12 +17,6 @@
 
 namespace furrow::hal::hidapi {
 namespace {
-
-int64_t monotonic_us() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
-}
 
 std::string narrow(const wchar_t* w) {
   std::string s;
@@ -69,74 +66,59 @@ std::vector<Found> scan(uint16_t vendor, uint16_t product, std::string& error) {
   return out;
 }
 
-class HidapiSource final : public PenSource {
+// hidapi finds the interface; the reports are read from the hidraw node itself (one report per
+// read(), as hidapi's own hidraw backend reads them), because hidapi 0.13 gives no descriptor to
+// poll() and the display loop should sleep until the pen has something.
+class HidapiSource final : public hid::ReconnectingSource {
  public:
   HidapiSource(uint16_t vendor, uint16_t product) : vendor_(vendor), product_(product) {}
-  ~HidapiSource() override {
-    if (dev_) hid_close(dev_);
-  }
-  bool connect(std::string& error) {
+  ~HidapiSource() override { close_device(); }
+  int poll_fd() const override { return fd_; }
+
+ protected:
+  bool open_device(hid::PenDecoder& decoder, std::string& error) override {
     for (Found& f : scan(vendor_, product_, error)) {
-      hid_device* d = hid_open_path(f.c.path.c_str());
-      if (!d) {
-        error = f.c.path + ": cannot open (permissions? a udev rule for the tablet gives the kiosk user access)";
+      const int fd = ::open(f.c.path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+      if (fd < 0) {
+        error = f.c.path + ": cannot open (" + std::strerror(errno) +
+                "; a udev rule for the tablet gives the kiosk user access)";
         continue;
       }
-      hid::PenDecoder dec;
-      if (!dec.init(f.descriptor, f.c.name, error)) {
-        hid_close(d);
+      if (!decoder.init(f.descriptor, f.c.name, error)) {
+        ::close(fd);
         continue;
       }
-      hid_set_nonblocking(d, 1);
-      dev_ = d;
-      decoder_ = dec;
+      fd_ = fd;
       path_ = f.c.path;
-      info_ = decoder_.info();
-      state_ = SourceState::active;
-      error_.clear();
       return true;
     }
     if (error.empty()) error = vendor_ || product_ ? "hidapi: no pen interface on the tablet asked for" : "hidapi: no HID digitizer with a pen found";
     return false;
   }
-  const PenDeviceInfo& info() const override { return info_; }
-  const std::string& error() const override { return error_; }
-  SourceState read(std::vector<PenSample>& out, int64_t now_us) override {
-    if (state_ == SourceState::disconnected) {
-      if (now_us < next_retry_us_) return state_;
-      next_retry_us_ = now_us + 1000000;
-      std::string e;
-      if (!connect(e)) return state_;
-    }
+
+  bool read_reports(const ReportSink& sink) override {
     unsigned char buf[hid::max_report_bytes > 4096 ? 4096 : hid::max_report_bytes];
     for (int n = 0; n < 1024; ++n) {  // bounded: the display loop must get its turn
-      const int got = hid_read(dev_, buf, sizeof buf);
-      if (got == 0) break;
-      if (got < 0) {
-        PenSample s;
-        if (decoder_.lost(monotonic_us(), s)) out.push_back(s);
-        hid_close(dev_);
-        dev_ = nullptr;
-        state_ = SourceState::disconnected;
-        error_ = path_ + ": tablet unplugged; waiting for it to come back";
-        next_retry_us_ = now_us + 1000000;
-        break;
-      }
-      PenSample s;
-      if (decoder_.decode(std::span<const uint8_t>(buf, size_t(got)), monotonic_us(), s)) out.push_back(s);
+      const ssize_t got = ::read(fd_, buf, sizeof buf);
+      if (got < 0 && errno == EINTR) continue;
+      if (got < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return true;
+      if (got <= 0) return false;  // ENODEV once unplugged
+      sink(std::span<const uint8_t>(buf, size_t(got)), monotonic_us());
     }
-    return state_;
+    return true;
   }
+
+  void close_device() override {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+
+  std::string device_name() const override { return path_; }
 
  private:
   uint16_t vendor_, product_;
-  hid_device* dev_ = nullptr;
-  hid::PenDecoder decoder_;
+  int fd_ = -1;
   std::string path_;
-  PenDeviceInfo info_;
-  SourceState state_ = SourceState::failed;
-  std::string error_;
-  int64_t next_retry_us_ = 0;
 };
 
 }  // namespace

@@ -1,8 +1,9 @@
 // The hidapi backend (hidapi-hidraw): pen tablets through /dev/hidraw*, found by USB VID:PID or
 // by the Digitizer usage page. hidapi 0.13 has no call for the report descriptor, so it is read
 // from sysfs (/sys/class/hidraw/hidrawN/device/report_descriptor) and decoded by hal/hid.
-// Reads never block; an unplugged tablet ends the stroke with a pen-up and is looked for again
-// once a second.
+// Reports are read from the hidraw node without blocking, and poll_fd() is that node; an unplugged
+// tablet ends the stroke with a pen-up and is looked for again once a second
+// (hid::ReconnectingSource).
 #pragma once
 
 #include <cstdint>

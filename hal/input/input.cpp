@@ -36,13 +36,16 @@ std::string usb_id(uint16_t v, uint16_t p) {
   return b;
 }
 
-process::ProcessOptions with_quirks(process::ProcessOptions o, uint16_t vendor, uint16_t product, bool reports_proximity) {
+process::ProcessOptions with_quirks(const DeviceOptions& d, uint16_t vendor, uint16_t product, bool reports_proximity) {
+  process::ProcessOptions o = d.processing;
   if (const tablets::Tablet* t = known_tablets().find(vendor, product)) {
     if (t->quirks.stuck_tip_timeout_us) o.stuck_tip_timeout_us = t->quirks.stuck_tip_timeout_us;
     if (t->quirks.proximity_timeout_us) o.proximity_timeout_us = t->quirks.proximity_timeout_us;
   }
   // A tablet that never says the pen left: end proximity on silence.
   if (!reports_proximity && o.proximity_timeout_us == 0) o.proximity_timeout_us = 500000;
+  if (d.stuck_tip_timeout_us) o.stuck_tip_timeout_us = *d.stuck_tip_timeout_us;
+  if (d.proximity_timeout_us) o.proximity_timeout_us = *d.proximity_timeout_us;
   return o;
 }
 
@@ -67,13 +70,13 @@ std::unique_ptr<PenSource> open_evdev(const std::string& path, const DeviceOptio
     prox = evdev::TabletState(c.description).reports_proximity();
     break;
   }
-  return process::make_processed_source(std::move(s), with_quirks(o.processing, vendor, product, prox));
+  return process::make_processed_source(std::move(s), with_quirks(o, vendor, product, prox));
 }
 
 std::unique_ptr<PenSource> open_hidapi(uint16_t v, uint16_t p, const DeviceOptions& o, std::string& error) {
   auto s = hidapi::open_source(v, p, error);
   if (!s) return nullptr;
-  return process::make_processed_source(std::move(s), with_quirks(o.processing, v, p, true));
+  return process::make_processed_source(std::move(s), with_quirks(o, v, p, true));
 }
 
 std::unique_ptr<PenSource> open_libusb(uint16_t v, uint16_t p, const DeviceOptions& o, std::string& error) {
@@ -82,7 +85,7 @@ std::unique_ptr<PenSource> open_libusb(uint16_t v, uint16_t p, const DeviceOptio
   lo.tablets = &known_tablets();
   auto s = libusb::open_source(v, p, lo, error);
   if (!s) return nullptr;
-  return process::make_processed_source(std::move(s), with_quirks(o.processing, v, p, true));
+  return process::make_processed_source(std::move(s), with_quirks(o, v, p, true));
 }
 
 // Tries evdev, then hidapi, then libusb (known tablets only).

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,8 @@ struct DeviceOptions {
   bool grab = false;                  // evdev: EVIOCGRAB, the kiosk alone gets the pen
   bool detach_kernel_driver = false;  // libusb: take the tablet from its kernel driver
   process::ProcessOptions processing; // quirks from the tablets files are added to these
+  // Timeouts the user chose (configuration, command line): these beat the tablets files.
+  std::optional<int64_t> stuck_tip_timeout_us, proximity_timeout_us;
 };
 
 // Known tablets from tablets::default_directory(), read once. A broken file is reported once

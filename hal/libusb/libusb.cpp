@@ -1,9 +1,11 @@
 // Thin: device lookup, interface claim, descriptor fetch, mode switch, async interrupt reads.
 #include "hal/libusb/libusb.hpp"
 
+#include <poll.h>
+#include <sys/epoll.h>
 #include <sys/time.h>
-#include <time.h>
 
+#include <cerrno>
 #include <deque>
 #include <map>
 
@@ -14,20 +16,39 @@
 namespace furrow::hal::libusb {
 namespace {
 
-int64_t monotonic_us() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
-}
-
 // Control transfers go to a device that is there; they finish in milliseconds, and this bounds
 // the rare slow one (they run only while connecting).
 constexpr unsigned control_timeout_ms = 250;
 
+// libusb may watch several descriptors (device nodes, an event fd, a timer fd) and add or drop
+// them as devices open and close; one epoll set follows them, so the display loop can poll() a
+// single descriptor for the pen.
+int& poll_set() {
+  static int fd = epoll_create1(EPOLL_CLOEXEC);
+  return fd;
+}
+
+void watch(int fd, short events, void*) {
+  epoll_event ev{};
+  ev.events = ((events & POLLIN) ? uint32_t(EPOLLIN) : 0u) | ((events & POLLOUT) ? uint32_t(EPOLLOUT) : 0u);
+  ev.data.fd = fd;
+  if (epoll_ctl(poll_set(), EPOLL_CTL_ADD, fd, &ev) != 0 && errno == EEXIST) epoll_ctl(poll_set(), EPOLL_CTL_MOD, fd, &ev);
+}
+
+void unwatch(int fd, void*) { epoll_ctl(poll_set(), EPOLL_CTL_DEL, fd, nullptr); }
+
 libusb_context* context(std::string& error) {
   static libusb_context* ctx = [] {
     libusb_context* c = nullptr;
-    return libusb_init(&c) == 0 ? c : nullptr;
+    if (libusb_init(&c) != 0) return static_cast<libusb_context*>(nullptr);
+    if (poll_set() >= 0) {
+      if (const libusb_pollfd** fds = libusb_get_pollfds(c)) {
+        for (const libusb_pollfd** p = fds; *p; ++p) watch((*p)->fd, (*p)->events, nullptr);
+        libusb_free_pollfds(fds);
+      }
+      libusb_set_pollfd_notifiers(c, watch, unwatch, nullptr);
+    }
+    return c;
   }();
   if (!ctx) error = "libusb: libusb_init failed";
   return ctx;
@@ -39,12 +60,14 @@ std::string usb_id(uint16_t v, uint16_t p) {
   return b;
 }
 
-class LibusbSource final : public PenSource {
+class LibusbSource final : public hid::ReconnectingSource {
  public:
   LibusbSource(uint16_t vendor, uint16_t product, const Options& o) : vendor_(vendor), product_(product), options_(o) {}
-  ~LibusbSource() override { disconnect(); }
+  ~LibusbSource() override { close_device(); }
+  int poll_fd() const override { return handle_ ? poll_set() : -1; }
 
-  bool connect(std::string& error) {
+ protected:
+  bool open_device(hid::PenDecoder& decoder, std::string& error) override {
     libusb_context* ctx = context(error);
     if (!ctx) return false;
     libusb_device** list = nullptr;
@@ -56,7 +79,7 @@ class LibusbSource final : public PenSource {
       if (libusb_get_device_descriptor(list[i], &dd) != 0) continue;
       const bool wanted = (vendor_ || product_) ? (dd.idVendor == vendor_ && dd.idProduct == product_)
                                                 : (options_.tablets && options_.tablets->find(dd.idVendor, dd.idProduct));
-      if (wanted) ok = try_device(list[i], dd, error);
+      if (wanted) ok = try_device(list[i], dd, decoder, error);
     }
     libusb_free_device_list(list, 1);
     if (!ok && error.empty())
@@ -65,39 +88,23 @@ class LibusbSource final : public PenSource {
     return ok;
   }
 
-  const PenDeviceInfo& info() const override { return info_; }
-  const std::string& error() const override { return error_; }
-
-  SourceState read(std::vector<PenSample>& out, int64_t now_us) override {
-    if (state_ == SourceState::disconnected) {
-      if (now_us < next_retry_us_) return state_;
-      next_retry_us_ = now_us + 1000000;
-      std::string e;
-      if (!connect(e)) return state_;
-    }
+  bool read_reports(const ReportSink& sink) override {
     std::string e;
     if (libusb_context* ctx = context(e)) {
       timeval zero{0, 0};
       libusb_handle_events_timeout_completed(ctx, &zero, nullptr);
     }
     while (!reports_.empty()) {
-      PenSample s;
-      if (decoder_.decode(reports_.front().second, reports_.front().first, s)) out.push_back(s);
+      sink(reports_.front().second, reports_.front().first);
       reports_.pop_front();
     }
-    if (gone_) {
-      PenSample s;
-      if (decoder_.lost(monotonic_us(), s)) out.push_back(s);
-      disconnect();
-      state_ = SourceState::disconnected;
-      error_ = "libusb " + usb_id(vendor_, product_) + ": tablet unplugged; waiting for it to come back";
-      next_retry_us_ = now_us + 1000000;
-    }
-    return state_;
+    return !gone_;
   }
 
+  std::string device_name() const override { return "libusb " + usb_id(vendor_, product_); }
+
  private:
-  bool try_device(libusb_device* dev, const libusb_device_descriptor& dd, std::string& error) {
+  bool try_device(libusb_device* dev, const libusb_device_descriptor& dd, hid::PenDecoder& decoder, std::string& error) {
     libusb_config_descriptor* cfg = nullptr;
     if (libusb_get_active_config_descriptor(dev, &cfg) != 0) return error = "libusb: no active configuration", false;
     libusb_device_handle* h = nullptr;
@@ -117,7 +124,7 @@ class LibusbSource final : public PenSource {
         if ((ep.bEndpointAddress & LIBUSB_ENDPOINT_IN) && (ep.bmAttributes & 3) == LIBUSB_TRANSFER_TYPE_INTERRUPT) in = &ep;
       }
       if (!in) continue;
-      ok = try_interface(h, dd, alt, *in, known, error);
+      ok = try_interface(h, dd, alt, *in, known, decoder, error);
     }
     libusb_free_config_descriptor(cfg);
     if (!ok) libusb_close(h);
@@ -125,7 +132,8 @@ class LibusbSource final : public PenSource {
   }
 
   bool try_interface(libusb_device_handle* h, const libusb_device_descriptor& dd, const libusb_interface_descriptor& alt,
-                     const libusb_endpoint_descriptor& in, const tablets::Tablet* known, std::string& error) {
+                     const libusb_endpoint_descriptor& in, const tablets::Tablet* known, hid::PenDecoder& dec,
+                     std::string& error) {
     const int iface = alt.bInterfaceNumber;
     bool detached = false;
     if (libusb_kernel_driver_active(h, iface) == 1) {
@@ -168,7 +176,6 @@ class LibusbSource final : public PenSource {
           tablets::fill_report_descriptor(known->mode_switch.report_descriptor_template, params, switched, error))
         rdesc = switched;
     }
-    hid::PenDecoder dec;
     if (!dec.init(rdesc, name, error)) {
       libusb_release_interface(h, iface);
       undo();
@@ -177,8 +184,6 @@ class LibusbSource final : public PenSource {
     handle_ = h;
     iface_ = iface;
     detached_ = detached;
-    decoder_ = dec;
-    info_ = dec.info();
     vendor_ = dd.idVendor;
     product_ = dd.idProduct;
     buffer_.assign(std::max<size_t>(in.wMaxPacketSize, 64), 0);
@@ -195,8 +200,6 @@ class LibusbSource final : public PenSource {
       return error = "libusb: cannot start reading the interrupt endpoint", false;
     }
     in_flight_ = true;
-    state_ = SourceState::active;
-    error_.clear();
     return true;
   }
 
@@ -220,7 +223,7 @@ class LibusbSource final : public PenSource {
     else self->gone_ = true;
   }
 
-  void disconnect() {
+  void close_device() override {
     if (transfer_) {
       if (in_flight_ && libusb_cancel_transfer(transfer_) == 0) {
         std::string e;
@@ -253,11 +256,6 @@ class LibusbSource final : public PenSource {
   bool gone_ = false;
   std::vector<uint8_t> buffer_;
   std::deque<std::pair<int64_t, std::vector<uint8_t>>> reports_;
-  hid::PenDecoder decoder_;
-  PenDeviceInfo info_;
-  SourceState state_ = SourceState::failed;
-  std::string error_;
-  int64_t next_retry_us_ = 0;
 };
 
 }  // namespace

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <charconv>
+#include <climits>
 #include <cmath>
 #include <string>
+#include <vector>
 
 namespace furrow::hal::process {
 namespace {
@@ -44,8 +46,8 @@ calib::Rotation turn_half(calib::Rotation r) {
 class ProcessedSource final : public PenSource {
  public:
   ProcessedSource(std::unique_ptr<PenSource> inner, const ProcessOptions& o)
-      : inner_(std::move(inner)), options_(o), processor_(inner_->info(), o) {}
-  const PenDeviceInfo& info() const override { return inner_->info(); }
+      : inner_(std::move(inner)), options_(o), processor_(inner_->info(), o), area_(inner_->info(), o.area) {}
+  const PenDeviceInfo& info() const override { return area_.info(); }
   const std::string& error() const override { return inner_->error(); }
   int poll_fd() const override { return inner_->poll_fd(); }
   SourceState read(std::vector<PenSample>& out, int64_t now_us) override {
@@ -55,9 +57,12 @@ class ProcessedSource final : public PenSource {
     if (!(inner_->info() == info_)) {
       info_ = inner_->info();
       processor_ = PenProcessor(info_, options_);
+      area_ = AreaMap(info_, options_.area);
     }
+    const size_t first = out.size();
     for (const PenSample& s : raw_) processor_.feed(s, now_us, out);
     if (raw_.empty()) processor_.tick(now_us, out);
+    for (size_t i = first; i < out.size(); ++i) out[i] = area_.apply(out[i]);
     return st;
   }
 
@@ -66,6 +71,7 @@ class ProcessedSource final : public PenSource {
   ProcessOptions options_;
   PenDeviceInfo info_ = inner_->info();
   PenProcessor processor_;
+  AreaMap area_;
   std::vector<PenSample> raw_;
 };
 
@@ -111,7 +117,24 @@ bool PressureCurve::parse(std::string_view text, PressureCurve& out, std::string
     out.y2 = v[3] / 100;
     return true;
   }
-  return error = "pressure curve '" + std::string(text) + "': expected linear, gamma:G or bezier:X1,Y1,X2,Y2", false;
+  // xf86-input-wacom's own spelling: four numbers separated by blanks.
+  std::vector<std::string_view> words;
+  for (size_t i = 0; i < text.size();) {
+    const size_t start = text.find_first_not_of(" \t", i);
+    if (start == std::string_view::npos) break;
+    const size_t end = std::min(text.find_first_of(" \t", start), text.size());
+    words.push_back(text.substr(start, end - start));
+    i = end;
+  }
+  if (words.size() == 4 && text.find(':') == std::string_view::npos) {
+    const std::string joined = "bezier:" + std::string(words[0]) + "," + std::string(words[1]) + "," +
+                               std::string(words[2]) + "," + std::string(words[3]);
+    std::string e;
+    if (parse(joined, out, e)) return true;
+    return error = "pressure curve '" + std::string(text) + "': expected four numbers X1 Y1 X2 Y2 in 0..100", false;
+  }
+  return error = "pressure curve '" + std::string(text) + "': expected linear, gamma:G, bezier:X1,Y1,X2,Y2 or X1 Y1 X2 Y2",
+         false;
 }
 
 PenProcessor::PenProcessor(const PenDeviceInfo& info, const ProcessOptions& options) : info_(info), options_(options) {
@@ -193,6 +216,73 @@ bool ActiveArea::parse(std::string_view text, ActiveArea& out, std::string& erro
   out.right = v[2];
   out.bottom = v[3];
   return true;
+}
+
+bool ActiveArea::parse_rotation(std::string_view text, calib::Rotation& out, std::string& error) {
+  if (text == "0") out = calib::Rotation::none;
+  else if (text == "90") out = calib::Rotation::cw90;
+  else if (text == "180") out = calib::Rotation::half;
+  else if (text == "270") out = calib::Rotation::ccw90;
+  else return error = "rotation '" + std::string(text) + "': expected 0, 90, 180 or 270 (degrees clockwise)", false;
+  return true;
+}
+
+AreaMap::AreaMap(const PenDeviceInfo& device, const ActiveArea& area)
+    : area_(tablet_area(device, area)),
+      rotation_(effective_rotation(area)),
+      identity_(area.whole_tablet_unturned()),
+      pressure_min_(device.pressure.min),
+      info_(device) {
+  if (identity_) return;
+  const AxisRange x{area_.x_min, area_.x_max, device.x.resolution};
+  const AxisRange y{area_.y_min, area_.y_max, device.y.resolution};
+  const auto neg = [](int32_t v) { return v == INT32_MIN ? INT32_MAX : -v; };
+  const auto negated = [&](const AxisRange& r) { return AxisRange{neg(r.max), neg(r.min), r.resolution}; };
+  switch (rotation_) {
+    case calib::Rotation::none: info_.x = x; info_.y = y; break;
+    case calib::Rotation::cw90:
+      info_.x = y; info_.y = x;
+      info_.tilt_x = negated(device.tilt_y); info_.tilt_y = device.tilt_x;
+      break;
+    case calib::Rotation::half:
+      info_.x = x; info_.y = y;
+      info_.tilt_x = negated(device.tilt_x); info_.tilt_y = negated(device.tilt_y);
+      break;
+    case calib::Rotation::ccw90:
+      info_.x = y; info_.y = x;
+      info_.tilt_x = device.tilt_y; info_.tilt_y = negated(device.tilt_x);
+      break;
+  }
+}
+
+PenSample AreaMap::apply(const PenSample& in) const {
+  if (identity_) return in;
+  PenSample s = in;
+  const int32_t x = std::clamp(in.x, area_.x_min, area_.x_max);
+  const int32_t y = std::clamp(in.y, area_.y_min, area_.y_max);
+  if (x != in.x || y != in.y) {
+    s.tip_down = false;
+    s.pressure = pressure_min_;
+  }
+  // Mirroring about the area's centre: min + max - v stays inside the area, in int64 on the way.
+  const auto mirror = [](int32_t v, int32_t lo, int32_t hi) { return int32_t(int64_t(lo) + hi - v); };
+  const auto neg = [](int32_t v) { return v == INT32_MIN ? INT32_MAX : -v; };
+  switch (rotation_) {
+    case calib::Rotation::none: s.x = x; s.y = y; break;
+    case calib::Rotation::cw90:
+      s.x = mirror(y, area_.y_min, area_.y_max); s.y = x;
+      s.tilt_x = neg(in.tilt_y); s.tilt_y = in.tilt_x;
+      break;
+    case calib::Rotation::half:
+      s.x = mirror(x, area_.x_min, area_.x_max); s.y = mirror(y, area_.y_min, area_.y_max);
+      s.tilt_x = neg(in.tilt_x); s.tilt_y = neg(in.tilt_y);
+      break;
+    case calib::Rotation::ccw90:
+      s.x = y; s.y = mirror(x, area_.x_min, area_.x_max);
+      s.tilt_x = in.tilt_y; s.tilt_y = neg(in.tilt_x);
+      break;
+  }
+  return s;
 }
 
 calib::Area tablet_area(const PenDeviceInfo& info, const ActiveArea& a) {

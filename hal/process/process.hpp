@@ -25,8 +25,24 @@ struct PressureCurve {
   double x1 = 0, y1 = 0, x2 = 1, y2 = 1;  // control points, 0..1
   // Normalised pressure in, normalised pressure out (both 0..1).
   double apply(double p) const;
-  // "linear", "gamma:G" (0.1..10), or "bezier:X1,Y1,X2,Y2" (0..100 each, as the wacom driver).
+  // "linear", "gamma:G" (0.1..10), "bezier:X1,Y1,X2,Y2", or the wacom driver's own
+  // "X1 Y1 X2 Y2" (0..100 each).
   static bool parse(std::string_view text, PressureCurve& out, std::string& error);
+};
+
+// The part of the tablet the visitor draws on, as fractions of the full area (0..1), with the
+// screen rotation and the left-handed flip (a left-handed tablet is turned by 180 degrees).
+struct ActiveArea {
+  double left = 0, top = 0, right = 1, bottom = 1;
+  calib::Rotation rotation = calib::Rotation::none;
+  bool left_handed = false;
+  // "L,T,R,B" fractions; false with `error` when out of 0..1 or empty.
+  static bool parse(std::string_view text, ActiveArea& out, std::string& error);
+  // "0", "90", "180" or "270": degrees the tablet is turned clockwise (calib::Rotation).
+  static bool parse_rotation(std::string_view text, calib::Rotation& out, std::string& error);
+  bool whole_tablet_unturned() const {
+    return left == 0 && top == 0 && right == 1 && bottom == 1 && rotation == calib::Rotation::none && !left_handed;
+  }
 };
 
 struct ProcessOptions {
@@ -42,6 +58,8 @@ struct ProcessOptions {
   // The pen leaves proximity after this long without a sample: for tablets that do not report
   // proximity (no BTN_TOOL_* keys, no In Range bit). 0: off.
   int64_t proximity_timeout_us = 0;
+  // The part of the tablet used and how it lies; the whole tablet, unturned, changes nothing.
+  ActiveArea area;
 };
 
 class PenProcessor {
@@ -67,18 +85,29 @@ class PenProcessor {
   int64_t last_now_us_ = 0;
 };
 
-// Wraps a source: every sample goes through a PenProcessor, and reads without samples tick it.
-std::unique_ptr<PenSource> make_processed_source(std::unique_ptr<PenSource> inner, const ProcessOptions& options);
+// The active area as the device everything downstream sees: samples are re-expressed so that the
+// area, turned as it lies, is the whole x/y range (axes swapped on a quarter turn, tilts turned
+// with them). calib::PenToScreen over that whole range then maps a sample exactly as
+// PenToScreen(tablet_area(), effective_rotation()) maps the raw one, so recordings, gesture and
+// the canvas need not know about areas. A sample outside the area is held at its edge with the
+// tip up: a stroke that leaves the area ends there instead of smearing ink along the border.
+class AreaMap {
+ public:
+  AreaMap(const PenDeviceInfo& device, const ActiveArea& area);
+  const PenDeviceInfo& info() const { return info_; }
+  PenSample apply(const PenSample& s) const;
 
-// The part of the tablet the visitor draws on, as fractions of the full area (0..1), with the
-// screen rotation and the left-handed flip (a left-handed tablet is turned by 180 degrees).
-struct ActiveArea {
-  double left = 0, top = 0, right = 1, bottom = 1;
-  calib::Rotation rotation = calib::Rotation::none;
-  bool left_handed = false;
-  // "L,T,R,B" fractions; false with `error` when out of 0..1 or empty.
-  static bool parse(std::string_view text, ActiveArea& out, std::string& error);
+ private:
+  calib::Area area_;
+  calib::Rotation rotation_;
+  bool identity_;
+  int32_t pressure_min_;
+  PenDeviceInfo info_;
 };
+
+// Wraps a source: every sample goes through a PenProcessor (then the AreaMap), and reads without
+// samples tick it. info() is the AreaMap's.
+std::unique_ptr<PenSource> make_processed_source(std::unique_ptr<PenSource> inner, const ProcessOptions& options);
 
 // The calib::Area (device units) and rotation to build calib::PenToScreen from; PenToScreen
 // keeps the area's aspect ratio on screen.

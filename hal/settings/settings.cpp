@@ -1,0 +1,281 @@
+// Pen settings from the configuration file (inih) and the command line.
+#include "hal/settings/settings.hpp"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <set>
+
+#include <ini.h>
+
+namespace furrow::hal::settings {
+namespace {
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+// Shown in messages: printable, and cut short.
+std::string shown(std::string_view s) {
+  std::string out;
+  for (unsigned char c : s.substr(0, 80)) out += (c < 0x20 || c == 0x7f) ? '?' : char(c);
+  if (s.size() > 80) out += "...";
+  return out;
+}
+
+bool parse_number(std::string_view s, double& out) {
+  s = trim(s);
+  if (s.empty()) return false;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), out);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size() && std::isfinite(out);
+}
+
+bool parse_milliseconds(std::string_view s, int64_t& us, std::string& error) {
+  s = trim(s);
+  int64_t ms = -1;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), ms);
+  if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size() || ms < 0 || ms > 3600000)
+    return error = "expected whole milliseconds in 0..3600000 (0: off), not '" + shown(s) + "'", false;
+  us = ms * 1000;
+  return true;
+}
+
+bool parse_bool(std::string_view s, bool& out, std::string& error) {
+  std::string v(trim(s));
+  std::transform(v.begin(), v.end(), v.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  if (v == "true" || v == "yes" || v == "on" || v == "1") return out = true, true;
+  if (v == "false" || v == "no" || v == "off" || v == "0") return out = false, true;
+  return error = "expected true or false, not '" + shown(s) + "'", false;
+}
+
+// "ON[,OFF]" in percent of the pressure range; OFF defaults to half of ON.
+bool parse_tip_threshold(std::string_view s, double& on, double& off, std::string& error) {
+  const size_t comma = s.find(',');
+  double a = 0, b = 0;
+  const bool ok = parse_number(s.substr(0, comma), a) && (comma == std::string_view::npos || parse_number(s.substr(comma + 1), b));
+  if (comma == std::string_view::npos) b = a / 2;
+  if (!ok || a < 0 || a > 100 || b < 0 || b > a)
+    return error = "expected ON[,OFF] percent of the pressure range, 0 <= OFF <= ON <= 100, not '" + shown(s) + "'", false;
+  on = a / 100;
+  off = b / 100;
+  return true;
+}
+
+// The problem text from process:: parsers starts with their own label ("rotation '45': ...");
+// keep only the part after it, since the caller names the key.
+std::string after_label(const std::string& e) {
+  const size_t at = e.find("': ");
+  return at == std::string::npos ? e : e.substr(at + 3);
+}
+
+struct ParseState {
+  PenSettings settings;
+  int line = 0;  // the line the reader handed over last
+  int error_line = 0;
+  std::string error;
+  std::set<std::string> seen;
+  std::string_view rest;  // text not yet handed to inih
+};
+
+// inih reads lines through this, so the handler knows which line it is called for.
+char* next_line(char* buffer, int size, void* stream) {
+  auto* st = static_cast<ParseState*>(stream);
+  if (st->rest.empty()) return nullptr;
+  const size_t end = st->rest.find('\n');
+  const size_t take = std::min(end == std::string_view::npos ? st->rest.size() : end + 1, size_t(size - 1));
+  std::memcpy(buffer, st->rest.data(), take);
+  buffer[take] = '\0';
+  st->rest.remove_prefix(take);
+  ++st->line;
+  return buffer;
+}
+
+int on_key(void* user, const char* section, const char* name, const char* value) {
+  auto* st = static_cast<ParseState*>(user);
+  if (st->error_line) return 1;  // report the first problem only
+  const auto fail = [&](std::string e) {
+    st->error_line = st->line;
+    st->error = std::move(e);
+    return 0;
+  };
+  const std::string sec = section;
+  if (sec.empty()) return fail(std::string(name) + ": a key before any section (expected [pen] first)");
+  if (sec != "pen") return fail("unknown section [" + shown(sec) + "] (expected [pen])");
+  if (!st->seen.insert(name).second)
+    return fail(std::string(name) + ": given twice (an indented line continues the key above it)");
+  std::string e;
+  if (!set(st->settings, name, value, e)) return fail(shown(name) + ": " + e);
+  return 1;
+}
+
+}  // namespace
+
+void PenSettings::merge(const PenSettings& o) {
+  if (o.input) input = o.input;
+  if (o.pressure_curve) pressure_curve = o.pressure_curve;
+  if (o.tip_on) tip_on = o.tip_on;
+  if (o.tip_off) tip_off = o.tip_off;
+  if (o.area) area = o.area;
+  if (o.rotation) rotation = o.rotation;
+  if (o.left_handed) left_handed = o.left_handed;
+  if (o.stuck_tip_timeout_us) stuck_tip_timeout_us = o.stuck_tip_timeout_us;
+  if (o.proximity_timeout_us) proximity_timeout_us = o.proximity_timeout_us;
+}
+
+bool PenSettings::changes_processing() const {
+  return pressure_curve || tip_on || tip_off || area || rotation || left_handed || stuck_tip_timeout_us ||
+         proximity_timeout_us;
+}
+
+bool set(PenSettings& s, std::string_view key, std::string_view raw, std::string& error) {
+  const std::string_view value = trim(raw);
+  if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
+    error = "unknown key (expected one of";
+    for (std::string_view k : keys) {
+      error += ' ';
+      error += k;
+    }
+    error += ")";
+    return false;
+  }
+  if (value.empty()) return error = "no value", false;
+  std::string e;
+  if (key == "input") {
+    s.input = std::string(value);
+  } else if (key == "pressure-curve") {
+    process::PressureCurve c;
+    if (!process::PressureCurve::parse(value, c, e)) return error = after_label(e) + ", not '" + shown(value) + "'", false;
+    s.pressure_curve = c;
+  } else if (key == "tip-threshold") {
+    double on = 0, off = 0;
+    if (!parse_tip_threshold(value, on, off, error)) return false;
+    s.tip_on = on;
+    s.tip_off = off;
+  } else if (key == "area") {
+    process::ActiveArea a;
+    if (!process::ActiveArea::parse(value, a, e)) return error = after_label(e) + ", not '" + shown(value) + "'", false;
+    s.area = std::array<double, 4>{a.left, a.top, a.right, a.bottom};
+  } else if (key == "rotate") {
+    calib::Rotation r{};
+    if (!process::ActiveArea::parse_rotation(value, r, e)) return error = after_label(e) + ", not '" + shown(value) + "'", false;
+    s.rotation = r;
+  } else if (key == "left-handed") {
+    bool b = false;
+    if (!parse_bool(value, b, error)) return false;
+    s.left_handed = b;
+  } else {
+    int64_t us = 0;
+    if (!parse_milliseconds(value, us, error)) return false;
+    (key == "stuck-tip-timeout-ms" ? s.stuck_tip_timeout_us : s.proximity_timeout_us) = us;
+  }
+  return true;
+}
+
+bool from_options(const std::map<std::string, std::string>& values, PenSettings& out, std::string& error) {
+  for (const auto& [key, value] : values) {
+    if (value.empty()) continue;
+    std::string e;
+    if (!set(out, key, value, e)) return error = "--" + key + ": " + e, false;
+  }
+  return true;
+}
+
+bool parse_text(std::string_view text, const std::string& name, PenSettings& out, std::string& error) {
+  // inih reads at most INI_MAX_LINE - 1 characters a line and takes the rest as another line;
+  // a NUL would end the text early. Both are refused here with the right line number.
+  int line = 1;
+  size_t start = 0;
+  for (size_t i = 0; i <= text.size(); ++i) {
+    if (i < text.size() && text[i] == '\0')
+      return error = name + ":" + std::to_string(line) + ": a NUL byte (not a text file)", false;
+    if (i == text.size() || text[i] == '\n') {
+      if (i - start > size_t(INI_MAX_LINE - 2))
+        return error = name + ":" + std::to_string(line) + ": line longer than " + std::to_string(INI_MAX_LINE - 2) +
+                       " characters",
+               false;
+      ++line;
+      start = i + 1;
+    }
+  }
+  ParseState st;
+  st.rest = text;
+  const int bad = ini_parse_stream(next_line, &st, on_key, &st);
+  if (bad < 0) return error = name + ": cannot be read", false;
+  if (bad > 0 && (st.error_line == 0 || bad < st.error_line))
+    return error = name + ":" + std::to_string(bad) + ": expected [section], key = value or a comment", false;
+  if (st.error_line) return error = name + ":" + std::to_string(st.error_line) + ": " + st.error, false;
+  out = st.settings;
+  return true;
+}
+
+bool load_file(const std::string& path, PenSettings& out, std::string& error) {
+  struct stat sb{};
+  if (stat(path.c_str(), &sb) != 0) return error = path + ": " + std::strerror(errno), false;
+  if (!S_ISREG(sb.st_mode)) return error = path + ": not a regular file", false;
+  constexpr off_t max_bytes = 1 << 20;
+  if (sb.st_size > max_bytes) return error = path + ": larger than 1 MiB (not a configuration file)", false;
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return error = path + ": cannot be opened", false;
+  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  if (f.bad()) return error = path + ": read error", false;
+  return parse_text(text, path, out, error);
+}
+
+std::string default_config_file() {
+  struct stat sb{};
+  std::string base;
+  if (const char* x = std::getenv("XDG_CONFIG_HOME"); x && *x == '/') base = x;
+  else if (const char* h = std::getenv("HOME"); h && *h == '/') base = std::string(h) + "/.config";
+  if (!base.empty()) {
+    const std::string user = base + "/furrow/furrow.conf";
+    if (stat(user.c_str(), &sb) == 0) return user;
+  }
+  const std::string system = "/etc/furrow/furrow.conf";
+  return stat(system.c_str(), &sb) == 0 ? system : std::string();
+}
+
+process::ProcessOptions processing(const PenSettings& s, process::ProcessOptions o) {
+  if (s.pressure_curve) o.curve = *s.pressure_curve;
+  if (s.tip_on) o.tip_on = *s.tip_on;
+  if (s.tip_off) o.tip_off = *s.tip_off;
+  if (s.area) {
+    o.area.left = (*s.area)[0];
+    o.area.top = (*s.area)[1];
+    o.area.right = (*s.area)[2];
+    o.area.bottom = (*s.area)[3];
+  }
+  if (s.rotation) o.area.rotation = *s.rotation;
+  if (s.left_handed) o.area.left_handed = *s.left_handed;
+  if (s.stuck_tip_timeout_us) o.stuck_tip_timeout_us = *s.stuck_tip_timeout_us;
+  if (s.proximity_timeout_us) o.proximity_timeout_us = *s.proximity_timeout_us;
+  return o;
+}
+
+input::DeviceOptions device_options(const PenSettings& s, input::DeviceOptions d) {
+  d.processing = processing(s, d.processing);
+  if (s.stuck_tip_timeout_us) d.stuck_tip_timeout_us = s.stuck_tip_timeout_us;
+  if (s.proximity_timeout_us) d.proximity_timeout_us = s.proximity_timeout_us;
+  return d;
+}
+
+std::unique_ptr<PenSource> open_source(const std::string& spec, const PenSettings& s, const input::DeviceOptions& device_base,
+                                       const SourceOptions& source_options, std::string& error) {
+  if (input::is_device_spec(spec)) return input::open_device(spec, device_options(s, device_base), error);
+  std::unique_ptr<PenSource> source = open_pen_source(spec, source_options, error);
+  if (!source || !s.changes_processing()) return source;
+  // A recording already went through a tablet's processing when it was made: start from none.
+  process::ProcessOptions as_recorded;
+  as_recorded.tip_on = as_recorded.tip_off = 0;
+  return process::make_processed_source(std::move(source), processing(s, as_recorded));
+}
+
+}  // namespace furrow::hal::settings

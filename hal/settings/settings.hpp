@@ -1,0 +1,95 @@
+// The pen settings an installation chooses without recompiling: the same keys in the kiosk's
+// configuration file (section [pen]) and as command-line options, the command line winning.
+// Per-tablet quirks stay in data/tablets/*.tablet; a timeout set here beats the tablets file's.
+//
+// Keys (docs/INPUT.md has the full text):
+//   input                 the pen source spec (the kiosk's --input), default auto
+//   pressure-curve        linear | gamma:G | bezier:X1,Y1,X2,Y2 | X1 Y1 X2 Y2   (wacom PressureCurve)
+//   tip-threshold         ON[,OFF] percent of the pressure range (0: the device's own tip)
+//   area                  LEFT,TOP,RIGHT,BOTTOM fractions of the tablet
+//   rotate                0 | 90 | 180 | 270, degrees the tablet is turned clockwise
+//   left-handed           true | false
+//   stuck-tip-timeout-ms  lift a tip silent this long (0: off)
+//   proximity-timeout-ms  end proximity after this long without a sample (0: off)
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "calib/calib.hpp"
+#include "hal/hal.hpp"
+#include "hal/input/input.hpp"
+#include "hal/process/process.hpp"
+
+namespace furrow::hal::settings {
+
+// Every field is optional: only what was given changes the defaults it is applied to.
+struct PenSettings {
+  std::optional<std::string> input;
+  std::optional<process::PressureCurve> pressure_curve;
+  std::optional<double> tip_on, tip_off;  // fractions of the pressure range
+  std::optional<std::array<double, 4>> area;  // left, top, right, bottom fractions
+  std::optional<calib::Rotation> rotation;
+  std::optional<bool> left_handed;
+  std::optional<int64_t> stuck_tip_timeout_us, proximity_timeout_us;
+
+  // The fields given in `over` replace these.
+  void merge(const PenSettings& over);
+  // Whether anything that changes samples was given (input aside).
+  bool changes_processing() const;
+};
+
+inline constexpr std::array<std::string_view, 8> keys = {
+    "input", "pressure-curve", "tip-threshold", "area", "rotate", "left-handed", "stuck-tip-timeout-ms",
+    "proximity-timeout-ms"};
+
+// Sets one key from its text; false with `error` naming the problem (the caller says where:
+// "FILE:LINE: KEY: ..." or "--KEY: ...").
+bool set(PenSettings& settings, std::string_view key, std::string_view value, std::string& error);
+
+// The command-line options, one per key but `input` (each command has its own --input):
+// --pressure-curve CURVE, ..., and --left-handed (with --right-handed to undo the file's),
+// flags that give "true" / "false".
+struct OptionText {
+  std::string_view key, value_name, help;
+};
+inline constexpr std::array<OptionText, 7> options = {{
+    {"pressure-curve", "CURVE", "Pressure curve: linear, gamma:G (0.1..10), bezier:X1,Y1,X2,Y2 or \"X1 Y1 X2 Y2\" (0..100, as xf86-input-wacom's PressureCurve)"},
+    {"tip-threshold", "ON[,OFF]", "Tip down at ON, up below OFF, percent of the pressure range (kiosk default 2,1; 0: the tablet's own tip, as furrow record keeps it)"},
+    {"area", "L,T,R,B", "Active area: the part of the tablet used, as fractions (default 0,0,1,1)"},
+    {"rotate", "DEGREES", "The tablet is turned clockwise by 0, 90, 180 or 270 degrees"},
+    {"left-handed", "", "Left-handed: the tablet turned by 180 degrees"},
+    {"stuck-tip-timeout-ms", "MS", "Lift a tip that stays down this long without a sample (0: off; default: the tablets file's)"},
+    {"proximity-timeout-ms", "MS", "End proximity after this long without a sample (0: off; default: the tablets file's, or 500 for tablets that do not report it)"},
+}};
+// The values given on the command line, by key (an empty value: not given). False with
+// "--KEY: problem".
+bool from_options(const std::map<std::string, std::string>& values, PenSettings& out, std::string& error);
+
+// Reads a configuration file: a [pen] section of `key = value` lines, comments on lines starting
+// with '#' or ';' (or after " ;"). False with one line "FILE:LINE: problem" (or "FILE: problem").
+bool load_file(const std::string& path, PenSettings& out, std::string& error);
+// The same from text (`name` is what errors call it).
+bool parse_text(std::string_view text, const std::string& name, PenSettings& out, std::string& error);
+
+// The configuration file the kiosk reads: $XDG_CONFIG_HOME/furrow/furrow.conf (XDG_CONFIG_HOME
+// defaulting to ~/.config), else /etc/furrow/furrow.conf; "" when neither exists.
+std::string default_config_file();
+
+// The settings applied on top of `base`.
+process::ProcessOptions processing(const PenSettings& settings, process::ProcessOptions base);
+input::DeviceOptions device_options(const PenSettings& settings, input::DeviceOptions base);
+
+// Opens a pen source with the settings. Device specs go through hal/input on `device_base`
+// (whose processing holds the device defaults, e.g. the 2 %/1 % tip threshold); recordings are
+// replayed as they were recorded, with only the settings given applied on top.
+std::unique_ptr<PenSource> open_source(const std::string& spec, const PenSettings& settings,
+                                       const input::DeviceOptions& device_base, const SourceOptions& source_options,
+                                       std::string& error);
+
+}  // namespace furrow::hal::settings
