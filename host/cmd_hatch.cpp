@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include <time.h>
 #include <unistd.h>
 
 #include "device/hatch/hatch.hpp"
@@ -47,7 +48,7 @@ struct HatchOptions {
   std::string gap = "0";
   std::string color = "2b2f3a";
   std::string width = "0.6,2.2";
-  int budget = 1000;
+  int budget = HatchPainter::frame_budget;
   std::string output;
   std::string svg;
   bool stats = false;
@@ -257,15 +258,26 @@ void run_hatch(const HatchOptions& o) {
   std::unique_ptr<HatchPainter> painter =
       polyline.empty() ? std::make_unique<HatchPainter>(session.canvas(), lsys, params)
                        : std::make_unique<HatchPainter>(session.canvas(), polyline.data(), int(polyline.size()), params);
-  std::vector<double> increments;
+  // Wall time is what a frame waits; the thread's CPU time is the work itself, which a loaded
+  // machine does not stretch (a preempted increment shows in the first, not in the second).
+  auto cpu_us = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) * 1e6 + double(ts.tv_nsec) / 1e3;
+  };
+  std::vector<double> increments, increments_cpu;
+  const double painting_cpu0 = cpu_us();
   while (!painter->finished()) {
     const int64_t a = monotonic_us();
+    const double c = cpu_us();
     painter->run(o.budget);
+    increments_cpu.push_back(cpu_us() - c);
     increments.push_back(double(monotonic_us() - a));
     session.canvas().dirty().clear();
     if (quit_requested()) throw CommandError("interrupted");
   }
   const int64_t t2 = monotonic_us();
+  const double painting_cpu = cpu_us() - painting_cpu0;
 
   const Canvas& canvas = session.canvas();
   if (!write_png(o.output, canvas.framebuffer(), canvas.width(), canvas.height(), error)) throw CommandError(error);
@@ -273,13 +285,25 @@ void run_hatch(const HatchOptions& o) {
   std::printf("hash: %s\n", hash_hex(frame_hash(canvas.framebuffer(), canvas.width(), canvas.height())).c_str());
   if (o.stats) {
     std::sort(increments.begin(), increments.end());
-    auto pct = [&](double p) { return increments.empty() ? 0.0 : increments[std::min(increments.size() - 1, size_t(p * double(increments.size() - 1) + 0.5))]; };
+    std::sort(increments_cpu.begin(), increments_cpu.end());
+    auto pct_of = [](const std::vector<double>& v, double p) {
+      return v.empty() ? 0.0 : v[std::min(v.size() - 1, size_t(p * double(v.size() - 1) + 0.5))];
+    };
+    auto pct = [&](double p) { return pct_of(increments, p); };
     const HatchProgress& pr = painter->progress();
-    std::printf("stats: background %.1f ms; painting %.1f ms: %d motifs (%d skipped), %llu turtle steps, %d skeleton points\n",
-                double(t1 - t0) / 1000.0, double(t2 - t1) / 1000.0, pr.motifs_done, pr.motifs_skipped,
+    std::printf("stats: background %.1f ms; painting %.1f ms (thread CPU time %.1f ms): %d motifs (%d skipped), %llu turtle "
+                "steps, %d skeleton points\n",
+                double(t1 - t0) / 1000.0, double(t2 - t1) / 1000.0, painting_cpu / 1000.0, pr.motifs_done, pr.motifs_skipped,
                 static_cast<unsigned long long>(pr.turtle_steps), canvas.skeleton_size());
-    std::printf("stats: %zu increments of %d steps: median %.2f ms, p99 %.2f ms, max %.2f ms\n", increments.size(),
-                o.budget, pct(0.5) / 1000.0, pct(0.99) / 1000.0, pct(1.0) / 1000.0);
+    std::printf("stats: %zu increments of %d steps: median %.2f ms, p99 %.2f ms, max %.2f ms; thread CPU time median %.2f ms, "
+                "p99 %.2f ms, max %.2f ms\n",
+                increments.size(), o.budget, pct(0.5) / 1000.0, pct(0.99) / 1000.0, pct(1.0) / 1000.0,
+                pct_of(increments_cpu, 0.5) / 1000.0, pct_of(increments_cpu, 0.99) / 1000.0, pct_of(increments_cpu, 1.0) / 1000.0);
+    const TurtleCounters& k = painter->turtle_counters();
+    std::printf("stats: settles: %llu values, %llu gradients, %llu to the locator, %llu rescaled, %llu walked again shorter\n",
+                static_cast<unsigned long long>(k.values), static_cast<unsigned long long>(k.gradients),
+                static_cast<unsigned long long>(k.locator), static_cast<unsigned long long>(k.rescaled),
+                static_cast<unsigned long long>(k.shortened));
   }
   std::fflush(stdout);
 }
@@ -317,7 +341,7 @@ void add_hatch_command(CLI::App& app) {
   cmd->add_option("--color", o->color, "Ink colour")->type_name("RRGGBB")->capture_default_str();
   cmd->add_option("--width", o->width, "Stroke width range in pixels (tone picks within it)")->type_name("MIN,MAX")
       ->capture_default_str();
-  cmd->add_option("--budget", o->budget, "Turtle sub-steps per increment (one kiosk frame)")
+  cmd->add_option("--budget", o->budget, "Work per increment (one kiosk frame), in turtle sub-steps")
       ->check(CLI::Range(1, 10000000))->capture_default_str();
   cmd->add_option("-o,--output", o->output, "PNG file to write")->type_name("FILE")->required();
   cmd->add_option("--svg", o->svg, "Also write the visible skeletons as SVG polylines")->type_name("FILE");

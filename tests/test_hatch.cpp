@@ -1,6 +1,7 @@
 // Motif hatching: motifs are walked on the surface from visible start points, the work is the
-// same however it is split into increments, it is deterministic per seed, cancellable, and the
-// tone rules pick where hatching goes.
+// same however it is split into increments (long walks are cut between sub-steps, and no
+// increment walks more sub-steps than its budget), it is deterministic per seed, cancellable,
+// and the tone rules pick where hatching goes.
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -84,6 +85,31 @@ void increments_do_not_change_the_picture(void**) {
   assert_true(increments > 10);
   assert_memory_equal(a->framebuffer(), b->framebuffer(), size_t(W) * H * 4);
   assert_int_equal(a->skeleton_size(), b->skeleton_size());
+}
+
+void budget_bounds_every_increment(void**) {
+  // A meander band: each repeat walks a whole motif width in one command, dozens of sub-steps.
+  const LSystem l = motif("meander");
+  auto a = make_canvas(), b = make_canvas();
+  HatchParams params = small_params();
+  params.order = 6;
+  params.count = 6;
+  params.turtle.max_substep = fx::ratio(1, 512);
+  HatchPainter pa(*a, l, params), pb(*b, l, params);
+  uint64_t before = 0;
+  int increments = 0;
+  while (!pa.finished()) {
+    pa.run(5);
+    const uint64_t now = pa.progress().turtle_steps;
+    assert_true(now - before <= 5);
+    before = now;
+    ++increments;
+  }
+  while (!pb.finished()) pb.run(1000000);
+  assert_true(before > 500);
+  assert_true(increments > int(before / 5));
+  assert_int_equal(pa.progress().turtle_steps, pb.progress().turtle_steps);
+  assert_memory_equal(a->framebuffer(), b->framebuffer(), size_t(W) * H * 4);
 }
 
 void increments_report_what_they_changed(void**) {
@@ -212,6 +238,7 @@ int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(motifs_lie_on_the_surface),
       cmocka_unit_test(increments_do_not_change_the_picture),
+      cmocka_unit_test(budget_bounds_every_increment),
       cmocka_unit_test(increments_report_what_they_changed),
       cmocka_unit_test(seed_decides_and_repeats),
       cmocka_unit_test(cancel_stops_painting),

@@ -1,5 +1,7 @@
 // The surface turtle: stays on the surface, walks the distance asked, keeps its heading
-// tangent and unit, closes a square on a plane, and lifts the pen over a sharp edge.
+// tangent and unit, closes a square on a plane, and lifts the pen over a sharp edge; its
+// sub-steps stretch only where the surface is flat, a walk split over several calls is the same
+// walk, and the predicted settle stays on the surface at about one value and one gradient.
 #include <cmath>
 #include <vector>
 
@@ -149,6 +151,130 @@ void sharp_edge_lifts_the_pen(void**) {
   for (bool dr : none.drawn) assert_false(dr);
 }
 
+struct CollectNormals final : TurtleSink {
+  std::vector<vec3> points, normals;
+  void moved(const vec3& p, const vec3& n, bool) override { points.push_back(p); normals.push_back(n); }
+};
+
+void substeps_stretch_only_where_flat(void**) {
+  TurtleParams params;
+  params.max_substep = fx::ratio(1, 64);
+  params.flat_stretch = 4;
+  // A plane: after the first sub-step (shape unknown) every one is four base sub-steps long.
+  const Plane plane;
+  Turtle t(plane, params);
+  assert_true(t.place({fx{}, fx::ratio(1, 10), fx{}}, {1_fx, fx{}, fx{}}));
+  assert_true(t.forward(1_fx, nullptr));
+  assert_true(t.steps() >= 16 && t.steps() <= 18);
+  assert_true(std::fabs(d(t.state().position.x) - 1.0) < 1e-3);
+  // Spheres: a sub-step longer than the base one never turns the normal by much more than
+  // flat_turn, and on a small sphere (the normal turns by 0.3 per base sub-step) none is longer.
+  for (const double r : {0.05, 0.3, 1.0}) {
+    const Sphere sphere({fx{}, fx{}, fx{}}, f(r));
+    Turtle u(sphere, params);
+    assert_true(u.place({f(r), f(0.2 * r), fx{}}, {fx{}, 1_fx, f(0.3)}));
+    CollectNormals sink;
+    vec3 prev_p = u.state().position, prev_n = u.state().normal;
+    for (int i = 0; i < 40; ++i) {
+      assert_true(u.forward(f(0.05), &sink));
+      u.turn(f(0.4 * ((i % 5) - 2)));
+    }
+    int long_steps = 0;
+    for (size_t i = 0; i < sink.points.size(); ++i) {
+      const double chord = len(sink.points[i] - prev_p), turned = len(sink.normals[i] - prev_n);
+      if (chord > d(params.max_substep) * 1.02) {
+        ++long_steps;
+        assert_true(turned <= 2 * d(params.flat_turn) + 2e-3);
+      }
+      prev_p = sink.points[i];
+      prev_n = sink.normals[i];
+    }
+    if (r < 0.1) assert_int_equal(long_steps, 0);
+    if (r > 0.9) assert_true(long_steps > int(sink.points.size()) / 2);
+  }
+}
+
+void a_walk_split_over_calls_is_the_same_walk(void**) {
+  const Field* shell = builtin_model("seashell");
+  TurtleParams params;
+  params.max_substep = fx::ratio(1, 256);
+  Turtle a(*shell, params), b(*shell, params);
+  const vec3 start = shell->bounds().hi;
+  assert_true(a.place(start, {fx{}, 1_fx, fx{}}));
+  assert_true(b.place(start, {fx{}, 1_fx, fx{}}));
+  CollectNormals sa, sb;
+  for (int i = 0; i < 30; ++i) {
+    const fx turn = f(0.3 * ((i % 7) - 3));
+    a.turn(turn);
+    b.turn(turn);
+    assert_true(a.forward(f(0.04), &sa));
+    fx left = f(0.04);
+    while (left.raw > 0) assert_true(b.forward_some(left, 1 + i % 3, &sb));
+  }
+  assert_int_equal(sa.points.size(), sb.points.size());
+  for (size_t i = 0; i < sa.points.size(); ++i) {
+    assert_true(sa.points[i] == sb.points[i]);
+    assert_true(sa.normals[i] == sb.normals[i]);
+  }
+}
+
+void predicted_settle_stays_on_the_surface_cheaply(void**) {
+  // The noisy seashell and the CSG object (creases where its pieces meet): every point reached
+  // is within the locator's tolerance of the surface (|f| <= tolerance * L); on the shell most
+  // sub-steps cost one or two values and one gradient.
+  TurtleParams params;
+  params.max_substep = fx::ratio(1, 256);
+  for (const char* name : {"csg", "seashell"}) {
+    const Field* field = builtin_model(name);
+    Turtle c(*field, params);
+    assert_true(c.place(field->bounds().hi, {fx{}, 1_fx, fx{}}));
+    CollectNormals points;
+    uint32_t seed = 7;
+    for (int i = 0; i < 400; ++i) {
+      seed = seed * 1664525u + 1013904223u;
+      c.turn(fx::from_raw(int32_t(seed >> 14) - (1 << 17)));
+      if (!c.forward(fx::ratio(1, 32), &points)) assert_true(c.place(field->bounds().hi, {fx{}, 1_fx, fx{}}));
+    }
+    const double tol = d(params.locator.tolerance) * d(field->lipschitz());
+    for (const vec3& p : points.points) assert_true(std::fabs(d(field->value(p))) <= tol + 1.0 / 65536);
+  }
+  const Field* shell = builtin_model("seashell");
+  Turtle t(*shell, params);
+  assert_true(t.place(shell->bounds().hi, {fx{}, 1_fx, fx{}}));
+  CollectNormals sink;
+  uint32_t rng = 99;
+  int restarts = 0;
+  for (int i = 0; i < 400; ++i) {
+    rng = rng * 1664525u + 1013904223u;
+    t.turn(fx::from_raw(int32_t(rng >> 14) - (1 << 17)));
+    if (!t.forward(fx::ratio(1, 64), &sink)) {
+      ++restarts;
+      assert_true(t.place(shell->bounds().hi, {fx{}, 1_fx, fx{}}));
+    }
+  }
+  assert_true(restarts <= 2);
+  const double tol = d(params.locator.tolerance) * d(shell->lipschitz());
+  double worst = 0;
+  for (const vec3& p : sink.points) worst = std::fmax(worst, std::fabs(d(shell->value(p))));
+  assert_true(worst <= tol + 1.0 / 65536);
+  const TurtleCounters& k = t.counters();
+  const double steps = double(t.steps());
+  assert_true(steps > 400);
+  assert_true(double(k.values) <= 1.6 * steps);
+  assert_true(double(k.gradients) <= 1.2 * steps);
+  assert_true(double(k.locator) <= 0.1 * steps);
+  // On a sphere the prediction is all it takes.
+  const Sphere sphere({fx{}, fx{}, fx{}}, f(0.7));
+  Turtle u(sphere, params);
+  assert_true(u.place({1_fx, fx{}, fx{}}, {fx{}, 1_fx, fx{}}));
+  for (int i = 0; i < 100; ++i) {
+    u.turn(f(0.5));
+    assert_true(u.forward(fx::ratio(1, 32), nullptr));
+  }
+  assert_true(u.counters().values <= uint64_t(u.steps()) + 2);
+  assert_int_equal(u.counters().locator, 0);
+}
+
 }  // namespace
 
 int main() {
@@ -159,6 +285,9 @@ int main() {
       cmocka_unit_test(closed_square_on_a_plane_returns_to_start),
       cmocka_unit_test(line_to_reaches_the_target),
       cmocka_unit_test(sharp_edge_lifts_the_pen),
+      cmocka_unit_test(substeps_stretch_only_where_flat),
+      cmocka_unit_test(a_walk_split_over_calls_is_the_same_walk),
+      cmocka_unit_test(predicted_settle_stays_on_the_surface_cheaply),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -11,18 +11,43 @@ const LSystem& empty_lsystem() {
 
 vec3 tangent_part(const vec3& v, const vec3& n) { return v - n * dot(v, n); }
 
+// What run() charges against its budget, in eighths of a turtle sub-step (instruction counts
+// of the Figure 4 workload, docs/performance/turtle.md): a start point tried (a ray cast, the
+// tone and the reference direction), a command that walks nothing (a turn, a push or a pop),
+// and the pixels of a motif's composite.
+constexpr int64_t substep_cost = 8;   // a sub-step of max_substep
+constexpr int64_t settle_cost = 5;    // of which the settle (the rest is its ink)
+constexpr int64_t start_attempt_cost = 18;
+constexpr int64_t background_attempt_cost = 1;  // the pixel shows no object: no ray is cast
+constexpr int64_t command_cost = 1;
+constexpr int64_t composite_pixels_per_eighth = 96;
+
+// Dashes and gaps are cut at sub-step ends: keep the stretched sub-steps a quarter of the
+// shorter of them at most, so dashes keep their length.
+TurtleParams turtle_params(const HatchParams& p) {
+  TurtleParams t = p.turtle;
+  if (p.dash.raw > 0 && t.max_substep.raw > 0) {
+    const fx shortest = p.gap.raw > 0 ? fmin(p.dash, p.gap) : p.dash;
+    const int32_t fits = (shortest / (t.max_substep * 4)).to_int_floor();
+    if (t.flat_stretch > fits) t.flat_stretch = fits < 1 ? 1 : fits;
+  }
+  return t;
+}
+
 }  // namespace
 
 HatchPainter::HatchPainter(Canvas& canvas, const LSystem& lsys, const HatchParams& params)
-    : canvas_(canvas), lsys_(&lsys), params_(params), turtle_(canvas.field(), params.turtle),
+    : canvas_(canvas), lsys_(&lsys), params_(params), turtle_(canvas.field(), turtle_params(params)),
       sobol_(3, params.seed), walker_(lsys, params.order), rng_(0x9e3779b97f4a7c15ull ^ params.seed) {
   turn_angle_ = lsys.angle_radians();
+  sincos(turn_angle_, turn_sin_, turn_cos_);
+  if (lsys.counts(params.order).symbols == lsys.counts(0).symbols && params.order > 1) repeats_ = params.order - 1;
   measure_extent();
   find_target();
 }
 
 HatchPainter::HatchPainter(Canvas& canvas, const PolylineStep* steps, int count, const HatchParams& params)
-    : canvas_(canvas), poly_(steps), poly_count_(count), params_(params), turtle_(canvas.field(), params.turtle),
+    : canvas_(canvas), poly_(steps), poly_count_(count), params_(params), turtle_(canvas.field(), turtle_params(params)),
       sobol_(3, params.seed), walker_(empty_lsystem(), 0), rng_(0x9e3779b97f4a7c15ull ^ params.seed) {
   measure_extent();
   find_target();
@@ -134,13 +159,19 @@ vec3 HatchPainter::reference_direction(const vec3& point, const vec3& normal) co
   return normalize(t1 * co + t2 * s);
 }
 
-bool HatchPainter::start_motif() {
+int64_t HatchPainter::start_motif() {
   const int w = target_.x1 - target_.x0, h = target_.y1 - target_.y0;
+  int64_t cost = 0;
   for (int attempt = 0; attempt < params_.attempts_per_motif; ++attempt) {
     fx u[3];
     sobol_.next(u);
+    const fx px = u[0] * w + fx::from_int(target_.x0), py = u[1] * h + fx::from_int(target_.y0);
+    const int ix = px.to_int_floor(), iy = py.to_int_floor();
+    const bool on_object = ix >= 0 && iy >= 0 && ix < canvas_.width() && iy < canvas_.height() &&
+                           canvas_.surface().depth[size_t(iy) * canvas_.width() + ix] != depth_none;
+    cost += on_object ? start_attempt_cost : background_attempt_cost;
     vec3 point, normal;
-    if (!canvas_.pick(u[0] * w + fx::from_int(target_.x0), u[1] * h + fx::from_int(target_.y0), point, normal)) continue;
+    if (!on_object || !canvas_.pick(px, py, point, normal)) continue;
     const fx dark = darkness(point, normal);
     if (params_.tone == ToneMode::density && u[2] >= dark) continue;
     if (params_.tone == ToneMode::threshold && dark <= params_.threshold) continue;
@@ -164,25 +195,28 @@ bool HatchPainter::start_motif() {
     last_point_ = point;
     walker_.restart();
     poly_pos_ = 0;
-    repeats_left_ = (lsys_ && lsys_->counts(params_.order).symbols == lsys_->counts(0).symbols && params_.order > 1)
-                        ? params_.order - 1 : 0;
+    repeats_left_ = repeats_;
     stack_top_ = 0;
     dash_walked_ = fx{};
     dash_on_ = true;
-    return true;
+    walk_left_ = fx{};
+    in_motif_ = true;
+    return cost;
   }
-  return false;
+  return cost;
 }
 
+// Draw and move commands only set up the walk (walk_left_); run() walks it sub-step by
+// sub-step so an increment can end in the middle of a long one.
 bool HatchPainter::step_command() {
-  TurtleOp op;
   if (poly_) {
     if (poly_pos_ >= poly_count_) return false;
     turtle_.turn(poly_[poly_pos_].turn);
     turtle_.turn(noise(params_.heading_noise));
     turtle_.pen(true);
     const fx len = poly_[poly_pos_++].forward * step_;
-    return turtle_.forward(len + len * noise(params_.step_noise), this);
+    walk_left_ = len + len * noise(params_.step_noise);
+    return true;
   }
   TurtleCommand cmd;
   if (!walker_.next(cmd)) {
@@ -193,23 +227,21 @@ bool HatchPainter::step_command() {
     // band (a meander) instead of drawing over each other.
     turtle_.turn(-net_turn_);
     turtle_.pen(true);
-    if (!turtle_.forward(extent_ * step_, this)) return false;
+    walk_left_ = extent_ * step_;
     walker_.restart();
-    if (!walker_.next(cmd)) return false;
+    return true;
   }
-  op = cmd.op;
-  switch (op) {
+  switch (cmd.op) {
     case TurtleOp::draw:
     case TurtleOp::move: {
       turtle_.turn(noise(params_.heading_noise));
-      turtle_.pen(op == TurtleOp::draw);
-      const fx len = step_ + step_ * noise(params_.step_noise);
-      const bool ok = turtle_.forward(len, this);
-      turtle_.pen(true);
-      return ok;
+      turtle_.pen(cmd.op == TurtleOp::draw);
+      walk_left_ = step_ + step_ * noise(params_.step_noise);
+      if (walk_left_.raw <= 0) turtle_.pen(true);
+      return true;
     }
-    case TurtleOp::turn_left: turtle_.turn(turn_angle_); return true;
-    case TurtleOp::turn_right: turtle_.turn(-turn_angle_); return true;
+    case TurtleOp::turn_left: turtle_.turn(turn_sin_, turn_cos_); return true;
+    case TurtleOp::turn_right: turtle_.turn(-turn_sin_, turn_cos_); return true;
     case TurtleOp::turn_back: turtle_.turn(fx_pi); return true;
     case TurtleOp::push:
       if (stack_top_ < max_stack) stack_[stack_top_++] = turtle_.state();
@@ -224,6 +256,17 @@ bool HatchPainter::step_command() {
       return true;
   }
   return true;
+}
+
+// A motif is composited as soon as it ends: its own box is small, while the box round all the
+// motifs of an increment (they start far apart) can be most of the screen.
+void HatchPainter::end_motif() {
+  in_motif_ = false;
+  walk_left_ = fx{};
+  ++progress_.motifs_done;
+  const Rect r = canvas_.flush();
+  changed_ = rect_union(changed_, r);
+  work_ += r.area() / composite_pixels_per_eighth;
 }
 
 void HatchPainter::moved(const vec3& point, const vec3& normal, bool drawn) {
@@ -243,32 +286,49 @@ void HatchPainter::moved(const vec3& point, const vec3& normal, bool drawn) {
 }
 
 Rect HatchPainter::run(int step_budget) {
+  changed_ = Rect{};
   if (progress_.finished) return canvas_.flush();
+  work_ = 0;
+  const int64_t limit = int64_t(step_budget > 0 ? step_budget : 1) * substep_cost;
   const int start = turtle_.steps();
-  // Turns and pushes cost no sub-steps; the command cap keeps a motif made only of them
-  // from spinning past the budget.
-  int commands = 0;
-  const int max_commands = step_budget * 4 + 64;
-  while (turtle_.steps() - start < step_budget && commands < max_commands) {
+  while (work_ < limit) {
+    if (walk_left_.raw > 0) {
+      const int before = turtle_.steps();
+      const fx left_before = walk_left_;
+      const int allowed = int((limit - work_ + substep_cost - 1) / substep_cost);
+      const bool ok = turtle_.forward_some(walk_left_, allowed, this);
+      // A sub-step costs a settle and the raster of its piece, which grows with its length:
+      // charged as the base sub-steps it spans, at least one.
+      const int64_t taken = turtle_.steps() - before;
+      const fx walked = left_before - (walk_left_.raw > 0 ? walk_left_ : fx{});
+      const int64_t spans = turtle_.params().max_substep.raw > 0 ? walked.raw / turtle_.params().max_substep.raw : 0;
+      work_ += taken * settle_cost + (spans > taken ? spans : taken) * (substep_cost - settle_cost);
+      if (!ok) {
+        end_motif();  // the surface was lost: the motif ends where it got to
+      } else if (walk_left_.raw <= 0) {
+        walk_left_ = fx{};
+        turtle_.pen(true);
+      }
+      continue;
+    }
     if (!in_motif_) {
       if (progress_.motifs_done + progress_.motifs_skipped >= params_.count) {
         progress_.finished = true;
         break;
       }
-      if (!start_motif()) {
-        ++progress_.motifs_skipped;
-        continue;
-      }
-      in_motif_ = true;
+      work_ += start_motif();
+      if (!in_motif_) ++progress_.motifs_skipped;
+      continue;
     }
-    ++commands;
     if (!step_command()) {
-      in_motif_ = false;
-      ++progress_.motifs_done;
+      end_motif();
+    } else if (walk_left_.raw <= 0) {
+      work_ += command_cost;  // a walk is charged by its sub-steps
     }
   }
   progress_.turtle_steps += uint64_t(turtle_.steps() - start);
-  return canvas_.flush();
+  changed_ = rect_union(changed_, canvas_.flush());
+  return changed_;
 }
 
 }  // namespace furrow

@@ -7,7 +7,10 @@
 // walk the motif's commands. Tone (from the angle between normal and view, or the light)
 // controls width, colour, density or a threshold, so hatching gathers in the dark and near
 // silhouettes. Work runs in bounded increments so the kiosk stays responsive and a visitor can
-// stop it; each increment composites what it drew and marks it dirty.
+// stop it: the budget counts turtle sub-steps, a long walk is cut between sub-steps, and the
+// other work (start points, turns, compositing) is charged in sub-step equivalents, so one
+// increment's time follows its budget. Each motif is composited (and marked dirty) when it
+// ends, so what is composited is the motifs' own boxes, not the box round all of them.
 #pragma once
 
 #include <cstdint>
@@ -59,17 +62,23 @@ struct HatchProgress {
 class HatchPainter final : private TurtleSink {
  public:
   static constexpr int max_stack = 64;
+  // Budget of one kiosk frame. On the 2-core kiosk machine an increment of it takes about
+  // 2.2 ms (p99 about 2.6 ms) on the Figure 4 workload, which it paints in 108 increments:
+  // 1.8 s at 60 frames a second (docs/performance/turtle.md).
+  static constexpr int frame_budget = 3500;
 
   // The L-system is walked at params.order; `lsys` must outlive the painter.
   HatchPainter(Canvas& canvas, const LSystem& lsys, const HatchParams& params);
   // A hand-drawn motif instead; `steps` must outlive the painter.
   HatchPainter(Canvas& canvas, const PolylineStep* steps, int count, const HatchParams& params);
 
-  // Runs until about `step_budget` turtle sub-steps are done or everything is painted;
-  // returns the rectangle it changed (already composited and in canvas.dirty()).
+  // Runs until `step_budget` turtle sub-steps (or their equivalent in other work) are done or
+  // everything is painted; returns a rectangle holding every pixel it changed (already
+  // composited and in canvas.dirty()).
   Rect run(int step_budget);
   void cancel() { progress_.finished = true; }
   const HatchProgress& progress() const { return progress_; }
+  const TurtleCounters& turtle_counters() const { return turtle_.counters(); }
   bool finished() const { return progress_.finished; }
   // Motif extent in motif units (the larger side of its planar bounding box).
   fx motif_extent() const { return extent_; }
@@ -78,8 +87,9 @@ class HatchPainter final : private TurtleSink {
   void moved(const vec3& point, const vec3& normal, bool drawn) override;
   void measure_extent();
   void find_target();
-  bool start_motif();
-  bool step_command();  // false when the motif is done
+  int64_t start_motif();  // its cost in eighths of a sub-step; in_motif_ tells whether one was found
+  bool step_command();   // false when the motif is done
+  void end_motif();
   fx noise(fx amplitude);
   fx darkness(const vec3& point, const vec3& normal) const;
   vec3 reference_direction(const vec3& point, const vec3& normal) const;
@@ -97,8 +107,13 @@ class HatchPainter final : private TurtleSink {
   fx extent_ = fx::from_int(1);
   fx step_{};        // world length of one motif unit
   fx turn_angle_{};  // the L-system's angle in radians
+  fx turn_sin_{}, turn_cos_ = fx::from_int(1);
+  int repeats_ = 0;  // a motif without rules is walked this many more times
   fx net_turn_{};    // heading change over one pass of the motif
   bool in_motif_ = false;
+  fx walk_left_{};      // distance still to walk of the current draw or move command
+  Rect changed_{};      // composited during the current run()
+  int64_t work_{};      // spent in the current run(), eighths of a sub-step
   int poly_pos_ = 0;
   int repeats_left_ = 0;  // further passes of a motif without rules
   TurtleState stack_[max_stack];
