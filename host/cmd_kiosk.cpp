@@ -13,6 +13,8 @@
 #include <thread>
 #include <vector>
 
+#include "device/hatch/hatch.hpp"
+#include "device/lsystem/lsystem.hpp"
 #include "hal/settings/settings.hpp"
 #include "host/commands.hpp"
 #include "host/display/display.hpp"
@@ -22,6 +24,9 @@
 namespace furrow::host {
 
 namespace {
+
+// A motif whose expansion is longer than this is refused (as furrow hatch does).
+constexpr uint64_t max_hatch_commands = 4'000'000;
 
 struct KioskOptions {
   std::string model = default_model_spec;
@@ -33,6 +38,12 @@ struct KioskOptions {
   std::string config;
   std::map<std::string, std::string> pen_settings;  // --pressure-curve and the rest, by key
   bool demo = false;
+  // Motif hatching painted over the object after it appears, a frame's budget at a time.
+  std::string hatch;
+  int hatch_order = 3;
+  int hatch_count = 200;
+  std::string hatch_size = "0.12";
+  uint32_t hatch_seed = 0;
   bool exit_when_done = false;
   std::string snapshot;
   bool stats = false;
@@ -104,8 +115,35 @@ void run_kiosk(const KioskOptions& o) {
   std::optional<ViewAngles> asked_view;
   if (!o.view.empty()) asked_view = parse_view(o.view);
   Model model = Model::load(o.model);
+  // The hatching motif, refused here like every other bad input.
+  LSystem motif;
+  HatchParams hatch;
+  if (!o.hatch.empty()) {
+    char problem[256];
+    LSystemError e = builtin_lsystem(o.hatch.c_str(), motif);
+    if (e.code == LSystemErrorCode::unknown_motif)
+      throw CommandError("--hatch: '" + o.hatch + "' is not a builtin motif (meander, dragon, hilbert, gosper, sierpinski, koch)");
+    if (!e) e = motif.check(o.hatch_order, max_hatch_commands);
+    if (e) throw CommandError("--hatch: " + o.hatch + ": " + describe(e, problem, sizeof problem));
+    if (o.hatch_count < 1 || o.hatch_count > 100000) throw CommandError("--hatch-count: must be in 1..100000");
+    fx fraction;
+    if (!parse_decimal(o.hatch_size, fraction) || fraction.raw <= 0 || fraction > fx::from_int(4))
+      throw CommandError("--hatch-size: a fraction of the object's size in (0, 4], got '" + o.hatch_size + "'");
+    const Box b = model.field().bounds();
+    hatch.motif_size = fraction * fmax(fmax(b.hi.x - b.lo.x, b.hi.y - b.lo.y), b.hi.z - b.lo.z);
+    hatch.order = o.hatch_order;
+    hatch.count = o.hatch_count;
+    hatch.seed = o.hatch_seed;
+    // The look of furrow hatch's defaults (--color 2b2f3a --width 0.6,2.2 --tone width): the
+    // kiosk's hatching is the same picture (tests/test_cli.cpp compares the two).
+    hatch.style.color = 0xff2b2f3au;
+    hatch.style.min_width = fx::ratio(6, 10);
+    hatch.style.max_width = fx::ratio(22, 10);
+    hatch.tone = ToneMode::width;
+  }
   std::optional<hal::Recording> recording;
   std::string pen_spec;
+  bool device = false;  // a tablet, whose input never ends (a recording's does)
   if (!o.replay.empty()) {
     recording = load_recording_file(o.replay);
   } else if (o.demo || (o.pen.empty() && !pen_settings.input && o.exit_when_done)) {
@@ -113,7 +151,7 @@ void run_kiosk(const KioskOptions& o) {
   } else {
     pen_spec = o.pen.empty() ? pen_settings.input.value_or("auto") : o.pen;
     const std::string kind = pen_spec.substr(0, pen_spec.find(':'));
-    const bool device = kind == "auto" || kind == "evdev" || kind == "hidapi" || kind == "libusb";
+    device = kind == "auto" || kind == "evdev" || kind == "hidapi" || kind == "libusb";
     if (!device) {
       // A tablet may be plugged in later, but a bad recording or a misspelt spec stays bad:
       // refuse it now instead of retrying for ever.
@@ -180,6 +218,17 @@ void run_kiosk(const KioskOptions& o) {
   if (!headless) display->present();
   const DisplayStats before_drawing = display->stats();
 
+  // Hatching, when asked: one frame's budget of turtle steps per loop, so the pen and the
+  // display stay responsive; a visitor's first stroke on a live tablet stops it.
+  std::unique_ptr<HatchPainter> painter;
+  if (!o.hatch.empty()) {
+    const Camera& cam = session.camera();
+    const Box b = session.model().field().bounds();
+    hatch.turtle.max_substep = fmax(cam.pixel_size_at(dot(b.center() - cam.eye(), cam.forward())) * 3 / 2, fx::ratio(1, 2048));
+    painter = std::make_unique<HatchPainter>(canvas, motif, hatch);
+  }
+  const bool painting_stops_for_visitors = !pen_spec.empty();
+
   // Input. Headless, a recording is replayed against a simulated frame clock: as fast as the
   // machine goes, with uploads batched per frame as a real display would batch them.
   std::unique_ptr<StrokeFeeder> feeder;
@@ -235,13 +284,26 @@ void run_kiosk(const KioskOptions& o) {
         next_pen_attempt = now + 2000000;
       }
     }
+    if (painter && !painter->finished()) {
+      if (painting_stops_for_visitors && feeder && feeder->strokes() > 0) {
+        painter->cancel();
+      } else {
+        painter->run(HatchPainter::frame_budget);
+        idle = false;
+      }
+    }
+    const bool painting = painter && !painter->finished();
     // Skip quiet stretches of a recording quickly; go back to frame steps once samples come.
     if (simulated_clock) simulated_step = idle ? std::min<int64_t>(simulated_step * 2, 1000000) : frame_us;
 
     display->upload(canvas.framebuffer(), canvas.dirty());
     if (!headless && display->needs_present()) display->present();
-    if (replay_finished && o.exit_when_done) break;
-    if (!headless && !display->needs_present()) {
+    // Done: the recording has played and the hatching is painted (with a tablet, whose input
+    // never ends: the hatching is painted).
+    if (o.exit_when_done && !painting && (replay_finished || (device && painter))) break;
+    if (painting) {
+      // The next increment comes with the next frame.
+    } else if (!headless && !display->needs_present()) {
       display->wait(feeder && !replay_finished ? 4 : 50, feeder ? feeder->source().poll_fd() : -1);
     } else if (headless && !simulated_clock) {
       sleep_ms(feeder ? 4 : 50);
@@ -266,6 +328,12 @@ void run_kiosk(const KioskOptions& o) {
       const bool same = std::equal(shown.begin(), shown.end(), canvas.framebuffer());
       std::printf("stats: displayed frame %s the canvas framebuffer\n", same ? "matches" : "DIFFERS FROM");
     }
+  }
+  if (painter && o.stats) {
+    const HatchProgress& pr = painter->progress();
+    std::printf("stats: hatching %s: %d motifs painted, %d skipped, %llu turtle steps%s\n", o.hatch.c_str(), pr.motifs_done,
+                pr.motifs_skipped, static_cast<unsigned long long>(pr.turtle_steps),
+                pr.motifs_done + pr.motifs_skipped < o.hatch_count ? " (stopped)" : "");
   }
   std::fflush(stdout);
 }
@@ -304,6 +372,16 @@ void add_kiosk_command(CLI::App& app) {
       cmd->add_option("--" + std::string(t.key), value, std::string(t.help))->type_name(std::string(t.value_name));
     }
   }
+  auto* hatch = cmd->add_option("--hatch", options->hatch,
+                                "Paint this builtin motif (meander, dragon, hilbert, gosper, sierpinski, koch) over the object "
+                                "after it appears, a frame at a time; a visitor's first stroke stops it")
+                    ->type_name("MOTIF");
+  cmd->add_option("--hatch-order", options->hatch_order, "L-system order of the --hatch motif")->capture_default_str()->needs(hatch);
+  cmd->add_option("--hatch-count", options->hatch_count, "How many --hatch motifs")->capture_default_str()->needs(hatch);
+  cmd->add_option("--hatch-size", options->hatch_size, "Motif size as a fraction of the object's larger side")
+      ->capture_default_str()
+      ->needs(hatch);
+  cmd->add_option("--hatch-seed", options->hatch_seed, "Seed of the motifs' quasi-random start points")->capture_default_str()->needs(hatch);
   cmd->add_flag("--exit-when-done", options->exit_when_done,
                 "Quit when the recording has played (with no input given: plays the bundled demo)");
   cmd->add_option("--snapshot", options->snapshot,

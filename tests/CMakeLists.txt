@@ -18,7 +18,8 @@ function(furrow_test name)
     FURROW_SHARED_DATA="${FURROW_SHARED_DATA}"
     FURROW_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout")
+  # A hang fails its test instead of holding up the whole run.
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout" TIMEOUT 600)
 endfunction()
 
 # Each area adds its tests in its own file so work on one area does not touch another's.

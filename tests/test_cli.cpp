@@ -305,6 +305,38 @@ void headless_kiosk_matches_render(void**) {
   remove_dir(dir);
 }
 
+// The kiosk's progressive hatching paints, frame by frame, exactly what furrow hatch paints in
+// one go; bad motif options are refused before anything opens.
+void kiosk_hatching_matches_hatch(void**) {
+  const std::string dir = temp_dir();
+  // A recording with a header and no samples: the kiosk then only paints the motifs.
+  const std::string demo = slurp(demo_recording);
+  const std::string empty = dir + "/empty.fpen";
+  furrow_test::write_text(empty, demo.substr(0, demo.find("\nsamples\n") + 9));
+  const Result hatch = run({"hatch", "--model", "builtin:torus", "--motif", "gosper", "--order", "2", "--count", "20",
+                            "--size", "160x100", "-o", dir + "/hatch.png"});
+  if (hatch.status != 0) fail_msg("hatch failed: %s", hatch.err.c_str());
+  const std::string snap = dir + "/kiosk.png";
+  const std::vector<std::string> kiosk = {"kiosk", "--model", "builtin:torus", "--size", "160x100", "--replay", empty,
+                                          "--exit-when-done", "--hatch", "gosper", "--hatch-order", "2",
+                                          "--hatch-count", "20", "--snapshot", snap, "--stats"};
+  const Result k = run(kiosk);
+  if (k.status != 0) fail_msg("kiosk failed: %s", k.err.c_str());
+  assert_string_equal(hash_line(k.out).c_str(), hash_line(hatch.out).c_str());
+  assert_true(contains(k.out, "stats: hatching gosper: "));
+  assert_false(contains(k.out, "(stopped)"));
+  // The bare object differs: the motifs were really painted.
+  const Result bare = run({"kiosk", "--model", "builtin:torus", "--size", "160x100", "--replay", empty, "--exit-when-done",
+                           "--snapshot", snap});
+  assert_string_not_equal(hash_line(bare.out).c_str(), hash_line(k.out).c_str());
+
+  expect_one_line_error(run({"kiosk", "--model", "builtin:torus", "--hatch", "teapot", "--snapshot", snap}), "--hatch", 1);
+  expect_one_line_error(run({"kiosk", "--model", "builtin:torus", "--hatch", "dragon", "--hatch-order", "40", "--snapshot", snap}), "--hatch", 1);
+  expect_one_line_error(run({"kiosk", "--model", "builtin:torus", "--hatch", "dragon", "--hatch-size", "0", "--snapshot", snap}), "--hatch-size", 1);
+  expect_one_line_error(run({"kiosk", "--hatch-order", "3", "--snapshot", snap}), "--hatch", 2);
+  remove_dir(dir);
+}
+
 }  // namespace
 
 int main() {
@@ -314,6 +346,7 @@ int main() {
       cmocka_unit_test(bad_inputs_leave_no_output),
       cmocka_unit_test(render_writes_png_and_hash),
       cmocka_unit_test(headless_kiosk_matches_render),
+      cmocka_unit_test(kiosk_hatching_matches_hatch),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
