@@ -74,6 +74,8 @@ void render_threads(const Field& f, const Camera& cam, SurfaceBuffers& out, int 
       stats->rays += s.rays;
       stats->hits += s.hits;
       stats->gradients += s.gradients;
+      stats->cone_evaluations += s.cone_evaluations;
+      stats->refine_evaluations += s.refine_evaluations;
     }
 }
 
@@ -116,13 +118,25 @@ bool write_png(const std::string& path, const SurfaceBuffers& b) {
 struct Compare {
   long mask_differs = 0;
   int32_t max_depth_diff = 0;
+  int32_t deepest_dip = 0;  // over the rays where the masks differ: how far below zero f goes
 };
-Compare compare(const SurfaceBuffers& a, const SurfaceBuffers& b) {
+// Where exactly one renderer hits, the ray is scanned in steps of 8 raw units across the box:
+// a grazing ray (the only kind allowed to differ) dips at most min_step * L below zero.
+Compare compare(const Field& field, const Camera& cam, const SurfaceBuffers& a, const SurfaceBuffers& b) {
   Compare c;
   for (size_t i = 0; i < a.depth.size(); ++i) {
     const bool ha = a.depth[i] != depth_none, hb = b.depth[i] != depth_none;
-    if (ha != hb) ++c.mask_differs;
-    else if (ha) c.max_depth_diff = std::max(c.max_depth_diff, std::abs(a.depth[i] - b.depth[i]));
+    if (ha != hb) {
+      ++c.mask_differs;
+      const int x = int(i % size_t(a.width)), y = int(i / size_t(a.width));
+      const Ray r = cam.ray(fx::from_raw((x << 16) + 32768), fx::from_raw((y << 16) + 32768));
+      fx tn, tf;
+      if (!ray_box(r, field.bounds(), tn, tf)) continue;
+      for (int32_t t = tn.raw; t <= tf.raw; t += 8)
+        c.deepest_dip = std::max(c.deepest_dip, -field.value(r.origin + r.dir * fx::from_raw(t)).raw);
+    } else if (ha) {
+      c.max_depth_diff = std::max(c.max_depth_diff, std::abs(a.depth[i] - b.depth[i]));
+    }
   }
   return c;
 }
@@ -281,14 +295,26 @@ int main(int argc, char** argv) {
       char size[32];
       std::snprintf(size, sizeof size, "%dx%d", w, h);
       if (naive_repeat > 0) {
-        const Compare c = compare(one, naive);
-        std::printf("%-9s %-10s %10.1f %8.1f %10.1f %9.1f %10.1f %8.2f %8.2f %9.2f %9.2f %7.1f %5ld (%d raw)\n",
+        const Compare c = compare(*m.field, cam, one, naive);
+        const MarchTolerances tol = render_tolerances(*m.field, cam);
+        std::printf("%-9s %-10s %10.1f %8.1f %10.1f %9.1f %10.1f %8.2f %8.2f %9.2f %9.2f %7.1f %5ld (%d raw; dip %d of %d)\n",
                     m.name.c_str(), size, a2, median(taa), a1, median(c1), n1, n1 / a1, n1 / a2, double(s_accel.field_evaluations) / px,
                     double(s_naive.field_evaluations) / px, 100.0 * double(s_accel.hits) / px, c.mask_differs,
-                    c.max_depth_diff);
+                    c.max_depth_diff, c.deepest_dip, int((int64_t(tol.min_step.raw) * m.field->lipschitz().raw) >> 16));
       } else {
         std::printf("%-9s %-10s %10.1f %8.1f %10.1f %9.1f %10s %8s %8s %9.2f %9s %7.1f\n", m.name.c_str(), size, a2,
                     median(taa), a1, median(c1), "-", "-", "-", double(s_accel.field_evaluations) / px, "-", 100.0 * double(s_accel.hits) / px);
+      }
+      {
+        // Where the accelerated renderer's evaluations go: cones, stepping along the pixel
+        // rays, refining the crossings (per hit pixel), and the gradient calls (per hit pixel).
+        const RenderStats& e = s_accel;
+        const double hits = e.hits ? double(e.hits) : 1.0;
+        std::printf("%-9s %-10s   evaluations: cones %.3f/px, ray steps %.3f/px (%.2f/ray), refining %.2f/hit, gradients %.3f/px\n",
+                    m.name.c_str(), size, double(e.cone_evaluations) / px,
+                    double(e.field_evaluations - e.cone_evaluations - e.refine_evaluations) / px,
+                    double(e.field_evaluations - e.cone_evaluations - e.refine_evaluations) / double(e.rays ? e.rays : 1),
+                    double(e.refine_evaluations) / hits, double(e.gradients) / px);
       }
       std::fflush(stdout);
       if (!png_dir.empty()) {

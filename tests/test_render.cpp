@@ -351,6 +351,30 @@ void assert_only_grazing(const char* name, const Field& field, const Camera& cam
   }
 }
 
+// Every hit pixel's depth, taken back along its ray, is a point on the surface: |f| no more
+// than L times the march tolerance (plus the depth's own rounding). This holds for hits
+// settled by the first refinement sample's Newton step as well as for the secant ones.
+void assert_hits_on_surface(const char* name, const Field& field, const Camera& cam, const SurfaceBuffers& b) {
+  const MarchTolerances tol = render_tolerances(field, cam);
+  const double allowed = d(field.lipschitz()) * (d(tol.tolerance) + 16.0 / 65536);
+  double worst = 0;
+  for (int y = 0; y < b.height; ++y) {
+    for (int x = 0; x < b.width; ++x) {
+      const int32_t z = b.depth[size_t(y) * b.width + x];
+      if (z == depth_none) continue;
+      const Ray r = cam.ray(centre(x), centre(y));
+      const double along = dot3(d3(r.dir), d3(cam.forward()));
+      const D3 o = d3(r.origin), dir = d3(r.dir);
+      const double t = (z / 65536.0) / along;
+      const vec3 p{f(o.x + dir.x * t), f(o.y + dir.y * t), f(o.z + dir.z * t)};
+      const double off = std::fabs(d(field.value(p)));
+      worst = std::max(worst, off);
+      if (off > allowed) fail_msg("%s: (%d, %d) hit is %.1f raw off the surface (allowed %.1f)", name, x, y, off * 65536, allowed * 65536);
+    }
+  }
+  std::printf("%s: hits within %.1f raw of the surface (allowed %.1f)\n", name, worst * 65536, allowed * 65536);
+}
+
 struct View {
   const char* name;
   const Field* field;
@@ -482,6 +506,12 @@ void accelerated_matches_the_naive_march(void**) {
     assert_true(sa.hits == uint64_t(shown) && sa.gradients == sa.hits);
     assert_true(sa.field_evaluations < sn.field_evaluations);
     assert_true(sa.rays < sn.rays);
+    // The breakdown adds up, and most hits are settled by their first refinement sample.
+    assert_true(sa.cone_evaluations + sa.refine_evaluations <= sa.field_evaluations);
+    assert_true(sa.cone_evaluations > 0 && sn.cone_evaluations == 0);
+    assert_true(sa.refine_evaluations < sa.hits);
+    assert_hits_on_surface(v.name, *v.field, cam, a);
+    assert_hits_on_surface(v.name, *v.field, cam, n);
   }
 }
 
@@ -651,6 +681,8 @@ void builtin_models_render(void**) {
                 double(sa.field_evaluations) / (RW * RH), double(sn.field_evaluations) / (RW * RH));
     assert_true(hits > 4000);
     assert_true(mask <= std::max(8, hits / 200));
+    assert_true(sa.gradients == sa.hits);
+    assert_hits_on_surface(*name, *field, cam, a);
     SurfaceBuffers split;
     split.resize(RW, RH);
     const int cuts[] = {0, 11, 12, 45, 99, RH};

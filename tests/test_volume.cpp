@@ -18,6 +18,7 @@ extern "C" {
 #include <new>
 #include <vector>
 
+#include "device/volume/fast_sqrt.hpp"
 #include "device/volume/volume.hpp"
 #include "tests/volume_reference.hpp"
 
@@ -433,6 +434,98 @@ void test_sphere_torus_values_and_gradients(void**) {
   assert_true(lipschitz_excess(torus, {0, 0, 0}, 1.5, 20000, 11) <= 3 * ulp);
 }
 
+// The fields' shared square root: within 0.5 + 6e-7 * root of the exact one (against isqrt64
+// on values of every magnitude, bucket edges included), and fast_sqrt_recip gives the same
+// root and a reciprocal good to 2e-6.
+void test_fast_sqrt(void**) {
+  using volume_detail::fast_sqrt;
+  using volume_detail::fast_sqrt_recip;
+  SplitMix64 rng{30};
+  double worst_rel = 0, worst_recip = 0;
+  auto check = [&](uint64_t v) {
+    const uint64_t r = fast_sqrt(v);
+    const double exact = std::sqrt(double(v));
+    const double err = std::fabs(double(r) - exact);
+    if (err > 0.5 + 6e-7 * exact + 1e-9 * exact) fail_msg("fast_sqrt(%llu) = %llu, exact %.3f", (unsigned long long)v, (unsigned long long)r, exact);
+    if (exact > 1e6) worst_rel = std::max(worst_rel, err / exact);
+    if (v == 0) return;
+    const auto sr = fast_sqrt_recip(v);
+    assert_true(sr.root == r);
+    const double recip = double(sr.y) * std::ldexp(1.0, sr.half_shift - 62);
+    worst_recip = std::max(worst_recip, std::fabs(recip * exact - 1));
+  };
+  check(0);
+  for (uint64_t v = 1; v < 70000; ++v) check(v);
+  for (int i = 0; i < 300000; ++i) check(rng.next() >> (rng.next() % 64));
+  for (uint64_t k = 256; k <= 1024; ++k)  // the table's bucket edges at every even exponent
+    for (int e = 0; e <= 52; e += 2) {
+      const uint64_t edge = (k << 22) << e >> 2;
+      if (edge == 0) continue;
+      check(edge - 1); check(edge); check(edge + 1);
+    }
+  check(UINT64_MAX);
+  std::printf("fast_sqrt: worst relative error %.2e above 1e6, reciprocal %.2e\n", worst_rel, worst_recip);
+  assert_true(worst_recip < 2e-6);
+}
+
+// value_gradient returns exactly value() and gradient() for every kind of field (so a renderer
+// may use it in place of the two), and the analytic objects' gradients are unit vectors along
+// the true normal to within a few 1e-5, far tighter than the normals' Q1.14 storage.
+void test_value_gradient_agrees(void**) {
+  const Sphere sphere({to_fx(0.1), to_fx(-0.2), to_fx(0.3)}, to_fx(0.6));
+  const Torus torus({to_fx(0.1), to_fx(-0.2), to_fx(0.3)}, to_fx(0.62), to_fx(0.26));
+  const RoundBox box({to_fx(-0.1), fx{}, to_fx(0.05)}, {to_fx(0.5), to_fx(0.4), to_fx(0.3)}, to_fx(0.08));
+  const Csg both(CsgOp::subtract, box, sphere);
+  const Csg any(CsgOp::unite, both, torus);
+  const Seashell shell;
+  VoxelGrid grid(12, 12, 12, {-fx::from_int(1), -fx::from_int(1), -fx::from_int(1)}, fx::ratio(2, 11), fx{});
+  for (uint32_t k = 0; k < 12; ++k)
+    for (uint32_t j = 0; j < 12; ++j)
+      for (uint32_t i = 0; i < 12; ++i)
+        grid.at(i, j, k) = fx::ratio(int64_t(i * i + j * 3) - int64_t(k * 2) - 40, 40);
+  grid.update_lipschitz();
+  struct Plain final : Field {  // only value(): the default gradient and value_gradient
+    fx value(const vec3& p) const override { return length(p) - fx::ratio(1, 2); }
+    fx lipschitz() const override { return fx::from_int(1); }
+    Box bounds() const override { return {{-fx::from_int(1), -fx::from_int(1), -fx::from_int(1)}, {fx::from_int(1), fx::from_int(1), fx::from_int(1)}}; }
+  } plain;
+  const Field* fields[] = {&sphere, &torus, &box, &both, &any, &shell, &grid, &plain};
+  SplitMix64 rng{31};
+  for (const Field* f : fields) {
+    for (int n = 0; n < 20000; ++n) {
+      const vec3 p = to_fx(D3{rng.uniform(-1.4, 1.4), rng.uniform(-1.4, 1.4), rng.uniform(-1.4, 1.4)});
+      vec3 g;
+      const fx v = f->value_gradient(p, g);
+      assert_int_equal(v.raw, f->value(p).raw);
+      const vec3 g2 = f->gradient(p);
+      assert_true(g.x == g2.x && g.y == g2.y && g.z == g2.z);
+    }
+  }
+  // References at the objects' own (Q16-rounded) centres and sizes, away from the centre, the
+  // core circle and the core box, where a rounding of the point turns the direction most.
+  const D3 c = to_d(to_fx(D3{0.1, -0.2, 0.3})), bc = to_d(to_fx(D3{-0.1, 0, 0.05}));
+  const double ring_r = to_d(to_fx(0.62)), round = to_d(to_fx(0.08));
+  const D3 core{to_d(to_fx(0.5)) - round, to_d(to_fx(0.4)) - round, to_d(to_fx(0.3)) - round};
+  double worst_sphere = 0, worst_torus = 0, worst_box = 0;
+  for (int n = 0; n < 50000; ++n) {
+    const vec3 p = to_fx(D3{rng.uniform(-1.4, 1.4), rng.uniform(-1.4, 1.4), rng.uniform(-1.4, 1.4)});
+    const D3 d = to_d(p) - c;
+    if (reference::len(d) > 0.05) worst_sphere = std::max(worst_sphere, reference::len(to_d(sphere.gradient(p)) - reference::unit(d)));
+    const double ring = std::hypot(d.x, d.z);
+    if (ring > 0.05 && std::hypot(ring - ring_r, d.y) > 0.2) {  // the tube surface is 0.26 out
+      const D3 tn = reference::unit(D3{d.x / ring * (ring - ring_r), d.y, d.z / ring * (ring - ring_r)});
+      worst_torus = std::max(worst_torus, reference::len(to_d(torus.gradient(p)) - tn));
+    }
+    // The rounded box outside its core: the normal points from the nearest core point.
+    const D3 b = to_d(p) - bc;
+    const D3 q{std::fabs(b.x) - core.x, std::fabs(b.y) - core.y, std::fabs(b.z) - core.z};
+    const D3 o{std::copysign(std::max(q.x, 0.0), b.x), std::copysign(std::max(q.y, 0.0), b.y), std::copysign(std::max(q.z, 0.0), b.z)};
+    if (reference::len(o) > 0.05) worst_box = std::max(worst_box, reference::len(to_d(box.gradient(p)) - reference::unit(o)));
+  }
+  std::printf("gradients vs exact normals: sphere %.2e, torus %.2e, rounded box %.2e\n", worst_sphere, worst_torus, worst_box);
+  assert_true(worst_sphere < 2e-5 && worst_torus < 5e-5 && worst_box < 2e-5);
+}
+
 void test_csg_operations(void**) {
   const Sphere a({to_fx(-0.2), fx{}, fx{}}, to_fx(0.5));
   const Sphere b({to_fx(0.2), fx{}, fx{}}, to_fx(0.5));
@@ -481,6 +574,19 @@ void test_value_noise(void**) {
   }
   assert_true(lo < -0.7 && hi > 0.7);
   assert_true(std::fabs(sum / n) < 0.05);
+  // The lattice repeats every 16 cells and nowhere sooner along an axis.
+  for (int i = 0; i < 2000; ++i) {
+    const vec3 p = to_fx(D3{rng.uniform(-8, 8), rng.uniform(-8, 8), rng.uniform(-8, 8)});
+    assert_int_equal(value_noise(p).raw, value_noise({p.x + fx::from_int(16), p.y - fx::from_int(32), p.z + fx::from_int(48)}).raw);
+  }
+  for (int shift = 1; shift < 16; ++shift) {
+    int same = 0;
+    for (int i = 0; i < 64; ++i) {
+      const vec3 p = to_fx(D3{rng.uniform(-8, 8), rng.uniform(-8, 8), rng.uniform(-8, 8)});
+      same += value_noise(p).raw == value_noise({p.x + fx::from_int(shift), p.y, p.z}).raw;
+    }
+    assert_true(same < 8);
+  }
   assert_true(worst_grad < 0.02);
   // Honest bound: the smoothstep slope 1.5 times the largest lattice step 2.
   struct Noise final : Field {
@@ -682,6 +788,8 @@ int main() {
       cmocka_unit_test(test_fvol_garbage_never_crashes),
       cmocka_unit_test(test_fvol_error_texts),
       cmocka_unit_test(test_sphere_torus_values_and_gradients),
+      cmocka_unit_test(test_fast_sqrt),
+      cmocka_unit_test(test_value_gradient_agrees),
       cmocka_unit_test(test_csg_operations),
       cmocka_unit_test(test_value_noise),
       cmocka_unit_test(test_seashell_matches_reference),

@@ -20,7 +20,10 @@ inline double dot(D3 a, D3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 inline double len(D3 a) { return std::sqrt(dot(a, a)); }
 inline D3 unit(D3 a) { const double l = len(a); return l > 0 ? a * (1 / l) : a; }
 
+// The lattice repeats every 16 cells (cells -8 .. 7 on each axis hold the values).
 inline double lattice(int i, int j, int k) {
+  auto wrap = [](int c) { return ((c + 8) & 15) - 8; };
+  i = wrap(i); j = wrap(j); k = wrap(k);
   uint32_t h = uint32_t(i) * 0x8da6b343u ^ uint32_t(j) * 0xd8163841u ^ uint32_t(k) * 0xcb1ab31fu;
   h ^= h >> 16; h *= 0x7feb352du; h ^= h >> 15;
   return (double(int32_t(h >> 15)) - 65536.0) / 65536.0;

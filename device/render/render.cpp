@@ -4,6 +4,8 @@ namespace furrow {
 namespace {
 
 constexpr fx raw(int32_t r) { return fx::from_raw(r); }
+// Half of a non-negative value, rounded down (a shift where fx / 2 would divide).
+constexpr fx half_of(fx a) { return fx::from_raw(a.raw >> 1); }
 
 // n / d rounded to nearest, d > 0.
 constexpr int64_t round_div(int64_t n, int64_t d) { return n >= 0 ? (n + d / 2) / d : -((-n + d / 2) / d); }
@@ -16,27 +18,48 @@ fx deg_to_rad(fx deg) {
   return fx::saturate(round_div(int64_t(deg.raw) * q30_pi, int64_t(180) << 30));
 }
 
+// 2^30 / sqrt(m) for m = (i + 64.5) / 64 in [1, 4): an 8-bit-accurate start for Newton.
+struct RsqrtSeeds {
+  uint32_t v[192];
+  constexpr RsqrtSeeds() : v{} {
+    for (int i = 0; i < 192; ++i) v[i] = uint32_t((uint64_t(1) << 54) / isqrt64_bitwise(uint64_t(2 * i + 129) << 41));
+  }
+};
+constexpr RsqrtSeeds rsqrt_seeds{};
+
 // Unit vector along (x, y, z) given in any common fixed scale, without first rounding the
 // components to Q16.16 (rays are formed in Q32 pixel units, where rounding would cost ~1e-4).
+// Every ray and every normal goes through here, so 1/|v| comes from Newton steps on the
+// reciprocal square root (multiplies only) instead of a square root and a division.
 vec3 normalize_wide(int64_t x, int64_t y, int64_t z) {
   auto mag = [](int64_t v) { return uint64_t(v < 0 ? -v : v); };
   uint64_t m = mag(x);
   if (mag(y) > m) m = mag(y);
   if (mag(z) > m) m = mag(z);
   if (m == 0) return {};
+  // Largest component into [2^29, 2^30): the squares then sum below 2^62.
   const int shift = 29 - (63 - __builtin_clzll(m));
   if (shift >= 0) {
     x *= int64_t(1) << shift; y *= int64_t(1) << shift; z *= int64_t(1) << shift;
   } else {
     x >>= -shift; y >>= -shift; z >>= -shift;
   }
-  // Components are below 2^30 and len is in [2^29, 2^31): one reciprocal in Q47 keeps about
-  // 17 bits, so each component is within one raw unit of the rounded quotient.
-  const uint64_t len = isqrt64(uint64_t(x * x + y * y + z * z));
-  const int64_t inv = int64_t(((uint64_t(1) << 47) + len / 2) / len);
-  auto scale = [inv](int64_t c) {
-    const int64_t p = c * inv;
-    return raw(int32_t(p >= 0 ? (p + (int64_t(1) << 30)) >> 31 : -((-p + (int64_t(1) << 30)) >> 31)));
+  const uint64_t sum = uint64_t(x * x + y * y + z * z);  // in [2^58, 3 * 2^60)
+  // sum << even = M * 2^32 with M in [2^30, 2^32) (Q30 in [1, 4)); Y = 2^30 / sqrt(M / 2^30).
+  const int even = __builtin_clzll(sum) & ~1;
+  const int64_t mq = int64_t((sum << even) >> 32);
+  int64_t yq = rsqrt_seeds.v[(mq >> 24) - 64];
+  for (int i = 0; i < 2; ++i) {  // 8 -> 16 -> about 29 bits
+    const int64_t y2 = (yq * yq) >> 30;
+    const int64_t my2 = (mq * y2) >> 30;
+    yq = (yq * ((int64_t(3) << 30) - my2)) >> 31;
+  }
+  // c / sqrt(sum) in Q16 = c * Y * 2^(even / 2 - 45).
+  const int down = 45 - even / 2;
+  auto scale = [yq, down](int64_t c) {
+    const int64_t p = c * yq;
+    const int64_t half = int64_t(1) << (down - 1);
+    return raw(int32_t(p >= 0 ? (p + half) >> down : -((-p + half) >> down)));
   };
   return {scale(x), scale(y), scale(z)};
 }
@@ -64,12 +87,12 @@ struct SafeDistance {
   int64_t inv_q32;
 };
 
+// A lower bound on the distance from p to the box (the largest per-axis gap: no square root).
 fx box_distance(const Box& b, const vec3& p) {
-  const fx dx = fmax(fmax(b.lo.x - p.x, p.x - b.hi.x), fx{});
-  const fx dy = fmax(fmax(b.lo.y - p.y, p.y - b.hi.y), fx{});
-  const fx dz = fmax(fmax(b.lo.z - p.z, p.z - b.hi.z), fx{});
-  if ((dx.raw | dy.raw | dz.raw) == 0) return fx{};
-  return length(vec3{dx, dy, dz});
+  const fx dx = fmax(b.lo.x - p.x, p.x - b.hi.x);
+  const fx dy = fmax(b.lo.y - p.y, p.y - b.hi.y);
+  const fx dz = fmax(b.lo.z - p.z, p.z - b.hi.z);
+  return fmax(fmax(fmax(dx, dy), dz), fx{});
 }
 
 vec3 point_at(const Ray& r, fx t) { return r.origin + r.dir * t; }
@@ -188,8 +211,8 @@ Camera Camera::framing(const Field& field, fx yaw_deg, fx pitch_deg, int width, 
 }
 
 Ray Camera::ray(fx px, fx py) const {
-  const fx u = px - fx::from_int(width_) / 2;
-  const fx v = fx::from_int(height_) / 2 - py;
+  const fx u = px - raw(width_ << (fx::frac_bits - 1));
+  const fx v = raw(height_ << (fx::frac_bits - 1)) - py;
   if (projection_ == Projection::orthographic) {
     auto offset = [&](fx r, fx w) {
       return raw(int32_t(round_div(int64_t(r.raw) * u.raw + int64_t(w.raw) * v.raw, focal_.raw)));
@@ -258,10 +281,11 @@ bool ray_box(const Ray& r, const Box& b, fx& t_near, fx& t_far) {
   return true;
 }
 
-Hit march(const Field& field, const Ray& r, fx t_min, fx t_max, fx min_step, fx tolerance) {
+namespace {
+Hit march_with(const Field& field, const SafeDistance& safe_distance, const Ray& r, fx t_min, fx t_max, fx min_step,
+               fx tolerance) {
   Hit h;
   if (t_max < t_min) return h;
-  const SafeDistance safe_distance(field.lipschitz());
   min_step = fmax(min_step, raw(1));
   tolerance = fmax(tolerance, raw(1));
   fx t = t_min;
@@ -282,13 +306,14 @@ Hit march(const Field& field, const Ray& r, fx t_min, fx t_max, fx min_step, fx 
     ++evaluations;
     if (f_next.raw <= 0) {
       // The first crossing lies in [lo, hi]; (ta, fa) is the last sample outside.
+      const int before_refine = evaluations;
       fx lo = safe_end, hi = t_next, ta = t, fa = f, fb = f_next;
       fx estimate = secant(ta, fa, hi, fb, lo, hi);
       bool bisect = false;
       for (int i = 0; i < 40 && hi - lo > tolerance; ++i) {
         const fx width = hi - lo;
-        fx m = bisect ? lo + (hi - lo) / 2 : estimate;
-        if (m <= lo || m >= hi) m = lo + (hi - lo) / 2;
+        fx m = bisect ? lo + half_of(hi - lo) : estimate;
+        if (m <= lo || m >= hi) m = lo + half_of(hi - lo);
         const fx fm = field.value(point_at(r, m));
         ++evaluations;
         if (fm.raw > 0) {
@@ -302,15 +327,16 @@ Hit march(const Field& field, const Ray& r, fx t_min, fx t_max, fx min_step, fx 
         const fx next = secant(ta, fa, hi, fb, lo, hi);
         // A secant step that moves the estimate by less than half the tolerance has converged
         // (on a smooth surface its error is far smaller than the move).
-        const bool converged = !bisect && fabs(next - m) <= tolerance / 2;
+        const bool converged = !bisect && fabs(next - m) <= half_of(tolerance);
         estimate = next;
         if (converged) break;
         // A secant step that leaves most of the bracket on one side is followed by bisection.
-        bisect = (hi - lo) > width / 2;
+        bisect = (hi - lo) > half_of(width);
       }
       h.hit = true;
       h.t = estimate;
       h.point = point_at(r, h.t);
+      h.refine_steps = evaluations - before_refine;
       h.steps = evaluations;
       return h;
     }
@@ -321,6 +347,119 @@ Hit march(const Field& field, const Ray& r, fx t_min, fx t_max, fx min_step, fx 
   h.steps = evaluations;
   return h;
 }
+}  // namespace
+
+Hit march(const Field& field, const Ray& r, fx t_min, fx t_max, fx min_step, fx tolerance) {
+  return march_with(field, SafeDistance(field.lipschitz()), r, t_min, t_max, min_step, tolerance);
+}
+
+namespace {
+
+// The renderer's march: march()'s steps and guarantees (no surface in front of the hit but
+// slivers thinner than min_step, the hit within the tolerance), fewer evaluations to refine
+// the hit, and the field's gradient at the hit for the normal.
+//
+// Refinement starts with one value-and-gradient sample at the secant estimate m: Newton's step
+// from there, -f(m) / (grad . dir), lands on the surface to second order, and when that step
+// is below half the tolerance (the same convergence rule as the secant steps) it is the hit,
+// and the gradient at m (a sixteenth of a pixel away) is the normal's. Otherwise the secant
+// and bisection steps go on as in march(), and the gradient is taken at the final hit.
+struct SurfaceHit {
+  Hit hit;
+  bool has_gradient = false;  // `gradient` was found while refining (no separate call needed)
+  vec3 gradient{};
+};
+
+SurfaceHit march_surface(const Field& field, const SafeDistance& safe_distance, const Ray& r, fx t_min, fx t_max,
+                         fx min_step, fx tolerance) {
+  SurfaceHit out;
+  Hit& h = out.hit;
+  if (t_max < t_min) return out;
+  min_step = fmax(min_step, raw(1));
+  tolerance = fmax(tolerance, raw(1));
+  fx t = t_min;
+  fx f = field.value(point_at(r, t));
+  int evaluations = 1;
+  if (f.raw <= 0) {
+    h.hit = true;
+    h.t = t;
+    h.point = point_at(r, t);
+    h.steps = evaluations;
+    return out;
+  }
+  for (;;) {
+    const fx free = safe_distance(f);
+    const fx safe_end = t + free;
+    if (safe_end > t_max) break;
+    const fx t_next = fmin(safe_end + min_step, t_max);
+    const fx f_next = field.value(point_at(r, t_next));
+    ++evaluations;
+    if (f_next.raw <= 0) {
+      // The first crossing lies in [lo, hi]; (ta, fa) is the last sample outside.
+      const int before_refine = evaluations;
+      fx lo = safe_end, hi = t_next, ta = t, fa = f, fb = f_next;
+      fx estimate = secant(ta, fa, hi, fb, lo, hi);
+      bool bisect = false;
+      bool first = true;
+      for (int i = 0; i < 40 && hi - lo > tolerance; ++i) {
+        const fx width = hi - lo;
+        fx m = bisect ? lo + half_of(hi - lo) : estimate;
+        if (m <= lo || m >= hi) m = lo + half_of(hi - lo);
+        vec3 g;
+        const fx fm = first ? field.value_gradient(point_at(r, m), g) : field.value(point_at(r, m));
+        ++evaluations;
+        if (fm.raw > 0) {
+          ta = m;
+          fa = fm;
+          lo = fmin(fmax(lo, m + safe_distance(fm)), hi);
+        } else {
+          hi = m;
+          fb = fm;
+        }
+        if (first) {
+          first = false;
+          const int64_t slope = int64_t(g.x.raw) * r.dir.x.raw + int64_t(g.y.raw) * r.dir.y.raw +
+                                int64_t(g.z.raw) * r.dir.z.raw;  // grad . dir in Q32, < 0 entering
+          // Only where the ray meets the surface at more than ~1 degree, and f(m) is small (as
+          // it is inside a bracket a step wide; the guard keeps the shift below from overflowing).
+          if (slope < -(int64_t(1) << 26) && fm.raw < (1 << 24) && fm.raw > -(1 << 24)) {
+            const int64_t step = int64_t(fm.raw) * (int64_t(1) << 32) / -slope;  // raw units along the ray
+            const fx landing = fx::saturate(int64_t(m.raw) + step);
+            if ((step < 0 ? -step : step) <= half_of(tolerance).raw && landing >= lo && landing <= hi) {
+              h.hit = true;
+              h.t = landing;
+              h.point = point_at(r, h.t);
+              // The sample at m served as the gradient: it is not counted as a value.
+              h.refine_steps = evaluations - 1 - before_refine;
+              h.steps = evaluations - 1;
+              out.has_gradient = true;
+              out.gradient = g;
+              return out;
+            }
+          }
+        }
+        const fx next = secant(ta, fa, hi, fb, lo, hi);
+        const bool converged = !bisect && fabs(next - m) <= half_of(tolerance);
+        estimate = next;
+        if (converged) break;
+        bisect = (hi - lo) > half_of(width);
+      }
+      h.hit = true;
+      h.t = estimate;
+      h.point = point_at(r, h.t);
+      h.refine_steps = evaluations - before_refine;
+      h.steps = evaluations;
+      return out;
+    }
+    if (t_next >= t_max || evaluations >= march_max_evaluations) break;
+    t = t_next;
+    f = f_next;
+  }
+  h.steps = evaluations;
+  return out;
+}
+
+}  // namespace
 
 // ---------------------------------------------------------------------------------------------
 // Buffers
@@ -413,12 +552,26 @@ struct View {
   MarchTolerances tol{};
   vec3 key{}, fill{};             // world directions towards the lights
   vec3 half{};                    // between the key and the eye (along the view axis)
+  // For full tiles of 2 << k pixels: the pixel-centre half diagonal over the focal length
+  // (rounded up), and the same for the offset between a parent's axis and a child's.
+  fx spread_full[3]{}, child_gap_full[3]{};
   PaperScale paper{1, 1};
 };
 
 // Light directions in view space (x right, y up, z towards the viewer).
 constexpr vec3 key_view{fx::from_raw(-36000), fx::from_raw(41000), fx::from_raw(26000)};
 constexpr vec3 fill_view{fx::from_raw(42000), fx::from_raw(-14000), fx::from_raw(40000)};
+
+// Pixels from the centre of a w x h block of pixel centres to its farthest one.
+fx half_diagonal(int w, int h) {
+  return length(vec3{raw((w - 1) << (fx::frac_bits - 1)), raw((h - 1) << (fx::frac_bits - 1)), fx{}}) + raw(1);
+}
+// pixels / focal, rounded up: a distance in pixels as world units per unit of depth
+// (perspective) or as world units (orthographic).
+fx over_focal(const Camera& cam, fx pixels) { return div_floor(pixels, cam.focal()) + raw(1); }
+constexpr fx sqrt2_up = raw(92682);  // just above sqrt(2)
+
+int level_of(int size) { return size >= 8 ? 2 : (size >= 4 ? 1 : 0); }
 
 View make_view(const Field& field, const Camera& camera) {
   View v;
@@ -436,6 +589,10 @@ View make_view(const Field& field, const Camera& camera) {
   v.key = to_world(key_view);
   v.fill = to_world(fill_view);
   v.half = normalize(v.key - camera.forward());
+  for (int k = 0, size = 2; k < 3; ++k, size *= 2) {
+    v.spread_full[k] = over_focal(camera, half_diagonal(size, size));
+    v.child_gap_full[k] = over_focal(camera, fx::from_int(size) / 4 * sqrt2_up);
+  }
 
   vec3 corners[8];
   box_corners(v.box, corners);
@@ -517,9 +674,13 @@ Lighting light_surface(const View& v, const vec3& n, const vec3& dir) {
   return {light, sheen_of(v, n)};
 }
 
-// Unit normal from the field's gradient (facing the eye where the gradient vanishes).
-vec3 surface_normal(const View& v, const vec3& point, const vec3& dir, RenderStats& s) {
-  const vec3 n = normalize(v.field->gradient(point));
+// Unit normal from the field's gradient (facing the eye where the gradient vanishes); a voxel
+// grid's cells would show as facets, so grids shade with their smooth shading gradient.
+vec3 surface_normal(const View& v, const SurfaceHit& sh, const vec3& dir, RenderStats& s) {
+  const vec3 g = !v.field->gradient_is_smooth() ? v.field->shading_gradient(sh.hit.point)
+                 : sh.has_gradient              ? sh.gradient
+                                                : v.field->gradient(sh.hit.point);
+  const vec3 n = normalize_wide(g.x.raw, g.y.raw, g.z.raw);
   ++s.gradients;
   return n == vec3{} ? -dir : n;
 }
@@ -545,11 +706,11 @@ uint32_t pack_256(const Rgb& c, int x, int y) {
 
 int32_t light_level(const Lighting& lit) { return (lit.light.raw * 255 + fx::one_raw / 2) >> fx::frac_bits; }
 
-void write_hit(const View& v, SurfaceBuffers& out, int x, int y, const Ray& r, const Hit& h, RenderStats& s) {
+void write_hit(const View& v, SurfaceBuffers& out, int x, int y, const Ray& r, const SurfaceHit& sh, RenderStats& s) {
   const size_t i = size_t(y) * out.width + x;
-  const fx depth = v.camera->depth_of(r, h.t);
+  const fx depth = v.camera->depth_of(r, sh.hit.t);
   out.depth[i] = depth.raw == depth_none ? depth_none - 1 : depth.raw;
-  const vec3 n = surface_normal(v, h.point, r.dir, s);
+  const vec3 n = surface_normal(v, sh, r.dir, s);
   ++s.hits;
   out.normal[3 * i] = to_q14(n.x);
   out.normal[3 * i + 1] = to_q14(n.y);
@@ -585,36 +746,42 @@ constexpr fx spread_margin = raw(4);
 struct TileCone {
   vec3 base, axis;   // axis point at depth z: base + axis * z
   fx radius0, spread;  // every ray of the tile passes within radius0 + spread * z of it
-  fx speed;          // the axis point moves this far per unit of depth
+  fx speed;          // the axis point moves at most this far per unit of depth
+  fx u, w;           // the axis in pixels from the image centre (right, up)
   fx radius_at(fx z) const { return radius0 + spread * z; }
 };
 
-TileCone tile_cone(const View& v, int x0, int y0, int x1, int y1) {
+TileCone tile_cone(const View& v, int x0, int y0, int x1, int y1, int size) {
   const Camera& cam = *v.camera;
-  const fx f = cam.focal();
-  // Axis through the centre of the tile's pixel centres; hd: pixels from it to the farthest.
-  const fx u = raw(int32_t((int64_t(x0) + x1 - cam.width()) << (fx::frac_bits - 1)));
-  const fx w = raw(int32_t((int64_t(cam.height()) - y0 - y1) << (fx::frac_bits - 1)));
-  const fx hd = length(vec3{raw((x1 - x0 - 1) << (fx::frac_bits - 1)), raw((y1 - y0 - 1) << (fx::frac_bits - 1)),
-                            fx{}}) + raw(1);
+  const int64_t f = cam.focal().raw;
+  TileCone c;
+  // Axis through the centre of the tile's pixel centres.
+  c.u = raw(int32_t((int64_t(x0) + x1 - cam.width()) << (fx::frac_bits - 1)));
+  c.w = raw(int32_t((int64_t(cam.height()) - y0 - y1) << (fx::frac_bits - 1)));
+  const bool full = x1 - x0 == size && y1 - y0 == size;
+  const fx hd_over_f = full ? v.spread_full[level_of(size)] : over_focal(cam, half_diagonal(x1 - x0, y1 - y0));
+  // u / f and w / f in Q32, then the offset right * u/f + up * w/f in world units.
+  const int64_t qu = (int64_t(c.u.raw) << 32) / f, qw = (int64_t(c.w.raw) << 32) / f;
   auto lateral = [&](fx right_c, fx up_c) {
-    return raw(int32_t(round_div(int64_t(right_c.raw) * u.raw + int64_t(up_c.raw) * w.raw, f.raw)));
+    const int64_t p = int64_t(right_c.raw) * qu + int64_t(up_c.raw) * qw;
+    return raw(int32_t(p >= 0 ? (p + (int64_t(1) << 31)) >> 32 : -((-p + (int64_t(1) << 31)) >> 32)));
   };
   const vec3 off{lateral(cam.right().x, cam.up().x), lateral(cam.right().y, cam.up().y),
                  lateral(cam.right().z, cam.up().z)};
-  TileCone c;
   if (v.perspective) {
     c.base = cam.eye();
     c.axis = cam.forward() + off;
     c.radius0 = value_margin;
-    c.spread = div_floor(hd, f) + raw(1) + spread_margin;
-    c.speed = length(c.axis) + raw(2);
+    c.spread = hd_over_f + spread_margin;
+    // |axis| = sqrt(1 + (u/f)^2 + (w/f)^2) <= 1 + ((u/f)^2 + (w/f)^2) / 2: no square root.
+    const int64_t qu16 = qu >> 16, qw16 = qw >> 16;
+    c.speed = fx::saturate(fx::one_raw + ((qu16 * qu16 + qw16 * qw16) >> 17) + 4);
   } else {
     c.base = cam.eye() + off;
     c.axis = cam.forward();
-    c.radius0 = div_floor(hd, f) + raw(1) + value_margin;
+    c.radius0 = hd_over_f + value_margin;
     c.spread = spread_margin;
-    c.speed = fx::from_int(1) + raw(2);
+    c.speed = fx::from_int(1) + raw(4);
   }
   return c;
 }
@@ -633,7 +800,7 @@ ConeResult cone_safe_depth(const View& v, const TileCone& c, fx z, fx seed, uint
     const fx radius = c.radius_at(z);
     fx empty = seed;
     seed = fx{};
-    if (empty <= radius + radius / 2) {
+    if (empty <= radius + half_of(radius)) {
       const vec3 p = c.base + c.axis * z;
       empty = fmax(empty, box_distance(v.box, p));
       if (empty < radius * 2) {
@@ -644,7 +811,7 @@ ConeResult cone_safe_depth(const View& v, const TileCone& c, fx z, fx seed, uint
       }
     }
     // Stop once the cone is nearly as wide as the empty ball: smaller tiles take over.
-    if (empty <= radius + radius / 2) return {z, empty};
+    if (empty <= radius + half_of(radius)) return {z, empty};
     z = z + div_floor(empty - radius, advance_div);
   }
   return {z, fx{}};
@@ -661,13 +828,18 @@ void march_pixel(const View& v, SurfaceBuffers& out, int x, int y, fx z_safe, fx
     write_miss(v, out, x, y);
     return;
   }
-  const fx t_start = div_floor(z_safe, along) + free;
-  const fx t_end = v.z_far / along;
+  // 1 / along in Q16, rounded down for the start and up for the end.
+  const int64_t inv_down = (int64_t(1) << 32) / along.raw;
+  const int64_t inv_up = inv_down + 1;
+  const fx t_start = fx::saturate((int64_t(z_safe.raw) * inv_down) >> 16) + free;
+  const fx t_end = fx::saturate(((int64_t(v.z_far.raw) * inv_up) >> 16) + 1);
   ++s.rays;
-  const Hit h = march(*v.field, r, t_start, t_end, v.tol.min_step, v.tol.tolerance);
+  const SurfaceHit sh = march_surface(*v.field, v.safe_distance, r, t_start, t_end, v.tol.min_step, v.tol.tolerance);
+  const Hit& h = sh.hit;
   s.field_evaluations += uint64_t(h.steps);
+  s.refine_evaluations += uint64_t(h.refine_steps);
   if (h.hit) {
-    write_hit(v, out, x, y, r, h, s);
+    write_hit(v, out, x, y, r, sh, s);
   } else {
     write_miss(v, out, x, y);
   }
@@ -692,14 +864,20 @@ void render_tile(const View& v, SurfaceBuffers& out, int x0, int y0, int size, f
     fill_miss(v, out, x0, ry0, x1, ry1);
     return;
   }
-  const TileCone cone = tile_cone(v, x0, y0, x1, y1);
-  // What is left of the parent's empty ball around this tile's own axis point.
+  const TileCone cone = tile_cone(v, x0, y0, x1, y1, size);
+  // What is left of the parent's empty ball around this tile's own axis point: the axes are
+  // |offset| / f apart per unit of depth (perspective) or |offset| / f apart (orthographic).
   fx seed{};
   if (parent && parent_empty.raw > 0) {
-    const vec3 gap = (parent->base + parent->axis * z_start) - (cone.base + cone.axis * z_start);
-    seed = fmax(parent_empty - length(gap) - value_margin, fx{});
+    const fx du = fabs(cone.u - parent->u), dw = fabs(cone.w - parent->w);
+    const bool standard = du == dw && du.raw == (size << (fx::frac_bits - 1));
+    const fx gap_over_f = standard ? v.child_gap_full[level_of(size * 2)] : over_focal(*v.camera, fmax(du, dw) * sqrt2_up);
+    const fx gap = v.perspective ? gap_over_f * z_start : gap_over_f;
+    seed = fmax(parent_empty - gap - spread_margin * z_start - value_margin, fx{});
   }
+  const uint64_t before = s.field_evaluations;
   const ConeResult c = cone_safe_depth(v, cone, z_start, seed, s.field_evaluations);
+  s.cone_evaluations += s.field_evaluations - before;
   if (c.z == no_surface) {
     fill_miss(v, out, x0, ry0, x1, ry1);
     return;
@@ -737,6 +915,8 @@ bool render_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, 
     stats->rays += s.rays;
     stats->hits += s.hits;
     stats->gradients += s.gradients;
+    stats->cone_evaluations += s.cone_evaluations;
+    stats->refine_evaluations += s.refine_evaluations;
   }
   return true;
 }
@@ -800,8 +980,11 @@ bool antialias_rows(const Field& field, const Camera& camera, SurfaceBuffers& ou
   if (row_begin < 0) row_begin = 0;
   if (row_end > out.height) row_end = out.height;
   const View v = make_view(field, camera);
-  for (int y = row_begin; y < row_end; ++y)
-    for (int x = 0; x < out.width; ++x)
+  if (!v.visible) return true;
+  // Outside the box's screen rectangle every pixel is paper, so no edge can be there.
+  const int y0 = row_begin > v.ry0 ? row_begin : v.ry0, y1 = row_end < v.ry1 ? row_end : v.ry1;
+  for (int y = y0; y < y1; ++y)
+    for (int x = v.rx0; x < v.rx1; ++x)
       if (is_edge(v, out, x, y)) out.background[size_t(y) * out.width + x] = smooth_edge(v, out, x, y);
   return true;
 }
@@ -822,10 +1005,12 @@ bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuff
         continue;
       }
       ++s.rays;
-      const Hit h = march(field, r, t_near, t_far, v.tol.min_step, v.tol.tolerance);
+      const SurfaceHit sh = march_surface(field, v.safe_distance, r, t_near, t_far, v.tol.min_step, v.tol.tolerance);
+      const Hit& h = sh.hit;
       s.field_evaluations += uint64_t(h.steps);
+      s.refine_evaluations += uint64_t(h.refine_steps);
       if (h.hit) {
-        write_hit(v, out, x, y, r, h, s);
+        write_hit(v, out, x, y, r, sh, s);
       } else {
         write_miss(v, out, x, y);
       }
@@ -836,6 +1021,8 @@ bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuff
     stats->rays += s.rays;
     stats->hits += s.hits;
     stats->gradients += s.gradients;
+    stats->cone_evaluations += s.cone_evaluations;
+    stats->refine_evaluations += s.refine_evaluations;
   }
   return true;
 }

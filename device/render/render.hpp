@@ -81,6 +81,7 @@ struct Hit {
   fx t{};       // distance along the ray
   vec3 point{};
   int steps = 0;  // field evaluations spent on this ray
+  int refine_steps = 0;  // of those, spent refining the crossing once it was bracketed
 };
 
 // Marches `r` from t_min to t_max with steps of f / L (at least `min_step`), then refines the
@@ -116,10 +117,16 @@ struct SurfaceBuffers {
 
 // Counters are added to (not reset), so each thread keeps its own RenderStats.
 struct RenderStats {
-  uint64_t field_evaluations = 0;  // Field::value calls made by the renderer itself
+  // Field::value calls made by the renderer itself (a value_gradient sample that also refined
+  // a hit counts here only when the hit needed more samples after it).
+  uint64_t field_evaluations = 0;
   uint64_t rays = 0;               // per-pixel rays marched
   uint64_t hits = 0;               // pixels that show the surface
-  uint64_t gradients = 0;          // Field::gradient calls (one per hit)
+  uint64_t gradients = 0;          // normals taken from the field's gradient (one per hit)
+  // Of field_evaluations: those spent by the tile cones, and those spent refining hits
+  // after the sign change was found (the rest step along the pixel rays).
+  uint64_t cone_evaluations = 0;
+  uint64_t refine_evaluations = 0;
 };
 
 // Renders rows [row_begin, row_end) of the view; disjoint row ranges may run on different
@@ -135,12 +142,18 @@ struct RenderStats {
 // pixels. The field is evaluated at points up to the box's far depth, some of them a little
 // outside the box (where its Lipschitz bound must still hold).
 //
+// Pixel rays step as march() does; their crossings are refined by one value-and-gradient sample
+// at the secant estimate, whose Newton step settles the hit when it is below half the
+// tolerance (the usual secant and bisection steps follow otherwise), and that gradient is the
+// normal's (Field::value_gradient: one evaluation where the field computes both together).
+//
 // The background is a warm paper tone (a gentle vertical gradient, a faint grain) with the
 // object lit softly in light tones from the upper left; `shade` is that light (0 on misses).
 bool render_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin, int row_end,
                  RenderStats* stats = nullptr);
 // The unaccelerated reference: every pixel marches its own ray from the box entry to the box
-// exit with the same march() settings and shading. For tests and benchmarks.
+// exit with the same per-pixel march (steps, refinement, normal) and shading. For tests and
+// benchmarks.
 bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin,
                            int row_end, RenderStats* stats = nullptr);
 

@@ -152,6 +152,13 @@ constexpr void turns_sincos(uint32_t a, int64_t& s, int64_t& c) {
   }
 }
 
+// cos alone (the value needs no sine): the same result as turns_sincos's c.
+constexpr int64_t turns_cos(uint32_t a) {
+  const uint32_t quadrant = a >> 30, r = a & ((1u << 30) - 1);
+  const int64_t q = quarter_sine((quadrant & 1) ? r : (1u << 30) - r);
+  return (quadrant == 1 || quadrant == 2) ? -q : q;
+}
+
 // Q16 helpers on int64 raw values.
 constexpr int64_t mul16(int64_t a, int64_t b) { return (a * b) >> 16; }
 constexpr int64_t clamp64(int64_t v, int64_t lo, int64_t hi) { return v < lo ? lo : (v > hi ? hi : v); }
@@ -161,42 +168,59 @@ constexpr int64_t clamp64(int64_t v, int64_t lo, int64_t hi) { return v < lo ? l
 
 // Hash of a lattice point (i A ^ j B ^ k C, then an integer mixer) to a value in [-1, 1).
 // One multiply is enough here: the three products already scatter the lattice coordinates.
-int32_t mix_lattice(uint32_t h) {
+constexpr int32_t mix_lattice(uint32_t h) {
   h ^= h >> 16;
   h *= 0x7feb352du;
   h ^= h >> 15;
   return int32_t(h >> 15) - 65536;  // [-1, 1) in Q16
 }
 
+// The lattice repeats every noise_period cells: its values are tabulated for cells -8 .. 7 on
+// each axis (which hold the whole shell: its box spans cells -5 .. 5 at 5 cells per unit), so a
+// corner costs a load instead of a hash.
+constexpr int noise_period = 16;
+struct LatticeTable {
+  int32_t v[noise_period * noise_period * noise_period];  // index x + 16 y + 256 z, cell = index - 8
+  constexpr LatticeTable() : v{} {
+    for (int k = 0; k < noise_period; ++k)
+      for (int j = 0; j < noise_period; ++j)
+        for (int i = 0; i < noise_period; ++i)
+          v[i + noise_period * (j + noise_period * k)] =
+              mix_lattice(uint32_t(i - 8) * 0x8da6b343u ^ uint32_t(j - 8) * 0xd8163841u ^ uint32_t(k - 8) * 0xcb1ab31fu);
+  }
+};
+constexpr LatticeTable lattice_table;
+
 struct NoiseCell {
-  int32_t i, j, k;
-  int64_t f[3];   // Q16 position in the cell
   int64_t s[3];   // smoothstep weights, Q16
-  int64_t ds[3];  // their derivatives, Q16
+  int64_t ds[3];  // their derivatives, Q16 (only with the gradient)
   int64_t v[8];   // corner values, index x + 2y + 4z
 };
 
-void noise_cell(const vec3& p, NoiseCell& c) {
-  const int32_t raw[3] = {p.x.raw, p.y.raw, p.z.raw};
-  int32_t idx[3];
+// `raw` is the point in lattice units, Q16 (any int64: the table wraps).
+template <bool WithGradient>
+inline void noise_cell(const int64_t raw[3], NoiseCell& c) {
+  int32_t lo[3], hi[3];
   for (int a = 0; a < 3; ++a) {
-    idx[a] = raw[a] >> 16;
+    const int32_t idx = int32_t(raw[a] >> 16);
     const int64_t f = raw[a] & 0xffff;
-    c.f[a] = f;
     c.s[a] = (f * f >> 16) * (3 * 65536 - 2 * f) >> 16;
-    c.ds[a] = (6 * f * (65536 - f)) >> 16;
+    if constexpr (WithGradient) c.ds[a] = (6 * f * (65536 - f)) >> 16;
+    lo[a] = (idx + 8) & (noise_period - 1);
+    hi[a] = (idx + 9) & (noise_period - 1);
   }
-  c.i = idx[0]; c.j = idx[1]; c.k = idx[2];
-  // lattice_value's first step, shared by the corners: hx[n] = (i + n) * A and so on.
-  const uint32_t hx[2] = {uint32_t(idx[0]) * 0x8da6b343u, uint32_t(idx[0] + 1) * 0x8da6b343u};
-  const uint32_t hy[2] = {uint32_t(idx[1]) * 0xd8163841u, uint32_t(idx[1] + 1) * 0xd8163841u};
-  const uint32_t hz[2] = {uint32_t(idx[2]) * 0xcb1ab31fu, uint32_t(idx[2] + 1) * 0xcb1ab31fu};
-  for (int n = 0; n < 8; ++n) c.v[n] = mix_lattice(hx[n & 1] ^ hy[(n >> 1) & 1] ^ hz[(n >> 2) & 1]);
+  const int32_t* t = lattice_table.v;
+  const int32_t y0 = lo[1] * noise_period, y1 = hi[1] * noise_period;
+  const int32_t z0 = lo[2] * noise_period * noise_period, z1 = hi[2] * noise_period * noise_period;
+  c.v[0] = t[lo[0] + y0 + z0]; c.v[1] = t[hi[0] + y0 + z0];
+  c.v[2] = t[lo[0] + y1 + z0]; c.v[3] = t[hi[0] + y1 + z0];
+  c.v[4] = t[lo[0] + y0 + z1]; c.v[5] = t[hi[0] + y0 + z1];
+  c.v[6] = t[lo[0] + y1 + z1]; c.v[7] = t[hi[0] + y1 + z1];
 }
 
-int64_t lerp16(int64_t a, int64_t b, int64_t t) { return a + (((b - a) * t) >> 16); }
+inline int64_t lerp16(int64_t a, int64_t b, int64_t t) { return a + (((b - a) * t) >> 16); }
 
-int64_t noise_value(const NoiseCell& c) {
+inline int64_t noise_value(const NoiseCell& c) {
   const int64_t x00 = lerp16(c.v[0], c.v[1], c.s[0]), x10 = lerp16(c.v[2], c.v[3], c.s[0]);
   const int64_t x01 = lerp16(c.v[4], c.v[5], c.s[0]), x11 = lerp16(c.v[6], c.v[7], c.s[0]);
   return lerp16(lerp16(x00, x10, c.s[1]), lerp16(x01, x11, c.s[1]), c.s[2]);
@@ -300,14 +324,16 @@ struct Active {
 }  // namespace
 
 fx value_noise(const vec3& p) {
+  const int64_t raw[3] = {p.x.raw, p.y.raw, p.z.raw};
   NoiseCell c;
-  noise_cell(p, c);
+  noise_cell<false>(raw, c);
   return fx::from_raw(int32_t(noise_value(c)));
 }
 
 vec3 value_noise_gradient(const vec3& p) {
+  const int64_t raw[3] = {p.x.raw, p.y.raw, p.z.raw};
   NoiseCell c;
-  noise_cell(p, c);
+  noise_cell<true>(raw, c);
   int64_t g[3];
   noise_grad(c, g);
   return {fx::from_raw(int32_t(g[0])), fx::from_raw(int32_t(g[1])), fx::from_raw(int32_t(g[2]))};
@@ -330,8 +356,9 @@ fx Seashell::evaluate(const vec3& p, vec3* gradient) const {
   const int64_t rho = int64_t(fast_sqrt(uint64_t(qx * qx + qz * qz)));
   const uint32_t phi = turns_atan2(qz, qx);
 
-  int64_t rib_s, rib_c;
-  turns_sincos(phi * rib_count, rib_s, rib_c);
+  int64_t rib_s = 0, rib_c;
+  if constexpr (WithGradient) turns_sincos(phi * rib_count, rib_s, rib_c);
+  else rib_c = turns_cos(phi * rib_count);
   const int64_t rib = (rib_depth * rib_c) >> 30;
 
   // Outer tube: bracket the optimal radius r* = s + K e, then the two family members around it.
@@ -350,9 +377,16 @@ fx Seashell::evaluate(const vec3& p, vec3* gradient) const {
   int64_t best = INT64_MAX;
   auto try_disc = [&](int64_t radius) {
     const int64_t dr = rho - radius, dv = v - mul16(slope_h, radius);
-    const int64_t dist = int64_t(fast_sqrt(uint64_t(dr * dr + dv * dv)));
     const bool full = radius <= rho;
-    const int64_t f = dist - mul16(tube_t, radius) - mul16(rib, full ? radius : rho);
+    const int64_t thickness = mul16(tube_t, radius) + mul16(rib, full ? radius : rho);
+    // The distance is at least the larger offset, less the root's error (below 6e-7 of it
+    // plus rounding): when even that is no nearer than the best so far, the root cannot
+    // change the result.
+    const int64_t adr = dr < 0 ? -dr : dr, adv = dv < 0 ? -dv : dv;
+    const int64_t offset = adr > adv ? adr : adv;
+    if (offset - (offset >> 17) - 2 - thickness >= best) return;
+    const int64_t dist = int64_t(fast_sqrt(uint64_t(dr * dr + dv * dv)));
+    const int64_t f = dist - thickness;
     if (f < best) {
       best = f;
       if constexpr (WithGradient) { act.piece = Piece::disc; act.radius = radius; act.rib_full = full; act.dist = dist; }
@@ -426,7 +460,11 @@ fx Seashell::evaluate(const vec3& p, vec3* gradient) const {
 
   NoiseCell cell;
   if (noise_.raw != 0) {
-    noise_cell({p.x * noise_frequency, p.y * noise_frequency, p.z * noise_frequency}, cell);
+    // p * noise_frequency saturated like the fx product (the table wraps, so only the cell matters).
+    const int64_t lattice[3] = {clamp64(int64_t(p.x.raw) * noise_frequency, INT32_MIN + 1, INT32_MAX),
+                                clamp64(int64_t(p.y.raw) * noise_frequency, INT32_MIN + 1, INT32_MAX),
+                                clamp64(int64_t(p.z.raw) * noise_frequency, INT32_MIN + 1, INT32_MAX)};
+    noise_cell<WithGradient>(lattice, cell);
     best += mul16(noise_value(cell), noise_.raw);
   }
 
@@ -436,9 +474,9 @@ fx Seashell::evaluate(const vec3& p, vec3* gradient) const {
     int64_t g_rho = 0, g_phi = 0, g_v = 0;
     int64_t gx = 0, gy = 0, gz = 0;  // direct world components (spheres)
     auto disc_grad = [&](int64_t radius, int64_t dist, int64_t t, bool ribs, bool full) {
-      if (dist <= 0) dist = 1;
       const int64_t dr = rho - radius, dv = v - mul16(slope_h, radius);
       const int64_t dR = mul16(b_per_radian, radius);  // dR/dphi
+      if (dist <= 0) dist = 1;
       int64_t dphi = -(((dr + mul16(slope_h, dv)) * dR) / dist) - mul16(t, dR);
       g_rho = (dr << 16) / dist;
       g_v = (dv << 16) / dist;
@@ -497,5 +535,7 @@ vec3 Seashell::gradient(const vec3& p) const {
   evaluate<true>(p, &g);
   return g;
 }
+
+fx Seashell::value_gradient(const vec3& p, vec3& g) const { return evaluate<true>(p, &g); }
 
 }  // namespace furrow

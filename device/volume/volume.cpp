@@ -5,7 +5,7 @@
 namespace furrow {
 
 using volume_detail::fast_length;
-using volume_detail::fast_normalize;
+using volume_detail::fast_sqrt_recip;
 
 vec3 Field::gradient(const vec3& p) const {
   const fx h = gradient_step();
@@ -13,6 +13,11 @@ vec3 Field::gradient(const vec3& p) const {
   return {(value({p.x + h, p.y, p.z}) - value({p.x - h, p.y, p.z})) * inv,
           (value({p.x, p.y + h, p.z}) - value({p.x, p.y - h, p.z})) * inv,
           (value({p.x, p.y, p.z + h}) - value({p.x, p.y, p.z - h})) * inv};
+}
+
+fx Field::value_gradient(const vec3& p, vec3& g) const {
+  g = gradient(p);
+  return value(p);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -103,6 +108,33 @@ vec3 VoxelGrid::gradient(const vec3& p) const {
   return grad;
 }
 
+vec3 VoxelGrid::shading_gradient(const vec3& p) const {
+  Local l;
+  if (!locate_cell(p, l) || l.out[0] != 0 || l.out[1] != 0 || l.out[2] != 0) return gradient(p);
+  const uint32_t n[3] = {nx_, ny_, nz_};
+  const size_t st[3] = {1, nx_, size_t(nx_) * ny_};
+  fx g[3];
+  for (int a = 0; a < 3; ++a) {
+    // Difference over two cells at each corner node (a one-sided one doubled on a face).
+    int64_t d[2][2][2];
+    for (int ck = 0; ck < 2; ++ck)
+      for (int cj = 0; cj < 2; ++cj)
+        for (int ci = 0; ci < 2; ++ci) {
+          const uint32_t node[3] = {l.i[0] + uint32_t(ci), l.i[1] + uint32_t(cj), l.i[2] + uint32_t(ck)};
+          const size_t at = index(node[0], node[1], node[2]);
+          const bool has_lo = node[a] > 0, has_hi = node[a] + 1 < n[a];
+          const int64_t hi = samples_[has_hi ? at + st[a] : at].raw;
+          const int64_t lo = samples_[has_lo ? at - st[a] : at].raw;
+          d[ck][cj][ci] = (has_lo && has_hi) ? hi - lo : 2 * (hi - lo);
+        }
+    const int64_t x00 = lerp_raw(d[0][0][0], d[0][0][1], l.t[0]), x10 = lerp_raw(d[0][1][0], d[0][1][1], l.t[0]);
+    const int64_t x01 = lerp_raw(d[1][0][0], d[1][0][1], l.t[0]), x11 = lerp_raw(d[1][1][0], d[1][1][1], l.t[0]);
+    const int64_t blended = lerp_raw(lerp_raw(x00, x10, l.t[1]), lerp_raw(x01, x11, l.t[1]), l.t[2]);
+    g[a] = fx::ratio(blended, int64_t(cell_.raw) * 2);
+  }
+  return {g[0], g[1], g[2]};
+}
+
 Box VoxelGrid::bounds() const {
   const auto far = [this](fx o, uint32_t n) { return fx::saturate(int64_t(o.raw) + int64_t(n > 0 ? n - 1 : 0) * cell_.raw); };
   return {origin_, {far(origin_.x, nx_), far(origin_.y, ny_), far(origin_.z, nz_)}};
@@ -176,7 +208,29 @@ fx Sphere::value(const vec3& p) const {
   return fast_length(d.x, d.y, d.z) - r_;
 }
 
-vec3 Sphere::gradient(const vec3& p) const { return fast_normalize(p - c_); }
+namespace {
+int64_t sq(fx v) { return int64_t(v.raw) * v.raw; }
+fx saturated_root(uint64_t root) { return fx::from_raw(root > uint64_t(INT32_MAX) ? INT32_MAX : int32_t(root)); }
+}  // namespace
+
+// The distance and the unit direction share one square root and its reciprocal.
+fx Sphere::value_gradient(const vec3& p, vec3& g) const {
+  const vec3 d = p - c_;
+  const uint64_t s = uint64_t(sq(d.x)) + uint64_t(sq(d.y)) + uint64_t(sq(d.z));
+  if (s == 0) {
+    g = {};
+    return -r_;
+  }
+  const auto sr = fast_sqrt_recip(s);
+  g = {sr.unit(d.x.raw), sr.unit(d.y.raw), sr.unit(d.z.raw)};
+  return saturated_root(sr.root) - r_;
+}
+
+vec3 Sphere::gradient(const vec3& p) const {
+  vec3 g;
+  value_gradient(p, g);
+  return g;
+}
 
 Box Sphere::bounds() const {
   const vec3 r{r_, r_, r_};
@@ -189,13 +243,31 @@ fx Torus::value(const vec3& p) const {
   return fast_length(ring, d.y, fx{}) - r_;
 }
 
-vec3 Torus::gradient(const vec3& p) const {
+fx Torus::value_gradient(const vec3& p, vec3& g) const {
   const vec3 d = p - c_;
-  vec3 radial = fast_normalize(vec3{d.x, fx{}, d.z});
-  if (radial == vec3{}) radial = {fx::from_int(1), fx{}, fx{}};  // on the axis: any direction
-  const fx ring = fast_length(d.x, fx{}, d.z) - R_;
-  const vec3 n = fast_normalize(vec3{radial.x * ring, d.y, radial.z * ring});
-  return n == vec3{} ? radial : n;  // on the core circle: point outwards
+  const uint64_t s_ring = uint64_t(sq(d.x)) + uint64_t(sq(d.z));
+  vec3 radial{fx::from_int(1), fx{}, fx{}};  // on the axis: any direction
+  fx ring = -R_;
+  if (s_ring != 0) {
+    const auto sr = fast_sqrt_recip(s_ring);
+    radial = {sr.unit(d.x.raw), fx{}, sr.unit(d.z.raw)};
+    ring = saturated_root(sr.root) - R_;
+  }
+  const uint64_t s_tube = uint64_t(sq(ring)) + uint64_t(sq(d.y));
+  if (s_tube == 0) {  // on the core circle: point outwards
+    g = radial;
+    return -r_;
+  }
+  const auto st = fast_sqrt_recip(s_tube);
+  const fx across = st.unit(ring.raw);
+  g = {radial.x * across, st.unit(d.y.raw), radial.z * across};
+  return saturated_root(st.root) - r_;
+}
+
+vec3 Torus::gradient(const vec3& p) const {
+  vec3 g;
+  value_gradient(p, g);
+  return g;
 }
 
 Box Torus::bounds() const {
@@ -211,12 +283,17 @@ fx RoundBox::value(const vec3& p) const {
   return fast_length(outside.x, outside.y, outside.z) + inside - r_;
 }
 
-vec3 RoundBox::gradient(const vec3& p) const {
+fx RoundBox::value_gradient(const vec3& p, vec3& g) const {
   const vec3 d = p - c_;
   const vec3 q{fabs(d.x) - h_.x + r_, fabs(d.y) - h_.y + r_, fabs(d.z) - h_.z + r_};
-  vec3 g;
-  if (q.x > fx{} || q.y > fx{} || q.z > fx{}) {
-    g = fast_normalize(vec3{fmax(q.x, fx{}), fmax(q.y, fx{}), fmax(q.z, fx{})});
+  const vec3 outside{fmax(q.x, fx{}), fmax(q.y, fx{}), fmax(q.z, fx{})};
+  const fx inside = fmin(fmax(q.x, fmax(q.y, q.z)), fx{});
+  const uint64_t s = uint64_t(sq(outside.x)) + uint64_t(sq(outside.y)) + uint64_t(sq(outside.z));
+  fx dist{};
+  if (s != 0) {
+    const auto sr = fast_sqrt_recip(s);
+    g = {sr.unit(outside.x.raw), sr.unit(outside.y.raw), sr.unit(outside.z.raw)};
+    dist = saturated_root(sr.root);
   } else if (q.x >= q.y && q.x >= q.z) {
     g = {fx::from_int(1), fx{}, fx{}};
   } else if (q.y >= q.z) {
@@ -224,7 +301,14 @@ vec3 RoundBox::gradient(const vec3& p) const {
   } else {
     g = {fx{}, fx{}, fx::from_int(1)};
   }
-  return {d.x.raw < 0 ? -g.x : g.x, d.y.raw < 0 ? -g.y : g.y, d.z.raw < 0 ? -g.z : g.z};
+  g = {d.x.raw < 0 ? -g.x : g.x, d.y.raw < 0 ? -g.y : g.y, d.z.raw < 0 ? -g.z : g.z};
+  return dist + inside - r_;
+}
+
+vec3 RoundBox::gradient(const vec3& p) const {
+  vec3 g;
+  value_gradient(p, g);
+  return g;
 }
 
 fx Csg::value(const vec3& p) const {
@@ -237,14 +321,29 @@ fx Csg::value(const vec3& p) const {
   }
 }
 
-vec3 Csg::gradient(const vec3& p) const {
-  const fx a = a_.value(p);
-  const fx b = b_.value(p);
+// Both operands' values and gradients in one pass each: the nested objects are walked once,
+// not once for the values and again down the deciding branch.
+fx Csg::value_gradient(const vec3& p, vec3& g) const {
+  vec3 ga, gb;
+  const fx a = a_.value_gradient(p, ga);
+  const fx b = b_.value_gradient(p, gb);
   switch (op_) {
-    case CsgOp::unite: return a <= b ? a_.gradient(p) : b_.gradient(p);
-    case CsgOp::intersect: return a >= b ? a_.gradient(p) : b_.gradient(p);
-    default: return a >= -b ? a_.gradient(p) : -b_.gradient(p);
+    case CsgOp::unite:
+      g = a <= b ? ga : gb;
+      return fmin(a, b);
+    case CsgOp::intersect:
+      g = a >= b ? ga : gb;
+      return fmax(a, b);
+    default:
+      g = a >= -b ? ga : -gb;
+      return fmax(a, -b);
   }
+}
+
+vec3 Csg::gradient(const vec3& p) const {
+  vec3 g;
+  value_gradient(p, g);
+  return g;
 }
 
 Box Csg::bounds() const {

@@ -31,6 +31,17 @@ class Field {
   virtual fx value(const vec3& p) const = 0;
   // Default: central differences with step gradient_step().
   virtual vec3 gradient(const vec3& p) const;
+  // value(p), returned, and gradient(p), stored in `gradient`, in one call: the same results
+  // as the two calls, for about the cost of one where a field computes both in one pass (the
+  // renderer needs both at every hit). Default: the two calls.
+  virtual fx value_gradient(const vec3& p, vec3& gradient) const;
+  // The gradient that shading and the turtle's normals use. The same as gradient() unless that
+  // is only piecewise continuous: a voxel grid's exact gradient jumps at every cell face, which
+  // shows the cells as facets in a picture, so grids blend their nodes' central differences.
+  virtual vec3 shading_gradient(const vec3& p) const { return gradient(p); }
+  // Whether gradient() is already smooth enough to shade with (so a gradient computed along
+  // the way, e.g. by value_gradient(), can be used as it is).
+  virtual bool gradient_is_smooth() const { return true; }
   virtual fx lipschitz() const = 0;
   virtual Box bounds() const = 0;
   // Finite-difference step that resolves the field's detail (a voxel for grids).
@@ -82,6 +93,10 @@ class VoxelGrid final : public Field {
   fx value(const vec3& p) const override;
   // Gradient of the trilinear interpolant (exact derivative, not finite differences).
   vec3 gradient(const vec3& p) const override;
+  // Central differences at the cell's eight nodes (one-sided on the grid's faces), blended
+  // trilinearly: continuous across cells. Outside the grid, gradient().
+  vec3 shading_gradient(const vec3& p) const override;
+  bool gradient_is_smooth() const override { return false; }
   fx lipschitz() const override { return lipschitz_; }
   Box bounds() const override;
   fx gradient_step() const override { return cell_; }
@@ -119,6 +134,7 @@ class Sphere final : public Field {
   constexpr Sphere(vec3 center, fx radius) : c_(center), r_(radius) {}
   fx value(const vec3& p) const override;
   vec3 gradient(const vec3& p) const override;
+  fx value_gradient(const vec3& p, vec3& gradient) const override;
   fx lipschitz() const override { return fx::from_int(1); }
   Box bounds() const override;
  private:
@@ -132,6 +148,7 @@ class Torus final : public Field {
   constexpr Torus(vec3 center, fx ring_radius, fx tube_radius) : c_(center), R_(ring_radius), r_(tube_radius) {}
   fx value(const vec3& p) const override;
   vec3 gradient(const vec3& p) const override;
+  fx value_gradient(const vec3& p, vec3& gradient) const override;
   fx lipschitz() const override { return fx::from_int(1); }
   Box bounds() const override;
  private:
@@ -145,6 +162,7 @@ class RoundBox final : public Field {
   constexpr RoundBox(vec3 center, vec3 half, fx round) : c_(center), h_(half), r_(round) {}
   fx value(const vec3& p) const override;
   vec3 gradient(const vec3& p) const override;
+  fx value_gradient(const vec3& p, vec3& gradient) const override;
   fx lipschitz() const override { return fx::from_int(1); }
   Box bounds() const override { return {c_ - h_, c_ + h_}; }
  private:
@@ -161,6 +179,7 @@ class Csg final : public Field {
   fx value(const vec3& p) const override;
   // Gradient of the operand that decides the value (negated for the subtracted one).
   vec3 gradient(const vec3& p) const override;
+  fx value_gradient(const vec3& p, vec3& gradient) const override;
   fx lipschitz() const override { return fmax(a_.lipschitz(), b_.lipschitz()); }
   Box bounds() const override;
   fx gradient_step() const override { return fmin(a_.gradient_step(), b_.gradient_step()); }
@@ -192,6 +211,7 @@ class Seashell final : public Field {
   fx value(const vec3& p) const override;
   // Exact derivative of the evaluated pieces (no finite differences): one evaluation's cost.
   vec3 gradient(const vec3& p) const override;
+  fx value_gradient(const vec3& p, vec3& gradient) const override;
   fx lipschitz() const override { return lipschitz_; }
   Box bounds() const override;
   fx gradient_step() const override { return fx::ratio(1, 256); }
