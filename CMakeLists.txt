@@ -63,6 +63,7 @@ add_subdirectory(gesture)
 add_subdirectory(scan)
 add_subdirectory(host)
 add_subdirectory(tools)
+add_subdirectory(systemd)
 
 if(FURROW_BUILD_TESTS)
   enable_testing()

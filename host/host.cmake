@@ -62,3 +62,6 @@ target_link_libraries(furrow PRIVATE furrow_session furrow_display CLI11::CLI11 
 if(TARGET furrow_scan)
   target_link_libraries(furrow PRIVATE furrow_scan)
 endif()
+
+install(TARGETS furrow RUNTIME DESTINATION bin)
+install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION share/doc/furrow)
