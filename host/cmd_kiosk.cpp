@@ -17,6 +17,7 @@
 #include "device/lsystem/lsystem.hpp"
 #include "hal/settings/settings.hpp"
 #include "host/commands.hpp"
+#include "host/pen_options.hpp"
 #include "host/display/display.hpp"
 #include "host/png.hpp"
 #include "host/session.hpp"
@@ -362,16 +363,7 @@ void add_kiosk_command(CLI::App& app) {
                   "Pen settings file (default: $XDG_CONFIG_HOME/furrow/furrow.conf, else /etc/furrow/furrow.conf; "
                   "docs/INPUT.md)")
       ->type_name("FILE");
-  for (const hal::settings::OptionText& t : hal::settings::options) {
-    std::string& value = options->pen_settings[std::string(t.key)];
-    if (t.key == "left-handed") {
-      auto* left = cmd->add_flag_callback("--left-handed", [&value] { value = "true"; }, std::string(t.help));
-      cmd->add_flag_callback("--right-handed", [&value] { value = "false"; }, "Not left-handed (over the settings file)")
-          ->excludes(left);
-    } else {
-      cmd->add_option("--" + std::string(t.key), value, std::string(t.help))->type_name(std::string(t.value_name));
-    }
-  }
+  add_pen_setting_options(cmd, options->pen_settings);
   auto* hatch = cmd->add_option("--hatch", options->hatch,
                                 "Paint this builtin motif (meander, dragon, hilbert, gosper, sierpinski, koch) over the object "
                                 "after it appears, a frame at a time; a visitor's first stroke stops it")

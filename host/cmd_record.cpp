@@ -18,6 +18,7 @@
 #include "hal/replay/replay.hpp"
 #include "hal/settings/settings.hpp"
 #include "host/commands.hpp"
+#include "host/pen_options.hpp"
 #include "host/recording_files.hpp"
 
 namespace furrow::host {
@@ -121,16 +122,7 @@ void add_record_command(CLI::App& app) {
   cmd->add_flag("--grab", options->grab, "evdev: take the tablet exclusively while recording");
   cmd->add_flag("--detach", options->detach, "libusb: detach the tablet's kernel driver");
   // The pen settings, applied to what is recorded (none by default: the tablet as it reports).
-  for (const hal::settings::OptionText& t : hal::settings::options) {
-    std::string& value = options->pen_settings[std::string(t.key)];
-    if (t.key == "left-handed") {
-      auto* left = cmd->add_flag_callback("--left-handed", [&value] { value = "true"; }, std::string(t.help));
-      cmd->add_flag_callback("--right-handed", [&value] { value = "false"; }, "Not left-handed (over the settings file)")
-          ->excludes(left);
-    } else {
-      cmd->add_option("--" + std::string(t.key), value, std::string(t.help))->type_name(std::string(t.value_name));
-    }
-  }
+  add_pen_setting_options(cmd, options->pen_settings);
   cmd->callback([options] { run_record(*options); });
 }
 
