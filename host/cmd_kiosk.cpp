@@ -256,6 +256,7 @@ void run_kiosk(const KioskOptions& o) {
   const int64_t frame_us = 1000000 / display->refresh_hz();
   int64_t simulated_now = 0, simulated_step = frame_us;
   bool replay_finished = false;
+  bool pen_waiting = false;
   uint64_t loops = 0;
   while (!quit_requested()) {
     // Headless there is no window system to listen to; look now and then for form's sake.
@@ -277,6 +278,13 @@ void run_kiosk(const KioskOptions& o) {
         replay_finished = true;
       } else if (state == hal::SourceState::disconnected) {
         feeder->finish(canvas);  // the stroke in progress is kept; the source waits for the device
+      }
+      // One line in the journal each time the tablet goes away or comes (back).
+      const bool waiting = state == hal::SourceState::disconnected;
+      if (!replaying && waiting != pen_waiting) {
+        if (waiting) std::fprintf(stderr, "furrow: pen: waiting for a tablet (%s)\n", feeder->source().error().c_str());
+        else std::fprintf(stderr, "furrow: pen: %s\n", feeder->source().info().name.c_str());
+        pen_waiting = waiting;
       } else if (state == hal::SourceState::failed) {
         feeder->finish(canvas);
         if (replaying) throw CommandError(feeder->source().error());
