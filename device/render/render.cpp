@@ -282,96 +282,25 @@ bool ray_box(const Ray& r, const Box& b, fx& t_near, fx& t_far) {
 }
 
 namespace {
-Hit march_with(const Field& field, const SafeDistance& safe_distance, const Ray& r, fx t_min, fx t_max, fx min_step,
-               fx tolerance) {
-  Hit h;
-  if (t_max < t_min) return h;
-  min_step = fmax(min_step, raw(1));
-  tolerance = fmax(tolerance, raw(1));
-  fx t = t_min;
-  fx f = field.value(point_at(r, t));
-  int evaluations = 1;
-  if (f.raw <= 0) {
-    h.hit = true;
-    h.t = t;
-    h.point = point_at(r, t);
-    h.steps = evaluations;
-    return h;
-  }
-  for (;;) {
-    const fx safe_end = t + safe_distance(f);
-    if (safe_end > t_max) break;
-    const fx t_next = fmin(safe_end + min_step, t_max);
-    const fx f_next = field.value(point_at(r, t_next));
-    ++evaluations;
-    if (f_next.raw <= 0) {
-      // The first crossing lies in [lo, hi]; (ta, fa) is the last sample outside.
-      const int before_refine = evaluations;
-      fx lo = safe_end, hi = t_next, ta = t, fa = f, fb = f_next;
-      fx estimate = secant(ta, fa, hi, fb, lo, hi);
-      bool bisect = false;
-      for (int i = 0; i < 40 && hi - lo > tolerance; ++i) {
-        const fx width = hi - lo;
-        fx m = bisect ? lo + half_of(hi - lo) : estimate;
-        if (m <= lo || m >= hi) m = lo + half_of(hi - lo);
-        const fx fm = field.value(point_at(r, m));
-        ++evaluations;
-        if (fm.raw > 0) {
-          ta = m;
-          fa = fm;
-          lo = fmin(fmax(lo, m + safe_distance(fm)), hi);
-        } else {
-          hi = m;
-          fb = fm;
-        }
-        const fx next = secant(ta, fa, hi, fb, lo, hi);
-        // A secant step that moves the estimate by less than half the tolerance has converged
-        // (on a smooth surface its error is far smaller than the move).
-        const bool converged = !bisect && fabs(next - m) <= half_of(tolerance);
-        estimate = next;
-        if (converged) break;
-        // A secant step that leaves most of the bracket on one side is followed by bisection.
-        bisect = (hi - lo) > half_of(width);
-      }
-      h.hit = true;
-      h.t = estimate;
-      h.point = point_at(r, h.t);
-      h.refine_steps = evaluations - before_refine;
-      h.steps = evaluations;
-      return h;
-    }
-    if (t_next >= t_max || evaluations >= march_max_evaluations) break;
-    t = t_next;
-    f = f_next;
-  }
-  h.steps = evaluations;
-  return h;
-}
-}  // namespace
 
-Hit march(const Field& field, const Ray& r, fx t_min, fx t_max, fx min_step, fx tolerance) {
-  return march_with(field, SafeDistance(field.lipschitz()), r, t_min, t_max, min_step, tolerance);
-}
-
-namespace {
-
-// The renderer's march: march()'s steps and guarantees (no surface in front of the hit but
-// slivers thinner than min_step, the hit within the tolerance), fewer evaluations to refine
-// the hit, and the field's gradient at the hit for the normal.
+// The one march, for march() and the renderer: steps of f / L + min_step, then secant and
+// bisection refinement of the first bracket (no surface in front of the hit but slivers thinner
+// than min_step, the hit within the tolerance).
 //
-// Refinement starts with one value-and-gradient sample at the secant estimate m: Newton's step
-// from there, -f(m) / (grad . dir), lands on the surface to second order, and when that step
-// is below half the tolerance (the same convergence rule as the secant steps) it is the hit,
-// and the gradient at m (a sixteenth of a pixel away) is the normal's. Otherwise the secant
-// and bisection steps go on as in march(), and the gradient is taken at the final hit.
+// With settle_with_gradient (the renderer), refinement starts with one value-and-gradient
+// sample at the secant estimate m: Newton's step from there, -f(m) / (grad . dir), lands on the
+// surface to second order, and when that step is below half the tolerance (the same convergence
+// rule as the secant steps) it is the hit, and the gradient at m (a sixteenth of a pixel away)
+// is the normal's. Otherwise the secant and bisection steps go on, and the caller takes the
+// gradient at the final hit. Without it, every refinement sample is a plain value.
 struct SurfaceHit {
   Hit hit;
   bool has_gradient = false;  // `gradient` was found while refining (no separate call needed)
   vec3 gradient{};
 };
 
-SurfaceHit march_surface(const Field& field, const SafeDistance& safe_distance, const Ray& r, fx t_min, fx t_max,
-                         fx min_step, fx tolerance) {
+SurfaceHit march_refined(const Field& field, const SafeDistance& safe_distance, const Ray& r, fx t_min, fx t_max,
+                         fx min_step, fx tolerance, bool settle_with_gradient) {
   SurfaceHit out;
   Hit& h = out.hit;
   if (t_max < t_min) return out;
@@ -400,7 +329,7 @@ SurfaceHit march_surface(const Field& field, const SafeDistance& safe_distance, 
       fx lo = safe_end, hi = t_next, ta = t, fa = f, fb = f_next;
       fx estimate = secant(ta, fa, hi, fb, lo, hi);
       bool bisect = false;
-      bool first = true;
+      bool first = settle_with_gradient;
       for (int i = 0; i < 40 && hi - lo > tolerance; ++i) {
         const fx width = hi - lo;
         fx m = bisect ? lo + half_of(hi - lo) : estimate;
@@ -439,9 +368,12 @@ SurfaceHit march_surface(const Field& field, const SafeDistance& safe_distance, 
           }
         }
         const fx next = secant(ta, fa, hi, fb, lo, hi);
+        // A secant step that moves the estimate by less than half the tolerance has converged
+        // (on a smooth surface its error is far smaller than the move).
         const bool converged = !bisect && fabs(next - m) <= half_of(tolerance);
         estimate = next;
         if (converged) break;
+        // A secant step that leaves most of the bracket on one side is followed by bisection.
         bisect = (hi - lo) > half_of(width);
       }
       h.hit = true;
@@ -460,6 +392,11 @@ SurfaceHit march_surface(const Field& field, const SafeDistance& safe_distance, 
 }
 
 }  // namespace
+
+Hit march(const Field& field, const Ray& r, fx t_min, fx t_max, fx min_step, fx tolerance) {
+  return march_refined(field, SafeDistance(field.lipschitz()), r, t_min, t_max, min_step, tolerance, false).hit;
+}
+
 
 // ---------------------------------------------------------------------------------------------
 // Buffers
@@ -834,7 +771,7 @@ void march_pixel(const View& v, SurfaceBuffers& out, int x, int y, fx z_safe, fx
   const fx t_start = fx::saturate((int64_t(z_safe.raw) * inv_down) >> 16) + free;
   const fx t_end = fx::saturate(((int64_t(v.z_far.raw) * inv_up) >> 16) + 1);
   ++s.rays;
-  const SurfaceHit sh = march_surface(*v.field, v.safe_distance, r, t_start, t_end, v.tol.min_step, v.tol.tolerance);
+  const SurfaceHit sh = march_refined(*v.field, v.safe_distance, r, t_start, t_end, v.tol.min_step, v.tol.tolerance, true);
   const Hit& h = sh.hit;
   s.field_evaluations += uint64_t(h.steps);
   s.refine_evaluations += uint64_t(h.refine_steps);
@@ -1005,7 +942,7 @@ bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuff
         continue;
       }
       ++s.rays;
-      const SurfaceHit sh = march_surface(field, v.safe_distance, r, t_near, t_far, v.tol.min_step, v.tol.tolerance);
+      const SurfaceHit sh = march_refined(field, v.safe_distance, r, t_near, t_far, v.tol.min_step, v.tol.tolerance, true);
       const Hit& h = sh.hit;
       s.field_evaluations += uint64_t(h.steps);
       s.refine_evaluations += uint64_t(h.refine_steps);
