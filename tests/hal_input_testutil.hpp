@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <sys/wait.h>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -21,6 +22,36 @@ inline std::string read_text(const std::string& path) {
   std::ostringstream s;
   s << f.rdbuf();
   return s.str();
+}
+
+// A shell command's exit status, standard output and standard error (through err_file).
+struct CommandResult {
+  int status = -1;
+  std::string out, err;
+};
+inline CommandResult run_command(const std::string& command, const std::string& err_file) {
+  CommandResult r;
+  FILE* p = popen((command + " 2>" + err_file).c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  r.err = read_text(err_file);
+  return r;
+}
+
+// How many times the tip goes down in a sample sequence (any type with a tip_down member).
+template <typename Sample>
+int pen_downs(const std::vector<Sample>& samples) {
+  int n = 0;
+  bool down = false;
+  for (const Sample& s : samples) {
+    if (s.tip_down && !down) ++n;
+    down = s.tip_down;
+  }
+  return n;
 }
 
 inline std::vector<uint8_t> read_bytes(const std::string& path) {

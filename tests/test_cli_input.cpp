@@ -24,24 +24,9 @@ static const std::string evemu_dir = std::string(FURROW_SHARED_DATA) + "/evemu";
 static const std::string hid_dir = std::string(FURROW_SHARED_DATA) + "/hid";
 static const std::string scratch = std::string(FURROW_BINARY_DIR) + "/test_cli_input";
 
-struct Run {
-  int status = -1;
-  std::string out, err;
-};
+using Run = hal_test::CommandResult;
 
-static Run run(const std::string& args) {
-  const std::string err_file = scratch + "/stderr.txt";
-  Run r;
-  FILE* p = popen((furrow + " " + args + " 2>" + err_file).c_str(), "r");
-  assert_non_null(p);
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  r.err = hal_test::read_text(err_file);
-  return r;
-}
+static Run run(const std::string& args) { return hal_test::run_command(furrow + " " + args, scratch + "/stderr.txt"); }
 
 static std::vector<std::vector<std::string>> sample_lines(const std::string& out) {
   std::vector<std::vector<std::string>> rows;

@@ -27,25 +27,12 @@ static const std::string evemu_dir = std::string(FURROW_SHARED_DATA) + "/evemu";
 static const std::string tap = evemu_dir + "/Wacom_Intuos4_6x9.stylus-tap.events";
 static const std::string scratch = std::string(FURROW_BINARY_DIR) + "/test_cli_input_settings";
 
-struct Run {
-  int status = -1;
-  std::string out, err;
-};
+using Run = hal_test::CommandResult;
 
 // Headless, and with a configuration folder of the test's own (so no file of the machine's counts).
 static Run run(const std::string& args, const std::string& xdg = scratch + "/no-config") {
-  const std::string err_file = scratch + "/stderr.txt";
-  Run r;
-  const std::string cmd = "SDL_VIDEODRIVER=dummy XDG_CONFIG_HOME=" + xdg + " " + furrow + " " + args + " 2>" + err_file;
-  FILE* p = popen(cmd.c_str(), "r");
-  assert_non_null(p);
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  r.err = hal_test::read_text(err_file);
-  return r;
+  return hal_test::run_command("SDL_VIDEODRIVER=dummy XDG_CONFIG_HOME=" + xdg + " " + furrow + " " + args,
+                               scratch + "/stderr.txt");
 }
 
 static void write(const std::string& path, const std::string& text) {

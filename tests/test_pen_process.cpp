@@ -72,15 +72,7 @@ static void pressure_curves(void** state) {
   }
 }
 
-static int strokes(const std::vector<PenSample>& s) {
-  int n = 0;
-  bool down = false;
-  for (const PenSample& p : s) {
-    if (p.tip_down && !down) ++n;
-    down = p.tip_down;
-  }
-  return n;
-}
+static int strokes(const std::vector<PenSample>& s) { return hal_test::pen_downs(s); }
 
 static void tip_threshold_with_hysteresis(void** state) {
   (void)state;

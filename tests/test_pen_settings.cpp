@@ -259,15 +259,7 @@ static void pressure_curve_on_samples(void** state) {
   }
 }
 
-static int strokes(const std::vector<PenSample>& s) {
-  int n = 0;
-  bool down = false;
-  for (const PenSample& p : s) {
-    if (p.tip_down && !down) ++n;
-    down = p.tip_down;
-  }
-  return n;
-}
+static int strokes(const std::vector<PenSample>& s) { return hal_test::pen_downs(s); }
 
 static void tip_threshold_on_samples(void** state) {
   (void)state;
