@@ -74,6 +74,7 @@ void render_threads(const Field& f, const Camera& cam, SurfaceBuffers& out, int 
       stats->rays += s.rays;
       stats->hits += s.hits;
       stats->gradients += s.gradients;
+      stats->interpolated += s.interpolated;
       stats->cone_evaluations += s.cone_evaluations;
       stats->refine_evaluations += s.refine_evaluations;
     }
@@ -310,11 +311,12 @@ int main(int argc, char** argv) {
         // rays, refining the crossings (per hit pixel), and the gradient calls (per hit pixel).
         const RenderStats& e = s_accel;
         const double hits = e.hits ? double(e.hits) : 1.0;
-        std::printf("%-9s %-10s   evaluations: cones %.3f/px, ray steps %.3f/px (%.2f/ray), refining %.2f/hit, gradients %.3f/px\n",
+        std::printf("%-9s %-10s   evaluations: cones %.3f/px, ray steps and placements %.3f/px, refining %.2f/hit, gradients %.3f/px; "
+                    "%.2f rays/px, %.0f%% of hits placed between lattice pixels\n",
                     m.name.c_str(), size, double(e.cone_evaluations) / px,
                     double(e.field_evaluations - e.cone_evaluations - e.refine_evaluations) / px,
-                    double(e.field_evaluations - e.cone_evaluations - e.refine_evaluations) / double(e.rays ? e.rays : 1),
-                    double(e.refine_evaluations) / hits, double(e.gradients) / px);
+                    double(e.refine_evaluations) / hits, double(e.gradients) / px, double(e.rays) / px,
+                    100.0 * double(e.interpolated) / hits);
       }
       std::fflush(stdout);
       if (!png_dir.empty()) {

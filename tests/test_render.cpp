@@ -472,6 +472,7 @@ void accelerated_matches_the_naive_march(void**) {
     const SurfaceBuffers a = render(*v.field, cam, false, &sa);
     const SurfaceBuffers n = render(*v.field, cam, true, &sn);
     int mask = 0, hits = 0;
+    double worst_normal = 1.0;
     for (int y = 0; y < RH; ++y) {
       for (int x = 0; x < RW; ++x) {
         const size_t i = size_t(y) * RW + x;
@@ -493,17 +494,26 @@ void accelerated_matches_the_naive_march(void**) {
         const fx footprint = cam.pixel_size_at(fx::from_raw(n.depth[i]));
         if (facing > 0.2) {
           if (diff > 2 * tol.tolerance.raw + 8) fail_msg("%s: (%d, %d) depth differs by %d raw", v.name, x, y, diff);
+          // Placed or marched, a hit's normal is the field's own at the hit.
+          const double agree = (double(a.normal[3 * i]) * n.normal[3 * i] + double(a.normal[3 * i + 1]) * n.normal[3 * i + 1] +
+                                double(a.normal[3 * i + 2]) * n.normal[3 * i + 2]) / (16384.0 * 16384.0);
+          worst_normal = std::min(worst_normal, agree);
         } else {
           assert_true(diff <= footprint.raw);
         }
       }
     }
-    std::printf("%s: %d hits, %d mask differences, %.2f vs %.2f evaluations per pixel\n", v.name, hits, mask,
-                double(sa.field_evaluations) / (RW * RH), double(sn.field_evaluations) / (RW * RH));
+    std::printf("%s: %d hits (%d interpolated), %d mask differences, %.2f vs %.2f evaluations per pixel, normals within %.3f deg\n",
+                v.name, hits, int(sa.interpolated), mask, double(sa.field_evaluations) / (RW * RH),
+                double(sn.field_evaluations) / (RW * RH), std::acos(std::min(1.0, worst_normal)) * 180.0 / M_PI);
+    assert_true(worst_normal > std::cos(1.0 * M_PI / 180.0));
     assert_true(hits > 2000);
     assert_true(mask <= std::max(4, hits / 500));
     const auto shown = std::count_if(a.depth.begin(), a.depth.end(), [](int32_t z) { return z != depth_none; });
+    // Every hit's normal comes from the field's gradient at the hit, also where the hit was
+    // placed between lattice pixels; on this smooth object most hits are placed so.
     assert_true(sa.hits == uint64_t(shown) && sa.gradients == sa.hits);
+    assert_true(sa.interpolated > sa.hits / 8 && sn.interpolated == 0);
     assert_true(sa.field_evaluations < sn.field_evaluations);
     assert_true(sa.rays < sn.rays);
     // The breakdown adds up, and most hits are settled by their first refinement sample.
@@ -677,11 +687,11 @@ void builtin_models_render(void**) {
         ++hits;
       }
     }
-    std::printf("%s: %d hits, %d mask differences, %.2f vs %.2f evaluations per pixel\n", *name, hits, mask,
-                double(sa.field_evaluations) / (RW * RH), double(sn.field_evaluations) / (RW * RH));
+    std::printf("%s: %d hits (%d interpolated), %d mask differences, %.2f vs %.2f evaluations per pixel\n", *name, hits,
+                int(sa.interpolated), mask, double(sa.field_evaluations) / (RW * RH), double(sn.field_evaluations) / (RW * RH));
     assert_true(hits > 4000);
     assert_true(mask <= std::max(8, hits / 200));
-    assert_true(sa.gradients == sa.hits);
+    assert_true(sa.gradients == sa.hits && sa.interpolated > 0 && sa.interpolated < sa.hits);
     assert_hits_on_surface(*name, *field, cam, a);
     SurfaceBuffers split;
     split.resize(RW, RH);

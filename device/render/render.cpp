@@ -1,5 +1,7 @@
 #include "device/render/render.hpp"
 
+#include <algorithm>
+
 namespace furrow {
 namespace {
 
@@ -18,18 +20,19 @@ fx deg_to_rad(fx deg) {
   return fx::saturate(round_div(int64_t(deg.raw) * q30_pi, int64_t(180) << 30));
 }
 
-// 2^30 / sqrt(m) for m = (i + 64.5) / 64 in [1, 4): an 8-bit-accurate start for Newton.
+// 2^30 / sqrt(m) for m = (i + 1024.5) / 1024 in [1, 4): a start accurate to about 12 bits,
+// which one Newton step takes to about 23.
 struct RsqrtSeeds {
-  uint32_t v[192];
+  uint32_t v[3072];
   constexpr RsqrtSeeds() : v{} {
-    for (int i = 0; i < 192; ++i) v[i] = uint32_t((uint64_t(1) << 54) / isqrt64_bitwise(uint64_t(2 * i + 129) << 41));
+    for (int i = 0; i < 3072; ++i) v[i] = uint32_t((uint64_t(1) << 55) / isqrt64_bitwise(uint64_t(2 * i + 2049) << 39));
   }
 };
 constexpr RsqrtSeeds rsqrt_seeds{};
 
 // Unit vector along (x, y, z) given in any common fixed scale, without first rounding the
 // components to Q16.16 (rays are formed in Q32 pixel units, where rounding would cost ~1e-4).
-// Every ray and every normal goes through here, so 1/|v| comes from Newton steps on the
+// Every ray and every normal goes through here, so 1/|v| comes from a Newton step on the
 // reciprocal square root (multiplies only) instead of a square root and a division.
 vec3 normalize_wide(int64_t x, int64_t y, int64_t z) {
   auto mag = [](int64_t v) { return uint64_t(v < 0 ? -v : v); };
@@ -48,12 +51,10 @@ vec3 normalize_wide(int64_t x, int64_t y, int64_t z) {
   // sum << even = M * 2^32 with M in [2^30, 2^32) (Q30 in [1, 4)); Y = 2^30 / sqrt(M / 2^30).
   const int even = __builtin_clzll(sum) & ~1;
   const int64_t mq = int64_t((sum << even) >> 32);
-  int64_t yq = rsqrt_seeds.v[(mq >> 24) - 64];
-  for (int i = 0; i < 2; ++i) {  // 8 -> 16 -> about 29 bits
-    const int64_t y2 = (yq * yq) >> 30;
-    const int64_t my2 = (mq * y2) >> 30;
-    yq = (yq * ((int64_t(3) << 30) - my2)) >> 31;
-  }
+  int64_t yq = rsqrt_seeds.v[(mq >> 20) - 1024];
+  const int64_t y2 = (yq * yq) >> 30;
+  const int64_t my2 = (mq * y2) >> 30;
+  yq = (yq * ((int64_t(3) << 30) - my2)) >> 31;
   // c / sqrt(sum) in Q16 = c * Y * 2^(even / 2 - 45).
   const int down = 45 - even / 2;
   auto scale = [yq, down](int64_t c) {
@@ -401,16 +402,6 @@ Hit march(const Field& field, const Ray& r, fx t_min, fx t_max, fx min_step, fx 
 // ---------------------------------------------------------------------------------------------
 // Buffers
 
-void SurfaceBuffers::resize(int w, int h) {
-  width = w < 0 ? 0 : w;
-  height = h < 0 ? 0 : h;
-  const size_t n = size_t(width) * size_t(height);
-  depth.assign(n, depth_none);
-  normal.assign(n * 3, 0);
-  shade.assign(n, 0);
-  background.assign(n, 0xff000000u);
-}
-
 MarchTolerances render_tolerances(const Field& field, const Camera& camera) {
   const fx depth = dot(field.bounds().center() - camera.eye(), camera.forward());
   const fx pixel = camera.pixel_size_at(fmax(depth, fx::ratio(1, 16)));
@@ -477,6 +468,25 @@ uint32_t paper_pixel(const PaperScale& ps, int x, int y) {
   return pack(((c.r + 128) >> 8) + n, ((c.g + 128) >> 8) + n, ((c.b + 128) >> 8) + n);
 }
 
+}  // namespace
+
+void SurfaceBuffers::resize(int w, int h) {
+  width = w < 0 ? 0 : w;
+  height = h < 0 ? 0 : h;
+  const size_t n = size_t(width) * size_t(height);
+  depth.assign(n, depth_none);
+  normal.assign(n * 3, 0);
+  shade.assign(n, 0);
+  background.assign(n, 0xff000000u);
+  // The paper depends on the image size alone: made once here, copied for every miss.
+  paper.resize(n);
+  const PaperScale ps(width, height);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) paper[size_t(y) * width + x] = paper_pixel(ps, x, y);
+}
+
+namespace {
+
 struct View {
   const Field* field = nullptr;
   const Camera* camera = nullptr;
@@ -493,6 +503,19 @@ struct View {
   // (rounded up), and the same for the offset between a parent's axis and a child's.
   fx spread_full[3]{}, child_gap_full[3]{};
   PaperScale paper{1, 1};
+  // n / focal (raw), truncated towards zero like the division it replaces (every tile cone
+  // needs two): a multiply by the reciprocal, then a correction of the remainder.
+  int64_t focal_raw = 1;
+  uint64_t inv_focal = 0;  // floor(2^64 / focal_raw), focal_raw > 1
+  int64_t focal_div(int64_t n) const {
+    if (focal_raw <= 1) return n / focal_raw;
+    const uint64_t m = n < 0 ? uint64_t(-n) : uint64_t(n);
+    __extension__ typedef unsigned __int128 wide;
+    uint64_t q = uint64_t(wide(m) * inv_focal >> 64);
+    uint64_t r = m - q * uint64_t(focal_raw);
+    while (r >= uint64_t(focal_raw)) { ++q; r -= uint64_t(focal_raw); }
+    return n < 0 ? -int64_t(q) : int64_t(q);
+  }
 };
 
 // Light directions in view space (x right, y up, z towards the viewer).
@@ -519,6 +542,8 @@ View make_view(const Field& field, const Camera& camera) {
   v.perspective = camera.projection() == Projection::perspective;
   v.tol = render_tolerances(field, camera);
   v.paper = PaperScale(camera.width(), camera.height());
+  v.focal_raw = camera.focal().raw > 0 ? camera.focal().raw : 1;
+  if (v.focal_raw > 1) v.inv_focal = uint64_t(~uint64_t(0)) / uint64_t(v.focal_raw);
   auto to_world = [&](const vec3& l) {
     const vec3 n = normalize(l);
     return normalize(camera.right() * n.x + camera.up() * n.y - camera.forward() * n.z);
@@ -567,12 +592,21 @@ View make_view(const Field& field, const Camera& camera) {
   return v;
 }
 
-void write_miss(const View& v, SurfaceBuffers& out, int x, int y) {
+void write_miss(SurfaceBuffers& out, int x, int y) {
   const size_t i = size_t(y) * out.width + x;
   out.depth[i] = depth_none;
   out.normal[3 * i] = out.normal[3 * i + 1] = out.normal[3 * i + 2] = 0;
   out.shade[i] = 0;
-  out.background[i] = paper_pixel(v.paper, x, y);
+  out.background[i] = out.paper[i];
+}
+
+// Pixels [x0, x1) of row y show no surface.
+void write_miss_run(SurfaceBuffers& out, int x0, int x1, int y) {
+  const size_t i0 = size_t(y) * out.width + x0, i1 = size_t(y) * out.width + x1;
+  std::fill(out.depth.begin() + ptrdiff_t(i0), out.depth.begin() + ptrdiff_t(i1), depth_none);
+  std::fill(out.normal.begin() + ptrdiff_t(3 * i0), out.normal.begin() + ptrdiff_t(3 * i1), int16_t(0));
+  std::fill(out.shade.begin() + ptrdiff_t(i0), out.shade.begin() + ptrdiff_t(i1), uint8_t(0));
+  std::copy(out.paper.begin() + ptrdiff_t(i0), out.paper.begin() + ptrdiff_t(i1), out.background.begin() + ptrdiff_t(i0));
 }
 
 int16_t to_q14(fx c) {
@@ -613,12 +647,12 @@ Lighting light_surface(const View& v, const vec3& n, const vec3& dir) {
 
 // Unit normal from the field's gradient (facing the eye where the gradient vanishes); a voxel
 // grid's cells would show as facets, so grids shade with their smooth shading gradient.
-vec3 surface_normal(const View& v, const SurfaceHit& sh, const vec3& dir, RenderStats& s) {
-  const vec3 g = !v.field->gradient_is_smooth() ? v.field->shading_gradient(sh.hit.point)
-                 : sh.has_gradient              ? sh.gradient
-                                                : v.field->gradient(sh.hit.point);
-  const vec3 n = normalize_wide(g.x.raw, g.y.raw, g.z.raw);
-  ++s.gradients;
+// `gradient` receives the gradient the normal came from.
+vec3 surface_normal(const View& v, const SurfaceHit& sh, const vec3& dir, vec3& gradient) {
+  gradient = !v.field->gradient_is_smooth() ? v.field->shading_gradient(sh.hit.point)
+             : sh.has_gradient              ? sh.gradient
+                                            : v.field->gradient(sh.hit.point);
+  const vec3 n = normalize_wide(gradient.x.raw, gradient.y.raw, gradient.z.raw);
   return n == vec3{} ? -dir : n;
 }
 
@@ -643,12 +677,11 @@ uint32_t pack_256(const Rgb& c, int x, int y) {
 
 int32_t light_level(const Lighting& lit) { return (lit.light.raw * 255 + fx::one_raw / 2) >> fx::frac_bits; }
 
-void write_hit(const View& v, SurfaceBuffers& out, int x, int y, const Ray& r, const SurfaceHit& sh, RenderStats& s) {
+// A pixel showing the surface at parameter t of its ray r, with unit normal n.
+void write_surface(const View& v, SurfaceBuffers& out, int x, int y, const Ray& r, fx t, const vec3& n) {
   const size_t i = size_t(y) * out.width + x;
-  const fx depth = v.camera->depth_of(r, sh.hit.t);
+  const fx depth = v.camera->depth_of(r, t);
   out.depth[i] = depth.raw == depth_none ? depth_none - 1 : depth.raw;
-  const vec3 n = surface_normal(v, sh, r.dir, s);
-  ++s.hits;
   out.normal[3 * i] = to_q14(n.x);
   out.normal[3 * i + 1] = to_q14(n.y);
   out.normal[3 * i + 2] = to_q14(n.z);
@@ -658,10 +691,19 @@ void write_hit(const View& v, SurfaceBuffers& out, int x, int y, const Ray& r, c
   out.background[i] = pack_256(object_256(v, x, y, lit, level), x, y);
 }
 
+void write_hit(const View& v, SurfaceBuffers& out, int x, int y, const Ray& r, const SurfaceHit& sh, RenderStats& s) {
+  vec3 gradient;
+  const vec3 n = surface_normal(v, sh, r.dir, gradient);
+  ++s.hits;
+  ++s.gradients;
+  write_surface(v, out, x, y, r, sh.hit.t, n);
+}
+
 bool buffers_fit(const Camera& camera, const SurfaceBuffers& out) {
   const size_t n = size_t(camera.width()) * size_t(camera.height());
   return out.width == camera.width() && out.height == camera.height() && out.depth.size() == n &&
-         out.normal.size() == 3 * n && out.shade.size() == n && out.background.size() == n;
+         out.normal.size() == 3 * n && out.shade.size() == n && out.background.size() == n &&
+         out.paper.size() == n;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -670,7 +712,7 @@ bool buffers_fit(const Camera& camera, const SurfaceBuffers& out) {
 constexpr fx no_surface = fx::max();
 constexpr int cone_max_steps = 48;
 // Leaf tiles of this size hand their safe depth to per-pixel marching.
-constexpr int leaf_tile = 2;
+constexpr int leaf_tile = 4;
 
 // Rounding allowances: a field value may be off by a few raw units, and the per-pixel rays
 // (normalised in fixed point) may stray from the exact pixel ray by about one raw unit per
@@ -690,7 +732,6 @@ struct TileCone {
 
 TileCone tile_cone(const View& v, int x0, int y0, int x1, int y1, int size) {
   const Camera& cam = *v.camera;
-  const int64_t f = cam.focal().raw;
   TileCone c;
   // Axis through the centre of the tile's pixel centres.
   c.u = raw(int32_t((int64_t(x0) + x1 - cam.width()) << (fx::frac_bits - 1)));
@@ -698,7 +739,7 @@ TileCone tile_cone(const View& v, int x0, int y0, int x1, int y1, int size) {
   const bool full = x1 - x0 == size && y1 - y0 == size;
   const fx hd_over_f = full ? v.spread_full[level_of(size)] : over_focal(cam, half_diagonal(x1 - x0, y1 - y0));
   // u / f and w / f in Q32, then the offset right * u/f + up * w/f in world units.
-  const int64_t qu = (int64_t(c.u.raw) << 32) / f, qw = (int64_t(c.w.raw) << 32) / f;
+  const int64_t qu = v.focal_div(int64_t(c.u.raw) << 32), qw = v.focal_div(int64_t(c.w.raw) << 32);
   auto lateral = [&](fx right_c, fx up_c) {
     const int64_t p = int64_t(right_c.raw) * qu + int64_t(up_c.raw) * qw;
     return raw(int32_t(p >= 0 ? (p + (int64_t(1) << 31)) >> 32 : -((-p + (int64_t(1) << 31)) >> 32)));
@@ -754,51 +795,135 @@ ConeResult cone_safe_depth(const View& v, const TileCone& c, fx z, fx seed, uint
   return {z, fx{}};
 }
 
+// A pixel's ray, and 1 / (dir . forward) in Q16 rounded down (0 when the ray points away from
+// the view axis) to turn depths into distances along it.
+struct PixelRay {
+  Ray r;
+  int64_t inv_along = 0;
+};
+
+PixelRay pixel_ray(const View& v, int x, int y) {
+  PixelRay p{v.camera->ray(pixel_centre(x), pixel_centre(y)), 0};
+  const fx along = dot(p.r.dir, v.camera->forward());
+  if (along.raw > 0) p.inv_along = (int64_t(1) << 32) / along.raw;
+  return p;
+}
+
+// What a marched pixel leaves for its neighbours' interpolation.
+struct PixelSample {
+  int32_t depth = depth_none;  // as written to the buffers
+  vec3 gradient{}, normal{};   // the field's gradient the normal came from, and the unit normal
+};
+
 // The ray starts at the tile's safe depth (which the cone reached from the box's near side),
 // moved on by what is left of the tile's empty ball around this ray, and ends at the box's far
 // depth: no slab test per pixel, since the cone already skipped the empty space in front and
-// beyond the box the field has no zero to find.
-void march_pixel(const View& v, SurfaceBuffers& out, int x, int y, fx z_safe, fx free, RenderStats& s) {
-  const Ray r = v.camera->ray(pixel_centre(x), pixel_centre(y));
-  const fx along = dot(r.dir, v.camera->forward());
-  if (along.raw <= 0) {
-    write_miss(v, out, x, y);
-    return;
+// beyond the box the field has no zero to find. The pixel is written only when `write` is set
+// (a band also marches lattice pixels of the rows next to the ones it was asked for).
+PixelSample march_pixel(const View& v, SurfaceBuffers& out, int x, int y, const PixelRay& p, fx z_safe, fx free,
+                        bool write, RenderStats& s) {
+  PixelSample sample;
+  if (p.inv_along == 0) {
+    if (write) write_miss(out, x, y);
+    return sample;
   }
-  // 1 / along in Q16, rounded down for the start and up for the end.
-  const int64_t inv_down = (int64_t(1) << 32) / along.raw;
-  const int64_t inv_up = inv_down + 1;
-  const fx t_start = fx::saturate((int64_t(z_safe.raw) * inv_down) >> 16) + free;
-  const fx t_end = fx::saturate(((int64_t(v.z_far.raw) * inv_up) >> 16) + 1);
+  // Rounded down for the start and up for the end.
+  const fx t_start = fx::saturate((int64_t(z_safe.raw) * p.inv_along) >> 16) + free;
+  const fx t_end = fx::saturate(((int64_t(v.z_far.raw) * (p.inv_along + 1)) >> 16) + 1);
   ++s.rays;
-  const SurfaceHit sh = march_refined(*v.field, v.safe_distance, r, t_start, t_end, v.tol.min_step, v.tol.tolerance, true);
+  const SurfaceHit sh = march_refined(*v.field, v.safe_distance, p.r, t_start, t_end, v.tol.min_step, v.tol.tolerance, true);
   const Hit& h = sh.hit;
   s.field_evaluations += uint64_t(h.steps);
   s.refine_evaluations += uint64_t(h.refine_steps);
-  if (h.hit) {
-    write_hit(v, out, x, y, r, sh, s);
-  } else {
-    write_miss(v, out, x, y);
+  if (!h.hit) {
+    if (write) write_miss(out, x, y);
+    return sample;
   }
+  sample.normal = surface_normal(v, sh, p.r.dir, sample.gradient);
+  const fx depth = v.camera->depth_of(p.r, h.t);
+  sample.depth = depth.raw == depth_none ? depth_none - 1 : depth.raw;
+  if (write) {
+    ++s.hits;
+    ++s.gradients;
+    write_surface(v, out, x, y, p.r, h.t, sample.normal);
+  }
+  return sample;
 }
 
-void fill_miss(const View& v, SurfaceBuffers& out, int x0, int y0, int x1, int y1) {
-  for (int y = y0; y < y1; ++y)
-    for (int x = x0; x < x1; ++x) write_miss(v, out, x, y);
+// ---------------------------------------------------------------------------------------------
+// Bands: cones per tile, then the pixels of a fixed lattice, then the pixels between them.
+//
+// Neighbouring hit rays on a smooth patch of surface land at nearly the same depth with nearly
+// the same normal, and a full march spends ~5 field evaluations to find what interpolation
+// predicts. So only the marched pixels go through the full march: every fourth column (and the
+// image's last) of every fourth row of each band (and the band's last rows). The lattice pixels
+// between them (even columns of even rows) are placed from the two marched pixels two rows or
+// two columns away, then every other pixel from the two or four lattice pixels next to it. A
+// pixel is placed when its neighbours all hit, at depths within interpolation_depth_pixels
+// footprints of each other, with normals pairwise within interpolation_min_cos and turned to the
+// eye by at least interpolation_min_facing: it takes their mean depth along its own ray, and a
+// Newton step from the field's value and gradient there must be no longer than the tolerance,
+// or no longer than a footprint and followed by a second step below half the tolerance (the rule
+// that settles the march's own Newton-refined hits). The landing is then the hit, and the last
+// gradient its normal. Every other pixel (next to a miss, a silhouette, a crease, a depth jump,
+// or on a patch too curved for the steps) is marched in full from its leaf's safe depth. A ray
+// that meets a feature narrower than its neighbours' spacing which they all miss would not see
+// it if the mean depth also lay on the surface behind; the checks leave only such features in
+// front of a smooth patch. The lattice is fixed to the image and the bands, and a band computes
+// every lattice pixel its pixels read (also in rows next to the ones asked for), so any row
+// split gives the same bits.
+
+constexpr int interpolation_depth_pixels = 8;
+constexpr int32_t interpolation_min_cos = 65208;  // 0.995 in Q16
+constexpr int32_t interpolation_min_facing = 13107;  // 0.2 in Q16: within about 78 degrees of the eye
+// Top tiles of the cone hierarchy (a band is render_band_rows / top_tile of them high).
+constexpr int top_tile = 8;
+static_assert(render_band_rows % top_tile == 0);
+constexpr int tile_window = 2 * top_tile;  // columns of two neighbouring top tiles
+
+struct LeafSafe {
+  fx z = no_surface;  // no_surface: no ray of the tile meets the surface
+  fx free{};
+};
+
+struct Band {
+  int y0 = 0, y1 = 0;      // the band's rows (the last band may be cut by the image)
+  int own0 = 0, own1 = 0;  // rows written
+  int need0 = 0, need1 = 0;  // rows whose lattice pixels are needed: one more either side
+  int march0 = 0, march1 = 0;  // rows whose leaves and marched pixels are needed: two more either side
+  // A top tile's pixels between lattice pixels are finished once the next tile's lattice pixels
+  // are known, so two tiles are kept: leaves by (row - y0) / 2 and x / 2, lattice pixels by
+  // row - y0 and x, both modulo the window.
+  LeafSafe leaf[render_band_rows / leaf_tile][tile_window / leaf_tile];
+  PixelSample lattice[render_band_rows][tile_window];
+
+  bool lattice_row(int y) const { return ((y - y0) & 1) == 0 || y == y1 - 1; }
+  // Lattice rows marched in full, as marched_column is for columns.
+  bool marched_row(int y) const { return ((y - y0) & 3) == 0 || y == y1 - 1 || y + 2 > y1 - 1; }
+  LeafSafe& leaf_at(int x, int y) { return leaf[(y - y0) / leaf_tile][(x / leaf_tile) % (tile_window / leaf_tile)]; }
+  PixelSample& lattice_at(int x, int y) { return lattice[y - y0][x % tile_window]; }
+};
+
+bool lattice_column(int width, int x) { return (x & 1) == 0 || x == width - 1; }
+// Lattice columns marched in full: every fourth, the last, and an even one with no fourth
+// column two to its right. The others (x = 2 mod 4) are placed between the two marched ones.
+bool marched_column(int width, int x) { return (x & 3) == 0 || x == width - 1 || x + 2 > width - 1; }
+
+void set_leaves(Band& b, int x0, int y0, int x1, int y1, fx z, fx free) {
+  for (int y = y0; y < y1; y += leaf_tile)
+    for (int x = x0; x < x1; x += leaf_tile) b.leaf_at(x, y) = {z, free};
 }
 
 // One tile: its cone result depends only on its own position and its parent's, never on the
 // requested rows, which is what makes any row split give the same pixels. `parent` is the
-// parent tile's cone and result (nullptr for a top tile).
-void render_tile(const View& v, SurfaceBuffers& out, int x0, int y0, int size, fx z_start, const TileCone* parent,
-                 fx parent_empty, int row_begin, int row_end, RenderStats& s) {
-  const int x1 = x0 + size < out.width ? x0 + size : out.width;
-  const int y1 = y0 + size < out.height ? y0 + size : out.height;
-  const int ry0 = y0 > row_begin ? y0 : row_begin;
-  const int ry1 = y1 < row_end ? y1 : row_end;
-  if (ry0 >= ry1 || x0 >= x1) return;
+// parent tile's cone and result (nullptr for a top tile). Fills the band's leaves.
+void plan_tile(const View& v, Band& b, int width, int x0, int y0, int size, fx z_start, const TileCone* parent,
+               fx parent_empty, RenderStats& s) {
+  const int x1 = x0 + size < width ? x0 + size : width;
+  const int y1 = y0 + size < b.y1 ? y0 + size : b.y1;
+  if (y0 >= b.march1 || y1 <= b.march0 || x0 >= x1) return;
   if (!v.visible || x1 <= v.rx0 || x0 >= v.rx1 || y1 <= v.ry0 || y0 >= v.ry1) {
-    fill_miss(v, out, x0, ry0, x1, ry1);
+    set_leaves(b, x0, y0, x1, y1, no_surface, fx{});
     return;
   }
   const TileCone cone = tile_cone(v, x0, y0, x1, y1, size);
@@ -816,21 +941,227 @@ void render_tile(const View& v, SurfaceBuffers& out, int x0, int y0, int size, f
   const ConeResult c = cone_safe_depth(v, cone, z_start, seed, s.field_evaluations);
   s.cone_evaluations += s.field_evaluations - before;
   if (c.z == no_surface) {
-    fill_miss(v, out, x0, ry0, x1, ry1);
+    set_leaves(b, x0, y0, x1, y1, no_surface, fx{});
     return;
   }
   if (size <= leaf_tile) {
     // Every pixel ray at depth z lies within the cone's radius of the axis point.
-    const fx free = fmax(c.empty - cone.radius_at(c.z), fx{});
-    for (int y = ry0; y < ry1; ++y)
-      for (int x = x0; x < x1; ++x) march_pixel(v, out, x, y, c.z, free, s);
+    set_leaves(b, x0, y0, x1, y1, c.z, fmax(c.empty - cone.radius_at(c.z), fx{}));
     return;
   }
   const int half = size / 2;
-  render_tile(v, out, x0, y0, half, c.z, &cone, c.empty, row_begin, row_end, s);
-  render_tile(v, out, x0 + half, y0, half, c.z, &cone, c.empty, row_begin, row_end, s);
-  render_tile(v, out, x0, y0 + half, half, c.z, &cone, c.empty, row_begin, row_end, s);
-  render_tile(v, out, x0 + half, y0 + half, half, c.z, &cone, c.empty, row_begin, row_end, s);
+  plan_tile(v, b, width, x0, y0, half, c.z, &cone, c.empty, s);
+  plan_tile(v, b, width, x0 + half, y0, half, c.z, &cone, c.empty, s);
+  plan_tile(v, b, width, x0, y0 + half, half, c.z, &cone, c.empty, s);
+  plan_tile(v, b, width, x0 + half, y0 + half, half, c.z, &cone, c.empty, s);
+}
+
+// The pixel between lattice pixels from its neighbours, as described above; false when it must
+// be marched.
+// Places pixel (x, y) between the `count` lattice samples `n` (2 or 4, the same distance away),
+// as described above; false when it must be marched. `keep` receives what the pixel leaves for
+// its own neighbours; the buffers are written only when `write` is set.
+bool interpolate_from(const View& v, SurfaceBuffers& out, const PixelSample* const* n, int count, int x, int y,
+                      const PixelRay& p, bool write, PixelSample* keep, RenderStats& s) {
+  if (p.inv_along == 0) return false;
+  int32_t dmin = INT32_MAX, dmax = INT32_MIN;
+  int64_t dsum = 0, gx = 0, gy = 0, gz = 0;
+  for (int i = 0; i < count; ++i) {
+    const PixelSample& q = *n[i];
+    if (q.depth == depth_none) return false;
+    // Near a silhouette the depth changes too fast across a pixel for a Newton step along the ray.
+    const int64_t facing = -(int64_t(q.normal.x.raw) * p.r.dir.x.raw + int64_t(q.normal.y.raw) * p.r.dir.y.raw +
+                             int64_t(q.normal.z.raw) * p.r.dir.z.raw);
+    if (facing < int64_t(interpolation_min_facing) << 16) return false;
+    dmin = q.depth < dmin ? q.depth : dmin;
+    dmax = q.depth > dmax ? q.depth : dmax;
+    dsum += q.depth;
+    gx += q.gradient.x.raw; gy += q.gradient.y.raw; gz += q.gradient.z.raw;
+  }
+  for (int i = 0; i < count; ++i)
+    for (int j = i + 1; j < count; ++j) {
+      const vec3 &a = n[i]->normal, &c = n[j]->normal;
+      const int64_t cosine = (int64_t(a.x.raw) * c.x.raw + int64_t(a.y.raw) * c.y.raw + int64_t(a.z.raw) * c.z.raw) >> 16;
+      if (cosine < interpolation_min_cos) return false;
+    }
+  const int64_t footprint = v.camera->pixel_size_at(raw(dmin)).raw;
+  if (int64_t(dmax) - dmin > footprint * interpolation_depth_pixels) return false;
+  const int64_t depth = (dsum + count / 2) / count;  // depths are positive
+  const fx t = fx::saturate((depth * p.inv_along) >> 16);
+  // A smooth field gives its own gradient with the value (the Newton step's slope and the
+  // normal); a grid steps with its neighbours' mean gradient and shades with its shading gradient.
+  const bool smooth = v.field->gradient_is_smooth();
+  auto sample = [&](fx at, vec3& g) {
+    ++s.field_evaluations;
+    if (smooth) return v.field->value_gradient(point_at(p.r, at), g);
+    g = {fx::saturate(gx / count), fx::saturate(gy / count), fx::saturate(gz / count)};
+    return v.field->value(point_at(p.r, at));
+  };
+  // grad . dir in Q32, < 0 entering; the same guards as the march's Newton step.
+  auto newton = [&](fx f, const vec3& g, int64_t& step) {
+    const int64_t slope = int64_t(g.x.raw) * p.r.dir.x.raw + int64_t(g.y.raw) * p.r.dir.y.raw +
+                          int64_t(g.z.raw) * p.r.dir.z.raw;
+    if (!(slope < -(int64_t(1) << 26) && f.raw < (1 << 24) && f.raw > -(1 << 24))) return false;
+    step = int64_t(f.raw) * (int64_t(1) << 32) / -slope;
+    return true;
+  };
+  vec3 g;
+  int64_t step = 0;
+  if (!newton(sample(t, g), g, step)) return false;
+  int64_t landing = int64_t(t.raw) + step;
+  if ((step < 0 ? -step : step) > v.tol.tolerance.raw) {
+    // A little off the mean depth (a curved patch): one more Newton step from the landing,
+    // as long as the whole move stays within a pixel footprint; its gradient is the normal's.
+    if ((step < 0 ? -step : step) > footprint) return false;
+    int64_t step2 = 0;
+    if (!newton(sample(fx::saturate(landing), g), g, step2)) return false;
+    if ((step2 < 0 ? -step2 : step2) > half_of(v.tol.tolerance).raw) return false;
+    landing += step2;
+    if ((landing - t.raw < 0 ? t.raw - landing : landing - t.raw) > footprint) return false;
+  }
+  const fx hit_t = fx::saturate(landing);
+  if (!smooth) g = v.field->shading_gradient(point_at(p.r, hit_t));
+  const vec3 normal = normalize_wide(g.x.raw, g.y.raw, g.z.raw);
+  if (normal == vec3{}) return false;
+  if (keep) {
+    const fx d = v.camera->depth_of(p.r, hit_t);
+    keep->depth = d.raw == depth_none ? depth_none - 1 : d.raw;
+    keep->gradient = g;
+    keep->normal = normal;
+  }
+  if (write) {
+    write_surface(v, out, x, y, p.r, hit_t, normal);
+    ++s.hits;
+    ++s.gradients;
+    ++s.interpolated;
+  }
+  return true;
+}
+
+// A pixel of the finest level: between two lattice samples on its row or column, or four on
+// the diagonals.
+bool interpolate_pixel(const View& v, SurfaceBuffers& out, Band& b, int x, int y, const PixelRay& p, RenderStats& s) {
+  const PixelSample* n[4];
+  int count = 2;
+  if (b.lattice_row(y)) {
+    n[0] = &b.lattice_at(x - 1, y);
+    n[1] = &b.lattice_at(x + 1, y);
+  } else if (lattice_column(out.width, x)) {
+    n[0] = &b.lattice_at(x, y - 1);
+    n[1] = &b.lattice_at(x, y + 1);
+  } else {
+    n[0] = &b.lattice_at(x - 1, y - 1);
+    n[1] = &b.lattice_at(x + 1, y - 1);
+    n[2] = &b.lattice_at(x - 1, y + 1);
+    n[3] = &b.lattice_at(x + 1, y + 1);
+    count = 4;
+  }
+  return interpolate_from(v, out, n, count, x, y, p, true, nullptr, s);
+}
+
+// The pixels between lattice pixels of the top tile at x0, in the rows asked for.
+void finish_tile(const View& v, SurfaceBuffers& out, Band& b, int x0, RenderStats& s) {
+  const int x1 = x0 + top_tile < out.width ? x0 + top_tile : out.width;
+  for (int y = b.own0; y < b.own1; ++y) {
+    const bool row_on_lattice = b.lattice_row(y);
+    for (int x = x0; x < x1; ++x) {
+      const LeafSafe leaf = b.leaf_at(x, y);
+      if (leaf.z == no_surface) {
+        // The whole leaf row is paper (its lattice pixels too, which get the same bits again).
+        const int end = (x / leaf_tile + 1) * leaf_tile < x1 ? (x / leaf_tile + 1) * leaf_tile : x1;
+        write_miss_run(out, x, end, y);
+        x = end - 1;
+        continue;
+      }
+      if (row_on_lattice && lattice_column(out.width, x)) continue;
+      const PixelRay p = pixel_ray(v, x, y);
+      if (interpolate_pixel(v, out, b, x, y, p, s)) continue;
+      march_pixel(v, out, x, y, p, leaf.z, leaf.free, true, s);
+    }
+  }
+}
+
+// The lattice columns of the top tile at x0 that lie between marched ones, in every lattice row
+// the band needs: placed like any other pixel between two samples (two columns away), or
+// marched when they cannot be.
+void place_lattice_columns(const View& v, SurfaceBuffers& out, Band& b, int x0, RenderStats& s) {
+  const int x1 = x0 + top_tile < out.width ? x0 + top_tile : out.width;
+  for (int y = b.need0; y < b.need1; ++y) {
+    if (!b.lattice_row(y)) continue;
+    const bool write = y >= b.own0 && y < b.own1;
+    for (int x = x0; x < x1; ++x) {
+      if (!lattice_column(out.width, x) || marched_column(out.width, x)) continue;
+      const LeafSafe leaf = b.leaf_at(x, y);
+      PixelSample& sample = b.lattice_at(x, y);
+      if (leaf.z == no_surface) {
+        sample = PixelSample{};
+        if (write) write_miss(out, x, y);
+        continue;
+      }
+      const PixelRay p = pixel_ray(v, x, y);
+      const PixelSample* n[2] = {&b.lattice_at(x - 2, y), &b.lattice_at(x + 2, y)};
+      if (interpolate_from(v, out, n, 2, x, y, p, write, &sample, s)) continue;
+      sample = march_pixel(v, out, x, y, p, leaf.z, leaf.free, write, s);
+    }
+  }
+}
+
+// The lattice pixels of the top tile at x0 in rows between marched rows (two rows away), at
+// marched columns: placed between the samples above and below, or marched.
+void place_lattice_rows(const View& v, SurfaceBuffers& out, Band& b, int x0, RenderStats& s) {
+  const int x1 = x0 + top_tile < out.width ? x0 + top_tile : out.width;
+  for (int y = b.need0; y < b.need1; ++y) {
+    if (!b.lattice_row(y) || b.marched_row(y)) continue;
+    const bool write = y >= b.own0 && y < b.own1;
+    for (int x = x0; x < x1; ++x) {
+      if (!marched_column(out.width, x)) continue;
+      const LeafSafe leaf = b.leaf_at(x, y);
+      PixelSample& sample = b.lattice_at(x, y);
+      if (leaf.z == no_surface) {
+        sample = PixelSample{};
+        if (write) write_miss(out, x, y);
+        continue;
+      }
+      const PixelRay p = pixel_ray(v, x, y);
+      const PixelSample* n[2] = {&b.lattice_at(x, y - 2), &b.lattice_at(x, y + 2)};
+      if (interpolate_from(v, out, n, 2, x, y, p, write, &sample, s)) continue;
+      sample = march_pixel(v, out, x, y, p, leaf.z, leaf.free, write, s);
+    }
+  }
+}
+
+// Coarse to fine: lattice pixels on every fourth row and column are marched; the lattice
+// pixels between them are placed from them (rows, then columns), and the other pixels from
+// the lattice. A tile's columns are finished once the next tile's marched pixels are known.
+void render_band(const View& v, SurfaceBuffers& out, Band& b, RenderStats& s) {
+  const int tile = top_tile;
+  const int tiles = (out.width + tile - 1) / tile;
+  for (int k = 0; k <= tiles; ++k) {
+    if (k < tiles) {
+      const int x0 = k * tile, x1 = x0 + tile < out.width ? x0 + tile : out.width;
+      for (int ty = b.y0; ty < b.y1; ty += tile) plan_tile(v, b, out.width, x0, ty, tile, v.z_near, nullptr, fx{}, s);
+      for (int y = b.march0; y < b.march1; ++y) {
+        if (!b.marched_row(y)) continue;
+        const bool write = y >= b.own0 && y < b.own1;
+        for (int x = x0; x < x1; ++x) {
+          if (!marched_column(out.width, x)) continue;
+          const LeafSafe leaf = b.leaf_at(x, y);
+          PixelSample& sample = b.lattice_at(x, y);
+          if (leaf.z == no_surface) {
+            sample = PixelSample{};
+            if (write) write_miss(out, x, y);
+          } else {
+            sample = march_pixel(v, out, x, y, pixel_ray(v, x, y), leaf.z, leaf.free, write, s);
+          }
+        }
+      }
+      place_lattice_rows(v, out, b, x0, s);
+    }
+    if (k > 0) {
+      place_lattice_columns(v, out, b, (k - 1) * tile, s);
+      finish_tile(v, out, b, (k - 1) * tile, s);
+    }
+  }
 }
 
 }  // namespace
@@ -843,15 +1174,25 @@ bool render_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, 
   if (row_begin >= row_end) return true;
   const View v = make_view(field, camera);
   RenderStats s;
+  Band b;
   const int band = render_band_rows;
-  for (int y0 = (row_begin / band) * band; y0 < row_end; y0 += band)
-    for (int x0 = 0; x0 < out.width; x0 += band)
-      render_tile(v, out, x0, y0, band, v.z_near, nullptr, fx{}, row_begin, row_end, s);
+  for (int y0 = (row_begin / band) * band; y0 < row_end; y0 += band) {
+    b.y0 = y0;
+    b.y1 = y0 + band < out.height ? y0 + band : out.height;
+    b.own0 = y0 > row_begin ? y0 : row_begin;
+    b.own1 = b.y1 < row_end ? b.y1 : row_end;
+    b.need0 = b.own0 - 1 > y0 ? b.own0 - 1 : y0;
+    b.need1 = b.own1 + 1 < b.y1 ? b.own1 + 1 : b.y1;
+    b.march0 = b.need0 - 2 > y0 ? b.need0 - 2 : y0;
+    b.march1 = b.need1 + 2 < b.y1 ? b.need1 + 2 : b.y1;
+    render_band(v, out, b, s);
+  }
   if (stats) {
     stats->field_evaluations += s.field_evaluations;
     stats->rays += s.rays;
     stats->hits += s.hits;
     stats->gradients += s.gradients;
+    stats->interpolated += s.interpolated;
     stats->cone_evaluations += s.cone_evaluations;
     stats->refine_evaluations += s.refine_evaluations;
   }
@@ -938,7 +1279,7 @@ bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuff
       const Ray r = camera.ray(pixel_centre(x), pixel_centre(y));
       fx t_near, t_far;
       if (!ray_box(r, v.box, t_near, t_far)) {
-        write_miss(v, out, x, y);
+        write_miss(out, x, y);
         continue;
       }
       ++s.rays;
@@ -949,7 +1290,7 @@ bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuff
       if (h.hit) {
         write_hit(v, out, x, y, r, sh, s);
       } else {
-        write_miss(v, out, x, y);
+        write_miss(out, x, y);
       }
     }
   }
@@ -958,6 +1299,7 @@ bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuff
     stats->rays += s.rays;
     stats->hits += s.hits;
     stats->gradients += s.gradients;
+    stats->interpolated += s.interpolated;
     stats->cone_evaluations += s.cone_evaluations;
     stats->refine_evaluations += s.refine_evaluations;
   }

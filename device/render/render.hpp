@@ -110,6 +110,7 @@ struct SurfaceBuffers {
   std::vector<int16_t> normal;     // 3 per pixel, unit normal in Q1.14
   std::vector<uint8_t> shade;      // 0..255 light intensity
   std::vector<uint32_t> background;  // 0xFFRRGGBB shaded picture
+  std::vector<uint32_t> paper;       // the picture with no object (set by resize)
 
   void resize(int w, int h);
   fx depth_at(int x, int y) const { return fx::from_raw(depth[size_t(y) * width + x]); }
@@ -122,7 +123,10 @@ struct RenderStats {
   uint64_t field_evaluations = 0;
   uint64_t rays = 0;               // per-pixel rays marched
   uint64_t hits = 0;               // pixels that show the surface
-  uint64_t gradients = 0;          // normals taken from the field's gradient (one per hit)
+  uint64_t gradients = 0;          // normals taken from the field's gradient
+  // Hits settled between lattice pixels by one field value and their neighbours' normals
+  // (gradients + interpolated = hits).
+  uint64_t interpolated = 0;
   // Of field_evaluations: those spent by the tile cones, and those spent refining hits
   // after the sign change was found (the rest step along the pixel rays).
   uint64_t cone_evaluations = 0;
@@ -134,13 +138,22 @@ struct RenderStats {
 // `out` must already be sized to the camera (out.resize(camera.width(), camera.height()));
 // otherwise nothing is written and the result is false. Rows outside the image are ignored.
 //
-// Empty space is skipped per tile of render_band_rows x render_band_rows pixels, refined to
-// 4x4 and 2x2: a cone enclosing the rays of a tile is marched with the field's Lipschitz bound
-// (and the distance to the bounding box, outside it), and every ray of the tile starts where
-// the cone stopped being provably empty; a tile whose cone leaves the box is a miss without
-// any per-pixel work. The tile grid is fixed to the image, so any row split gives the same
-// pixels. The field is evaluated at points up to the box's far depth, some of them a little
-// outside the box (where its Lipschitz bound must still hold).
+// Empty space is skipped per tile of 8x8 pixels, refined to 4x4: a cone enclosing the rays of
+// a tile is marched with the field's Lipschitz bound (and the distance to the bounding box,
+// outside it), and every ray of the tile starts where the cone stopped being provably empty; a
+// tile whose cone leaves the box is a miss without any per-pixel work. The tile grid is fixed to
+// the image, so any row split gives the same pixels. The field is evaluated at points up to the
+// box's far depth, some of them a little outside the box (where its Lipschitz bound must still
+// hold).
+//
+// Only every fourth pixel of every fourth row (and each band's and the image's last ones) is
+// marched in full; the pixels between are placed coarse to fine (two pixels apart, then one):
+// a pixel between marched or placed pixels that all hit a smooth patch facing the eye (depths
+// and normals agreeing) is set at their mean depth along its own ray and accepted when one or
+// two Newton steps there, with the field's own value and gradient, put it on the surface within
+// the tolerance; that gradient is its normal. Every other pixel is marched in full. A feature
+// narrower than the spacing of its neighbours that every one of them misses, in front of a
+// smooth patch, is not seen (pixel sampling itself misses anything between pixel centres).
 //
 // Pixel rays step as march() does; their crossings are refined by one value-and-gradient sample
 // at the secant estimate, whose Newton step settles the hit when it is below half the
@@ -174,6 +187,6 @@ struct MarchTolerances {
 MarchTolerances render_tolerances(const Field& field, const Camera& camera);
 
 // Rows are rendered in bands of this many (coherence works inside a band).
-inline constexpr int render_band_rows = 8;
+inline constexpr int render_band_rows = 16;
 
 }  // namespace furrow
