@@ -405,7 +405,7 @@ Hit march(const Field& field, const Ray& r, fx t_min, fx t_max, fx min_step, fx 
 MarchTolerances render_tolerances(const Field& field, const Camera& camera) {
   const fx depth = dot(field.bounds().center() - camera.eye(), camera.forward());
   const fx pixel = camera.pixel_size_at(fmax(depth, fx::ratio(1, 16)));
-  return {fmax(pixel / 2, raw(2)), fmax(pixel / 16, raw(1))};
+  return {fmax(pixel, raw(2)), fmax(pixel / 16, raw(1))};
 }
 
 namespace {
@@ -501,7 +501,7 @@ struct View {
   vec3 half{};                    // between the key and the eye (along the view axis)
   // For full tiles of 2 << k pixels: the pixel-centre half diagonal over the focal length
   // (rounded up), and the same for the offset between a parent's axis and a child's.
-  fx spread_full[3]{}, child_gap_full[3]{};
+  fx spread_full[4]{}, child_gap_full[4]{};
   PaperScale paper{1, 1};
   // n / focal (raw), truncated towards zero like the division it replaces (every tile cone
   // needs two): a multiply by the reciprocal, then a correction of the remainder.
@@ -531,7 +531,7 @@ fx half_diagonal(int w, int h) {
 fx over_focal(const Camera& cam, fx pixels) { return div_floor(pixels, cam.focal()) + raw(1); }
 constexpr fx sqrt2_up = raw(92682);  // just above sqrt(2)
 
-int level_of(int size) { return size >= 8 ? 2 : (size >= 4 ? 1 : 0); }
+int level_of(int size) { return size >= 16 ? 3 : (size >= 8 ? 2 : (size >= 4 ? 1 : 0)); }
 
 View make_view(const Field& field, const Camera& camera) {
   View v;
@@ -551,7 +551,7 @@ View make_view(const Field& field, const Camera& camera) {
   v.key = to_world(key_view);
   v.fill = to_world(fill_view);
   v.half = normalize(v.key - camera.forward());
-  for (int k = 0, size = 2; k < 3; ++k, size *= 2) {
+  for (int k = 0, size = 2; k < 4; ++k, size *= 2) {
     v.spread_full[k] = over_focal(camera, half_diagonal(size, size));
     v.child_gap_full[k] = over_focal(camera, fx::from_int(size) / 4 * sqrt2_up);
   }
@@ -877,7 +877,7 @@ constexpr int interpolation_depth_pixels = 8;
 constexpr int32_t interpolation_min_cos = 65208;  // 0.995 in Q16
 constexpr int32_t interpolation_min_facing = 13107;  // 0.2 in Q16: within about 78 degrees of the eye
 // Top tiles of the cone hierarchy (a band is render_band_rows / top_tile of them high).
-constexpr int top_tile = 8;
+constexpr int top_tile = 16;
 static_assert(render_band_rows % top_tile == 0);
 constexpr int tile_window = 2 * top_tile;  // columns of two neighbouring top tiles
 

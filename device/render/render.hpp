@@ -178,9 +178,13 @@ bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuff
 // different threads, and any split gives the same pixels.
 bool antialias_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin, int row_end);
 
-// The march() settings render_rows uses for a view: min_step half and tolerance a sixteenth of
-// the pixel footprint at the depth of the box centre (a sliver thinner than half a pixel may
-// be stepped over; hits are refined to a small fraction of a pixel).
+// The march() settings render_rows uses for a view: min_step one and tolerance a sixteenth of
+// the pixel footprint at the depth of the box centre (hits are refined to a small fraction of
+// a pixel). A sliver thinner than a pixel footprint along the ray may be stepped over: for a
+// ray grazing a silhouette that is a clip of the rim less than M^2 / 8R deep (a few thousandths
+// of a pixel for a rim of radius R = 50 footprints), and a grid cannot hold a thinner wall than
+// its cell, several footprints at the kiosk's sizes. Rays grazing a rim spend most of their
+// steps at min_step, so it sets their cost.
 struct MarchTolerances {
   fx min_step, tolerance;
 };
