@@ -242,6 +242,16 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("reference integer loop: %.1f ms\n", reference_loop_ms());
+  {
+    // The same loop on both cores at once: close to the line above when the machine really
+    // gives two cores; on a shared host the second one is sometimes worth much less, and every
+    // two-thread figure below is then slower by the same factor.
+    double other = 0;
+    std::thread t([&] { other = reference_loop_ms(); });
+    const double mine = reference_loop_ms();
+    t.join();
+    std::printf("reference integer loop on both cores at once: %.1f and %.1f ms\n", mine, other);
+  }
   for (const Model& m : models) {
     double v = 0, g = 0;
     field_cost(*m.field, v, g);

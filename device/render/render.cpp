@@ -1056,7 +1056,14 @@ bool interpolate_pixel(const View& v, SurfaceBuffers& out, Band& b, int x, int y
     n[3] = &b.lattice_at(x + 1, y + 1);
     count = 4;
   }
-  return interpolate_from(v, out, n, count, x, y, p, true, nullptr, s);
+  if (interpolate_from(v, out, n, count, x, y, p, true, nullptr, s)) return true;
+  if (count == 2) return false;
+  // Next to a silhouette or a crease one diagonal may still hold two agreeing hits, with the
+  // pixel at their midpoint.
+  const PixelSample* diagonal[2] = {n[0], n[3]};
+  if (interpolate_from(v, out, diagonal, 2, x, y, p, true, nullptr, s)) return true;
+  const PixelSample* anti[2] = {n[1], n[2]};
+  return interpolate_from(v, out, anti, 2, x, y, p, true, nullptr, s);
 }
 
 // The pixels between lattice pixels of the top tile at x0, in the rows asked for.
