@@ -405,7 +405,7 @@ Hit march(const Field& field, const Ray& r, fx t_min, fx t_max, fx min_step, fx 
 MarchTolerances render_tolerances(const Field& field, const Camera& camera) {
   const fx depth = dot(field.bounds().center() - camera.eye(), camera.forward());
   const fx pixel = camera.pixel_size_at(fmax(depth, fx::ratio(1, 16)));
-  return {fmax(pixel, raw(2)), fmax(pixel / 16, raw(1))};
+  return {fmax(pixel / 2, raw(2)), fmax(pixel / 16, raw(1))};
 }
 
 namespace {
@@ -864,8 +864,10 @@ PixelSample march_pixel(const View& v, SurfaceBuffers& out, int x, int y, const 
 // eye by at least interpolation_min_facing: it takes their mean depth along its own ray, and a
 // Newton step from the field's value and gradient there must be no longer than the tolerance,
 // or no longer than a footprint and followed by a second step below half the tolerance (the rule
-// that settles the march's own Newton-refined hits). The landing is then the hit, and the last
-// gradient its normal. Every other pixel (next to a miss, a silhouette, a crease, a depth jump,
+// that settles the march's own Newton-refined hits). The landing is then the hit; its normal is
+// the neighbours' mean normal where their normals agree within interpolation_mean_normal_cos
+// (the Newton steps then use their mean gradient and the field gives only values), else the
+// field's own gradient at the last step (a grid's shading gradient at the hit). Every other pixel (next to a miss, a silhouette, a crease, a depth jump,
 // or on a patch too curved for the steps) is marched in full from its leaf's safe depth. A ray
 // that meets a feature narrower than its neighbours' spacing which they all miss would not see
 // it if the mean depth also lay on the surface behind; the checks leave only such features in
@@ -875,6 +877,7 @@ PixelSample march_pixel(const View& v, SurfaceBuffers& out, int x, int y, const 
 
 constexpr int interpolation_depth_pixels = 8;
 constexpr int32_t interpolation_min_cos = 65208;  // 0.995 in Q16
+constexpr int32_t interpolation_mean_normal_cos = 65534;  // 0.99997 in Q16: about half a degree
 constexpr int32_t interpolation_min_facing = 13107;  // 0.2 in Q16: within about 78 degrees of the eye
 // Top tiles of the cone hierarchy (a band is render_band_rows / top_tile of them high).
 constexpr int top_tile = 16;
@@ -978,22 +981,27 @@ bool interpolate_from(const View& v, SurfaceBuffers& out, const PixelSample* con
     dsum += q.depth;
     gx += q.gradient.x.raw; gy += q.gradient.y.raw; gz += q.gradient.z.raw;
   }
+  int64_t least_cos = INT64_MAX;
   for (int i = 0; i < count; ++i)
     for (int j = i + 1; j < count; ++j) {
       const vec3 &a = n[i]->normal, &c = n[j]->normal;
       const int64_t cosine = (int64_t(a.x.raw) * c.x.raw + int64_t(a.y.raw) * c.y.raw + int64_t(a.z.raw) * c.z.raw) >> 16;
       if (cosine < interpolation_min_cos) return false;
+      least_cos = cosine < least_cos ? cosine : least_cos;
     }
   const int64_t footprint = v.camera->pixel_size_at(raw(dmin)).raw;
   if (int64_t(dmax) - dmin > footprint * interpolation_depth_pixels) return false;
   const int64_t depth = (dsum + count / 2) / count;  // depths are positive
   const fx t = fx::saturate((depth * p.inv_along) >> 16);
-  // A smooth field gives its own gradient with the value (the Newton step's slope and the
-  // normal); a grid steps with its neighbours' mean gradient and shades with its shading gradient.
-  const bool smooth = v.field->gradient_is_smooth();
+  // Where the neighbours' normals agree to within a degree, their mean is the normal (to
+  // second order in the spacing) and the Newton steps use their mean gradient, so a value is all
+  // the field gives. Elsewhere a smooth field gives its own gradient with the value (the slope
+  // and the normal) and a grid shades with its shading gradient at the hit.
+  const bool mean_normal = least_cos >= interpolation_mean_normal_cos;
+  const bool own_gradient = !mean_normal && v.field->gradient_is_smooth();
   auto sample = [&](fx at, vec3& g) {
     ++s.field_evaluations;
-    if (smooth) return v.field->value_gradient(point_at(p.r, at), g);
+    if (own_gradient) return v.field->value_gradient(point_at(p.r, at), g);
     g = {fx::saturate(gx / count), fx::saturate(gy / count), fx::saturate(gz / count)};
     return v.field->value(point_at(p.r, at));
   };
@@ -1020,8 +1028,17 @@ bool interpolate_from(const View& v, SurfaceBuffers& out, const PixelSample* con
     if ((landing - t.raw < 0 ? t.raw - landing : landing - t.raw) > footprint) return false;
   }
   const fx hit_t = fx::saturate(landing);
-  if (!smooth) g = v.field->shading_gradient(point_at(p.r, hit_t));
-  const vec3 normal = normalize_wide(g.x.raw, g.y.raw, g.z.raw);
+  vec3 normal;
+  if (mean_normal) {
+    int64_t nx = 0, ny = 0, nz = 0;
+    for (int i = 0; i < count; ++i) {
+      nx += n[i]->normal.x.raw; ny += n[i]->normal.y.raw; nz += n[i]->normal.z.raw;
+    }
+    normal = normalize_wide(nx, ny, nz);
+  } else {
+    if (!own_gradient) g = v.field->shading_gradient(point_at(p.r, hit_t));
+    normal = normalize_wide(g.x.raw, g.y.raw, g.z.raw);
+  }
   if (normal == vec3{}) return false;
   if (keep) {
     const fx d = v.camera->depth_of(p.r, hit_t);

@@ -150,8 +150,9 @@ struct RenderStats {
 // marched in full; the pixels between are placed coarse to fine (two pixels apart, then one):
 // a pixel between marched or placed pixels that all hit a smooth patch facing the eye (depths
 // and normals agreeing) is set at their mean depth along its own ray and accepted when one or
-// two Newton steps there, with the field's own value and gradient, put it on the surface within
-// the tolerance; that gradient is its normal. Every other pixel is marched in full. A feature
+// two Newton steps there put it on the surface within the tolerance. Its normal is the mean of
+// its neighbours' where they agree to half a degree, else the field's own gradient there.
+// Every other pixel is marched in full. A feature
 // narrower than the spacing of its neighbours that every one of them misses, in front of a
 // smooth patch, is not seen (pixel sampling itself misses anything between pixel centres).
 //
@@ -178,13 +179,11 @@ bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuff
 // different threads, and any split gives the same pixels.
 bool antialias_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin, int row_end);
 
-// The march() settings render_rows uses for a view: min_step one and tolerance a sixteenth of
-// the pixel footprint at the depth of the box centre (hits are refined to a small fraction of
-// a pixel). A sliver thinner than a pixel footprint along the ray may be stepped over: for a
-// ray grazing a silhouette that is a clip of the rim less than M^2 / 8R deep (a few thousandths
-// of a pixel for a rim of radius R = 50 footprints), and a grid cannot hold a thinner wall than
-// its cell, several footprints at the kiosk's sizes. Rays grazing a rim spend most of their
-// steps at min_step, so it sets their cost.
+// The march() settings render_rows uses for a view: min_step half and tolerance a sixteenth of
+// the pixel footprint at the depth of the box centre (a sliver thinner than half a pixel may
+// be stepped over; hits are refined to a small fraction of a pixel). Rays grazing a rim spend
+// most of their steps at min_step, so it sets their cost; a whole pixel is 8% faster but, seen
+// at a grazing angle, loses the lip of the CSG model's groove over a run of 40 pixels.
 struct MarchTolerances {
   fx min_step, tolerance;
 };
