@@ -494,7 +494,9 @@ void accelerated_matches_the_naive_march(void**) {
         const fx footprint = cam.pixel_size_at(fx::from_raw(n.depth[i]));
         if (facing > 0.2) {
           if (diff > 2 * tol.tolerance.raw + 8) fail_msg("%s: (%d, %d) depth differs by %d raw", v.name, x, y, diff);
-          // Placed or marched, a hit's normal is the field's own at the hit.
+          // Placed or marched, a hit's normal is the field's own at the hit or, where the
+          // neighbours' normals agree to 1.5 degrees, their mean: that smooths a normal feature
+          // a pixel wide (a rounded CSG edge seen across: about 1.1 degrees here).
           const double agree = (double(a.normal[3 * i]) * n.normal[3 * i] + double(a.normal[3 * i + 1]) * n.normal[3 * i + 1] +
                                 double(a.normal[3 * i + 2]) * n.normal[3 * i + 2]) / (16384.0 * 16384.0);
           worst_normal = std::min(worst_normal, agree);
@@ -506,7 +508,7 @@ void accelerated_matches_the_naive_march(void**) {
     std::printf("%s: %d hits (%d interpolated), %d mask differences, %.2f vs %.2f evaluations per pixel, normals within %.3f deg\n",
                 v.name, hits, int(sa.interpolated), mask, double(sa.field_evaluations) / (RW * RH),
                 double(sn.field_evaluations) / (RW * RH), std::acos(std::min(1.0, worst_normal)) * 180.0 / M_PI);
-    assert_true(worst_normal > std::cos(1.0 * M_PI / 180.0));
+    assert_true(worst_normal > std::cos(1.25 * M_PI / 180.0));
     assert_true(hits > 2000);
     assert_true(mask <= std::max(4, hits / 500));
     const auto shown = std::count_if(a.depth.begin(), a.depth.end(), [](int32_t z) { return z != depth_none; });

@@ -151,7 +151,7 @@ struct RenderStats {
 // a pixel between marched or placed pixels that all hit a smooth patch facing the eye (depths
 // and normals agreeing) is set at their mean depth along its own ray and accepted when one or
 // two Newton steps there put it on the surface within the tolerance. Its normal is the mean of
-// its neighbours' where they agree to half a degree, else the field's own gradient there.
+// its neighbours' where they agree to 1.5 degrees, else the field's own gradient there.
 // Every other pixel is marched in full. A feature
 // narrower than the spacing of its neighbours that every one of them misses, in front of a
 // smooth patch, is not seen (pixel sampling itself misses anything between pixel centres).
