@@ -11,6 +11,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -53,13 +54,17 @@ double median(std::vector<double> v) {
   return n == 0 ? 0 : (n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2);
 }
 
-// Interleaved bands of render_band_rows so both threads see a similar share of the object.
+// Bands of render_band_rows handed to whichever thread is free, as the program's background
+// job does (a core the machine slows down then takes fewer bands).
 // `antialias` runs the edge pass instead (the frame must be rendered already).
 void render_threads(const Field& f, const Camera& cam, SurfaceBuffers& out, int threads, RenderStats* stats,
                     bool antialias = false) {
   std::vector<RenderStats> per(static_cast<size_t>(threads));
+  std::atomic<int> next{0};
   auto work = [&](int k) {
-    for (int y = k * render_band_rows; y < cam.height(); y += threads * render_band_rows) {
+    for (;;) {
+      const int y = next.fetch_add(1, std::memory_order_relaxed) * render_band_rows;
+      if (y >= cam.height()) return;
       if (antialias) antialias_rows(f, cam, out, y, y + render_band_rows);
       else render_rows(f, cam, out, y, y + render_band_rows, &per[size_t(k)]);
     }
