@@ -878,7 +878,7 @@ PixelSample march_pixel(const View& v, SurfaceBuffers& out, int x, int y, const 
 constexpr int interpolation_depth_pixels = 8;
 constexpr int32_t interpolation_min_cos = 65208;  // 0.995 in Q16
 constexpr int32_t interpolation_mean_normal_cos = 65514;  // 0.99966 in Q16: 1.5 degrees
-constexpr int32_t interpolation_min_facing = 13107;  // 0.2 in Q16: within about 78 degrees of the eye
+constexpr int32_t interpolation_min_facing = 6554;  // 0.1 in Q16: within about 84 degrees of the eye (lower gains nothing: the Newton check fails there)
 // Top tiles of the cone hierarchy (a band is render_band_rows / top_tile of them high).
 constexpr int top_tile = 16;
 static_assert(render_band_rows % top_tile == 0);
