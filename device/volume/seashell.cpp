@@ -460,10 +460,10 @@ fx Seashell::evaluate(const vec3& p, vec3* gradient) const {
 
   NoiseCell cell;
   if (noise_.raw != 0) {
-    // p * noise_frequency saturated like the fx product (the table wraps, so only the cell matters).
-    const int64_t lattice[3] = {clamp64(int64_t(p.x.raw) * noise_frequency, INT32_MIN + 1, INT32_MAX),
-                                clamp64(int64_t(p.y.raw) * noise_frequency, INT32_MIN + 1, INT32_MAX),
-                                clamp64(int64_t(p.z.raw) * noise_frequency, INT32_MIN + 1, INT32_MAX)};
+    // p * noise_frequency in Q16 lattice units (below 2^34 in magnitude: the cell index fits, and
+    // the table wraps, so only the cell matters).
+    const int64_t lattice[3] = {int64_t(p.x.raw) * noise_frequency, int64_t(p.y.raw) * noise_frequency,
+                                int64_t(p.z.raw) * noise_frequency};
     noise_cell<WithGradient>(lattice, cell);
     best += mul16(noise_value(cell), noise_.raw);
   }
