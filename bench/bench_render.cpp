@@ -341,6 +341,14 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "bench_render: %s: cannot write the PNG\n", path.c_str());
           return 1;
         }
+        if (naive_repeat > 0) {
+          // The naive march's frame beside it (no edge pass on either would differ only there).
+          const std::string naive_path = png_dir + "/render_" + m.name + "_" + size + "_naive.png";
+          if (!write_png(naive_path, naive)) {
+            std::fprintf(stderr, "bench_render: %s: cannot write the PNG\n", naive_path.c_str());
+            return 1;
+          }
+        }
       }
     }
   }
