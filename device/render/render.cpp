@@ -1105,51 +1105,37 @@ void finish_tile(const View& v, SurfaceBuffers& out, Band& b, int x0, RenderStat
   }
 }
 
-// The lattice columns of the top tile at x0 that lie between marched ones, in every lattice row
-// the band needs: placed like any other pixel between two samples (two columns away), or
-// marched when they cannot be.
-void place_lattice_columns(const View& v, SurfaceBuffers& out, Band& b, int x0, RenderStats& s) {
-  const int x1 = x0 + top_tile < out.width ? x0 + top_tile : out.width;
-  for (int y = b.need0; y < b.need1; ++y) {
-    if (!b.lattice_row(y)) continue;
-    const bool write = y >= b.own0 && y < b.own1;
-    for (int x = x0; x < x1; ++x) {
-      if (!lattice_column(out.width, x) || marched_column(out.width, x)) continue;
-      const LeafSafe leaf = b.leaf_at(x, y);
-      PixelSample& sample = b.lattice_at(x, y);
-      if (leaf.z == no_surface) {
-        sample = PixelSample{};
-        if (write) write_miss(out, x, y);
-        continue;
-      }
-      const PixelRay p = pixel_ray(v, x, y);
-      const PixelSample* n[2] = {&b.lattice_at(x - 2, y), &b.lattice_at(x + 2, y)};
-      if (interpolate_from(v, out, n, 2, x, y, p, write, &sample, s)) continue;
-      sample = march_pixel(v, out, x, y, p, leaf.z, leaf.free, write, s);
-    }
+// One lattice pixel: paper when its leaf is empty, else placed between the two samples `n`
+// (when given) or marched; what it finds is kept for the pixels around it.
+void lattice_pixel(const View& v, SurfaceBuffers& out, Band& b, int x, int y, const PixelSample* const* n,
+                   RenderStats& s) {
+  const bool write = y >= b.own0 && y < b.own1;
+  const LeafSafe leaf = b.leaf_at(x, y);
+  PixelSample& sample = b.lattice_at(x, y);
+  if (leaf.z == no_surface) {
+    sample = PixelSample{};
+    if (write) write_miss(out, x, y);
+    return;
   }
+  const PixelRay p = pixel_ray(v, x, y);
+  if (n && interpolate_from(v, out, n, 2, x, y, p, write, &sample, s)) return;
+  sample = march_pixel(v, out, x, y, p, leaf.z, leaf.free, write, s);
 }
 
-// The lattice pixels of the top tile at x0 in rows between marched rows (two rows away), at
-// marched columns: placed between the samples above and below, or marched.
-void place_lattice_rows(const View& v, SurfaceBuffers& out, Band& b, int x0, RenderStats& s) {
+// The lattice pixels of the top tile at x0 between marched ones, in every lattice row the band
+// needs: across rows, those of the rows between marched rows at marched columns (from the
+// samples two rows up and down); along rows, the even columns between marched ones (from the
+// samples two columns left and right).
+void place_lattice_pixels(const View& v, SurfaceBuffers& out, Band& b, int x0, bool across_rows, RenderStats& s) {
   const int x1 = x0 + top_tile < out.width ? x0 + top_tile : out.width;
+  const int dx = across_rows ? 0 : 2, dy = across_rows ? 2 : 0;
   for (int y = b.need0; y < b.need1; ++y) {
-    if (!b.lattice_row(y) || b.marched_row(y)) continue;
-    const bool write = y >= b.own0 && y < b.own1;
+    if (!b.lattice_row(y) || (across_rows && b.marched_row(y))) continue;
     for (int x = x0; x < x1; ++x) {
-      if (!marched_column(out.width, x)) continue;
-      const LeafSafe leaf = b.leaf_at(x, y);
-      PixelSample& sample = b.lattice_at(x, y);
-      if (leaf.z == no_surface) {
-        sample = PixelSample{};
-        if (write) write_miss(out, x, y);
-        continue;
-      }
-      const PixelRay p = pixel_ray(v, x, y);
-      const PixelSample* n[2] = {&b.lattice_at(x, y - 2), &b.lattice_at(x, y + 2)};
-      if (interpolate_from(v, out, n, 2, x, y, p, write, &sample, s)) continue;
-      sample = march_pixel(v, out, x, y, p, leaf.z, leaf.free, write, s);
+      const bool marched = marched_column(out.width, x);
+      if (across_rows ? !marched : (marched || !lattice_column(out.width, x))) continue;
+      const PixelSample* n[2] = {&b.lattice_at(x - dx, y - dy), &b.lattice_at(x + dx, y + dy)};
+      lattice_pixel(v, out, b, x, y, n, s);
     }
   }
 }
@@ -1166,23 +1152,13 @@ void render_band(const View& v, SurfaceBuffers& out, Band& b, RenderStats& s) {
       for (int ty = b.y0; ty < b.y1; ty += tile) plan_tile(v, b, out.width, x0, ty, tile, v.z_near, nullptr, fx{}, s);
       for (int y = b.march0; y < b.march1; ++y) {
         if (!b.marched_row(y)) continue;
-        const bool write = y >= b.own0 && y < b.own1;
-        for (int x = x0; x < x1; ++x) {
-          if (!marched_column(out.width, x)) continue;
-          const LeafSafe leaf = b.leaf_at(x, y);
-          PixelSample& sample = b.lattice_at(x, y);
-          if (leaf.z == no_surface) {
-            sample = PixelSample{};
-            if (write) write_miss(out, x, y);
-          } else {
-            sample = march_pixel(v, out, x, y, pixel_ray(v, x, y), leaf.z, leaf.free, write, s);
-          }
-        }
+        for (int x = x0; x < x1; ++x)
+          if (marched_column(out.width, x)) lattice_pixel(v, out, b, x, y, nullptr, s);
       }
-      place_lattice_rows(v, out, b, x0, s);
+      place_lattice_pixels(v, out, b, x0, true, s);
     }
     if (k > 0) {
-      place_lattice_columns(v, out, b, (k - 1) * tile, s);
+      place_lattice_pixels(v, out, b, (k - 1) * tile, false, s);
       finish_tile(v, out, b, (k - 1) * tile, s);
     }
   }
