@@ -74,15 +74,7 @@ void render_threads(const Field& f, const Camera& cam, SurfaceBuffers& out, int 
   work(0);
   for (auto& t : pool) t.join();
   if (stats)
-    for (const RenderStats& s : per) {
-      stats->field_evaluations += s.field_evaluations;
-      stats->rays += s.rays;
-      stats->hits += s.hits;
-      stats->gradients += s.gradients;
-      stats->interpolated += s.interpolated;
-      stats->cone_evaluations += s.cone_evaluations;
-      stats->refine_evaluations += s.refine_evaluations;
-    }
+    for (const RenderStats& s : per) *stats += s;
 }
 
 // libpng reports errors by longjmp: nothing this function changes after setjmp is read after it.

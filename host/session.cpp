@@ -271,10 +271,7 @@ bool BackgroundJob::wait() {
 
 RenderStats BackgroundJob::stats() const {
   RenderStats sum;
-  for (const auto& s : worker_stats_) {
-    sum.field_evaluations += s.field_evaluations;
-    sum.rays += s.rays;
-  }
+  for (const auto& s : worker_stats_) sum += s;
   return sum;
 }
 

@@ -1187,15 +1187,7 @@ bool render_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, 
     b.march1 = b.need1 + 2 < b.y1 ? b.need1 + 2 : b.y1;
     render_band(v, out, b, s);
   }
-  if (stats) {
-    stats->field_evaluations += s.field_evaluations;
-    stats->rays += s.rays;
-    stats->hits += s.hits;
-    stats->gradients += s.gradients;
-    stats->interpolated += s.interpolated;
-    stats->cone_evaluations += s.cone_evaluations;
-    stats->refine_evaluations += s.refine_evaluations;
-  }
+  if (stats) *stats += s;
   return true;
 }
 
@@ -1294,15 +1286,7 @@ bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuff
       }
     }
   }
-  if (stats) {
-    stats->field_evaluations += s.field_evaluations;
-    stats->rays += s.rays;
-    stats->hits += s.hits;
-    stats->gradients += s.gradients;
-    stats->interpolated += s.interpolated;
-    stats->cone_evaluations += s.cone_evaluations;
-    stats->refine_evaluations += s.refine_evaluations;
-  }
+  if (stats) *stats += s;
   return true;
 }
 

@@ -123,14 +123,24 @@ struct RenderStats {
   uint64_t field_evaluations = 0;
   uint64_t rays = 0;               // per-pixel rays marched
   uint64_t hits = 0;               // pixels that show the surface
-  uint64_t gradients = 0;          // normals taken from the field's gradient
-  // Hits settled between lattice pixels by one field value and their neighbours' normals
-  // (gradients + interpolated = hits).
+  uint64_t gradients = 0;          // normals written (one per hit: the field's gradient or a mean of its neighbours')
+  // Of the hits, those placed between lattice pixels rather than marched.
   uint64_t interpolated = 0;
   // Of field_evaluations: those spent by the tile cones, and those spent refining hits
-  // after the sign change was found (the rest step along the pixel rays).
+  // after the sign change was found (the rest step along the pixel rays or place pixels).
   uint64_t cone_evaluations = 0;
   uint64_t refine_evaluations = 0;
+
+  RenderStats& operator+=(const RenderStats& o) {
+    field_evaluations += o.field_evaluations;
+    rays += o.rays;
+    hits += o.hits;
+    gradients += o.gradients;
+    interpolated += o.interpolated;
+    cone_evaluations += o.cone_evaluations;
+    refine_evaluations += o.refine_evaluations;
+    return *this;
+  }
 };
 
 // Renders rows [row_begin, row_end) of the view; disjoint row ranges may run on different
