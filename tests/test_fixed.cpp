@@ -297,6 +297,32 @@ void test_isqrt64_and_rounding_helpers(void**) {
   assert_int_equal(fx::max().to_int_round(), 32768);
 }
 
+// mul_high_u64 replaces a 128-bit product the 32-bit targets do not have (the renderer's focal
+// division used one, which did not compile for ARMv7 or a Cortex-M): it must equal the high half
+// of that product everywhere, the carries out of the middle column included.
+void test_mul_high_u64(void**) {
+  SplitMix64 rng{11};
+  long n = 0;
+  auto check = [&](uint64_t a, uint64_t b) {
+    __extension__ using u128 = unsigned __int128;
+    const uint64_t want = uint64_t((u128(a) * b) >> 64);
+    const uint64_t got = furrow::mul_high_u64(a, b);
+    if (got != want)
+      fail_msg("mul_high_u64(%llu, %llu) = %llu, want %llu", (unsigned long long)a, (unsigned long long)b,
+               (unsigned long long)got, (unsigned long long)want);
+    ++n;
+  };
+  for (int i = 0; i < 200000; ++i) check(rng.next() >> (rng.next() % 64), rng.next() >> (rng.next() % 64));
+  const uint64_t edges[] = {0, 1, 2, 0xFFFFFFFFull, 0x100000000ull, 0x100000001ull, 0xFFFFFFFF00000000ull,
+                            0x8000000000000000ull, 0x7FFFFFFFFFFFFFFFull, UINT64_MAX - 1, UINT64_MAX};
+  for (uint64_t a : edges)
+    for (uint64_t b : edges) check(a, b);
+  // The renderer's use: a magnitude below 2^63 times floor(2^64 / focal) for every small focal.
+  for (uint64_t f = 2; f < 5000; ++f) check(rng.next() >> 1, UINT64_MAX / f);
+  static_assert(furrow::mul_high_u64(UINT64_MAX, UINT64_MAX) == UINT64_MAX - 1);
+  assert_true(n >= 200000);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Roots
 
@@ -577,6 +603,7 @@ int main() {
       cmocka_unit_test(test_div),
       cmocka_unit_test(test_from_int_ratio),
       cmocka_unit_test(test_isqrt64_and_rounding_helpers),
+      cmocka_unit_test(test_mul_high_u64),
       cmocka_unit_test(test_sqrt),
       cmocka_unit_test(test_rsqrt),
       cmocka_unit_test(test_sin_cos),

@@ -144,6 +144,16 @@ constexpr uint32_t isqrt64(uint64_t v) {
   return uint32_t(r >> (shift / 2));
 }
 
+// The high 64 bits of the 128-bit product a * b, exact, from 32-bit halves: 32-bit targets have
+// no 128-bit integer type, and the result must be the same on every machine.
+constexpr uint64_t mul_high_u64(uint64_t a, uint64_t b) {
+  const uint64_t a_lo = uint32_t(a), a_hi = a >> 32, b_lo = uint32_t(b), b_hi = b >> 32;
+  const uint64_t lo_lo = a_lo * b_lo, hi_lo = a_hi * b_lo, lo_hi = a_lo * b_hi;
+  // At most (2^32 - 1)^2 + 2 (2^32 - 1) = 2^64 - 1: the middle column cannot overflow.
+  const uint64_t middle = (lo_lo >> 32) + uint32_t(hi_lo) + lo_hi;
+  return a_hi * b_hi + (hi_lo >> 32) + (middle >> 32);
+}
+
 // sqrt of a non-negative value; negative input gives 0. Correctly rounded (<= 0.5 ulp).
 fx sqrt(fx a);
 // 1/sqrt(a); a <= 0 gives fx::max(). Every a > 0 has a representable result (at most 256).

@@ -510,8 +510,7 @@ struct View {
   int64_t focal_div(int64_t n) const {
     if (focal_raw <= 1) return n / focal_raw;
     const uint64_t m = n < 0 ? uint64_t(-n) : uint64_t(n);
-    __extension__ typedef unsigned __int128 wide;
-    uint64_t q = uint64_t(wide(m) * inv_focal >> 64);
+    uint64_t q = mul_high_u64(m, inv_focal);
     uint64_t r = m - q * uint64_t(focal_raw);
     while (r >= uint64_t(focal_raw)) { ++q; r -= uint64_t(focal_raw); }
     return n < 0 ? -int64_t(q) : int64_t(q);
