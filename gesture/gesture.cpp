@@ -51,4 +51,23 @@ bool StrokeSegmenter::close(StrokeEvent& out) {
   return true;
 }
 
+bool draw_event(Canvas& canvas, const StrokeEvent& ev, const PenStyle& style) {
+  switch (ev.type) {
+    case StrokeEventType::begin: {
+      PenStyle pen = style;
+      pen.eraser = ev.eraser;
+      canvas.stroke_begin(pen);
+      canvas.stroke_to(ev.x, ev.y, ev.pressure);
+      return true;
+    }
+    case StrokeEventType::point:
+      if (canvas.in_stroke()) canvas.stroke_to(ev.x, ev.y, ev.pressure);
+      return false;
+    case StrokeEventType::end:
+      if (canvas.in_stroke()) canvas.stroke_end();
+      return false;
+  }
+  return false;
+}
+
 }  // namespace furrow::gesture

@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "calib/calib.hpp"
+#include "device/canvas/canvas.hpp"
 #include "device/fixed/fixed.hpp"
 #include "hal/hal.hpp"
 
@@ -64,5 +65,9 @@ class StrokeSegmenter {
   bool down_ = false;
   StrokeEvent last_{};
 };
+
+// Draws one event on a canvas: begin starts a stroke in `style` (as the eraser when the event
+// says so) at its point, point continues the stroke, end ends it. True for a begin.
+bool draw_event(Canvas& canvas, const StrokeEvent& ev, const PenStyle& style);
 
 }  // namespace furrow::gesture

@@ -1,5 +1,6 @@
 # Pen input: the source interface and one folder per backend.
-add_library(furrow_hal STATIC hal.cpp replay/replay.cpp)
+add_subdirectory(replay)
+add_library(furrow_hal STATIC hal.cpp)
 target_include_directories(furrow_hal PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(furrow_hal PRIVATE furrow_warnings)
 
@@ -9,4 +10,4 @@ foreach(dir hid evdev import process tablets hidapi libusb input settings)
     add_subdirectory(${dir})
   endif()
 endforeach()
-target_link_libraries(furrow_hal PUBLIC furrow_hal_input furrow_hal_settings)
+target_link_libraries(furrow_hal PUBLIC furrow_hal_replay furrow_hal_input furrow_hal_settings)

@@ -305,22 +305,7 @@ StrokeFeeder::StrokeFeeder(std::unique_ptr<hal::PenSource> source, Size screen, 
 }
 
 void StrokeFeeder::on_event(Canvas& canvas, const gesture::StrokeEvent& ev) {
-  switch (ev.type) {
-    case gesture::StrokeEventType::begin: {
-      PenStyle style = style_;
-      style.eraser = ev.eraser;
-      canvas.stroke_begin(style);
-      canvas.stroke_to(ev.x, ev.y, ev.pressure);
-      ++strokes_;
-      break;
-    }
-    case gesture::StrokeEventType::point:
-      if (canvas.in_stroke()) canvas.stroke_to(ev.x, ev.y, ev.pressure);
-      break;
-    case gesture::StrokeEventType::end:
-      if (canvas.in_stroke()) canvas.stroke_end();
-      break;
-  }
+  if (gesture::draw_event(canvas, ev, style_)) ++strokes_;
 }
 
 hal::SourceState StrokeFeeder::pump(Canvas& canvas, int64_t now_us) {
@@ -390,16 +375,9 @@ std::unique_ptr<hal::PenSource> open_recording(const std::string& path, hal::Rep
 // Hash, signals, clock
 
 uint64_t frame_hash(const uint32_t* pixels, int width, int height) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  const size_t n = size_t(width) * size_t(height);
-  for (size_t i = 0; i < n; ++i) {
-    const uint32_t p = pixels[i];
-    for (int b = 0; b < 4; ++b) {
-      h ^= (p >> (8 * b)) & 0xffu;
-      h *= 0x100000001b3ull;
-    }
-  }
-  return h;
+  FrameHash h;
+  h.add(pixels, size_t(width) * size_t(height));
+  return h.value();
 }
 
 std::string hash_hex(uint64_t hash) {

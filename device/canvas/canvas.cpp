@@ -1,13 +1,30 @@
 #include "device/canvas/canvas.hpp"
 
+#include <algorithm>
+
 namespace furrow {
 
+void FrameHash::add(const uint32_t* pixels, size_t count) {
+  uint64_t h = h_;
+  for (size_t i = 0; i < count; ++i) {
+    const uint32_t p = pixels[i];
+    for (int b = 0; b < 4; ++b) {
+      h ^= (p >> (8 * b)) & 0xffu;
+      h *= 0x100000001b3ull;
+    }
+  }
+  h_ = h;
+}
+
 Canvas::Canvas(const Field& field, const Camera& camera, const CanvasLimits& limits)
-    : field_(field), camera_(camera), limits_(limits) {
-  surface_.resize(camera.width(), camera.height());
-  ink_.resize(camera.width(), camera.height());
-  frame_.assign(size_t(camera.width()) * size_t(camera.height()), 0xff000000u);
+    : field_(field), camera_(camera), limits_(limits),
+      band_rows_(limits.band_rows > 0 && limits.band_rows < camera.height() ? limits.band_rows : 0) {
+  const int rows = band_rows();
+  surface_.resize_rows(camera.width(), camera.height(), 0, rows);
+  ink_.resize_rows(camera.width(), camera.height(), 0, rows);
+  frame_.assign(size_t(camera.width()) * size_t(rows), 0xff000000u);
   skeleton_.reserve(size_t(limits.max_skeleton_points));
+  if (banded()) steps_.reserve(size_t(limits.max_ink_steps > 0 ? limits.max_ink_steps : 0));
 }
 
 void Canvas::render_background_rows(int row_begin, int row_end, RenderStats* stats) {
@@ -20,17 +37,100 @@ void Canvas::finish_background() {
   dirty_.add_all(width(), height());
 }
 
+void Canvas::hold_row(int y, RenderStats* stats) const {
+  if (surface_rendered_ && surface_.holds(y)) return;
+  // Bands sit on multiples of band_rows(); the last one is moved up to stay whole.
+  const int first = (y / band_rows_) * band_rows_;
+  surface_.resize_rows(width(), height(), first, band_rows_);
+  render_rows(field_, camera_, surface_, surface_.row0, surface_.row0 + surface_.rows, stats);
+  surface_rendered_ = true;
+}
+
+fx Canvas::surface_depth(int x, int y) const {
+  if (banded()) hold_row(y);
+  return surface_.depth_at(x, y);
+}
+
+uint8_t Canvas::surface_shade(int x, int y) const {
+  if (banded()) hold_row(y);
+  return surface_.shade[surface_.index(x, y)];
+}
+
+Rect Canvas::object_box() const {
+  if (object_box_known_) return object_box_;
+  Rect box{width(), height(), 0, 0};
+  for (int y = 0; y < height(); ++y) {
+    if (banded()) hold_row(y);
+    const int32_t* row = surface_.depth.data() + surface_.index(0, y);
+    for (int x = 0; x < width(); ++x) {
+      if (row[x] == depth_none) continue;
+      if (x < box.x0) box.x0 = x;
+      if (x >= box.x1) box.x1 = x + 1;
+      if (y < box.y0) box.y0 = y;
+      if (y >= box.y1) box.y1 = y + 1;
+    }
+  }
+  if (box.empty()) box = Rect{};
+  // A whole-frame canvas may render its background again, so only a banded one keeps it.
+  object_box_known_ = banded();
+  object_box_ = box;
+  return box;
+}
+
+Rect Canvas::render_band(int band, RenderStats* stats) {
+  if (!banded() || band < 0 || band >= band_count()) return {};
+  const Rect rows{0, band * band_rows_, width(), std::min(height(), (band + 1) * band_rows_)};
+  hold_row(rows.y0, stats);
+  // The ink window must be the background's (the last band is moved up to stay whole).
+  ink_.resize_rows(width(), height(), surface_.row0, surface_.rows);
+  pen_ = InkVertex{};
+  for (const InkStep& step : steps_) apply(step);
+  composite(surface_.background.data(), ink_, frame_.data(), rows);
+  return rows;
+}
+
 void Canvas::clear_ink() {
   ink_.clear();
   skeleton_.clear();
-  finish_background();
+  steps_.clear();
+  steps_dropped_ = 0;
+  pen_ = InkVertex{};
+  if (!banded()) finish_background();
+}
+
+void Canvas::record(InkOp op, const InkVertex& at) {
+  const InkStep step{at, op};
+  if (!banded()) {
+    const Rect touched = apply(step);
+    pending_ = pending_.empty() ? touched : (touched.empty() ? pending_ : rect_union(pending_, touched));
+  } else if (steps_.size() < steps_.capacity()) {
+    steps_.push_back(step);
+  } else {
+    ++steps_dropped_;
+  }
+}
+
+Rect Canvas::apply(const InkStep& step) {
+  const InkVertex a = pen_, &b = step.at;
+  if (step.op != InkOp::begin_stroke) pen_ = b;
+  switch (step.op) {
+    case InkOp::begin_stroke: ink_.begin_stroke(); return {};
+    case InkOp::move: return {};
+    case InkOp::erase: return ink_.erase_segment(a, b);
+    case InkOp::draw: break;
+  }
+  // The surface under a wide stroke slopes away from the skeleton point; allow the depth a
+  // few stroke widths of slope before calling a pixel hidden.
+  const fx pixel = camera_.pixel_size_at(fmin(a.depth, b.depth));
+  const fx tolerance = pixel * (fmax(a.width, b.width) * 2 + fx::from_int(4));
+  return ink_.draw_segment(a, b, surface_.depth.data(), tolerance);
 }
 
 void Canvas::stroke_begin(const PenStyle& style) {
   style_ = style;
   in_stroke_ = true;
   have_last_ = false;
-  ink_.begin_stroke();
+  record(InkOp::begin_stroke, {});
 }
 
 void Canvas::stroke_end() {
@@ -43,7 +143,7 @@ bool Canvas::cast(fx px, fx py, Sample& out) const {
   if (ix < 0 || iy < 0 || ix >= width() || iy >= height()) return false;
   // The background already knows whether this pixel shows the object and how deep; a pen
   // sample off the object is a miss without marching.
-  const fx depth = surface_.depth_at(ix, iy);
+  const fx depth = surface_depth(ix, iy);
   if (depth.raw == depth_none) return false;
   const Ray ray = camera_.ray(px, py);
   const fx along = dot(ray.dir, camera_.forward());
@@ -75,25 +175,9 @@ InkVertex Canvas::vertex(const Sample& s) const {
           style_.color};
 }
 
-void Canvas::draw_piece(const Sample& a, const Sample& b) {
-  const InkVertex va = vertex(a), vb = vertex(b);
-  Rect touched;
-  if (style_.eraser) {
-    touched = ink_.erase_segment(va, vb);
-  } else {
-    // The surface under a wide stroke slopes away from the skeleton point; allow the depth a
-    // few stroke widths of slope before calling a pixel hidden.
-    const fx pixel = camera_.pixel_size_at(fmin(va.depth, vb.depth));
-    const fx tolerance = pixel * (fmax(va.width, vb.width) * 2 + fx::from_int(4));
-    touched = ink_.draw_segment(va, vb, surface_.depth.data(), tolerance);
-  }
-  pending_ = pending_.empty() ? touched : (touched.empty() ? pending_ : rect_union(pending_, touched));
-}
-
 void Canvas::emit(const Sample& s, bool pen_down) {
   if (skeleton_.size() < skeleton_.capacity()) skeleton_.push_back({s.point, s.normal, s.pressure, pen_down});
-  if (pen_down) draw_piece(last_drawn_, s);
-  last_drawn_ = s;
+  record(!pen_down ? InkOp::move : (style_.eraser ? InkOp::erase : InkOp::draw), vertex(s));
 }
 
 void Canvas::join(const Sample& a, const Sample& b, int depth) {
@@ -136,7 +220,8 @@ void Canvas::stroke_to(fx px, fx py, fx pressure) {
   s.pressure = clamp(pressure, fx{}, fx::from_int(1));
   if (!have_last_) {
     emit(s, false);
-    draw_piece(s, s);  // a dot, so a tap leaves a mark and the stroke has a round start
+    // A dot, so a tap leaves a mark and the stroke has a round start.
+    record(style_.eraser ? InkOp::erase : InkOp::draw, vertex(s));
   } else {
     join(last_, s, 0);
   }
@@ -148,7 +233,7 @@ void Canvas::stroke_to(fx px, fx py, fx pressure) {
 void Canvas::path_begin(const PenStyle& style) {
   style_ = style;
   have_last_ = false;
-  ink_.begin_stroke();
+  record(InkOp::begin_stroke, {});
 }
 
 void Canvas::path_to(const vec3& point, const vec3& normal, bool drawn, fx pressure) {

@@ -6,9 +6,16 @@
 // the pen leaves the object. The resulting skeleton (3D points and normals) is kept, projected
 // and rasterised into the ink layer, and the touched pixels are composited and marked dirty.
 //
+// A banded canvas (CanvasLimits::band_rows) holds only one band of rows of every buffer, so a
+// frame needs memory for a band rather than for the frame (a microcontroller's): what is drawn
+// is kept as ink steps instead of pixels, the background rows a stroke needs are rendered when
+// it needs them, and the finished frame is made band by band (render_band), each band's pixels
+// the same as the whole-frame canvas's.
+//
 // All storage is allocated by the constructor; drawing never allocates.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -40,6 +47,33 @@ struct CanvasLimits {
   int join_max_depth = 7;  // at most 2^7 pieces between two pen samples
   // Pen lifts when consecutive normals differ by more than this angle (cosine, fx).
   fx lift_cos = fx::ratio(1, 4);
+  // 0: the canvas holds whole frames. N > 0: it holds N rows at a time (a multiple of
+  // render_band_rows renders fastest) and the frame is made band by band by render_band().
+  int band_rows = 0;
+  // A banded canvas keeps what is drawn as ink steps (a skeleton point, or a stroke's start;
+  // 24 bytes each) and lays them again on every band; steps beyond this many are dropped, and
+  // counted by ink_steps_dropped().
+  int max_ink_steps = 4096;
+};
+
+// One step of what was drawn, in the order it was drawn: a stroke begins, the pen moves to a
+// point without drawing, or draws (or erases) from the previous point to this one.
+enum class InkOp : uint8_t { begin_stroke, move, draw, erase };
+struct InkStep {
+  InkVertex at;
+  InkOp op;
+};
+
+// FNV-1a 64 over pixels taken as little-endian 32-bit 0xAARRGGBB values, in the order added:
+// rows may be added as they are finished (a band at a time), which gives the same value as
+// adding the whole frame at once, on every machine whatever its byte order.
+class FrameHash {
+ public:
+  void add(const uint32_t* pixels, size_t count);
+  uint64_t value() const { return h_; }
+
+ private:
+  uint64_t h_ = 0xcbf29ce484222325ull;
 };
 
 class Canvas {
@@ -51,10 +85,30 @@ class Canvas {
   int width() const { return camera_.width(); }
   int height() const { return camera_.height(); }
 
-  // Background rendering, split in rows so the host can spread it over threads.
+  // Background rendering of a whole-frame canvas, split in rows so the host can spread it over
+  // threads.
   void render_background_rows(int row_begin, int row_end, RenderStats* stats = nullptr);
   // After all rows: composes the whole frame and marks it dirty.
   void finish_background();
+
+  bool banded() const { return band_rows_ > 0; }
+  int band_rows() const { return banded() ? band_rows_ : height(); }
+  int band_count() const { return (height() + band_rows() - 1) / band_rows(); }
+  // A banded canvas: renders the background of band `band` (rows band * band_rows() on), lays
+  // every ink step on it and composes it; returns its rows (empty for a whole-frame canvas or a
+  // band outside the frame). frame_row() then gives them.
+  Rect render_band(int band, RenderStats* stats = nullptr);
+  // Ink steps a banded canvas could not keep (max_ink_steps): they are missing from its frame.
+  int ink_steps_dropped() const { return steps_dropped_; }
+
+  // What the background shows at pixel (x, y) inside the frame: the view depth (depth_none
+  // off the object) and the light (0..255). A banded canvas renders the band that holds the
+  // row when it does not hold it already.
+  fx surface_depth(int x, int y) const;
+  uint8_t surface_shade(int x, int y) const;
+  // The smallest rectangle holding every pixel that shows the object (empty when none does).
+  // A banded canvas renders every band once to find it, the first time it is asked.
+  Rect object_box() const;
 
   void stroke_begin(const PenStyle& style);
   // px, py in pixels; pressure in [0, 1].
@@ -76,7 +130,12 @@ class Canvas {
   // Removes all ink (the background stays); marks the frame dirty.
   void clear_ink();
 
+  // The frame: a whole-frame canvas holds all of it, a banded one the band last rendered.
   const uint32_t* framebuffer() const { return frame_.data(); }
+  // Row y of the frame (held by the canvas: any row of a whole-frame canvas, a row of the band
+  // last rendered by a banded one).
+  const uint32_t* frame_row(int y) const { return frame_.data() + ink_.index(0, y); }
+  // The background buffers: the whole frame, or the band a banded canvas holds.
   const SurfaceBuffers& surface() const { return surface_; }
   const InkLayer& ink() const { return ink_; }
   DirtyRects& dirty() { return dirty_; }
@@ -93,23 +152,35 @@ class Canvas {
   bool cast(fx px, fx py, Sample& out) const;
   void join(const Sample& a, const Sample& b, int depth);
   void emit(const Sample& s, bool pen_down);
-  void draw_piece(const Sample& a, const Sample& b);
   InkVertex vertex(const Sample& s) const;
+  // A whole-frame canvas lays the step at once, a banded one keeps it.
+  void record(InkOp op, const InkVertex& at);
+  // Lays one step on the ink layer; returns the pixels it changed.
+  Rect apply(const InkStep& step);
+  // A banded canvas: the band holding row y is rendered and held.
+  void hold_row(int y, RenderStats* stats = nullptr) const;
 
   const Field& field_;
   Camera camera_;
   CanvasLimits limits_;
-  SurfaceBuffers surface_;
+  int band_rows_ = 0;
+  // A banded canvas renders background rows on demand (a cache of what render_rows gives them).
+  mutable SurfaceBuffers surface_;
+  mutable bool surface_rendered_ = false;  // banded: the rows surface_ holds are rendered
+  mutable Rect object_box_{};
+  mutable bool object_box_known_ = false;  // banded: object_box_ was found
   InkLayer ink_;
   std::vector<uint32_t> frame_;
   DirtyRects dirty_;
   std::vector<SkeletonPoint> skeleton_;
+  std::vector<InkStep> steps_;  // banded: everything drawn since the last clear_ink()
+  int steps_dropped_ = 0;
+  InkVertex pen_{};  // where the ink's pen is: the last step's point
 
   PenStyle style_{};
   bool in_stroke_ = false;
   bool have_last_ = false;
   Sample last_{};
-  Sample last_drawn_{};
   Rect pending_{};  // pixels drawn since the last flush()
 };
 

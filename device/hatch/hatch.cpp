@@ -56,19 +56,8 @@ HatchPainter::HatchPainter(Canvas& canvas, const PolylineStep* steps, int count,
 // Start points are drawn over the object's box on screen, not the whole screen, so a small
 // object does not waste most of them on the background.
 void HatchPainter::find_target() {
-  const SurfaceBuffers& s = canvas_.surface();
-  Rect box{s.width, s.height, 0, 0};
-  for (int y = 0; y < s.height; ++y) {
-    const int32_t* row = s.depth.data() + size_t(y) * s.width;
-    for (int x = 0; x < s.width; ++x) {
-      if (row[x] == depth_none) continue;
-      if (x < box.x0) box.x0 = x;
-      if (x >= box.x1) box.x1 = x + 1;
-      if (y < box.y0) box.y0 = y;
-      if (y >= box.y1) box.y1 = y + 1;
-    }
-  }
-  target_ = box.empty() ? Rect{0, 0, s.width, s.height} : box;
+  const Rect box = canvas_.object_box();
+  target_ = box.empty() ? Rect{0, 0, canvas_.width(), canvas_.height()} : box;
 }
 
 // Walks the motif once in the plane to learn its size, so any order scales to motif_size.
@@ -129,10 +118,8 @@ fx HatchPainter::darkness(const vec3& point, const vec3& normal) const {
   if (params_.tone_source == ToneSource::light) {
     const Projected pr = cam.project(point);
     const int x = pr.x.to_int_floor(), y = pr.y.to_int_floor();
-    if (x >= 0 && y >= 0 && x < canvas_.width() && y < canvas_.height()) {
-      const int shade = canvas_.surface().shade[size_t(y) * canvas_.width() + x];
-      return fx::ratio(255 - shade, 255);
-    }
+    if (x >= 0 && y >= 0 && x < canvas_.width() && y < canvas_.height())
+      return fx::ratio(255 - canvas_.surface_shade(x, y), 255);
   }
   const vec3 to_eye = cam.projection() == Projection::perspective ? normalize(cam.eye() - point) : -cam.forward();
   return fx::from_int(1) - clamp(dot(normal, to_eye), fx{}, fx::from_int(1));
@@ -168,7 +155,7 @@ int64_t HatchPainter::start_motif() {
     const fx px = u[0] * w + fx::from_int(target_.x0), py = u[1] * h + fx::from_int(target_.y0);
     const int ix = px.to_int_floor(), iy = py.to_int_floor();
     const bool on_object = ix >= 0 && iy >= 0 && ix < canvas_.width() && iy < canvas_.height() &&
-                           canvas_.surface().depth[size_t(iy) * canvas_.width() + ix] != depth_none;
+                           canvas_.surface_depth(ix, iy).raw != depth_none;
     cost += on_object ? start_attempt_cost : background_attempt_cost;
     vec3 point, normal;
     if (!on_object || !canvas_.pick(px, py, point, normal)) continue;

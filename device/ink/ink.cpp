@@ -221,11 +221,13 @@ Piece sub_piece(const Piece& o, int64_t t0, int64_t t1) {
   return p;
 }
 
-// Where and how a piece is drawn.
+// Where and how a piece is drawn: a width x height layer of which rows [row0, row0 + rows) are
+// held in `pixels`, `cover` and `depth`.
 struct Target {
   Rgba* pixels;
   uint32_t* cover;
   int width, height;
+  int row0, rows;
   uint32_t mark_serial;  // stroke serial << 8
   const int32_t* depth;  // nullptr: no depth test
   int64_t tolerance;
@@ -276,8 +278,9 @@ Rect raster_piece(const Target& out, const Piece& s) {
   // the part of the axis inside the row's band (a conservative span, so diagonal strokes do
   // not scan their bounding box).
   const int64_t reach = r_max + half_sub + 4;
-  const int64_t row_first = std::max<int64_t>(0, ceil_div(std::min(s.ay, s.by) - reach - half_sub, sub));
-  const int64_t row_last = std::min<int64_t>(out.height - 1, floor_div(std::max(s.ay, s.by) + reach - half_sub, sub));
+  const int64_t row_first = std::max<int64_t>(out.row0, ceil_div(std::min(s.ay, s.by) - reach - half_sub, sub));
+  const int64_t row_last =
+      std::min<int64_t>(out.row0 + out.rows - 1, floor_div(std::max(s.ay, s.by) + reach - half_sub, sub));
   const bool a_is_top = s.ay <= s.by;
   const int64_t top_x = a_is_top ? s.ax : s.bx, top_y = a_is_top ? s.ay : s.by;
   const int64_t bottom_x = a_is_top ? s.bx : s.ax, bottom_y = a_is_top ? s.by : s.ay;
@@ -291,7 +294,7 @@ Rect raster_piece(const Target& out, const Piece& s) {
     const int64_t x_lo = std::max<int64_t>(0, floor_div(std::min(s.ax, s.bx) - reach, sub));
     const int64_t x_hi = std::min<int64_t>(out.width - 1, floor_div(std::max(s.ax, s.bx) + reach, sub));
     for (int64_t y = row_first; y <= row_last && x_lo <= x_hi; ++y) {
-      const size_t row = size_t(y) * size_t(out.width);
+      const size_t row = size_t(y - out.row0) * size_t(out.width);
       for (int64_t x = x_lo; x <= x_hi + 15; x += 16) {
         const size_t i = row + size_t(std::min(x, x_hi));
         __builtin_prefetch(out.pixels + i, 1);
@@ -325,7 +328,7 @@ Rect raster_piece(const Target& out, const Piece& s) {
     int64_t u = px * ux + py * uy;        // along the axis, Q24
     int64_t v_signed = py * ux - px * uy;  // across the axis, Q24
     const int64_t du = sub * ux, dv = -sub * uy;
-    const size_t row_index = size_t(y) * size_t(out.width);
+    const size_t row_index = size_t(y - out.row0) * size_t(out.width);
     int32_t row_x0 = INT32_MAX, row_x1 = -1;
 
     for (int64_t x = col_first; x <= col_last; ++x, px += sub, u += du, v_signed += dv) {
@@ -408,11 +411,13 @@ Rect raster_piece(const Target& out, const Piece& s) {
 
 }  // namespace
 
-void InkLayer::resize(int width, int height) {
+void InkLayer::resize_rows(int width, int height, int first, int count) {
   width_ = std::clamp(width, 0, max_layer_side);
   height_ = std::clamp(height, 0, max_layer_side);
-  pixels_.assign(size_t(width_) * size_t(height_), 0u);
-  stroke_cover_.assign(size_t(width_) * size_t(height_), 0u);
+  rows_ = std::clamp(count, 0, height_);
+  row0_ = std::clamp(first, 0, height_ - rows_);
+  pixels_.assign(size_t(width_) * size_t(rows_), 0u);
+  stroke_cover_.assign(size_t(width_) * size_t(rows_), 0u);
   serial_ = 0;
   stroke_open_ = false;
 }
@@ -479,7 +484,7 @@ Rect InkLayer::raster(const InkVertex& va, const InkVertex& vb, const int32_t* s
     if (t0 > 0 || t1 < t_one) s = sub_piece(s, t0, t1);
   }
 
-  const Target out{pixels_.data(), stroke_cover_.data(), width_, height_, serial_ << 8,
+  const Target out{pixels_.data(), stroke_cover_.data(), width_, height_, row0_, rows_, serial_ << 8,
                    Erase ? nullptr : surface_depth, depth_tolerance.raw};
   // The shape's radius is max(width, 1 px) / 2, which is not linear where the width crosses
   // one pixel: split there. Both halves belong to the same stroke, so the seam is invisible.
@@ -496,15 +501,14 @@ Rect InkLayer::raster(const InkVertex& va, const InkVertex& vb, const int32_t* s
 }
 
 void composite(const uint32_t* background, const InkLayer& ink, uint32_t* frame, const Rect& r) {
-  const Rect c = rect_intersection(r, Rect{0, 0, ink.width(), ink.height()});
+  const Rect c = rect_intersection(r, Rect{0, ink.row0(), ink.width(), ink.row0() + ink.rows()});
   if (c.empty()) return;
   const Rgba* layer = ink.pixels();
-  const size_t stride = size_t(ink.width());
   // As in the raster: rows of a small rectangle are far apart, so fetch them all at once.
   if (c.y1 - c.y0 <= 64 && c.x1 - c.x0 <= 256) {
     for (int32_t y = c.y0; y < c.y1; ++y) {
       for (int32_t x = c.x0; x < c.x1 + 15; x += 16) {
-        const size_t i = size_t(y) * stride + size_t(std::min(x, c.x1 - 1));
+        const size_t i = ink.index(std::min(x, c.x1 - 1), y);
         __builtin_prefetch(layer + i, 0);
         __builtin_prefetch(background + i, 0);
         __builtin_prefetch(frame + i, 1);
@@ -512,7 +516,7 @@ void composite(const uint32_t* background, const InkLayer& ink, uint32_t* frame,
     }
   }
   for (int32_t y = c.y0; y < c.y1; ++y) {
-    const size_t row = size_t(y) * stride;
+    const size_t row = ink.index(0, y);
     for (int32_t x = c.x0; x < c.x1; ++x) {
       const size_t i = row + size_t(x);
       const Rgba p = layer[i];

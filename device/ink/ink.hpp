@@ -87,19 +87,28 @@ class InkLayer {
   static constexpr fx max_width = fx::from_int(16384);
 
   // Allocates (the only allocation) and clears. Sides are clamped to [0, 16384].
-  void resize(int width, int height);
+  void resize(int width, int height) { resize_rows(width, height, 0, height); }
+  // A width x height layer of which only `count` rows from `first` are held (both clamped into
+  // the layer): every segment is clipped and covers pixels exactly as on the whole layer, and
+  // the rows held receive the same values; the rest are not kept. Allocates only when the held
+  // size grows; clears.
+  void resize_rows(int width, int height, int first, int count);
   void clear();
   int width() const { return width_; }
   int height() const { return height_; }
+  int row0() const { return row0_; }
+  int rows() const { return rows_; }
+  // The rows held, row-major.
   const Rgba* pixels() const { return pixels_.data(); }
-  Rgba at(int x, int y) const { return pixels_[size_t(y) * width_ + x]; }
+  size_t index(int x, int y) const { return size_t(y - row0_) * size_t(width_) + size_t(x); }
+  Rgba at(int x, int y) const { return pixels_[index(x, y)]; }
 
   // The next segment starts a new stroke even if it begins where the last one ended.
   void begin_stroke() { stroke_open_ = false; }
 
-  // Draws the capsule from a to b over `surface_depth` (width() * height() values, fx raw,
-  // INT32_MAX where there is no surface; nullptr draws without the test). Returns the
-  // rectangle of pixels whose value changed (clipped to the layer; empty if none did).
+  // Draws the capsule from a to b over `surface_depth` (a value per pixel held, in the same
+  // order, fx raw, INT32_MAX where there is no surface; nullptr draws without the test). Returns
+  // the rectangle of pixels whose value changed (clipped to the rows held; empty if none did).
   Rect draw_segment(const InkVertex& a, const InkVertex& b, const int32_t* surface_depth,
                     fx depth_tolerance);
   // Removes ink inside the capsule (the eraser: widths as for drawing, colour and depth
@@ -111,6 +120,7 @@ class InkLayer {
   Rect raster(const InkVertex& a, const InkVertex& b, const int32_t* surface_depth, fx depth_tolerance);
   void continue_or_begin_stroke(const InkVertex& a, const InkVertex& b, bool erase);
   int width_ = 0, height_ = 0;
+  int row0_ = 0, rows_ = 0;
   std::vector<Rgba> pixels_;
   // Per pixel: (stroke serial << 8) | the largest coverage (0..255) that stroke laid there.
   std::vector<uint32_t> stroke_cover_;
@@ -120,8 +130,8 @@ class InkLayer {
   fx stroke_end_x_{}, stroke_end_y_{};
 };
 
-// frame = ink over background, inside r (clipped to the layer) only; pixels outside r are not
-// written. background, frame: ink.width() * ink.height() pixels, 0xAARRGGBB.
+// frame = ink over background, inside r (clipped to the rows the layer holds) only; pixels
+// outside r are not written. background, frame: the rows the layer holds, 0xAARRGGBB.
 void composite(const uint32_t* background, const InkLayer& ink, uint32_t* frame, const Rect& r);
 
 }  // namespace furrow

@@ -470,10 +470,12 @@ uint32_t paper_pixel(const PaperScale& ps, int x, int y) {
 
 }  // namespace
 
-void SurfaceBuffers::resize(int w, int h) {
+void SurfaceBuffers::resize_rows(int w, int h, int first, int count) {
   width = w < 0 ? 0 : w;
   height = h < 0 ? 0 : h;
-  const size_t n = size_t(width) * size_t(height);
+  rows = count < 0 ? 0 : (count > height ? height : count);
+  row0 = first < 0 ? 0 : (first > height - rows ? height - rows : first);
+  const size_t n = size_t(width) * size_t(rows);
   depth.assign(n, depth_none);
   normal.assign(n * 3, 0);
   shade.assign(n, 0);
@@ -481,8 +483,8 @@ void SurfaceBuffers::resize(int w, int h) {
   // The paper depends on the image size alone: made once here, copied for every miss.
   paper.resize(n);
   const PaperScale ps(width, height);
-  for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x) paper[size_t(y) * width + x] = paper_pixel(ps, x, y);
+  for (int y = row0; y < row0 + rows; ++y)
+    for (int x = 0; x < width; ++x) paper[index(x, y)] = paper_pixel(ps, x, y);
 }
 
 namespace {
@@ -592,7 +594,7 @@ View make_view(const Field& field, const Camera& camera) {
 }
 
 void write_miss(SurfaceBuffers& out, int x, int y) {
-  const size_t i = size_t(y) * out.width + x;
+  const size_t i = out.index(x, y);
   out.depth[i] = depth_none;
   out.normal[3 * i] = out.normal[3 * i + 1] = out.normal[3 * i + 2] = 0;
   out.shade[i] = 0;
@@ -601,7 +603,7 @@ void write_miss(SurfaceBuffers& out, int x, int y) {
 
 // Pixels [x0, x1) of row y show no surface.
 void write_miss_run(SurfaceBuffers& out, int x0, int x1, int y) {
-  const size_t i0 = size_t(y) * out.width + x0, i1 = size_t(y) * out.width + x1;
+  const size_t i0 = out.index(x0, y), i1 = out.index(x1, y);
   std::fill(out.depth.begin() + ptrdiff_t(i0), out.depth.begin() + ptrdiff_t(i1), depth_none);
   std::fill(out.normal.begin() + ptrdiff_t(3 * i0), out.normal.begin() + ptrdiff_t(3 * i1), int16_t(0));
   std::fill(out.shade.begin() + ptrdiff_t(i0), out.shade.begin() + ptrdiff_t(i1), uint8_t(0));
@@ -678,7 +680,7 @@ int32_t light_level(const Lighting& lit) { return (lit.light.raw * 255 + fx::one
 
 // A pixel showing the surface at parameter t of its ray r, with unit normal n.
 void write_surface(const View& v, SurfaceBuffers& out, int x, int y, const Ray& r, fx t, const vec3& n) {
-  const size_t i = size_t(y) * out.width + x;
+  const size_t i = out.index(x, y);
   const fx depth = v.camera->depth_of(r, t);
   out.depth[i] = depth.raw == depth_none ? depth_none - 1 : depth.raw;
   out.normal[3 * i] = to_q14(n.x);
@@ -699,8 +701,9 @@ void write_hit(const View& v, SurfaceBuffers& out, int x, int y, const Ray& r, c
 }
 
 bool buffers_fit(const Camera& camera, const SurfaceBuffers& out) {
-  const size_t n = size_t(camera.width()) * size_t(camera.height());
-  return out.width == camera.width() && out.height == camera.height() && out.depth.size() == n &&
+  const size_t n = size_t(camera.width()) * size_t(out.rows);
+  return out.width == camera.width() && out.height == camera.height() && out.row0 >= 0 && out.rows >= 0 &&
+         out.row0 + out.rows <= out.height && out.depth.size() == n &&
          out.normal.size() == 3 * n && out.shade.size() == n && out.background.size() == n &&
          out.paper.size() == n;
 }
@@ -1168,8 +1171,8 @@ void render_band(const View& v, SurfaceBuffers& out, Band& b, RenderStats& s) {
 bool render_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin, int row_end,
                  RenderStats* stats) {
   if (!buffers_fit(camera, out)) return false;
-  if (row_begin < 0) row_begin = 0;
-  if (row_end > out.height) row_end = out.height;
+  if (row_begin < out.row0) row_begin = out.row0;
+  if (row_end > out.row0 + out.rows) row_end = out.row0 + out.rows;
   if (row_begin >= row_end) return true;
   const View v = make_view(field, camera);
   RenderStats s;
@@ -1245,7 +1248,7 @@ uint32_t smooth_edge(const View& v, const SurfaceBuffers& b, int x, int y) {
 }  // namespace
 
 bool antialias_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin, int row_end) {
-  if (!buffers_fit(camera, out)) return false;
+  if (!buffers_fit(camera, out) || out.row0 != 0 || out.rows != out.height) return false;
   if (row_begin < 0) row_begin = 0;
   if (row_end > out.height) row_end = out.height;
   const View v = make_view(field, camera);
@@ -1261,8 +1264,8 @@ bool antialias_rows(const Field& field, const Camera& camera, SurfaceBuffers& ou
 bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin,
                            int row_end, RenderStats* stats) {
   if (!buffers_fit(camera, out)) return false;
-  if (row_begin < 0) row_begin = 0;
-  if (row_end > out.height) row_end = out.height;
+  if (row_begin < out.row0) row_begin = out.row0;
+  if (row_end > out.row0 + out.rows) row_end = out.row0 + out.rows;
   const View v = make_view(field, camera);
   RenderStats s;
   for (int y = row_begin; y < row_end; ++y) {

@@ -103,17 +103,25 @@ bool ray_box(const Ray& r, const Box& b, fx& t_near, fx& t_far);
 
 inline constexpr int32_t depth_none = INT32_MAX;
 
-// Per-pixel results of rendering one view. Row-major, width * height each.
+// Per-pixel results of rendering one view of width x height pixels. Row-major, for the rows held:
+// all of them after resize(), or only rows [row0, row0 + rows) after resize_rows(), so a frame
+// can be drawn band by band in memory bounded by a band. Either way a row holds the same values.
 struct SurfaceBuffers {
-  int width = 0, height = 0;
+  int width = 0, height = 0;  // the image
+  int row0 = 0, rows = 0;     // the rows held
   std::vector<int32_t> depth;      // fx raw view depth, depth_none where the ray misses
   std::vector<int16_t> normal;     // 3 per pixel, unit normal in Q1.14
   std::vector<uint8_t> shade;      // 0..255 light intensity
   std::vector<uint32_t> background;  // 0xFFRRGGBB shaded picture
   std::vector<uint32_t> paper;       // the picture with no object (set by resize)
 
-  void resize(int w, int h);
-  fx depth_at(int x, int y) const { return fx::from_raw(depth[size_t(y) * width + x]); }
+  void resize(int w, int h) { resize_rows(w, h, 0, h); }
+  // Holds `count` rows from `first` (both clamped into the image); the paper is made for them.
+  // Allocates only when the held size grows, so moving a window of one size never allocates.
+  void resize_rows(int w, int h, int first, int count);
+  bool holds(int y) const { return y >= row0 && y < row0 + rows; }
+  size_t index(int x, int y) const { return size_t(y - row0) * size_t(width) + size_t(x); }
+  fx depth_at(int x, int y) const { return fx::from_raw(depth[index(x, y)]); }
 };
 
 // Counters are added to (not reset), so each thread keeps its own RenderStats.
@@ -145,8 +153,9 @@ struct RenderStats {
 
 // Renders rows [row_begin, row_end) of the view; disjoint row ranges may run on different
 // threads at once. The result does not depend on how rows are split.
-// `out` must already be sized to the camera (out.resize(camera.width(), camera.height()));
-// otherwise nothing is written and the result is false. Rows outside the image are ignored.
+// `out` must already be sized to the camera (out.resize(camera.width(), camera.height()), or
+// resize_rows for a window of rows); otherwise nothing is written and the result is false. Rows
+// outside the rows held are ignored.
 //
 // Empty space is skipped per tile of 8x8 pixels, refined to 4x4: a cone enclosing the rays of
 // a tile is marched with the field's Lipschitz bound (and the distance to the bounding box,
@@ -181,7 +190,8 @@ bool render_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, 
 bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin,
                            int row_end, RenderStats* stats = nullptr);
 
-// Softens the background's silhouettes and occlusion edges in rows [row_begin, row_end): a
+// Softens the background's silhouettes and occlusion edges in rows [row_begin, row_end) of
+// buffers that hold the whole image (false otherwise): a
 // pixel whose 4-neighbour differs in showing the surface (or shows it much nearer or farther)
 // gets a 3x3 tent filter of the colours around it (no field evaluations). Run it after
 // render_rows has filled every row: it reads depth, normal and shade of the neighbouring rows
