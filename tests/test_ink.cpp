@@ -178,6 +178,21 @@ void thin_lines_fade_instead_of_vanishing(void**) {
   for (int i = 0; i < l.width() * l.height(); ++i) assert_int_equal(l.pixels()[i], 0);
 }
 
+// A segment whose width crosses one pixel is laid as two pieces of one stroke, and a pixel both
+// cover is blended differently in the two orders; the raster lays the far piece first on every
+// machine. This segment of the demo recording (tests/golden/seashell-demo.hash) came out one
+// level apart on aarch64 while both pieces were arguments of one call.
+void width_crossing_a_pixel_is_laid_far_piece_first(void**) {
+  InkLayer l;
+  l.resize(640, 400);
+  const InkVertex a{fx::from_raw(14225410), fx::from_raw(9458100), fx::from_raw(279548), fx::from_raw(65022), 0xff2b2f3a};
+  const InkVertex b{fx::from_raw(14245798), fx::from_raw(9449477), fx::from_raw(279333), fx::from_raw(71781), 0xff2b2f3a};
+  assert_true(a.width < 1_fx && b.width > 1_fx);
+  l.draw_segment(a, b, nullptr, fx{});
+  assert_int_equal(l.at(217, 143), 0x590f1014u);  // the near piece first gives 0x59101114
+  assert_int_equal(l.at(217, 144), 0xb51f2129u);
+}
+
 void width_is_interpolated_between_vertices(void**) {
   InkLayer l;
   l.resize(240, 120);
@@ -705,6 +720,7 @@ int main() {
       cmocka_unit_test(horizontal_segment_coverage),
       cmocka_unit_test(oblique_segment_coverage),
       cmocka_unit_test(thin_lines_fade_instead_of_vanishing),
+      cmocka_unit_test(width_crossing_a_pixel_is_laid_far_piece_first),
       cmocka_unit_test(width_is_interpolated_between_vertices),
       cmocka_unit_test(tapered_piece_is_the_hull_of_its_end_discs),
       cmocka_unit_test(colour_is_interpolated_between_vertices),

@@ -495,7 +495,11 @@ Rect InkLayer::raster(const InkVertex& va, const InkVertex& vb, const int32_t* s
     first.wb = second.wa = sub;
     set_radii(first);
     set_radii(second);
-    return rect_union(raster_piece<Erase>(out, first), raster_piece<Erase>(out, second));
+    // The far half first, in its own statement: overlapping pixels of one stroke round
+    // differently in the other order, and the arguments of one call have no order (aarch64
+    // and x86-64 compilers took them in opposite orders here).
+    const Rect far = raster_piece<Erase>(out, second);
+    return rect_union(raster_piece<Erase>(out, first), far);
   }
   return raster_piece<Erase>(out, s);
 }
