@@ -13,6 +13,9 @@ option(FURROW_WERROR "Treat warnings as errors" OFF)
 option(FURROW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FURROW_BUILD_TESTS "Build the CMocka tests" ON)
 option(FURROW_BUILD_BENCH "Build the benchmarks" ON)
+# Cross builds for other CPUs (cmake/toolchains/) need none of the host's libraries.
+option(FURROW_PORTABLE_ONLY "Build only the portable core, its file readers and the programs that check them"
+       ${CMAKE_CROSSCOMPILING})
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -26,18 +29,38 @@ if(FURROW_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-find_package(PkgConfig REQUIRED)
-find_package(Threads REQUIRED)
-
 # The portable core may not touch floating point: -mgeneral-regs-only turns any float into a
-# compile error (GCC and clang on x86-64 and aarch64).
+# compile error (GCC on x86-64, aarch64 and ARM; clang on x86-64 and aarch64). Where it is
+# missing (s390x), -msoft-float keeps the floating-point registers unused and would turn a
+# float into a library call, which the float-free check (portable/) reports.
 include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag(-mgeneral-regs-only FURROW_HAVE_GENERAL_REGS_ONLY)
 if(FURROW_HAVE_GENERAL_REGS_ONLY)
   set(FURROW_DEVICE_FLAGS -mgeneral-regs-only)
 else()
-  message(WARNING "compiler lacks -mgeneral-regs-only: device/ is built without the float ban")
+  check_cxx_compiler_flag(-msoft-float FURROW_HAVE_SOFT_FLOAT)
+  if(FURROW_HAVE_SOFT_FLOAT)
+    set(FURROW_DEVICE_FLAGS -msoft-float)
+  else()
+    message(WARNING "compiler lacks -mgeneral-regs-only: device/ is built without the float ban")
+  endif()
 endif()
+
+if(FURROW_PORTABLE_ONLY)
+  enable_testing()
+  add_subdirectory(device)
+  add_subdirectory(firmware)
+  if(NOT CMAKE_SYSTEM_NAME STREQUAL "Generic")  # bare metal has no files to read
+    add_subdirectory(hal/replay)
+    add_subdirectory(calib)
+    add_subdirectory(gesture)
+  endif()
+  add_subdirectory(portable)
+  return()
+endif()
+
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
 
 # Optional pen-input libraries: a backend whose library is missing is left out, not a failed build.
 pkg_check_modules(HIDAPI IMPORTED_TARGET hidapi-hidraw)
@@ -58,6 +81,7 @@ find_package(Eigen3 3.3 NO_MODULE)
 
 add_subdirectory(device)
 add_subdirectory(firmware)
+add_subdirectory(portable)
 add_subdirectory(hal)
 add_subdirectory(calib)
 add_subdirectory(gesture)

@@ -5,6 +5,8 @@ function(furrow_device_module name)
   target_include_directories(furrow_${name} PUBLIC ${PROJECT_SOURCE_DIR})
   target_compile_options(furrow_${name} PRIVATE ${FURROW_DEVICE_FLAGS})
   target_link_libraries(furrow_${name} PRIVATE furrow_warnings)
+  # Every module, for the check that no device/ object holds a floating-point instruction.
+  set_property(GLOBAL APPEND PROPERTY FURROW_DEVICE_MODULES furrow_${name})
 endfunction()
 
 furrow_device_module(fixed fixed/fixed.cpp)

@@ -1,0 +1,14 @@
+# A Cortex-M7 microcontroller, bare metal (gcc-arm-none-eabi with newlib-nano from
+# libstdc++-arm-none-eabi-newlib): Thumb-2, the FPU left unused (soft-float ABI), no exceptions,
+# no RTTI. Builds the portable core and the firmware image (firmware/) for QEMU's mps2-an500.
+set(CMAKE_SYSTEM_NAME Generic)
+set(CMAKE_SYSTEM_PROCESSOR cortex-m7)
+set(CMAKE_C_COMPILER arm-none-eabi-gcc)
+set(CMAKE_CXX_COMPILER arm-none-eabi-g++)
+# No C library start-up to link a test program with: the compiler checks build libraries.
+set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
+set(furrow_cpu_flags "-mcpu=cortex-m7 -mthumb -mfloat-abi=soft")
+set(CMAKE_C_FLAGS_INIT "${furrow_cpu_flags}")
+set(CMAKE_CXX_FLAGS_INIT "${furrow_cpu_flags} -fno-exceptions -fno-rtti -fno-threadsafe-statics")
+set(CMAKE_EXE_LINKER_FLAGS_INIT "${furrow_cpu_flags} --specs=nano.specs -nostartfiles")
+set(CMAKE_CROSSCOMPILING_EMULATOR "")
