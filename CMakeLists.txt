@@ -30,20 +30,24 @@ if(FURROW_SANITIZE)
 endif()
 
 # The portable core may not touch floating point: -mgeneral-regs-only turns any float into a
-# compile error (GCC on x86-64, aarch64 and ARM; clang on x86-64 and aarch64). Where it is
-# missing (s390x), -msoft-float keeps the floating-point registers unused and would turn a
-# float into a library call, which the float-free check (portable/) reports.
-include(CheckCXXCompilerFlag)
-check_cxx_compiler_flag(-mgeneral-regs-only FURROW_HAVE_GENERAL_REGS_ONLY)
+# compile error (GCC and clang on x86-64 and aarch64, GCC for a soft-float Cortex-M). Where the
+# standard headers cannot be compiled with it (the 32-bit ARM hard-float ABI passes their
+# doubles in FPU registers) or it is missing (s390x), -msoft-float, when a program still links
+# with it, keeps the FPU registers unused; either way the float-free check (portable/)
+# disassembles every device/ object.
+include(CheckCXXSourceCompiles)
+set(furrow_headers_probe "#include <algorithm>\n#include <cstdlib>\nint main() { return 0; }\n")
+set(CMAKE_REQUIRED_FLAGS -mgeneral-regs-only)
+check_cxx_source_compiles("${furrow_headers_probe}" FURROW_HAVE_GENERAL_REGS_ONLY)
+set(CMAKE_REQUIRED_FLAGS -msoft-float)
+check_cxx_source_compiles("${furrow_headers_probe}" FURROW_HAVE_SOFT_FLOAT)
+unset(CMAKE_REQUIRED_FLAGS)
 if(FURROW_HAVE_GENERAL_REGS_ONLY)
   set(FURROW_DEVICE_FLAGS -mgeneral-regs-only)
+elseif(FURROW_HAVE_SOFT_FLOAT)
+  set(FURROW_DEVICE_FLAGS -msoft-float)
 else()
-  check_cxx_compiler_flag(-msoft-float FURROW_HAVE_SOFT_FLOAT)
-  if(FURROW_HAVE_SOFT_FLOAT)
-    set(FURROW_DEVICE_FLAGS -msoft-float)
-  else()
-    message(WARNING "compiler lacks -mgeneral-regs-only: device/ is built without the float ban")
-  endif()
+  message(STATUS "furrow: no compile-time float ban for device/ here; the float-free check covers it")
 endif()
 
 if(FURROW_PORTABLE_ONLY)
