@@ -57,6 +57,7 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(Eigen3 3.3 NO_MODULE)
 
 add_subdirectory(device)
+add_subdirectory(files)
 add_subdirectory(hal)
 add_subdirectory(calib)
 add_subdirectory(gesture)

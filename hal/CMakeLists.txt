@@ -1,12 +1,15 @@
-# Pen input: the source interface and one folder per backend.
-add_library(furrow_hal STATIC hal.cpp replay/replay.cpp)
-target_include_directories(furrow_hal PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(furrow_hal PRIVATE furrow_warnings)
+# Pen input: the sample and source types (hal.hpp) and one folder per backend and module.
+add_library(furrow_hal INTERFACE)
+target_include_directories(furrow_hal INTERFACE ${PROJECT_SOURCE_DIR})
 
-# Device backends, the HID parser, importers and pen processing: one folder, one library each.
-foreach(dir hid evdev import process tablets hidapi libusb input settings)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
-target_link_libraries(furrow_hal PUBLIC furrow_hal_input furrow_hal_settings)
+# In dependency order: each folder's library links only folders above it in this list.
+add_subdirectory(replay)
+add_subdirectory(hid)
+add_subdirectory(tablets)
+add_subdirectory(evdev)
+add_subdirectory(hidapi)
+add_subdirectory(libusb)
+add_subdirectory(import)
+add_subdirectory(process)
+add_subdirectory(input)
+add_subdirectory(settings)

@@ -2,7 +2,7 @@
 //
 // A source is polled from the display loop and never blocks it: read() hands over the samples
 // that are due by `now_us` and returns at once. Backends live in their own folders (replay/,
-// and later evdev/, hidapi/, libusb/); open_pen_source() picks one from a spec string.
+// evdev/, hidapi/, libusb/); hal/input parses a source spec and opens the backend it names.
 #pragma once
 
 #include <cstdint>
@@ -63,27 +63,5 @@ class PenSource {
   virtual int poll_fd() const { return -1; }
   virtual const std::string& error() const = 0;
 };
-
-enum class ReplayPace : uint8_t {
-  realtime,  // samples come at their recorded times, relative to the first read()
-  fast,      // everything is due at once
-};
-
-struct SourceOptions {
-  ReplayPace pace = ReplayPace::realtime;
-  // A replay hands over at most this many samples per read(), so a fast replay (or a realtime
-  // one after a stall) cannot hold the caller's loop for long; the rest stay due.
-  int max_samples_per_read = 2048;
-};
-
-// "replay:FILE" (or a bare path), "evdev[:PATH]", "hidapi[:VID:PID]", "libusb[:VID:PID]" or
-// "auto" (docs/RECORDING.md). On failure returns nullptr and sets `error` to one line naming the
-// input and problem.
-std::unique_ptr<PenSource> open_pen_source(const std::string& spec, const SourceOptions& options,
-                                           std::string& error);
-
-// The accepted spec forms, for --help texts.
-inline constexpr const char* pen_source_spec_help =
-    "replay:FILE or FILE (a .fpen recording), evdev[:PATH], hidapi[:VID:PID], libusb[:VID:PID], auto";
 
 }  // namespace furrow::hal

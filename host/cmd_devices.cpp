@@ -25,8 +25,7 @@ struct DevicesOptions {
 void run_devices(const DevicesOptions& o) {
   if (!o.input.empty()) {
     std::string error;
-    auto source = hal::input::is_device_spec(o.input) ? hal::input::open_device(o.input, hal::input::DeviceOptions{}, error)
-                                                      : hal::open_pen_source(o.input, hal::SourceOptions{}, error);
+    auto source = hal::input::open_source(o.input, hal::input::DeviceOptions{}, hal::ReplayOptions{}, error);
     if (!source) throw CommandError(error);
     const hal::PenDeviceInfo& i = source->info();
     std::printf("%s: %s, x %d..%d, y %d..%d, pressure %d..%d, tilt %d..%d\n", o.input.c_str(),
@@ -57,7 +56,7 @@ void add_devices_command(CLI::App& app) {
   auto options = std::make_shared<DevicesOptions>();
   CLI::App* cmd = app.add_subcommand(
       "devices", "List the pen tablets the evdev, hidapi and libusb backends can see, with the --input spec for each.");
-  cmd->add_option("--input", options->input, std::string("Open this source and describe it instead: ") + hal::pen_source_spec_help)
+  cmd->add_option("--input", options->input, std::string("Open this source and describe it instead: ") + hal::input::source_spec_help)
       ->type_name("SPEC");
   cmd->callback([options] { run_devices(*options); });
 }

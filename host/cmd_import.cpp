@@ -2,20 +2,15 @@
 
 #include <CLI/CLI.hpp>
 
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <memory>
 #include <string>
-
-#include <fcntl.h>
-#include <unistd.h>
 
 #include "hal/import/import.hpp"
 #include "hal/input/input.hpp"
 #include "hal/replay/replay.hpp"
 #include "host/commands.hpp"
-#include "host/recording_files.hpp"
+#include "host/recordings.hpp"
 
 namespace furrow::host {
 
@@ -27,41 +22,6 @@ struct ImportCommandOptions {
 };
 
 }  // namespace
-
-// Writes `text` to PATH through a temporary file and a rename, so PATH is never half-written.
-void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp-" + std::to_string(getpid());
-  const int fd = open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw CommandError(path + ": cannot write (" + std::string(std::strerror(errno)) + ")");
-  size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      close(fd);
-      unlink(tmp.c_str());
-      throw CommandError(path + ": write failed (disk full?)");
-    }
-    done += size_t(n);
-  }
-  if (fsync(fd) != 0 || close(fd) != 0 || rename(tmp.c_str(), path.c_str()) != 0) {
-    unlink(tmp.c_str());
-    throw CommandError(path + ": cannot finish writing");
-  }
-}
-
-void write_recording(const hal::Recording& r, const std::string& path, const std::string& format) {
-  std::string error;
-  if (format == "evemu") {
-    write_file_atomically(path, hal::import::format_evemu(r));
-    return;
-  }
-  hal::RecordingWriter w;
-  if (!w.open(path, r.info, error)) throw CommandError(error);
-  for (const hal::PenSample& s : r.samples)
-    if (!w.write(s)) break;
-  if (!w.close(error)) throw CommandError(error);
-}
 
 namespace {
 

@@ -5,17 +5,17 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
 #include "device/lsystem/lsystem.hpp"
+#include "files/files.hpp"
 #include "gesture/gesture.hpp"
 #include "host/commands.hpp"
-#include "host/session.hpp"
+#include "host/motif_file.hpp"
+#include "host/recordings.hpp"
+#include "host/stroke_feeder.hpp"
 
 namespace furrow::host {
 
@@ -36,23 +36,24 @@ void run_list() {
     LSystem l;
     builtin_lsystem(m[i].name, l);
     const LSystemCounts c = l.counts(3);
-    std::printf("%-11s angle %6.2f  order 3: %llu segments\n", m[i].name, l.angle_degrees().raw / 65536.0,
+    std::printf("%-11s angle %6.2f  order 3: %llu segments\n", m[i].name, double(l.angle_degrees()),
                 static_cast<unsigned long long>(c.draws));
   }
 }
 
 void run_check(const MotifOptions& o) {
-  const std::vector<uint8_t> bytes = read_file(o.file, LSystem::max_text);
-  LSystem l;
-  const LSystemError e = LSystem::parse(reinterpret_cast<const char*>(bytes.data()), bytes.size(), l);
-  char buf[256];
-  if (e) throw CommandError(o.file + ": " + describe(e, buf, sizeof buf));
+  const Motif motif = load_motif(o.file, true);
+  if (motif.is_polyline()) {
+    if (o.order >= 0) throw CommandError(o.file + ": a polyline motif has no order (--order is for L-systems)");
+    std::printf("%s: polyline, %zu steps\n", o.file.c_str(), motif.polyline.size());
+    return;
+  }
+  const LSystem& l = motif.lsystem;
   const int order = o.order >= 0 ? o.order : l.default_order();
-  const LSystemError ce = l.check(order, 4'000'000);
-  if (ce) throw CommandError(o.file + ": " + describe(ce, buf, sizeof buf));
+  check_motif_order(motif, order);
   const LSystemCounts c = l.counts(order);
   std::printf("%s: L-system '%s', angle %.4f, order %d: %llu segments, %llu commands\n", o.file.c_str(), l.name(),
-              l.angle_degrees().raw / 65536.0, order, static_cast<unsigned long long>(c.draws),
+              double(l.angle_degrees()), order, static_cast<unsigned long long>(c.draws),
               static_cast<unsigned long long>(c.commands));
 }
 
@@ -67,7 +68,7 @@ void run_from_recording(const MotifOptions& o) {
     seg.feed(s, [&](const gesture::StrokeEvent& ev) {
       if (ev.type == gesture::StrokeEventType::begin) strokes.emplace_back();
       if (ev.type != gesture::StrokeEventType::end && !strokes.empty())
-        strokes.back().emplace_back(ev.x.raw / 65536.0, ev.y.raw / 65536.0);
+        strokes.back().emplace_back(double(ev.x), double(ev.y));
     });
   }
   if (o.stroke < 1 || size_t(o.stroke) > strokes.size())
@@ -102,20 +103,8 @@ void run_from_recording(const MotifOptions& o) {
     py = pts[i].second;
     ++lines;
   }
-  const std::string tmp = o.output + ".tmp." + std::to_string(getpid());
-  {
-    std::ofstream out(tmp);
-    out << text;
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw CommandError(o.output + ": cannot write");
-    }
-  }
-  if (std::rename(tmp.c_str(), o.output.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw CommandError(o.output + ": cannot rename temporary file into place");
-  }
+  std::string error;
+  if (!files::write_file_atomically(o.output, text, error)) throw CommandError(error);
   std::printf("%s: %d steps from stroke %d of %s\n", o.output.c_str(), lines, o.stroke, o.recording.c_str());
 }
 
@@ -127,8 +116,8 @@ void add_motif_command(CLI::App& app) {
   cmd->require_subcommand(1);
   CLI::App* list = cmd->add_subcommand("list", "List the builtin L-system motifs.");
   list->callback([] { run_list(); });
-  CLI::App* check = cmd->add_subcommand("check", "Parse an L-system motif file and print its size.");
-  check->add_option("FILE", o->file, "Motif file (L-system text)")->required();
+  CLI::App* check = cmd->add_subcommand("check", "Read a motif (a builtin name, an L-system or a polyline file) and print its size.");
+  check->add_option("FILE", o->file, "Motif file (L-system text or furrow-polyline), or a builtin name")->required();
   check->add_option("--order", o->order, "Order to size (default: the file's own)")->check(CLI::Range(0, LSystem::max_order));
   check->callback([o] { run_check(*o); });
   CLI::App* from = cmd->add_subcommand("from-recording", "Save one stroke of a pen recording as a polyline motif.");

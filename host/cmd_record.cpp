@@ -3,10 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <poll.h>
-#include <signal.h>
-#include <time.h>
 
-#include <csignal>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -19,7 +16,8 @@
 #include "hal/settings/settings.hpp"
 #include "host/commands.hpp"
 #include "host/pen_options.hpp"
-#include "host/recording_files.hpp"
+#include "host/platform.hpp"
+#include "host/recordings.hpp"
 
 namespace furrow::host {
 
@@ -35,15 +33,6 @@ struct RecordOptions {
   std::map<std::string, std::string> pen_settings;  // --pressure-curve and the rest, by key
 };
 
-volatile std::sig_atomic_t stop_requested = 0;
-void on_signal(int) { stop_requested = 1; }
-
-int64_t now_us() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return int64_t(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
-}
-
 void run_record(const RecordOptions& o) {
   std::string error;
   hal::settings::PenSettings pen_settings;
@@ -52,13 +41,10 @@ void run_record(const RecordOptions& o) {
   d.grab = o.grab;
   d.detach_kernel_driver = o.detach;
   d.processing.tip_on = d.processing.tip_off = 0;  // record the tablet's own tip unless asked
-  std::unique_ptr<hal::PenSource> source = hal::settings::open_source(o.input, pen_settings, d, hal::SourceOptions{}, error);
+  std::unique_ptr<hal::PenSource> source = hal::settings::open_source(o.input, pen_settings, d, hal::ReplayOptions{}, error);
   if (!source) throw CommandError(error);
 
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  install_quit_signal_handlers();
 
   // .fpen is written as the samples come, so an interrupted recording keeps them; evemu is
   // written at the end, once the device description is final.
@@ -66,14 +52,14 @@ void run_record(const RecordOptions& o) {
   hal::Recording kept;
   bool writer_open = false;
   int64_t count = 0;
-  const int64_t start = now_us();
+  const int64_t start = monotonic_us();
   const int64_t end = o.seconds > 0 ? start + int64_t(o.seconds * 1e6) : INT64_MAX;
   std::vector<hal::PenSample> samples;
   hal::SourceState last_state = hal::SourceState::active;
   std::fprintf(stderr, "furrow record: reading %s (%s); Ctrl-C stops\n", o.input.c_str(), source->info().name.c_str());
-  while (!stop_requested && now_us() < end) {
+  while (!quit_requested() && monotonic_us() < end) {
     samples.clear();
-    const hal::SourceState st = source->read(samples, now_us());
+    const hal::SourceState st = source->read(samples, monotonic_us());
     if (!samples.empty() && o.format == "fpen" && !writer_open) {
       if (!writer.open(o.output, source->info(), error)) throw CommandError(error);
       writer_open = true;
@@ -110,7 +96,7 @@ void run_record(const RecordOptions& o) {
 void add_record_command(CLI::App& app) {
   auto options = std::make_shared<RecordOptions>();
   CLI::App* cmd = app.add_subcommand("record", "Record pen samples from a tablet (or any pen source) into a recording.");
-  cmd->add_option("--input", options->input, std::string("Pen source: ") + hal::pen_source_spec_help)
+  cmd->add_option("--input", options->input, std::string("Pen source: ") + hal::input::source_spec_help)
       ->type_name("SPEC")
       ->capture_default_str();
   cmd->add_option("-o,--output", options->output, "File to write")->type_name("FILE")->required();

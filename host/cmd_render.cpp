@@ -7,9 +7,16 @@
 #include <optional>
 #include <string>
 
+#include "files/files.hpp"
 #include "host/commands.hpp"
+#include "host/frame_hash.hpp"
+#include "host/model.hpp"
+#include "host/platform.hpp"
 #include "host/png.hpp"
+#include "host/recordings.hpp"
 #include "host/session.hpp"
+#include "host/stroke_feeder.hpp"
+#include "host/values.hpp"
 
 namespace furrow::host {
 
@@ -28,7 +35,7 @@ struct RenderOptions {
 void run_render(const RenderOptions& o) {
   // Everything that can be refused is checked before the (long) rendering starts.
   std::string error;
-  if (!check_output_path(o.output, error)) throw CommandError(error);
+  if (!files::check_output_path(o.output, error)) throw CommandError(error);
   const Size size = parse_size(o.size);
   std::optional<ViewAngles> asked_view;
   if (!o.view.empty()) asked_view = parse_view(o.view);

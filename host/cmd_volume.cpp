@@ -14,14 +14,12 @@
 
 #include "device/volume/volume.hpp"
 #include "host/commands.hpp"
-#include "host/png.hpp"
+#include "files/files.hpp"
 #include "scan/scan.hpp"
 
 namespace furrow::host {
 
 namespace {
-
-double fx_to_double(fx v) { return double(v.raw) / fx::one_raw; }
 
 // A one-line bar on stderr, redrawn at most ten times a second; nothing when stderr is not a
 // terminal (logs and pipes get only the final summary).
@@ -100,7 +98,7 @@ void run_build(const BuildArgs& a) {
   if (scan::point_format_of(a.input) == scan::PointFormat::unknown)
     throw CommandError(a.input + ": unknown extension (expected .off, .obj, .xyz, .pwn or .ply)");
   std::string error;
-  if (!check_output_path(a.output, error)) throw CommandError(error);
+  if (!files::check_output_path(a.output, error)) throw CommandError(error);
   if (a.output == a.input) throw CommandError(a.output + ": the output would overwrite the input scan");
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -162,12 +160,12 @@ void run_from_function(const FunctionArgs& a) {
     throw CommandError(a.name + ": --res " + std::to_string(a.resolution) + " is out of range (2.." +
                        std::to_string(scan::max_resolution) + ")");
   std::string error;
-  if (!check_output_path(a.output, error)) throw CommandError(error);
+  if (!files::check_output_path(a.output, error)) throw CommandError(error);
 
   // The object's box plus a few cells, so the surface never touches the grid's faces.
   const Box b = field->bounds();
-  scan::Bounds box{{fx_to_double(b.lo.x), fx_to_double(b.lo.y), fx_to_double(b.lo.z)},
-                   {fx_to_double(b.hi.x), fx_to_double(b.hi.y), fx_to_double(b.hi.z)}};
+  scan::Bounds box{{double(b.lo.x), double(b.lo.y), double(b.lo.z)},
+                   {double(b.hi.x), double(b.hi.y), double(b.hi.z)}};
   const scan::Point3 e = box.extent();
   const double longest = std::max({e.x, e.y, e.z});
   const double pad = std::max(0.05 * longest, 3 * longest / double(a.resolution));
@@ -194,7 +192,7 @@ void run_from_function(const FunctionArgs& a) {
   grid.update_lipschitz();
   if (!scan::save_fvol(grid, a.output, error)) throw CommandError(error);
   std::printf("%s: %ux%ux%u samples of builtin:%s, Lipschitz bound %.3f\n", a.output.c_str(), grid.nx(), grid.ny(),
-              grid.nz(), name.c_str(), fx_to_double(grid.lipschitz()));
+              grid.nz(), name.c_str(), double(grid.lipschitz()));
   std::fflush(stdout);
 }
 
@@ -207,25 +205,25 @@ uint32_t le32(const uint8_t* p) {
 void run_info(const std::string& path) {
   std::vector<uint8_t> bytes;
   std::string error;
-  if (!scan::read_file(path, bytes, error)) throw CommandError(error);
+  if (!scan::read_scan_file(path, bytes, error)) throw CommandError(error);
   VoxelGrid grid;
   const FvolError e = VoxelGrid::parse(bytes.data(), bytes.size(), grid);
   if (e == FvolError::ok) {
     const Box b = grid.bounds();
-    int32_t lo = INT32_MAX, hi = INT32_MIN;
+    fx lo = fx::max(), hi = fx::min();
     size_t inside = 0;
     for (const fx s : grid.samples()) {
-      lo = std::min(lo, s.raw);
-      hi = std::max(hi, s.raw);
-      inside += s.raw < 0;
+      lo = fmin(lo, s);
+      hi = fmax(hi, s);
+      inside += s < fx{};
     }
     std::printf("%s: %u x %u x %u samples, cell %.5f\n", path.c_str(), grid.nx(), grid.ny(), grid.nz(),
-                fx_to_double(grid.cell()));
-    std::printf("  bounds (%.4f, %.4f, %.4f) .. (%.4f, %.4f, %.4f)\n", fx_to_double(b.lo.x), fx_to_double(b.lo.y),
-                fx_to_double(b.lo.z), fx_to_double(b.hi.x), fx_to_double(b.hi.y), fx_to_double(b.hi.z));
+                double(grid.cell()));
+    std::printf("  bounds (%.4f, %.4f, %.4f) .. (%.4f, %.4f, %.4f)\n", double(b.lo.x), double(b.lo.y),
+                double(b.lo.z), double(b.hi.x), double(b.hi.y), double(b.hi.z));
     std::printf("  size %zu bytes; values %.4f .. %.4f, %.1f%% of samples inside; Lipschitz bound %.3f\n",
-                bytes.size(), lo / 65536.0, hi / 65536.0, 100.0 * double(inside) / double(grid.samples().size()),
-                fx_to_double(grid.lipschitz()));
+                bytes.size(), double(lo), double(hi), 100.0 * double(inside) / double(grid.samples().size()),
+                double(grid.lipschitz()));
     std::printf("  checksums: header ok, payload ok\n");
     std::fflush(stdout);
     return;

@@ -12,4 +12,4 @@ add_library(furrow_scan STATIC
   measure.cpp
   build.cpp)
 target_include_directories(furrow_scan PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(furrow_scan PUBLIC furrow_volume PRIVATE Eigen3::Eigen Threads::Threads furrow_warnings)
+target_link_libraries(furrow_scan PUBLIC furrow_volume PRIVATE furrow_files Eigen3::Eigen Threads::Threads furrow_warnings)

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "files/files.hpp"
 #include "scan/parallel.hpp"
 #include "scan/scan.hpp"
 
@@ -36,91 +37,19 @@ std::string hex64(uint64_t v) {
 
 }  // namespace
 
-bool read_file(const std::string& path, std::vector<uint8_t>& bytes, std::string& error) {
-  bytes.clear();
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) {
-    error = path + ": cannot open: " + std::strerror(errno);
-    return false;
-  }
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
-    error = path + ": not a regular file";
-    return false;
-  }
-  if (uint64_t(st.st_size) > max_input_bytes) {
-    ::close(fd);
-    error = path + ": too large (" + std::to_string(st.st_size) + " bytes)";
-    return false;
-  }
-  bytes.resize(size_t(st.st_size));
-  size_t got = 0;
-  while (got < bytes.size()) {
-    const ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      ::close(fd);
-      error = path + ": read error" + (n < 0 ? std::string(": ") + std::strerror(errno) : std::string(" (file shrank)"));
-      bytes.clear();
-      return false;
-    }
-    got += size_t(n);
-  }
-  ::close(fd);
-  return true;
-}
-
-bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& bytes, std::string& error) {
-  std::string tmp = path + ".tmp-XXXXXX";
-  const int fd = ::mkstemp(tmp.data());
-  if (fd < 0) {
-    error = path + ": cannot write: " + std::strerror(errno);
-    return false;
-  }
-  auto fail = [&](const char* what) {
-    const int e = errno;
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    error = path + ": " + what + ": " + std::strerror(e);
-    return false;
-  };
-  size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return fail("cannot write");
-    done += size_t(n);
-  }
-  // Other users may read the result (a shared model folder); mkstemp made it private.
-  const mode_t mask = ::umask(0);
-  ::umask(mask);
-  if (::fchmod(fd, 0666 & ~mask) != 0) return fail("cannot set permissions");
-  if (::fsync(fd) != 0) return fail("cannot flush");
-  if (::close(fd) != 0) {
-    const int e = errno;
-    ::unlink(tmp.c_str());
-    error = path + ": cannot write: " + std::strerror(e);
-    return false;
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    ::unlink(tmp.c_str());
-    error = path + ": cannot rename into place: " + std::strerror(e);
-    return false;
-  }
-  return true;
+bool read_scan_file(const std::string& path, std::vector<uint8_t>& bytes, std::string& error) {
+  return files::read_file(path, max_input_bytes, bytes, error);
 }
 
 bool save_fvol(const VoxelGrid& grid, const std::string& path, std::string& error) {
   std::vector<uint8_t> bytes;
   grid.serialize(bytes);
-  return write_file_atomic(path, bytes, error);
+  return files::write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), error);
 }
 
 bool load_fvol(const std::string& path, VoxelGrid& grid, std::string& error) {
   std::vector<uint8_t> bytes;
-  if (!read_file(path, bytes, error)) return false;
+  if (!read_scan_file(path, bytes, error)) return false;
   const FvolError e = VoxelGrid::parse(bytes.data(), bytes.size(), grid);
   if (e != FvolError::ok) {
     error = path + ": not a usable .fvol volume: " + fvol_error_text(e);
@@ -251,7 +180,7 @@ bool load_or_build_cached(const std::string& path, const BuildOptions& options, 
     return false;
   }
   std::vector<uint8_t> bytes;
-  if (!read_file(path, bytes, error)) return false;
+  if (!read_scan_file(path, bytes, error)) return false;
   return load_or_build_cached(path, bytes, format, options, out, error, progress);
 }
 

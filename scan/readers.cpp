@@ -632,7 +632,7 @@ bool read_point_file(const std::string& path, PointCloud& out, std::string& erro
     return false;
   }
   std::vector<uint8_t> bytes;
-  if (!read_file(path, bytes, error)) return false;
+  if (!read_scan_file(path, bytes, error)) return false;
   std::string problem;
   if (!parse_points(bytes.data(), bytes.size(), format, out, problem)) {
     error = path + ": " + problem;

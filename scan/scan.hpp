@@ -348,9 +348,9 @@ CrossingReport crossing_report(const VoxelGrid& grid, const std::vector<Point3>&
 // ---------------------------------------------------------------------------------------------
 // Files and the cache.
 
-// Writes to PATH.tmp-XXXXXX beside the target and renames over it: no half-written file.
-bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& bytes, std::string& error);
-bool read_file(const std::string& path, std::vector<uint8_t>& bytes, std::string& error);
+// A scan or volume file, whole (files::read_file with the scan module's size limit, 4 GiB).
+bool read_scan_file(const std::string& path, std::vector<uint8_t>& bytes, std::string& error);
+// Written through a temporary file and a rename (files::AtomicFile): never half-written.
 bool save_fvol(const VoxelGrid& grid, const std::string& path, std::string& error);
 bool load_fvol(const std::string& path, VoxelGrid& grid, std::string& error);
 

@@ -1,7 +1,7 @@
 # Pen input, the pen-to-screen mapping and stroke segmentation.
-furrow_test(test_recording furrow_hal)
+furrow_test(test_recording furrow_hal_replay furrow_hal_input)
 # test_recording runs furrow-make-demo and compares its output with the committed data/demo.fpen.
 add_dependencies(test_recording furrow-make-demo)
 target_compile_definitions(test_recording PRIVATE FURROW_MAKE_DEMO="$<TARGET_FILE:furrow-make-demo>")
-furrow_test(test_gesture furrow_gesture)
+furrow_test(test_gesture furrow_gesture furrow_hal_replay)
 furrow_test(test_calib furrow_calib)

@@ -12,7 +12,7 @@ if(TARGET furrow)
 endif()
 # Pen settings: the configuration file (inih) and the command-line values, and their effect on
 # the real recordings through the replay path.
-furrow_test(test_pen_settings furrow_hal furrow_hal_settings furrow_calib furrow_gesture)
+furrow_test(test_pen_settings furrow_hal_replay furrow_hal_settings furrow_calib furrow_gesture)
 if(TARGET furrow)
   furrow_test(test_cli_input_settings)
   add_dependencies(test_cli_input_settings furrow)

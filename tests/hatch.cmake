@@ -1,1 +1,1 @@
-furrow_test(test_hatch furrow_hatch furrow_session)
+furrow_test(test_hatch furrow_hatch furrow_host)

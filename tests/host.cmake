@@ -1,8 +1,10 @@
 # host/: session glue, PNG output, the SDL display (on SDL's dummy/offscreen drivers, no screen
 # needed), the furrow command line, and the end-to-end golden picture.
-furrow_test(test_session furrow_session furrow_scan)
-furrow_test(test_png furrow_session PNG::PNG)
+furrow_test(test_session furrow_host furrow_scan)
+furrow_test(test_png furrow_host PNG::PNG)
 furrow_test(test_display furrow_display)
-furrow_test(test_golden furrow_session)
+furrow_test(test_golden furrow_host)
 furrow_test(test_cli furrow_volume)
 add_dependencies(test_cli furrow)
+# files/: the one file reader and the atomic writer every module uses.
+furrow_test(test_files furrow_files)

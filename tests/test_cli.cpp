@@ -331,8 +331,8 @@ void kiosk_hatching_matches_hatch(void**) {
   assert_string_not_equal(hash_line(bare.out).c_str(), hash_line(k.out).c_str());
 
   expect_one_line_error(run({"kiosk", "--model", "builtin:torus", "--hatch", "teapot", "--snapshot", snap}), "--hatch", 1);
-  expect_one_line_error(run({"kiosk", "--model", "builtin:torus", "--hatch", "dragon", "--hatch-order", "40", "--snapshot", snap}), "--hatch", 1);
-  expect_one_line_error(run({"kiosk", "--model", "builtin:torus", "--hatch", "dragon", "--hatch-size", "0", "--snapshot", snap}), "--hatch-size", 1);
+  expect_one_line_error(run({"kiosk", "--model", "builtin:torus", "--hatch", "dragon", "--hatch-order", "40", "--snapshot", snap}), "--hatch", 2);
+  expect_one_line_error(run({"kiosk", "--model", "builtin:torus", "--hatch", "dragon", "--hatch-size", "0", "--snapshot", snap}), "--hatch-size", 2);
   expect_one_line_error(run({"kiosk", "--hatch-order", "3", "--snapshot", snap}), "--hatch", 2);
   remove_dir(dir);
 }

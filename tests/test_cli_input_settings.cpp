@@ -71,7 +71,7 @@ static void bad_values(void** state) {
   one_line_error(run("kiosk --config " + scratch + "/bad.conf"), (scratch + "/bad.conf:4: left-handed: expected true or false").c_str());
   write(scratch + "/garbage.conf", "[pen]\nrotate 90\n");
   one_line_error(run("kiosk --config " + scratch + "/garbage.conf"), (scratch + "/garbage.conf:2: expected [section]").c_str());
-  one_line_error(run("kiosk --config " + scratch + "/missing.conf"), (scratch + "/missing.conf: No such file").c_str());
+  one_line_error(run("kiosk --config " + scratch + "/missing.conf"), (scratch + "/missing.conf: cannot open: No such file").c_str());
   // The one found in $XDG_CONFIG_HOME is read the same way.
   write(scratch + "/xdg-bad/furrow/furrow.conf", "[pen]\ncolour = red\n");
   one_line_error(run("kiosk", scratch + "/xdg-bad"), "/xdg-bad/furrow/furrow.conf:2: colour: unknown key");

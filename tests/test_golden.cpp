@@ -11,7 +11,10 @@
 #include <fstream>
 #include <string>
 
+#include "host/frame_hash.hpp"
+#include "host/recordings.hpp"
 #include "host/session.hpp"
+#include "host/stroke_feeder.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>

@@ -19,6 +19,7 @@ extern "C" {
 #include <string>
 
 #include "device/hatch/hatch.hpp"
+#include "host/frame_hash.hpp"
 #include "host/session.hpp"
 
 using namespace furrow;

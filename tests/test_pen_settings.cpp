@@ -197,7 +197,7 @@ static void command_line_over_file(void** state) {
 
 // Everything a recording gives through the replay path, played fast.
 static std::vector<PenSample> play(const std::string& file, const settings::PenSettings& s, PenDeviceInfo* info = nullptr) {
-  SourceOptions so;
+  ReplayOptions so;
   so.pace = ReplayPace::fast;
   so.max_samples_per_read = 1 << 20;
   std::string e;
@@ -382,7 +382,7 @@ static void timeouts_on_samples(void** state) {
     int64_t ms;
   } cases[] = {{"proximity-timeout-ms", 50}, {"stuck-tip-timeout-ms", 20}};
   for (const Case& c : cases) {
-    SourceOptions so;
+    ReplayOptions so;
     so.pace = ReplayPace::realtime;
     std::string e;
     auto src = settings::open_source("replay:" + evemu_dir + "/" + f, with({{c.key, std::to_string(c.ms)}}),

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "files/files.hpp"
 #include "host/png.hpp"
 #include "test_files.hpp"
 
@@ -119,21 +120,21 @@ void failures_leave_nothing(void**) {
   const std::string missing = dir + "/no/such/folder/frame.png";
   assert_false(write_png(missing, px.data(), 3, 3, error));
   assert_int_equal(error.compare(0, missing.size() + 2, missing + ": "), 0);
-  assert_false(check_output_path(missing, error));
+  assert_false(furrow::files::check_output_path(missing, error));
   assert_int_equal(error.compare(0, missing.size() + 2, missing + ": "), 0);
 
   // A folder in the way of the output name.
   const std::string folder = dir + "/taken.png";
   assert_int_equal(mkdir(folder.c_str(), 0755), 0);
-  assert_false(check_output_path(folder, error));
+  assert_false(furrow::files::check_output_path(folder, error));
   assert_false(write_png(folder, px.data(), 3, 3, error));
   // An empty picture is refused before anything is created.
   assert_false(write_png(dir + "/empty.png", px.data(), 0, 3, error));
   assert_int_equal(entries(dir).size(), 1);  // only the folder made above
   rmdir(folder.c_str());
 
-  assert_true(check_output_path(dir + "/fine.png", error));
-  assert_false(check_output_path("", error));
+  assert_true(furrow::files::check_output_path(dir + "/fine.png", error));
+  assert_false(furrow::files::check_output_path("", error));
   remove_dir(dir);
 }
 
@@ -144,7 +145,7 @@ void writes_into_current_folder(void**) {
   assert_int_equal(chdir(dir.c_str()), 0);
   const std::vector<uint32_t> px = pattern(4, 4, true);
   std::string error;
-  assert_true(check_output_path("here.png", error));
+  assert_true(furrow::files::check_output_path("here.png", error));
   assert_true(write_png("here.png", px.data(), 4, 4, error));
   assert_int_equal(chdir(old), 0);
   assert_memory_equal(read_png(dir + "/here.png").argb.data(), px.data(), px.size() * 4);

@@ -1,6 +1,6 @@
 // The .fpen recording: the parser reads good files exactly and rejects each kind of bad input
 // with the right line number; format_* round-trips with the parser; the writer survives being
-// interrupted; the replay source paces samples; open_pen_source picks the right backend; and
+// interrupted; the replay source paces samples; the source spec picks the right backend; and
 // furrow-make-demo regenerates the committed demo byte for byte.
 #include <dirent.h>
 #include <signal.h>
@@ -30,6 +30,7 @@ extern "C" {
 }
 
 #include "hal/hal.hpp"
+#include "hal/input/input.hpp"
 #include "hal/replay/replay.hpp"
 
 using namespace furrow::hal;
@@ -550,7 +551,7 @@ void load_names_the_file(void**) {
   assert_false(load_recording("/nonexistent/furrow.fpen", r, error));
   assert_true(error.find("/nonexistent/furrow.fpen: cannot open") == 0);
   assert_false(load_recording("/tmp", r, error));
-  assert_string_equal(error.c_str(), "/tmp: is a directory, not a recording");
+  assert_string_equal(error.c_str(), "/tmp: is a directory, not a regular file");
   const std::string dir = make_temp_dir();
   write_file(dir + "/bad.fpen", with_samples("0 0 0 0 0 0 p r\n1 2 3\n"));
   assert_false(load_recording(dir + "/bad.fpen", r, error));
@@ -654,14 +655,14 @@ void empty_replay_is_finished_at_once(void**) {
 }
 
 // ------------------------------------------------------------------------------------------
-// open_pen_source
+// Source specs (hal/input): one parser, then the backend it names
 
 void opens_replay_specs(void**) {
   std::string error;
   for (const std::string& spec : {"replay:" + demo_path, demo_path}) {
-    SourceOptions o;
+    ReplayOptions o;
     o.pace = ReplayPace::fast;
-    auto src = open_pen_source(spec, o, error);
+    auto src = input::open_source(spec, input::DeviceOptions{}, o, error);
     assert_non_null(src.get());
     Recording direct;
     assert_true(load_recording(demo_path, direct, error));
@@ -696,7 +697,7 @@ void rejects_bad_specs_with_one_line(void**) {
   };
   for (const Case& c : cases) {
     std::string error;
-    auto src = open_pen_source(c.spec, SourceOptions{}, error);
+    auto src = input::open_source(c.spec, input::DeviceOptions{}, ReplayOptions{}, error);
     if (src || error.find(c.message) == std::string::npos || error.find('\n') != std::string::npos) {
       print_error("spec '%s': got '%s', expected '%s'\n", c.spec.c_str(), error.c_str(), c.message.c_str());
       fail();
@@ -705,13 +706,53 @@ void rejects_bad_specs_with_one_line(void**) {
   remove_dir(dir);
 }
 
+// The parsed spec says what it names, so a caller can tell a tablet (waited for) from a
+// recording (refused when bad) before opening anything.
+void parses_specs_into_their_parts(void**) {
+  struct Case {
+    const char* text;
+    input::SourceKind kind;
+    const char* path;
+    uint16_t vendor, product;
+  };
+  const Case cases[] = {
+      {"auto", input::SourceKind::automatic, "", 0, 0},
+      {"evdev", input::SourceKind::evdev, "", 0, 0},
+      {"evdev:/dev/input/event7", input::SourceKind::evdev, "/dev/input/event7", 0, 0},
+      {"hidapi", input::SourceKind::hidapi, "", 0, 0},
+      {"hidapi:056a:00B9", input::SourceKind::hidapi, "", 0x056a, 0x00b9},
+      {"libusb:256c:6d", input::SourceKind::libusb, "", 0x256c, 0x006d},
+      {"replay:a.fpen", input::SourceKind::replay, "a.fpen", 0, 0},
+      {"visit.fpen", input::SourceKind::replay, "visit.fpen", 0, 0},
+      {"replay", input::SourceKind::replay, "replay", 0, 0},
+  };
+  for (const Case& c : cases) {
+    input::SourceSpec spec;
+    std::string error;
+    assert_true(input::parse_source_spec(c.text, spec, error));
+    assert_true(spec.kind == c.kind);
+    assert_string_equal(spec.path.c_str(), c.path);
+    assert_int_equal(spec.vendor, c.vendor);
+    assert_int_equal(spec.product, c.product);
+    assert_string_equal(spec.text.c_str(), c.text);
+    assert_true(spec.is_device() == (c.kind != input::SourceKind::replay));
+  }
+  // Malformed device specs are refused by the parser itself, before any device is looked for.
+  for (const char* bad : {"hidapi:zzzz:1", "libusb:12345:1", "hidapi:zz:zz", "evdev:", "auto:1", "hidapi:056a"}) {
+    input::SourceSpec spec;
+    std::string error;
+    assert_false(input::parse_source_spec(bad, spec, error));
+    assert_true(error.rfind(bad, 0) == 0);
+  }
+}
+
 // Device specs go to the device backends (hal/input), never to the recording or unknown-spec
 // paths. Without a tablet each either fails with one line, or gives a source that waits for a
 // device.
 void device_specs_reach_their_backends(void**) {
   for (const char* spec : {"evdev", "evdev:/dev/input/event-furrow-none", "hidapi", "hidapi:056a:00b9", "libusb:056a:0374"}) {
     std::string error;
-    auto src = open_pen_source(spec, SourceOptions{}, error);
+    auto src = input::open_source(spec, input::DeviceOptions{}, ReplayOptions{}, error);
     if (src) continue;
     // The wording is the backend's; here only that it is one line from the device side.
     if (error.empty() || error.find('\n') != std::string::npos ||
@@ -818,6 +859,7 @@ int main() {
       cmocka_unit_test(empty_replay_is_finished_at_once),
       cmocka_unit_test(opens_replay_specs),
       cmocka_unit_test(rejects_bad_specs_with_one_line),
+      cmocka_unit_test(parses_specs_into_their_parts),
       cmocka_unit_test(device_specs_reach_their_backends),
       cmocka_unit_test(demo_tool_regenerates_the_committed_file),
       cmocka_unit_test(demo_is_a_plausible_session),

@@ -182,7 +182,7 @@ void test_fvol_loads_and_marches(void**) {
   std::string error;
   assert_true(save_fvol(built, path, error));
   std::vector<uint8_t> bytes;
-  assert_true(read_file(path, bytes, error));
+  assert_true(read_scan_file(path, bytes, error));
   VoxelGrid grid;
   assert_int_equal(VoxelGrid::parse(bytes.data(), bytes.size(), grid), FvolError::ok);
   assert_true(grid.samples() == built.samples());
@@ -312,25 +312,6 @@ void test_options_refused(void**) {
   assert_true(std::fabs(report.levels[0].support - 0.2 * diagonal) < 1e-12);
 }
 
-void test_atomic_write(void**) {
-  std::string error;
-  const std::vector<uint8_t> bytes(1000, 7);
-  assert_false(write_file_atomic(g_dir + "/missing/x.fvol", bytes, error));
-  assert_true(error.find(g_dir + "/missing/x.fvol: cannot write") == 0);
-  const std::string dir = g_dir + "/atomic";
-  mkdir(dir.c_str(), 0755);
-  const std::string path = dir + "/a.fvol";
-  scan_test::write_text(path, "old contents");
-  assert_true(write_file_atomic(path, bytes, error));
-  std::vector<uint8_t> back;
-  assert_true(read_file(path, back, error));
-  assert_true(back == bytes);
-  assert_int_equal(scan_test::dir_entries(dir).size(), 1);  // no temporary left behind
-  struct stat st {};
-  assert_int_equal(stat(path.c_str(), &st), 0);
-  assert_true((st.st_mode & 0044) != 0);  // readable by others, like any file the user writes
-}
-
 void test_cache(void**) {
   const std::string cache = g_dir + "/cache";
   setenv("XDG_CACHE_HOME", cache.c_str(), 1);
@@ -353,7 +334,7 @@ void test_cache(void**) {
   assert_true(second.samples() == first.samples());
   // A damaged cache entry is rebuilt and repaired, not trusted.
   std::vector<uint8_t> bytes;
-  assert_true(read_file(cached, bytes, error));
+  assert_true(read_scan_file(cached, bytes, error));
   bytes[bytes.size() / 2] ^= 0x55;
   scan_test::write_bytes(cached, bytes.data(), bytes.size());
   assert_true(load_or_build_cached(input, o, third, error));
@@ -408,7 +389,6 @@ int main() {
       cmocka_unit_test(test_sampling_skips_only_what_does_not_matter),
       cmocka_unit_test(test_same_result_on_any_thread_count),
       cmocka_unit_test(test_options_refused),
-      cmocka_unit_test(test_atomic_write),
       cmocka_unit_test(test_cache),
   };
   return cmocka_run_group_tests(tests, setup, teardown);

@@ -16,7 +16,14 @@
 #include <vector>
 
 #include "hal/replay/replay.hpp"
+#include "host/background_job.hpp"
+#include "host/commands.hpp"
+#include "host/frame_hash.hpp"
+#include "host/model.hpp"
+#include "host/recordings.hpp"
 #include "host/session.hpp"
+#include "host/stroke_feeder.hpp"
+#include "host/values.hpp"
 #include "scan/scan.hpp"
 #include "scan_testutil.hpp"
 
@@ -258,7 +265,7 @@ void fvol_models(void**) {
   assert_true(starts_with(error_of([&] { Model::load(garbage); }), garbage + ": "));
 
   assert_true(starts_with(error_of([&] { Model::load(dir + "/missing.fvol"); }), dir + "/missing.fvol: cannot open"));
-  assert_true(starts_with(error_of([&] { Model::load(dir); }), dir + ": not a regular file"));
+  assert_true(starts_with(error_of([&] { Model::load(dir); }), dir + ": is a directory, not a regular file"));
 
   for (const char* f : {"/ball.fvol", "/flipped.fvol", "/cut.fvol", "/garbage.fvol"}) unlink((dir + f).c_str());
   rmdir(dir.c_str());

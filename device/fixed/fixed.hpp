@@ -12,6 +12,7 @@
 #pragma once
 
 #include <compare>
+#include <concepts>
 #include <cstdint>
 
 namespace furrow {
@@ -55,6 +56,20 @@ struct fx {
   static constexpr fx saturate(int64_t r) {
     return from_raw(r > INT32_MAX ? INT32_MAX : (r < -INT32_MAX ? -INT32_MAX : int32_t(r)));
   }
+
+  // Host edges only (the command line, SVG and printed figures): conversions to and from
+  // floating point. They are templates, so the core, built without floating-point registers,
+  // never instantiates them; the nearest value is taken, saturating, NaN giving 0.
+  template <std::floating_point F>
+  static constexpr fx from_floating(F v) {
+    if (!(v == v)) return fx{};
+    const F scaled = v * F(one_raw);
+    if (scaled >= F(INT32_MAX)) return max();
+    if (scaled <= -F(INT32_MAX)) return min();
+    return from_raw(int32_t(scaled < 0 ? scaled - F(0.5) : scaled + F(0.5)));
+  }
+  template <std::floating_point F>
+  explicit constexpr operator F() const { return F(raw) / F(one_raw); }
 
   constexpr int32_t to_int_floor() const { return raw >> frac_bits; }
   constexpr int32_t to_int_round() const { return int32_t((int64_t(raw) + (one_raw / 2)) >> frac_bits); }

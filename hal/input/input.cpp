@@ -1,9 +1,12 @@
 #include "hal/input/input.hpp"
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <mutex>
+#include <string_view>
 
 #include "hal/evdev/evdev.hpp"
 #include "hal/hidapi/hidapi.hpp"
@@ -13,9 +16,17 @@
 namespace furrow::hal::input {
 namespace {
 
-bool parse_hex16(const std::string& s, uint16_t& v) {
+// The spec as given, made safe for a one-line message.
+std::string printable(std::string_view s) {
+  std::string out;
+  for (unsigned char c : s.substr(0, 200)) out += (c < 0x20 || c == 0x7f) ? '?' : char(c);
+  if (s.size() > 200) out += "...";
+  return out;
+}
+
+bool parse_hex16(std::string_view s, uint16_t& v) {
   if (s.empty() || s.size() > 4) return false;
-  unsigned long n = 0;
+  unsigned n = 0;
   for (char c : s) {
     const int d = (c >= '0' && c <= '9') ? c - '0' : (c >= 'a' && c <= 'f') ? c - 'a' + 10 : (c >= 'A' && c <= 'F') ? c - 'A' + 10 : -1;
     if (d < 0) return false;
@@ -25,9 +36,19 @@ bool parse_hex16(const std::string& s, uint16_t& v) {
   return true;
 }
 
-bool parse_usb_id(const std::string& arg, uint16_t& vendor, uint16_t& product) {
+// "VID:PID", both hexadecimal USB ids.
+bool parse_usb_id(std::string_view arg, uint16_t& vendor, uint16_t& product) {
   const size_t colon = arg.find(':');
-  return colon != std::string::npos && parse_hex16(arg.substr(0, colon), vendor) && parse_hex16(arg.substr(colon + 1), product);
+  return colon != std::string_view::npos && parse_hex16(arg.substr(0, colon), vendor) &&
+         parse_hex16(arg.substr(colon + 1), product);
+}
+
+// "name:..." where name could be a backend's (lower-case letters, digits, '_', '-').
+bool looks_like_scheme(std::string_view s) {
+  if (s.empty()) return false;
+  for (char c : s)
+    if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-')) return false;
+  return true;
 }
 
 std::string usb_id(uint16_t v, uint16_t p) {
@@ -139,35 +160,78 @@ const tablets::Database& known_tablets() {
   return db;
 }
 
-bool is_device_spec(const std::string& spec) {
-  const std::string name = spec.substr(0, spec.find(':'));
-  return name == "evdev" || name == "hidapi" || name == "libusb" || name == "auto";
+bool parse_source_spec(const std::string& text, SourceSpec& out, std::string& error) {
+  if (text.empty()) {
+    error = std::string("empty pen source (expected ") + source_spec_help + ")";
+    return false;
+  }
+  SourceSpec spec;
+  spec.text = text;
+  const size_t colon = text.find(':');
+  const bool has_arg = colon != std::string::npos;
+  const std::string_view name = std::string_view(text).substr(0, colon);
+  const std::string_view arg = has_arg ? std::string_view(text).substr(colon + 1) : std::string_view();
+  const auto refuse = [&](const std::string& expected) {
+    error = printable(text) + ": " + expected;
+    return false;
+  };
+  if (name == "evdev") {
+    if (has_arg && arg.empty()) return refuse("expected evdev or evdev:PATH (e.g. evdev:/dev/input/event5)");
+    spec.kind = SourceKind::evdev;
+    spec.path = std::string(arg);
+  } else if (name == "hidapi" || name == "libusb") {
+    if (has_arg && !parse_usb_id(arg, spec.vendor, spec.product))
+      return refuse("expected " + std::string(name) + " or " + std::string(name) +
+                    ":VID:PID with hexadecimal USB ids (e.g. " + std::string(name) + ":056a:0374)");
+    spec.kind = name == "hidapi" ? SourceKind::hidapi : SourceKind::libusb;
+  } else if (name == "auto") {
+    if (has_arg) return refuse("'auto' takes no argument");
+    spec.kind = SourceKind::automatic;
+  } else if (name == "replay" && has_arg) {
+    if (arg.empty()) return refuse("expected replay:FILE");
+    spec.kind = SourceKind::replay;
+    spec.path = std::string(arg);
+  } else if (has_arg && looks_like_scheme(name) && access(text.c_str(), F_OK) != 0) {
+    // "bluetooth:..." is an unknown source, unless a file of exactly that name exists.
+    return refuse("unknown pen source '" + printable(name) + "' (expected " + source_spec_help + ")");
+  } else {
+    // A bare "replay" with no colon is more likely a file of that name than a spec.
+    spec.kind = SourceKind::replay;
+    spec.path = text;
+  }
+  out = std::move(spec);
+  return true;
 }
 
-std::unique_ptr<PenSource> open_device(const std::string& spec, const DeviceOptions& o, std::string& error) {
-  const size_t colon = spec.find(':');
-  const std::string name = spec.substr(0, colon);
-  const bool has_arg = colon != std::string::npos;
-  const std::string arg = has_arg ? spec.substr(colon + 1) : std::string();
-  if (name == "evdev") {
-    if (has_arg && arg.empty()) return error = spec + ": expected evdev or evdev:PATH (e.g. evdev:/dev/input/event5)", nullptr;
-    return open_evdev(arg, o, error);
+std::unique_ptr<PenSource> open_source(const SourceSpec& spec, const DeviceOptions& o, const ReplayOptions& replay,
+                                       std::string& error) {
+  switch (spec.kind) {
+    case SourceKind::replay: {
+      Recording recording;
+      // evemu, hid-recorder and libinput record files replay too, told by content.
+      const bool loaded = is_foreign_recording(spec.path) ? load_foreign_recording(spec.path, recording, error)
+                                                          : load_recording(spec.path, recording, error);
+      if (!loaded) return nullptr;
+      return make_replay_source(std::move(recording), replay.pace, replay.max_samples_per_read);
+    }
+    case SourceKind::evdev: return open_evdev(spec.path, o, error);
+    case SourceKind::hidapi: return open_hidapi(spec.vendor, spec.product, o, error);
+    case SourceKind::libusb: return open_libusb(spec.vendor, spec.product, o, error);
+    case SourceKind::automatic: {
+      std::string e;
+      if (auto s = try_all(o, e)) return s;
+      return std::make_unique<AutoSource>(o, e);
+    }
   }
-  if (name == "hidapi" || name == "libusb") {
-    uint16_t v = 0, p = 0;
-    if (has_arg && !parse_usb_id(arg, v, p))
-      return error = spec + ": expected " + name + " or " + name + ":VID:PID with hexadecimal USB ids (e.g. " + name + ":056a:0374)",
-             nullptr;
-    return name == "hidapi" ? open_hidapi(v, p, o, error) : open_libusb(v, p, o, error);
-  }
-  if (name == "auto") {
-    if (has_arg) return error = spec + ": 'auto' takes no argument", nullptr;
-    std::string e;
-    if (auto s = try_all(o, e)) return s;
-    return std::make_unique<AutoSource>(o, e);
-  }
-  error = spec + ": not a device source";
+  error = printable(spec.text) + ": unknown pen source";
   return nullptr;
+}
+
+std::unique_ptr<PenSource> open_source(const std::string& text, const DeviceOptions& device, const ReplayOptions& replay,
+                                       std::string& error) {
+  SourceSpec spec;
+  if (!parse_source_spec(text, spec, error)) return nullptr;
+  return open_source(spec, device, replay, error);
 }
 
 std::vector<Device> list_devices(std::vector<std::string>& problems) {

@@ -1,8 +1,10 @@
-// The device side of open_pen_source(): "evdev[:PATH]", "hidapi[:VID:PID]", "libusb[:VID:PID]"
-// and "auto", each wrapped in the common pen processing with the tablets files' quirks; the
-// listing behind `furrow devices`; and the community recording formats as replay material.
+// Opening pen sources: the one parser of the source spec ("replay:FILE" or a bare path,
+// "evdev[:PATH]", "hidapi[:VID:PID]", "libusb[:VID:PID]", "auto"), the backends it names (device
+// backends wrapped in the common pen processing with the tablets files' quirks), the listing
+// behind `furrow devices`, and the community recording formats as replay material.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -27,11 +29,36 @@ struct DeviceOptions {
 // on stderr and the rest still load.
 const tablets::Database& known_tablets();
 
-// A spec that names a device backend; false for replay specs and files.
-bool is_device_spec(const std::string& spec);
+enum class SourceKind : uint8_t { replay, evdev, hidapi, libusb, automatic };
+
+// A pen source spec, parsed. Syntax errors are found here, before anything is opened, so a
+// caller can refuse a misspelt spec at once and wait only for a well-formed one's device.
+struct SourceSpec {
+  SourceKind kind = SourceKind::automatic;
+  std::string text;                  // as given
+  std::string path;                  // replay: the file; evdev: the node ("" = the first tablet)
+  uint16_t vendor = 0, product = 0;  // hidapi, libusb: the USB ids (0:0 = the first known tablet)
+  // A tablet, whose input never ends and which may be plugged in later; false for recordings.
+  bool is_device() const { return kind != SourceKind::replay; }
+};
+
+// The accepted spec forms, for --help texts.
+inline constexpr const char* source_spec_help =
+    "replay:FILE or FILE (a .fpen recording), evdev[:PATH], hidapi[:VID:PID], libusb[:VID:PID], auto";
+
+// False with one line "SPEC: problem" for a malformed spec. A bare word that is no backend's
+// name is a file to replay ("bluetooth:x" is refused unless a file of that name exists).
+bool parse_source_spec(const std::string& text, SourceSpec& out, std::string& error);
+
+// Opens what the spec names: device backends with `device` (processing and quirks), recordings
+// (.fpen, or evemu, hid-recorder and libinput record files told by content) with `replay`.
 // nullptr and a one-line `error` on failure. "auto" never fails for want of a tablet: it
 // returns a source that stays `disconnected` and looks again once a second.
-std::unique_ptr<PenSource> open_device(const std::string& spec, const DeviceOptions& options, std::string& error);
+std::unique_ptr<PenSource> open_source(const SourceSpec& spec, const DeviceOptions& device, const ReplayOptions& replay,
+                                       std::string& error);
+// parse_source_spec, then open_source.
+std::unique_ptr<PenSource> open_source(const std::string& spec, const DeviceOptions& device, const ReplayOptions& replay,
+                                       std::string& error);
 
 struct Device {
   std::string backend;  // "evdev", "hidapi", "libusb"

@@ -1,6 +1,8 @@
 // The .fpen recording: strict parser, crash-safe writer and the replay source.
 #include "hal/replay/replay.hpp"
 
+#include "files/files.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -324,11 +326,6 @@ bool write_all(int fd, const char* data, size_t size) {
   return true;
 }
 
-std::string dir_of(const std::string& path) {
-  const size_t slash = path.rfind('/');
-  if (slash == std::string::npos) return ".";
-  return slash == 0 ? "/" : path.substr(0, slash);
-}
 
 }  // namespace
 
@@ -342,55 +339,11 @@ bool parse_recording(std::string_view text, Recording& out, std::string& error) 
 }
 
 bool load_recording(const std::string& path, Recording& out, std::string& error) {
-  // O_NONBLOCK: a FIFO or device given by mistake must not hang the kiosk.
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
-  const int open_errno = errno;
-  const std::string name = printable(path);
-  if (fd < 0) {
-    error = name + ": cannot open: " + std::strerror(open_errno);
-    return false;
-  }
-  struct stat st {};
-  if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    error = name + (S_ISDIR(st.st_mode) ? ": is a directory, not a recording" : ": not a regular file");
-    ::close(fd);
-    return false;
-  }
-  if (st.st_size > recording_max_file_bytes) {
-    error = name + ": too large for a recording (" + num(int64_t(st.st_size)) + " bytes; at most " +
-            num(recording_max_file_bytes) + ")";
-    ::close(fd);
-    return false;
-  }
-  // The file may still be growing (a recording in progress): read to its end, within the limit.
   std::string text;
-  text.resize(size_t(st.st_size) + 1);
-  size_t used = 0;
-  for (;;) {
-    if (used == text.size()) {
-      if (int64_t(text.size()) > recording_max_file_bytes) {
-        error = name + ": too large for a recording (more than " + num(recording_max_file_bytes) + " bytes)";
-        ::close(fd);
-        return false;
-      }
-      text.resize(text.size() * 2);
-    }
-    const ssize_t r = ::read(fd, text.data() + used, text.size() - used);
-    if (r < 0) {
-      const int err = errno;
-      if (err == EINTR) continue;
-      error = name + ": cannot read: " + std::strerror(err);
-      ::close(fd);
-      return false;
-    }
-    if (r == 0) break;
-    used += size_t(r);
-  }
-  ::close(fd);
-  text.resize(used);
+  if (!files::read_file(path, uint64_t(recording_max_file_bytes), text, error)) return false;
   std::string problem;
   if (!parse_recording(text, out, problem)) {
-    error = name + ":" + problem;
+    error = printable(path) + ":" + problem;
     return false;
   }
   return true;
@@ -434,8 +387,8 @@ std::string format_sample(const PenSample& s) {
 }
 
 bool RecordingWriter::open(const std::string& path, const PenDeviceInfo& info, std::string& error) {
-  if (fd_ >= 0) {
-    error = printable(path) + ": cannot record: this writer is still recording " + printable(path_);
+  if (file_.is_open()) {
+    error = printable(path) + ": cannot record: this writer is still recording " + printable(file_.path());
     return false;
   }
   if (path.empty()) {
@@ -452,25 +405,14 @@ bool RecordingWriter::open(const std::string& path, const PenDeviceInfo& info, s
     }
 
   // The temporary name is unique, so an interrupted recording left behind is never overwritten.
-  std::string tmpl = path + ".XXXXXX.partial";
-  const int fd = mkostemps(tmpl.data(), 8, O_CLOEXEC);
-  if (fd < 0) {
-    const int err = errno;
-    error = printable(path) + ": cannot create a temporary file beside it: " + std::strerror(err);
-    return false;
-  }
-  fchmod(fd, 0644);  // mkstemp makes it private; a recording is an ordinary file
+  if (!file_.open(path, error, ".partial")) return false;
+  file_.keep_on_failure();
   const std::string header = format_recording_header(info);
-  if (!write_all(fd, header.data(), header.size())) {
-    const int err = errno;
-    error = printable(tmpl) + ": cannot write: " + std::strerror(err);
-    ::close(fd);
-    ::unlink(tmpl.c_str());
+  if (!file_.write(header)) {
+    error = file_.error();
+    file_.discard();
     return false;
   }
-  fd_ = fd;
-  path_ = path;
-  tmp_path_ = tmpl;
   info_ = info;
   error_.clear();
   last_t_us_ = 0;
@@ -481,12 +423,12 @@ bool RecordingWriter::open(const std::string& path, const PenDeviceInfo& info, s
 }
 
 bool RecordingWriter::append_line(const std::string& line) {
-  if (!write_all(fd_, line.data(), line.size())) {
+  if (!write_all(file_.fd(), line.data(), line.size())) {
     const int err = errno;
     failed_ = true;
-    error_ = printable(tmp_path_) + ": write failed after " + num(samples_) + " samples: " + std::strerror(err);
+    error_ = printable(file_.temp_path()) + ": write failed after " + num(samples_) + " samples: " + std::strerror(err);
     // Cut a partly written line so the file stays a valid recording of what came before.
-    if (ftruncate(fd_, off_t(good_bytes_)) != 0 || lseek(fd_, 0, SEEK_END) < 0)
+    if (ftruncate(file_.fd(), off_t(good_bytes_)) != 0 || lseek(file_.fd(), 0, SEEK_END) < 0)
       error_ += " (and the last line could not be cut off)";
     return false;
   }
@@ -495,7 +437,7 @@ bool RecordingWriter::append_line(const std::string& line) {
 }
 
 bool RecordingWriter::write_comment(std::string_view text) {
-  if (fd_ < 0 || failed_) return false;
+  if (!file_.is_open() || failed_) return false;
   std::string line = "# ";
   line += clean_line(std::string(text));
   line += '\n';
@@ -503,18 +445,17 @@ bool RecordingWriter::write_comment(std::string_view text) {
 }
 
 bool RecordingWriter::sync() {
-  if (fd_ < 0 || failed_) return false;
-  if (fdatasync(fd_) != 0) {
-    const int err = errno;
+  if (!file_.is_open() || failed_) return false;
+  if (!file_.sync()) {
     failed_ = true;
-    error_ = printable(tmp_path_) + ": cannot sync: " + std::strerror(err);
+    error_ = file_.error();
     return false;
   }
   return true;
 }
 
 bool RecordingWriter::write(const PenSample& s) {
-  if (fd_ < 0 || failed_) return false;
+  if (!file_.is_open() || failed_) return false;
   PenSample c = s;
   c.x = clamp_to(c.x, info_.x);
   c.y = clamp_to(c.y, info_.y);
@@ -529,44 +470,26 @@ bool RecordingWriter::write(const PenSample& s) {
 }
 
 bool RecordingWriter::close(std::string& error) {
-  if (fd_ < 0) {
+  if (!file_.is_open()) {
     error = "no recording is open";
     return false;
   }
-  bool ok = !failed_;
-  std::string problem = error_;
-  if (fsync(fd_) != 0 && ok) {
-    const int err = errno;
-    ok = false;
-    problem = printable(tmp_path_) + ": cannot sync: " + std::strerror(err);
-  }
-  if (::close(fd_) != 0 && ok) {
-    const int err = errno;
-    ok = false;
-    problem = printable(tmp_path_) + ": cannot close: " + std::strerror(err);
-  }
-  fd_ = -1;
-  if (std::rename(tmp_path_.c_str(), path_.c_str()) != 0) {
-    const int err = errno;
-    error = printable(path_) + ": cannot move the recording into place: " + std::strerror(err) + "; its samples are in " +
-            printable(tmp_path_);
+  const std::string temp = file_.temp_path(), path = file_.path();
+  std::string problem;
+  // What was written is kept whatever happens: a failed move leaves it in the temporary file.
+  if (!file_.commit(problem)) {
+    error = problem + "; its samples are in " + printable(temp);
     return false;
   }
-  // Make the rename itself durable.
-  const int dir = ::open(dir_of(path_).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir >= 0) {
-    fsync(dir);
-    ::close(dir);
-  }
-  if (!ok) {
-    error = problem + "; the " + num(samples_) + " samples before it are kept in " + printable(path_);
+  if (failed_) {
+    error = error_ + "; the " + num(samples_) + " samples before it are kept in " + printable(path);
     return false;
   }
   return true;
 }
 
 RecordingWriter::~RecordingWriter() {
-  if (fd_ >= 0) {
+  if (file_.is_open()) {
     std::string ignored;
     close(ignored);
   }

@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "files/files.hpp"
 #include "hal/hal.hpp"
 
 namespace furrow::hal {
@@ -18,6 +19,18 @@ inline constexpr int recording_version = 1;
 inline constexpr size_t recording_max_line_length = 4096;
 // load_recording refuses bigger files: about 5 million samples, 7 hours at 200 Hz.
 inline constexpr int64_t recording_max_file_bytes = int64_t(256) << 20;
+
+enum class ReplayPace : uint8_t {
+  realtime,  // samples come at their recorded times, relative to the first read()
+  fast,      // everything is due at once
+};
+
+struct ReplayOptions {
+  ReplayPace pace = ReplayPace::realtime;
+  // A replay hands over at most this many samples per read(), so a fast replay (or a realtime
+  // one after a stall) cannot hold the caller's loop for long; the rest stay due.
+  int max_samples_per_read = 2048;
+};
 
 struct Recording {
   PenDeviceInfo info;
@@ -55,16 +68,15 @@ class RecordingWriter {
   // Like close(): what was written is kept.
   ~RecordingWriter();
 
-  bool is_open() const { return fd_ >= 0; }
-  const std::string& temp_path() const { return tmp_path_; }
+  bool is_open() const { return file_.is_open(); }
+  const std::string& temp_path() const { return file_.temp_path(); }
   const std::string& error() const { return error_; }
   int64_t samples_written() const { return samples_; }
 
  private:
   bool append_line(const std::string& line);
 
-  std::string path_, tmp_path_;
-  int fd_ = -1;  // plain write(2) per line: a crash cannot leave half a line in a buffer
+  files::AtomicFile file_;  // plain write(2) per line: a crash cannot leave half a line in a buffer
   PenDeviceInfo info_;
   std::string error_;
   int64_t last_t_us_ = 0;
@@ -85,6 +97,6 @@ std::string format_sample(const PenSample& s);
 // them all due at once. Each read() hands over at most `max_samples_per_read`. Samples keep their
 // recorded timestamps.
 std::unique_ptr<PenSource> make_replay_source(Recording recording, ReplayPace pace,
-                                              int max_samples_per_read = SourceOptions{}.max_samples_per_read);
+                                              int max_samples_per_read = ReplayOptions{}.max_samples_per_read);
 
 }  // namespace furrow::hal

@@ -1,6 +1,8 @@
 // Pen settings from the configuration file (inih) and the command line.
 #include "hal/settings/settings.hpp"
 
+#include "files/files.hpp"
+
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -9,8 +11,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <set>
 
 #include <ini.h>
@@ -218,15 +218,9 @@ bool parse_text(std::string_view text, const std::string& name, PenSettings& out
 }
 
 bool load_file(const std::string& path, PenSettings& out, std::string& error) {
-  struct stat sb{};
-  if (stat(path.c_str(), &sb) != 0) return error = path + ": " + std::strerror(errno), false;
-  if (!S_ISREG(sb.st_mode)) return error = path + ": not a regular file", false;
-  constexpr off_t max_bytes = 1 << 20;
-  if (sb.st_size > max_bytes) return error = path + ": larger than 1 MiB (not a configuration file)", false;
-  std::ifstream f(path, std::ios::binary);
-  if (!f) return error = path + ": cannot be opened", false;
-  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  if (f.bad()) return error = path + ": read error", false;
+  constexpr uint64_t max_bytes = 1 << 20;  // far more than any configuration file
+  std::string text;
+  if (!files::read_file(path, max_bytes, text, error)) return false;
   return parse_text(text, path, out, error);
 }
 
@@ -267,10 +261,12 @@ input::DeviceOptions device_options(const PenSettings& s, input::DeviceOptions d
   return d;
 }
 
-std::unique_ptr<PenSource> open_source(const std::string& spec, const PenSettings& s, const input::DeviceOptions& device_base,
-                                       const SourceOptions& source_options, std::string& error) {
-  if (input::is_device_spec(spec)) return input::open_device(spec, device_options(s, device_base), error);
-  std::unique_ptr<PenSource> source = open_pen_source(spec, source_options, error);
+std::unique_ptr<PenSource> open_source(const std::string& text, const PenSettings& s, const input::DeviceOptions& device_base,
+                                       const ReplayOptions& replay_options, std::string& error) {
+  input::SourceSpec spec;
+  if (!input::parse_source_spec(text, spec, error)) return nullptr;
+  if (spec.is_device()) return input::open_source(spec, device_options(s, device_base), replay_options, error);
+  std::unique_ptr<PenSource> source = input::open_source(spec, device_base, replay_options, error);
   if (!source || !s.changes_processing()) return source;
   // A recording already went through a tablet's processing when it was made: start from none.
   process::ProcessOptions as_recorded;

@@ -89,7 +89,7 @@ input::DeviceOptions device_options(const PenSettings& settings, input::DeviceOp
 // (whose processing holds the device defaults, e.g. the 2 %/1 % tip threshold); recordings are
 // replayed as they were recorded, with only the settings given applied on top.
 std::unique_ptr<PenSource> open_source(const std::string& spec, const PenSettings& settings,
-                                       const input::DeviceOptions& device_base, const SourceOptions& source_options,
+                                       const input::DeviceOptions& device_base, const ReplayOptions& replay_options,
                                        std::string& error);
 
 }  // namespace furrow::hal::settings

@@ -1,11 +1,11 @@
 #include "hal/tablets/tablets.hpp"
 
+#include "files/files.hpp"
+
 #include <algorithm>
 #include <charconv>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #ifndef FURROW_TABLETS_DIR_DEFAULT
 #define FURROW_TABLETS_DIR_DEFAULT "/usr/share/furrow/tablets"
@@ -28,13 +28,8 @@ bool number(std::string_view s, T& out, int base = 10) {
   return r.ec == std::errc() && r.ptr == s.data() + s.size();
 }
 
-std::string read_file(const std::string& path, bool& ok) {
-  std::ifstream f(path, std::ios::binary);
-  ok = bool(f);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+// Tablets files and descriptor templates are small; anything bigger is not one.
+constexpr uint64_t max_tablet_file_bytes = 1 << 20;
 
 // NAME:leBITS@OFFSET, e.g. x_max:le24@2
 bool parse_param(std::string_view w, ModeSwitchParam& p) {
@@ -88,11 +83,8 @@ bool Database::load_directory(const std::string& dir, std::string& error) {
   // One broken file does not lose the others; the first problem is reported.
   bool all = true;
   for (const std::string& f : files) {
-    bool ok = false;
-    const std::string text = read_file(f, ok);
-    std::string e;
-    if (!ok) e = f + ": cannot read";
-    else if (parse(text, f, e, dir)) continue;
+    std::string text, e;
+    if (files::read_file(f, max_tablet_file_bytes, text, e) && parse(text, f, e, dir)) continue;
     if (all) error = e;
     all = false;
   }
@@ -152,9 +144,9 @@ bool Database::parse(std::string_view text, const std::string& file, std::string
       }
     } else if (key == "ModeSwitchReportDescriptor") {
       const std::string path = (std::filesystem::path(template_dir.empty() ? "." : template_dir) / std::string(value)).string();
-      bool ok = false;
-      t.mode_switch.report_descriptor_template = read_file(path, ok);
-      if (!ok) return fail("cannot read " + path);
+      std::string problem;
+      if (!files::read_file(path, max_tablet_file_bytes, t.mode_switch.report_descriptor_template, problem))
+        return fail(problem);
     } else if (key == "TiltReportedRange") {
       const size_t colon = value.find(':', 1);
       int32_t a = 0, b = 0;

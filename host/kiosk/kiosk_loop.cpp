@@ -1,0 +1,142 @@
+#include "host/kiosk/kiosk_loop.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
+#include <vector>
+
+#include "host/background_job.hpp"
+#include "host/hatch_options.hpp"
+#include "host/platform.hpp"
+
+namespace furrow::host {
+
+namespace {
+void sleep_ms(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
+
+DisplayStats minus(const DisplayStats& a, const DisplayStats& b) {
+  DisplayStats d;
+  d.frames_presented = a.frames_presented - b.frames_presented;
+  d.frames_with_upload = a.frames_with_upload - b.frames_with_upload;
+  d.rects_uploaded = a.rects_uploaded - b.rects_uploaded;
+  d.bytes_uploaded = a.bytes_uploaded - b.bytes_uploaded;
+  d.full_frame_bytes = a.full_frame_bytes - b.full_frame_bytes;
+  d.max_bytes_in_frame = a.max_bytes_in_frame;
+  d.upload_us = a.upload_us - b.upload_us;
+  return d;
+}
+}  // namespace
+
+KioskLoop::KioskLoop(Display& display, Session& session, PenConnection& pen, KioskLoopOptions options)
+    : display_(display),
+      session_(session),
+      canvas_(session.canvas()),
+      pen_(pen),
+      options_(options),
+      headless_(display.headless()),
+      simulated_clock_(display.headless() && pen.is_replay()),
+      frame_us_(1000000 / display.refresh_hz()),
+      simulated_step_(frame_us_) {}
+
+bool KioskLoop::quit_asked() { return quit_requested() || display_.poll_events(options_.user_may_quit) == DisplayEvent::quit; }
+
+bool KioskLoop::show_background() {
+  {
+    BackgroundJob job(canvas_, options_.threads);
+    std::vector<Rect> rows;
+    while (!job.done()) {
+      if (quit_asked()) {
+        job.cancel();
+        return false;
+      }
+      if (headless_) {
+        sleep_ms(5);
+        continue;
+      }
+      rows.clear();
+      job.take_finished(rows);
+      for (const Rect& r : rows) display_.upload_rows(canvas_.surface().background.data(), r.y0, r.y1);
+      if (display_.needs_present()) display_.present();
+      else display_.wait(10);
+    }
+    if (!job.wait()) return false;
+  }
+  display_.upload(canvas_.framebuffer(), canvas_.dirty());
+  if (!headless_) display_.present();
+  before_drawing_ = display_.stats();
+  return true;
+}
+
+void KioskLoop::start_hatching(const Motif& motif, HatchParams params) {
+  fit_hatch_to_view(params, session_.model(), session_.camera());
+  painter_ = motif.is_polyline()
+                 ? std::make_unique<HatchPainter>(canvas_, motif.polyline.data(), int(motif.polyline.size()), params)
+                 : std::make_unique<HatchPainter>(canvas_, motif.lsystem, params);
+}
+
+int64_t KioskLoop::now_us() { return simulated_clock_ ? simulated_now_ += simulated_step_ : monotonic_us(); }
+
+bool KioskLoop::pump_pen(int64_t now) { return pen_.pump(canvas_, now); }
+
+// One frame's budget of turtle steps per turn, so the pen and the display stay responsive; a
+// visitor's first stroke on a live tablet stops it.
+bool KioskLoop::paint_hatching() {
+  if (!painter_ || painter_->finished()) return false;
+  if (!pen_.is_replay() && pen_.has_strokes()) {
+    painter_->cancel();
+    return false;
+  }
+  painter_->run(HatchPainter::frame_budget);
+  return true;
+}
+
+void KioskLoop::show_changes() {
+  display_.upload(canvas_.framebuffer(), canvas_.dirty());
+  if (!headless_ && display_.needs_present()) display_.present();
+}
+
+// Done: the recording has played and the hatching is painted (with a tablet, whose input never
+// ends: the hatching is painted).
+bool KioskLoop::done(bool painting) const {
+  if (!options_.exit_when_done || painting) return false;
+  return pen_.finished() || (pen_.is_device() && painter_ != nullptr);
+}
+
+void KioskLoop::wait(bool painting, bool idle) {
+  // Skip quiet stretches of a recording quickly; go back to frame steps once samples come.
+  if (simulated_clock_) simulated_step_ = idle ? std::min<int64_t>(simulated_step_ * 2, 1000000) : frame_us_;
+  if (painting) return;  // the next increment comes with the next frame
+  const bool reading = pen_.connected() && !pen_.finished();
+  if (!headless_ && !display_.needs_present()) {
+    display_.wait(reading ? 4 : 50, pen_.poll_fd());
+  } else if (headless_ && !simulated_clock_) {
+    sleep_ms(pen_.connected() ? 4 : 50);
+  }
+}
+
+void KioskLoop::run() {
+  while (!quit_requested()) {
+    // Headless there is no window system to listen to; look now and then for form's sake.
+    if (!headless_ || (turns_++ & 63) == 0) {
+      if (display_.poll_events(options_.user_may_quit) == DisplayEvent::quit) break;
+    }
+    if (display_.take_reset()) display_.upload_all(canvas_.framebuffer());
+    const bool samples = pump_pen(now_us());
+    const bool painted = paint_hatching();
+    const bool painting = painter_ && !painter_->finished();
+    show_changes();
+    if (done(painting)) break;
+    wait(painting, !samples && !painted);
+  }
+}
+
+void KioskLoop::finish() {
+  // Quitting mid-stroke keeps what was drawn.
+  pen_.finish(canvas_);
+  display_.upload(canvas_.framebuffer(), canvas_.dirty());
+  if (!headless_) display_.present();
+}
+
+DisplayStats KioskLoop::drawing_stats() const { return minus(display_.stats(), before_drawing_); }
+
+}  // namespace furrow::host

@@ -1,0 +1,68 @@
+// The kiosk's main loop: the background appears band by band, then each turn of the loop reads
+// the pen, paints a frame's budget of hatching, uploads what changed and presents it. Each job
+// of a turn is a member of its own, so new jobs (the visitor's tools, idle and attract modes, the
+// journal, the watchdog) join the turn without growing one function.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include "device/hatch/hatch.hpp"
+#include "host/display/display.hpp"
+#include "host/motif_file.hpp"
+#include "host/kiosk/pen_connection.hpp"
+#include "host/session.hpp"
+
+namespace furrow::host {
+
+struct KioskLoopOptions {
+  int threads = 0;               // background render threads; 0: one per core
+  bool exit_when_done = false;   // quit once the recording has played and the hatching is painted
+  bool user_may_quit = false;    // Esc and the close button quit (windowed development only)
+};
+
+class KioskLoop {
+ public:
+  // Everything given must outlive the loop.
+  KioskLoop(Display& display, Session& session, PenConnection& pen, KioskLoopOptions options);
+
+  // Renders the background, showing rows as they finish. False when asked to quit meanwhile.
+  bool show_background();
+  // Paints `motif` over the object, a frame's budget per turn (after show_background: start
+  // points are chosen on the visible surface). `motif` must outlive the loop.
+  void start_hatching(const Motif& motif, HatchParams params);
+  const HatchPainter* painter() const { return painter_.get(); }
+  // Runs until quit (a signal, the user in a window, or done with exit_when_done).
+  void run();
+  // Ends a stroke left open and shows the last frame.
+  void finish();
+
+  // Display counters since the background was shown: what drawing cost.
+  DisplayStats drawing_stats() const;
+
+ private:
+  bool quit_asked();
+  int64_t now_us();
+  bool pump_pen(int64_t now);        // true when samples came
+  bool paint_hatching();             // true when an increment was painted
+  void show_changes();
+  bool done(bool painting) const;
+  void wait(bool painting, bool idle);
+
+  Display& display_;
+  Session& session_;
+  Canvas& canvas_;
+  PenConnection& pen_;
+  std::unique_ptr<HatchPainter> painter_;
+  KioskLoopOptions options_;
+  bool headless_;
+  // Headless, a recording is replayed against a simulated frame clock: as fast as the machine
+  // goes, with uploads batched per frame as a real display would batch them.
+  bool simulated_clock_;
+  int64_t frame_us_;
+  int64_t simulated_now_ = 0, simulated_step_ = 0;
+  uint64_t turns_ = 0;
+  DisplayStats before_drawing_{};
+};
+
+}  // namespace furrow::host

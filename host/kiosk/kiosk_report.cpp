@@ -1,0 +1,61 @@
+#include "host/kiosk/kiosk_report.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
+
+#include "host/commands.hpp"
+#include "host/frame_hash.hpp"
+#include "host/png.hpp"
+
+namespace furrow::host {
+
+std::string default_snapshot_path() {
+  const char* runtime = std::getenv("XDG_RUNTIME_DIR");
+  const std::string folder = runtime && *runtime ? runtime : "/tmp";
+  return folder + "/furrow-kiosk.png";
+}
+
+void save_snapshot(const std::string& path, const Canvas& canvas) {
+  std::string error;
+  if (!write_png(path, canvas.framebuffer(), canvas.width(), canvas.height(), error)) throw CommandError(error);
+  std::printf("snapshot: %s\n", path.c_str());
+  std::printf("hash: %s\n", hash_hex(frame_hash(canvas.framebuffer(), canvas.width(), canvas.height())).c_str());
+}
+
+void print_kiosk_stats(const Display& display, const DisplayStats& drawing, const StrokeFeeder* feeder) {
+  const DisplayStats& all = display.stats();
+  const auto u = [](uint64_t v) { return static_cast<unsigned long long>(v); };
+  std::printf("stats: video driver %s, renderer %s, frame %dx%d, refresh %d Hz%s\n", display.driver().c_str(),
+              display.renderer_name().c_str(), display.frame_width(), display.frame_height(), display.refresh_hz(),
+              display.headless() ? " (headless: simulated frame clock)" : "");
+  std::printf("stats: frames presented %llu, upload batches %llu, rectangles %llu\n", u(all.frames_presented),
+              u(all.frames_with_upload), u(all.rects_uploaded));
+  std::printf("stats: uploaded %llu bytes in total, %llu in the largest batch, %.1f ms in SDL_UpdateTexture\n",
+              u(all.bytes_uploaded), u(all.max_bytes_in_frame), double(all.upload_us) / 1000.0);
+  const double ratio = drawing.full_frame_bytes ? double(drawing.bytes_uploaded) / double(drawing.full_frame_bytes) : 0.0;
+  const double batches = double(drawing.frames_with_upload);
+  std::printf("stats: while drawing: %llu batches, %llu bytes uploaded (%.0f per batch); full frames would be %llu "
+              "bytes (%.0f per batch); dirty/full = %.3g\n",
+              u(drawing.frames_with_upload), u(drawing.bytes_uploaded), batches ? double(drawing.bytes_uploaded) / batches : 0.0,
+              u(drawing.full_frame_bytes), batches ? double(drawing.full_frame_bytes) / batches : 0.0, ratio);
+  if (feeder) std::printf("stats: pen samples %llu, strokes %llu\n", u(feeder->samples_read()), u(feeder->strokes()));
+}
+
+void print_hatching_stats(const HatchPainter& painter, int hatch_count, const std::string& motif) {
+  const HatchProgress& pr = painter.progress();
+  std::printf("stats: hatching %s: %d motifs painted, %d skipped, %llu turtle steps%s\n", motif.c_str(), pr.motifs_done,
+              pr.motifs_skipped, static_cast<unsigned long long>(pr.turtle_steps),
+              pr.motifs_done + pr.motifs_skipped < hatch_count ? " (stopped)" : "");
+}
+
+void print_display_check(Display& display, const Canvas& canvas) {
+  std::vector<uint32_t> shown;
+  std::string error;
+  if (!display.headless() || !display.read_back(shown, error)) return;
+  const bool same = std::equal(shown.begin(), shown.end(), canvas.framebuffer());
+  std::printf("stats: displayed frame %s the canvas framebuffer\n", same ? "matches" : "DIFFERS FROM");
+}
+
+}  // namespace furrow::host

@@ -1,0 +1,54 @@
+#include "host/recordings.hpp"
+
+#include "files/files.hpp"
+#include "hal/import/import.hpp"
+#include "host/commands.hpp"
+
+namespace furrow::host {
+
+// Defined in the generated embedded_demo.cpp.
+extern const unsigned char embedded_demo_bytes[];
+extern const size_t embedded_demo_size;
+
+std::string_view embedded_demo_text() {
+  return {reinterpret_cast<const char*>(embedded_demo_bytes), embedded_demo_size};
+}
+
+hal::Recording embedded_demo() {
+  const std::string_view text = embedded_demo_text();
+  if (text.empty()) throw CommandError("this build has no embedded demo recording (data/demo.fpen was missing)");
+  hal::Recording rec;
+  std::string error;
+  if (!hal::parse_recording(text, rec, error)) throw CommandError("embedded demo recording:" + error);
+  return rec;
+}
+
+hal::Recording load_recording_file(const std::string& path) {
+  hal::Recording rec;
+  std::string error;
+  if (!hal::load_recording(path, rec, error)) throw CommandError(error.empty() ? path + ": unreadable recording" : error);
+  return rec;
+}
+
+std::unique_ptr<hal::PenSource> open_embedded_demo(hal::ReplayPace pace) {
+  return hal::make_replay_source(embedded_demo(), pace);
+}
+
+std::unique_ptr<hal::PenSource> open_recording(const std::string& path, hal::ReplayPace pace) {
+  return hal::make_replay_source(load_recording_file(path), pace);
+}
+
+void write_recording(const hal::Recording& r, const std::string& path, const std::string& format) {
+  std::string error;
+  if (format == "evemu") {
+    if (!files::write_file_atomically(path, hal::import::format_evemu(r), error)) throw CommandError(error);
+    return;
+  }
+  hal::RecordingWriter w;
+  if (!w.open(path, r.info, error)) throw CommandError(error);
+  for (const hal::PenSample& s : r.samples)
+    if (!w.write(s)) break;
+  if (!w.close(error)) throw CommandError(error);
+}
+
+}  // namespace furrow::host

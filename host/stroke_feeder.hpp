@@ -1,0 +1,44 @@
+// The stroke pipeline: pen samples from a source are mapped to the screen (calib), segmented
+// into strokes (gesture) and drawn on a canvas (the core).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "calib/calib.hpp"
+#include "device/canvas/canvas.hpp"
+#include "gesture/gesture.hpp"
+#include "hal/hal.hpp"
+#include "host/values.hpp"
+
+namespace furrow::host {
+
+// The whole tablet area on a screen of this size.
+calib::PenToScreen screen_mapping(const hal::PenDeviceInfo& info, Size screen);
+
+class StrokeFeeder {
+ public:
+  StrokeFeeder(std::unique_ptr<hal::PenSource> source, Size screen, PenStyle style = {});
+
+  // Reads every sample due by now_us and draws what it produces.
+  hal::SourceState pump(Canvas& canvas, int64_t now_us);
+  // Ends a stroke left open (the recording ended or the pen went away).
+  void finish(Canvas& canvas);
+  // Pumps until the source has nothing more (for fast replays); throws if the source fails.
+  void play_to_end(Canvas& canvas);
+
+  hal::PenSource& source() { return *source_; }
+  uint64_t samples_read() const { return samples_; }
+  uint64_t strokes() const { return strokes_; }
+
+ private:
+  void on_event(Canvas& canvas, const gesture::StrokeEvent& ev);
+  std::unique_ptr<hal::PenSource> source_;
+  gesture::StrokeSegmenter segmenter_;
+  PenStyle style_;
+  std::vector<hal::PenSample> buffer_;
+  uint64_t samples_ = 0, strokes_ = 0;
+};
+
+}  // namespace furrow::host
