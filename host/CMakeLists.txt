@@ -54,6 +54,7 @@ add_library(furrow_host STATIC
   svg.cpp
   frame_hash.cpp
   platform.cpp
+  progress_bar.cpp
   kiosk/pen_connection.cpp
   kiosk/kiosk_loop.cpp
   kiosk/kiosk_report.cpp

@@ -14,57 +14,13 @@
 
 #include "device/volume/volume.hpp"
 #include "host/commands.hpp"
+#include "host/progress_bar.hpp"
 #include "files/files.hpp"
 #include "scan/scan.hpp"
 
 namespace furrow::host {
 
 namespace {
-
-// A one-line bar on stderr, redrawn at most ten times a second; nothing when stderr is not a
-// terminal (logs and pipes get only the final summary).
-class ProgressBar {
- public:
-  ProgressBar(std::string label, bool enabled) : label_(std::move(label)), enabled_(enabled && isatty(STDERR_FILENO)) {}
-  ~ProgressBar() { finish(); }
-
-  // Stages in pipeline order with their share of the whole bar.
-  void update(double fraction, const char* stage) {
-    if (!enabled_) return;
-    struct Share {
-      const char* stage;
-      double start, width;
-    };
-    static constexpr Share shares[] = {
-        {"normals", 0.00, 0.05}, {"fitting", 0.05, 0.45}, {"sampling", 0.50, 0.40}, {"distance", 0.90, 0.10}};
-    double overall = fraction;
-    for (const Share& s : shares)
-      if (std::string(stage) == s.stage) overall = s.start + s.width * std::clamp(fraction, 0.0, 1.0);
-    const auto now = std::chrono::steady_clock::now();
-    if (drawn_ && now - last_draw_ < std::chrono::milliseconds(100)) return;
-    last_draw_ = now;
-    const int percent = std::clamp(int(overall * 100), 0, 100);
-    constexpr int width = 30;
-    const int filled = std::clamp(int(overall * width + 0.5), 0, width);
-    std::fprintf(stderr, "\r%s [%s%s] %3d%% %-8s", label_.c_str(), std::string(size_t(filled), '#').c_str(),
-                 std::string(size_t(width - filled), ' ').c_str(), percent, stage);
-    std::fflush(stderr);
-    drawn_ = true;
-  }
-  void finish() {
-    if (enabled_ && drawn_) {
-      std::fprintf(stderr, "\r\033[K");
-      std::fflush(stderr);
-    }
-    drawn_ = false;
-  }
-
- private:
-  std::string label_;
-  bool enabled_;
-  bool drawn_ = false;
-  std::chrono::steady_clock::time_point last_draw_{};
-};
 
 std::string base_name(const std::string& path) {
   const size_t slash = path.find_last_of('/');

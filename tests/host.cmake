@@ -8,3 +8,5 @@ furrow_test(test_cli furrow_volume)
 add_dependencies(test_cli furrow)
 # files/: the one file reader and the atomic writer every module uses.
 furrow_test(test_files furrow_files)
+# The include rules of docs/ARCHITECTURE.md, checked on the sources.
+furrow_test(test_layering)

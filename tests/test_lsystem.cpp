@@ -135,6 +135,14 @@ void test_builtin_names(void**) {
   assert_int_equal(int(builtin_lsystem("", sys).code), int(LSystemErrorCode::unknown_motif));
   assert_int_equal(int(builtin_lsystem("Dragon", sys).code), int(LSystemErrorCode::unknown_motif));
   assert_int_equal(int(builtin_lsystem(nullptr, sys).code), int(LSystemErrorCode::unknown_motif));
+  // The message names every builtin, from the table itself.
+  LSystemError unknown;
+  unknown.code = LSystemErrorCode::unknown_motif;
+  char text[256];
+  describe(unknown, text, sizeof text);
+  size_t count = 0;
+  const BuiltinMotif* table = builtin_motifs(count);
+  for (size_t i = 0; i < count; ++i) assert_non_null(strstr(text, table[i].name));
 }
 
 void test_meander(void**) {

@@ -134,7 +134,7 @@ const char* lsystem_error_text(LSystemErrorCode code) {
     case Code::missing_axiom: return "the definition has no axiom";
     case Code::missing_angle: return "the motif turns (+ or -) but gives no angle";
     case Code::expansion_too_long: return "the expansion has more commands than the limit";
-    case Code::unknown_motif: return "no builtin motif of that name (meander, dragon, hilbert, gosper, sierpinski, koch)";
+    case Code::unknown_motif: return "no builtin motif of that name";
   }
   return "unknown error";
 }
@@ -173,6 +173,16 @@ const char* describe(const LSystemError& e, char* buf, size_t size) {
       w.str(": ");
     }
     w.str(lsystem_error_text(e.code));
+    if (e.code == Code::unknown_motif) {
+      size_t n = 0;
+      const BuiltinMotif* m = builtin_motifs(n);
+      w.str(" (");
+      for (size_t i = 0; i < n; ++i) {
+        if (i) w.str(", ");
+        w.str(m[i].name);
+      }
+      w.put(')');
+    }
   }
   buf[w.n] = '\0';
   return buf;
