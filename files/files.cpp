@@ -13,14 +13,6 @@ namespace furrow::files {
 
 namespace {
 
-// A path made safe for a one-line message: control characters become '?'.
-std::string printable(const std::string& path) {
-  std::string out = path;
-  for (char& c : out)
-    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
-  return out;
-}
-
 std::string with_reason(const std::string& path, const char* what, int err) {
   return printable(path) + ": " + what + ": " + std::strerror(err);
 }
@@ -83,6 +75,13 @@ void sync_folder(const std::string& path) {
 }
 
 }  // namespace
+
+std::string printable(std::string_view text, size_t max_length) {
+  std::string out;
+  for (unsigned char c : text.substr(0, max_length)) out += (c < 0x20 || c == 0x7f) ? '?' : char(c);
+  if (text.size() > max_length) out += "...";
+  return out;
+}
 
 bool read_file(const std::string& path, uint64_t max_bytes, std::vector<uint8_t>& out, std::string& error) {
   return read_whole(path, max_bytes, out, error);

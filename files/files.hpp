@@ -66,6 +66,10 @@ class AtomicFile {
 // The whole of `bytes` as the new content of `path`, through an AtomicFile.
 bool write_file_atomically(const std::string& path, std::string_view bytes, std::string& error);
 
+// A name (a path, a spec) made safe for a one-line message: control characters become '?', and
+// more than `max_length` characters are cut, ending in "...".
+std::string printable(std::string_view text, size_t max_length = 200);
+
 // The folder part of a path ("." for a bare name, "/" for a file in the root).
 std::string folder_of(const std::string& path);
 

@@ -60,37 +60,27 @@ fx parse_decimal_option(std::string_view text, std::string_view what) {
 }
 
 Size parse_size(std::string_view text, std::string_view what) {
+  const auto refuse = [&](const std::string& problem) { usage_error(std::string(what) + " " + single_quoted(text) + ": " + problem); };
   const size_t x = text.find_first_of("xX");
   Size s;
-  if (x == std::string_view::npos || !parse_int(text.substr(0, x), s.width) ||
-      !parse_int(text.substr(x + 1), s.height)) {
-    usage_error(std::string(what) + " " + single_quoted(text) + ": expected WIDTHxHEIGHT in pixels, e.g. 1280x800");
-  }
-  if (s.width < min_side || s.height < min_side || s.width > max_side || s.height > max_side) {
-    usage_error(std::string(what) + " " + single_quoted(text) + ": each side must be " + std::to_string(min_side) + " to " +
-                std::to_string(max_side) + " pixels");
-  }
-  if (int64_t(s.width) * s.height > max_pixels) {
-    usage_error(std::string(what) + " " + single_quoted(text) + ": more than " + std::to_string(max_pixels) + " pixels");
-  }
+  if (x == std::string_view::npos || !parse_int(text.substr(0, x), s.width) || !parse_int(text.substr(x + 1), s.height))
+    refuse("expected WIDTHxHEIGHT in pixels, e.g. 1280x800");
+  if (s.width < min_side || s.height < min_side || s.width > max_side || s.height > max_side)
+    refuse("each side must be " + std::to_string(min_side) + " to " + std::to_string(max_side) + " pixels");
+  if (int64_t(s.width) * s.height > max_pixels) refuse("more than " + std::to_string(max_pixels) + " pixels");
   return s;
 }
 
 ViewAngles parse_view(std::string_view text, std::string_view what) {
+  const auto refuse = [&](const std::string& problem) { usage_error(std::string(what) + " " + single_quoted(text) + ": " + problem); };
   const size_t comma = text.find(',');
   ViewAngles v;
   if (comma == std::string_view::npos || !parse_decimal(text.substr(0, comma), v.yaw) ||
-      !parse_decimal(text.substr(comma + 1), v.pitch)) {
-    usage_error(std::string(what) + " " + single_quoted(text) + ": expected YAW,PITCH in degrees, e.g. 30,20");
-  }
-  if (fabs(v.yaw) > fx::from_int(max_abs_yaw)) {
-    usage_error(std::string(what) + " " + single_quoted(text) + ": yaw must be within +-" + std::to_string(max_abs_yaw) +
-                " degrees");
-  }
-  if (fabs(v.pitch) > fx::from_int(max_abs_pitch)) {
-    usage_error(std::string(what) + " " + single_quoted(text) + ": pitch must be within +-" +
-                std::to_string(max_abs_pitch) + " degrees");
-  }
+      !parse_decimal(text.substr(comma + 1), v.pitch))
+    refuse("expected YAW,PITCH in degrees, e.g. 30,20");
+  if (fabs(v.yaw) > fx::from_int(max_abs_yaw)) refuse("yaw must be within +-" + std::to_string(max_abs_yaw) + " degrees");
+  if (fabs(v.pitch) > fx::from_int(max_abs_pitch))
+    refuse("pitch must be within +-" + std::to_string(max_abs_pitch) + " degrees");
   return v;
 }
 

@@ -8,6 +8,7 @@
 #include <mutex>
 #include <string_view>
 
+#include "files/files.hpp"
 #include "hal/evdev/evdev.hpp"
 #include "hal/hidapi/hidapi.hpp"
 #include "hal/import/import.hpp"
@@ -16,13 +17,7 @@
 namespace furrow::hal::input {
 namespace {
 
-// The spec as given, made safe for a one-line message.
-std::string printable(std::string_view s) {
-  std::string out;
-  for (unsigned char c : s.substr(0, 200)) out += (c < 0x20 || c == 0x7f) ? '?' : char(c);
-  if (s.size() > 200) out += "...";
-  return out;
-}
+using files::printable;
 
 bool parse_hex16(std::string_view s, uint16_t& v) {
   if (s.empty() || s.size() > 4) return false;

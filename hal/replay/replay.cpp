@@ -44,13 +44,7 @@ std::string quote(std::string_view s) {
 
 std::string num(int64_t v) { return std::to_string(v); }
 
-// A file name for a one-line message.
-std::string printable(const std::string& path) {
-  std::string out = path;
-  for (char& c : out)
-    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
-  return out;
-}
+using files::printable;
 
 bool is_blank(char c) { return c == ' ' || c == '\t'; }
 

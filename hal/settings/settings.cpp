@@ -25,12 +25,7 @@ std::string_view trim(std::string_view s) {
 }
 
 // Shown in messages: printable, and cut short.
-std::string shown(std::string_view s) {
-  std::string out;
-  for (unsigned char c : s.substr(0, 80)) out += (c < 0x20 || c == 0x7f) ? '?' : char(c);
-  if (s.size() > 80) out += "...";
-  return out;
-}
+std::string shown(std::string_view s) { return files::printable(s, 80); }
 
 bool parse_number(std::string_view s, double& out) {
   s = trim(s);
