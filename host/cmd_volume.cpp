@@ -14,59 +14,13 @@
 
 #include "device/volume/volume.hpp"
 #include "host/commands.hpp"
-#include "host/png.hpp"
+#include "host/progress_bar.hpp"
+#include "files/files.hpp"
 #include "scan/scan.hpp"
 
 namespace furrow::host {
 
 namespace {
-
-double fx_to_double(fx v) { return double(v.raw) / fx::one_raw; }
-
-// A one-line bar on stderr, redrawn at most ten times a second; nothing when stderr is not a
-// terminal (logs and pipes get only the final summary).
-class ProgressBar {
- public:
-  ProgressBar(std::string label, bool enabled) : label_(std::move(label)), enabled_(enabled && isatty(STDERR_FILENO)) {}
-  ~ProgressBar() { finish(); }
-
-  // Stages in pipeline order with their share of the whole bar.
-  void update(double fraction, const char* stage) {
-    if (!enabled_) return;
-    struct Share {
-      const char* stage;
-      double start, width;
-    };
-    static constexpr Share shares[] = {
-        {"normals", 0.00, 0.05}, {"fitting", 0.05, 0.45}, {"sampling", 0.50, 0.40}, {"distance", 0.90, 0.10}};
-    double overall = fraction;
-    for (const Share& s : shares)
-      if (std::string(stage) == s.stage) overall = s.start + s.width * std::clamp(fraction, 0.0, 1.0);
-    const auto now = std::chrono::steady_clock::now();
-    if (drawn_ && now - last_draw_ < std::chrono::milliseconds(100)) return;
-    last_draw_ = now;
-    const int percent = std::clamp(int(overall * 100), 0, 100);
-    constexpr int width = 30;
-    const int filled = std::clamp(int(overall * width + 0.5), 0, width);
-    std::fprintf(stderr, "\r%s [%s%s] %3d%% %-8s", label_.c_str(), std::string(size_t(filled), '#').c_str(),
-                 std::string(size_t(width - filled), ' ').c_str(), percent, stage);
-    std::fflush(stderr);
-    drawn_ = true;
-  }
-  void finish() {
-    if (enabled_ && drawn_) {
-      std::fprintf(stderr, "\r\033[K");
-      std::fflush(stderr);
-    }
-    drawn_ = false;
-  }
-
- private:
-  std::string label_;
-  bool enabled_;
-  bool drawn_ = false;
-  std::chrono::steady_clock::time_point last_draw_{};
-};
 
 std::string base_name(const std::string& path) {
   const size_t slash = path.find_last_of('/');
@@ -100,7 +54,7 @@ void run_build(const BuildArgs& a) {
   if (scan::point_format_of(a.input) == scan::PointFormat::unknown)
     throw CommandError(a.input + ": unknown extension (expected .off, .obj, .xyz, .pwn or .ply)");
   std::string error;
-  if (!check_output_path(a.output, error)) throw CommandError(error);
+  if (!files::check_output_path(a.output, error)) throw CommandError(error);
   if (a.output == a.input) throw CommandError(a.output + ": the output would overwrite the input scan");
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -162,12 +116,12 @@ void run_from_function(const FunctionArgs& a) {
     throw CommandError(a.name + ": --res " + std::to_string(a.resolution) + " is out of range (2.." +
                        std::to_string(scan::max_resolution) + ")");
   std::string error;
-  if (!check_output_path(a.output, error)) throw CommandError(error);
+  if (!files::check_output_path(a.output, error)) throw CommandError(error);
 
   // The object's box plus a few cells, so the surface never touches the grid's faces.
   const Box b = field->bounds();
-  scan::Bounds box{{fx_to_double(b.lo.x), fx_to_double(b.lo.y), fx_to_double(b.lo.z)},
-                   {fx_to_double(b.hi.x), fx_to_double(b.hi.y), fx_to_double(b.hi.z)}};
+  scan::Bounds box{{double(b.lo.x), double(b.lo.y), double(b.lo.z)},
+                   {double(b.hi.x), double(b.hi.y), double(b.hi.z)}};
   const scan::Point3 e = box.extent();
   const double longest = std::max({e.x, e.y, e.z});
   const double pad = std::max(0.05 * longest, 3 * longest / double(a.resolution));
@@ -194,7 +148,7 @@ void run_from_function(const FunctionArgs& a) {
   grid.update_lipschitz();
   if (!scan::save_fvol(grid, a.output, error)) throw CommandError(error);
   std::printf("%s: %ux%ux%u samples of builtin:%s, Lipschitz bound %.3f\n", a.output.c_str(), grid.nx(), grid.ny(),
-              grid.nz(), name.c_str(), fx_to_double(grid.lipschitz()));
+              grid.nz(), name.c_str(), double(grid.lipschitz()));
   std::fflush(stdout);
 }
 
@@ -207,25 +161,25 @@ uint32_t le32(const uint8_t* p) {
 void run_info(const std::string& path) {
   std::vector<uint8_t> bytes;
   std::string error;
-  if (!scan::read_file(path, bytes, error)) throw CommandError(error);
+  if (!scan::read_scan_file(path, bytes, error)) throw CommandError(error);
   VoxelGrid grid;
   const FvolError e = VoxelGrid::parse(bytes.data(), bytes.size(), grid);
   if (e == FvolError::ok) {
     const Box b = grid.bounds();
-    int32_t lo = INT32_MAX, hi = INT32_MIN;
+    fx lo = fx::max(), hi = fx::min();
     size_t inside = 0;
     for (const fx s : grid.samples()) {
-      lo = std::min(lo, s.raw);
-      hi = std::max(hi, s.raw);
-      inside += s.raw < 0;
+      lo = fmin(lo, s);
+      hi = fmax(hi, s);
+      inside += s < fx{};
     }
     std::printf("%s: %u x %u x %u samples, cell %.5f\n", path.c_str(), grid.nx(), grid.ny(), grid.nz(),
-                fx_to_double(grid.cell()));
-    std::printf("  bounds (%.4f, %.4f, %.4f) .. (%.4f, %.4f, %.4f)\n", fx_to_double(b.lo.x), fx_to_double(b.lo.y),
-                fx_to_double(b.lo.z), fx_to_double(b.hi.x), fx_to_double(b.hi.y), fx_to_double(b.hi.z));
+                double(grid.cell()));
+    std::printf("  bounds (%.4f, %.4f, %.4f) .. (%.4f, %.4f, %.4f)\n", double(b.lo.x), double(b.lo.y),
+                double(b.lo.z), double(b.hi.x), double(b.hi.y), double(b.hi.z));
     std::printf("  size %zu bytes; values %.4f .. %.4f, %.1f%% of samples inside; Lipschitz bound %.3f\n",
-                bytes.size(), lo / 65536.0, hi / 65536.0, 100.0 * double(inside) / double(grid.samples().size()),
-                fx_to_double(grid.lipschitz()));
+                bytes.size(), double(lo), double(hi), 100.0 * double(inside) / double(grid.samples().size()),
+                double(grid.lipschitz()));
     std::printf("  checksums: header ok, payload ok\n");
     std::fflush(stdout);
     return;
