@@ -3,7 +3,8 @@
 # check-float-free disassembles every device/ object for floating-point instructions.
 if(NOT CMAKE_SYSTEM_NAME STREQUAL "Generic")
   add_executable(furrow-scenes furrow_scenes.cpp)
-  target_link_libraries(furrow-scenes PRIVATE furrow_firmware_scene furrow_gesture furrow_hal_replay furrow_warnings)
+  target_link_libraries(furrow-scenes
+    PRIVATE furrow_firmware_scene furrow_gesture furrow_hal_replay furrow_motif_files furrow_warnings)
 endif()
 
 # Another machine's `furrow-scenes` output, which this build's must equal (the x86-64 run, for
@@ -39,7 +40,7 @@ function(furrow_portable_tests)
   endif()
   add_test(NAME portable_scenes
            COMMAND furrow-scenes --demo ${PROJECT_SOURCE_DIR}/data/demo.fpen --fvol ${fvol}
-                   --golden ${PROJECT_SOURCE_DIR}/tests/golden ${expect})
+                   --motifs ${PROJECT_SOURCE_DIR}/data/motifs --golden ${PROJECT_SOURCE_DIR}/tests/golden ${expect})
   set_tests_properties(portable_scenes PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED "${fixture}")
 endfunction()
 

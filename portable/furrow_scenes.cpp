@@ -4,8 +4,8 @@
 // same input gives the same pixels there: --golden compares with the committed pictures'
 // hashes, --expect with another machine's output.
 //
-//   furrow-scenes --demo data/demo.fpen --fvol head.fvol [--golden tests/golden] [--expect FILE]
-//                 [--only NAME,...]
+//   furrow-scenes --demo data/demo.fpen --fvol head.fvol --motifs data/motifs
+//                 [--golden tests/golden] [--expect FILE] [--only NAME,...]
 //
 // Exit status: 0 when every scene matched, 1 when one did not, 2 for bad arguments or inputs.
 #include <cerrno>
@@ -25,13 +25,15 @@
 #include "firmware/scene.hpp"
 #include "gesture/gesture.hpp"
 #include "hal/replay/replay.hpp"
+#include "host/commands.hpp"
+#include "host/motif_file.hpp"
 
 using namespace furrow;
 
 namespace {
 
 struct Inputs {
-  std::string demo, fvol, golden, expect, only;
+  std::string demo, fvol, motifs, golden, expect, only;
 };
 
 [[noreturn]] void usage_error(const std::string& message) {
@@ -82,13 +84,26 @@ uint64_t seashell_demo(const Inputs& in) {
   return hash_frame(f.canvas);
 }
 
-// The hatch goldens (tests/test_hatch.cpp): 60 motifs on the seashell at 320x200.
-uint64_t hatch(const char* motif, int order) {
+// A motif by the host's one reader: a builtin name or a motif file (L-system or polyline).
+host::Motif load_motif(const std::string& name) {
+  try {
+    return host::load_motif(name, true);
+  } catch (const host::CommandError& e) {
+    usage_error(e.what());
+  }
+}
+
+std::string motif_file(const Inputs& in, const char* file) {
+  if (in.motifs.empty()) usage_error("--motifs DIR is required (the bundled data/motifs)");
+  return in.motifs + "/" + file;
+}
+
+// The hatch goldens (tests/test_hatch.cpp): `count` motifs on the seashell at 320x200.
+uint64_t hatch(const std::string& motif_name, int order, int count = 60) {
   Frame f(*builtin_model("seashell"), 320, 200, 30, 20);
-  LSystem l;
-  if (builtin_lsystem(motif, l)) usage_error(std::string("no builtin motif ") + motif);
+  const host::Motif motif = load_motif(motif_name);
   HatchParams params;
-  params.count = 60;
+  params.count = count;
   params.order = order;
   params.seed = 3;
   const Box b = f.canvas.field().bounds();
@@ -99,7 +114,9 @@ uint64_t hatch(const char* motif, int order) {
   const Camera& cam = f.canvas.camera();
   params.turtle.max_substep =
       fmax(cam.pixel_size_at(dot(b.center() - cam.eye(), cam.forward())) * 3 / 2, fx::ratio(1, 2048));
-  HatchPainter p(f.canvas, l, params);
+  HatchPainter p = motif.is_polyline()
+                       ? HatchPainter(f.canvas, motif.polyline.data(), int(motif.polyline.size()), params)
+                       : HatchPainter(f.canvas, motif.lsystem, params);
   while (!p.finished()) p.run(1000);
   return hash_frame(f.canvas);
 }
@@ -201,6 +218,8 @@ std::vector<Result> run_scenes(const Inputs& in) {
   add("hatch-gosper", [] { return hatch("gosper", 2); });
   add("hatch-hilbert", [] { return hatch("hilbert", 3); });
   add("hatch-meander", [] { return hatch("meander", 4); });
+  add("motif-plant", [&] { return hatch(motif_file(in, "plant.lsys"), 3, 24); });
+  add("motif-wave", [&] { return hatch(motif_file(in, "wave.polyline"), 1, 40); });
   add("head-fvol", [&] { return head_fvol(in); });
   if (wanted(in, "turtle-walk") || wanted(in, "turtle-path")) {
     uint64_t frame = 0, points = 0;
@@ -245,9 +264,11 @@ Inputs parse_args(int argc, char** argv) {
   Inputs in;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    std::string* value = arg == "--demo" ? &in.demo : arg == "--fvol" ? &in.fvol : arg == "--golden" ? &in.golden
-                       : arg == "--expect" ? &in.expect : arg == "--only" ? &in.only : nullptr;
-    if (!value) usage_error("unknown argument '" + arg + "' (expected --demo, --fvol, --golden, --expect or --only)");
+    std::string* value = arg == "--demo" ? &in.demo : arg == "--fvol" ? &in.fvol : arg == "--motifs" ? &in.motifs
+                       : arg == "--golden" ? &in.golden : arg == "--expect" ? &in.expect : arg == "--only" ? &in.only
+                                                                                                : nullptr;
+    if (!value)
+      usage_error("unknown argument '" + arg + "' (expected --demo, --fvol, --motifs, --golden, --expect or --only)");
     if (i + 1 == argc) usage_error(arg + " needs a value");
     *value = argv[++i];
   }
