@@ -64,7 +64,7 @@ CanvasLimits scene_limits(int band_rows) {
   CanvasLimits limits;
   limits.max_skeleton_points = 0;
   limits.band_rows = band_rows;
-  limits.max_ink_steps = 3072;
+  limits.max_ink_steps = 1024;
   return limits;
 }
 

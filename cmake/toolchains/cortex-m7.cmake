@@ -9,6 +9,7 @@ set(CMAKE_CXX_COMPILER arm-none-eabi-g++)
 set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
 set(furrow_cpu_flags "-mcpu=cortex-m7 -mthumb -mfloat-abi=soft")
 set(CMAKE_C_FLAGS_INIT "${furrow_cpu_flags}")
-set(CMAKE_CXX_FLAGS_INIT "${furrow_cpu_flags} -fno-exceptions -fno-rtti -fno-threadsafe-statics")
+set(CMAKE_CXX_FLAGS_INIT
+    "${furrow_cpu_flags} -fno-exceptions -fno-rtti -fno-threadsafe-statics -ffunction-sections -fdata-sections")
 set(CMAKE_EXE_LINKER_FLAGS_INIT "${furrow_cpu_flags} --specs=nano.specs -nostartfiles")
 set(CMAKE_CROSSCOMPILING_EMULATOR "")

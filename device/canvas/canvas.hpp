@@ -98,7 +98,9 @@ class Canvas {
   // every ink step on it and composes it; returns its rows (empty for a whole-frame canvas or a
   // band outside the frame). frame_row() then gives them.
   Rect render_band(int band, RenderStats* stats = nullptr);
-  // Ink steps a banded canvas could not keep (max_ink_steps): they are missing from its frame.
+  // Ink steps a banded canvas keeps, and those it could not keep (max_ink_steps): the latter
+  // are missing from its frame.
+  int ink_steps() const { return int(steps_.size()); }
   int ink_steps_dropped() const { return steps_dropped_; }
 
   // What the background shows at pixel (x, y) inside the frame: the view depth (depth_none
