@@ -30,13 +30,15 @@ if(FURROW_SANITIZE)
 endif()
 
 # The portable core may not touch floating point: -mgeneral-regs-only turns any float into a
-# compile error (GCC and clang on x86-64 and aarch64, GCC for a soft-float Cortex-M). Where the
-# standard headers cannot be compiled with it (the 32-bit ARM hard-float ABI passes their
-# doubles in FPU registers) or it is missing (s390x), -msoft-float, when a program still links
-# with it, keeps the FPU registers unused; either way the float-free check (portable/)
-# disassembles every device/ object.
+# compile error (GCC on x86-64, aarch64, 32-bit ARM and the Cortex-M, clang on x86-64 and
+# aarch64). It is probed with the standard headers the core includes: on the 32-bit ARM
+# hard-float ABI a header with inline float functions (<algorithm>, <cstdlib>) cannot be built
+# with it, so the core leaves those out (tests/test_layering.cpp). Where the flag is missing
+# (s390x), -msoft-float, when a program still links with it, keeps the FPU registers unused.
+# Either way the float-free check (portable/) disassembles every device/ object.
 include(CheckCXXSourceCompiles)
-set(furrow_headers_probe "#include <algorithm>\n#include <cstdlib>\nint main() { return 0; }\n")
+set(furrow_headers_probe
+    "#include <compare>\n#include <cstddef>\n#include <cstdint>\n#include <cstring>\n#include <vector>\nint main() { return 0; }\n")
 set(CMAKE_REQUIRED_FLAGS -mgeneral-regs-only)
 check_cxx_source_compiles("${furrow_headers_probe}" FURROW_HAVE_GENERAL_REGS_ONLY)
 set(CMAKE_REQUIRED_FLAGS -msoft-float)

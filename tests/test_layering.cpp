@@ -30,13 +30,18 @@ const std::map<std::string, std::set<std::string>> allowed = {
     {"scan", {"device", "files"}},
     {"tools", {"hal", "device", "files"}},
     {"host", {"device", "files", "hal", "calib", "gesture", "scan"}},
+    {"firmware", {"device"}},
+    {"portable", {"device", "firmware", "files", "hal", "calib", "gesture", "host"}},
 };
 
 // Standard headers that reach the operating system, a clock, threads or floating point: none of
-// them belongs in the portable core.
+// them belongs in the portable core. <algorithm> brings <cstdlib>'s inline float functions,
+// which the 32-bit ARM compiler cannot build with the float ban (fixed.hpp has imin, imax and
+// iclamp instead).
 const std::set<std::string> not_in_core = {
     "cstdio", "stdio.h", "iostream", "fstream", "sstream", "thread", "mutex", "atomic", "chrono", "filesystem",
-    "cmath", "math.h", "random", "unistd.h", "fcntl.h", "ctime", "time.h", "csignal", "signal.h", "cstdlib"};
+    "cmath", "math.h", "random", "unistd.h", "fcntl.h", "ctime", "time.h", "csignal", "signal.h", "cstdlib",
+    "algorithm"};
 
 struct Include {
   std::string file, target;

@@ -1,7 +1,5 @@
 #include "device/canvas/canvas.hpp"
 
-#include <algorithm>
-
 namespace furrow {
 
 void FrameHash::add(const uint32_t* pixels, size_t count) {
@@ -79,7 +77,7 @@ Rect Canvas::object_box() const {
 
 Rect Canvas::render_band(int band, RenderStats* stats) {
   if (!banded() || band < 0 || band >= band_count()) return {};
-  const Rect rows{0, band * band_rows_, width(), std::min(height(), (band + 1) * band_rows_)};
+  const Rect rows{0, band * band_rows_, width(), imin(height(), (band + 1) * band_rows_)};
   hold_row(rows.y0, stats);
   // The ink window must be the background's (the last band is moved up to stay whole).
   ink_.resize_rows(width(), height(), surface_.row0, surface_.rows);

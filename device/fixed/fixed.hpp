@@ -106,6 +106,16 @@ constexpr fx clamp(fx v, fx lo, fx hi) { return fmin(fmax(v, lo), hi); }
 // a + (b - a) * t with t in [0, 1]
 constexpr fx lerp(fx a, fx b, fx t) { return a + (b - a) * t; }
 
+// The same for integers, as std::min, std::max and std::clamp give them: the core leaves out
+// <algorithm>, whose inline float functions keep the 32-bit ARM hard-float compiler from
+// banning the FPU registers (-mgeneral-regs-only).
+template <typename T>
+constexpr T imin(T a, T b) { return b < a ? b : a; }
+template <typename T>
+constexpr T imax(T a, T b) { return a < b ? b : a; }
+template <typename T>
+constexpr T iclamp(T v, T lo, T hi) { return v < lo ? lo : (hi < v ? hi : v); }
+
 // Q2.30 constants, the precision the trigonometric kernels work in.
 inline constexpr int64_t q30_pi = 3373259426;        // pi * 2^30
 inline constexpr int64_t q30_half_pi = 1686629713;   // pi/2 * 2^30

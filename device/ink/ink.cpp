@@ -1,17 +1,15 @@
 #include "device/ink/ink.hpp"
 
-#include <algorithm>
-
 namespace furrow {
 
 Rect rect_union(const Rect& a, const Rect& b) {
   if (a.empty()) return b.empty() ? Rect{} : b;
   if (b.empty()) return a;
-  return {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
+  return {imin(a.x0, b.x0), imin(a.y0, b.y0), imax(a.x1, b.x1), imax(a.y1, b.y1)};
 }
 
 Rect rect_intersection(const Rect& a, const Rect& b) {
-  const Rect r{std::max(a.x0, b.x0), std::max(a.y0, b.y0), std::min(a.x1, b.x1), std::min(a.y1, b.y1)};
+  const Rect r{imax(a.x0, b.x0), imax(a.y0, b.y0), imin(a.x1, b.x1), imin(a.y1, b.y1)};
   return r.empty() ? Rect{} : r;
 }
 
@@ -136,9 +134,9 @@ Channels lerp_channels(const Channels& c0, const Channels& c1, int64_t t, int bi
 bool clip_edge(int64_t p, int64_t q, int64_t& t0, int64_t& t1) {
   if (p == 0) return q >= 0;
   if (p < 0) {
-    t0 = std::max(t0, floor_div(-q * t_one, -p));
+    t0 = imax(t0, floor_div(-q * t_one, -p));
   } else {
-    t1 = std::min(t1, ceil_div(q * t_one, p));
+    t1 = imin(t1, ceil_div(q * t_one, p));
   }
   return t0 <= t1;
 }
@@ -204,8 +202,8 @@ struct Piece {
 int64_t width_q8(fx w) { return int64_t(clamp(w, fx{}, InkLayer::max_width).raw) >> 8; }
 
 void set_radii(Piece& p) {
-  p.ra = std::max(p.wa, sub) / 2;
-  p.rb = std::max(p.wb, sub) / 2;
+  p.ra = imax(p.wa, sub) / 2;
+  p.rb = imax(p.wb, sub) / 2;
 }
 
 // The part [t0, t1] (Q24) of a piece, every attribute interpolated.
@@ -244,7 +242,7 @@ Rect raster_piece(const Target& out, const Piece& s) {
   while (extra < 8 && len2 < (uint64_t(1) << (60 - 2 * extra))) ++extra;
   const int64_t len_fine = int64_t(isqrt64(len2 << (2 * extra)));  // Q(8 + extra)
   const int64_t len = (len_fine + (int64_t(1) << extra >> 1)) >> extra;  // Q8
-  const int64_t r_max = std::max(s.ra, s.rb);
+  const int64_t r_max = imax(s.ra, s.rb);
   // The hull of the two end discs is one disc when one contains the other (or a == b).
   const bool one_disc = len == 0 || (s.ra > s.rb ? s.ra - s.rb : s.rb - s.ra) >= len;
   const int64_t disc_x = s.ra >= s.rb ? s.ax : s.bx, disc_y = s.ra >= s.rb ? s.ay : s.by;
@@ -269,7 +267,7 @@ Rect raster_piece(const Target& out, const Piece& s) {
   const int64_t inner_b = (s.rb - half_sub) * (s.rb - half_sub), outer_b = (s.rb + half_sub) * (s.rb + half_sub);
   const int64_t inner_m = (r_max - half_sub) * (r_max - half_sub), outer_m = (r_max + half_sub) * (r_max + half_sub);
 
-  const bool thin = std::min(s.wa, s.wb) < sub;
+  const bool thin = imin(s.wa, s.wb) < sub;
   const bool one_colour = s.ca.a == s.cb.a && s.ca.r == s.cb.r && s.ca.g == s.cb.g && s.ca.b == s.cb.b;
   const uint32_t colour_a = 0xff000000u | uint32_t(s.ca.r << 16 | s.ca.g << 8 | s.ca.b);
   const uint32_t mark_serial = out.mark_serial;
@@ -278,9 +276,9 @@ Rect raster_piece(const Target& out, const Piece& s) {
   // the part of the axis inside the row's band (a conservative span, so diagonal strokes do
   // not scan their bounding box).
   const int64_t reach = r_max + half_sub + 4;
-  const int64_t row_first = std::max<int64_t>(out.row0, ceil_div(std::min(s.ay, s.by) - reach - half_sub, sub));
+  const int64_t row_first = imax<int64_t>(out.row0, ceil_div(imin(s.ay, s.by) - reach - half_sub, sub));
   const int64_t row_last =
-      std::min<int64_t>(out.row0 + out.rows - 1, floor_div(std::max(s.ay, s.by) + reach - half_sub, sub));
+      imin<int64_t>(out.row0 + out.rows - 1, floor_div(imax(s.ay, s.by) + reach - half_sub, sub));
   const bool a_is_top = s.ay <= s.by;
   const int64_t top_x = a_is_top ? s.ax : s.bx, top_y = a_is_top ? s.ay : s.by;
   const int64_t bottom_x = a_is_top ? s.bx : s.ax, bottom_y = a_is_top ? s.by : s.ay;
@@ -291,12 +289,12 @@ Rect raster_piece(const Target& out, const Piece& s) {
   // lines of every row of a short piece up front so their misses overlap instead of queueing.
   // (Measured: the first touch of the depth buffer was a third of the raster time.)
   if (row_last - row_first < 48) {
-    const int64_t x_lo = std::max<int64_t>(0, floor_div(std::min(s.ax, s.bx) - reach, sub));
-    const int64_t x_hi = std::min<int64_t>(out.width - 1, floor_div(std::max(s.ax, s.bx) + reach, sub));
+    const int64_t x_lo = imax<int64_t>(0, floor_div(imin(s.ax, s.bx) - reach, sub));
+    const int64_t x_hi = imin<int64_t>(out.width - 1, floor_div(imax(s.ax, s.bx) + reach, sub));
     for (int64_t y = row_first; y <= row_last && x_lo <= x_hi; ++y) {
       const size_t row = size_t(y - out.row0) * size_t(out.width);
       for (int64_t x = x_lo; x <= x_hi + 15; x += 16) {
-        const size_t i = row + size_t(std::min(x, x_hi));
+        const size_t i = row + size_t(imin(x, x_hi));
         __builtin_prefetch(out.pixels + i, 1);
         __builtin_prefetch(out.cover + i, 1);
         if (out.depth != nullptr) __builtin_prefetch(out.depth + i, 0);
@@ -308,19 +306,19 @@ Rect raster_piece(const Target& out, const Piece& s) {
     const int64_t yc = y * sub + half_sub;
     int64_t span_x0, span_x1;
     if (bottom_y == top_y) {
-      span_x0 = std::min(top_x, bottom_x);
-      span_x1 = std::max(top_x, bottom_x);
+      span_x0 = imin(top_x, bottom_x);
+      span_x1 = imax(top_x, bottom_x);
     } else {
-      const int64_t band_lo = std::max(yc - reach, top_y), band_hi = std::min(yc + reach, bottom_y);
+      const int64_t band_lo = imax(yc - reach, top_y), band_hi = imin(yc + reach, bottom_y);
       if (band_lo > band_hi) continue;
       const int64_t run = bottom_x - top_x, rise = bottom_y - top_y;
       const int64_t x_at_lo = top_x + floor_div((band_lo - top_y) * run, rise);
       const int64_t x_at_hi = top_x + floor_div((band_hi - top_y) * run, rise);
-      span_x0 = std::min(x_at_lo, x_at_hi) - 1;
-      span_x1 = std::max(x_at_lo, x_at_hi) + 1;
+      span_x0 = imin(x_at_lo, x_at_hi) - 1;
+      span_x1 = imax(x_at_lo, x_at_hi) + 1;
     }
-    const int64_t col_first = std::max<int64_t>(0, ceil_div(span_x0 - reach - half_sub, sub));
-    const int64_t col_last = std::min<int64_t>(out.width - 1, floor_div(span_x1 + reach - half_sub, sub));
+    const int64_t col_first = imax<int64_t>(0, ceil_div(span_x0 - reach - half_sub, sub));
+    const int64_t col_last = imin<int64_t>(out.width - 1, floor_div(span_x1 + reach - half_sub, sub));
     if (col_first > col_last) continue;
 
     const int64_t py = yc - s.ay;
@@ -351,7 +349,7 @@ Rect raster_piece(const Target& out, const Piece& s) {
       }
       if (cover == 0) continue;
 
-      const int64_t t = len > 0 ? std::min<int64_t>((clamp64(u, 0, len24) * t_scale) >> 40, 65536) : 0;
+      const int64_t t = len > 0 ? imin<int64_t>((clamp64(u, 0, len24) * t_scale) >> 40, 65536) : 0;
       const size_t index = row_index + size_t(x);
       if (out.depth != nullptr) {
         const int32_t surface = out.depth[index];
@@ -361,7 +359,7 @@ Rect raster_piece(const Target& out, const Piece& s) {
       int64_t strength = cover << 8;  // Q16
       if (thin) {
         const int64_t w = lerp_q(s.wa, s.wb, t, 16);
-        if (w < sub) strength = cover * std::max<int64_t>(w, 0);
+        if (w < sub) strength = cover * imax<int64_t>(w, 0);
       }
 
       const uint32_t mark = out.cover[index];
@@ -398,8 +396,8 @@ Rect raster_piece(const Target& out, const Piece& s) {
       row_x1 = int32_t(x);
     }
     if (row_x1 >= 0) {
-      changed_x0 = std::min(changed_x0, row_x0);
-      changed_x1 = std::max(changed_x1, row_x1);
+      changed_x0 = imin(changed_x0, row_x0);
+      changed_x1 = imax(changed_x1, row_x1);
       if (changed_y0 == INT32_MAX) changed_y0 = int32_t(y);
       changed_y1 = int32_t(y);
     }
@@ -412,10 +410,10 @@ Rect raster_piece(const Target& out, const Piece& s) {
 }  // namespace
 
 void InkLayer::resize_rows(int width, int height, int first, int count) {
-  width_ = std::clamp(width, 0, max_layer_side);
-  height_ = std::clamp(height, 0, max_layer_side);
-  rows_ = std::clamp(count, 0, height_);
-  row0_ = std::clamp(first, 0, height_ - rows_);
+  width_ = iclamp(width, 0, max_layer_side);
+  height_ = iclamp(height, 0, max_layer_side);
+  rows_ = iclamp(count, 0, height_);
+  row0_ = iclamp(first, 0, height_ - rows_);
   pixels_.assign(size_t(width_) * size_t(rows_), 0u);
   stroke_cover_.assign(size_t(width_) * size_t(rows_), 0u);
   serial_ = 0;
@@ -423,8 +421,8 @@ void InkLayer::resize_rows(int width, int height, int first, int count) {
 }
 
 void InkLayer::clear() {
-  std::fill(pixels_.begin(), pixels_.end(), 0u);
-  std::fill(stroke_cover_.begin(), stroke_cover_.end(), 0u);
+  pixels_.assign(pixels_.size(), 0u);
+  stroke_cover_.assign(stroke_cover_.size(), 0u);
   serial_ = 0;
   stroke_open_ = false;
 }
@@ -433,7 +431,7 @@ void InkLayer::continue_or_begin_stroke(const InkVertex& a, const InkVertex& b, 
   if (!stroke_open_ || erase != stroke_erases_ || a.x != stroke_end_x_ || a.y != stroke_end_y_) {
     if (++serial_ > 0xffffffu) {
       // Serials are 24 bits: after 16 million strokes forget which stroke laid what.
-      std::fill(stroke_cover_.begin(), stroke_cover_.end(), 0u);
+      stroke_cover_.assign(stroke_cover_.size(), 0u);
       serial_ = 1;
     }
     stroke_open_ = true;
@@ -473,7 +471,7 @@ Rect InkLayer::raster(const InkVertex& va, const InkVertex& vb, const int32_t* s
   // Clip to the layer grown by more than the reach of the ink: the part cut away cannot
   // touch a pixel, and what remains is small enough for the 64-bit arithmetic below.
   {
-    const int64_t margin = std::max(s.ra, s.rb) + 4 * sub;
+    const int64_t margin = imax(s.ra, s.rb) + 4 * sub;
     const int64_t x_lo = -margin, x_hi = int64_t(width_) * sub + margin;
     const int64_t y_lo = -margin, y_hi = int64_t(height_) * sub + margin;
     const int64_t dx = s.bx - s.ax, dy = s.by - s.ay;
@@ -512,7 +510,7 @@ void composite(const uint32_t* background, const InkLayer& ink, uint32_t* frame,
   if (c.y1 - c.y0 <= 64 && c.x1 - c.x0 <= 256) {
     for (int32_t y = c.y0; y < c.y1; ++y) {
       for (int32_t x = c.x0; x < c.x1 + 15; x += 16) {
-        const size_t i = ink.index(std::min(x, c.x1 - 1), y);
+        const size_t i = ink.index(imin(x, c.x1 - 1), y);
         __builtin_prefetch(layer + i, 0);
         __builtin_prefetch(background + i, 0);
         __builtin_prefetch(frame + i, 1);

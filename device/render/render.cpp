@@ -1,7 +1,5 @@
 #include "device/render/render.hpp"
 
-#include <algorithm>
-
 namespace furrow {
 namespace {
 
@@ -603,11 +601,7 @@ void write_miss(SurfaceBuffers& out, int x, int y) {
 
 // Pixels [x0, x1) of row y show no surface.
 void write_miss_run(SurfaceBuffers& out, int x0, int x1, int y) {
-  const size_t i0 = out.index(x0, y), i1 = out.index(x1, y);
-  std::fill(out.depth.begin() + ptrdiff_t(i0), out.depth.begin() + ptrdiff_t(i1), depth_none);
-  std::fill(out.normal.begin() + ptrdiff_t(3 * i0), out.normal.begin() + ptrdiff_t(3 * i1), int16_t(0));
-  std::fill(out.shade.begin() + ptrdiff_t(i0), out.shade.begin() + ptrdiff_t(i1), uint8_t(0));
-  std::copy(out.paper.begin() + ptrdiff_t(i0), out.paper.begin() + ptrdiff_t(i1), out.background.begin() + ptrdiff_t(i0));
+  for (int x = x0; x < x1; ++x) write_miss(out, x, y);
 }
 
 int16_t to_q14(fx c) {
