@@ -31,14 +31,18 @@ bool furrow::firmware::run() {
   const uint32_t t1 = board::ticks();
   draw_scene(canvas);
   const uint32_t t2 = board::ticks();
+  const int bands_before_frame = canvas.bands_rendered();
   const uint64_t hash = finish_frame(canvas);
   const uint32_t t3 = board::ticks();
 
   board::write("firmware-scene ");
   board::write_hex(hash);
   board::write("\n");
-  report("size", uint64_t(scene_width) * 1000 + scene_height);  // 320240: 320x240
+  report("width", uint64_t(canvas.width()));
+  report("height", uint64_t(canvas.height()));
   report("band_rows", uint64_t(canvas.band_rows()));
+  report("bands_rendered_for_strokes_and_motifs", uint64_t(bands_before_frame));
+  report("bands_rendered_for_the_frame", uint64_t(canvas.bands_rendered() - bands_before_frame));
   report("ink_steps", uint64_t(canvas.ink_steps()));
   report("ink_steps_dropped", uint64_t(canvas.ink_steps_dropped()));
   // Instructions under QEMU's -icount shift=0 (else timer ticks times 40).

@@ -42,6 +42,7 @@ void Canvas::hold_row(int y, RenderStats* stats) const {
   surface_.resize_rows(width(), height(), first, band_rows_);
   render_rows(field_, camera_, surface_, surface_.row0, surface_.row0 + surface_.rows, stats);
   surface_rendered_ = true;
+  ++bands_rendered_;
 }
 
 fx Canvas::surface_depth(int x, int y) const {

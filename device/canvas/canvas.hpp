@@ -102,6 +102,9 @@ class Canvas {
   // are missing from its frame.
   int ink_steps() const { return int(steps_.size()); }
   int ink_steps_dropped() const { return steps_dropped_; }
+  // Bands of background a banded canvas has rendered so far: one per band of the frame, plus
+  // those that strokes, picks and object_box() needed before.
+  int bands_rendered() const { return bands_rendered_; }
 
   // What the background shows at pixel (x, y) inside the frame: the view depth (depth_none
   // off the object) and the light (0..255). A banded canvas renders the band that holds the
@@ -169,6 +172,7 @@ class Canvas {
   // A banded canvas renders background rows on demand (a cache of what render_rows gives them).
   mutable SurfaceBuffers surface_;
   mutable bool surface_rendered_ = false;  // banded: the rows surface_ holds are rendered
+  mutable int bands_rendered_ = 0;
   mutable Rect object_box_{};
   mutable bool object_box_known_ = false;  // banded: object_box_ was found
   InkLayer ink_;
