@@ -24,14 +24,10 @@ using namespace furrow;
 
 namespace {
 
-struct SplitMix64 {
+// xorshift64*: the same segments on every machine.
+struct Random {
   uint64_t s;
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
+  uint64_t next() { return s ^= s >> 12, s ^= s << 25, s ^= s >> 27, s * 0x2545F4914F6CDD1Dull; }
   int32_t in(int32_t lo, int32_t hi) { return int32_t(lo + int64_t(next() % uint64_t(int64_t(hi) - lo + 1))); }
 };
 
@@ -75,7 +71,7 @@ void surface_windows_match_the_whole_frame(void**) {
 
 void ink_windows_match_the_whole_layer(void**) {
   constexpr int W = 120, H = 90;
-  SplitMix64 rng{7};
+  Random rng{0x9E3779B97F4A7C15ull};
   // A depth buffer with a hole, so the depth test both passes and fails.
   std::vector<int32_t> depth(size_t(W) * H);
   for (int y = 0; y < H; ++y)
