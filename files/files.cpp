@@ -13,9 +13,7 @@ namespace furrow::files {
 
 namespace {
 
-std::string with_reason(const std::string& path, const char* what, int err) {
-  return printable(path) + ": " + what + ": " + std::strerror(err);
-}
+std::string with_reason(const std::string& path, const char* what, int err) { return error_text(path, what, err); }
 
 // Opening a FIFO for reading would wait for a writer: open without blocking, then look at what
 // it is before reading anything. A file still growing (a recording in progress) is read to its
@@ -66,15 +64,12 @@ bool read_whole(const std::string& path, uint64_t max_bytes, Bytes& out, std::st
   return true;
 }
 
-void sync_folder(const std::string& path) {
-  const int dir = ::open(folder_of(path).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir >= 0) {
-    ::fsync(dir);
-    ::close(dir);
-  }
-}
 
 }  // namespace
+
+std::string error_text(const std::string& path, const char* what, int err) {
+  return printable(path) + ": " + what + ": " + std::strerror(err);
+}
 
 std::string printable(std::string_view text, size_t max_length) {
   std::string out;
@@ -96,119 +91,6 @@ std::string folder_of(const std::string& path) {
   if (slash == std::string::npos) return ".";
   if (slash == 0) return "/";
   return path.substr(0, slash);
-}
-
-bool check_output_path(const std::string& path, std::string& error) {
-  if (path.empty()) {
-    error = "output path is empty";
-    return false;
-  }
-  struct stat st {};
-  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
-    error = printable(path) + ": is a folder, not a file";
-    return false;
-  }
-  const std::string folder = folder_of(path);
-  if (::stat(folder.c_str(), &st) != 0) {
-    error = with_reason(path, "cannot write into its folder", errno);
-    return false;
-  }
-  if (!S_ISDIR(st.st_mode)) {
-    error = printable(path) + ": " + printable(folder) + " is not a folder";
-    return false;
-  }
-  if (::access(folder.c_str(), W_OK | X_OK) != 0) {
-    error = with_reason(path, "cannot write into its folder", errno);
-    return false;
-  }
-  return true;
-}
-
-AtomicFile::~AtomicFile() { discard(); }
-
-bool AtomicFile::open(const std::string& path, std::string& error, std::string_view suffix) {
-  discard();
-  path_ = path;
-  error_.clear();
-  keep_on_failure_ = false;
-  temp_ = path + ".tmp-XXXXXX";
-  temp_ += suffix;
-  fd_ = ::mkstemps(temp_.data(), int(suffix.size()));
-  if (fd_ < 0) {
-    error = with_reason(path, "cannot create", errno);
-    temp_.clear();
-    return false;
-  }
-  ::fcntl(fd_, F_SETFD, FD_CLOEXEC);
-  // mkstemp makes the file private; the result is an ordinary file, as open(2) would make it.
-  const mode_t mask = ::umask(0);
-  ::umask(mask);
-  if (::fchmod(fd_, 0666 & ~mask) != 0) {
-    error = with_reason(path, "cannot set permissions", errno);
-    discard();
-    return false;
-  }
-  return true;
-}
-
-bool AtomicFile::note_failure(const char* what) {
-  if (error_.empty()) error_ = with_reason(path_, what, errno);
-  return false;
-}
-
-bool AtomicFile::write(std::string_view bytes) {
-  if (fd_ < 0 || !error_.empty()) return false;
-  size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) return note_failure("write failed");
-    if (n == 0) {
-      errno = ENOSPC;
-      return note_failure("write failed");
-    }
-    done += size_t(n);
-  }
-  return true;
-}
-
-bool AtomicFile::sync() {
-  if (fd_ < 0 || !error_.empty()) return false;
-  return ::fdatasync(fd_) == 0 || note_failure("cannot sync");
-}
-
-bool AtomicFile::commit(std::string& error) {
-  if (fd_ < 0) {
-    error = path_.empty() ? "no file is open" : printable(path_) + ": no file is open";
-    return false;
-  }
-  if (error_.empty() && ::fsync(fd_) != 0) note_failure("cannot sync");
-  if (::close(fd_) != 0) note_failure("cannot close");
-  fd_ = -1;
-  if (error_.empty() && std::rename(temp_.c_str(), path_.c_str()) != 0) note_failure("cannot replace");
-  if (!error_.empty()) {
-    error = error_;
-    if (!keep_on_failure_) ::unlink(temp_.c_str());
-    temp_.clear();
-    return false;
-  }
-  temp_.clear();
-  sync_folder(path_);
-  return true;
-}
-
-void AtomicFile::discard() {
-  if (fd_ >= 0) ::close(fd_);
-  fd_ = -1;
-  if (!temp_.empty()) ::unlink(temp_.c_str());
-  temp_.clear();
-}
-
-bool write_file_atomically(const std::string& path, std::string_view bytes, std::string& error) {
-  AtomicFile file;
-  if (!file.open(path, error)) return false;
-  file.write(bytes);
-  return file.commit(error);
 }
 
 }  // namespace furrow::files

@@ -96,10 +96,28 @@ void paint_all(HatchPainter& painter, Canvas& canvas, int budget, PaintTimes& t)
   std::sort(t.increments_cpu.begin(), t.increments_cpu.end());
 }
 
+// The picture and its SVG are put in place together or not at all.
+void write_outputs(const HatchCommandOptions& o, const Canvas& canvas, const PenStyle& style) {
+  std::string error;
+  std::vector<uint8_t> png;
+  if (!encode_png(canvas.framebuffer(), canvas.width(), canvas.height(), png, o.output, error)) throw CommandError(error);
+  files::AtomicFile png_file, svg_file;
+  if (!png_file.open(o.output, error)) throw CommandError(error);
+  png_file.write(png.data(), png.size());
+  if (o.svg.empty()) {
+    if (!png_file.commit(error)) throw CommandError(error);
+    return;
+  }
+  if (!svg_file.open(o.svg, error)) throw CommandError(error);
+  svg_file.write(skeleton_svg(canvas, style));
+  if (!files::commit_together({&png_file, &svg_file}, error)) throw CommandError(error);
+}
+
 void run_hatch(const HatchCommandOptions& o) {
   std::string error;
-  if (!files::check_output_path(o.output, error)) throw CommandError(error);
-  if (!o.svg.empty() && !files::check_output_path(o.svg, error)) throw CommandError(error);
+  std::vector<std::string> outputs{o.output};
+  if (!o.svg.empty()) outputs.push_back(o.svg);
+  if (!files::check_outputs({o.model, o.hatch.motif}, outputs, error)) throw CommandError(error);
   const Size size = parse_size(o.size);
   std::optional<ViewAngles> asked_view;
   if (!o.view.empty()) asked_view = parse_view(o.view);
@@ -124,8 +142,7 @@ void run_hatch(const HatchCommandOptions& o) {
   paint_all(*painter, session.canvas(), o.budget, times);
 
   const Canvas& canvas = session.canvas();
-  if (!write_png(o.output, canvas.framebuffer(), canvas.width(), canvas.height(), error)) throw CommandError(error);
-  if (!o.svg.empty()) write_skeleton_svg(o.svg, canvas, params.style);
+  write_outputs(o, canvas, params.style);
   std::printf("hash: %s\n", hash_hex(frame_hash(canvas.framebuffer(), canvas.width(), canvas.height())).c_str());
   if (o.stats) print_hatch_stats(*painter, canvas, times, o.budget);
   std::fflush(stdout);

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "files/files.hpp"
 #include "hal/import/import.hpp"
 #include "hal/input/input.hpp"
 #include "hal/replay/replay.hpp"
@@ -31,6 +32,7 @@ void run_import(const ImportCommandOptions& o) {
   io.tablets = &hal::input::known_tablets();
   hal::import::Imported im;
   std::string error;
+  if (!files::check_outputs({o.input, o.description}, {o.output}, error)) throw CommandError(error);
   if (!hal::import::import_file(o.input, io, im, error)) throw CommandError(error);
   write_recording(im.recording, o.output, o.format);
   std::printf("%s: %zu samples from %lld frames (%s) written to %s\n", o.input.c_str(), im.recording.samples.size(),

@@ -99,7 +99,8 @@ void choose_pen_input(const KioskOptions& o, KioskInputs& in) {
 KioskInputs gather_inputs(const KioskOptions& o) {
   KioskInputs in;
   std::string error;
-  if (!o.snapshot.empty() && !files::check_output_path(o.snapshot, error)) throw CommandError(error);
+  if (!o.snapshot.empty() && !files::check_outputs({o.model, o.replay, o.config}, {o.snapshot}, error))
+    throw CommandError(error);
   read_pen_settings(o, in);
   if (!o.size.empty()) in.size = parse_size(o.size);
   if (!o.windowed.empty()) in.window = parse_size(o.windowed, "--windowed");

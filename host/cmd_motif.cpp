@@ -60,6 +60,8 @@ void run_check(const MotifOptions& o) {
 // The stroke's screen points become turn/forward pairs; lengths are in units of the stroke's
 // larger side / 16, so the motif keeps its shape at any --motif-size.
 void run_from_recording(const MotifOptions& o) {
+  std::string error;
+  if (!files::check_outputs({o.recording}, {o.output}, error)) throw CommandError(error);
   const hal::Recording rec = load_recording_file(o.recording);
   const Size screen{4096, 4096};
   gesture::StrokeSegmenter seg(rec.info, screen_mapping(rec.info, screen));
@@ -103,7 +105,6 @@ void run_from_recording(const MotifOptions& o) {
     py = pts[i].second;
     ++lines;
   }
-  std::string error;
   if (!files::write_file_atomically(o.output, text, error)) throw CommandError(error);
   std::printf("%s: %d steps from stroke %d of %s\n", o.output.c_str(), lines, o.stroke, o.recording.c_str());
 }

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "files/files.hpp"
 #include "hal/hal.hpp"
 #include "hal/input/input.hpp"
 #include "hal/replay/replay.hpp"
@@ -35,6 +36,12 @@ struct RecordOptions {
 
 void run_record(const RecordOptions& o) {
   std::string error;
+  // The output is checked before anything is recorded: a visitor's samples must have a place.
+  hal::input::SourceSpec spec;
+  if (!hal::input::parse_source_spec(o.input, spec, error)) throw CommandError("--input: " + error, 2);
+  const std::vector<std::string> inputs = spec.kind == hal::input::SourceKind::replay ? std::vector<std::string>{spec.path}
+                                                                                     : std::vector<std::string>{};
+  if (!files::check_outputs(inputs, {o.output}, error)) throw CommandError(error);
   hal::settings::PenSettings pen_settings;
   if (!hal::settings::from_options(o.pen_settings, pen_settings, error)) throw CommandError(error);
   hal::input::DeviceOptions d;

@@ -35,7 +35,7 @@ struct RenderOptions {
 void run_render(const RenderOptions& o) {
   // Everything that can be refused is checked before the (long) rendering starts.
   std::string error;
-  if (!files::check_output_path(o.output, error)) throw CommandError(error);
+  if (!files::check_outputs({o.model, o.replay}, {o.output}, error)) throw CommandError(error);
   const Size size = parse_size(o.size);
   std::optional<ViewAngles> asked_view;
   if (!o.view.empty()) asked_view = parse_view(o.view);

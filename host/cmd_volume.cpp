@@ -54,8 +54,7 @@ void run_build(const BuildArgs& a) {
   if (scan::point_format_of(a.input) == scan::PointFormat::unknown)
     throw CommandError(a.input + ": unknown extension (expected .off, .obj, .xyz, .pwn or .ply)");
   std::string error;
-  if (!files::check_output_path(a.output, error)) throw CommandError(error);
-  if (a.output == a.input) throw CommandError(a.output + ": the output would overwrite the input scan");
+  if (!files::check_outputs({a.input}, {a.output}, error)) throw CommandError(error);
 
   const auto t0 = std::chrono::steady_clock::now();
   ProgressBar bar(base_name(a.input), !a.quiet);

@@ -6,6 +6,7 @@
 #include <new>
 #include <string>
 
+#include "files/files.hpp"
 #include "host/commands.hpp"
 
 namespace {
@@ -47,6 +48,8 @@ int usage_failure(const CLI::App& app, const CLI::ParseError& e) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A signal that ends a command mid-write leaves no temporary file behind.
+  furrow::files::remove_temporaries_on_signals();
   CLI::App app{
       "Furrow: a pen-tablet drawing kiosk. Visitors paint on a 3D object; strokes and fractal curves\n"
       "are laid onto its surface as hatching.",

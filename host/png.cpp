@@ -9,7 +9,8 @@
 
 namespace furrow::host {
 
-bool write_png(const std::string& path, const uint32_t* pixels, int width, int height, std::string& error) {
+bool encode_png(const uint32_t* pixels, int width, int height, std::vector<uint8_t>& encoded, const std::string& path,
+                std::string& error) {
   if (width <= 0 || height <= 0 || !pixels) {
     error = path + ": nothing to write (empty image)";
     return false;
@@ -36,7 +37,7 @@ bool write_png(const std::string& path, const uint32_t* pixels, int width, int h
   image.format = opaque ? PNG_FORMAT_RGB : PNG_FORMAT_RGBA;
   // First the size, then the encoding into memory: the file then gets one write.
   png_alloc_size_t size = 0;
-  std::vector<uint8_t> encoded;
+  encoded.clear();
   bool ok = png_image_write_to_memory(&image, nullptr, &size, 0, bytes.data(), 0, nullptr) != 0;
   if (ok) {
     encoded.resize(size);
@@ -48,7 +49,14 @@ bool write_png(const std::string& path, const uint32_t* pixels, int width, int h
     return false;
   }
   png_image_free(&image);
-  return files::write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(encoded.data()), size),
+  encoded.resize(size);
+  return true;
+}
+
+bool write_png(const std::string& path, const uint32_t* pixels, int width, int height, std::string& error) {
+  std::vector<uint8_t> encoded;
+  return encode_png(pixels, width, height, encoded, path, error) &&
+         files::write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(encoded.data()), encoded.size()),
                                       error);
 }
 

@@ -45,7 +45,7 @@ void write_recording(const hal::Recording& r, const std::string& path, const std
     return;
   }
   hal::RecordingWriter w;
-  if (!w.open(path, r.info, error)) throw CommandError(error);
+  if (!w.open(path, r.info, error, hal::RecordingWriter::OnFailure::write_nothing)) throw CommandError(error);
   for (const hal::PenSample& s : r.samples)
     if (!w.write(s)) break;
   if (!w.close(error)) throw CommandError(error);

@@ -3,8 +3,6 @@
 #include <cstdio>
 #include <sstream>
 
-#include "files/files.hpp"
-#include "host/commands.hpp"
 
 namespace furrow::host {
 
@@ -48,11 +46,6 @@ std::string skeleton_svg(const Canvas& canvas, const PenStyle& style) {
   if (open) out << "\"/>\n";
   out << "</g>\n</svg>\n";
   return out.str();
-}
-
-void write_skeleton_svg(const std::string& path, const Canvas& canvas, const PenStyle& style) {
-  std::string error;
-  if (!files::write_file_atomically(path, skeleton_svg(canvas, style), error)) throw CommandError(error);
 }
 
 }  // namespace furrow::host

@@ -9,8 +9,7 @@
 namespace furrow::host {
 
 // The visible skeleton pieces of `canvas` as one group of paths in the style's colour, in pixel
-// units of the canvas. Throws CommandError; never leaves a half-written file.
+// units of the canvas.
 std::string skeleton_svg(const Canvas& canvas, const PenStyle& style);
-void write_skeleton_svg(const std::string& path, const Canvas& canvas, const PenStyle& style);
 
 }  // namespace furrow::host

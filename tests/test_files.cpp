@@ -1,8 +1,14 @@
 // files/: whole-file reads with a limit (regular files only, FIFOs refused without waiting for a
 // writer) and the atomic writer (nothing half-written, nothing left behind on failure).
 #include <fcntl.h>
+#include <sys/file.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <csignal>
+#include <ctime>
 
 #include <cstdint>
 #include <string>
@@ -102,7 +108,7 @@ void atomic_write_errors_name_the_file(void**) {
   const std::string folder = g_dir + "/a-folder";
   mkdir(folder.c_str(), 0755);
   assert_false(files::write_file_atomically(folder, "x", error));
-  assert_true(starts_with(error, folder + ": cannot replace: "));
+  assert_string_equal(error.c_str(), (folder + ": is a folder, not a regular file: refusing to replace it").c_str());
   for (const std::string& n : furrow_test::dir_entries(g_dir)) assert_true(n.find(".tmp-") == std::string::npos);
 }
 
@@ -133,6 +139,144 @@ void output_paths_are_checked_before_work(void**) {
   assert_string_equal(files::folder_of("/x/y/a.png").c_str(), "/x/y");
 }
 
+
+void outputs_that_are_not_regular_files_are_refused(void**) {
+  std::string error;
+  assert_false(files::check_output_path("/dev/null", error));
+  assert_string_equal(error.c_str(), "/dev/null: is a device, not a regular file: refusing to replace it");
+  const std::string fifo = g_dir + "/out-fifo";
+  assert_int_equal(mkfifo(fifo.c_str(), 0600), 0);
+  assert_false(files::check_output_path(fifo, error));
+  assert_true(error.find("is a FIFO, not a regular file") != std::string::npos);
+  // Even when it slips past the check, a commit never renames over it.
+  files::AtomicFile f;
+  assert_true(f.open(fifo, error));
+  assert_true(f.write("x"));
+  assert_false(f.commit(error));
+  struct stat st {};
+  assert_int_equal(lstat(fifo.c_str(), &st), 0);
+  assert_true(S_ISFIFO(st.st_mode));
+  for (const std::string& n : furrow_test::dir_entries(g_dir)) assert_true(n.find("out-fifo.tmp-") == std::string::npos);
+  assert_true(files::check_output_path("-", error));
+}
+
+void outputs_are_compared_with_inputs_by_identity(void**) {
+  const std::string dir = g_dir + "/identity";
+  mkdir(dir.c_str(), 0755);
+  const std::string scan = dir + "/a.xyz";
+  furrow_test::write_text(scan, "0 0 0\n");
+  const std::string link = dir + "/link.xyz";
+  assert_int_equal(symlink(scan.c_str(), link.c_str()), 0);
+  std::string error;
+  assert_false(files::check_outputs({scan}, {dir + "/./a.xyz"}, error));
+  assert_string_equal(error.c_str(), (dir + "/./a.xyz: is the input " + scan + " (the same file): refusing to overwrite it").c_str());
+  assert_false(files::check_outputs({scan}, {link}, error));
+  assert_false(files::check_outputs({link}, {scan}, error));
+  assert_true(files::check_outputs({scan}, {dir + "/out.fvol"}, error));
+  // Two outputs that are one file, existing or not.
+  assert_false(files::check_outputs({}, {dir + "/h.x", dir + "/./h.x"}, error));
+  assert_string_equal(error.c_str(), (dir + "/./h.x: is given for two outputs (also as " + dir + "/h.x)").c_str());
+  assert_false(files::check_outputs({}, {scan, link}, error));
+  assert_false(files::check_outputs({}, {"-", "-"}, error));
+  assert_true(files::check_outputs({"-"}, {"-"}, error));
+}
+
+void stale_temporaries_are_removed_on_the_next_write(void**) {
+  const std::string dir = g_dir + "/stale";
+  mkdir(dir.c_str(), 0755);
+  const std::string out = dir + "/out.fvol";
+  const std::string stale = out + ".tmp-Ab12Cd", fresh = out + ".tmp-Zz99Yy", held = out + ".tmp-Hh00Hh";
+  const std::string partial = out + ".tmp-Pp11Pp.partial", other = dir + "/other.fvol.tmp-Ab12Cd";
+  for (const std::string& p : {stale, fresh, held, partial, other}) furrow_test::write_text(p, "left behind");
+  // Left by a killed process a minute ago: nobody holds it.
+  const timespec old[2] = {{time(nullptr) - 60, 0}, {time(nullptr) - 60, 0}};
+  for (const std::string& p : {stale, held, partial, other}) utimensat(AT_FDCWD, p.c_str(), old, 0);
+  // Still being written by another process: it holds the lock.
+  const int lock = open(held.c_str(), O_RDONLY);
+  assert_int_equal(flock(lock, LOCK_EX), 0);
+  std::string error;
+  assert_true(files::write_file_atomically(out, "new", error));
+  close(lock);
+  struct stat st {};
+  assert_int_not_equal(stat(stale.c_str(), &st), 0);  // removed
+  assert_int_equal(stat(fresh.c_str(), &st), 0);      // too new to be sure
+  assert_int_equal(stat(held.c_str(), &st), 0);       // its writer is alive
+  assert_int_equal(stat(partial.c_str(), &st), 0);    // a recording's samples are never removed
+  assert_int_equal(stat(other.c_str(), &st), 0);      // another output's
+  assert_string_equal(furrow_test::slurp(out).c_str(), "new");
+}
+
+void outputs_of_one_command_are_committed_together(void**) {
+  const std::string dir = g_dir + "/together";
+  mkdir(dir.c_str(), 0755);
+  std::string error;
+  {
+    files::AtomicFile png, svg;
+    assert_true(png.open(dir + "/out.png", error));
+    assert_true(svg.open(dir + "/out.svg", error));
+    assert_true(png.write("png"));
+    assert_true(svg.write("svg"));
+    assert_true(files::commit_together({&png, &svg}, error));
+  }
+  assert_string_equal(furrow_test::slurp(dir + "/out.png").c_str(), "png");
+  assert_string_equal(furrow_test::slurp(dir + "/out.svg").c_str(), "svg");
+  // The second cannot be written in full (the file size limit stands in for a full disk): the
+  // first is not put in place either, and no temporary is left.
+  signal(SIGXFSZ, SIG_IGN);
+  rlimit saved {};
+  getrlimit(RLIMIT_FSIZE, &saved);
+  rlimit small = saved;
+  small.rlim_cur = 4096;
+  setrlimit(RLIMIT_FSIZE, &small);
+  {
+    files::AtomicFile png, svg;
+    assert_true(png.open(dir + "/out.png", error));
+    assert_true(svg.open(dir + "/out.svg", error));
+    assert_true(png.write("new png"));
+    assert_false(svg.write(std::string(8192, 's')));
+    assert_false(files::commit_together({&png, &svg}, error));
+    assert_true(error.find(dir + "/out.svg: write failed: File too large") == 0);
+  }
+  setrlimit(RLIMIT_FSIZE, &saved);
+  assert_string_equal(furrow_test::slurp(dir + "/out.png").c_str(), "png");
+  assert_string_equal(furrow_test::slurp(dir + "/out.svg").c_str(), "svg");
+  assert_int_equal(furrow_test::dir_entries(dir).size(), 2);
+}
+
+void a_signal_removes_the_temporaries(void**) {
+  const std::string dir = g_dir + "/signal";
+  mkdir(dir.c_str(), 0755);
+  const pid_t child = fork();
+  if (child == 0) {
+    files::remove_temporaries_on_signals();
+    files::AtomicFile f;
+    std::string error;
+    if (!f.open(dir + "/big.fvol", error)) _exit(3);
+    f.write(std::string(100000, 'v'));
+    raise(SIGTERM);
+    _exit(4);  // not reached: the signal ends the process
+  }
+  int status = 0;
+  assert_int_equal(waitpid(child, &status, 0), child);
+  assert_true(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM);
+  assert_int_equal(furrow_test::dir_entries(dir).size(), 0);
+}
+
+void standard_output_is_written_as_it_comes(void**) {
+  const std::string path = g_dir + "/stdout.txt";
+  fflush(stdout);
+  const int saved = dup(STDOUT_FILENO);
+  const int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  dup2(fd, STDOUT_FILENO);
+  close(fd);
+  std::string error;
+  const bool ok = files::write_file_atomically("-", "to the stream", error);
+  dup2(saved, STDOUT_FILENO);
+  close(saved);
+  assert_true(ok);
+  assert_string_equal(furrow_test::slurp(path).c_str(), "to the stream");
+}
+
 }  // namespace
 
 int main() {
@@ -145,6 +289,12 @@ int main() {
       cmocka_unit_test(atomic_write_errors_name_the_file),
       cmocka_unit_test(keep_on_failure_keeps_the_temporary),
       cmocka_unit_test(output_paths_are_checked_before_work),
+      cmocka_unit_test(outputs_that_are_not_regular_files_are_refused),
+      cmocka_unit_test(outputs_are_compared_with_inputs_by_identity),
+      cmocka_unit_test(stale_temporaries_are_removed_on_the_next_write),
+      cmocka_unit_test(outputs_of_one_command_are_committed_together),
+      cmocka_unit_test(a_signal_removes_the_temporaries),
+      cmocka_unit_test(standard_output_is_written_as_it_comes),
   };
   const int failed = cmocka_run_group_tests(tests, nullptr, nullptr);
   furrow_test::remove_tree(g_dir);

@@ -380,7 +380,7 @@ std::string format_sample(const PenSample& s) {
   return std::string(buf, p);
 }
 
-bool RecordingWriter::open(const std::string& path, const PenDeviceInfo& info, std::string& error) {
+bool RecordingWriter::open(const std::string& path, const PenDeviceInfo& info, std::string& error, OnFailure on_failure) {
   if (file_.is_open()) {
     error = printable(path) + ": cannot record: this writer is still recording " + printable(file_.path());
     return false;
@@ -399,8 +399,9 @@ bool RecordingWriter::open(const std::string& path, const PenDeviceInfo& info, s
     }
 
   // The temporary name is unique, so an interrupted recording left behind is never overwritten.
-  if (!file_.open(path, error, ".partial")) return false;
-  file_.keep_on_failure();
+  on_failure_ = on_failure;
+  if (!file_.open(path, error, on_failure == OnFailure::keep_written ? ".partial" : "")) return false;
+  if (on_failure == OnFailure::keep_written) file_.keep_on_failure();
   const std::string header = format_recording_header(info);
   if (!file_.write(header)) {
     error = file_.error();
@@ -420,7 +421,9 @@ bool RecordingWriter::append_line(const std::string& line) {
   if (!write_all(file_.fd(), line.data(), line.size())) {
     const int err = errno;
     failed_ = true;
-    error_ = printable(file_.temp_path()) + ": write failed after " + num(samples_) + " samples: " + std::strerror(err);
+    // A live recording names the file that keeps its samples; a conversion, its output.
+    const std::string& where = on_failure_ == OnFailure::keep_written ? file_.temp_path() : file_.path();
+    error_ = printable(where) + ": write failed after " + num(samples_) + " samples: " + std::strerror(err);
     // Cut a partly written line so the file stays a valid recording of what came before.
     if (ftruncate(file_.fd(), off_t(good_bytes_)) != 0 || lseek(file_.fd(), 0, SEEK_END) < 0)
       error_ += " (and the last line could not be cut off)";
@@ -470,6 +473,11 @@ bool RecordingWriter::close(std::string& error) {
   }
   const std::string temp = file_.temp_path(), path = file_.path();
   std::string problem;
+  if (failed_ && on_failure_ == OnFailure::write_nothing) {
+    file_.discard();
+    error = error_;
+    return false;
+  }
   // What was written is kept whatever happens: a failed move leaves it in the temporary file.
   if (!file_.commit(problem)) {
     error = problem + "; its samples are in " + printable(temp);

@@ -52,8 +52,12 @@ class RecordingWriter {
   RecordingWriter() = default;
   RecordingWriter(const RecordingWriter&) = delete;
   RecordingWriter& operator=(const RecordingWriter&) = delete;
+  // What close() does after a failed write: a live recording keeps what was written before it
+  // (the samples are the visitor's); a conversion writes all or nothing.
+  enum class OnFailure : uint8_t { keep_written, write_nothing };
   // Writes to a temporary file beside `path`; close() renames it into place.
-  bool open(const std::string& path, const PenDeviceInfo& info, std::string& error);
+  bool open(const std::string& path, const PenDeviceInfo& info, std::string& error,
+            OnFailure on_failure = OnFailure::keep_written);
   // False once a write has failed (disk full...); error() says why. Later samples are dropped.
   bool write(const PenSample& s);
   // A comment line ("# text"); control characters become spaces.
@@ -83,6 +87,7 @@ class RecordingWriter {
   int64_t samples_ = 0;
   int64_t good_bytes_ = 0;  // file length after the last complete line
   bool failed_ = false;
+  OnFailure on_failure_ = OnFailure::keep_written;
 };
 
 // Complete lines, each ending in '\n': format_recording_header(info) followed by format_sample
