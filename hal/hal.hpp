@@ -61,6 +61,10 @@ class PenSource {
   virtual SourceState read(std::vector<PenSample>& out, int64_t now_us) = 0;
   // A descriptor to poll() for readability, or -1 when the source has none (replay).
   virtual int poll_fd() const { return -1; }
+  // A recording knows when its next sample is due on the caller's clock, so a caller that runs
+  // on a simulated clock can skip a pause at once; -1 when that is unknown (a tablet) or when
+  // nothing more will come.
+  virtual int64_t next_due_us() const { return -1; }
   virtual const std::string& error() const = 0;
 };
 

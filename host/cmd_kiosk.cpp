@@ -163,7 +163,8 @@ void run_kiosk(const KioskOptions& o) {
   Session session(std::move(*in.model), frame, view);
   std::string error;
   if (!display->create_frame(frame.width, frame.height, error)) throw CommandError(error);
-  PenConnection pen = in.recording ? PenConnection(std::move(*in.recording), frame)
+  const int64_t max_pause_us = display->headless() ? 0 : live_replay_max_pause_us;
+  PenConnection pen = in.recording ? PenConnection(std::move(*in.recording), frame, max_pause_us)
                                    : PenConnection(in.pen, in.pen_settings, frame);
   KioskLoopOptions options;
   options.threads = o.threads;

@@ -207,7 +207,7 @@ std::unique_ptr<PenSource> open_source(const SourceSpec& spec, const DeviceOptio
       const bool loaded = is_foreign_recording(spec.path) ? load_foreign_recording(spec.path, recording, error)
                                                           : load_recording(spec.path, recording, error);
       if (!loaded) return nullptr;
-      return make_replay_source(std::move(recording), replay.pace, replay.max_samples_per_read);
+      return make_replay_source(std::move(recording), replay);
     }
     case SourceKind::evdev: return open_evdev(spec.path, o, error);
     case SourceKind::hidapi: return open_hidapi(spec.vendor, spec.product, o, error);

@@ -505,10 +505,19 @@ int64_t saturating_sub(int64_t a, int64_t b) {
   return r;
 }
 
+int64_t saturating_add(int64_t a, int64_t b) {
+  int64_t r;
+  if (__builtin_add_overflow(a, b, &r)) return b > 0 ? INT64_MAX : INT64_MIN;
+  return r;
+}
+
 class ReplaySource final : public PenSource {
  public:
-  ReplaySource(Recording recording, ReplayPace pace, int max_per_read)
-      : rec_(std::move(recording)), pace_(pace), chunk_(max_per_read < 1 ? 1 : size_t(max_per_read)) {}
+  ReplaySource(Recording recording, const ReplayOptions& o)
+      : rec_(std::move(recording)),
+        pace_(o.pace),
+        chunk_(o.max_samples_per_read < 1 ? 1 : size_t(o.max_samples_per_read)),
+        max_pause_us_(o.max_pause_us) {}
 
   const PenDeviceInfo& info() const override { return rec_.info; }
   const std::string& error() const override { return error_; }
@@ -519,35 +528,56 @@ class ReplaySource final : public PenSource {
     if (!started_) {
       started_ = true;
       start_now_us_ = now_us;
-      origin_t_us_ = rec_.samples.front().t_us;
     }
     const int64_t elapsed = saturating_sub(now_us, start_now_us_);
     const size_t limit = next_ + std::min(chunk_, total - next_);
-    size_t end = next_;
-    if (pace_ == ReplayPace::fast) {
-      end = limit;
-    } else {
-      while (end < limit && saturating_sub(rec_.samples[end].t_us, origin_t_us_) <= elapsed) ++end;
-    }
-    out.insert(out.end(), rec_.samples.begin() + ptrdiff_t(next_), rec_.samples.begin() + ptrdiff_t(end));
-    next_ = end;
+    const size_t begin = next_;
+    while (next_ < limit && (pace_ == ReplayPace::fast || next_offset_ <= elapsed)) advance();
+    out.insert(out.end(), rec_.samples.begin() + ptrdiff_t(begin), rec_.samples.begin() + ptrdiff_t(next_));
     return next_ == total ? SourceState::finished : SourceState::active;
   }
 
+  int64_t next_due_us() const override {
+    if (next_ == rec_.samples.size()) return -1;
+    if (!started_ || pace_ == ReplayPace::fast) return 0;  // due at the first read, or at once
+    return saturating_add(start_now_us_, next_offset_);
+  }
+
  private:
+  // Moves past one sample and finds when the next is due: its offset from the first sample,
+  // with every pause longer than max_pause_us cut to it.
+  void advance() {
+    const int64_t t = rec_.samples[next_].t_us;
+    if (++next_ == rec_.samples.size()) return;
+    int64_t pause = saturating_sub(rec_.samples[next_].t_us, t);
+    if (max_pause_us_ > 0 && pause > max_pause_us_) pause = max_pause_us_;
+    // Far enough for any recording (70,000 years), near enough that a caller's clock can reach it.
+    constexpr int64_t max_offset = INT64_MAX / 4;
+    next_offset_ = std::min(saturating_add(next_offset_, pause), max_offset);
+  }
+
   Recording rec_;
   ReplayPace pace_;
   size_t chunk_;
+  int64_t max_pause_us_;
   size_t next_ = 0;
+  int64_t next_offset_ = 0;  // of rec_.samples[next_], from the first sample
   bool started_ = false;
-  int64_t start_now_us_ = 0, origin_t_us_ = 0;
+  int64_t start_now_us_ = 0;
   std::string error_;
 };
 
 }  // namespace
 
+std::unique_ptr<PenSource> make_replay_source(Recording recording, const ReplayOptions& options) {
+  return std::make_unique<ReplaySource>(std::move(recording), options);
+}
+
 std::unique_ptr<PenSource> make_replay_source(Recording recording, ReplayPace pace, int max_samples_per_read) {
-  return std::make_unique<ReplaySource>(std::move(recording), pace, max_samples_per_read);
+  ReplayOptions o;
+  o.pace = pace;
+  o.max_samples_per_read = max_samples_per_read;
+  return make_replay_source(std::move(recording), o);
 }
 
 }  // namespace furrow::hal

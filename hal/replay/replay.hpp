@@ -30,6 +30,9 @@ struct ReplayOptions {
   // A replay hands over at most this many samples per read(), so a fast replay (or a realtime
   // one after a stall) cannot hold the caller's loop for long; the rest stay due.
   int max_samples_per_read = 2048;
+  // Realtime: a pause between two samples longer than this is replayed as this long (0: every
+  // pause as recorded), so a recording left running overnight does not hold a live replay.
+  int64_t max_pause_us = 0;
 };
 
 struct Recording {
@@ -98,9 +101,10 @@ std::string format_recording_header(const PenDeviceInfo& info);
 std::string format_sample(const PenSample& s);
 
 // A replay source over a parsed recording: realtime plays the samples at their recorded times
-// (the first sample is due at the first read(), the others at their offsets from it), fast makes
-// them all due at once. Each read() hands over at most `max_samples_per_read`. Samples keep their
-// recorded timestamps.
+// (the first sample is due at the first read(), the others at their offsets from it, pauses cut
+// to max_pause_us), fast makes them all due at once. Each read() hands over at most
+// `max_samples_per_read`. Samples keep their recorded timestamps.
+std::unique_ptr<PenSource> make_replay_source(Recording recording, const ReplayOptions& options);
 std::unique_ptr<PenSource> make_replay_source(Recording recording, ReplayPace pace,
                                               int max_samples_per_read = ReplayOptions{}.max_samples_per_read);
 

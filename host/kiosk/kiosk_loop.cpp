@@ -74,7 +74,11 @@ void KioskLoop::start_hatching(const Motif& motif, HatchParams params) {
                  : std::make_unique<HatchPainter>(canvas_, motif.lsystem, params);
 }
 
-int64_t KioskLoop::now_us() { return simulated_clock_ ? simulated_now_ += simulated_step_ : monotonic_us(); }
+int64_t KioskLoop::now_us() {
+  if (!simulated_clock_) return monotonic_us();
+  simulated_now_ = simulated_now_ > INT64_MAX - simulated_step_ ? INT64_MAX : simulated_now_ + simulated_step_;
+  return simulated_now_;
+}
 
 bool KioskLoop::pump_pen(int64_t now) { return pen_.pump(canvas_, now); }
 
@@ -103,8 +107,12 @@ bool KioskLoop::done(bool painting) const {
 }
 
 void KioskLoop::wait(bool painting, bool idle) {
-  // Skip quiet stretches of a recording quickly; go back to frame steps once samples come.
-  if (simulated_clock_) simulated_step_ = idle ? std::min<int64_t>(simulated_step_ * 2, 1000000) : frame_us_;
+  // Headless, a quiet stretch of a recording is skipped at once: the next turn's clock is when
+  // the next sample is due. Frame steps again once samples come.
+  if (simulated_clock_) {
+    const int64_t due = pen_.next_due_us();
+    simulated_step_ = idle && due > simulated_now_ ? std::max(frame_us_, due - simulated_now_) : frame_us_;
+  }
   if (painting) return;  // the next increment comes with the next frame
   const bool reading = pen_.connected() && !pen_.finished();
   if (!headless_ && !display_.needs_present()) {

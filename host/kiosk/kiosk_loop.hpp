@@ -15,6 +15,10 @@
 
 namespace furrow::host {
 
+// A recording replayed on a live display holds no pause longer than this (a recording left
+// running overnight plays on after two seconds); headless, pauses are skipped at once.
+inline constexpr int64_t live_replay_max_pause_us = 2'000'000;
+
 struct KioskLoopOptions {
   int threads = 0;               // background render threads; 0: one per core
   bool exit_when_done = false;   // quit once the recording has played and the hatching is painted

@@ -6,9 +6,17 @@
 
 namespace furrow::host {
 
-PenConnection::PenConnection(hal::Recording recording, Size screen)
-    : feeder_(std::make_unique<StrokeFeeder>(hal::make_replay_source(std::move(recording), hal::ReplayPace::realtime),
-                                             screen)),
+namespace {
+hal::ReplayOptions paced(int64_t max_pause_us) {
+  hal::ReplayOptions o;
+  o.pace = hal::ReplayPace::realtime;
+  o.max_pause_us = max_pause_us;
+  return o;
+}
+}  // namespace
+
+PenConnection::PenConnection(hal::Recording recording, Size screen, int64_t max_pause_us)
+    : feeder_(std::make_unique<StrokeFeeder>(hal::make_replay_source(std::move(recording), paced(max_pause_us)), screen)),
       screen_(screen),
       replaying_(true) {}
 

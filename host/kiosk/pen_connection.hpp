@@ -18,8 +18,9 @@ namespace furrow::host {
 
 class PenConnection {
  public:
-  // A recording, played from the first pump.
-  PenConnection(hal::Recording recording, Size screen);
+  // A recording, played from the first pump at its recorded pace, pauses cut to `max_pause_us`
+  // (0: as recorded).
+  PenConnection(hal::Recording recording, Size screen, int64_t max_pause_us);
   // A tablet, opened at the first pump and reopened every reopen_interval_us while it fails.
   PenConnection(hal::input::SourceSpec spec, hal::settings::PenSettings settings, Size screen);
 
@@ -41,6 +42,8 @@ class PenConnection {
   bool has_strokes() const { return feeder_ && feeder_->strokes() > 0; }
   // The descriptor to wait on, or -1.
   int poll_fd() const { return feeder_ ? feeder_->source().poll_fd() : -1; }
+  // When a recording's next sample is due on the caller's clock; -1 for a tablet or at the end.
+  int64_t next_due_us() const { return feeder_ && !finished_ ? feeder_->source().next_due_us() : -1; }
   bool connected() const { return feeder_ != nullptr; }
   const StrokeFeeder* feeder() const { return feeder_.get(); }
 
