@@ -84,7 +84,7 @@ Motif load_motif(const std::string& name, bool files_allowed) {
 
 void check_motif_order(const Motif& motif, int order) {
   if (motif.is_polyline()) return;
-  const LSystemError e = motif.lsystem.check(order, max_motif_commands);
+  const LSystemError e = motif.lsystem.check(order, max_motif_commands, HatchPainter::max_stack);
   if (e) lsystem_error(motif.name, e);
 }
 

@@ -30,20 +30,30 @@ std::string skeleton_svg(const Canvas& canvas, const PenStyle& style) {
       << "\" viewBox=\"0 0 " << canvas.width() << " " << canvas.height() << "\">\n"
       << "<g fill=\"none\" stroke=\"" << color << "\" stroke-linecap=\"round\" stroke-linejoin=\"round\" stroke-width=\""
       << (double(style.min_width) + double(style.max_width)) / 2 << "\">\n";
-  bool open = false;
+  // A lifted pen or a hidden point ends the path; a visible point starts the next one. A path
+  // of one point (the pen lifted, then lifted again) draws nothing and is left out.
+  std::ostringstream path;
+  int points = 0;
+  const auto end_path = [&] {
+    if (points > 1) out << path.str() << "\"/>\n";
+    path.str("");
+    points = 0;
+  };
   for (const SkeletonPoint& sp : canvas.skeleton()) {
     const Projected p = canvas.camera().project(sp.point);
     const bool seen = visible(canvas, p);
-    if (sp.pen_down && seen && open) {
-      out << " L" << double(p.x) << " " << double(p.y);
+    if (sp.pen_down && seen && points > 0) {
+      path << " L" << double(p.x) << " " << double(p.y);
+      ++points;
       continue;
     }
-    // A lifted pen or a hidden point ends the path; a visible point starts the next one.
-    if (open && !(sp.pen_down && seen)) out << "\"/>\n";
-    open = seen;
-    if (seen) out << "<path d=\"M" << double(p.x) << " " << double(p.y);
+    end_path();
+    if (seen) {
+      path << "<path d=\"M" << double(p.x) << " " << double(p.y);
+      points = 1;
+    }
   }
-  if (open) out << "\"/>\n";
+  end_path();
   out << "</g>\n</svg>\n";
   return out.str();
 }

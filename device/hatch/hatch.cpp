@@ -41,7 +41,10 @@ HatchPainter::HatchPainter(Canvas& canvas, const LSystem& lsys, const HatchParam
       sobol_(3, params.seed), walker_(lsys, params.order), rng_(0x9e3779b97f4a7c15ull ^ params.seed) {
   turn_angle_ = lsys.angle_radians();
   sincos(turn_angle_, turn_sin_, turn_cos_);
-  if (lsys.counts(params.order).symbols == lsys.counts(0).symbols && params.order > 1) repeats_ = params.order - 1;
+  // A motif without rules (the meander) is its own every order: it is repeated instead.
+  const LSystemCounts counts = lsys.counts(params.order);
+  if (counts.symbols == lsys.counts(0).symbols && params.order > 1 && counts.draws + counts.moves > 0)
+    repeats_ = params.order - 1;
   measure_extent();
   find_target();
 }
@@ -110,6 +113,8 @@ void HatchPainter::measure_extent() {
     }
   }
   net_turn_ = heading;
+  pass_end_x_ = x;
+  pass_end_y_ = y;
   extent_ = fmax(fmax(hi_x - lo_x, hi_y - lo_y), fx::from_int(1));
   step_ = params_.motif_size / extent_;
 }
@@ -196,6 +201,7 @@ int64_t HatchPainter::start_motif() {
     walker_.restart();
     poly_pos_ = 0;
     repeats_left_ = repeats_;
+    pending_turn_ = fx{};
     stack_top_ = 0;
     dash_walked_ = fx{};
     dash_on_ = true;
@@ -218,16 +224,15 @@ bool HatchPainter::step_command() {
     walk_left_ = len + len * noise(params_.step_noise);
     return true;
   }
+  if (pending_turn_.raw != 0) {
+    turtle_.turn(pending_turn_);
+    pending_turn_ = fx{};
+  }
   TurtleCommand cmd;
   if (!walker_.next(cmd)) {
-    // A motif without rules (the meander) is its own every order: repeat it along the way.
     if (repeats_left_ <= 0) return false;
     --repeats_left_;
-    // Face the way the first pass started and draw on by one motif width, so repeats make a
-    // band (a meander) instead of drawing over each other.
-    turtle_.turn(-net_turn_);
-    turtle_.pen(true);
-    walk_left_ = extent_ * step_;
+    start_repeat();
     walker_.restart();
     return true;
   }
@@ -256,6 +261,27 @@ bool HatchPainter::step_command() {
       return true;
   }
   return true;
+}
+
+// A motif without rules is repeated along the way: each pass starts one motif width further
+// along the first pass's heading than the one before, whatever its brackets did to the turtle.
+// A closed motif (the meander ends where it began) draws the way there, so its repeats make a
+// band; an open one moves there without drawing, so its repeats continue its line.
+void HatchPainter::start_repeat() {
+  const fx to_x = extent_ - pass_end_x_, to_y = -pass_end_y_;
+  const fx closed_within = fx::ratio(1, 64);
+  if (fabs(pass_end_x_) < closed_within && fabs(pass_end_y_) < closed_within) {
+    turtle_.turn(-net_turn_);
+    turtle_.pen(true);
+    walk_left_ = extent_ * step_;
+    return;
+  }
+  const fx distance = length(vec3{to_x, to_y, fx{}});
+  const fx direction = distance < closed_within ? fx{} : atan2(to_y, to_x);
+  turtle_.turn(direction - net_turn_);
+  turtle_.pen(false);
+  walk_left_ = distance < closed_within ? fx{} : distance * step_;
+  pending_turn_ = -direction;  // face the first pass's heading once there
 }
 
 // A motif is composited as soon as it ends: its own box is small, while the box round all the

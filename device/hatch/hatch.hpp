@@ -89,6 +89,7 @@ class HatchPainter final : private TurtleSink {
   void find_target();
   int64_t start_motif();  // its cost in eighths of a sub-step; in_motif_ tells whether one was found
   bool step_command();   // false when the motif is done
+  void start_repeat();
   void end_motif();
   fx noise(fx amplitude);
   fx darkness(const vec3& point, const vec3& normal) const;
@@ -110,6 +111,8 @@ class HatchPainter final : private TurtleSink {
   fx turn_sin_{}, turn_cos_ = fx::from_int(1);
   int repeats_ = 0;  // a motif without rules is walked this many more times
   fx net_turn_{};    // heading change over one pass of the motif
+  fx pass_end_x_{}, pass_end_y_{};  // where one pass ends, in motif units from where it starts
+  fx pending_turn_{};  // applied before the next command
   bool in_motif_ = false;
   fx walk_left_{};      // distance still to walk of the current draw or move command
   Rect changed_{};      // composited during the current run()

@@ -129,12 +129,14 @@ const char* lsystem_error_text(LSystemErrorCode code) {
     case Code::bad_angle: return "the angle is not a number of degrees";
     case Code::angle_out_of_range: return "the angle is outside -360..360 degrees";
     case Code::bad_order: return "the order is not a whole number";
-    case Code::order_too_large: return "the order is above 32";
+    case Code::order_too_large: return "the order is outside 0..32";
     case Code::bad_name: return "the name is longer than 31 characters or has a control character";
     case Code::missing_axiom: return "the definition has no axiom";
     case Code::missing_angle: return "the motif turns (+ or -) but gives no angle";
     case Code::expansion_too_long: return "the expansion has more commands than the limit";
     case Code::unknown_motif: return "no builtin motif of that name";
+    case Code::draws_nothing: return "the motif draws nothing (no F, G or f in its expansion)";
+    case Code::too_deep: return "brackets nest deeper than the turtle's stack";
   }
   return "unknown error";
 }
@@ -163,6 +165,17 @@ const char* describe(const LSystemError& e, char* buf, size_t size) {
     w.str(" expands to ");
     if (e.count == UINT64_MAX) w.str("more than 18446744073709551615"); else w.num(e.count);
     w.str(" turtle commands, more than the limit of ");
+    w.num(e.limit);
+  } else if (e.code == Code::draws_nothing) {
+    w.str("order ");
+    w.num(e.order);
+    w.str(" draws nothing: its expansion has no F, G or f");
+  } else if (e.code == Code::too_deep) {
+    w.str("order ");
+    w.num(e.order);
+    w.str(" nests brackets ");
+    w.num(e.count);
+    w.str(" deep, more than the turtle's stack of ");
     w.num(e.limit);
   } else {
     if (e.line != 0) {
@@ -353,18 +366,24 @@ LSystemCounts LSystem::counts(int order) const {
   return scan(symbols_ + axiom_start_, axiom_len_, level);
 }
 
-LSystemError LSystem::check(int order, uint64_t limit) const {
+LSystemError LSystem::check(int order, uint64_t limit, uint64_t max_depth) const {
   LSystemError e{};
   if (order < 0 || order > max_order) {
     e.code = Code::order_too_large;
     return e;
   }
   const LSystemCounts c = counts(order);
+  e.order = uint32_t(order);
   if (c.commands > limit) {
     e.code = Code::expansion_too_long;
-    e.order = uint32_t(order);
     e.count = c.commands;
     e.limit = limit;
+  } else if (c.draws == 0 && c.moves == 0) {
+    e.code = Code::draws_nothing;
+  } else if (c.max_depth > max_depth) {
+    e.code = Code::too_deep;
+    e.count = c.max_depth;
+    e.limit = max_depth;
   }
   return e;
 }
@@ -429,12 +448,13 @@ bool LSystemWalker::next(TurtleCommand& out) {
 
 LSystemError expand(const LSystem& sys, int order, TurtleCommand* out, size_t capacity, size_t& count) {
   count = 0;
-  LSystemError e = sys.check(order, capacity);
-  if (e) return e;
+  // Only the size matters here: an expansion that draws nothing still expands.
+  const LSystemError e = sys.check(order, capacity);
+  if (e.code == LSystemErrorCode::order_too_large || e.code == LSystemErrorCode::expansion_too_long) return e;
   LSystemWalker w(sys, order);
   TurtleCommand c;
   while (count < capacity && w.next(c)) out[count++] = c;
-  return e;
+  return LSystemError{};
 }
 
 namespace {

@@ -63,20 +63,22 @@ enum class LSystemErrorCode : uint8_t {
   bad_angle,           // not a decimal number
   angle_out_of_range,  // outside -360..360 degrees
   bad_order,           // not a whole number
-  order_too_large,     // above LSystem::max_order
+  order_too_large,     // outside 0..LSystem::max_order
   bad_name,            // longer than LSystem::max_name or with a control character
   missing_axiom,       // the definition has no axiom
   missing_angle,       // the motif turns (+ or -) but names no angle
   expansion_too_long,  // the expansion has more commands than the limit allows
   unknown_motif,       // builtin_lsystem() got a name it does not know
+  draws_nothing,       // the expansion at that order has no F, G or f: a turtle would stand still
+  too_deep,            // brackets nest deeper than the interpreter's turtle-state stack
 };
 
 struct LSystemError {
   LSystemErrorCode code = LSystemErrorCode::ok;
   uint32_t line = 0;    // 1-based position in the definition text; 0 when the error is not
   uint32_t column = 0;  // about one place in it (a missing axiom, an expansion too long)
-  uint32_t order = 0;   // expansion_too_long: the order asked for,
-  uint64_t count = 0;   // the commands it expands to (saturated at UINT64_MAX)
+  uint32_t order = 0;   // expansion_too_long, draws_nothing, too_deep: the order asked for,
+  uint64_t count = 0;   // the commands it expands to (saturated at UINT64_MAX), or the nesting depth,
   uint64_t limit = 0;   // and the limit
   explicit operator bool() const { return code != LSystemErrorCode::ok; }
 };
@@ -116,9 +118,11 @@ class LSystem {
 
   // Sizes of the order-n expansion, computed from the rules in O(n * rule length).
   LSystemCounts counts(int order) const;
-  // expansion_too_long (with the count) when order n has more than `limit` commands; also
-  // rejects orders outside 0..max_order.
-  LSystemError check(int order, uint64_t limit) const;
+  // Whether order n can be painted: order_too_large outside 0..max_order, expansion_too_long
+  // (with the count) when it has more than `limit` commands, draws_nothing when it has no
+  // draw or move command, too_deep (with the depth) when its brackets nest deeper than
+  // `max_depth`, the stack of the interpreter that will walk it.
+  LSystemError check(int order, uint64_t limit, uint64_t max_depth = UINT64_MAX) const;
 
  private:
   friend class LSystemWalker;
