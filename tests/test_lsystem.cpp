@@ -371,6 +371,33 @@ void test_limits(void**) {
   assert_int_equal(int(e.code), int(LSystemErrorCode::order_too_large));
   e = dragon.check(-1, limit);
   assert_int_equal(int(e.code), int(LSystemErrorCode::order_too_large));
+  assert_non_null(std::strstr(describe(e, buf, sizeof buf), "outside 0..32"));
+
+  // A motif that would leave the turtle standing is refused at the order that shows it, and so
+  // is one whose brackets nest deeper than the painter's stack; both still expand.
+  const LSystem idle = parse_ok("A -> B; B -> A; axiom: A");
+  e = idle.check(3, limit);
+  assert_int_equal(int(e.code), int(LSystemErrorCode::draws_nothing));
+  assert_string_equal(describe(e, buf, sizeof buf), "order 3 draws nothing: its expansion has no F, G or f");
+  const LSystem hilbert = builtin("hilbert");
+  assert_int_equal(int(hilbert.check(0, limit).code), int(LSystemErrorCode::draws_nothing));  // just "A"
+  assert_false(bool(hilbert.check(1, limit)));
+  std::string deep = "axiom: ";
+  for (int i = 0; i < 70; ++i) deep += "F[";
+  deep += "F";
+  for (int i = 0; i < 70; ++i) deep += "]";
+  const LSystem nested = parse_ok(deep.c_str());
+  e = nested.check(0, limit, 64);
+  assert_int_equal(int(e.code), int(LSystemErrorCode::too_deep));
+  assert_int_equal(e.count, 70);
+  assert_string_equal(describe(e, buf, sizeof buf), "order 0 nests brackets 70 deep, more than the turtle's stack of 64");
+  assert_false(bool(nested.check(0, limit, 70)));
+  std::vector<TurtleCommand> all(512);
+  size_t n = 0;
+  assert_false(bool(expand(idle, 3, all.data(), all.size(), n)));
+  assert_int_equal(n, 0);
+  assert_false(bool(expand(nested, 0, all.data(), all.size(), n)));
+  assert_int_equal(n, 71 + 140);
 
   // 4^32 draws overflow 64 bits: the count saturates instead of wrapping.
   const LSystem koch = builtin("koch");
