@@ -71,7 +71,7 @@ void read_pen_settings(const KioskOptions& o, KioskInputs& in) {
   in.config = o.config.empty() ? hal::settings::default_config_file() : o.config;
   if (!in.config.empty() && !hal::settings::load_file(in.config, in.pen_settings, error)) throw CommandError(error);
   hal::settings::PenSettings given;
-  if (!hal::settings::from_options(o.pen_settings, given, error)) throw CommandError(error);
+  if (!hal::settings::from_options(o.pen_settings, given, error)) throw CommandError(error, 2);  // a malformed option value
   in.pen_settings.merge(given);
 }
 

@@ -43,7 +43,7 @@ void run_record(const RecordOptions& o) {
                                                                                      : std::vector<std::string>{};
   if (!files::check_outputs(inputs, {o.output}, error)) throw CommandError(error);
   hal::settings::PenSettings pen_settings;
-  if (!hal::settings::from_options(o.pen_settings, pen_settings, error)) throw CommandError(error);
+  if (!hal::settings::from_options(o.pen_settings, pen_settings, error)) throw CommandError(error, 2);  // a malformed option value
   hal::input::DeviceOptions d;
   d.grab = o.grab;
   d.detach_kernel_driver = o.detach;

@@ -1,10 +1,11 @@
 #include "hal/import/import.hpp"
 
+#include "files/files.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "hal/hid/hid.hpp"
@@ -466,18 +467,10 @@ bool import_text(std::string_view text, std::string_view description, Imported& 
 
 namespace {
 
+// Every file an import names (the recording, its --desc) goes through the one checked reader.
 bool read_whole(const std::string& path, std::string& out, std::string& error) {
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  if (!ec && size > max_import_bytes) return error = path + ": file too large", false;
-  std::ifstream f(path, std::ios::binary);
-  if (!f) return error = path + ": cannot open", false;
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  if (f.bad()) return error = path + ": read error", false;
-  out = std::move(ss).str();
-  if (out.size() > max_import_bytes) return error = path + ": file too large", false;
-  if (out.find('\0') != std::string::npos) return error = path + ": binary data, not a text recording", false;
+  if (!files::read_file(path, max_import_bytes, out, error)) return false;
+  if (out.find('\0') != std::string::npos) return error = files::printable(path) + ": binary data, not a text recording", false;
   return true;
 }
 
