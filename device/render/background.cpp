@@ -1,69 +1,11 @@
 #include "device/render/render.hpp"
+#include "device/render/render_internal.hpp"
 
 #include <algorithm>
 
 namespace furrow {
+using namespace render_detail;
 namespace {
-
-constexpr fx raw(int32_t r) { return fx::from_raw(r); }
-// Half of a non-negative value, rounded down (a shift where fx / 2 would divide).
-constexpr fx half_of(fx a) { return fx::from_raw(a.raw >> 1); }
-
-// n / d rounded to nearest, d > 0.
-constexpr int64_t round_div(int64_t n, int64_t d) { return n >= 0 ? (n + d / 2) / d : -((-n + d / 2) / d); }
-
-// Pixel centre of integer pixel coordinate i.
-constexpr fx pixel_centre(int i) { return raw(int32_t((int64_t(i) << fx::frac_bits) + fx::one_raw / 2)); }
-
-fx deg_to_rad(fx deg) {
-  // deg * pi / 180 with pi in Q30: the product stays below 2^63 for every fx.
-  return fx::saturate(round_div(int64_t(deg.raw) * q30_pi, int64_t(180) << 30));
-}
-
-// 2^30 / sqrt(m) for m = (i + 1024.5) / 1024 in [1, 4): a start accurate to about 12 bits,
-// which one Newton step takes to about 23.
-struct RsqrtSeeds {
-  uint32_t v[3072];
-  constexpr RsqrtSeeds() : v{} {
-    for (int i = 0; i < 3072; ++i) v[i] = uint32_t((uint64_t(1) << 55) / isqrt64_bitwise(uint64_t(2 * i + 2049) << 39));
-  }
-};
-constexpr RsqrtSeeds rsqrt_seeds{};
-
-// Unit vector along (x, y, z) given in any common fixed scale, without first rounding the
-// components to Q16.16 (rays are formed in Q32 pixel units, where rounding would cost ~1e-4).
-// Every ray and every normal goes through here, so 1/|v| comes from a Newton step on the
-// reciprocal square root (multiplies only) instead of a square root and a division.
-vec3 normalize_wide(int64_t x, int64_t y, int64_t z) {
-  auto mag = [](int64_t v) { return uint64_t(v < 0 ? -v : v); };
-  uint64_t m = mag(x);
-  if (mag(y) > m) m = mag(y);
-  if (mag(z) > m) m = mag(z);
-  if (m == 0) return {};
-  // Largest component into [2^29, 2^30): the squares then sum below 2^62.
-  const int shift = 29 - (63 - __builtin_clzll(m));
-  if (shift >= 0) {
-    x *= int64_t(1) << shift; y *= int64_t(1) << shift; z *= int64_t(1) << shift;
-  } else {
-    x >>= -shift; y >>= -shift; z >>= -shift;
-  }
-  const uint64_t sum = uint64_t(x * x + y * y + z * z);  // in [2^58, 3 * 2^60)
-  // sum << even = M * 2^32 with M in [2^30, 2^32) (Q30 in [1, 4)); Y = 2^30 / sqrt(M / 2^30).
-  const int even = __builtin_clzll(sum) & ~1;
-  const int64_t mq = int64_t((sum << even) >> 32);
-  int64_t yq = rsqrt_seeds.v[(mq >> 20) - 1024];
-  const int64_t y2 = (yq * yq) >> 30;
-  const int64_t my2 = (mq * y2) >> 30;
-  yq = (yq * ((int64_t(3) << 30) - my2)) >> 31;
-  // c / sqrt(sum) in Q16 = c * Y * 2^(even / 2 - 45).
-  const int down = 45 - even / 2;
-  auto scale = [yq, down](int64_t c) {
-    const int64_t p = c * yq;
-    const int64_t half = int64_t(1) << (down - 1);
-    return raw(int32_t(p >= 0 ? (p + half) >> down : -((-p + half) >> down)));
-  };
-  return {scale(x), scale(y), scale(z)};
-}
 
 // floor(a / b) for a >= 0, b > 0: never more than the exact quotient, so a distance computed
 // with it never exceeds what the bound proves.
@@ -73,21 +15,6 @@ fx div_floor(fx a, fx b) {
   return raw(q > INT32_MAX ? INT32_MAX : int32_t(q));
 }
 
-// Distance the Lipschitz bound proves free of the surface around a point where f > 0:
-// f / L rounded down, as a multiply by floor(2^48 / L) (exact for L = 1).
-struct SafeDistance {
-  explicit SafeDistance(fx lipschitz) : inv_q32((int64_t(1) << 48) / fmax(lipschitz, raw(1)).raw) {}
-  fx operator()(fx f) const {
-    if (f.raw <= 0) return fx{};
-    // f.raw < 2^31, so the product fits while inv_q32 <= 2^32 (L >= 1); smaller bounds drop
-    // 16 bits of the reciprocal first, still rounding down.
-    const int64_t d = inv_q32 <= (int64_t(1) << 32) ? (int64_t(f.raw) * inv_q32) >> 32
-                                                   : (int64_t(f.raw) * (inv_q32 >> 16)) >> 16;
-    return raw(d > INT32_MAX ? INT32_MAX : int32_t(d));
-  }
-  int64_t inv_q32;
-};
-
 // A lower bound on the distance from p to the box (the largest per-axis gap: no square root).
 fx box_distance(const Box& b, const vec3& p) {
   const fx dx = fmax(b.lo.x - p.x, p.x - b.hi.x);
@@ -96,311 +23,7 @@ fx box_distance(const Box& b, const vec3& p) {
   return fmax(fmax(fmax(dx, dy), dz), fx{});
 }
 
-vec3 point_at(const Ray& r, fx t) { return r.origin + r.dir * t; }
-
-// Secant root of the line through (ta, fa > 0) and (tb, fb <= 0), clamped to [lo, hi].
-fx secant(fx ta, fx fa, fx tb, fx fb, fx lo, fx hi) {
-  const int64_t den = int64_t(fa.raw) - fb.raw;
-  fx t = tb;
-  if (den > 0) t = fx::saturate(int64_t(ta.raw) + (int64_t(tb.raw) - ta.raw) * fa.raw / den);
-  return clamp(t, lo, hi);
-}
-
-void box_corners(const Box& b, vec3 out[8]) {
-  for (int i = 0; i < 8; ++i)
-    out[i] = {(i & 1) ? b.hi.x : b.lo.x, (i & 2) ? b.hi.y : b.lo.y, (i & 4) ? b.hi.z : b.lo.z};
-}
-
 }  // namespace
-
-// ---------------------------------------------------------------------------------------------
-// Camera
-
-Camera Camera::orbit(vec3 target, fx distance, fx yaw_deg, fx pitch_deg, fx view_height, int width,
-                     int height, Projection projection) {
-  Camera c;
-  auto clamp_size = [](int v) { return v < 1 ? 1 : (v > camera_max_size ? camera_max_size : v); };
-  c.width_ = clamp_size(width);
-  c.height_ = clamp_size(height);
-  c.projection_ = projection;
-  distance = fmax(distance, fx::ratio(1, 256));
-  view_height = fmax(view_height, fx::ratio(1, 4096));
-  fx sy, cy, sp, cp;
-  sincos(deg_to_rad(yaw_deg), sy, cy);
-  sincos(deg_to_rad(pitch_deg), sp, cp);
-  // Yaw 0, pitch 0 looks down -z from +z. Right comes from the yaw alone, so it stays defined
-  // when the eye is straight above or below the target.
-  c.forward_ = normalize(vec3{-(cp * sy), -sp, -(cp * cy)});
-  c.right_ = normalize(vec3{cy, fx{}, -sy});
-  c.up_ = normalize(cross(c.right_, c.forward_));
-  c.eye_ = target - c.forward_ * distance;
-  const int64_t focal = projection == Projection::perspective
-                            ? round_div(int64_t(distance.raw) * c.height_ * fx::one_raw, view_height.raw)
-                            : round_div(int64_t(c.height_) << (2 * fx::frac_bits), view_height.raw);
-  c.focal_ = raw(int32_t(focal < 1 ? 1 : (focal > INT32_MAX ? INT32_MAX : focal)));
-  return c;
-}
-
-namespace {
-struct Framing {
-  vec3 target;
-  fx distance, view_height;
-};
-
-// Orbit parameters that fit the box's corners into 85% of the shorter side.
-Framing frame_box(const Box& box, fx yaw_deg, fx pitch_deg, int width, int height, Projection projection) {
-  const vec3 centre = box.center();
-  const fx radius = fmax(length(box.hi - box.lo) / 2, fx::ratio(1, 256));
-  const fx distance = radius * 3;
-  const Camera probe = Camera::orbit(centre, distance, yaw_deg, pitch_deg, fx::from_int(1), width, height, projection);
-  // Largest half extent of the box corners on screen: world units (orthographic) or the
-  // tangent of the angle off the view axis (perspective; every corner is at least 2r deep).
-  vec3 corners[8];
-  box_corners(box, corners);
-  fx extent = fx::ratio(1, 4096);
-  for (const vec3& k : corners) {
-    const vec3 d = k - probe.eye();
-    const fx side = fmax(fabs(dot(d, probe.right())), fabs(dot(d, probe.up())));
-    extent = fmax(extent, projection == Projection::perspective ? side / dot(d, probe.forward()) : side);
-  }
-  const int shorter = probe.width() < probe.height() ? probe.width() : probe.height();
-  const fx half_pixels = fx::from_int(shorter) * fx::ratio(85, 200);
-  fx view_height = extent * probe.height() / half_pixels;
-  if (projection == Projection::perspective) view_height = view_height * distance;
-  return {centre, distance, view_height};
-}
-}  // namespace
-
-Camera Camera::framing(const Box& box, fx yaw_deg, fx pitch_deg, int width, int height, Projection projection) {
-  const Framing f = frame_box(box, yaw_deg, pitch_deg, width, height, projection);
-  return orbit(f.target, f.distance, yaw_deg, pitch_deg, f.view_height, width, height, projection);
-}
-
-Camera Camera::framing(const Field& field, fx yaw_deg, fx pitch_deg, int width, int height, Projection projection) {
-  const Box box = field.bounds();
-  const Framing f = frame_box(box, yaw_deg, pitch_deg, width, height, projection);
-  const Camera cam = orbit(f.target, f.distance, yaw_deg, pitch_deg, f.view_height, width, height, projection);
-  // The probe only needs the silhouette to a fraction of its own spacing.
-  const fx spacing_x = fx::from_int(cam.width()) / framing_probe;
-  const fx spacing_y = fx::from_int(cam.height()) / framing_probe;
-  const fx step = cam.pixel_size_at(f.distance);
-  fx x0 = fx::max(), y0 = fx::max(), x1 = fx::min(), y1 = fx::min();
-  for (int gy = 0; gy < framing_probe; ++gy) {
-    for (int gx = 0; gx < framing_probe; ++gx) {
-      const fx px = spacing_x * gx + spacing_x / 2, py = spacing_y * gy + spacing_y / 2;
-      const Ray r = cam.ray(px, py);
-      fx t_near, t_far;
-      if (!ray_box(r, box, t_near, t_far)) continue;
-      if (!march(field, r, t_near, t_far, step, step).hit) continue;
-      x0 = fmin(x0, px); x1 = fmax(x1, px);
-      y0 = fmin(y0, py); y1 = fmax(y1, py);
-    }
-  }
-  if (x1 < x0) return cam;
-  // The silhouette lies between the outermost hit and the next probe: count half a spacing.
-  x0 -= spacing_x / 2; x1 += spacing_x / 2;
-  y0 -= spacing_y / 2; y1 += spacing_y / 2;
-  const fx half_extent = fmax(fmax(x1 - x0, y1 - y0) / 2, fx::from_int(1));
-  const int shorter = cam.width() < cam.height() ? cam.width() : cam.height();
-  const fx scale = fx::from_int(shorter) * fx::ratio(85, 200) / half_extent;
-  // Move the target so the silhouette's centre comes to the image centre (at the target's
-  // depth, where a pixel is pixel_size_at(distance) wide).
-  const fx du = (x0 + x1) / 2 - fx::from_int(cam.width()) / 2;
-  const fx dv = fx::from_int(cam.height()) / 2 - (y0 + y1) / 2;
-  const vec3 target = f.target + (cam.right() * du + cam.up() * dv) * step;
-  return orbit(target, f.distance, yaw_deg, pitch_deg, f.view_height / scale, width, height, projection);
-}
-
-Ray Camera::ray(fx px, fx py) const {
-  const fx u = px - raw(width_ << (fx::frac_bits - 1));
-  const fx v = raw(height_ << (fx::frac_bits - 1)) - py;
-  if (projection_ == Projection::orthographic) {
-    auto offset = [&](fx r, fx w) {
-      return raw(int32_t(round_div(int64_t(r.raw) * u.raw + int64_t(w.raw) * v.raw, focal_.raw)));
-    };
-    const vec3 origin{eye_.x + offset(right_.x, up_.x), eye_.y + offset(right_.y, up_.y),
-                      eye_.z + offset(right_.z, up_.z)};
-    return {origin, forward_};
-  }
-  // forward * focal + right * u + up * v, all in Q32 pixel units.
-  auto comp = [&](fx f, fx r, fx w) {
-    return int64_t(f.raw) * focal_.raw + int64_t(r.raw) * u.raw + int64_t(w.raw) * v.raw;
-  };
-  return {eye_, normalize_wide(comp(forward_.x, right_.x, up_.x), comp(forward_.y, right_.y, up_.y),
-                               comp(forward_.z, right_.z, up_.z))};
-}
-
-Projected Camera::project(const vec3& p) const {
-  const vec3 d = p - eye_;
-  Projected out;
-  out.depth = dot(d, forward_);
-  const fx xc = dot(d, right_), yc = dot(d, up_);
-  const int64_t cx = int64_t(width_) << (fx::frac_bits - 1), cy = int64_t(height_) << (fx::frac_bits - 1);
-  if (projection_ == Projection::orthographic) {
-    out.in_front = out.depth.raw >= 0;
-    out.x = fx::saturate(cx + round_div(int64_t(xc.raw) * focal_.raw, fx::one_raw));
-    out.y = fx::saturate(cy - round_div(int64_t(yc.raw) * focal_.raw, fx::one_raw));
-    return out;
-  }
-  // Points closer than this to the eye plane have no meaningful pixel position.
-  out.in_front = out.depth > fx::ratio(1, 1024);
-  if (!out.in_front) return out;
-  out.x = fx::saturate(cx + round_div(int64_t(xc.raw) * focal_.raw, out.depth.raw));
-  out.y = fx::saturate(cy - round_div(int64_t(yc.raw) * focal_.raw, out.depth.raw));
-  return out;
-}
-
-fx Camera::pixel_size_at(fx depth) const {
-  if (projection_ == Projection::orthographic) return fx::from_int(1) / focal_;
-  return fmax(depth, fx{}) / focal_;
-}
-
-// ---------------------------------------------------------------------------------------------
-// Ray marching
-
-bool ray_box(const Ray& r, const Box& b, fx& t_near, fx& t_far) {
-  fx tn{}, tf = fx::max();
-  const fx o[3] = {r.origin.x, r.origin.y, r.origin.z};
-  const fx d[3] = {r.dir.x, r.dir.y, r.dir.z};
-  const fx lo[3] = {b.lo.x, b.lo.y, b.lo.z};
-  const fx hi[3] = {b.hi.x, b.hi.y, b.hi.z};
-  for (int i = 0; i < 3; ++i) {
-    if (d[i].raw == 0) {
-      if (o[i] < lo[i] || o[i] > hi[i]) return false;
-      continue;
-    }
-    fx t1 = (lo[i] - o[i]) / d[i], t2 = (hi[i] - o[i]) / d[i];
-    if (t1 > t2) {
-      const fx s = t1; t1 = t2; t2 = s;
-    }
-    tn = fmax(tn, t1);
-    tf = fmin(tf, t2);
-    if (tn > tf) return false;
-  }
-  t_near = tn;
-  t_far = tf;
-  return true;
-}
-
-namespace {
-
-// The one march, for march() and the renderer: steps of f / L + min_step, then secant and
-// bisection refinement of the first bracket (no surface in front of the hit but slivers thinner
-// than min_step, the hit within the tolerance).
-//
-// With settle_with_gradient (the renderer), refinement starts with one value-and-gradient
-// sample at the secant estimate m: Newton's step from there, -f(m) / (grad . dir), lands on the
-// surface to second order, and when that step is below half the tolerance (the same convergence
-// rule as the secant steps) it is the hit, and the gradient at m (a sixteenth of a pixel away)
-// is the normal's. Otherwise the secant and bisection steps go on, and the caller takes the
-// gradient at the final hit. Without it, every refinement sample is a plain value.
-struct SurfaceHit {
-  Hit hit;
-  bool has_gradient = false;  // `gradient` was found while refining (no separate call needed)
-  vec3 gradient{};
-};
-
-SurfaceHit march_refined(const Field& field, const SafeDistance& safe_distance, const Ray& r, fx t_min, fx t_max,
-                         fx min_step, fx tolerance, bool settle_with_gradient) {
-  SurfaceHit out;
-  Hit& h = out.hit;
-  if (t_max < t_min) return out;
-  min_step = fmax(min_step, raw(1));
-  tolerance = fmax(tolerance, raw(1));
-  fx t = t_min;
-  fx f = field.value(point_at(r, t));
-  int evaluations = 1;
-  if (f.raw <= 0) {
-    h.hit = true;
-    h.t = t;
-    h.point = point_at(r, t);
-    h.steps = evaluations;
-    return out;
-  }
-  for (;;) {
-    const fx free = safe_distance(f);
-    const fx safe_end = t + free;
-    if (safe_end > t_max) break;
-    const fx t_next = fmin(safe_end + min_step, t_max);
-    const fx f_next = field.value(point_at(r, t_next));
-    ++evaluations;
-    if (f_next.raw <= 0) {
-      // The first crossing lies in [lo, hi]; (ta, fa) is the last sample outside.
-      const int before_refine = evaluations;
-      fx lo = safe_end, hi = t_next, ta = t, fa = f, fb = f_next;
-      fx estimate = secant(ta, fa, hi, fb, lo, hi);
-      bool bisect = false;
-      bool first = settle_with_gradient;
-      for (int i = 0; i < 40 && hi - lo > tolerance; ++i) {
-        const fx width = hi - lo;
-        fx m = bisect ? lo + half_of(hi - lo) : estimate;
-        if (m <= lo || m >= hi) m = lo + half_of(hi - lo);
-        vec3 g;
-        const fx fm = first ? field.value_gradient(point_at(r, m), g) : field.value(point_at(r, m));
-        ++evaluations;
-        if (fm.raw > 0) {
-          ta = m;
-          fa = fm;
-          lo = fmin(fmax(lo, m + safe_distance(fm)), hi);
-        } else {
-          hi = m;
-          fb = fm;
-        }
-        if (first) {
-          first = false;
-          const int64_t slope = int64_t(g.x.raw) * r.dir.x.raw + int64_t(g.y.raw) * r.dir.y.raw +
-                                int64_t(g.z.raw) * r.dir.z.raw;  // grad . dir in Q32, < 0 entering
-          // Only where the ray meets the surface at more than ~1 degree, and f(m) is small (as
-          // it is inside a bracket a step wide; the guard keeps the shift below from overflowing).
-          if (slope < -(int64_t(1) << 26) && fm.raw < (1 << 24) && fm.raw > -(1 << 24)) {
-            const int64_t step = int64_t(fm.raw) * (int64_t(1) << 32) / -slope;  // raw units along the ray
-            const fx landing = fx::saturate(int64_t(m.raw) + step);
-            if ((step < 0 ? -step : step) <= half_of(tolerance).raw && landing >= lo && landing <= hi) {
-              h.hit = true;
-              h.t = landing;
-              h.point = point_at(r, h.t);
-              // The sample at m served as the gradient: it is not counted as a value.
-              h.refine_steps = evaluations - 1 - before_refine;
-              h.steps = evaluations - 1;
-              out.has_gradient = true;
-              out.gradient = g;
-              return out;
-            }
-          }
-        }
-        const fx next = secant(ta, fa, hi, fb, lo, hi);
-        // A secant step that moves the estimate by less than half the tolerance has converged
-        // (on a smooth surface its error is far smaller than the move).
-        const bool converged = !bisect && fabs(next - m) <= half_of(tolerance);
-        estimate = next;
-        if (converged) break;
-        // A secant step that leaves most of the bracket on one side is followed by bisection.
-        bisect = (hi - lo) > half_of(width);
-      }
-      h.hit = true;
-      h.t = estimate;
-      h.point = point_at(r, h.t);
-      h.refine_steps = evaluations - before_refine;
-      h.steps = evaluations;
-      return out;
-    }
-    if (t_next >= t_max || evaluations >= march_max_evaluations) break;
-    t = t_next;
-    f = f_next;
-  }
-  h.steps = evaluations;
-  return out;
-}
-
-}  // namespace
-
-Hit march(const Field& field, const Ray& r, fx t_min, fx t_max, fx min_step, fx tolerance) {
-  return march_refined(field, SafeDistance(field.lipschitz()), r, t_min, t_max, min_step, tolerance, false).hit;
-}
-
-
-// ---------------------------------------------------------------------------------------------
-// Buffers
 
 MarchTolerances render_tolerances(const Field& field, const Camera& camera) {
   const fx depth = dot(field.bounds().center() - camera.eye(), camera.forward());
@@ -437,16 +60,6 @@ int32_t grain(int x, int y) {
   const uint32_t k = h & 7;
   return k < 2 ? -1 : (k > 5 ? 1 : 0);
 }
-
-// Reciprocals of the image size, so the per-pixel paper tone needs no division.
-struct PaperScale {
-  PaperScale(int width, int height)
-      : w(width), h(height), inv_w((int64_t(1) << 32) / (width > 0 ? width : 1)),
-        inv_h((int64_t(1) << 32) / (height > 0 ? height : 1)),
-        inv_h1(height > 1 ? (int64_t(1) << 32) / (height - 1) : 0) {}
-  int w, h;
-  int64_t inv_w, inv_h, inv_h1;
-};
 
 // Paper colour in 1/256 levels: a vertical gradient, a slight darkening towards the corners.
 Rgb paper_256(const PaperScale& ps, int x, int y) {
@@ -487,37 +100,6 @@ void SurfaceBuffers::resize(int w, int h) {
 
 namespace {
 
-struct View {
-  const Field* field = nullptr;
-  const Camera* camera = nullptr;
-  Box box{};
-  SafeDistance safe_distance{fx::from_int(1)};
-  bool perspective = true;
-  bool visible = false;           // some of the box is in front of the camera
-  fx z_near{}, z_far{};           // depth range of the box (z_near >= 0)
-  int rx0 = 0, ry0 = 0, rx1 = 0, ry1 = 0;  // pixels whose rays can meet the box
-  MarchTolerances tol{};
-  vec3 key{}, fill{};             // world directions towards the lights
-  vec3 half{};                    // between the key and the eye (along the view axis)
-  // For full tiles of 2 << k pixels: the pixel-centre half diagonal over the focal length
-  // (rounded up), and the same for the offset between a parent's axis and a child's.
-  fx spread_full[4]{}, child_gap_full[4]{};
-  PaperScale paper{1, 1};
-  // n / focal (raw), truncated towards zero like the division it replaces (every tile cone
-  // needs two): a multiply by the reciprocal, then a correction of the remainder.
-  int64_t focal_raw = 1;
-  uint64_t inv_focal = 0;  // floor(2^64 / focal_raw), focal_raw > 1
-  int64_t focal_div(int64_t n) const {
-    if (focal_raw <= 1) return n / focal_raw;
-    const uint64_t m = n < 0 ? uint64_t(-n) : uint64_t(n);
-    __extension__ typedef unsigned __int128 wide;
-    uint64_t q = uint64_t(wide(m) * inv_focal >> 64);
-    uint64_t r = m - q * uint64_t(focal_raw);
-    while (r >= uint64_t(focal_raw)) { ++q; r -= uint64_t(focal_raw); }
-    return n < 0 ? -int64_t(q) : int64_t(q);
-  }
-};
-
 // Light directions in view space (x right, y up, z towards the viewer).
 constexpr vec3 key_view{fx::from_raw(-36000), fx::from_raw(41000), fx::from_raw(26000)};
 constexpr vec3 fill_view{fx::from_raw(42000), fx::from_raw(-14000), fx::from_raw(40000)};
@@ -533,7 +115,9 @@ constexpr fx sqrt2_up = raw(92682);  // just above sqrt(2)
 
 int level_of(int size) { return size >= 16 ? 3 : (size >= 8 ? 2 : (size >= 4 ? 1 : 0)); }
 
-View make_view(const Field& field, const Camera& camera) {
+}  // namespace
+
+View render_detail::make_view(const Field& field, const Camera& camera) {
   View v;
   v.field = &field;
   v.camera = &camera;
@@ -592,13 +176,15 @@ View make_view(const Field& field, const Camera& camera) {
   return v;
 }
 
-void write_miss(SurfaceBuffers& out, int x, int y) {
+void render_detail::write_miss(SurfaceBuffers& out, int x, int y) {
   const size_t i = size_t(y) * out.width + x;
   out.depth[i] = depth_none;
   out.normal[3 * i] = out.normal[3 * i + 1] = out.normal[3 * i + 2] = 0;
   out.shade[i] = 0;
   out.background[i] = out.paper[i];
 }
+
+namespace {
 
 // Pixels [x0, x1) of row y show no surface.
 void write_miss_run(SurfaceBuffers& out, int x0, int x1, int y) {
@@ -691,7 +277,9 @@ void write_surface(const View& v, SurfaceBuffers& out, int x, int y, const Ray& 
   out.background[i] = pack_256(object_256(v, x, y, lit, level), x, y);
 }
 
-void write_hit(const View& v, SurfaceBuffers& out, int x, int y, const Ray& r, const SurfaceHit& sh, RenderStats& s) {
+}  // namespace
+
+void render_detail::write_hit(const View& v, SurfaceBuffers& out, int x, int y, const Ray& r, const SurfaceHit& sh, RenderStats& s) {
   vec3 gradient;
   const vec3 n = surface_normal(v, sh, r.dir, gradient);
   ++s.hits;
@@ -699,12 +287,14 @@ void write_hit(const View& v, SurfaceBuffers& out, int x, int y, const Ray& r, c
   write_surface(v, out, x, y, r, sh.hit.t, n);
 }
 
-bool buffers_fit(const Camera& camera, const SurfaceBuffers& out) {
+bool render_detail::buffers_fit(const Camera& camera, const SurfaceBuffers& out) {
   const size_t n = size_t(camera.width()) * size_t(camera.height());
   return out.width == camera.width() && out.height == camera.height() && out.depth.size() == n &&
          out.normal.size() == 3 * n && out.shade.size() == n && out.background.size() == n &&
          out.paper.size() == n;
 }
+
+namespace {
 
 // ---------------------------------------------------------------------------------------------
 // Cone marching over tiles.
@@ -1256,37 +846,6 @@ bool antialias_rows(const Field& field, const Camera& camera, SurfaceBuffers& ou
   for (int y = y0; y < y1; ++y)
     for (int x = v.rx0; x < v.rx1; ++x)
       if (is_edge(v, out, x, y)) out.background[size_t(y) * out.width + x] = smooth_edge(v, out, x, y);
-  return true;
-}
-
-bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin,
-                           int row_end, RenderStats* stats) {
-  if (!buffers_fit(camera, out)) return false;
-  if (row_begin < 0) row_begin = 0;
-  if (row_end > out.height) row_end = out.height;
-  const View v = make_view(field, camera);
-  RenderStats s;
-  for (int y = row_begin; y < row_end; ++y) {
-    for (int x = 0; x < out.width; ++x) {
-      const Ray r = camera.ray(pixel_centre(x), pixel_centre(y));
-      fx t_near, t_far;
-      if (!ray_box(r, v.box, t_near, t_far)) {
-        write_miss(out, x, y);
-        continue;
-      }
-      ++s.rays;
-      const SurfaceHit sh = march_refined(field, v.safe_distance, r, t_near, t_far, v.tol.min_step, v.tol.tolerance, true);
-      const Hit& h = sh.hit;
-      s.field_evaluations += uint64_t(h.steps);
-      s.refine_evaluations += uint64_t(h.refine_steps);
-      if (h.hit) {
-        write_hit(v, out, x, y, r, sh, s);
-      } else {
-        write_miss(out, x, y);
-      }
-    }
-  }
-  if (stats) *stats += s;
   return true;
 }
 
