@@ -441,29 +441,12 @@ PixelSample march_pixel(const View& v, SurfaceBuffers& out, int x, int y, const 
 }
 
 // ---------------------------------------------------------------------------------------------
-// Bands: cones per tile, then the pixels of a fixed lattice, then the pixels between them.
-//
-// Neighbouring hit rays on a smooth patch of surface land at nearly the same depth with nearly
-// the same normal, and a full march spends ~5 field evaluations to find what interpolation
-// predicts. So only the marched pixels go through the full march: every fourth column (and the
-// image's last) of every fourth row of each band (and the band's last rows). The lattice pixels
-// between them (even columns of even rows) are placed from the two marched pixels two rows or
-// two columns away, then every other pixel from the two or four lattice pixels next to it. A
-// pixel is placed when its neighbours all hit, at depths within interpolation_depth_pixels
-// footprints of each other, with normals pairwise within interpolation_min_cos and turned to the
-// eye by at least interpolation_min_facing: it takes their mean depth along its own ray, and a
-// Newton step from the field's value and gradient there must be no longer than the tolerance,
-// or no longer than a footprint and followed by a second step below half the tolerance (the rule
-// that settles the march's own Newton-refined hits). The landing is then the hit; its normal is
-// the neighbours' mean normal where their normals agree within interpolation_mean_normal_cos
-// (the Newton steps then use their mean gradient and the field gives only values), else the
-// field's own gradient at the last step (a grid's shading gradient at the hit). Every other pixel (next to a miss, a silhouette, a crease, a depth jump,
-// or on a patch too curved for the steps) is marched in full from its leaf's safe depth. A ray
-// that meets a feature narrower than its neighbours' spacing which they all miss would not see
-// it if the mean depth also lay on the surface behind; the checks leave only such features in
-// front of a smooth patch. The lattice is fixed to the image and the bands, and a band computes
-// every lattice pixel its pixels read (also in rows next to the ones asked for), so any row
-// split gives the same bits.
+// Bands: cones per tile, then the pixels of a fixed lattice, then the pixels between them
+// (docs/performance/render.md, "Placed pixels", gives the rules and what they cannot see).
+// Every fourth pixel of every fourth row is marched; the others, coarse to fine, are placed at
+// their neighbours' mean depth when those hit a smooth patch facing the eye and Newton steps
+// put the pixel on the surface, and marched otherwise. A band computes every lattice pixel its pixels read, also in rows next to the ones asked for,
+// so any row split gives the same bits.
 
 constexpr int interpolation_depth_pixels = 8;
 constexpr int32_t interpolation_min_cos = 65208;  // 0.995 in Q16
@@ -549,10 +532,8 @@ void plan_tile(const View& v, Band& b, int width, int x0, int y0, int size, fx z
   plan_tile(v, b, width, x0 + half, y0 + half, half, c.z, &cone, c.empty, s);
 }
 
-// The pixel between lattice pixels from its neighbours, as described above; false when it must
-// be marched.
 // Places pixel (x, y) between the `count` lattice samples `n` (2 or 4, the same distance away),
-// as described above; false when it must be marched. `keep` receives what the pixel leaves for
+// as the bands' rules say; false when it must be marched. `keep` receives what the pixel leaves for
 // its own neighbours; the buffers are written only when `write` is set.
 bool interpolate_from(const View& v, SurfaceBuffers& out, const PixelSample* const* n, int count, int x, int y,
                       const PixelRay& p, bool write, PixelSample* keep, RenderStats& s) {
@@ -583,7 +564,7 @@ bool interpolate_from(const View& v, SurfaceBuffers& out, const PixelSample* con
   if (int64_t(dmax) - dmin > footprint * interpolation_depth_pixels) return false;
   const int64_t depth = (dsum + count / 2) / count;  // depths are positive
   const fx t = fx::saturate((depth * p.inv_along) >> 16);
-  // Where the neighbours' normals agree to within a degree, their mean is the normal (to
+  // Where the neighbours' normals agree to within 1.5 degrees, their mean is the normal (to
   // second order in the spacing) and the Newton steps use their mean gradient, so a value is all
   // the field gives. Elsewhere a smooth field gives its own gradient with the value (the slope
   // and the normal) and a grid shades with its shading gradient at the hit.

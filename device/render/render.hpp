@@ -84,17 +84,11 @@ struct Hit {
   int refine_steps = 0;  // of those, spent refining the crossing once it was bracketed
 };
 
-// Marches `r` from t_min to t_max with steps of f / L (at least `min_step`), then refines the
-// first sign change by secant and bisection steps to `tolerance`.
-// Each step goes to t + f/L + min_step: the Lipschitz bound proves [t, t + f/L) free of the
-// surface, so a sign change at the new point brackets the first crossing in an interval no
-// wider than min_step (only a sliver thinner than min_step can be stepped over). The bracket
-// is then refined by secant steps (bisection when a secant step leaves most of it on one
-// side), each positive sample also raising the lower end by its own f/L, until the bracket is
-// no wider than `tolerance` or a secant step moves the estimate by less than tolerance / 2;
-// the hit is the secant estimate inside the final bracket. A ray that starts inside (f <= 0 at
-// t_min) hits at t_min. A ray that needs more than march_max_evaluations evaluations is
-// reported as a miss.
+// Marches `r` from t_min to t_max in steps of f / L + min_step (the Lipschitz bound proves the
+// first f / L of each step empty), then refines the first sign change by secant and bisection
+// steps to `tolerance`: no surface lies in front of the hit but slivers thinner than min_step.
+// A ray that starts inside (f <= 0 at t_min) hits at t_min; one that needs more than
+// march_max_evaluations evaluations is reported as a miss.
 Hit march(const Field& field, const Ray& r, fx t_min, fx t_max, fx min_step, fx tolerance);
 inline constexpr int march_max_evaluations = 4096;
 // Slab test against a box; false when the ray misses it (or the box is behind the origin).
@@ -147,29 +141,13 @@ struct RenderStats {
 // threads at once. The result does not depend on how rows are split.
 // `out` must already be sized to the camera (out.resize(camera.width(), camera.height()));
 // otherwise nothing is written and the result is false. Rows outside the image are ignored.
+// The field is evaluated up to the box's far depth, at some points a little outside the box,
+// where its Lipschitz bound must still hold.
 //
-// Empty space is skipped per tile of 8x8 pixels, refined to 4x4: a cone enclosing the rays of
-// a tile is marched with the field's Lipschitz bound (and the distance to the bounding box,
-// outside it), and every ray of the tile starts where the cone stopped being provably empty; a
-// tile whose cone leaves the box is a miss without any per-pixel work. The tile grid is fixed to
-// the image, so any row split gives the same pixels. The field is evaluated at points up to the
-// box's far depth, some of them a little outside the box (where its Lipschitz bound must still
-// hold).
-//
-// Only every fourth pixel of every fourth row (and each band's and the image's last ones) is
-// marched in full; the pixels between are placed coarse to fine (two pixels apart, then one):
-// a pixel between marched or placed pixels that all hit a smooth patch facing the eye (depths
-// and normals agreeing) is set at their mean depth along its own ray and accepted when one or
-// two Newton steps there put it on the surface within the tolerance. Its normal is the mean of
-// its neighbours' where they agree to 1.5 degrees, else the field's own gradient there.
-// Every other pixel is marched in full. A feature
-// narrower than the spacing of its neighbours that every one of them misses, in front of a
-// smooth patch, is not seen (pixel sampling itself misses anything between pixel centres).
-//
-// Pixel rays step as march() does; their crossings are refined by one value-and-gradient sample
-// at the secant estimate, whose Newton step settles the hit when it is below half the
-// tolerance (the usual secant and bisection steps follow otherwise), and that gradient is the
-// normal's (Field::value_gradient: one evaluation where the field computes both together).
+// Cones over tiles skip empty space; a sparse lattice of pixels is marched as march() does, and
+// a pixel between neighbours that agree is placed on the surface by Newton steps instead (a
+// feature narrower than their spacing that all of them miss, in front of a smooth patch, is not
+// seen). docs/performance/render.md describes the method.
 //
 // The background is a warm paper tone (a gentle vertical gradient, a faint grain) with the
 // object lit softly in light tones from the upper left; `shade` is that light (0 on misses).
@@ -191,9 +169,8 @@ bool antialias_rows(const Field& field, const Camera& camera, SurfaceBuffers& ou
 
 // The march() settings render_rows uses for a view: min_step half and tolerance a sixteenth of
 // the pixel footprint at the depth of the box centre (a sliver thinner than half a pixel may
-// be stepped over; hits are refined to a small fraction of a pixel). Rays grazing a rim spend
-// most of their steps at min_step, so it sets their cost; a whole pixel is 8% faster but, seen
-// at a grazing angle, loses the lip of the CSG model's groove over a run of 40 pixels.
+// be stepped over; hits are refined to a small fraction of a pixel). min_step sets the cost of
+// rays grazing a rim; a whole pixel would lose thin features seen at a grazing angle.
 struct MarchTolerances {
   fx min_step, tolerance;
 };

@@ -36,16 +36,10 @@ struct SafeDistance {
   int64_t inv_q32;
 };
 
-// The one march, for march() and the renderer: steps of f / L + min_step, then secant and
-// bisection refinement of the first bracket (no surface in front of the hit but slivers thinner
-// than min_step, the hit within the tolerance).
-//
-// With settle_with_gradient (the renderer), refinement starts with one value-and-gradient
-// sample at the secant estimate m: Newton's step from there, -f(m) / (grad . dir), lands on the
-// surface to second order, and when that step is below half the tolerance (the same convergence
-// rule as the secant steps) it is the hit, and the gradient at m (a sixteenth of a pixel away)
-// is the normal's. Otherwise the secant and bisection steps go on, and the caller takes the
-// gradient at the final hit. Without it, every refinement sample is a plain value.
+// The one march, for march() and the renderer. With settle_with_gradient (the renderer) the
+// first refinement sample is a value and gradient at the secant estimate; when its Newton step
+// is below half the tolerance the landing is the hit and that gradient the normal's
+// (has_gradient), otherwise the caller takes the gradient at the hit.
 struct SurfaceHit {
   Hit hit;
   bool has_gradient = false;  // `gradient` was found while refining (no separate call needed)
