@@ -15,8 +15,6 @@ fx secant(fx ta, fx fa, fx tb, fx fb, fx lo, fx hi) {
 
 }  // namespace
 
-vec3 render_detail::point_at(const Ray& r, fx t) { return r.origin + r.dir * t; }
-
 bool ray_box(const Ray& r, const Box& b, fx& t_near, fx& t_far) {
   fx tn{}, tf = fx::max();
   const fx o[3] = {r.origin.x, r.origin.y, r.origin.z};

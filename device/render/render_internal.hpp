@@ -19,7 +19,8 @@ constexpr fx pixel_centre(int i) { return raw(int32_t((int64_t(i) << fx::frac_bi
 // components to Q16.16 (rays are formed in Q32 pixel units, where rounding would cost ~1e-4).
 vec3 normalize_wide(int64_t x, int64_t y, int64_t z);
 void box_corners(const Box& b, vec3 out[8]);
-vec3 point_at(const Ray& r, fx t);
+// Inline: the march and the pixel placement call it at every step.
+inline vec3 point_at(const Ray& r, fx t) { return r.origin + r.dir * t; }
 
 // Distance the Lipschitz bound proves free of the surface around a point where f > 0:
 // f / L rounded down, as a multiply by floor(2^48 / L) (exact for L = 1).
