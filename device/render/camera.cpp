@@ -197,9 +197,4 @@ Projected Camera::project(const vec3& p) const {
   return out;
 }
 
-fx Camera::pixel_size_at(fx depth) const {
-  if (projection_ == Projection::orthographic) return fx::from_int(1) / focal_;
-  return fmax(depth, fx{}) / focal_;
-}
-
 }  // namespace furrow

@@ -62,8 +62,11 @@ class Camera {
   vec3 right() const { return right_; }
   vec3 up() const { return up_; }
   Projection projection() const { return projection_; }
-  // World size of one pixel at depth d (constant for orthographic).
-  fx pixel_size_at(fx depth) const;
+  // World size of one pixel at depth d (constant for orthographic). Inline: the renderer asks
+  // for it at every placed pixel and every edge-pass pixel.
+  fx pixel_size_at(fx depth) const {
+    return projection_ == Projection::orthographic ? fx::from_int(1) / focal_ : fmax(depth, fx{}) / focal_;
+  }
   // Perspective: focal length in pixels; orthographic: pixels per world unit.
   fx focal() const { return focal_; }
 
