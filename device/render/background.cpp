@@ -1,3 +1,5 @@
+// The background renderer: tile cones, the marched lattice and the pixels placed between it,
+// shading on paper, bands of rows, and the edge pass.
 #include "device/render/render.hpp"
 #include "device/render/render_internal.hpp"
 

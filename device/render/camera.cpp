@@ -1,3 +1,4 @@
+// The camera: orbit and framing, pixel rays, projection.
 #include "device/render/render.hpp"
 #include "device/render/render_internal.hpp"
 

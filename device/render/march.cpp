@@ -1,3 +1,5 @@
+// The ray march: the slab test, and the one march behind march() (the canvas, the framing probe)
+// and every pixel ray of the renderers.
 #include "device/render/render.hpp"
 #include "device/render/render_internal.hpp"
 

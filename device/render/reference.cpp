@@ -1,3 +1,5 @@
+// The unaccelerated reference renderer for tests and benchmarks: every pixel marches its own ray
+// from its box entry to its box exit, with the renderer's march and shading.
 #include "device/render/render.hpp"
 #include "device/render/render_internal.hpp"
 
