@@ -61,7 +61,8 @@ struct KioskInputs {
   std::optional<Model> model;
   std::optional<Motif> motif;  // hatching, when asked
   HatchParams hatch;
-  std::optional<hal::Recording> recording;  // a replay; otherwise the pen source below
+  std::string replay;  // a recording file to replay,
+  bool demo = false;   // or the bundled demo; otherwise the pen source below
   hal::input::SourceSpec pen;
 };
 
@@ -79,11 +80,12 @@ void read_pen_settings(const KioskOptions& o, KioskInputs& in) {
 // misspelt spec or a bad recording stays bad: both are refused now instead of retried for ever.
 void choose_pen_input(const KioskOptions& o, KioskInputs& in) {
   if (!o.replay.empty()) {
-    in.recording = load_recording_file(o.replay);
+    check_recording_file(o.replay);
+    in.replay = o.replay;
     return;
   }
   if (o.demo || (o.pen.empty() && !in.pen_settings.input && o.exit_when_done)) {
-    in.recording = embedded_demo();
+    in.demo = true;
     return;
   }
   const bool from_config = o.pen.empty() && in.pen_settings.input;
@@ -142,6 +144,18 @@ Size frame_size(const Display& display, const KioskInputs& in) {
   return frame;
 }
 
+// A recording plays at its recorded pace (on a live display with pauses cut short); a tablet is
+// opened by the loop, and waited for while it is missing.
+PenConnection open_pen(const KioskInputs& in, bool headless, Size frame) {
+  if (!in.replay.empty() || in.demo) {
+    hal::ReplayOptions options;
+    options.pace = hal::ReplayPace::realtime;
+    options.max_pause_us = headless ? 0 : live_replay_max_pause_us;
+    return PenConnection(in.demo ? open_embedded_demo(options) : open_recording(in.replay, options, true), frame);
+  }
+  return PenConnection(in.pen, in.pen_settings, frame);
+}
+
 void report(const KioskOptions& o, const KioskInputs& in, Display& display, const KioskLoop& loop,
             const PenConnection& pen, const Canvas& canvas) {
   if (display.headless() || !o.snapshot.empty())
@@ -163,9 +177,7 @@ void run_kiosk(const KioskOptions& o) {
   Session session(std::move(*in.model), frame, view);
   std::string error;
   if (!display->create_frame(frame.width, frame.height, error)) throw CommandError(error);
-  const int64_t max_pause_us = display->headless() ? 0 : live_replay_max_pause_us;
-  PenConnection pen = in.recording ? PenConnection(std::move(*in.recording), frame, max_pause_us)
-                                   : PenConnection(in.pen, in.pen_settings, frame);
+  PenConnection pen = open_pen(in, display->headless(), frame);
   KioskLoopOptions options;
   options.threads = o.threads;
   options.exit_when_done = o.exit_when_done;

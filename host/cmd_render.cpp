@@ -41,7 +41,7 @@ void run_render(const RenderOptions& o) {
   if (!o.view.empty()) asked_view = parse_view(o.view);
   Model model = Model::load(o.model);
   std::unique_ptr<hal::PenSource> source;
-  if (!o.replay.empty()) source = open_recording(o.replay, hal::ReplayPace::fast);
+  if (!o.replay.empty()) source = open_recording(o.replay, hal::ReplayOptions{hal::ReplayPace::fast});
 
   const ViewAngles view = asked_view ? *asked_view : model.preferred_view();
   Session session(std::move(model), size, view);

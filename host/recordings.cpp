@@ -30,12 +30,23 @@ hal::Recording load_recording_file(const std::string& path) {
   return rec;
 }
 
-std::unique_ptr<hal::PenSource> open_embedded_demo(hal::ReplayPace pace) {
-  return hal::make_replay_source(embedded_demo(), pace);
+std::unique_ptr<hal::PenSource> open_embedded_demo(const hal::ReplayOptions& options) {
+  return hal::make_replay_source(embedded_demo(), options);
 }
 
-std::unique_ptr<hal::PenSource> open_recording(const std::string& path, hal::ReplayPace pace) {
-  return hal::make_replay_source(load_recording_file(path), pace);
+std::unique_ptr<hal::PenSource> open_recording(const std::string& path, const hal::ReplayOptions& options,
+                                               bool checked) {
+  std::string error;
+  std::unique_ptr<hal::PenSource> source = hal::open_replay_file(path, options, error, checked);
+  if (!source) throw CommandError(error);
+  return source;
+}
+
+void check_recording_file(const std::string& path) {
+  hal::PenDeviceInfo info;
+  uint64_t samples = 0;
+  std::string error;
+  if (!hal::validate_recording_file(path, info, samples, error)) throw CommandError(error);
 }
 
 void write_recording(const hal::Recording& r, const std::string& path, const std::string& format) {

@@ -17,8 +17,12 @@ std::string_view embedded_demo_text();
 hal::Recording embedded_demo();
 // A .fpen file; throws "PATH:LINE: problem".
 hal::Recording load_recording_file(const std::string& path);
-std::unique_ptr<hal::PenSource> open_embedded_demo(hal::ReplayPace pace);
-std::unique_ptr<hal::PenSource> open_recording(const std::string& path, hal::ReplayPace pace);
+std::unique_ptr<hal::PenSource> open_embedded_demo(const hal::ReplayOptions& options);
+// A .fpen file checked whole, then read as it plays (memory does not grow with its length).
+std::unique_ptr<hal::PenSource> open_recording(const std::string& path, const hal::ReplayOptions& options,
+                                               bool checked = false);
+// Checks a .fpen file whole, as open_recording does (then give it checked = true).
+void check_recording_file(const std::string& path);
 
 // format "fpen" (the project's, through RecordingWriter) or "evemu"; never half-written.
 void write_recording(const hal::Recording& r, const std::string& path, const std::string& format);

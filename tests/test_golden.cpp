@@ -44,7 +44,7 @@ Run run_demo(ViewAngles view, int threads) {
   Run r;
   const Canvas& c = session.canvas();
   r.background_hash = frame_hash(c.framebuffer(), c.width(), c.height());
-  StrokeFeeder feeder(open_embedded_demo(hal::ReplayPace::fast), golden_size);
+  StrokeFeeder feeder(open_embedded_demo(hal::ReplayOptions{hal::ReplayPace::fast}), golden_size);
   feeder.play_to_end(session.canvas());
   r.hash = frame_hash(c.framebuffer(), c.width(), c.height());
   r.strokes = feeder.strokes();

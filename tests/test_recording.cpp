@@ -278,17 +278,56 @@ void rejects_bad_input_with_the_right_line(void**) {
       {"CRLF garbage", "furrow-pen 1\r\ndevice a\r\nx 0 1 0 z\r\n", 3, "found 4 values"},
       {"NUL in a sample", with_samples(std::string("0 0 0 0 0 0 p r\0\n", 17)), 9, "unknown flag '\\x00'"},
   };
+  // The same text as a file, read a chunk at a time (what replay does): the same line and problem.
+  const std::string dir = make_temp_dir();
+  const std::string path = dir + "/bad.fpen";
   for (const BadCase& c : cases) {
     Recording r;
     std::string error;
     const bool ok = parse_recording(c.text, r, error);
     const std::string prefix = std::to_string(c.line) + ": ";
+    write_file(path, c.text);
+    PenDeviceInfo info;
+    uint64_t samples = 0;
+    std::string streamed;
+    const bool streamed_ok = validate_recording_file(path, info, samples, streamed);
+    const std::string streamed_prefix = path + ":" + prefix;
     if (ok || error.compare(0, prefix.size(), prefix) != 0 || error.find(c.message) == std::string::npos ||
-        error.find('\n') != std::string::npos) {
-      print_error("case '%s': got %s '%s', expected '%s%s'\n", c.what, ok ? "success" : "error", error.c_str(),
-                  prefix.c_str(), c.message);
+        error.find('\n') != std::string::npos || streamed_ok ||
+        streamed.compare(0, streamed_prefix.size(), streamed_prefix) != 0 || streamed.find(c.message) == std::string::npos) {
+      print_error("case '%s': got %s '%s' / streamed '%s', expected '%s%s'\n", c.what, ok ? "success" : "error",
+                  error.c_str(), streamed.c_str(), prefix.c_str(), c.message);
       fail();
     }
+  }
+  remove_dir(dir);
+}
+
+// Read a chunk at a time, a file gives exactly the samples the whole-text parser gives, and a
+// replay of it plays them all, on the same clock.
+void streamed_file_equals_whole_parse(void**) {
+  Recording whole;
+  std::string error;
+  assert_true(load_recording(demo_path, whole, error));
+  RecordingReader reader;
+  assert_true(reader.open(demo_path, error));
+  assert_true(reader.info() == whole.info);
+  std::vector<PenSample> streamed;
+  PenSample s;
+  while (reader.next(s)) streamed.push_back(s);
+  assert_true(reader.error().empty());
+  assert_true(streamed == whole.samples);
+  ReplayOptions o;
+  o.max_samples_per_read = 100;
+  auto a = make_replay_source(whole, o);
+  auto b = open_replay_file(demo_path, o, error);
+  assert_non_null(b.get());
+  for (int64_t now = 0; now < 30'000'000; now += 16'667) {
+    std::vector<PenSample> from_a, from_b;
+    const SourceState sa = a->read(from_a, now), sb = b->read(from_b, now);
+    assert_true(sa == sb);
+    assert_true(from_a == from_b);
+    assert_true(a->next_due_us() == b->next_due_us());
   }
 }
 
@@ -843,6 +882,7 @@ int main() {
       cmocka_unit_test(accepts_a_header_without_samples_and_a_byte_order_mark),
       cmocka_unit_test(documented_example_parses),
       cmocka_unit_test(rejects_bad_input_with_the_right_line),
+      cmocka_unit_test(streamed_file_equals_whole_parse),
       cmocka_unit_test(truncated_files_fail_cleanly),
       cmocka_unit_test(random_samples_round_trip),
       cmocka_unit_test(format_is_one_readable_line_per_sample),

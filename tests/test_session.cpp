@@ -422,8 +422,8 @@ void recording_errors_name_the_file(void**) {
     std::ofstream f(bad);
     f << "this is not a pen recording\n";
   }
-  assert_true(starts_with(error_of([&] { open_recording(bad, hal::ReplayPace::fast); }), bad));
-  assert_true(starts_with(error_of([&] { open_recording(dir + "/none.fpen", hal::ReplayPace::fast); }),
+  assert_true(starts_with(error_of([&] { open_recording(bad, hal::ReplayOptions{hal::ReplayPace::fast}); }), bad));
+  assert_true(starts_with(error_of([&] { open_recording(dir + "/none.fpen", hal::ReplayOptions{hal::ReplayPace::fast}); }),
                           dir + "/none.fpen"));
   unlink(bad.c_str());
   rmdir(dir.c_str());

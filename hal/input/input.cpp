@@ -203,11 +203,11 @@ std::unique_ptr<PenSource> open_source(const SourceSpec& spec, const DeviceOptio
                                        std::string& error) {
   switch (spec.kind) {
     case SourceKind::replay: {
+      // evemu, hid-recorder and libinput record files replay too, told by content; .fpen files
+      // are read as they play.
+      if (!is_foreign_recording(spec.path)) return open_replay_file(spec.path, replay, error);
       Recording recording;
-      // evemu, hid-recorder and libinput record files replay too, told by content.
-      const bool loaded = is_foreign_recording(spec.path) ? load_foreign_recording(spec.path, recording, error)
-                                                          : load_recording(spec.path, recording, error);
-      if (!loaded) return nullptr;
+      if (!load_foreign_recording(spec.path, recording, error)) return nullptr;
       return make_replay_source(std::move(recording), replay);
     }
     case SourceKind::evdev: return open_evdev(spec.path, o, error);

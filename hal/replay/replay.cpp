@@ -93,83 +93,74 @@ AxisRange* axis_of(PenDeviceInfo& info, int f) {
   }
 }
 
-class Parser {
+}  // namespace
+
+// The .fpen grammar, a line at a time: the whole-text parser and the file reader both feed it,
+// so there is one parser of the format.
+class RecordingParser {
  public:
-  explicit Parser(std::string_view text) : rest_(text) {}
+  enum class Line : uint8_t { skipped, sample, failed };
 
-  bool run(Recording& out, std::string& error) {
+  // One line, without its ending. A sample line gives its sample in `s`.
+  Line feed(std::string_view line, PenSample& s, std::string& error) {
+    ++line_;
     // A UTF-8 byte order mark from an editor is not content.
-    if (rest_.substr(0, 3) == "\xEF\xBB\xBF") rest_.remove_prefix(3);
-    if (rest_.empty()) return fail(1, "empty file (expected the version line 'furrow-pen 1')", error);
-
-    enum class Stage { version, header, samples } stage = Stage::version;
-    size_t seen[field_count] = {};  // line of each header field, 0 while missing
-    std::string_view line;
-    while (next_line(line)) {
-      if (line.size() > recording_max_line_length)
-        return fail(line_, "line too long (" + num(int64_t(line.size())) + " characters; at most " +
-                               num(int64_t(recording_max_line_length)) + ")", error);
-      const std::string_view content = trim(line);
-      if (content.empty() || content.front() == '#') continue;
-
-      std::string_view f[sample_field_count + 1];
-      const int n = split(content, f, sample_field_count + 1);
-      switch (stage) {
-        case Stage::version:
-          if (!parse_version(f, n, error)) return false;
-          stage = Stage::header;
-          break;
-        case Stage::header:
-          if (f[0] == "samples") {
-            if (n != 1) return fail(line_, "'samples' takes no values", error);
-            for (int k = 0; k < field_count; ++k)
-              if (seen[k] == 0)
-                return fail(line_, std::string("missing header field '") + field_names[k] + "' before 'samples'", error);
-            stage = Stage::samples;
-            // A rough guess (a sample line is 30 to 60 bytes) saves most reallocations.
-            out.samples.reserve(rest_.size() / 40);
-          } else if (!parse_header_field(content, f, n, seen, out.info, error)) {
-            return false;
-          }
-          break;
-        case Stage::samples: {
-          PenSample s;
-          if (!parse_sample(f, n, out.info, s, error)) return false;
-          if (!out.samples.empty() && s.t_us < out.samples.back().t_us)
-            return fail(line_, "t_us: " + num(s.t_us) + " is earlier than the previous sample's " +
-                                   num(out.samples.back().t_us) + " (timestamps must not go backwards)", error);
-          out.samples.push_back(s);
-          break;
-        }
-      }
+    if (line_ == 1 && line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.size() > recording_max_line_length) {
+      fail(line_, "line too long (" + num(int64_t(line.size())) + " characters; at most " +
+                      num(int64_t(recording_max_line_length)) + ")", error);
+      return Line::failed;
     }
-    if (stage == Stage::version)
-      return fail(std::max<size_t>(line_, 1), "no version line (expected 'furrow-pen 1'): only comments and blank lines", error);
-    if (stage == Stage::header)
-      return fail(line_, "the file ends inside the header (no 'samples' line)", error);
+    const std::string_view content = trim(line);
+    if (content.empty() || content.front() == '#') return Line::skipped;
+    std::string_view f[sample_field_count + 1];
+    const int n = split(content, f, sample_field_count + 1);
+    switch (stage_) {
+      case Stage::version:
+        if (!parse_version(f, n, error)) return Line::failed;
+        stage_ = Stage::header;
+        return Line::skipped;
+      case Stage::header:
+        if (f[0] != "samples") return parse_header_field(content, f, n, seen_, info_, error) ? Line::skipped : Line::failed;
+        if (n != 1) return fail(line_, "'samples' takes no values", error), Line::failed;
+        for (int k = 0; k < field_count; ++k)
+          if (seen_[k] == 0)
+            return fail(line_, std::string("missing header field '") + field_names[k] + "' before 'samples'", error),
+                   Line::failed;
+        stage_ = Stage::samples;
+        return Line::skipped;
+      case Stage::samples:
+        s = PenSample{};
+        if (!parse_sample(f, n, info_, s, error)) return Line::failed;
+        if (samples_ > 0 && s.t_us < last_t_us_)
+          return fail(line_, "t_us: " + num(s.t_us) + " is earlier than the previous sample's " + num(last_t_us_) +
+                                 " (timestamps must not go backwards)", error),
+                 Line::failed;
+        last_t_us_ = s.t_us;
+        ++samples_;
+        return Line::sample;
+    }
+    return Line::failed;
+  }
+
+  // After the last line: whether the recording was complete.
+  bool finish(std::string& error) {
+    if (line_ == 0) return fail(1, "empty file (expected the version line 'furrow-pen 1')", error);
+    if (stage_ == Stage::version)
+      return fail(line_, "no version line (expected 'furrow-pen 1'): only comments and blank lines", error);
+    if (stage_ == Stage::header) return fail(line_, "the file ends inside the header (no 'samples' line)", error);
     return true;
   }
+
+  bool in_samples() const { return stage_ == Stage::samples; }
+  const PenDeviceInfo& info() const { return info_; }
+  size_t line() const { return line_; }
 
  private:
   bool fail(size_t line, const std::string& problem, std::string& error) {
     error = num(int64_t(line)) + ": " + problem;
     return false;
-  }
-
-  // Lines end in "\n" or "\r\n"; the last one may have no ending.
-  bool next_line(std::string_view& line) {
-    if (rest_.empty()) return false;
-    const size_t nl = rest_.find('\n');
-    if (nl == std::string_view::npos) {
-      line = rest_;
-      rest_ = {};
-    } else {
-      line = rest_.substr(0, nl);
-      rest_.remove_prefix(nl + 1);
-    }
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    ++line_;
-    return true;
   }
 
   bool parse_version(const std::string_view* f, int n, std::string& error) {
@@ -278,9 +269,24 @@ class Parser {
     return true;
   }
 
-  std::string_view rest_;
+  enum class Stage : uint8_t { version, header, samples } stage_ = Stage::version;
+  size_t seen_[field_count] = {};  // line of each header field, 0 while missing
+  PenDeviceInfo info_;
   size_t line_ = 0;
+  uint64_t samples_ = 0;
+  int64_t last_t_us_ = 0;
 };
+
+namespace {
+
+// Lines end in "\n" or "\r\n"; the last one may have no ending.
+bool next_line(std::string_view& rest, std::string_view& line) {
+  if (rest.empty()) return false;
+  const size_t nl = rest.find('\n');
+  line = rest.substr(0, nl);
+  rest.remove_prefix(nl == std::string_view::npos ? rest.size() : nl + 1);
+  return true;
+}
 
 // Text for a device name or comment line: no control characters, no surrounding blanks and
 // short enough that the line stays far below recording_max_line_length.
@@ -326,9 +332,145 @@ bool write_all(int fd, const char* data, size_t size) {
 bool parse_recording(std::string_view text, Recording& out, std::string& error) {
   // Into a fresh recording, so a failed parse leaves `out` as it was.
   Recording parsed;
-  Parser p(text);
-  if (!p.run(parsed, error)) return false;
+  RecordingParser p;
+  std::string_view line;
+  PenSample s;
+  bool reserved = false;
+  while (next_line(text, line)) {
+    const RecordingParser::Line r = p.feed(line, s, error);
+    if (r == RecordingParser::Line::failed) return false;
+    if (r != RecordingParser::Line::sample) continue;
+    if (!reserved) {
+      // A rough guess (a sample line is 30 to 60 bytes) saves most reallocations.
+      parsed.samples.reserve(text.size() / 40 + 1);
+      reserved = true;
+    }
+    parsed.samples.push_back(s);
+  }
+  if (!p.finish(error)) return false;
+  parsed.info = p.info();
   out = std::move(parsed);
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading a file a chunk at a time
+
+RecordingReader::RecordingReader() = default;
+
+RecordingReader::~RecordingReader() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+bool RecordingReader::stop(std::string& error, const std::string& problem) {
+  error = printable(path_) + ":" + problem;
+  error_ = error;
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  return false;
+}
+
+bool RecordingReader::open(const std::string& path, std::string& error) {
+  path_ = path;
+  // Opened without blocking and looked at first: a FIFO or device is refused, not waited on.
+  fd_ = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd_ < 0) return error = error_ = files::error_text(path, "cannot open", errno), false;
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+    const bool dir = S_ISDIR(st.st_mode);
+    ::close(fd_);
+    fd_ = -1;
+    return error = error_ = printable(path) + (dir ? ": is a directory, not a regular file" : ": not a regular file"), false;
+  }
+  parser_ = std::make_unique<RecordingParser>();
+  // The header, up to its 'samples' line; the first sample is read ahead.
+  while (!parser_->in_samples()) {
+    std::string_view line;
+    if (!next_file_line(line, error)) return false;
+    if (at_end_) {
+      std::string problem;
+      parser_->finish(problem);
+      return stop(error, problem);
+    }
+    PenSample ignored;
+    std::string problem;
+    if (parser_->feed(line, ignored, problem) == RecordingParser::Line::failed) return stop(error, problem);
+  }
+  info_ = parser_->info();
+  return read_ahead(error);
+}
+
+// The next line of the file (without its '\n'), or at_end_ at the end. A line longer than the
+// format allows is refused as soon as it is, without holding more of it.
+bool RecordingReader::next_file_line(std::string_view& line, std::string& error) {
+  for (;;) {
+    const size_t nl = buffer_.find('\n', used_);
+    if (nl != std::string::npos) {
+      line = std::string_view(buffer_).substr(used_, nl - used_);
+      used_ = nl + 1;
+      return true;
+    }
+    if (buffer_.size() - used_ > recording_max_line_length + 1) {
+      return stop(error, num(int64_t(parser_->line() + 1)) + ": line too long (more than " +
+                             num(int64_t(recording_max_line_length)) + " characters)");
+    }
+    if (eof_) {
+      at_end_ = used_ == buffer_.size();
+      line = std::string_view(buffer_).substr(used_);
+      used_ = buffer_.size();
+      return true;
+    }
+    buffer_.erase(0, used_);
+    used_ = 0;
+    const size_t had = buffer_.size();
+    buffer_.resize(had + read_chunk);
+    ssize_t n;
+    do n = ::read(fd_, buffer_.data() + had, read_chunk);
+    while (n < 0 && errno == EINTR);
+    if (n < 0) {
+      const int err = errno;
+      return stop(error, std::string(" read error: ") + std::strerror(err));
+    }
+    buffer_.resize(had + size_t(n));
+    if (n == 0) eof_ = true;
+  }
+}
+
+bool RecordingReader::read_ahead(std::string& error) {
+  has_next_ = false;
+  while (!at_end_) {
+    std::string_view line;
+    if (!next_file_line(line, error)) return false;
+    if (at_end_) break;
+    std::string problem;
+    const RecordingParser::Line r = parser_->feed(line, next_, problem);
+    if (r == RecordingParser::Line::failed) return stop(error, problem);
+    if (r == RecordingParser::Line::sample) {
+      has_next_ = true;
+      return true;
+    }
+  }
+  ::close(fd_);
+  fd_ = -1;
+  return true;
+}
+
+bool RecordingReader::next(PenSample& out) {
+  if (!has_next_) return false;
+  out = next_;
+  std::string ignored;  // kept in error()
+  if (!read_ahead(ignored)) has_next_ = false;
+  return true;
+}
+
+bool validate_recording_file(const std::string& path, PenDeviceInfo& info, uint64_t& samples, std::string& error) {
+  RecordingReader reader;
+  if (!reader.open(path, error)) return false;
+  info = reader.info();
+  samples = 0;
+  PenSample s;
+  while (reader.next(s)) ++samples;
+  if (!reader.error().empty()) return error = reader.error(), false;
   return true;
 }
 
@@ -511,57 +653,103 @@ int64_t saturating_add(int64_t a, int64_t b) {
   return r;
 }
 
+// Where a replay's samples come from: a recording in memory, or a file read as it plays.
+class SampleFeed {
+ public:
+  virtual ~SampleFeed() = default;
+  virtual bool next(PenSample& out) = 0;  // false at the end
+  virtual const std::string& error() const = 0;  // set when the end was a failure
+};
+
+class RecordingFeed final : public SampleFeed {
+ public:
+  explicit RecordingFeed(std::vector<PenSample> samples) : samples_(std::move(samples)) {}
+  bool next(PenSample& out) override {
+    if (next_ == samples_.size()) return false;
+    out = samples_[next_++];
+    return true;
+  }
+  const std::string& error() const override { return error_; }
+
+ private:
+  std::vector<PenSample> samples_;
+  size_t next_ = 0;
+  std::string error_;
+};
+
+class FileFeed final : public SampleFeed {
+ public:
+  explicit FileFeed(std::unique_ptr<RecordingReader> reader) : reader_(std::move(reader)) {}
+  bool next(PenSample& out) override { return reader_->next(out); }
+  const std::string& error() const override { return reader_->error(); }
+
+ private:
+  std::unique_ptr<RecordingReader> reader_;
+};
+
 class ReplaySource final : public PenSource {
  public:
-  ReplaySource(Recording recording, const ReplayOptions& o)
-      : rec_(std::move(recording)),
+  ReplaySource(PenDeviceInfo info, std::unique_ptr<SampleFeed> feed, const ReplayOptions& o)
+      : info_(std::move(info)),
+        feed_(std::move(feed)),
         pace_(o.pace),
         chunk_(o.max_samples_per_read < 1 ? 1 : size_t(o.max_samples_per_read)),
-        max_pause_us_(o.max_pause_us) {}
+        max_pause_us_(o.max_pause_us) {
+    has_next_ = feed_->next(next_);
+  }
 
-  const PenDeviceInfo& info() const override { return rec_.info; }
+  const PenDeviceInfo& info() const override { return info_; }
   const std::string& error() const override { return error_; }
 
   SourceState read(std::vector<PenSample>& out, int64_t now_us) override {
-    const size_t total = rec_.samples.size();
-    if (next_ == total) return SourceState::finished;
+    if (!has_next_) return end_state();
     if (!started_) {
       started_ = true;
       start_now_us_ = now_us;
     }
     const int64_t elapsed = saturating_sub(now_us, start_now_us_);
-    const size_t limit = next_ + std::min(chunk_, total - next_);
-    const size_t begin = next_;
-    while (next_ < limit && (pace_ == ReplayPace::fast || next_offset_ <= elapsed)) advance();
-    out.insert(out.end(), rec_.samples.begin() + ptrdiff_t(begin), rec_.samples.begin() + ptrdiff_t(next_));
-    return next_ == total ? SourceState::finished : SourceState::active;
+    for (size_t n = 0; n < chunk_ && has_next_ && (pace_ == ReplayPace::fast || next_offset_ <= elapsed); ++n) {
+      out.push_back(next_);
+      advance();
+    }
+    return has_next_ ? SourceState::active : end_state();
   }
 
   int64_t next_due_us() const override {
-    if (next_ == rec_.samples.size()) return -1;
+    if (!has_next_) return -1;
     if (!started_ || pace_ == ReplayPace::fast) return 0;  // due at the first read, or at once
     return saturating_add(start_now_us_, next_offset_);
   }
 
  private:
+  // A file that turned out bad after it was checked (it changed meanwhile) fails the replay.
+  SourceState end_state() {
+    if (feed_->error().empty()) return SourceState::finished;
+    error_ = feed_->error();
+    return SourceState::failed;
+  }
+
   // Moves past one sample and finds when the next is due: its offset from the first sample,
   // with every pause longer than max_pause_us cut to it.
   void advance() {
-    const int64_t t = rec_.samples[next_].t_us;
-    if (++next_ == rec_.samples.size()) return;
-    int64_t pause = saturating_sub(rec_.samples[next_].t_us, t);
+    const int64_t t = next_.t_us;
+    has_next_ = feed_->next(next_);
+    if (!has_next_) return;
+    int64_t pause = saturating_sub(next_.t_us, t);
     if (max_pause_us_ > 0 && pause > max_pause_us_) pause = max_pause_us_;
     // Far enough for any recording (70,000 years), near enough that a caller's clock can reach it.
     constexpr int64_t max_offset = INT64_MAX / 4;
     next_offset_ = std::min(saturating_add(next_offset_, pause), max_offset);
   }
 
-  Recording rec_;
+  PenDeviceInfo info_;
+  std::unique_ptr<SampleFeed> feed_;
   ReplayPace pace_;
   size_t chunk_;
   int64_t max_pause_us_;
-  size_t next_ = 0;
-  int64_t next_offset_ = 0;  // of rec_.samples[next_], from the first sample
+  PenSample next_{};
+  bool has_next_ = false;
+  int64_t next_offset_ = 0;  // of next_, from the first sample
   bool started_ = false;
   int64_t start_now_us_ = 0;
   std::string error_;
@@ -570,7 +758,19 @@ class ReplaySource final : public PenSource {
 }  // namespace
 
 std::unique_ptr<PenSource> make_replay_source(Recording recording, const ReplayOptions& options) {
-  return std::make_unique<ReplaySource>(std::move(recording), options);
+  return std::make_unique<ReplaySource>(std::move(recording.info),
+                                        std::make_unique<RecordingFeed>(std::move(recording.samples)), options);
+}
+
+std::unique_ptr<PenSource> open_replay_file(const std::string& path, const ReplayOptions& options, std::string& error,
+                                            bool checked) {
+  PenDeviceInfo info;
+  uint64_t samples = 0;
+  if (!checked && !validate_recording_file(path, info, samples, error)) return nullptr;
+  auto reader = std::make_unique<RecordingReader>();
+  if (!reader->open(path, error)) return nullptr;
+  info = reader->info();
+  return std::make_unique<ReplaySource>(std::move(info), std::make_unique<FileFeed>(std::move(reader)), options);
 }
 
 std::unique_ptr<PenSource> make_replay_source(Recording recording, ReplayPace pace, int max_samples_per_read) {

@@ -93,6 +93,43 @@ class RecordingWriter {
   OnFailure on_failure_ = OnFailure::keep_written;
 };
 
+// Reads a recording file a chunk at a time, holding one line at a time: memory does not grow
+// with the recording. Errors are "PATH:LINE: problem", as load_recording's.
+class RecordingParser;
+class RecordingReader {
+ public:
+  RecordingReader();
+  ~RecordingReader();
+  RecordingReader(const RecordingReader&) = delete;
+  RecordingReader& operator=(const RecordingReader&) = delete;
+
+  // Opens the file and reads its header.
+  bool open(const std::string& path, std::string& error);
+  const PenDeviceInfo& info() const { return info_; }
+  // The next sample; false at the end, or at a bad line (then error() says which).
+  bool next(PenSample& out);
+  const std::string& error() const { return error_; }
+
+ private:
+  static constexpr size_t read_chunk = 64 * 1024;
+  bool stop(std::string& error, const std::string& problem);
+  bool next_file_line(std::string_view& line, std::string& error);
+  bool read_ahead(std::string& error);
+
+  std::string path_, error_;
+  int fd_ = -1;
+  std::unique_ptr<RecordingParser> parser_;
+  PenDeviceInfo info_;
+  std::string buffer_;
+  size_t used_ = 0;
+  bool eof_ = false, at_end_ = false;
+  PenSample next_{};
+  bool has_next_ = false;
+};
+
+// Reads a whole file through a RecordingReader: its device and how many samples it holds.
+bool validate_recording_file(const std::string& path, PenDeviceInfo& info, uint64_t& samples, std::string& error);
+
 // Complete lines, each ending in '\n': format_recording_header(info) followed by format_sample
 // for each sample is a recording that parse_recording reads back exactly. Control characters in
 // the device name become spaces, surrounding blanks are dropped and it is cut to 256 bytes;
@@ -105,6 +142,12 @@ std::string format_sample(const PenSample& s);
 // to max_pause_us), fast makes them all due at once. Each read() hands over at most
 // `max_samples_per_read`. Samples keep their recorded timestamps.
 std::unique_ptr<PenSource> make_replay_source(Recording recording, const ReplayOptions& options);
+// The same for a file, checked whole (so a bad line anywhere is refused at once; `checked` says
+// the caller has just done that with validate_recording_file) and then read as it plays: a
+// recording of millions of samples replays in a few kilobytes. A file that changes afterwards
+// and turns bad fails the replay at that line.
+std::unique_ptr<PenSource> open_replay_file(const std::string& path, const ReplayOptions& options, std::string& error,
+                                            bool checked = false);
 std::unique_ptr<PenSource> make_replay_source(Recording recording, ReplayPace pace,
                                               int max_samples_per_read = ReplayOptions{}.max_samples_per_read);
 

@@ -6,17 +6,8 @@
 
 namespace furrow::host {
 
-namespace {
-hal::ReplayOptions paced(int64_t max_pause_us) {
-  hal::ReplayOptions o;
-  o.pace = hal::ReplayPace::realtime;
-  o.max_pause_us = max_pause_us;
-  return o;
-}
-}  // namespace
-
-PenConnection::PenConnection(hal::Recording recording, Size screen, int64_t max_pause_us)
-    : feeder_(std::make_unique<StrokeFeeder>(hal::make_replay_source(std::move(recording), paced(max_pause_us)), screen)),
+PenConnection::PenConnection(std::unique_ptr<hal::PenSource> recording, Size screen)
+    : feeder_(std::make_unique<StrokeFeeder>(std::move(recording), screen)),
       screen_(screen),
       replaying_(true) {}
 

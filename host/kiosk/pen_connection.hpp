@@ -18,9 +18,8 @@ namespace furrow::host {
 
 class PenConnection {
  public:
-  // A recording, played from the first pump at its recorded pace, pauses cut to `max_pause_us`
-  // (0: as recorded).
-  PenConnection(hal::Recording recording, Size screen, int64_t max_pause_us);
+  // A recording (a replay source), played from the first pump.
+  PenConnection(std::unique_ptr<hal::PenSource> recording, Size screen);
   // A tablet, opened at the first pump and reopened every reopen_interval_us while it fails.
   PenConnection(hal::input::SourceSpec spec, hal::settings::PenSettings settings, Size screen);
 
