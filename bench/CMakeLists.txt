@@ -1,7 +1,26 @@
 # Benchmarks: never run by CTest; see docs/PERFORMANCE.md for the commands.
 add_compile_definitions(FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                         FURROW_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
-file(GLOB furrow_bench_lists ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
-foreach(f IN LISTS furrow_bench_lists)
-  include(${f})
-endforeach()
+
+# furrow_bench(NAME LIBS...): bench/NAME.cpp as a program in build/bin.
+function(furrow_bench name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN} furrow_warnings)
+endfunction()
+
+# Scalar loops on purpose: the core is built without vector registers, so fx, float and double
+# are compared as scalar code (bench_fixed), and the fields against their double references
+# (bench_volume). bench_volume --preview writes a quick picture.
+furrow_bench(bench_fixed furrow_fixed)
+target_compile_options(bench_fixed PRIVATE -fno-tree-vectorize -fno-tree-slp-vectorize)
+furrow_bench(bench_volume furrow_volume PNG::PNG)
+target_compile_options(bench_volume PRIVATE -fno-tree-vectorize -fno-tree-slp-vectorize)
+furrow_bench(bench_render furrow_render PNG::PNG Threads::Threads)
+furrow_bench(bench_canvas furrow_device furrow_hal furrow_gesture PkgConfig::SDL2 Threads::Threads)
+furrow_bench(bench_ink furrow_ink)
+furrow_bench(bench_turtle furrow_turtle)
+# Pen input: HID report and evdev frame decoding rates, the HAL's work per sample.
+furrow_bench(bench_hal furrow_hal_import furrow_hal_process)
+# Scan to volume: time, peak memory and residual per model and resolution, and the residual of
+# an external mesh (CGAL's Poisson output) on the same metric. Driven by bench/scan_bench.sh.
+furrow_bench(bench_scan furrow_scan)

@@ -5,7 +5,7 @@
 // repetitions, the medians of the per-repetition ratios, and the fastest repetition of each.
 //
 // The core is compiled without vector registers, so the loops here are kept scalar too
-// (bench/fixed.cmake turns off auto-vectorisation): fx, float and double are compared as the
+// (bench/CMakeLists.txt turns off auto-vectorisation): fx, float and double are compared as the
 // scalar code the renderer runs, not as SIMD kernels.
 //
 // Usage: bench_fixed [repetitions]   (default 15)

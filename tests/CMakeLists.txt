@@ -22,8 +22,59 @@ function(furrow_test name)
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout" TIMEOUT 600)
 endfunction()
 
-# Each area adds its tests in its own file so work on one area does not touch another's.
-file(GLOB furrow_test_lists ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
-foreach(f IN LISTS furrow_test_lists)
-  include(${f})
-endforeach()
+# The tests, by the module they test.
+
+# device/: fixed point, volumes (voxel grids, analytic objects, the seashell, the locator,
+# shading normals), the ray marcher, the canvas, ink, hatching, L-systems, Sobol points, the turtle.
+furrow_test(test_fixed furrow_fixed)
+furrow_test(test_volume furrow_volume)
+furrow_test(test_locator furrow_volume)
+furrow_test(test_grid_normals furrow_scan)
+furrow_test(test_render furrow_render)
+furrow_test(test_canvas furrow_canvas)
+furrow_test(test_ink furrow_ink)
+furrow_test(test_hatch furrow_hatch furrow_session)
+furrow_test(test_lsystem furrow_lsystem)
+furrow_test(test_sobol furrow_sobol)
+furrow_test(test_turtle furrow_turtle)
+
+# hal/: the .fpen recording and the replay source (and furrow-make-demo's output against the
+# committed data/demo.fpen), the HID parser and decoder, the HID backends' reconnect loop, the
+# libusb descriptor, the importers, pen processing and the pen settings, each on the real
+# recordings and descriptors in shared/data.
+furrow_test(test_recording furrow_hal)
+add_dependencies(test_recording furrow-make-demo)
+target_compile_definitions(test_recording PRIVATE FURROW_MAKE_DEMO="$<TARGET_FILE:furrow-make-demo>")
+furrow_test(test_hid furrow_hal_hid)
+furrow_test(test_hal_reconnect furrow_hal_hid)
+furrow_test(test_libusb_descriptor furrow_hal_libusb)
+furrow_test(test_evemu furrow_hal_import)
+furrow_test(test_import furrow_hal_import)
+furrow_test(test_pen_process furrow_hal_process furrow_hal_import furrow_hal_tablets)
+furrow_test(test_pen_settings furrow_hal furrow_hal_settings furrow_calib furrow_gesture)
+
+# calib/ and gesture/: the pen-to-screen mapping and stroke segmentation.
+furrow_test(test_calib furrow_calib)
+furrow_test(test_gesture furrow_gesture)
+
+# scan/: point files, Wendland RBFs, the octree, normals, the multi-level fit, the voxel grid it
+# writes (loaded and ray-marched by the core), and `furrow volume` run as a program.
+furrow_test(test_scan_core furrow_scan Eigen3::Eigen)
+furrow_test(test_scan_readers furrow_scan)
+furrow_test(test_scan_build furrow_scan furrow_render)
+furrow_test(test_scan_cli furrow_scan)
+add_dependencies(test_scan_cli furrow)
+
+# host/: session glue, PNG output, the SDL display (on SDL's dummy/offscreen drivers, no screen
+# needed), the end-to-end golden picture, and the furrow command line run as a program (on
+# models, on the real recordings, with the pen settings).
+furrow_test(test_session furrow_session furrow_scan)
+furrow_test(test_png furrow_session PNG::PNG)
+furrow_test(test_display furrow_display)
+furrow_test(test_golden furrow_session)
+furrow_test(test_cli furrow_volume)
+add_dependencies(test_cli furrow)
+furrow_test(test_cli_input)
+add_dependencies(test_cli_input furrow)
+furrow_test(test_cli_input_settings)
+add_dependencies(test_cli_input_settings furrow)

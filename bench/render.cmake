@@ -1,2 +1,0 @@
-add_executable(bench_render bench_render.cpp)
-target_link_libraries(bench_render PRIVATE furrow_render PNG::PNG Threads::Threads furrow_warnings)

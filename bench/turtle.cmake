@@ -1,2 +1,0 @@
-add_executable(bench_turtle bench_turtle.cpp)
-target_link_libraries(bench_turtle PRIVATE furrow_turtle furrow_warnings)

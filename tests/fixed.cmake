@@ -1,1 +1,0 @@
-furrow_test(test_fixed furrow_fixed)

@@ -1,7 +1,0 @@
-# Pen input, the pen-to-screen mapping and stroke segmentation.
-furrow_test(test_recording furrow_hal)
-# test_recording runs furrow-make-demo and compares its output with the committed data/demo.fpen.
-add_dependencies(test_recording furrow-make-demo)
-target_compile_definitions(test_recording PRIVATE FURROW_MAKE_DEMO="$<TARGET_FILE:furrow-make-demo>")
-furrow_test(test_gesture furrow_gesture)
-furrow_test(test_calib furrow_calib)

@@ -1,1 +1,0 @@
-furrow_test(test_hatch furrow_hatch furrow_session)

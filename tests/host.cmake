@@ -1,8 +1,0 @@
-# host/: session glue, PNG output, the SDL display (on SDL's dummy/offscreen drivers, no screen
-# needed), the furrow command line, and the end-to-end golden picture.
-furrow_test(test_session furrow_session furrow_scan)
-furrow_test(test_png furrow_session PNG::PNG)
-furrow_test(test_display furrow_display)
-furrow_test(test_golden furrow_session)
-furrow_test(test_cli furrow_volume)
-add_dependencies(test_cli furrow)

@@ -1,2 +1,0 @@
-furrow_test(test_lsystem furrow_lsystem)
-furrow_test(test_sobol furrow_sobol)

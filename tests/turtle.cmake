@@ -1,1 +1,0 @@
-furrow_test(test_turtle furrow_turtle)
