@@ -28,7 +28,7 @@ using namespace furrow::hal;
 namespace calib = furrow::calib;
 
 static const std::string evemu_dir = std::string(FURROW_SHARED_DATA) + "/evemu";
-static const std::string scratch = std::string(FURROW_BINARY_DIR) + "/test_pen_settings";
+static const std::string scratch = std::string(FURROW_BINARY_DIR) + "/test_settings";
 
 // ---------------------------------------------------------------- the configuration file
 
