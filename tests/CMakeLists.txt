@@ -40,8 +40,8 @@ furrow_test(test_turtle furrow_turtle)
 
 # hal/: the .fpen recording and the replay source (and furrow-make-demo's output against the
 # committed data/demo.fpen), the HID parser and decoder, the HID backends' reconnect loop, the
-# libusb descriptor, the importers, pen processing and the pen settings, each on the real
-# recordings and descriptors in shared/data.
+# libusb descriptor, the importers, pen processing, the known-tablets files and the pen
+# settings, each on the real recordings and descriptors in shared/data.
 furrow_test(test_replay furrow_hal)
 add_dependencies(test_replay furrow-make-demo)
 target_compile_definitions(test_replay PRIVATE FURROW_MAKE_DEMO="$<TARGET_FILE:furrow-make-demo>")
@@ -50,7 +50,8 @@ furrow_test(test_hid_reconnect furrow_hal_hid)
 furrow_test(test_libusb furrow_hal_libusb)
 furrow_test(test_import_evemu furrow_hal_import)
 furrow_test(test_import furrow_hal_import)
-furrow_test(test_process furrow_hal_process furrow_hal_import furrow_hal_tablets)
+furrow_test(test_process furrow_hal_process furrow_hal_import)
+furrow_test(test_tablets furrow_hal_tablets furrow_hal_import)
 furrow_test(test_settings furrow_hal furrow_hal_settings furrow_calib furrow_gesture)
 
 # calib/ and gesture/: the pen-to-screen mapping and stroke segmentation.
@@ -59,7 +60,9 @@ furrow_test(test_gesture furrow_gesture)
 
 # scan/: point files, Wendland RBFs, the octree, normals, the multi-level fit, the voxel grid it
 # writes (loaded and ray-marched by the core), and `furrow volume` run as a program.
-furrow_test(test_scan_octree furrow_scan Eigen3::Eigen)
+furrow_test(test_scan_rbf furrow_scan Eigen3::Eigen)
+furrow_test(test_scan_octree furrow_scan)
+furrow_test(test_scan_normals furrow_scan)
 furrow_test(test_scan_readers furrow_scan)
 furrow_test(test_scan_build furrow_scan furrow_render)
 furrow_test(test_scan_cli furrow_scan)
