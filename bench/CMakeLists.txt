@@ -6,6 +6,8 @@ add_compile_definitions(FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
 function(furrow_bench name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE ${ARGN} furrow_warnings)
+  # Helpers shared with the tests are included as "tests/support/...".
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
 endfunction()
 
 # Scalar loops on purpose: the core is built without vector registers, so fx, float and double

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "device/fixed/fixed.hpp"
+#include "tests/support/splitmix64.hpp"
 
 using furrow::fx;
 using furrow::vec3;
@@ -26,17 +27,8 @@ namespace {
 
 constexpr int kN = 4096;
 
-struct Rng {
-  uint64_t s;
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double uniform(double lo, double hi) { return lo + (hi - lo) * double(next() >> 11) / 9007199254740992.0; }
-  double log_uniform(double lo, double hi) { return std::exp(uniform(std::log(lo), std::log(hi))); }
-};
+using furrow_test::SplitMix64;
+double log_uniform(SplitMix64& rng, double lo, double hi) { return std::exp(rng.uniform(std::log(lo), std::log(hi))); }
 
 fx to_fx(double v) { return fx::from_raw(int32_t(std::lround(v * 65536))); }
 
@@ -228,12 +220,12 @@ void vector_ops(const Inputs& in, int reps) {
 int main(int argc, char** argv) {
   const int reps = argc > 1 ? std::max(1, std::atoi(argv[1])) : 15;
   constexpr double pi = std::numbers::pi;
-  Rng rng{2024};
+  SplitMix64 rng{2024};
 
   const Inputs pairs = make_inputs([&](double* v) {
-    for (int k = 0; k < 6; ++k) v[k] = (rng.next() & 1 ? 1 : -1) * rng.log_uniform(1.0 / 256, 128);
+    for (int k = 0; k < 6; ++k) v[k] = (rng.next() & 1 ? 1 : -1) * log_uniform(rng, 1.0 / 256, 128);
   });
-  const Inputs positive = make_inputs([&](double* v) { for (int k = 0; k < 6; ++k) v[k] = rng.log_uniform(1.0 / 4096, 16384); });
+  const Inputs positive = make_inputs([&](double* v) { for (int k = 0; k < 6; ++k) v[k] = log_uniform(rng, 1.0 / 4096, 16384); });
   const Inputs angles = make_inputs([&](double* v) { for (int k = 0; k < 6; ++k) v[k] = rng.uniform(-2 * pi, 2 * pi); });
   const Inputs exps = make_inputs([&](double* v) { for (int k = 0; k < 6; ++k) v[k] = rng.uniform(-11, 10); });
   const Inputs coords = make_inputs([&](double* v) { for (int k = 0; k < 6; ++k) v[k] = rng.uniform(-4, 4); });

@@ -21,19 +21,15 @@
 #include <vector>
 
 #include "device/volume/volume.hpp"
-#include "tests/volume_reference.hpp"
+#include "tests/support/volume_reference.hpp"
 
 using namespace furrow;
 using furrow::reference::D3;
 namespace ref = furrow::reference;
+using ref::to_d;
+using ref::to_fx;
 
 namespace {
-
-double to_d(fx v) { return v.raw / 65536.0; }
-fx to_fx(double v) { return fx::from_raw(int32_t(std::lround(v * 65536.0))); }
-vec3 to_fx(D3 p) { return {to_fx(p.x), to_fx(p.y), to_fx(p.z)}; }
-D3 to_d(const vec3& p) { return {to_d(p.x), to_d(p.y), to_d(p.z)}; }
-
 
 // ---------------------------------------------------------------------------------------------
 

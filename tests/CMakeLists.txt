@@ -13,6 +13,8 @@ get_filename_component(FURROW_SHARED_DATA "${FURROW_SHARED_DATA}" ABSOLUTE)
 function(furrow_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE ${ARGN} cmocka::cmocka furrow_warnings)
+  # Helpers shared by the tests (and the benchmarks) are included as "tests/support/...".
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     FURROW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FURROW_SHARED_DATA="${FURROW_SHARED_DATA}"

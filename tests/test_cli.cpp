@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "device/volume/volume.hpp"
-#include "test_files.hpp"
+#include "tests/support/files.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "hal_input_testutil.hpp"
+#include "tests/support/hal_input.hpp"
 
 #include <stdarg.h>
 #include <stddef.h>

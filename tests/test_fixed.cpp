@@ -17,11 +17,14 @@ extern "C" {
 #include <numbers>
 
 #include "device/fixed/fixed.hpp"
+#include "tests/support/splitmix64.hpp"
 
 using furrow::fx;
 using furrow::vec3;
 using furrow::operator""_fx;
 using std::numbers::pi;
+
+using furrow_test::SplitMix64;
 
 namespace {
 
@@ -29,24 +32,17 @@ __extension__ using i128 = __int128;
 
 constexpr double kUlp = 65536.0;  // raw units per 1.0
 
-// Deterministic inputs on every machine (std distributions are implementation-defined).
-struct SplitMix64 {
-  uint64_t s;
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  int32_t raw() { return int32_t(uint32_t(next())); }  // uniform over all of int32
-  // Magnitudes spread evenly over every binade from 2^-16 to 2^15, either sign.
-  int32_t log_uniform() {
-    const uint64_t v = next();
-    const int32_t mag = int32_t(uint32_t(v) >> 1) >> int((v >> 32) % 32);
-    return (v >> 40) & 1 ? -mag : mag;
-  }
-  int32_t in(int32_t lo, int32_t hi) { return int32_t(lo + int64_t(next() % uint64_t(int64_t(hi) - lo + 1))); }
-};
+// Raw fx values from the shared generator: uniform over all of int32, or with magnitudes spread
+// evenly over every binade from 2^-16 to 2^15 (either sign), or uniform in [lo, hi].
+int32_t any_raw(SplitMix64& rng) { return int32_t(uint32_t(rng.next())); }
+int32_t log_uniform_raw(SplitMix64& rng) {
+  const uint64_t v = rng.next();
+  const int32_t mag = int32_t(uint32_t(v) >> 1) >> int((v >> 32) % 32);
+  return (v >> 40) & 1 ? -mag : mag;
+}
+int32_t raw_in(SplitMix64& rng, int32_t lo, int32_t hi) {
+  return int32_t(lo + int64_t(rng.next() % uint64_t(int64_t(hi) - lo + 1)));
+}
 
 fx R(int64_t raw) { return fx::from_raw(int32_t(raw)); }
 double val(int32_t raw) { return raw / kUlp; }
@@ -134,7 +130,7 @@ void test_add_sub_neg_saturate(void**) {
   SplitMix64 rng{1};
   long n = 0;
   for (int i = 0; i < 200000; ++i) {
-    const int32_t a = i & 1 ? rng.raw() : rng.log_uniform(), b = i & 2 ? rng.raw() : rng.log_uniform();
+    const int32_t a = i & 1 ? any_raw(rng) : log_uniform_raw(rng), b = i & 2 ? any_raw(rng) : log_uniform_raw(rng);
     auto clamp = [](int64_t v) { return v > INT32_MAX ? INT32_MAX : v < -INT32_MAX ? -INT32_MAX : int32_t(v); };
     if ((R(a) + R(b)).raw != clamp(int64_t(a) + b)) fail_msg("%d + %d", a, b);
     if ((R(a) - R(b)).raw != clamp(int64_t(a) - b)) fail_msg("%d - %d", a, b);
@@ -160,11 +156,11 @@ void test_mul(void**) {
   auto check = [&](int32_t a, int32_t b) {
     expect_rounded(w, (R(a) * R(b)).raw, i128(a) * b, 65536, a, b);
   };
-  for (int i = 0; i < 200000; ++i) check(rng.raw(), rng.raw());              // mostly saturating
-  for (int i = 0; i < 300000; ++i) check(rng.log_uniform(), rng.log_uniform());
+  for (int i = 0; i < 200000; ++i) check(any_raw(rng), any_raw(rng));              // mostly saturating
+  for (int i = 0; i < 300000; ++i) check(log_uniform_raw(rng), log_uniform_raw(rng));
   // Products straddling the saturation limit.
   for (int i = 0; i < 20000; ++i) {
-    const int32_t a = rng.log_uniform();
+    const int32_t a = log_uniform_raw(rng);
     if (a == 0) continue;
     const double b0 = std::nearbyint(2147483647.5 * kUlp / a);
     for (int d = -2; d <= 2; ++d)
@@ -196,12 +192,12 @@ void test_div(void**) {
     if (b == 0) return;
     expect_rounded(w, (R(a) / R(b)).raw, i128(a) * 65536, b, a, b);
   };
-  for (int i = 0; i < 200000; ++i) check(rng.raw(), rng.raw());
-  for (int i = 0; i < 300000; ++i) check(rng.log_uniform(), rng.log_uniform());
+  for (int i = 0; i < 200000; ++i) check(any_raw(rng), any_raw(rng));
+  for (int i = 0; i < 300000; ++i) check(log_uniform_raw(rng), log_uniform_raw(rng));
   // Small divisors (mostly saturating) and quotients at the saturation limit.
-  for (int i = 0; i < 30000; ++i) check(rng.raw(), rng.in(-1000, 1000));
+  for (int i = 0; i < 30000; ++i) check(any_raw(rng), raw_in(rng, -1000, 1000));
   for (int i = 0; i < 20000; ++i) {
-    const int32_t a = rng.log_uniform();
+    const int32_t a = log_uniform_raw(rng);
     const double b0 = std::nearbyint(double(a) * kUlp / 2147483647.5);
     for (int d = -2; d <= 2; ++d)
       if (std::fabs(b0 + d) <= 2147483647.0) check(a, int32_t(b0 + d));
@@ -230,7 +226,7 @@ void test_from_int_ratio(void**) {
   SplitMix64 rng{4};
   long n = 0;
   for (int i = 0; i < 100000; ++i) {
-    const int32_t k = i & 1 ? rng.raw() : rng.in(-40000, 40000);
+    const int32_t k = i & 1 ? any_raw(rng) : raw_in(rng, -40000, 40000);
     const int64_t want = int64_t(k) * 65536;
     const int32_t r = fx::from_int(k).raw;
     if (r != (want > INT32_MAX ? INT32_MAX : want < -INT32_MAX ? -INT32_MAX : want)) fail_msg("from_int(%d) = %d", k, r);
@@ -252,7 +248,7 @@ void test_from_int_ratio(void**) {
   for (int i = 0; i < 60000; ++i) check(int64_t(rng.next()), int64_t(rng.next()));
   for (int i = 0; i < 60000; ++i) {
     const int64_t den = int64_t(rng.next()) >> (rng.next() % 64);
-    const int64_t q = int64_t(rng.log_uniform());
+    const int64_t q = int64_t(log_uniform_raw(rng));
     check(int64_t((i128(den) * q) >> 16) + int64_t(rng.next() % 5) - 2, den);  // near representable results
   }
   for (int i = 0; i < 30000; ++i) check(int64_t(rng.next()) >> (rng.next() % 64), int64_t(rng.next()) >> (rng.next() % 64));
@@ -262,7 +258,7 @@ void test_from_int_ratio(void**) {
     for (int64_t b : edges) check(a, b);
   // Exact half-ulp ties on the long-division path (|n| >= 2^47): n 2^17 = (2k + 1) d.
   for (int i = 0; i < 4000; ++i) {
-    const int64_t k = int64_t(rng.next() % (uint64_t(1) << 30)), m = rng.in(1 << 17, INT32_MAX);
+    const int64_t k = int64_t(rng.next() % (uint64_t(1) << 30)), m = raw_in(rng, 1 << 17, INT32_MAX);
     const int64_t n = (2 * k + 1) * m, d = m * (int64_t(1) << 17);
     check(n, d); check(-n, d); check(n, -d);
   }
@@ -305,8 +301,8 @@ void test_sqrt(void**) {
   Worst w{"sqrt", 0.5};
   auto check = [&](int32_t a) { expect_rounded_sqrt(w, furrow::sqrt(R(a)).raw, i128(a) * 65536, a); };
   for (int32_t a = 0; a <= 1 << 17; ++a) check(a);
-  for (int i = 0; i < 300000; ++i) check(rng.raw() & INT32_MAX);
-  for (int i = 0; i < 50000; ++i) { const int32_t a = rng.log_uniform(); check(a < 0 ? -a : a); }
+  for (int i = 0; i < 300000; ++i) check(any_raw(rng) & INT32_MAX);
+  for (int i = 0; i < 50000; ++i) { const int32_t a = log_uniform_raw(rng); check(a < 0 ? -a : a); }
   for (int32_t a = INT32_MAX - 20000; a < INT32_MAX; ++a) check(a);
   check(INT32_MAX);
   w.finish("all raw in [0, 2^17], random over [0, 2^31), log-uniform, top 20001 values");
@@ -323,8 +319,8 @@ void test_rsqrt(void**) {
     w.add(std::fabs(furrow::rsqrt(R(a)).raw - want), a);
   };
   for (int32_t a = 1; a <= 1 << 17; ++a) check(a);
-  for (int i = 0; i < 300000; ++i) check((rng.raw() & INT32_MAX) | 1);
-  for (int i = 0; i < 50000; ++i) { const int32_t a = rng.log_uniform(); if (a != 0) check(a < 0 ? -a : a); }
+  for (int i = 0; i < 300000; ++i) check((any_raw(rng) & INT32_MAX) | 1);
+  for (int i = 0; i < 50000; ++i) { const int32_t a = log_uniform_raw(rng); if (a != 0) check(a < 0 ? -a : a); }
   for (int32_t a = INT32_MAX - 20000; a <= INT32_MAX - 1; ++a) check(a);
   check(INT32_MAX);
   w.finish("all raw in [1, 2^17], random over (0, 2^31), log-uniform, top 20001 values");
@@ -354,8 +350,8 @@ void test_sin_cos(void**) {
     wc.add(std::fabs(c.raw - std::cos(val(a)) * kUlp), a);
   };
   for (int32_t a = -(1 << 17); a <= 1 << 17; ++a) check(a);  // |x| <= 2, every value
-  for (int i = 0; i < 400000; ++i) check(rng.raw());          // the whole range, |x| < 32768
-  for (int i = 0; i < 50000; ++i) check(rng.log_uniform());
+  for (int i = 0; i < 400000; ++i) check(any_raw(rng));          // the whole range, |x| < 32768
+  for (int i = 0; i < 50000; ++i) check(log_uniform_raw(rng));
   near_half_pi_multiples(rng, check);
   for (int32_t d = 0; d <= 5000; ++d) { check(INT32_MAX - d); check(-INT32_MAX + d); }
   check(INT32_MIN);
@@ -378,13 +374,13 @@ void test_atan2(void**) {
     if (y == 0 && x == 0) { if (r != 0) fail_msg("atan2(0, 0) = %d", r); return; }
     w.add(std::fabs(r - std::atan2(double(y), double(x)) * kUlp), y, x);
   };
-  for (int i = 0; i < 300000; ++i) check(rng.raw(), rng.raw());
-  for (int i = 0; i < 300000; ++i) check(rng.log_uniform(), rng.log_uniform());  // mixed scales
+  for (int i = 0; i < 300000; ++i) check(any_raw(rng), any_raw(rng));
+  for (int i = 0; i < 300000; ++i) check(log_uniform_raw(rng), log_uniform_raw(rng));  // mixed scales
   for (int32_t y = -24; y <= 24; ++y)
     for (int32_t x = -24; x <= 24; ++x) check(y, x);  // tiny operands, every pair
   for (int i = 0; i < 5000; ++i) {
     // On and next to the axes and the diagonals, including the branch cut along -x.
-    const int64_t v = rng.log_uniform() & INT32_MAX;
+    const int64_t v = log_uniform_raw(rng) & INT32_MAX;
     for (int64_t d = -2; d <= 2; ++d) {
       check(d, v); check(d, -v); check(v, d); check(-v, d);
       check(v, v + d); check(v + d, -v); check(-v, -v - d); check(-v - d, v);
@@ -426,7 +422,7 @@ void test_exp(void**) {
   };
   // Every input that gives neither saturation nor a hard zero, with a margin on both sides.
   for (int32_t a = -13 * 65536; a <= 11 * 65536; ++a) check(a);
-  for (int i = 0; i < 50000; ++i) check(rng.raw());
+  for (int i = 0; i < 50000; ++i) check(any_raw(rng));
   for (int32_t d = 0; d <= 1000; ++d) { check(INT32_MAX - d); check(-INT32_MAX + d); }
   small.finish("every raw in [-13, 0), random full int32, ends: results below 1");
   large.finish("every raw in [0, 10.397]: results from 1 to 32767");
@@ -451,8 +447,8 @@ void test_log(void**) {
   Worst w{"log", 0.508};
   auto check = [&](int32_t a) { w.add(std::fabs(furrow::log(R(a)).raw - std::log(val(a)) * kUlp), a); };
   for (int32_t a = 1; a <= 1 << 17; ++a) check(a);  // (0, 2]: tiny values and all around 1
-  for (int i = 0; i < 400000; ++i) check((rng.raw() & INT32_MAX) | 1);
-  for (int i = 0; i < 50000; ++i) { const int32_t a = rng.log_uniform(); if (a != 0) check(a < 0 ? -a : a); }
+  for (int i = 0; i < 400000; ++i) check((any_raw(rng) & INT32_MAX) | 1);
+  for (int i = 0; i < 50000; ++i) { const int32_t a = log_uniform_raw(rng); if (a != 0) check(a < 0 ? -a : a); }
   for (int k = 0; k <= 30; ++k)
     for (int32_t d = -300; d <= 300; ++d) {
       const int64_t a = (int64_t(1) << k) + d;
@@ -475,10 +471,10 @@ vec3 V(int64_t x, int64_t y, int64_t z) { return {R(x), R(y), R(z)}; }
 // huge and tiny components.
 vec3 random_vec(SplitMix64& rng, int kind) {
   switch (kind % 4) {
-    case 0: return V(rng.raw(), rng.raw(), rng.raw());
-    case 1: return V(rng.log_uniform(), rng.log_uniform(), rng.log_uniform());
-    case 2: { const int s = int(rng.next() % 31); return V(rng.raw() >> s, rng.raw() >> s, rng.raw() >> s); }
-    default: return V(rng.in(-4, 4), rng.in(-4, 4), rng.in(-4, 4));
+    case 0: return V(any_raw(rng), any_raw(rng), any_raw(rng));
+    case 1: return V(log_uniform_raw(rng), log_uniform_raw(rng), log_uniform_raw(rng));
+    case 2: { const int s = int(rng.next() % 31); return V(any_raw(rng) >> s, any_raw(rng) >> s, any_raw(rng) >> s); }
+    default: return V(raw_in(rng, -4, 4), raw_in(rng, -4, 4), raw_in(rng, -4, 4));
   }
 }
 
@@ -523,13 +519,13 @@ void test_length(void**) {
     for (int32_t y = -12; y <= 12; ++y)
       for (int32_t z = -12; z <= 12; ++z) check(V(x, y, z));
   for (int i = 0; i < 5000; ++i) {
-    const int32_t v = rng.log_uniform();
+    const int32_t v = log_uniform_raw(rng);
     check(V(v, 0, 0)); check(V(0, v, 0)); check(V(0, 0, v)); check(V(v, v, v)); check(V(v, -v, 1));
   }
   // Near-ties: with r = y^2 + z^2 the vector (r, y, z) has |v|^2 = r^2 + r, just below (r + 1/2)^2,
   // on both the unscaled path (r >= 2^29) and the scaled one.
   for (int i = 0; i < 4000; ++i) {
-    const int32_t y = rng.in(16384, 32767), z = rng.in(16384, 32767), ys = rng.in(0, 150), zs = rng.in(1, 150);
+    const int32_t y = raw_in(rng, 16384, 32767), z = raw_in(rng, 16384, 32767), ys = raw_in(rng, 0, 150), zs = raw_in(rng, 1, 150);
     check(V(y * y + z * z, y, -z));
     check(V(ys, -(ys * ys + zs * zs), zs));
   }

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "hal/hid/hid.hpp"
-#include "hal_input_testutil.hpp"
+#include "tests/support/hal_input.hpp"
 
 // cmocka last (its macros clash with the C++ headers); 1.1 declares its API without C linkage.
 #include <stdarg.h>

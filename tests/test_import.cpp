@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "hal/import/import.hpp"
-#include "hal_input_testutil.hpp"
+#include "tests/support/hal_input.hpp"
 
 #include <stdarg.h>
 #include <stddef.h>

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "hal/libusb/libusb.hpp"
-#include "hal_input_testutil.hpp"
+#include "tests/support/hal_input.hpp"
 
 #include <stdarg.h>
 #include <stddef.h>

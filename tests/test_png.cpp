@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "host/png.hpp"
-#include "test_files.hpp"
+#include "tests/support/files.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>

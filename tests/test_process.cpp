@@ -7,7 +7,7 @@
 
 #include "hal/import/import.hpp"
 #include "hal/process/process.hpp"
-#include "hal_input_testutil.hpp"
+#include "tests/support/hal_input.hpp"
 
 #include <stdarg.h>
 #include <stddef.h>

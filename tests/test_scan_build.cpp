@@ -14,7 +14,7 @@
 #include "device/render/render.hpp"
 #include "device/volume/volume.hpp"
 #include "scan/scan.hpp"
-#include "tests/scan_testutil.hpp"
+#include "tests/support/scan_points.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>

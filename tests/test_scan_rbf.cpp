@@ -8,7 +8,8 @@
 #include <Eigen/SparseCore>
 
 #include "scan/scan.hpp"
-#include "tests/scan_testutil.hpp"
+#include "tests/support/scan_points.hpp"
+#include "tests/support/splitmix64.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>
@@ -20,7 +21,7 @@ extern "C" {
 }
 
 using namespace furrow::scan;
-using scan_test::SplitMix64;
+using furrow_test::SplitMix64;
 
 namespace {
 

@@ -10,7 +10,8 @@
 #include <vector>
 
 #include "scan/scan.hpp"
-#include "tests/scan_testutil.hpp"
+#include "tests/support/scan_points.hpp"
+#include "tests/support/splitmix64.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>
@@ -277,7 +278,7 @@ void test_bad_text_files(void**) {
   assert_true(contains(problem_of("OFF\n1 0 0\n1 inf 3\n", PointFormat::off), "line 3: non-finite"));
   // Binary garbage is a complaint, not a crash.
   std::string garbage;
-  scan_test::SplitMix64 rng{5};
+  furrow_test::SplitMix64 rng{5};
   for (int i = 0; i < 4096; ++i) garbage += char(rng.next());
   for (PointFormat f : {PointFormat::off, PointFormat::obj, PointFormat::xyz, PointFormat::ply}) problem_of(garbage, f);
 }

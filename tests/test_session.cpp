@@ -18,7 +18,7 @@
 #include "hal/replay/replay.hpp"
 #include "host/session.hpp"
 #include "scan/scan.hpp"
-#include "scan_testutil.hpp"
+#include "tests/support/scan_points.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>

@@ -14,7 +14,7 @@
 #include "gesture/gesture.hpp"
 #include "hal/hal.hpp"
 #include "hal/settings/settings.hpp"
-#include "hal_input_testutil.hpp"
+#include "tests/support/hal_input.hpp"
 
 #include <stdarg.h>
 #include <stddef.h>

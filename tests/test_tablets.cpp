@@ -8,7 +8,7 @@
 
 #include "hal/import/import.hpp"
 #include "hal/tablets/tablets.hpp"
-#include "hal_input_testutil.hpp"
+#include "tests/support/hal_input.hpp"
 
 #include <stdarg.h>
 #include <stddef.h>

@@ -20,10 +20,14 @@ extern "C" {
 
 #include "device/volume/fast_sqrt.hpp"
 #include "device/volume/volume.hpp"
-#include "tests/volume_reference.hpp"
+#include "tests/support/splitmix64.hpp"
+#include "tests/support/volume_reference.hpp"
 
 using namespace furrow;
+using furrow_test::SplitMix64;
 using reference::D3;
+using reference::to_d;
+using reference::to_fx;
 
 // Counts heap allocations so the parser can be shown to reject absurd headers before allocating.
 static size_t g_allocations = 0;
@@ -37,21 +41,6 @@ void operator delete(void* p, size_t) noexcept { std::free(p); }
 
 namespace {
 
-struct SplitMix64 {
-  uint64_t s;
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double uniform(double lo, double hi) { return lo + (hi - lo) * double(next() >> 11) * 0x1.0p-53; }
-};
-
-double to_d(fx v) { return v.raw / 65536.0; }
-fx to_fx(double v) { return fx::from_raw(int32_t(std::lround(v * 65536.0))); }
-vec3 to_fx(D3 p) { return {to_fx(p.x), to_fx(p.y), to_fx(p.z)}; }
-D3 to_d(const vec3& p) { return {to_d(p.x), to_d(p.y), to_d(p.z)}; }
 double dist(const vec3& a, const vec3& b) { return reference::len(to_d(a) - to_d(b)); }
 constexpr double ulp = 1.0 / 65536.0;
 

@@ -16,37 +16,27 @@ extern "C" {
 #include <cstdio>
 
 #include "device/volume/volume.hpp"
-#include "tests/volume_reference.hpp"
+#include "tests/support/splitmix64.hpp"
+#include "tests/support/volume_reference.hpp"
 
 using namespace furrow;
+using furrow_test::SplitMix64;
 using reference::D3;
 using reference::len;
+using reference::to_d;
+using reference::to_fx;
 using reference::unit;
 
 namespace {
 
-struct SplitMix64 {
-  uint64_t s;
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
+// A uniformly distributed unit vector (rejection sampling in the unit ball).
+D3 random_direction(SplitMix64& rng) {
+  while (true) {
+    const D3 d{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
+    const double l = len(d);
+    if (l > 0.1 && l <= 1) return d * (1 / l);
   }
-  double uniform(double lo, double hi) { return lo + (hi - lo) * double(next() >> 11) * 0x1.0p-53; }
-  D3 direction() {
-    while (true) {
-      const D3 d{uniform(-1, 1), uniform(-1, 1), uniform(-1, 1)};
-      const double l = len(d);
-      if (l > 0.1 && l <= 1) return d * (1 / l);
-    }
-  }
-};
-
-double to_d(fx v) { return v.raw / 65536.0; }
-fx to_fx(double v) { return fx::from_raw(int32_t(std::lround(v * 65536.0))); }
-vec3 to_fx(D3 p) { return {to_fx(p.x), to_fx(p.y), to_fx(p.z)}; }
-D3 to_d(const vec3& p) { return {to_d(p.x), to_d(p.y), to_d(p.z)}; }
+}
 
 const LocatorParams defaults{};
 double tolerance_value(const Field& f) { return to_d(defaults.tolerance) * to_d(f.lipschitz()) + 1.0 / 65536; }
@@ -61,7 +51,7 @@ void test_sphere_closest_point(void**) {
   double worst_point = 0, worst_normal = 0;
   int worst_iterations = 0;
   for (int n = 0; n < 5000; ++n) {
-    const D3 dir = rng.direction();
+    const D3 dir = random_direction(rng);
     const D3 start = c + dir * (r + rng.uniform(-0.4, 0.4));
     const Located at = locate(sphere, to_fx(start));
     assert_true(at.ok);
@@ -128,7 +118,7 @@ void test_seashell_settles(void**) {
       const D3 m = (lo + hi) * 0.5;
       if ((shell.value(to_fx(m)).raw < 0) == a_in) lo = m; else hi = m;
     }
-    const D3 start = lo + rng.direction() * rng.uniform(0, 0.05);
+    const D3 start = lo + random_direction(rng) * rng.uniform(0, 0.05);
     ++tried;
     const Located at = locate(shell, to_fx(start));
     if (!at.ok) continue;

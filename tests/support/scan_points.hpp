@@ -1,35 +1,18 @@
-// Helpers shared by the scan tests: deterministic random numbers, synthetic point sets, and
-// temporary folders and files.
+// Helpers shared by the scan tests: synthetic point sets, their text form, and temporary
+// folders and files.
 #pragma once
 
-#include <dirent.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <cmath>
-#include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <string>
 #include <vector>
 
 #include "scan/scan.hpp"
-#include "test_files.hpp"
+#include "tests/support/files.hpp"
 
 namespace scan_test {
 
 using furrow::scan::Point3;
-
-struct SplitMix64 {
-  uint64_t s;
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double uniform(double lo, double hi) { return lo + (hi - lo) * double(next() >> 11) * 0x1.0p-53; }
-};
 
 // n points on a sphere by the golden-angle spiral (even spacing), with outward normals.
 inline void fibonacci_sphere(size_t n, Point3 centre, double radius, std::vector<Point3>& points,

@@ -1,5 +1,5 @@
-// Double-precision references for the volume fields, shared by tests/test_volume.cpp and
-// bench/bench_volume.cpp. The seashell follows device/volume/seashell.cpp step by step with libm
+// Double-precision references for the volume fields, shared by tests/test_volume.cpp,
+// tests/test_volume_locator.cpp and bench/bench_volume.cpp. The seashell follows device/volume/seashell.cpp step by step with libm
 // functions (atan2, pow, log, hypot), so a difference between the two is the error of the fast
 // integer kernels, and a timing ratio is the cost of doing it in integers.
 #pragma once
@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+
+#include "device/fixed/fixed.hpp"
 
 namespace furrow::reference {
 
@@ -19,6 +21,12 @@ inline D3 operator*(D3 a, double s) { return {a.x * s, a.y * s, a.z * s}; }
 inline double dot(D3 a, D3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 inline double len(D3 a) { return std::sqrt(dot(a, a)); }
 inline D3 unit(D3 a) { const double l = len(a); return l > 0 ? a * (1 / l) : a; }
+
+// The core's fixed point as the reference's doubles and back (to the nearest raw unit).
+inline double to_d(fx v) { return v.raw / 65536.0; }
+inline fx to_fx(double v) { return fx::from_raw(int32_t(std::lround(v * 65536.0))); }
+inline vec3 to_fx(D3 p) { return {to_fx(p.x), to_fx(p.y), to_fx(p.z)}; }
+inline D3 to_d(const vec3& p) { return {to_d(p.x), to_d(p.y), to_d(p.z)}; }
 
 // The lattice repeats every 16 cells (cells -8 .. 7 on each axis hold the values).
 inline double lattice(int i, int j, int k) {
