@@ -127,6 +127,38 @@ static std::vector<evdev::InputEvent> events_of(const std::string& text) {
   return out;
 }
 
+// The E: lines as events: file order, times as recorded, hex type and code, a trailing comment
+// ignored; a bad line is an error naming its line.
+static void events_as_recorded(void** state) {
+  (void)state;
+  std::vector<evdev::InputEvent> ev;
+  std::string error;
+  assert_true(parse_evemu_events("# EVEMU 1.3\nN: pen\nE: 12.000500 0003 0000 1234\nE: 12.000500 0000 0000 0\n"
+                                 "E: 13.1 0001 014a -1\t# BTN_TOUCH\n",
+                                 ev, error));
+  assert_int_equal(ev.size(), 3);
+  assert_int_equal(ev[0].t_us, 12000500);
+  assert_int_equal(ev[0].type, 3);
+  assert_int_equal(ev[0].code, 0);
+  assert_int_equal(ev[0].value, 1234);
+  assert_int_equal(ev[1].t_us, 12000500);
+  assert_int_equal(ev[1].type, 0);
+  assert_int_equal(ev[2].t_us, 13100000);
+  assert_int_equal(ev[2].type, 1);
+  assert_int_equal(ev[2].code, 0x14a);
+  assert_int_equal(ev[2].value, -1);
+  // A real recording: one event per E: line, in time order, ending on a SYN_REPORT.
+  const std::string text = hal_test::read_text(evemu_dir + "/Wacom_Cintiq_12WX.events");
+  assert_true(parse_evemu_events(text, ev, error));
+  size_t lines = text.rfind("E:", 0) == 0;
+  for (size_t at = text.find("\nE:"); at != std::string::npos; at = text.find("\nE:", at + 1)) ++lines;
+  assert_int_equal(ev.size(), lines);
+  for (size_t i = 1; i < ev.size(); ++i) assert_true(ev[i].t_us >= ev[i - 1].t_us);
+  assert_true(ev.back().type == 0 && ev.back().code == 0);
+  assert_false(parse_evemu_events("E: 1.0 0003 0000 5\nE: 1.1 0003 0000\n", ev, error));
+  assert_non_null(strstr(error.c_str(), "2: E: needs"));
+}
+
 // Unplugged mid-stroke: the state machine ends the stroke with a synthesized pen-up.
 static void unplug_mid_stroke(void** state) {
   (void)state;
@@ -209,6 +241,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(every_recording_decodes),
       cmocka_unit_test(tools_and_proximity),
+      cmocka_unit_test(events_as_recorded),
       cmocka_unit_test(unplug_mid_stroke),
       cmocka_unit_test(syn_dropped_discards_the_frame),
       cmocka_unit_test(malformed_recordings),

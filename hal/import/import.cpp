@@ -322,6 +322,13 @@ bool parse_evemu_description(std::string_view text, evdev::DeviceDescription& ou
   return true;
 }
 
+bool parse_evemu_events(std::string_view text, std::vector<evdev::InputEvent>& out, std::string& error) {
+  EvemuContent c;
+  if (!parse_evemu(text, c, error)) return false;
+  out = std::move(c.events);
+  return true;
+}
+
 bool import_evemu(std::string_view text, std::string_view description, Imported& out, std::string& error,
                   const ImportOptions& options) {
   out = Imported{};

@@ -56,6 +56,9 @@ struct ImportOptions {
 bool import_evemu(std::string_view text, std::string_view description, Imported& out, std::string& error,
                   const ImportOptions& options = {});
 bool parse_evemu_description(std::string_view text, evdev::DeviceDescription& out, std::string& error);
+// The events of an evemu file's E: lines in file order, times as recorded (not from zero); every
+// other line is checked as import_evemu checks it.
+bool parse_evemu_events(std::string_view text, std::vector<evdev::InputEvent>& out, std::string& error);
 // A descriptor with no pen field is an error; a pen descriptor without reports is zero samples.
 bool import_hid_recorder(std::string_view text, Imported& out, std::string& error);
 bool import_libinput_record(std::string_view text, Imported& out, std::string& error,
