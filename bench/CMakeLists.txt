@@ -19,7 +19,7 @@ furrow_bench(bench_volume furrow_volume PNG::PNG)
 target_compile_options(bench_volume PRIVATE -fno-tree-vectorize -fno-tree-slp-vectorize)
 furrow_bench(bench_render furrow_render PNG::PNG Threads::Threads)
 furrow_bench(bench_canvas furrow_device furrow_hal furrow_gesture PkgConfig::SDL2 Threads::Threads)
-furrow_bench(bench_ink furrow_ink)
+furrow_bench(bench_ink furrow_ink furrow_hal_import)
 furrow_bench(bench_turtle furrow_turtle)
 # Pen input: HID report and evdev frame decoding rates, the HAL's work per sample.
 furrow_bench(bench_hal furrow_hal_import furrow_hal_process)

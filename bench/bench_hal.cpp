@@ -14,8 +14,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -23,18 +21,12 @@
 #include "hal/hid/hid.hpp"
 #include "hal/import/import.hpp"
 #include "hal/process/process.hpp"
+#include "tests/support/files.hpp"
 
 using namespace furrow::hal;
 using clock_type = std::chrono::steady_clock;
 
 namespace {
-
-std::string read(const std::string& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -82,7 +74,7 @@ int main(int argc, char** argv) {
   const std::string data = FURROW_SHARED_DATA;
 
   // Reports: the real drag recording's motion packed into the H1161's report 8.
-  const std::string bin = read(data + "/hid/Huion_H1161__0003:256C:006D.0008.hid.bin");
+  const std::string bin = furrow_test::read_file(data + "/hid/Huion_H1161__0003:256C:006D.0008.hid.bin");
   const std::vector<uint8_t> desc(bin.begin(), bin.end());
   hid::ReportDescriptor d;
   std::vector<hid::PenReportLayout> pens;
@@ -135,28 +127,14 @@ int main(int argc, char** argv) {
     std::vector<evdev::InputEvent> events;
   };
   std::vector<Stream> streams;
-  const std::string intuos = read(data + "/evemu/Wacom_Intuos4_6x9_Pen.desc");
+  const std::string intuos = furrow_test::read_file(data + "/evemu/Wacom_Intuos4_6x9_Pen.desc");
   for (const char* name : {"UC-LOGIC_Tablet_WP5540U_Pen.events", "Wacom_Cintiq_12WX.events", "Wacom_Intuos4_6x9.stylus-drag.events",
                            "Wacom_Intuos4_6x9.stylus-move.events", "Wacom_Intuos4_6x9.stylus-tap.events"}) {
-    const std::string text = read(data + "/evemu/" + name);
+    const std::string text = furrow_test::read_file(data + "/evemu/" + name);
     Stream s;
     const bool separate = std::string(name).find("Intuos4") != std::string::npos;
     if (!import::parse_evemu_description(separate ? intuos : text, s.desc, e)) return 1;
-    std::istringstream in(text);
-    std::string line;
-    while (std::getline(in, line)) {
-      if (line.rfind("E:", 0) != 0) continue;
-      std::istringstream w(line.substr(2));
-      std::string t, type, code;
-      long long v = 0;
-      w >> t >> type >> code >> v;
-      evdev::InputEvent ev;
-      ev.t_us = std::atoll(t.c_str()) * 1000000 + std::atoll(t.substr(t.find('.') + 1).c_str());
-      ev.type = uint16_t(std::strtol(type.c_str(), nullptr, 16));
-      ev.code = uint16_t(std::strtol(code.c_str(), nullptr, 16));
-      ev.value = int32_t(v);
-      s.events.push_back(ev);
-    }
+    if (!import::parse_evemu_events(text, s.events, e)) return 1;
     streams.push_back(std::move(s));
   }
   std::vector<double> frame_rate, evdev_latency, hid_latency;

@@ -12,14 +12,13 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include <time.h>
 
 #include "device/ink/ink.hpp"
+#include "tests/support/evemu.hpp"
 
 #ifndef FURROW_SHARED_DATA
 #define FURROW_SHARED_DATA "../shared/data"
@@ -223,28 +222,16 @@ struct PenPoint {
   bool down;
 };
 
-// evemu text: E: <time> <type hex> <code hex> <value>; pen down where the pressure is > 0.
+// The pen at each frame of a real recording, on the W x H frame; down where the pressure is > 0.
 std::vector<PenPoint> load_evemu(const std::string& path, double max_x, double max_y, double max_p) {
-  std::ifstream in(path);
-  if (!in) {
-    std::fprintf(stderr, "bench_ink: cannot read %s\n", path.c_str());
+  std::vector<furrow_test::EvemuPenPoint> frames;
+  std::string error;
+  if (!furrow_test::evemu_pen_points(path, max_x, max_y, max_p, W, H, frames, error)) {
+    std::fprintf(stderr, "bench_ink: %s\n", error.c_str());
     std::exit(1);
   }
   std::vector<PenPoint> pts;
-  std::string line;
-  double x = 0, y = 0, p = 0;
-  while (std::getline(in, line)) {
-    if (line.rfind("E: ", 0) != 0) continue;
-    std::istringstream ls(line.substr(3));
-    std::string stamp, type_s, code_s;
-    long value = 0;
-    if (!(ls >> stamp >> type_s >> code_s >> value)) continue;
-    const long type = std::stol(type_s, nullptr, 16), code = std::stol(code_s, nullptr, 16);
-    if (type == 3 && code == 0) x = value;
-    if (type == 3 && code == 1) y = value;
-    if (type == 3 && code == 0x18) p = value;
-    if (type == 0 && code == 0) pts.push_back({x / max_x * W, y / max_y * H, p / max_p, p > 0});
-  }
+  for (const auto& f : frames) pts.push_back({f.x, f.y, f.pressure, f.pressure > 0});
   return pts;
 }
 

@@ -34,7 +34,7 @@ furrow_test(test_volume_locator furrow_volume)
 furrow_test(test_volume_normals furrow_scan)
 furrow_test(test_render furrow_render)
 furrow_test(test_canvas furrow_canvas)
-furrow_test(test_ink furrow_ink)
+furrow_test(test_ink furrow_ink furrow_hal_import)
 furrow_test(test_hatch furrow_hatch furrow_session)
 furrow_test(test_lsystem furrow_lsystem)
 furrow_test(test_sobol furrow_sobol)
@@ -58,7 +58,7 @@ furrow_test(test_settings furrow_hal furrow_hal_settings furrow_calib furrow_ges
 
 # calib/ and gesture/: the pen-to-screen mapping and stroke segmentation.
 furrow_test(test_calib furrow_calib)
-furrow_test(test_gesture furrow_gesture)
+furrow_test(test_gesture furrow_gesture furrow_hal_import)
 
 # scan/: point files, Wendland RBFs, the octree, normals, the multi-level fit, the voxel grid it
 # writes (loaded and ray-marched by the core), and `furrow volume` run as a program.
@@ -79,7 +79,7 @@ furrow_test(test_display furrow_display)
 furrow_test(test_golden furrow_session)
 furrow_test(test_cli furrow_volume)
 add_dependencies(test_cli furrow)
-furrow_test(test_cli_input)
+furrow_test(test_cli_input furrow_hal_import)
 add_dependencies(test_cli_input furrow)
 furrow_test(test_cli_input_settings)
 add_dependencies(test_cli_input_settings furrow)

@@ -45,7 +45,7 @@ struct Result {
   std::string out, err;
 };
 
-using furrow_test::slurp;
+using furrow_test::read_file;
 using furrow_test::dir_entries;
 using furrow_test::remove_tree;
 
@@ -118,8 +118,8 @@ Result run(const std::vector<std::string>& args, const EnvChanges& env = headles
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   r.status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128 + WTERMSIG(wstatus);
-  r.out = slurp(out_path);
-  r.err = slurp(err_path);
+  r.out = read_file(out_path);
+  r.err = read_file(err_path);
   remove_dir(dir);
   return r;
 }
@@ -243,7 +243,7 @@ void bad_inputs_leave_no_output(void**) {
   // A failed render leaves an existing output file as it was.
   write_file(out, "previous picture");
   expect_one_line_error(render({"--model", "builtin:nope"}), "builtin:nope", 1);
-  assert_string_equal(slurp(out).c_str(), "previous picture");
+  assert_string_equal(read_file(out).c_str(), "previous picture");
   remove_dir(dir);
 }
 
@@ -256,7 +256,7 @@ void render_writes_png_and_hash(void**) {
   if (r.status != 0) fail_msg("render failed: %s", r.err.c_str());
   assert_true(r.err.empty());
   const std::string hash = hash_line(r.out);
-  const std::string png = slurp(out);
+  const std::string png = read_file(out);
   assert_true(png.size() > 8);
   assert_memory_equal(png.data(), "\x89PNG\r\n\x1a\n", 8);
   assert_int_equal(entries(dir).size(), 1);
@@ -288,7 +288,7 @@ void headless_kiosk_matches_render(void**) {
     assert_string_equal(hash_line(k.out).c_str(), expected.c_str());
     assert_true(contains(k.out, "displayed frame matches the canvas framebuffer"));
     assert_true(contains(k.out, "stats: while drawing:"));
-    assert_memory_equal(slurp(snap).data(), "\x89PNG", 4);
+    assert_memory_equal(read_file(snap).data(), "\x89PNG", 4);
   }
 
   // No display at all and no driver named: the kiosk picks the offscreen driver by itself,
@@ -310,7 +310,7 @@ void headless_kiosk_matches_render(void**) {
 void kiosk_hatching_matches_hatch(void**) {
   const std::string dir = temp_dir();
   // A recording with a header and no samples: the kiosk then only paints the motifs.
-  const std::string demo = slurp(demo_recording);
+  const std::string demo = read_file(demo_recording);
   const std::string empty = dir + "/empty.fpen";
   furrow_test::write_text(empty, demo.substr(0, demo.find("\nsamples\n") + 9));
   const Result hatch = run({"hatch", "--model", "builtin:torus", "--motif", "gosper", "--order", "2", "--count", "20",

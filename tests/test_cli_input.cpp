@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/evemu.hpp"
 #include "tests/support/hal_input.hpp"
 
 #include <stdarg.h>
@@ -19,14 +20,14 @@ extern "C" {
 #include <cmocka.h>
 }
 
-static const std::string furrow = std::string(FURROW_BINARY_DIR) + "/bin/furrow";
+static const std::string furrow_binary = std::string(FURROW_BINARY_DIR) + "/bin/furrow";
 static const std::string evemu_dir = std::string(FURROW_SHARED_DATA) + "/evemu";
 static const std::string hid_dir = std::string(FURROW_SHARED_DATA) + "/hid";
 static const std::string scratch = std::string(FURROW_BINARY_DIR) + "/test_cli_input";
 
 using Run = hal_test::CommandResult;
 
-static Run run(const std::string& args) { return hal_test::run_command(furrow + " " + args, scratch + "/stderr.txt"); }
+static Run run(const std::string& args) { return hal_test::run_command(furrow_binary + " " + args, scratch + "/stderr.txt"); }
 
 static std::vector<std::vector<std::string>> sample_lines(const std::string& out) {
   std::vector<std::vector<std::string>> rows;
@@ -51,12 +52,12 @@ static int setup(void** state) {
 
 static void decode_evemu(void** state) {
   (void)state;
-  for (const std::string& path : hal_test::files_with_suffix(evemu_dir, ".events")) {
+  for (const std::string& path : furrow_test::files_with_suffix(evemu_dir, ".events")) {
     const Run r = run("decode " + path);
     assert_int_equal(r.status, 0);
     const std::string desc = path.find("Intuos4") != std::string::npos
-                                 ? hal_test::read_text(evemu_dir + "/Wacom_Intuos4_6x9_Pen.desc") : std::string{};
-    const auto facts = hal_test::evemu_facts(hal_test::read_text(path), desc);
+                                 ? furrow_test::read_file(evemu_dir + "/Wacom_Intuos4_6x9_Pen.desc") : std::string{};
+    const auto facts = furrow_test::evemu_facts(furrow_test::read_file(path), desc);
     const auto rows = sample_lines(r.out);
     assert_int_equal(rows.size(), facts.frames_with_pen_state);
     int downs = 0;
@@ -88,7 +89,7 @@ static std::string hex_line(const std::vector<uint8_t>& b) {
 static void decode_hid_recorder(void** state) {
   (void)state;
   // A stylus descriptor with no reports: zero samples, exit 0.
-  const auto pen = hal_test::read_bytes(hid_dir + "/Huion_H1161__0003:256C:006D.0008.hid.bin");
+  const auto pen = furrow_test::read_bytes(hid_dir + "/Huion_H1161__0003:256C:006D.0008.hid.bin");
   const std::string empty = scratch + "/pen-no-reports.hid";
   {
     std::ofstream f(empty);
@@ -124,7 +125,7 @@ static void decode_hid_recorder(void** state) {
   assert_string_equal(rows[1][0].c_str(), "5000");
   assert_string_equal(rows[1][6].c_str(), "P");
   // A descriptor without any pen field: reported as such, non-zero exit, one line.
-  const auto vendor = hal_test::read_bytes(hid_dir + "/Huion_H580X__0003:256C:0064.0004.hid.bin");
+  const auto vendor = furrow_test::read_bytes(hid_dir + "/Huion_H580X__0003:256C:0064.0004.hid.bin");
   const std::string nopen = scratch + "/no-pen.txt";
   {
     std::ofstream f(nopen);

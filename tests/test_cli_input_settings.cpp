@@ -88,7 +88,7 @@ static void record_with_settings(void** state) {
   auto lines = [](const std::string& path) {
     std::vector<std::vector<long long>> rows;
     std::vector<std::string> header;
-    std::istringstream in(hal_test::read_text(path));
+    std::istringstream in(furrow_test::read_file(path));
     std::string line;
     bool samples = false;
     while (std::getline(in, line)) {

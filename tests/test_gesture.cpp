@@ -24,13 +24,16 @@ extern "C" {
 #include <unistd.h>
 
 #include "gesture/gesture.hpp"
+#include "hal/import/import.hpp"
 #include "hal/replay/replay.hpp"
+#include "tests/support/files.hpp"
 
 using furrow::fx;
 using furrow::calib::Area;
 using furrow::calib::PenToScreen;
 using namespace furrow::gesture;
 using namespace furrow::hal;
+using furrow_test::read_file;
 
 namespace {
 
@@ -214,13 +217,6 @@ int check_strokes(const std::vector<StrokeEvent>& ev, int* eraser_strokes = null
   return strokes;
 }
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // The demo: as many strokes as runs of tip-down sample lines, counted on the text itself.
 void demo_strokes_match_its_tip_down_runs(void**) {
   const std::string path = std::string(FURROW_SOURCE_DIR) + "/data/demo.fpen";
@@ -258,9 +254,10 @@ void demo_strokes_match_its_tip_down_runs(void**) {
 }
 
 // ------------------------------------------------------------------------------------------
-// Real tablet streams (evemu text: "A: code min max fuzz flat resolution" axis lines and
-// "E: sec.usec type code value" events). Turned into samples here the way an evdev backend
-// would, then written as a recording, read back and segmented.
+// Real tablet streams (evemu text: "A: code min max fuzz flat resolution" axis lines, read
+// here, and "E: sec.usec type code value" events, read by the importer's reader). Turned into
+// samples here the way an evdev backend would, then written as a recording, read back and
+// segmented.
 
 struct EvemuPen {
   PenDeviceInfo info;
@@ -303,12 +300,12 @@ EvemuPen load_evemu(const std::string& events_path, const std::string& desc_path
   bool pen_in = !reports_tool, rubber_in = false, touch = false, pressed = false;
   long x = 0, y = 0, p = 0, tx = 0, ty = 0;
   uint32_t buttons = 0;
-  std::istringstream in(events);
-  std::string line;
-  while (std::getline(in, line)) {
-    long sec, usec, value;
-    unsigned type, code;
-    if (std::sscanf(line.c_str(), "E: %ld.%ld %x %x %ld", &sec, &usec, &type, &code, &value) != 5) continue;
+  std::vector<evdev::InputEvent> stream;
+  std::string error;
+  assert_true(import::parse_evemu_events(events, stream, error));
+  for (const evdev::InputEvent& e : stream) {
+    const unsigned type = e.type, code = e.code;
+    const long value = e.value;
     if (type == 3) {
       if (code == 0x00) x = value;
       if (code == 0x01) y = value;
@@ -326,7 +323,7 @@ EvemuPen load_evemu(const std::string& events_path, const std::string& desc_path
       if (code == 0x14c) buttons = value ? buttons | button_stylus2 : buttons & ~button_stylus2;
     } else if (type == 0 && code == 0) {
       PenSample s;
-      s.t_us = int64_t(sec) * 1000000 + usec;
+      s.t_us = e.t_us;
       s.x = clamp_to(x, pen.info.x);
       s.y = clamp_to(y, pen.info.y);
       s.pressure = clamp_to(p, pen.info.pressure);

@@ -1,6 +1,7 @@
 // The HID report-descriptor parser, pen field map and report decoder against ~400 real
 // descriptors (shared/data/hid), each checked against its decoded text read independently.
 #include <cstring>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -42,13 +43,13 @@ static bool stylus_usage(const hal_test::TxtElement& e) {
 
 static void every_descriptor_parses(void** state) {
   (void)state;
-  const auto bins = hal_test::files_with_suffix(hid_dir, ".hid.bin");
+  const auto bins = furrow_test::files_with_suffix(hid_dir, ".hid.bin");
   assert_true(bins.size() >= 400);
   int with_pen = 0;
   for (const std::string& path : bins) {
     ReportDescriptor d;
     std::string error;
-    const bool ok = parse_descriptor(hal_test::read_bytes(path), d, error);
+    const bool ok = parse_descriptor(furrow_test::read_bytes(path), d, error);
     if (!ok) print_message("%s: %s\n", path.c_str(), error.c_str());
     assert_true(ok);
     std::vector<PenReportLayout> pens;
@@ -66,7 +67,7 @@ static void every_descriptor_parses(void** state) {
 static void stylus_fields_match_decoded_text(void** state) {
   (void)state;
   int descriptors = 0, checked = 0, without_axes = 0;
-  for (const std::string& bin : hal_test::files_with_suffix(hid_dir, ".hid.bin")) {
+  for (const std::string& bin : furrow_test::files_with_suffix(hid_dir, ".hid.bin")) {
     const std::string txt = txt_of(bin);
     if (!std::filesystem::exists(txt)) continue;
     const hal_test::TxtDescriptor t = hal_test::parse_txt(txt);
@@ -78,7 +79,7 @@ static void stylus_fields_match_decoded_text(void** state) {
     if (!has_stylus) continue;
     ReportDescriptor d;
     std::string error;
-    assert_true(parse_descriptor(hal_test::read_bytes(bin), d, error));
+    assert_true(parse_descriptor(furrow_test::read_bytes(bin), d, error));
     std::vector<PenReportLayout> pens;
     assert_true(find_pen_reports(d, pens, error));
     if (!has_axes) {
@@ -131,13 +132,13 @@ static void stylus_fields_match_decoded_text(void** state) {
 static void reports_decode_bit_exact(void** state) {
   (void)state;
   int reports = 0;
-  for (const std::string& bin : hal_test::files_with_suffix(hid_dir, ".hid.bin")) {
+  for (const std::string& bin : furrow_test::files_with_suffix(hid_dir, ".hid.bin")) {
     const std::string txt = txt_of(bin);
     if (!std::filesystem::exists(txt)) continue;
     const hal_test::TxtDescriptor t = hal_test::parse_txt(txt);
     ReportDescriptor d;
     std::string error;
-    assert_true(parse_descriptor(hal_test::read_bytes(bin), d, error));
+    assert_true(parse_descriptor(furrow_test::read_bytes(bin), d, error));
     std::vector<PenReportLayout> pens;
     assert_true(find_pen_reports(d, pens, error));
     for (const PenReportLayout& l : pens) {
@@ -255,8 +256,8 @@ static void malformed_descriptors(void** state) {
   assert_int_equal(pens[0].x.logical_max, 65535);  // unsigned: the minimum is not negative
   // Every truncation of every real descriptor fails cleanly or parses (never crashes).
   int truncated = 0;
-  for (const std::string& bin : hal_test::files_with_suffix(hid_dir, ".hid.bin")) {
-    const auto bytes = hal_test::read_bytes(bin);
+  for (const std::string& bin : furrow_test::files_with_suffix(hid_dir, ".hid.bin")) {
+    const auto bytes = furrow_test::read_bytes(bin);
     for (size_t n = 1; n < bytes.size(); n += 7) {
       std::vector<uint8_t> part(bytes.begin(), bytes.begin() + long(n));
       std::string err;
@@ -276,7 +277,7 @@ static void report_to_sample(void** state) {
   const std::string bin = hid_dir + "/Huion_H1161__0003:256C:006D.0008.hid.bin";
   ReportDescriptor d;
   std::string e;
-  assert_true(parse_descriptor(hal_test::read_bytes(bin), d, e));
+  assert_true(parse_descriptor(furrow_test::read_bytes(bin), d, e));
   std::vector<PenReportLayout> pens;
   assert_true(find_pen_reports(d, pens, e));
   assert_int_equal(pens.size(), 1);

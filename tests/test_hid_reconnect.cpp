@@ -68,7 +68,7 @@ class FakeTablet final : public hid::ReconnectingSource {
     ++attempts;
     if (!plugged) return error = "fake: no tablet", false;
     ++opens;
-    return decoder.init(hal_test::read_bytes(huion), "Huion H1161 (stand-in)", error);
+    return decoder.init(furrow_test::read_bytes(huion), "Huion H1161 (stand-in)", error);
   }
   bool read_reports(const ReportSink& sink) override {
     int64_t t = 1000;

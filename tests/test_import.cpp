@@ -2,6 +2,7 @@
 // from the real data: real descriptors with reports packed from the text's layout, and the real
 // evemu event streams in libinput record's YAML; then read back through the importers.
 #include <cstring>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -54,7 +55,7 @@ static HidRecording make_hid_recording(const std::string& bin, const std::vector
     if (e.in_stylus && e.report_id == id && !el.count(e.usage)) el[e.usage] = &e;
   HidRecording r;
   r.text = "# made from " + bin + "\nD: 0\n";
-  const auto desc = hal_test::read_bytes(bin);
+  const auto desc = furrow_test::read_bytes(bin);
   r.text += "R: " + std::to_string(desc.size()) + hex_line(desc) + "\nN: test pen\nP: usb-test\nI: 3 256c 006d\n";
   int64_t t_us = 1500000;
   for (const PenSample& s : motion) {
@@ -131,7 +132,7 @@ static void hid_recorder_errors(void** state) {
   Imported im;
   std::string e;
   // A descriptor with no pen field (a vendor-only interface of a Huion tablet).
-  const auto vendor = hal_test::read_bytes(hid_dir + "/Huion_H580X__0003:256C:0064.0004.hid.bin");
+  const auto vendor = furrow_test::read_bytes(hid_dir + "/Huion_H580X__0003:256C:0064.0004.hid.bin");
   const std::string no_pen = "R: " + std::to_string(vendor.size()) + hex_line(vendor) + "\nN: vendor\nE: 0.000000 3 08 01 02\n";
   assert_false(import_hid_recorder(no_pen, im, e));
   assert_non_null(strstr(e.c_str(), "no pen field"));
@@ -189,28 +190,21 @@ static std::string as_libinput_record(const std::string& events_text, const std:
          std::to_string(v[2]) + ", " + std::to_string(v[3]) + ", " + std::to_string(v[4]) + "]\n";
   y += "    properties: [0]\n  hid: [\n    0x05, 0x0d, 0x09, 0x02,\n    0xa1, 0x01\n  ]\n  udev:\n    properties:\n";
   y += "    - ID_INPUT=1\n    - ID_INPUT_TABLET=1\n  quirks:\n  events:\n  # Current time is 12:00:00\n";
-  std::istringstream e(events_text);
+  std::vector<evdev::InputEvent> events;
+  std::string error;
+  assert_true(parse_evemu_events(events_text, events, error));
   bool open = false;
-  long long t0 = -1;
-  while (std::getline(e, line)) {
-    if (line.rfind("E:", 0) != 0) continue;
-    std::istringstream w(line.substr(2));
-    std::string t, type, code;
-    long long value = 0;
-    w >> t >> type >> code >> value;
-    const size_t dot = t.find('.');
-    long long us = std::atoll(t.substr(0, dot).c_str()) * 1000000 + std::atoll(t.substr(dot + 1).c_str());
-    if (t0 < 0) t0 = us;
-    us -= t0;
+  for (const auto& ev : events) {
+    const long long us = ev.t_us - events.front().t_us;
     if (!open) {
       y += "  - evdev:\n";
       open = true;
     }
-    const long ty = std::strtol(type.c_str(), nullptr, 16), co = std::strtol(code.c_str(), nullptr, 16);
     char buf[128];
-    std::snprintf(buf, sizeof buf, "    - [%3lld, %6lld, %3ld, %3ld, %7lld] # event\n", us / 1000000, us % 1000000, ty, co, value);
+    std::snprintf(buf, sizeof buf, "    - [%3lld, %6lld, %3d, %3d, %7d] # event\n", us / 1000000, us % 1000000, int(ev.type),
+                  int(ev.code), int(ev.value));
     y += buf;
-    if (ty == 0 && co == 0) {
+    if (ev.type == 0 && ev.code == 0) {
       open = false;
       if (us % 3 == 0) y += "  - libinput:\n    - {time: 0.1, type: TABLET_TOOL_AXIS, point: [1.0, 2.0]}\n";
     }
@@ -220,10 +214,10 @@ static std::string as_libinput_record(const std::string& events_text, const std:
 
 static void libinput_record_files(void** state) {
   (void)state;
-  const std::string desc = hal_test::read_text(evemu_dir + "/Wacom_Intuos4_6x9_Pen.desc");
+  const std::string desc = furrow_test::read_file(evemu_dir + "/Wacom_Intuos4_6x9_Pen.desc");
   for (const char* name : {"Wacom_Intuos4_6x9.stylus-drag.events", "Wacom_Intuos4_6x9.stylus-tap.events",
                            "Wacom_Cintiq_12WX.events", "UC-LOGIC_Tablet_WP5540U_Pen.events"}) {
-    const std::string events = hal_test::read_text(evemu_dir + "/" + name);
+    const std::string events = furrow_test::read_file(evemu_dir + "/" + name);
     const bool separate = std::string(name).find("Intuos4") != std::string::npos;
     const std::string yaml = as_libinput_record(events, separate ? desc : std::string{});
     assert_int_equal(int(detect_format(yaml)), int(Format::libinput_record));
@@ -262,8 +256,8 @@ static void libinput_record_errors(void** state) {
   assert_false(import_libinput_record("version: 1\ndevices: &anchor\n", im, e));
   assert_false(import_libinput_record("version: 1\ndevices:\n- node: x\n    deeper: 1\n", im, e));
   // An event that is not five numbers.
-  const std::string events = hal_test::read_text(evemu_dir + "/Wacom_Intuos4_6x9.stylus-tap.events");
-  const std::string desc = hal_test::read_text(evemu_dir + "/Wacom_Intuos4_6x9_Pen.desc");
+  const std::string events = furrow_test::read_file(evemu_dir + "/Wacom_Intuos4_6x9.stylus-tap.events");
+  const std::string desc = furrow_test::read_file(evemu_dir + "/Wacom_Intuos4_6x9_Pen.desc");
   std::string yaml = as_libinput_record(events, desc);
   assert_true(import_libinput_record(yaml, im, e));
   std::string bad = yaml;
@@ -279,10 +273,10 @@ static void libinput_record_errors(void** state) {
 
 static void formats_detected_from_content(void** state) {
   (void)state;
-  assert_int_equal(int(detect_format(hal_test::read_text(evemu_dir + "/Wacom_Cintiq_12WX.events"))), int(Format::evemu));
-  assert_int_equal(int(detect_format(hal_test::read_text(evemu_dir + "/Wacom_Intuos4_6x9.stylus-move.events"))),
+  assert_int_equal(int(detect_format(furrow_test::read_file(evemu_dir + "/Wacom_Cintiq_12WX.events"))), int(Format::evemu));
+  assert_int_equal(int(detect_format(furrow_test::read_file(evemu_dir + "/Wacom_Intuos4_6x9.stylus-move.events"))),
                    int(Format::evemu));
-  assert_int_equal(int(detect_format(hal_test::read_text(evemu_dir + "/Wacom_Intuos4_6x9_Pen.desc"))),
+  assert_int_equal(int(detect_format(furrow_test::read_file(evemu_dir + "/Wacom_Intuos4_6x9_Pen.desc"))),
                    int(Format::evemu));
   assert_int_equal(int(detect_format("N: x\nB: 01 00\nA: 00 0 10 0 0\n")), int(Format::evemu_description));
   assert_int_equal(int(detect_format("just some text\n")), int(Format::unknown));
@@ -290,7 +284,7 @@ static void formats_detected_from_content(void** state) {
   const std::string copy = std::string(FURROW_BINARY_DIR) + "/hal_input_misnamed.yaml";
   {
     std::ofstream f(copy);
-    f << hal_test::read_text(evemu_dir + "/UC-LOGIC_Tablet_WP5540U_Pen.events");
+    f << furrow_test::read_file(evemu_dir + "/UC-LOGIC_Tablet_WP5540U_Pen.events");
   }
   Imported im;
   std::string e;

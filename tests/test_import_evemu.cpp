@@ -1,12 +1,12 @@
 // evemu recordings of real Wacom and UC-Logic tablets (shared/data/evemu) through the importer and
-// the evdev tablet state machine, checked against facts read from the files line by line.
+// the evdev tablet state machine, checked against facts worked out from the files' own lines.
 #include <cstring>
 #include <string>
 #include <vector>
 
 #include "hal/evdev/evdev.hpp"
 #include "hal/import/import.hpp"
-#include "tests/support/hal_input.hpp"
+#include "tests/support/evemu.hpp"
 
 #include <stdarg.h>
 #include <stddef.h>
@@ -24,17 +24,17 @@ static const std::string intuos_desc = evemu_dir + "/Wacom_Intuos4_6x9_Pen.desc"
 
 // The description that goes with each events file (SOURCES.md): inline, or the Intuos4 .desc.
 static std::string description_for(const std::string& events) {
-  return events.find("Wacom_Intuos4_6x9.") != std::string::npos ? hal_test::read_text(intuos_desc) : std::string{};
+  return events.find("Wacom_Intuos4_6x9.") != std::string::npos ? furrow_test::read_file(intuos_desc) : std::string{};
 }
 
 static void every_recording_decodes(void** state) {
   (void)state;
-  const auto files = hal_test::files_with_suffix(evemu_dir, ".events");
+  const auto files = furrow_test::files_with_suffix(evemu_dir, ".events");
   assert_int_equal(files.size(), 5);
   for (const std::string& path : files) {
-    const std::string text = hal_test::read_text(path);
+    const std::string text = furrow_test::read_file(path);
     const std::string desc = description_for(path);
-    const hal_test::EvemuFacts facts = hal_test::evemu_facts(text, desc);
+    const furrow_test::EvemuFacts facts = furrow_test::evemu_facts(text, desc);
 
     // Through import_file, which finds the .desc beside the Intuos4 event files by itself.
     Imported im;
@@ -106,27 +106,6 @@ static void tools_and_proximity(void** state) {
   assert_false(im.notes.empty());
 }
 
-static std::vector<evdev::InputEvent> events_of(const std::string& text) {
-  std::vector<evdev::InputEvent> out;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("E:", 0) != 0) continue;
-    std::istringstream w(line.substr(2));
-    std::string t, type, code;
-    long long value = 0;
-    w >> t >> type >> code >> value;
-    const size_t dot = t.find('.');
-    evdev::InputEvent e;
-    e.t_us = std::atoll(t.substr(0, dot).c_str()) * 1000000 + std::atoll(t.substr(dot + 1).c_str());
-    e.type = uint16_t(std::strtol(type.c_str(), nullptr, 16));
-    e.code = uint16_t(std::strtol(code.c_str(), nullptr, 16));
-    e.value = int32_t(value);
-    out.push_back(e);
-  }
-  return out;
-}
-
 // The E: lines as events: file order, times as recorded, hex type and code, a trailing comment
 // ignored; a bad line is an error naming its line.
 static void events_as_recorded(void** state) {
@@ -148,7 +127,7 @@ static void events_as_recorded(void** state) {
   assert_int_equal(ev[2].code, 0x14a);
   assert_int_equal(ev[2].value, -1);
   // A real recording: one event per E: line, in time order, ending on a SYN_REPORT.
-  const std::string text = hal_test::read_text(evemu_dir + "/Wacom_Cintiq_12WX.events");
+  const std::string text = furrow_test::read_file(evemu_dir + "/Wacom_Cintiq_12WX.events");
   assert_true(parse_evemu_events(text, ev, error));
   size_t lines = text.rfind("E:", 0) == 0;
   for (size_t at = text.find("\nE:"); at != std::string::npos; at = text.find("\nE:", at + 1)) ++lines;
@@ -164,9 +143,10 @@ static void unplug_mid_stroke(void** state) {
   (void)state;
   evdev::DeviceDescription d;
   std::string error;
-  assert_true(parse_evemu_description(hal_test::read_text(intuos_desc), d, error));
+  assert_true(parse_evemu_description(furrow_test::read_file(intuos_desc), d, error));
   assert_true(evdev::is_pen_tablet(d));
-  const auto events = events_of(hal_test::read_text(evemu_dir + "/Wacom_Intuos4_6x9.stylus-drag.events"));
+  std::vector<evdev::InputEvent> events;
+  assert_true(parse_evemu_events(furrow_test::read_file(evemu_dir + "/Wacom_Intuos4_6x9.stylus-drag.events"), events, error));
   evdev::TabletState t(d);
   PenSample s, last;
   for (size_t i = 0; i < events.size(); ++i) {
@@ -189,9 +169,9 @@ static void unplug_mid_stroke(void** state) {
 static void syn_dropped_discards_the_frame(void** state) {
   (void)state;
   const std::string path = evemu_dir + "/Wacom_Intuos4_6x9.stylus-move.events";
-  std::string text = hal_test::read_text(path);
-  const std::string desc = hal_test::read_text(intuos_desc);
-  const int frames = hal_test::evemu_facts(text, desc).frames_with_pen_state;
+  std::string text = furrow_test::read_file(path);
+  const std::string desc = furrow_test::read_file(intuos_desc);
+  const int frames = furrow_test::evemu_facts(text, desc).frames_with_pen_state;
   // Insert a SYN_DROPPED after the first event of the 100th frame.
   size_t pos = 0;
   for (int syn = 0; syn < 99; ++syn) pos = text.find(" 0000 0000 ", pos) + 1;
@@ -206,8 +186,8 @@ static void syn_dropped_discards_the_frame(void** state) {
 
 static void malformed_recordings(void** state) {
   (void)state;
-  const std::string desc = hal_test::read_text(intuos_desc);
-  const std::string good = hal_test::read_text(evemu_dir + "/Wacom_Intuos4_6x9.stylus-tap.events");
+  const std::string desc = furrow_test::read_file(intuos_desc);
+  const std::string good = furrow_test::read_file(evemu_dir + "/Wacom_Intuos4_6x9.stylus-tap.events");
   Imported im;
   std::string e;
   // Garbage lines, with the line number in the message.

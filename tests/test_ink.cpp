@@ -7,10 +7,10 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
+
+#include "tests/support/evemu.hpp"
 
 #include <setjmp.h>
 #include <stdarg.h>
@@ -355,30 +355,15 @@ void touched_rect_is_tight_and_holds_every_change(void**) {
   assert_true(nonempty > 300);
 }
 
-// Tablet samples of a real recorded pen stroke (evemu text format), mapped onto a layer.
-struct PenPoint {
-  double x, y, pressure;
-};
-std::vector<PenPoint> load_evemu_stroke(const std::string& path, double max_x, double max_y, double max_p, int w, int h) {
-  std::ifstream in(path);
-  std::vector<PenPoint> pts;
-  std::string line;
-  double x = 0, y = 0, p = 0;
-  bool touching = false;
-  while (std::getline(in, line)) {
-    if (line.rfind("E: ", 0) != 0) continue;
-    std::istringstream ls(line.substr(3));
-    std::string stamp, type_s, code_s;
-    long value = 0;
-    if (!(ls >> stamp >> type_s >> code_s >> value)) continue;
-    const long type = std::stol(type_s, nullptr, 16), code = std::stol(code_s, nullptr, 16);
-    if (type == 3 && code == 0) x = value;
-    if (type == 3 && code == 1) y = value;
-    if (type == 3 && code == 0x18) p = value;
-    if (type == 1 && code == 0x14a) touching = value != 0;
-    if (type == 0 && code == 0 && touching) pts.push_back({x / max_x * w, y / max_y * h, p / max_p});
-  }
-  return pts;
+// The points of a real recorded pen stroke where the tip touches, mapped onto a layer.
+std::vector<furrow_test::EvemuPenPoint> load_evemu_stroke(const std::string& path, double max_x, double max_y, double max_p,
+                                                          int w, int h) {
+  std::vector<furrow_test::EvemuPenPoint> all, touching;
+  std::string error;
+  if (!furrow_test::evemu_pen_points(path, max_x, max_y, max_p, w, h, all, error)) fail_msg("%s", error.c_str());
+  for (const auto& p : all)
+    if (p.touching) touching.push_back(p);
+  return touching;
 }
 
 void joints_of_one_stroke_do_not_darken(void**) {
@@ -426,7 +411,7 @@ void joints_of_a_real_pen_stroke_do_not_darken(void**) {
   }
   for (int i = 0; i < W * H; ++i) assert_true(int(l.pixels()[i] >> 24) <= 0xa0 + 1);
   // No gaps: the pixel under every sample is inked (radius >= 1 px covers its centre >= 79%).
-  for (const PenPoint& p : pts) assert_true(alpha_at(l, int(p.x), int(p.y)) >= int(0xa0 * 0.78));
+  for (const auto& p : pts) assert_true(alpha_at(l, int(p.x), int(p.y)) >= int(0xa0 * 0.78));
 }
 
 void separate_strokes_layer_over_each_other(void**) {

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "hal/libusb/libusb.hpp"
-#include "tests/support/hal_input.hpp"
+#include "tests/support/files.hpp"
 
 #include <stdarg.h>
 #include <stddef.h>
@@ -18,7 +18,7 @@ using furrow::hal::libusb::report_descriptor_length;
 
 static void class_descriptor(void** state) {
   (void)state;
-  const size_t real = hal_test::read_bytes(std::string(FURROW_SHARED_DATA) + "/hid/Huion_H1161__0003:256C:006D.0008.hid.bin").size();
+  const size_t real = furrow_test::read_bytes(std::string(FURROW_SHARED_DATA) + "/hid/Huion_H1161__0003:256C:006D.0008.hid.bin").size();
   const uint8_t lo = uint8_t(real & 0xff), hi = uint8_t(real >> 8);
   // HID 1.11 class descriptor: bLength 9, 0x21, bcdHID 1.11, country 0, one descriptor: 0x22 + length.
   const std::vector<uint8_t> hid{9, 0x21, 0x11, 0x01, 0x00, 0x01, 0x22, lo, hi};

@@ -36,13 +36,6 @@ struct Result {
   std::string out, err;
 };
 
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
 std::string quote(const std::string& s) {
   std::string q(1, '\'');
   for (char c : s) {
@@ -68,8 +61,8 @@ Result run(const std::vector<std::string>& args) {
   const int w = std::system(cmd.c_str());
   Result r;
   r.status = WIFEXITED(w) ? WEXITSTATUS(w) : 128 + (WIFSIGNALED(w) ? WTERMSIG(w) : 0);
-  r.out = slurp(out);
-  r.err = slurp(err);
+  r.out = furrow_test::read_file(out);
+  r.err = furrow_test::read_file(err);
   unlink(out.c_str());
   unlink(err.c_str());
   return r;
@@ -111,7 +104,7 @@ void test_build_and_info(void**) {
   assert_true(r.out.find("from 1487 points (normals estimated)") != std::string::npos);
   assert_true(r.out.find("residual: mean ") != std::string::npos);
   std::vector<uint8_t> bytes;
-  const std::string data = slurp(output);
+  const std::string data = furrow_test::read_file(output);
   bytes.assign(data.begin(), data.end());
   furrow::VoxelGrid grid;
   assert_int_equal(furrow::VoxelGrid::parse(bytes.data(), bytes.size(), grid), furrow::FvolError::ok);
@@ -197,7 +190,7 @@ void test_from_function(void**) {
   const std::string output = g_dir + "/torus.fvol";
   const Result r = run({"volume", "from-function", "torus", "-o", output, "--res", "40"});
   assert_int_equal(r.status, 0);
-  const std::string data = slurp(output);
+  const std::string data = furrow_test::read_file(output);
   furrow::VoxelGrid grid;
   assert_int_equal(furrow::VoxelGrid::parse(reinterpret_cast<const uint8_t*>(data.data()), data.size(), grid),
                    furrow::FvolError::ok);

@@ -8,7 +8,7 @@
 
 #include "hal/import/import.hpp"
 #include "hal/tablets/tablets.hpp"
-#include "tests/support/hal_input.hpp"
+#include "tests/support/files.hpp"
 
 #include <stdarg.h>
 #include <stddef.h>
@@ -45,7 +45,7 @@ static void tablets_files(void** state) {
   assert_int_equal(params["resolution"], 5080);
   std::vector<uint8_t> rdesc;
   assert_true(tablets::fill_report_descriptor(h->mode_switch.report_descriptor_template, params, rdesc, e));
-  const auto real = hal_test::read_bytes(std::string(FURROW_SHARED_DATA) + "/hid/Huion_H1161__0003:256C:006D.0008.hid.bin");
+  const auto real = furrow_test::read_bytes(std::string(FURROW_SHARED_DATA) + "/hid/Huion_H1161__0003:256C:006D.0008.hid.bin");
   assert_true(rdesc.size() > 100 && rdesc.size() < real.size());
   assert_memory_equal(rdesc.data(), real.data(), rdesc.size());
   assert_false(tablets::read_mode_switch_params(h->mode_switch, std::vector<uint8_t>{4, 3, 1, 0}, params, e));

@@ -6,6 +6,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -34,6 +36,16 @@ inline std::vector<std::string> dir_entries(const std::string& dir) {
   return names;
 }
 
+// The paths of the files in a folder whose names end in `suffix`, sorted.
+inline std::vector<std::string> files_with_suffix(const std::string& dir, const std::string& suffix) {
+  std::vector<std::string> out;
+  for (const std::string& n : dir_entries(dir))
+    if (n.size() >= suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0)
+      out.push_back(dir + "/" + n);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 inline void remove_tree(const std::string& dir) {
   for (const std::string& n : dir_entries(dir)) {
     const std::string p = dir + "/" + n;
@@ -44,11 +56,24 @@ inline void remove_tree(const std::string& dir) {
   rmdir(dir.c_str());
 }
 
-inline std::string slurp(const std::string& path) {
+// A whole file; false when it cannot be opened.
+inline bool read_file(const std::string& path, std::string& out) {
   std::ifstream f(path, std::ios::binary);
+  if (!f) return false;
   std::stringstream ss;
   ss << f.rdbuf();
-  return ss.str();
+  out = ss.str();
+  return true;
+}
+// A whole file, or "" when it cannot be opened.
+inline std::string read_file(const std::string& path) {
+  std::string text;
+  read_file(path, text);
+  return text;
+}
+inline std::vector<uint8_t> read_bytes(const std::string& path) {
+  const std::string s = read_file(path);
+  return std::vector<uint8_t>(s.begin(), s.end());
 }
 
 inline void write_bytes(const std::string& path, const void* data, size_t size) {

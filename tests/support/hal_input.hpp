@@ -1,28 +1,22 @@
-// Helpers for the pen-input tests: file reading, an independent reading of the decoded
-// descriptor texts (*.hid.txt) and of evemu files, and a bit packer for building HID reports.
-// Nothing here calls the code under test, so the tests compare two independent readings.
+// Helpers for the pen-input tests: running a command, an independent reading of the decoded
+// descriptor texts (*.hid.txt), and a bit packer for building HID reports. Nothing here calls
+// the code under test, so the tests compare two independent readings.
 #pragma once
+
+#include <sys/wait.h>
 
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <sys/wait.h>
-#include <filesystem>
-#include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
 #include <vector>
 
-namespace hal_test {
+#include "tests/support/files.hpp"
 
-inline std::string read_text(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+namespace hal_test {
 
 // A shell command's exit status, standard output and standard error (through err_file).
 struct CommandResult {
@@ -38,7 +32,7 @@ inline CommandResult run_command(const std::string& command, const std::string& 
   while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
   const int st = pclose(p);
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  r.err = read_text(err_file);
+  r.err = furrow_test::read_file(err_file);
   return r;
 }
 
@@ -52,21 +46,6 @@ int pen_downs(const std::vector<Sample>& samples) {
     down = s.tip_down;
   }
   return n;
-}
-
-inline std::vector<uint8_t> read_bytes(const std::string& path) {
-  const std::string s = read_text(path);
-  return std::vector<uint8_t>(s.begin(), s.end());
-}
-
-inline std::vector<std::string> files_with_suffix(const std::string& dir, const std::string& suffix) {
-  std::vector<std::string> out;
-  for (const auto& e : std::filesystem::directory_iterator(dir)) {
-    const std::string p = e.path().string();
-    if (p.size() >= suffix.size() && p.compare(p.size() - suffix.size(), suffix.size(), suffix) == 0) out.push_back(p);
-  }
-  std::sort(out.begin(), out.end());
-  return out;
 }
 
 inline std::string trim(std::string s) {
@@ -104,7 +83,7 @@ inline TxtDescriptor parse_txt(const std::string& path) {
   std::vector<std::string> usages;  // "page/name"
   std::vector<std::string> collections;
   TxtDescriptor d;
-  std::istringstream in(read_text(path));
+  std::istringstream in(furrow_test::read_file(path));
   std::string raw;
   while (std::getline(in, raw)) {
     std::string l = raw.substr(0, raw.find(';'));
@@ -166,56 +145,6 @@ inline void pack_bits(std::vector<uint8_t>& report, unsigned offset, unsigned bi
     if (pos / 8 >= report.size()) report.resize(pos / 8 + 1, 0);
     if ((static_cast<unsigned long long>(value) >> k) & 1u) report[pos / 8] |= uint8_t(1u << (pos % 8));
   }
-}
-
-// An evemu file read line by line, independently of the importer.
-struct EvemuFacts {
-  std::map<int, std::pair<long long, long long>> absinfo;  // code -> (min, max) from A: lines
-  int frames_with_pen_state = 0;  // SYN_REPORT frames holding at least one EV_ABS or EV_KEY event
-  int touch_down = 0, touch_up = 0;  // BTN_TOUCH 0->1 and 1->0 transitions
-};
-
-inline EvemuFacts evemu_facts(const std::string& events_text, const std::string& desc_text) {
-  EvemuFacts f;
-  auto scan_a = [&](const std::string& t) {
-    std::istringstream in(t);
-    std::string line;
-    while (std::getline(in, line)) {
-      if (line.rfind("A:", 0) != 0) continue;
-      std::istringstream w(line.substr(2));
-      std::string code;
-      long long mn = 0, mx = 0;
-      w >> code >> mn >> mx;
-      f.absinfo[int(std::strtol(code.c_str(), nullptr, 16))] = {mn, mx};
-    }
-  };
-  scan_a(desc_text);
-  scan_a(events_text);
-  std::istringstream in(events_text);
-  std::string line;
-  bool pen = false;
-  int touch = 0;
-  while (std::getline(in, line)) {
-    if (line.rfind("E:", 0) != 0) continue;
-    std::istringstream w(line.substr(2));
-    std::string t, type, code;
-    long long value = 0;
-    w >> t >> type >> code >> value;
-    const long ty = std::strtol(type.c_str(), nullptr, 16), co = std::strtol(code.c_str(), nullptr, 16);
-    if (ty == 0 && co == 0) {
-      if (pen) ++f.frames_with_pen_state;
-      pen = false;
-    } else if (ty == 1 || ty == 3) {
-      pen = true;
-    }
-    if (ty == 1 && co == 0x14a) {
-      const int v = value != 0;
-      if (v && !touch) ++f.touch_down;
-      if (!v && touch) ++f.touch_up;
-      touch = v;
-    }
-  }
-  return f;
 }
 
 }  // namespace hal_test
