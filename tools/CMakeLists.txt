@@ -1,7 +1,7 @@
 # furrow-make-demo writes the bundled demo recording. The file is committed as data/demo.fpen;
 # after changing the script, regenerate it with:  cmake --build BUILD --target furrow-update-demo
 add_executable(furrow-make-demo make_demo_recording.cpp)
-target_link_libraries(furrow-make-demo PRIVATE furrow_hal furrow_warnings)
+target_link_libraries(furrow-make-demo PRIVATE furrow_hal furrow_fixed furrow_warnings)
 add_custom_target(furrow-update-demo
   COMMAND furrow-make-demo ${PROJECT_SOURCE_DIR}/data/demo.fpen
   COMMENT "Regenerating data/demo.fpen"

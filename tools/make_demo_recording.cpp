@@ -6,15 +6,16 @@
 // steady 200 Hz and a relaxed hand speed (about 10 cm/s), hovering between strokes, leaving
 // proximity once in the middle and again at the end.
 //
-// Every value is computed with integers (a Q30 sine of our own, no libm), so the tool writes
-// the same bytes on every machine; a test regenerates the file and compares it with the
-// committed one.
+// Every value is computed with integers (a Q30 sine of our own and the core's integer square
+// root, no libm), so the tool writes the same bytes on every machine; a test regenerates the
+// file and compares it with the committed one.
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>
 
+#include "device/fixed/fixed.hpp"
 #include "hal/replay/replay.hpp"
 
 namespace {
@@ -24,7 +25,6 @@ using furrow::hal::PenSample;
 using furrow::hal::PenTool;
 
 constexpr int64_t one = int64_t(1) << 30;        // Q30 one
-constexpr int64_t half_pi_q30 = 1686629713;     // pi/2 * 2^30, rounded
 constexpr int64_t sample_period_us = 5000;      // 200 Hz
 constexpr int64_t ms_per_sample = 5;
 // Script units to device units (see Visitor::on_tablet).
@@ -50,7 +50,7 @@ int64_t sin_q30(int64_t angle) {
   const uint32_t quadrant = a >> 30;
   int64_t frac = a & (uint32_t(one) - 1);
   if (quadrant & 1) frac = one - frac;
-  const int64_t x = (frac * half_pi_q30) >> 30;  // radians
+  const int64_t x = (frac * furrow::q30_half_pi) >> 30;  // radians
   const int64_t x2 = (x * x) >> 30;
   int64_t t = one;
   for (int64_t k = 9; k >= 1; --k) t = one - ((x2 * t) >> 30) / ((2 * k) * (2 * k + 1));
@@ -69,21 +69,6 @@ int64_t smoothstep(int64_t u) {
   return mulq(mulq(u, u), 3 * one - 2 * u);
 }
 
-uint64_t isqrt(uint64_t v) {
-  uint64_t r = 0, bit = uint64_t(1) << 62;
-  while (bit > v) bit >>= 2;
-  while (bit != 0) {
-    if (v >= r + bit) {
-      v -= r + bit;
-      r = (r >> 1) + bit;
-    } else {
-      r >>= 1;
-    }
-    bit >>= 2;
-  }
-  return r;
-}
-
 // Fractions of a turn.
 constexpr int64_t turns(int64_t num, int64_t den) { return turn * num / den; }
 // u (Q30) times num/den turns, without the overflow of forming turns(num, den) * u first.
@@ -96,7 +81,7 @@ Point operator+(Point a, Point b) { return {a.x + b.x, a.y + b.y}; }
 Point operator-(Point a, Point b) { return {a.x - b.x, a.y - b.y}; }
 Point lerp(Point a, Point b, int64_t u) { return {a.x + mulq(b.x - a.x, u), a.y + mulq(b.y - a.y, u)}; }
 Point polar(int64_t r, int64_t angle) { return {mulq(r, cos_q30(angle)), mulq(r, sin_q30(angle))}; }
-int64_t length(Point p) { return int64_t(isqrt(uint64_t(p.x * p.x + p.y * p.y))); }
+int64_t length(Point p) { return int64_t(furrow::isqrt64(uint64_t(p.x * p.x + p.y * p.y))); }
 // `d` scaled to length `len` (device units).
 Point with_length(Point d, int64_t len) {
   const int64_t l = length(d);
@@ -122,7 +107,7 @@ auto wave(Point a, Point b, int64_t amplitude, int64_t periods_num, int64_t peri
 auto spiral(Point centre, int64_t r_min, int64_t r_max, int64_t total_turns_num, int64_t total_turns_den,
             int64_t start_angle) {
   return [=](int64_t u) {
-    const int64_t s = int64_t(isqrt(uint64_t(u) << 30));
+    const int64_t s = int64_t(furrow::isqrt64(uint64_t(u) << 30));
     const int64_t r = r_min + mulq(r_max - r_min, s);
     return centre + polar(r, start_angle + turns_at(s, total_turns_num, total_turns_den));
   };
