@@ -46,16 +46,7 @@ struct Result {
 };
 
 using furrow_test::read_file;
-using furrow_test::dir_entries;
-using furrow_test::remove_tree;
 
-std::string temp_dir() {
-  const std::string d = furrow_test::make_temp_dir("test-cli");
-  assert_false(d.empty());
-  return d;
-}
-std::vector<std::string> entries(const std::string& dir) { return dir_entries(dir); }
-void remove_dir(const std::string& dir) { remove_tree(dir); }
 
 // Environment changes for the child: a value sets, nullopt removes.
 using EnvChanges = std::map<std::string, std::optional<std::string>>;
@@ -72,7 +63,7 @@ EnvChanges offscreen_env(EnvChanges env) {
 }
 
 Result run(const std::vector<std::string>& args, const EnvChanges& env = headless) {
-  const std::string dir = temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-cli");
   const std::string out_path = dir + "/stdout", err_path = dir + "/stderr";
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
@@ -120,7 +111,7 @@ Result run(const std::vector<std::string>& args, const EnvChanges& env = headles
   r.status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128 + WTERMSIG(wstatus);
   r.out = read_file(out_path);
   r.err = read_file(err_path);
-  remove_dir(dir);
+  furrow_test::remove_tree(dir);
   return r;
 }
 
@@ -187,7 +178,7 @@ void wrong_flags(void**) {
 }
 
 void bad_inputs_leave_no_output(void**) {
-  const std::string dir = temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-cli");
   const std::string out = dir + "/out.png";
   const auto render = [&](std::vector<std::string> extra) {
     std::vector<std::string> args{"render", "-o", out};
@@ -234,7 +225,7 @@ void bad_inputs_leave_no_output(void**) {
   expect_one_line_error(run({"kiosk", "--windowed", "1x1", "--snapshot", snap}), "--windowed", 2);
 
   // Nothing was written: only the inputs made above remain.
-  const std::vector<std::string> left = entries(dir);
+  const std::vector<std::string> left = furrow_test::dir_entries(dir);
   assert_int_equal(left.size(), 3);
   for (const std::string& n : left) {
     if (n != "garbage.fvol" && n != "corrupt.fvol" && n != "bad.fpen") fail_msg("left behind: %s", n.c_str());
@@ -244,11 +235,11 @@ void bad_inputs_leave_no_output(void**) {
   write_file(out, "previous picture");
   expect_one_line_error(render({"--model", "builtin:nope"}), "builtin:nope", 1);
   assert_string_equal(read_file(out).c_str(), "previous picture");
-  remove_dir(dir);
+  furrow_test::remove_tree(dir);
 }
 
 void render_writes_png_and_hash(void**) {
-  const std::string dir = temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-cli");
   const std::string out = dir + "/sphere.png";
   const std::vector<std::string> args{"render", "--model", "builtin:sphere", "--size", "80x50", "--view", "15.5,-10",
                                       "--replay", demo_recording, "-o", out};
@@ -259,7 +250,7 @@ void render_writes_png_and_hash(void**) {
   const std::string png = read_file(out);
   assert_true(png.size() > 8);
   assert_memory_equal(png.data(), "\x89PNG\r\n\x1a\n", 8);
-  assert_int_equal(entries(dir).size(), 1);
+  assert_int_equal(furrow_test::dir_entries(dir).size(), 1);
 
   // Same inputs, same hash; the thread count does not matter; another view differs.
   std::vector<std::string> one_thread = args;
@@ -268,11 +259,11 @@ void render_writes_png_and_hash(void**) {
   std::vector<std::string> turned = args;
   turned[6] = "100,-10";
   assert_string_not_equal(hash_line(run(turned).out).c_str(), hash.c_str());
-  remove_dir(dir);
+  furrow_test::remove_tree(dir);
 }
 
 void headless_kiosk_matches_render(void**) {
-  const std::string dir = temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-cli");
   const Result render = run({"render", "--model", "builtin:torus", "--size", "120x80", "--replay", demo_recording, "-o",
                              dir + "/render.png"});
   if (render.status != 0) fail_msg("render failed: %s", render.err.c_str());
@@ -302,13 +293,13 @@ void headless_kiosk_matches_render(void**) {
   if (k.status != 0) fail_msg("kiosk failed: %s", k.err.c_str());
   assert_true(contains(k.out, "snapshot: " + dir + "/furrow-kiosk.png\n"));
   assert_string_equal(hash_line(k.out).c_str(), expected.c_str());
-  remove_dir(dir);
+  furrow_test::remove_tree(dir);
 }
 
 // The kiosk's progressive hatching paints, frame by frame, exactly what furrow hatch paints in
 // one go; bad motif options are refused before anything opens.
 void kiosk_hatching_matches_hatch(void**) {
-  const std::string dir = temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-cli");
   // A recording with a header and no samples: the kiosk then only paints the motifs.
   const std::string demo = read_file(demo_recording);
   const std::string empty = dir + "/empty.fpen";
@@ -334,7 +325,7 @@ void kiosk_hatching_matches_hatch(void**) {
   expect_one_line_error(run({"kiosk", "--model", "builtin:torus", "--hatch", "dragon", "--hatch-order", "40", "--snapshot", snap}), "--hatch", 1);
   expect_one_line_error(run({"kiosk", "--model", "builtin:torus", "--hatch", "dragon", "--hatch-size", "0", "--snapshot", snap}), "--hatch-size", 1);
   expect_one_line_error(run({"kiosk", "--hatch-order", "3", "--snapshot", snap}), "--hatch", 2);
-  remove_dir(dir);
+  furrow_test::remove_tree(dir);
 }
 
 }  // namespace

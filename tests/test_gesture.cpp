@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -21,18 +20,18 @@ extern "C" {
 #include <cmocka.h>
 }
 
-#include <unistd.h>
-
 #include "gesture/gesture.hpp"
 #include "hal/import/import.hpp"
 #include "hal/replay/replay.hpp"
 #include "tests/support/files.hpp"
+#include "tests/support/pen_samples.hpp"
 
 using furrow::fx;
 using furrow::calib::Area;
 using furrow::calib::PenToScreen;
 using namespace furrow::gesture;
 using namespace furrow::hal;
+using furrow_test::pen_sample;
 using furrow_test::read_file;
 
 namespace {
@@ -49,18 +48,6 @@ PenDeviceInfo small_info() {
 const PenToScreen small_map(Area{0, 0, 1000, 1000}, 1001, 1001);
 
 fx half_px(int v) { return fx::from_raw(v * 65536 + 32768); }
-
-PenSample sample(int64_t t, int32_t x, int32_t y, int32_t p, bool prox, bool tip, PenTool tool = PenTool::pen) {
-  PenSample s;
-  s.t_us = t;
-  s.x = x;
-  s.y = y;
-  s.pressure = p;
-  s.tool = prox ? tool : PenTool::none;
-  s.in_proximity = prox;
-  s.tip_down = tip;
-  return s;
-}
 
 std::vector<StrokeEvent> run(StrokeSegmenter& seg, const std::vector<PenSample>& samples, bool finish = true) {
   std::vector<StrokeEvent> events;
@@ -82,13 +69,13 @@ std::string types(const std::vector<StrokeEvent>& ev) {
 void tip_down_to_tip_up_is_one_stroke(void**) {
   StrokeSegmenter seg(small_info(), small_map);
   const std::vector<PenSample> samples = {
-      sample(0, 100, 100, 0, true, false),      // hover
-      sample(5, 110, 100, 0, true, false),      // hover
-      sample(10, 120, 101, 250, true, true),    // down
-      sample(15, 130, 102, 500, true, true),
-      sample(20, 140, 103, 1000, true, true),
-      sample(25, 150, 104, 0, true, false),     // up
-      sample(30, 160, 105, 0, true, false),     // hover
+      pen_sample(0, 100, 100, 0, true, false),      // hover
+      pen_sample(5, 110, 100, 0, true, false),      // hover
+      pen_sample(10, 120, 101, 250, true, true),    // down
+      pen_sample(15, 130, 102, 500, true, true),
+      pen_sample(20, 140, 103, 1000, true, true),
+      pen_sample(25, 150, 104, 0, true, false),     // up
+      pen_sample(30, 160, 105, 0, true, false),     // hover
   };
   const auto ev = run(seg, samples);
   assert_string_equal(types(ev).c_str(), "BppE");
@@ -107,14 +94,14 @@ void tip_down_to_tip_up_is_one_stroke(void**) {
 void proximity_out_and_tool_change_end_strokes(void**) {
   StrokeSegmenter seg(small_info(), small_map);
   const std::vector<PenSample> samples = {
-      sample(0, 10, 10, 300, true, true),
-      sample(5, 20, 10, 300, true, true),
-      sample(10, 30, 10, 300, false, true),  // left proximity with the tip still reported down
-      sample(15, 40, 10, 300, true, true),   // back: a new stroke
-      sample(20, 50, 10, 300, true, true, PenTool::eraser),  // flipped to the eraser while down
-      sample(25, 60, 10, 300, true, true, PenTool::eraser),
-      sample(30, 70, 10, 300, true, true, PenTool::none),    // unknown tool: same stroke
-      sample(35, 80, 10, 300, true, true, PenTool::pen),     // back to the pen
+      pen_sample(0, 10, 10, 300, true, true),
+      pen_sample(5, 20, 10, 300, true, true),
+      pen_sample(10, 30, 10, 300, false, true),  // left proximity with the tip still reported down
+      pen_sample(15, 40, 10, 300, true, true),   // back: a new stroke
+      pen_sample(20, 50, 10, 300, true, true, PenTool::eraser),  // flipped to the eraser while down
+      pen_sample(25, 60, 10, 300, true, true, PenTool::eraser),
+      pen_sample(30, 70, 10, 300, true, true, PenTool::none),    // unknown tool: same stroke
+      pen_sample(35, 80, 10, 300, true, true, PenTool::pen),     // back to the pen
   };
   const auto ev = run(seg, samples);
   assert_string_equal(types(ev).c_str(), "BpEBEBppEBE");
@@ -136,11 +123,11 @@ void pressure_is_normalised_and_clamped(void**) {
   info.pressure = {100, 1123, 0};
   StrokeSegmenter seg(info, small_map);
   const std::vector<PenSample> samples = {
-      sample(0, 1, 1, 100, true, true),   // the minimum is 0
-      sample(1, 2, 1, 1123, true, true),  // the maximum is 1
-      sample(2, 3, 1, 612, true, true),   // in between, rounded to nearest
-      sample(3, 4, 1, 50, true, true),    // below the range
-      sample(4, 5, 1, 99999, true, true), // above it
+      pen_sample(0, 1, 1, 100, true, true),   // the minimum is 0
+      pen_sample(1, 2, 1, 1123, true, true),  // the maximum is 1
+      pen_sample(2, 3, 1, 612, true, true),   // in between, rounded to nearest
+      pen_sample(3, 4, 1, 50, true, true),    // below the range
+      pen_sample(4, 5, 1, 99999, true, true), // above it
   };
   const auto ev = run(seg, samples);
   assert_true(ev[0].pressure == fx{});
@@ -152,18 +139,18 @@ void pressure_is_normalised_and_clamped(void**) {
   // A device without a pressure axis presses with 1.
   info.pressure = {0, 0, 0};
   StrokeSegmenter flat(info, small_map);
-  const auto ev2 = run(flat, {sample(0, 1, 1, 0, true, true)});
+  const auto ev2 = run(flat, {pen_sample(0, 1, 1, 0, true, true)});
   assert_true(ev2[0].pressure == fx::from_int(1));
 }
 
 void duplicate_points_are_dropped(void**) {
   StrokeSegmenter seg(small_info(), small_map);
   const auto ev = run(seg, {
-                               sample(0, 5, 5, 500, true, true),
-                               sample(1, 5, 5, 500, true, true),  // same: dropped
-                               sample(2, 5, 5, 600, true, true),  // pressing harder: kept
-                               sample(3, 5, 5, 600, true, true),  // dropped
-                               sample(4, 6, 5, 600, true, true),  // moved: kept
+                               pen_sample(0, 5, 5, 500, true, true),
+                               pen_sample(1, 5, 5, 500, true, true),  // same: dropped
+                               pen_sample(2, 5, 5, 600, true, true),  // pressing harder: kept
+                               pen_sample(3, 5, 5, 600, true, true),  // dropped
+                               pen_sample(4, 6, 5, 600, true, true),  // moved: kept
                            });
   assert_string_equal(types(ev).c_str(), "BppE");
   assert_true(ev[1].pressure == fx::ratio(3, 5));
@@ -175,7 +162,7 @@ void finish_without_a_stroke_does_nothing(void**) {
   int n = 0;
   seg.finish([&](const StrokeEvent&) { ++n; });
   assert_int_equal(n, 0);
-  seg.feed(sample(0, 1, 1, 1, true, true), [&](const StrokeEvent&) { ++n; });
+  seg.feed(pen_sample(0, 1, 1, 1, true, true), [&](const StrokeEvent&) { ++n; });
   assert_true(seg.in_stroke());
   seg.finish([&](const StrokeEvent&) { ++n; });
   seg.finish([&](const StrokeEvent&) { ++n; });  // only once
@@ -187,7 +174,7 @@ void positions_go_through_the_mapping(void**) {
   PenDeviceInfo info = small_info();
   const PenToScreen rotated(full_area(info), 1001, 1001, furrow::calib::Rotation::half);
   StrokeSegmenter seg(info, rotated);
-  const auto ev = run(seg, {sample(0, 0, 0, 500, true, true), sample(1, 1000, 250, 500, true, true)});
+  const auto ev = run(seg, {pen_sample(0, 0, 0, 500, true, true), pen_sample(1, 1000, 250, 500, true, true)});
   assert_true(ev[0].x == half_px(1000) && ev[0].y == half_px(1000));
   assert_true(ev[1].x == half_px(0) && ev[1].y == half_px(750));
 }
@@ -358,8 +345,7 @@ void real_tablet_streams(void**) {
       {"Wacom_Cintiq_12WX.events", "", 2, 1},
       {"UC-LOGIC_Tablet_WP5540U_Pen.events", "", 1, 0},
   };
-  char tmpl[] = "/tmp/furrow-test-gesture-XXXXXX";
-  const std::string tmp = mkdtemp(tmpl);
+  const std::string tmp = furrow_test::make_temp_dir("test-gesture");
   for (const Stream& st : streams) {
     const EvemuPen pen = load_evemu(dir + st.events, st.desc[0] ? dir + st.desc : "");
     assert_true(pen.samples.size() > 50);
@@ -389,9 +375,8 @@ void real_tablet_streams(void**) {
     const auto ev = run(seg, r.samples);
     assert_int_equal(check_strokes(ev, &erasers), pen.touches);
     assert_int_equal(erasers, pen.eraser_touches);
-    unlink(path.c_str());
   }
-  rmdir(tmp.c_str());
+  furrow_test::remove_tree(tmp);
 }
 
 }  // namespace

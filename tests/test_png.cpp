@@ -27,13 +27,6 @@ using namespace furrow::host;
 
 namespace {
 
-std::string temp_dir() {
-  const std::string d = furrow_test::make_temp_dir("test-png");
-  assert_false(d.empty());
-  return d;
-}
-std::vector<std::string> entries(const std::string& dir) { return furrow_test::dir_entries(dir); }
-void remove_dir(const std::string& dir) { furrow_test::remove_tree(dir); }
 
 struct Decoded {
   int width = 0, height = 0;
@@ -70,7 +63,7 @@ std::vector<uint32_t> pattern(int w, int h, bool opaque) {
 }
 
 void opaque_round_trip(void**) {
-  const std::string dir = temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-png");
   const std::string path = dir + "/frame.png";
   const std::vector<uint32_t> px = pattern(7, 5, true);
   std::string error;
@@ -81,12 +74,12 @@ void opaque_round_trip(void**) {
   assert_false(d.has_alpha);
   assert_memory_equal(d.argb.data(), px.data(), px.size() * 4);
   // Only the picture: the temporary file is gone.
-  assert_int_equal(entries(dir).size(), 1);
-  remove_dir(dir);
+  assert_int_equal(furrow_test::dir_entries(dir).size(), 1);
+  furrow_test::remove_tree(dir);
 }
 
 void translucent_round_trip(void**) {
-  const std::string dir = temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-png");
   const std::string path = dir + "/frame.png";
   const std::vector<uint32_t> px = pattern(9, 4, false);
   std::string error;
@@ -94,11 +87,11 @@ void translucent_round_trip(void**) {
   const Decoded d = read_png(path);
   assert_true(d.has_alpha);
   assert_memory_equal(d.argb.data(), px.data(), px.size() * 4);
-  remove_dir(dir);
+  furrow_test::remove_tree(dir);
 }
 
 void replaces_existing_file(void**) {
-  const std::string dir = temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-png");
   const std::string path = dir + "/frame.png";
   {
     std::ofstream f(path);
@@ -108,12 +101,12 @@ void replaces_existing_file(void**) {
   std::string error;
   assert_true(write_png(path, px.data(), 3, 3, error));
   assert_memory_equal(read_png(path).argb.data(), px.data(), px.size() * 4);
-  assert_int_equal(entries(dir).size(), 1);
-  remove_dir(dir);
+  assert_int_equal(furrow_test::dir_entries(dir).size(), 1);
+  furrow_test::remove_tree(dir);
 }
 
 void failures_leave_nothing(void**) {
-  const std::string dir = temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-png");
   const std::vector<uint32_t> px = pattern(3, 3, true);
   std::string error;
   const std::string missing = dir + "/no/such/folder/frame.png";
@@ -129,16 +122,16 @@ void failures_leave_nothing(void**) {
   assert_false(write_png(folder, px.data(), 3, 3, error));
   // An empty picture is refused before anything is created.
   assert_false(write_png(dir + "/empty.png", px.data(), 0, 3, error));
-  assert_int_equal(entries(dir).size(), 1);  // only the folder made above
+  assert_int_equal(furrow_test::dir_entries(dir).size(), 1);  // only the folder made above
   rmdir(folder.c_str());
 
   assert_true(check_output_path(dir + "/fine.png", error));
   assert_false(check_output_path("", error));
-  remove_dir(dir);
+  furrow_test::remove_tree(dir);
 }
 
 void writes_into_current_folder(void**) {
-  const std::string dir = temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-png");
   char old[4096];
   assert_non_null(getcwd(old, sizeof old));
   assert_int_equal(chdir(dir.c_str()), 0);
@@ -148,7 +141,7 @@ void writes_into_current_folder(void**) {
   assert_true(write_png("here.png", px.data(), 4, 4, error));
   assert_int_equal(chdir(old), 0);
   assert_memory_equal(read_png(dir + "/here.png").argb.data(), px.data(), px.size() * 4);
-  remove_dir(dir);
+  furrow_test::remove_tree(dir);
 }
 
 }  // namespace

@@ -31,8 +31,11 @@ extern "C" {
 
 #include "hal/hal.hpp"
 #include "hal/replay/replay.hpp"
+#include "tests/support/files.hpp"
+#include "tests/support/pen_samples.hpp"
 
 using namespace furrow::hal;
+using furrow_test::pen_sample;
 
 extern char** environ;
 
@@ -50,48 +53,6 @@ const char* good_header =
     "tilt_y -60 60 1\n"
     "samples\n";
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void write_file(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
-
-std::string make_temp_dir() {
-  char tmpl[] = "/tmp/furrow-test-recording-XXXXXX";
-  const char* dir = mkdtemp(tmpl);
-  assert_non_null(dir);
-  return dir;
-}
-
-void remove_dir(const std::string& dir) {
-  if (DIR* d = opendir(dir.c_str())) {
-    while (dirent* e = readdir(d)) {
-      const std::string name = e->d_name;
-      if (name != "." && name != "..") unlink((dir + "/" + name).c_str());
-    }
-    closedir(d);
-  }
-  rmdir(dir.c_str());
-}
-
-std::vector<std::string> list_dir(const std::string& dir) {
-  std::vector<std::string> names;
-  if (DIR* d = opendir(dir.c_str())) {
-    while (dirent* e = readdir(d)) {
-      const std::string name = e->d_name;
-      if (name != "." && name != "..") names.push_back(name);
-    }
-    closedir(d);
-  }
-  return names;
-}
-
 PenDeviceInfo test_info() {
   PenDeviceInfo info;
   info.name = "Test Tablet";
@@ -101,18 +62,6 @@ PenDeviceInfo test_info() {
   info.tilt_x = {-60, 60, 1};
   info.tilt_y = {-60, 60, 1};
   return info;
-}
-
-PenSample sample(int64_t t, int32_t x, int32_t y, int32_t p, bool prox, bool tip, PenTool tool = PenTool::pen) {
-  PenSample s;
-  s.t_us = t;
-  s.x = x;
-  s.y = y;
-  s.pressure = p;
-  s.tool = tool;
-  s.in_proximity = prox;
-  s.tip_down = tip;
-  return s;
 }
 
 // ------------------------------------------------------------------------------------------
@@ -194,7 +143,7 @@ void accepts_a_header_without_samples_and_a_byte_order_mark(void**) {
 
 // The example in docs/RECORDING.md is a valid recording.
 void documented_example_parses(void**) {
-  const std::string doc = read_file(std::string(FURROW_SOURCE_DIR) + "/docs/RECORDING.md");
+  const std::string doc = furrow_test::read_file(std::string(FURROW_SOURCE_DIR) + "/docs/RECORDING.md");
   const size_t start = doc.find("```\n");
   assert_true(start != std::string::npos);
   const size_t end = doc.find("```", start + 4);
@@ -377,7 +326,7 @@ void random_samples_round_trip(void**) {
 }
 
 void format_is_one_readable_line_per_sample(void**) {
-  PenSample s = sample(12345, 22352, -13970, 4096, true, true);
+  PenSample s = pen_sample(12345, 22352, -13970, 4096, true, true);
   s.tilt_x = 20;
   s.tilt_y = -15;
   s.buttons = button_stylus2;
@@ -399,7 +348,7 @@ void format_is_one_readable_line_per_sample(void**) {
 // Writer
 
 void writer_renames_on_close_and_reads_back(void**) {
-  const std::string dir = make_temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-replay");
   const std::string path = dir + "/session.fpen";
   RecordingWriter w;
   std::string error;
@@ -407,7 +356,7 @@ void writer_renames_on_close_and_reads_back(void**) {
   assert_true(w.is_open());
   std::vector<PenSample> written;
   for (int i = 0; i < 50; ++i) {
-    PenSample s = sample(1000 + 5000 * i, 10 * i, -250 + 7 * i, i < 10 ? 0 : 20 * i, true, i >= 10 && i < 40);
+    PenSample s = pen_sample(1000 + 5000 * i, 10 * i, -250 + 7 * i, i < 10 ? 0 : 20 * i, true, i >= 10 && i < 40);
     s.buttons = i % 7 == 0 ? button_stylus : 0;
     assert_true(w.write(s));
     written.push_back(s);
@@ -415,7 +364,7 @@ void writer_renames_on_close_and_reads_back(void**) {
   assert_true(w.sync());
   // While recording, only the temporary file exists, and it already holds every sample.
   assert_int_equal(access(path.c_str(), F_OK), -1);
-  const std::vector<std::string> during = list_dir(dir);
+  const std::vector<std::string> during = furrow_test::dir_entries(dir);
   assert_int_equal(during.size(), 1);
   assert_true(during[0].find("session.fpen.") == 0);
   assert_true(during[0].size() > 8 && during[0].compare(during[0].size() - 8, 8, ".partial") == 0);
@@ -426,7 +375,7 @@ void writer_renames_on_close_and_reads_back(void**) {
 
   assert_true(w.close(error));
   assert_false(w.is_open());
-  const std::vector<std::string> after = list_dir(dir);
+  const std::vector<std::string> after = furrow_test::dir_entries(dir);
   assert_int_equal(after.size(), 1);
   assert_string_equal(after[0].c_str(), "session.fpen");
   Recording back;
@@ -435,20 +384,20 @@ void writer_renames_on_close_and_reads_back(void**) {
   assert_int_equal(back.samples.size(), written.size());
   for (size_t i = 0; i < written.size(); ++i) assert_true(back.samples[i] == written[i]);
   assert_false(w.close(error));  // nothing open any more
-  remove_dir(dir);
+  furrow_test::remove_tree(dir);
 }
 
 void writer_keeps_the_file_parseable(void**) {
-  const std::string dir = make_temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-replay");
   const std::string path = dir + "/clamped.fpen";
   {
     RecordingWriter w;
     std::string error;
     assert_true(w.open(path, test_info(), error));
     assert_true(w.write_comment("visitor 17\nsecond line"));
-    assert_true(w.write(sample(-5, -10, 900, 5000, true, true)));  // all out of range
-    assert_true(w.write(sample(100, 10, 0, 10, true, true)));
-    assert_true(w.write(sample(50, 20, 0, 10, true, true)));  // goes back in time
+    assert_true(w.write(pen_sample(-5, -10, 900, 5000, true, true)));  // all out of range
+    assert_true(w.write(pen_sample(100, 10, 0, 10, true, true)));
+    assert_true(w.write(pen_sample(50, 20, 0, 10, true, true)));  // goes back in time
     // No close(): the destructor keeps what was written.
   }
   Recording r;
@@ -461,8 +410,8 @@ void writer_keeps_the_file_parseable(void**) {
   assert_int_equal(r.samples[0].pressure, 1023);
   assert_int_equal(r.samples[2].t_us, 100);
   assert_int_equal(r.samples[2].x, 20);
-  assert_true(read_file(path).find("\n# visitor 17 second line\n") != std::string::npos);
-  remove_dir(dir);
+  assert_true(furrow_test::read_file(path).find("\n# visitor 17 second line\n") != std::string::npos);
+  furrow_test::remove_tree(dir);
 }
 
 void writer_reports_errors(void**) {
@@ -472,21 +421,21 @@ void writer_reports_errors(void**) {
   assert_true(error.find("/nonexistent-dir-furrow/x.fpen") == 0);
   PenDeviceInfo bad = test_info();
   bad.pressure = {10, 0, 0};
-  const std::string dir = make_temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-replay");
   assert_false(w.open(dir + "/bad.fpen", bad, error));
   assert_true(error.find("invalid pressure range") != std::string::npos);
-  assert_true(list_dir(dir).empty());
+  assert_true(furrow_test::dir_entries(dir).empty());
   assert_false(w.write(PenSample{}));  // not open
   assert_true(w.open(dir + "/a.fpen", test_info(), error));
   assert_false(w.open(dir + "/b.fpen", test_info(), error));  // one at a time
   assert_true(w.close(error));
-  remove_dir(dir);
+  furrow_test::remove_tree(dir);
 }
 
 // A full disk (here: the file size limit) stops the recording, but what was written before is
 // kept, renamed into place and valid.
 void writer_survives_a_full_disk(void**) {
-  const std::string dir = make_temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-replay");
   const std::string path = dir + "/full.fpen";
   const pid_t child = fork();
   assert_true(child >= 0);
@@ -498,7 +447,7 @@ void writer_survives_a_full_disk(void**) {
     std::string error;
     if (!w.open(path, test_info(), error)) _exit(11);
     int failures = 0;
-    for (int i = 0; i < 1000; ++i) failures += w.write(sample(5000 * i, i, 0, i, true, true)) ? 0 : 1;
+    for (int i = 0; i < 1000; ++i) failures += w.write(pen_sample(5000 * i, i, 0, i, true, true)) ? 0 : 1;
     if (failures == 0 || w.error().find("write failed after") == std::string::npos) _exit(12);
     if (w.close(error)) _exit(13);  // close reports the earlier failure
     if (error.find("samples before it are kept in " + path) == std::string::npos) _exit(14);
@@ -513,13 +462,13 @@ void writer_survives_a_full_disk(void**) {
   assert_true(load_recording(path, r, error));
   assert_true(r.samples.size() > 10 && r.samples.size() < 1000);
   for (size_t i = 0; i < r.samples.size(); ++i) assert_int_equal(r.samples[i].x, int32_t(i));
-  assert_int_equal(list_dir(dir).size(), 1);
-  remove_dir(dir);
+  assert_int_equal(furrow_test::dir_entries(dir).size(), 1);
+  furrow_test::remove_tree(dir);
 }
 
 // A recorder that dies mid-recording leaves a temporary file that is a valid recording.
 void interrupted_recording_keeps_its_samples(void**) {
-  const std::string dir = make_temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-replay");
   const std::string path = dir + "/crash.fpen";
   const pid_t child = fork();
   assert_true(child >= 0);
@@ -527,21 +476,21 @@ void interrupted_recording_keeps_its_samples(void**) {
     RecordingWriter w;
     std::string error;
     if (!w.open(path, test_info(), error)) _exit(3);
-    for (int i = 0; i < 300; ++i) w.write(sample(5000 * i, i, 0, i, true, i % 50 > 10));
+    for (int i = 0; i < 300; ++i) w.write(pen_sample(5000 * i, i, 0, i, true, i % 50 > 10));
     _exit(0);  // no close, no destructors: like a crash or a power cut of the process
   }
   int status = 0;
   assert_int_equal(waitpid(child, &status, 0), child);
   assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   assert_int_equal(access(path.c_str(), F_OK), -1);  // never renamed
-  const std::vector<std::string> left = list_dir(dir);
+  const std::vector<std::string> left = furrow_test::dir_entries(dir);
   assert_int_equal(left.size(), 1);
   Recording r;
   std::string error;
   assert_true(load_recording(dir + "/" + left[0], r, error));
   assert_int_equal(r.samples.size(), 300);
   assert_int_equal(r.samples[299].x, 299);
-  remove_dir(dir);
+  furrow_test::remove_tree(dir);
 }
 
 void load_names_the_file(void**) {
@@ -551,11 +500,11 @@ void load_names_the_file(void**) {
   assert_true(error.find("/nonexistent/furrow.fpen: cannot open") == 0);
   assert_false(load_recording("/tmp", r, error));
   assert_string_equal(error.c_str(), "/tmp: is a directory, not a recording");
-  const std::string dir = make_temp_dir();
-  write_file(dir + "/bad.fpen", with_samples("0 0 0 0 0 0 p r\n1 2 3\n"));
+  const std::string dir = furrow_test::make_temp_dir("test-replay");
+  furrow_test::write_text(dir + "/bad.fpen", with_samples("0 0 0 0 0 0 p r\n1 2 3\n"));
   assert_false(load_recording(dir + "/bad.fpen", r, error));
   assert_true(error.find(dir + "/bad.fpen:10: expected 8 fields") == 0);
-  remove_dir(dir);
+  furrow_test::remove_tree(dir);
 }
 
 // ------------------------------------------------------------------------------------------
@@ -565,7 +514,7 @@ Recording timed_recording(const std::vector<int64_t>& times) {
   Recording r;
   r.info = test_info();
   int i = 0;
-  for (int64_t t : times) r.samples.push_back(sample(t, i++, 0, 0, true, false));
+  for (int64_t t : times) r.samples.push_back(pen_sample(t, i++, 0, 0, true, false));
   return r;
 }
 
@@ -678,8 +627,8 @@ void rejects_bad_specs_with_one_line(void**) {
     std::string spec;
     std::string message;
   };
-  const std::string dir = make_temp_dir();
-  write_file(dir + "/broken.fpen", "furrow-pen 1\ndevice x\n");
+  const std::string dir = furrow_test::make_temp_dir("test-replay");
+  furrow_test::write_text(dir + "/broken.fpen", "furrow-pen 1\ndevice x\n");
   const std::vector<Case> cases = {
       {"", "empty pen source"},
       {"replay:", "replay:: expected replay:FILE"},
@@ -702,7 +651,7 @@ void rejects_bad_specs_with_one_line(void**) {
       fail();
     }
   }
-  remove_dir(dir);
+  furrow_test::remove_tree(dir);
 }
 
 // Device specs go to the device backends (hal/input), never to the recording or unknown-spec
@@ -737,11 +686,11 @@ int run(const std::vector<std::string>& args) {
 }
 
 void demo_tool_regenerates_the_committed_file(void**) {
-  const std::string dir = make_temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-replay");
   const std::string out = dir + "/demo.fpen";
   assert_int_equal(run({FURROW_MAKE_DEMO, out}), 0);
-  const std::string fresh = read_file(out);
-  const std::string committed = read_file(demo_path);
+  const std::string fresh = furrow_test::read_file(out);
+  const std::string committed = furrow_test::read_file(demo_path);
   assert_true(committed.size() > 1000);
   if (fresh != committed) {
     size_t line = 1, i = 0;
@@ -752,7 +701,7 @@ void demo_tool_regenerates_the_committed_file(void**) {
   }
   assert_int_equal(run({FURROW_MAKE_DEMO}), 2);  // usage error
   assert_int_equal(run({FURROW_MAKE_DEMO, "/nonexistent/dir/demo.fpen"}), 1);
-  remove_dir(dir);
+  furrow_test::remove_tree(dir);
 }
 
 void demo_is_a_plausible_session(void**) {

@@ -14,6 +14,7 @@
 #include "device/render/render.hpp"
 #include "device/volume/volume.hpp"
 #include "scan/scan.hpp"
+#include "tests/support/files.hpp"
 #include "tests/support/scan_points.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
@@ -31,7 +32,7 @@ using namespace furrow::scan;
 namespace {
 
 const std::string head_path = std::string(FURROW_SHARED_DATA) + "/models/head.off";
-std::string g_dir;
+const std::string& g_dir = furrow_test::group_dir();
 // The head at 64 samples, built once for the tests that look at it.
 furrow::scan::PointCloud g_head;
 furrow::VoxelGrid g_head_grid;
@@ -320,12 +321,12 @@ void test_atomic_write(void**) {
   const std::string dir = g_dir + "/atomic";
   mkdir(dir.c_str(), 0755);
   const std::string path = dir + "/a.fvol";
-  scan_test::write_text(path, "old contents");
+  furrow_test::write_text(path, "old contents");
   assert_true(write_file_atomic(path, bytes, error));
   std::vector<uint8_t> back;
   assert_true(read_file(path, back, error));
   assert_true(back == bytes);
-  assert_int_equal(scan_test::dir_entries(dir).size(), 1);  // no temporary left behind
+  assert_int_equal(furrow_test::dir_entries(dir).size(), 1);  // no temporary left behind
   struct stat st {};
   assert_int_equal(stat(path.c_str(), &st), 0);
   assert_true((st.st_mode & 0044) != 0);  // readable by others, like any file the user writes
@@ -339,13 +340,13 @@ void test_cache(void**) {
   PointCloud sphere;
   scan_test::fibonacci_sphere(300, {0, 0, 0}, 1, sphere.points);
   const std::string input = g_dir + "/ball.xyz";
-  scan_test::write_text(input, scan_test::xyz_text(sphere.points));
+  furrow_test::write_text(input, scan_test::xyz_text(sphere.points));
   BuildOptions o;
   o.resolution = 32;
   VoxelGrid first, second, third;
   std::string error;
   assert_true(load_or_build_cached(input, o, first, error));
-  std::vector<std::string> files = scan_test::dir_entries(cache + "/furrow");
+  std::vector<std::string> files = furrow_test::dir_entries(cache + "/furrow");
   assert_int_equal(files.size(), 1);
   const std::string cached = cache + "/furrow/" + files[0];
   // Second time: read from the cache (made unreadable as a point file would not matter).
@@ -355,7 +356,7 @@ void test_cache(void**) {
   std::vector<uint8_t> bytes;
   assert_true(read_file(cached, bytes, error));
   bytes[bytes.size() / 2] ^= 0x55;
-  scan_test::write_bytes(cached, bytes.data(), bytes.size());
+  furrow_test::write_bytes(cached, bytes.data(), bytes.size());
   assert_true(load_or_build_cached(input, o, third, error));
   assert_true(third.samples() == first.samples());
   VoxelGrid check;
@@ -363,11 +364,11 @@ void test_cache(void**) {
   // Other options or other content: another entry.
   o.resolution = 33;
   assert_true(load_or_build_cached(input, o, third, error));
-  assert_int_equal(scan_test::dir_entries(cache + "/furrow").size(), 2);
+  assert_int_equal(furrow_test::dir_entries(cache + "/furrow").size(), 2);
   sphere.points[0].x += 1e-9;
-  scan_test::write_text(input, scan_test::xyz_text(sphere.points));
+  furrow_test::write_text(input, scan_test::xyz_text(sphere.points));
   assert_true(load_or_build_cached(input, o, third, error));
-  assert_int_equal(scan_test::dir_entries(cache + "/furrow").size(), 3);
+  assert_int_equal(furrow_test::dir_entries(cache + "/furrow").size(), 3);
   // Without XDG_CACHE_HOME the cache is under HOME; an unusable cache only costs a rebuild.
   unsetenv("XDG_CACHE_HOME");
   const std::string home = g_dir + "/home";
@@ -375,7 +376,7 @@ void test_cache(void**) {
   setenv("HOME", home.c_str(), 1);
   assert_true(cache_directory() == home + "/.cache/furrow");
   const std::string blocker = g_dir + "/blocker";
-  scan_test::write_text(blocker, "a file where the cache folder should be");
+  furrow_test::write_text(blocker, "a file where the cache folder should be");
   setenv("XDG_CACHE_HOME", blocker.c_str(), 1);
   assert_true(load_or_build_cached(input, o, third, error));
   // Errors still name the file.
@@ -385,16 +386,12 @@ void test_cache(void**) {
 }
 
 int setup(void**) {
-  g_dir = scan_test::make_temp_dir("scan-build");
+  furrow_test::make_group_dir(nullptr);
   std::string error, problem;
-  if (g_dir.empty() || !read_point_file(head_path, g_head, error)) return -1;
+  if (!read_point_file(head_path, g_head, error)) return -1;
   BuildOptions options;
   options.resolution = 64;
   return build_volume(g_head, options, g_head_grid, &g_head_report, {}, problem) ? 0 : -1;
-}
-int teardown(void**) {
-  scan_test::remove_tree(g_dir);
-  return 0;
 }
 
 }  // namespace
@@ -411,5 +408,5 @@ int main() {
       cmocka_unit_test(test_atomic_write),
       cmocka_unit_test(test_cache),
   };
-  return cmocka_run_group_tests(tests, setup, teardown);
+  return cmocka_run_group_tests(tests, setup, furrow_test::remove_group_dir);
 }

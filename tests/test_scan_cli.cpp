@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "device/volume/volume.hpp"
+#include "tests/support/files.hpp"
 #include "tests/support/scan_points.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
@@ -29,7 +30,7 @@ namespace {
 
 const std::string furrow_binary = std::string(FURROW_BINARY_DIR) + "/bin/furrow";
 const std::string head_path = std::string(FURROW_SHARED_DATA) + "/models/head.off";
-std::string g_dir;
+const std::string& g_dir = furrow_test::group_dir();
 
 struct Result {
   int status = -1;
@@ -92,7 +93,7 @@ void expect_refused(const std::string& input, const std::vector<std::string>& ex
   assert_int_equal(lines(r.err), 1);
   assert_true(r.err.rfind("furrow: " + input + ": ", 0) == 0);
   assert_true(r.err.find(problem) != std::string::npos);
-  assert_true(scan_test::dir_entries(out_dir).empty());
+  assert_true(furrow_test::dir_entries(out_dir).empty());
 }
 
 void test_build_and_info(void**) {
@@ -117,7 +118,7 @@ void test_build_and_info(void**) {
 
   // A changed sample byte: the info still describes the header, then fails on the payload.
   bytes[bytes.size() - 5] ^= 1;
-  scan_test::write_bytes(output, bytes.data(), bytes.size());
+  furrow_test::write_bytes(output, bytes.data(), bytes.size());
   const Result bad = run({"volume", "info", output});
   assert_true(bad.status != 0);
   assert_true(bad.out.find("payload MISMATCH") != std::string::npos);
@@ -136,23 +137,23 @@ void test_bad_inputs(void**) {
   scan_test::fibonacci_sphere(100, {0, 0, 0}, 1, sphere);
   const std::string good = scan_test::xyz_text(sphere);
 
-  scan_test::write_text(d + "/empty.xyz", "");
+  furrow_test::write_text(d + "/empty.xyz", "");
   expect_refused(d + "/empty.xyz", {}, "empty file");
-  scan_test::write_text(d + "/points.stl", good);
+  furrow_test::write_text(d + "/points.stl", good);
   expect_refused(d + "/points.stl", {}, "unknown extension");
   expect_refused(d + "/missing.off", {}, "cannot open");
-  scan_test::write_text(d + "/nan.xyz", good + "1 nan 2\n");
+  furrow_test::write_text(d + "/nan.xyz", good + "1 nan 2\n");
   expect_refused(d + "/nan.xyz", {}, "line 101: non-finite number 'nan'");
-  scan_test::write_text(d + "/inf.obj", "v 1 2 3\nv 1 inf 2\n");
+  furrow_test::write_text(d + "/inf.obj", "v 1 2 3\nv 1 inf 2\n");
   expect_refused(d + "/inf.obj", {}, "line 2: non-finite number 'inf'");
-  scan_test::write_text(d + "/few.xyz", "0 0 0\n1 0 0\n0 1 0\n0 0 1\n");
+  furrow_test::write_text(d + "/few.xyz", "0 0 0\n1 0 0\n0 1 0\n0 0 1\n");
   expect_refused(d + "/few.xyz", {}, "only 4 points (at least 10 needed)");
   std::string same, line;
   for (int i = 0; i < 50; ++i) same += "1.5 2.5 3.5\n";
   for (int i = 0; i < 50; ++i) line += std::to_string(i) + " " + std::to_string(2 * i) + " " + std::to_string(-i) + "\n";
-  scan_test::write_text(d + "/same.xyz", same);
+  furrow_test::write_text(d + "/same.xyz", same);
   expect_refused(d + "/same.xyz", {}, "all 50 points are identical");
-  scan_test::write_text(d + "/line.xyz", line);
+  furrow_test::write_text(d + "/line.xyz", line);
   expect_refused(d + "/line.xyz", {}, "all points lie on one line");
   // A binary PLY cut short.
   std::string ply = "ply\nformat binary_little_endian 1.0\nelement vertex 100\nproperty float x\nproperty float y\n"
@@ -161,10 +162,10 @@ void test_bad_inputs(void**) {
     const float v[3] = {float(p.x), float(p.y), float(p.z)};
     ply.append(reinterpret_cast<const char*>(v), sizeof v);
   }
-  scan_test::write_text(d + "/cut.ply", ply.substr(0, ply.size() - 100));
+  furrow_test::write_text(d + "/cut.ply", ply.substr(0, ply.size() - 100));
   expect_refused(d + "/cut.ply", {}, "truncated: binary vertex data holds 91 of 100 vertices");
   // Resolutions out of range, refused before anything is read.
-  scan_test::write_text(d + "/good.xyz", good);
+  furrow_test::write_text(d + "/good.xyz", good);
   expect_refused(d + "/good.xyz", {"--res", "0"}, "--res 0 is out of range (2..1024)");
   expect_refused(d + "/good.xyz", {"--res", "1025"}, "--res 1025 is out of range (2..1024)");
   expect_refused(d + "/good.xyz", {"--support", "-1"}, "support");
@@ -178,7 +179,7 @@ void test_duplicates_are_merged(void**) {
   std::vector<furrow::scan::Point3> sphere;
   scan_test::fibonacci_sphere(200, {0, 0, 0}, 1, sphere);
   const std::string input = g_dir + "/dup.xyz";
-  scan_test::write_text(input, scan_test::xyz_text(sphere) + scan_test::xyz_text({sphere.begin(), sphere.begin() + 7}));
+  furrow_test::write_text(input, scan_test::xyz_text(sphere) + scan_test::xyz_text({sphere.begin(), sphere.begin() + 7}));
   const std::string output = g_dir + "/dup.fvol";
   const Result r = run({"volume", "build", input, "-o", output, "--res", "24"});
   assert_int_equal(r.status, 0);
@@ -210,15 +211,6 @@ void test_from_function(void**) {
   assert_false(exists(g_dir + "/teapot.fvol"));
 }
 
-int setup(void**) {
-  g_dir = scan_test::make_temp_dir("scan-cli");
-  return g_dir.empty() ? -1 : 0;
-}
-int teardown(void**) {
-  scan_test::remove_tree(g_dir);
-  return 0;
-}
-
 }  // namespace
 
 int main() {
@@ -228,5 +220,5 @@ int main() {
       cmocka_unit_test(test_duplicates_are_merged),
       cmocka_unit_test(test_from_function),
   };
-  return cmocka_run_group_tests(tests, setup, teardown);
+  return cmocka_run_group_tests(tests, furrow_test::make_group_dir, furrow_test::remove_group_dir);
 }

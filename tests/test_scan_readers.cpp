@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "scan/scan.hpp"
+#include "tests/support/files.hpp"
 #include "tests/support/scan_points.hpp"
 #include "tests/support/splitmix64.hpp"
 
@@ -27,7 +28,7 @@ using namespace furrow::scan;
 namespace {
 
 const std::string models = std::string(FURROW_SHARED_DATA) + "/models/";
-std::string g_dir;
+const std::string& g_dir = furrow_test::group_dir();
 
 bool contains(const std::string& s, const char* what) { return s.find(what) != std::string::npos; }
 
@@ -181,9 +182,9 @@ void test_ply_layouts(void**) {
     for (bool dbl : {false, true})
       for (bool extras : {false, true}) {
         const std::string path = g_dir + "/layout.ply";
-        scan_test::write_text(path, ply_text(head, layout, dbl, extras));
+        furrow_test::write_text(path, ply_text(head, layout, dbl, extras));
         expect_same(read_ok(path), head, dbl || layout == Layout::ascii, false);
-        scan_test::write_text(path, ply_text(kitten, layout, dbl, extras));
+        furrow_test::write_text(path, ply_text(kitten, layout, dbl, extras));
         expect_same(read_ok(path), kitten, dbl || layout == Layout::ascii, true);
       }
 }
@@ -291,11 +292,11 @@ void test_file_errors_name_the_file(void**) {
   assert_false(read_point_file(g_dir + "/missing.xyz", c, error));
   assert_true(contains(error, "/missing.xyz: cannot open"));
   const std::string empty = g_dir + "/empty.ply";
-  scan_test::write_text(empty, "");
+  furrow_test::write_text(empty, "");
   assert_false(read_point_file(empty, c, error));
   assert_true(error == empty + ": empty file");
   const std::string bad = g_dir + "/bad.XYZ";  // extensions in any case
-  scan_test::write_text(bad, "1 2 3\n1 2 nan\n");
+  furrow_test::write_text(bad, "1 2 3\n1 2 nan\n");
   assert_false(read_point_file(bad, c, error));
   assert_true(error == bad + ": line 2: non-finite number 'nan'");
   assert_true(point_format_of("a/b.c/scan") == PointFormat::unknown);
@@ -363,15 +364,6 @@ void test_clean_points(void**) {
   assert_true(clean_points(plane, report, problem));
 }
 
-int setup(void**) {
-  g_dir = scan_test::make_temp_dir("scan-readers");
-  return g_dir.empty() ? -1 : 0;
-}
-int teardown(void**) {
-  scan_test::remove_tree(g_dir);
-  return 0;
-}
-
 }  // namespace
 
 int main() {
@@ -385,5 +377,5 @@ int main() {
       cmocka_unit_test(test_file_errors_name_the_file),
       cmocka_unit_test(test_clean_points),
   };
-  return cmocka_run_group_tests(tests, setup, teardown);
+  return cmocka_run_group_tests(tests, furrow_test::make_group_dir, furrow_test::remove_group_dir);
 }

@@ -6,18 +6,16 @@
 
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
-#include <filesystem>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "hal/replay/replay.hpp"
 #include "host/session.hpp"
 #include "scan/scan.hpp"
+#include "tests/support/files.hpp"
 #include "tests/support/scan_points.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
@@ -32,18 +30,6 @@ using namespace furrow;
 using namespace furrow::host;
 
 namespace {
-
-std::string temp_dir() {
-  char pattern[] = "/tmp/furrow-test-session-XXXXXX";
-  const char* d = mkdtemp(pattern);
-  assert_non_null(d);
-  return d;
-}
-
-void write_bytes(const std::string& path, const std::vector<uint8_t>& bytes) {
-  std::ofstream f(path, std::ios::binary);
-  f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-}
 
 // Runs f, which must throw CommandError; returns its message and code.
 template <typename F>
@@ -155,11 +141,11 @@ bool exists(const std::string& path) { return ::access(path.c_str(), F_OK) == 0;
 // A point file given as a model is fitted into a volume once, then read back from
 // $XDG_CACHE_HOME/furrow, keyed by the file's content; a damaged cache entry is rebuilt.
 void point_file_models(void**) {
-  const std::string dir = temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-session");
   assert_int_equal(setenv("XDG_CACHE_HOME", (dir + "/cache").c_str(), 1), 0);
   const std::string path = dir + "/ball.xyz";
   const std::vector<uint8_t> bytes = bytes_of(sphere_points_xyz(500));
-  write_bytes(path, bytes);
+  furrow_test::write_bytes(path, bytes);
   const std::string cached = scan::cache_path_for(bytes, scan::BuildOptions{});
   assert_true(starts_with(cached, dir + "/cache/furrow/"));
   assert_false(exists(cached));
@@ -182,11 +168,11 @@ void point_file_models(void**) {
   other.update_lipschitz();
   std::vector<uint8_t> other_bytes;
   other.serialize(other_bytes);
-  write_bytes(cached, other_bytes);
+  furrow_test::write_bytes(cached, other_bytes);
   assert_true(Model::load(path).field().bounds().lo == other.bounds().lo);
 
   // A damaged entry is not trusted: the volume is fitted again and the entry replaced.
-  write_bytes(cached, std::vector<uint8_t>(other_bytes.begin(), other_bytes.begin() + 40));
+  furrow_test::write_bytes(cached, std::vector<uint8_t>(other_bytes.begin(), other_bytes.begin() + 40));
   const Model rebuilt = Model::load(path);
   assert_true(rebuilt.field().bounds().lo == built.field().bounds().lo);
   assert_true(rebuilt.field().bounds().hi == built.field().bounds().hi);
@@ -200,7 +186,7 @@ void point_file_models(void**) {
 
   // A point file that does not parse names itself and the line.
   const std::string bad = dir + "/bad.xyz";
-  write_bytes(bad, bytes_of(sphere_points_xyz(20) + "1 2 nan\n"));
+  furrow_test::write_bytes(bad, bytes_of(sphere_points_xyz(20) + "1 2 nan\n"));
   const std::string e = error_of([&] { Model::load(bad); });
   assert_true(starts_with(e, bad + ": line 21"));
   assert_true(starts_with(error_of([&] { Model::load(dir + "/missing.ply"); }), dir + "/missing.ply: "));
@@ -215,12 +201,11 @@ void point_file_models(void**) {
   assert_true(head.field().value(hb.lo) > fx{});
 
   unsetenv("XDG_CACHE_HOME");
-  std::error_code ec;
-  std::filesystem::remove_all(dir, ec);
+  furrow_test::remove_tree(dir);
 }
 
 void fvol_models(void**) {
-  const std::string dir = temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-session");
   // A small grid: a ball of radius 0.6 sampled on 12^3 cells of 0.125.
   VoxelGrid grid(13, 13, 13, vec3{fx::ratio(-3, 4), fx::ratio(-3, 4), fx::ratio(-3, 4)}, fx::ratio(1, 8), fx{});
   for (uint32_t k = 0; k < 13; ++k)
@@ -234,7 +219,7 @@ void fvol_models(void**) {
   grid.serialize(bytes);
 
   const std::string good = dir + "/ball.fvol";
-  write_bytes(good, bytes);
+  furrow_test::write_bytes(good, bytes);
   const Model m = Model::load(good);
   assert_false(m.is_builtin());
   assert_true(m.field().bounds().lo == grid.bounds().lo);
@@ -244,24 +229,23 @@ void fvol_models(void**) {
   std::vector<uint8_t> flipped = bytes;
   flipped[flipped.size() - 3] ^= 0x40;
   const std::string bad = dir + "/flipped.fvol";
-  write_bytes(bad, flipped);
+  furrow_test::write_bytes(bad, flipped);
   const std::string e = error_of([&] { Model::load(bad); });
   assert_true(starts_with(e, bad + ": "));
   assert_non_null(std::strstr(e.c_str(), fvol_error_text(FvolError::payload_checksum)));
 
   const std::string cut = dir + "/cut.fvol";
-  write_bytes(cut, std::vector<uint8_t>(bytes.begin(), bytes.begin() + long(bytes.size() / 2)));
+  furrow_test::write_bytes(cut, std::vector<uint8_t>(bytes.begin(), bytes.begin() + long(bytes.size() / 2)));
   assert_non_null(std::strstr(error_of([&] { Model::load(cut); }).c_str(), fvol_error_text(FvolError::truncated)));
 
   const std::string garbage = dir + "/garbage.fvol";
-  write_bytes(garbage, std::vector<uint8_t>(200, 0x5a));
+  furrow_test::write_bytes(garbage, std::vector<uint8_t>(200, 0x5a));
   assert_true(starts_with(error_of([&] { Model::load(garbage); }), garbage + ": "));
 
   assert_true(starts_with(error_of([&] { Model::load(dir + "/missing.fvol"); }), dir + "/missing.fvol: cannot open"));
   assert_true(starts_with(error_of([&] { Model::load(dir); }), dir + ": not a regular file"));
 
-  for (const char* f : {"/ball.fvol", "/flipped.fvol", "/cut.fvol", "/garbage.fvol"}) unlink((dir + f).c_str());
-  rmdir(dir.c_str());
+  furrow_test::remove_tree(dir);
 }
 
 // A straightforward byte-at-a-time FNV-1a 64, checked against the published vector for "a".
@@ -396,11 +380,8 @@ void strokes_reach_the_canvas(void**) {
 }
 
 void embedded_demo_is_the_data_file(void**) {
-  std::ifstream f(std::string(FURROW_SOURCE_DIR) + "/data/demo.fpen", std::ios::binary);
-  assert_true(f.good());
-  std::stringstream ss;
-  ss << f.rdbuf();
-  const std::string file = ss.str();
+  std::string file;
+  assert_true(furrow_test::read_file(std::string(FURROW_SOURCE_DIR) + "/data/demo.fpen", file));
   const std::string_view embedded = embedded_demo_text();
   assert_int_equal(embedded.size(), file.size());
   assert_true(embedded == file);
@@ -409,17 +390,13 @@ void embedded_demo_is_the_data_file(void**) {
 }
 
 void recording_errors_name_the_file(void**) {
-  const std::string dir = temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-session");
   const std::string bad = dir + "/bad.fpen";
-  {
-    std::ofstream f(bad);
-    f << "this is not a pen recording\n";
-  }
+  furrow_test::write_text(bad, "this is not a pen recording\n");
   assert_true(starts_with(error_of([&] { open_recording(bad, hal::ReplayPace::fast); }), bad));
   assert_true(starts_with(error_of([&] { open_recording(dir + "/none.fpen", hal::ReplayPace::fast); }),
                           dir + "/none.fpen"));
-  unlink(bad.c_str());
-  rmdir(dir.c_str());
+  furrow_test::remove_tree(dir);
 }
 
 }  // namespace

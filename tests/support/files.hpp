@@ -3,6 +3,7 @@
 #pragma once
 
 #include <dirent.h>
+#include <errno.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -18,11 +19,15 @@
 
 namespace furrow_test {
 
-// A new folder /tmp/furrow-TAG-XXXXXX, or "" if none could be made.
+// A new folder /tmp/furrow-TAG-XXXXXX. No test can go on without one, so failing to make it
+// ends the test program (a failed test) with the reason.
 inline std::string make_temp_dir(const char* tag) {
   std::string pattern = std::string("/tmp/furrow-") + tag + "-XXXXXX";
-  const char* d = mkdtemp(pattern.data());
-  return d ? std::string(d) : std::string();
+  if (!mkdtemp(pattern.data())) {
+    std::fprintf(stderr, "cannot make a folder like %s: %s\n", pattern.c_str(), std::strerror(errno));
+    std::exit(1);
+  }
+  return pattern;
 }
 
 // The names in a folder, without "." and "..".
@@ -56,6 +61,21 @@ inline void remove_tree(const std::string& dir) {
   rmdir(dir.c_str());
 }
 
+// One temporary folder for a whole CMocka group: make_group_dir is the group's setup (or called
+// from it), remove_group_dir its teardown, and group_dir() the folder's path.
+inline std::string& group_dir() {
+  static std::string dir;
+  return dir;
+}
+inline int make_group_dir(void**) {
+  group_dir() = make_temp_dir(program_invocation_short_name);
+  return 0;
+}
+inline int remove_group_dir(void**) {
+  remove_tree(group_dir());
+  return 0;
+}
+
 // A whole file; false when it cannot be opened.
 inline bool read_file(const std::string& path, std::string& out) {
   std::ifstream f(path, std::ios::binary);
@@ -83,5 +103,8 @@ inline void write_bytes(const std::string& path, const void* data, size_t size) 
   std::fclose(f);
 }
 inline void write_text(const std::string& path, const std::string& text) { write_bytes(path, text.data(), text.size()); }
+inline void write_bytes(const std::string& path, const std::vector<uint8_t>& bytes) {
+  write_bytes(path, bytes.data(), bytes.size());
+}
 
 }  // namespace furrow_test

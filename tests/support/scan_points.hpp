@@ -1,5 +1,4 @@
-// Helpers shared by the scan tests: synthetic point sets, their text form, and temporary
-// folders and files.
+// Helpers shared by the scan tests: synthetic point sets and their text form.
 #pragma once
 
 #include <cmath>
@@ -8,7 +7,6 @@
 #include <vector>
 
 #include "scan/scan.hpp"
-#include "tests/support/files.hpp"
 
 namespace scan_test {
 
@@ -30,11 +28,6 @@ inline void fibonacci_sphere(size_t n, Point3 centre, double radius, std::vector
   }
 }
 
-using furrow_test::make_temp_dir;
-using furrow_test::dir_entries;
-using furrow_test::remove_tree;
-using furrow_test::write_bytes;
-using furrow_test::write_text;
 
 inline std::string xyz_text(const std::vector<Point3>& points, const std::vector<Point3>* normals = nullptr) {
   std::string s;
