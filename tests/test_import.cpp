@@ -212,6 +212,22 @@ static std::string as_libinput_record(const std::string& events_text, const std:
   return y;
 }
 
+// Two readings of one recording agree sample by sample: time, position, pressure and contact,
+// and with `and_tool` also proximity and tool.
+static void assert_same_pen_path(const std::vector<PenSample>& a, const std::vector<PenSample>& b, bool and_tool) {
+  assert_int_equal(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    assert_int_equal(a[i].t_us, b[i].t_us);
+    assert_int_equal(a[i].x, b[i].x);
+    assert_int_equal(a[i].y, b[i].y);
+    assert_int_equal(a[i].pressure, b[i].pressure);
+    assert_int_equal(a[i].tip_down, b[i].tip_down);
+    if (!and_tool) continue;
+    assert_int_equal(a[i].in_proximity, b[i].in_proximity);
+    assert_int_equal(int(a[i].tool), int(b[i].tool));
+  }
+}
+
 static void libinput_record_files(void** state) {
   (void)state;
   const std::string desc = furrow_test::read_file(evemu_dir + "/Wacom_Intuos4_6x9_Pen.desc");
@@ -227,17 +243,9 @@ static void libinput_record_files(void** state) {
     if (!ok) print_message("%s: %s\n", name, e.c_str());
     assert_true(ok);
     const Imported ev = evemu_import(name);
-    assert_int_equal(li.recording.samples.size(), ev.recording.samples.size());
     // The same frames through the same state machine; only the key set may differ (the YAML
     // declares BTN_TOOL_PEN for every device), so compare positions and contact.
-    for (size_t i = 0; i < ev.recording.samples.size(); ++i) {
-      const PenSample &a = li.recording.samples[i], &b = ev.recording.samples[i];
-      assert_int_equal(a.x, b.x);
-      assert_int_equal(a.y, b.y);
-      assert_int_equal(a.pressure, b.pressure);
-      assert_int_equal(a.tip_down, b.tip_down);
-      assert_int_equal(a.t_us, b.t_us);
-    }
+    assert_same_pen_path(li.recording.samples, ev.recording.samples, false);
     assert_true(li.recording.info.x == ev.recording.info.x);
   }
 }
@@ -282,10 +290,7 @@ static void formats_detected_from_content(void** state) {
   assert_int_equal(int(detect_format("just some text\n")), int(Format::unknown));
   // Whatever the file is called: a copy of an evemu file under a misleading name.
   const std::string copy = std::string(FURROW_BINARY_DIR) + "/hal_input_misnamed.yaml";
-  {
-    std::ofstream f(copy);
-    f << furrow_test::read_file(evemu_dir + "/UC-LOGIC_Tablet_WP5540U_Pen.events");
-  }
+  furrow_test::write_text(copy, furrow_test::read_file(evemu_dir + "/UC-LOGIC_Tablet_WP5540U_Pen.events"));
   Imported im;
   std::string e;
   assert_true(import_file(copy, ImportOptions{}, im, e));
@@ -304,17 +309,7 @@ static void evemu_round_trip(void** state) {
     Imported b;
     std::string e;
     assert_true(import_evemu(text, "", b, e));
-    assert_int_equal(b.recording.samples.size(), a.recording.samples.size());
-    for (size_t i = 0; i < a.recording.samples.size(); ++i) {
-      const PenSample &x = a.recording.samples[i], &y = b.recording.samples[i];
-      assert_int_equal(x.x, y.x);
-      assert_int_equal(x.y, y.y);
-      assert_int_equal(x.pressure, y.pressure);
-      assert_int_equal(x.tip_down, y.tip_down);
-      assert_int_equal(x.in_proximity, y.in_proximity);
-      assert_int_equal(int(x.tool), int(y.tool));
-      assert_int_equal(x.t_us, y.t_us);
-    }
+    assert_same_pen_path(b.recording.samples, a.recording.samples, true);
   }
 }
 

@@ -43,62 +43,73 @@ double tolerance_value(const Field& f) { return to_d(defaults.tolerance) * to_d(
 
 void check_unit(const vec3& n) { assert_true(std::fabs(len(to_d(n)) - 1.0) < 1e-3); }
 
+// The worst the locator does against an analytic answer over many starting points.
+struct Worst {
+  double point = 0, normal = 0;
+  int iterations = 0;
+
+  // Locates from `start` and compares with truth(s, closest, normal): the closest point and
+  // the normal there for the start s as the core sees it.
+  template <typename Truth>
+  void locate_from(const Field& f, D3 start, Truth&& truth) {
+    const Located at = locate(f, to_fx(start));
+    assert_true(at.ok);
+    assert_true(std::fabs(to_d(f.value(at.point))) <= tolerance_value(f));
+    D3 closest{}, n{};
+    truth(to_d(to_fx(start)), closest, n);
+    point = std::max(point, len(to_d(at.point) - closest));
+    normal = std::max(normal, len(to_d(at.normal) - n));
+    check_unit(at.normal);
+    iterations = std::max(iterations, at.iterations);
+  }
+  void print(const char* name) const {
+    std::printf("%s: closest point within %.2e, normal within %.2e, at most %d iterations\n", name, point, normal,
+                iterations);
+  }
+};
+
 void test_sphere_closest_point(void**) {
   const D3 c{0.1, -0.05, 0.2};
   const double r = 0.7;
   const Sphere sphere(to_fx(c), to_fx(r));
   SplitMix64 rng{1};
-  double worst_point = 0, worst_normal = 0;
-  int worst_iterations = 0;
+  Worst worst;
   for (int n = 0; n < 5000; ++n) {
     const D3 dir = random_direction(rng);
     const D3 start = c + dir * (r + rng.uniform(-0.4, 0.4));
-    const Located at = locate(sphere, to_fx(start));
-    assert_true(at.ok);
-    assert_true(std::fabs(to_d(sphere.value(at.point))) <= tolerance_value(sphere));
-    const D3 s = to_d(to_fx(start));
-    const D3 closest = c + unit(s - c) * r;  // the analytic answer, in double
-    worst_point = std::max(worst_point, len(to_d(at.point) - closest));
-    worst_normal = std::max(worst_normal, len(to_d(at.normal) - unit(s - c)));
-    check_unit(at.normal);
-    worst_iterations = std::max(worst_iterations, at.iterations);
+    worst.locate_from(sphere, start, [&](D3 s, D3& closest, D3& normal) {
+      normal = unit(s - c);
+      closest = c + normal * r;
+    });
   }
-  std::printf("sphere: closest point within %.2e, normal within %.2e, at most %d iterations\n", worst_point, worst_normal,
-              worst_iterations);
-  assert_true(worst_point <= 2e-4);
-  assert_true(worst_normal <= 1e-3);
+  worst.print("sphere");
+  assert_true(worst.point <= 2e-4);
+  assert_true(worst.normal <= 1e-3);
   // 0.4 away with steps of 1/8: four clamped steps, then Newton converges in one or two.
-  assert_true(worst_iterations <= 8);
+  assert_true(worst.iterations <= 8);
 }
 
 void test_torus_closest_point(void**) {
   const double R = 0.62, r = 0.26;
   const Torus torus({}, to_fx(R), to_fx(r));
   SplitMix64 rng{2};
-  double worst_point = 0, worst_normal = 0;
-  int worst_iterations = 0;
+  Worst worst;
   for (int n = 0; n < 5000; ++n) {
     // A point at distance d from the tube's core circle, d in (0.1, 0.4).
     const double a = rng.uniform(0, 2 * reference::kPi), b = rng.uniform(0, 2 * reference::kPi);
     const double d = rng.uniform(0.1, 0.4);
     const D3 start{(R + d * std::cos(b)) * std::cos(a), d * std::sin(b), (R + d * std::cos(b)) * std::sin(a)};
-    const Located at = locate(torus, to_fx(start));
-    assert_true(at.ok);
-    assert_true(std::fabs(to_d(torus.value(at.point))) <= tolerance_value(torus));
-    const D3 s = to_d(to_fx(start));
-    const double ring = std::hypot(s.x, s.z);
-    const D3 core{s.x / ring * R, 0, s.z / ring * R};
-    const D3 normal = unit(s - core);
-    worst_point = std::max(worst_point, len(to_d(at.point) - (core + normal * r)));
-    worst_normal = std::max(worst_normal, len(to_d(at.normal) - normal));
-    check_unit(at.normal);
-    worst_iterations = std::max(worst_iterations, at.iterations);
+    worst.locate_from(torus, start, [&](D3 s, D3& closest, D3& normal) {
+      const double ring = std::hypot(s.x, s.z);
+      const D3 core{s.x / ring * R, 0, s.z / ring * R};
+      normal = unit(s - core);
+      closest = core + normal * r;
+    });
   }
-  std::printf("torus: closest point within %.2e, normal within %.2e, at most %d iterations\n", worst_point, worst_normal,
-              worst_iterations);
-  assert_true(worst_point <= 3e-4);
-  assert_true(worst_normal <= 2e-3);
-  assert_true(worst_iterations <= 8);
+  worst.print("torus");
+  assert_true(worst.point <= 3e-4);
+  assert_true(worst.normal <= 2e-3);
+  assert_true(worst.iterations <= 8);
 }
 
 // Points within 0.05 of the seashell's surface: found by bisection between a point inside and
