@@ -18,10 +18,12 @@
 #include <vector>
 
 #include "device/fixed/fixed.hpp"
+#include "tests/support/fixed_double.hpp"
 #include "tests/support/splitmix64.hpp"
 
 using furrow::fx;
 using furrow::vec3;
+using furrow_test::to_fx;
 
 namespace {
 
@@ -30,7 +32,6 @@ constexpr int kN = 4096;
 using furrow_test::SplitMix64;
 double log_uniform(SplitMix64& rng, double lo, double hi) { return std::exp(rng.uniform(std::log(lo), std::log(hi))); }
 
-fx to_fx(double v) { return fx::from_raw(int32_t(std::lround(v * 65536))); }
 
 // One input set, held in the three representations so every variant sees the same numbers.
 struct Inputs {

@@ -18,6 +18,7 @@
 #include <time.h>
 
 #include "device/ink/ink.hpp"
+#include "tests/support/fixed_double.hpp"
 #include "tests/support/evemu.hpp"
 
 #ifndef FURROW_SHARED_DATA
@@ -25,6 +26,7 @@
 #endif
 
 using namespace furrow;
+using furrow_test::to_fx;
 using Clock = std::chrono::steady_clock;
 
 namespace {
@@ -44,7 +46,6 @@ double percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
   return v[std::min(v.size() - 1, size_t(p * double(v.size() - 1) + 0.5))];
 }
-fx F(double v) { return fx::from_raw(int32_t(std::lround(v * 65536.0))); }
 
 // --- float reference rasteriser -----------------------------------------------------------------
 
@@ -251,7 +252,7 @@ std::vector<int32_t> make_depth() {
     for (int x = 0; x < W; ++x) {
       const double ex = (x + 0.5 - W / 2.0) / (W * 0.56), ey = (y + 0.5 - H / 2.0) / (H * 0.56);
       const double r2 = ex * ex + ey * ey;
-      d[size_t(y) * W + x] = r2 >= 1 ? INT32_MAX : F(10 - 2 * std::sqrt(1 - r2)).raw;
+      d[size_t(y) * W + x] = r2 >= 1 ? INT32_MAX : to_fx(10 - 2 * std::sqrt(1 - r2)).raw;
     }
   return d;
 }
@@ -286,7 +287,7 @@ std::vector<Stroke> strokes_from_pen(const std::vector<PenPoint>& pts, const std
       auto vert = [&](double t) {
         const double x = last.x + (p.x - last.x) * t, y = last.y + (p.y - last.y) * t;
         const double pr = last.pressure + (p.pressure - last.pressure) * t;
-        return InkVertex{F(x), F(y), F(depth_at(depth, x, y) - 0.01), F(2 + 6 * pr), color};
+        return InkVertex{to_fx(x), to_fx(y), to_fx(depth_at(depth, x, y) - 0.01), to_fx(2 + 6 * pr), color};
       };
       work.push_back({vert(t0), vert(t1)});
     }
@@ -312,8 +313,8 @@ std::vector<Stroke> synthetic_strokes(double width, int strokes, int pieces, con
       heading += (rnd() - 0.5) * 0.6;
       const double step = 2 + rnd();
       const double nx = x + std::cos(heading) * step, ny = y + std::sin(heading) * step;
-      work.push_back({InkVertex{F(x), F(y), F(depth_at(depth, x, y) - 0.01), F(width), 0xe0284070u},
-                      InkVertex{F(nx), F(ny), F(depth_at(depth, nx, ny) - 0.01), F(width), 0xe0284070u}});
+      work.push_back({InkVertex{to_fx(x), to_fx(y), to_fx(depth_at(depth, x, y) - 0.01), to_fx(width), 0xe0284070u},
+                      InkVertex{to_fx(nx), to_fx(ny), to_fx(depth_at(depth, nx, ny) - 0.01), to_fx(width), 0xe0284070u}});
       x = nx, y = ny;
       if (work.size() == 4) st.samples.push_back(std::move(work)), work.clear();
     }
@@ -345,7 +346,7 @@ SegmentTiming time_segments(const std::vector<Stroke>& strokes, const std::vecto
     for (const SampleWork& w : st.samples)
       for (const Segment& s : w) all.push_back(&s);
   }
-  const fx tol = F(0.05);
+  const fx tol = to_fx(0.05);
   constexpr size_t chunk = 64;
   for (int r = 0; r < repeats; ++r) {
     fixed_layer.clear();
@@ -454,7 +455,7 @@ int main(int argc, char** argv) {
       for (const SampleWork& w : s.samples)
         for (const Segment& g : w) ink.draw_segment(g.a, g.b, nullptr, fx{});
     // Translucent ink everywhere so no pixel takes the fast paths of alpha 0 or 255.
-    for (int i = 0; i < 60; ++i) ink.draw_segment(InkVertex{F(0), F(i * 18.0), fx{}, F(18), 0x80405060u}, InkVertex{F(W), F(i * 18.0 + 9), fx{}, F(18), 0x80405060u}, nullptr, fx{});
+    for (int i = 0; i < 60; ++i) ink.draw_segment(InkVertex{to_fx(0), to_fx(i * 18.0), fx{}, to_fx(18), 0x80405060u}, InkVertex{to_fx(W), to_fx(i * 18.0 + 9), fx{}, to_fx(18), 0x80405060u}, nullptr, fx{});
     std::vector<uint32_t> bg(size_t(W) * H), frame(size_t(W) * H);
     for (size_t i = 0; i < bg.size(); ++i) bg[i] = 0xff000000u | uint32_t(i * 2654435761u >> 8);
     std::printf("\ncomposite per rectangle at random places, translucent ink everywhere (median; thread CPU time | wall):\n");
@@ -509,7 +510,7 @@ int main(int argc, char** argv) {
     InkLayer ink;
     ink.resize(W, H);
     std::vector<uint32_t> bg(size_t(W) * H, 0xffd0d0d0u), frame(size_t(W) * H);
-    const fx tol = F(0.05);
+    const fx tol = to_fx(0.05);
     auto run = [&](const std::vector<Stroke>& strokes, const char* name) {
       std::vector<double> us, cpu_us;
       size_t pieces = 0, samples = 0;
@@ -544,8 +545,8 @@ int main(int argc, char** argv) {
       for (int i = 0; i < 20; ++i) {
         const double x0 = 100 + k * 8.5 + i * 0.4, y0 = 540 + 300 * std::sin((k * 20 + i) * 0.01);
         const double x1 = 100 + k * 8.5 + (i + 1) * 0.4, y1 = 540 + 300 * std::sin((k * 20 + i + 1) * 0.01);
-        w.push_back({InkVertex{F(x0), F(y0), F(depth_at(depth, x0, y0) - 0.01), F(8), 0xff2b2f3au},
-                     InkVertex{F(x1), F(y1), F(depth_at(depth, x1, y1) - 0.01), F(8), 0xff2b2f3au}});
+        w.push_back({InkVertex{to_fx(x0), to_fx(y0), to_fx(depth_at(depth, x0, y0) - 0.01), to_fx(8), 0xff2b2f3au},
+                     InkVertex{to_fx(x1), to_fx(y1), to_fx(depth_at(depth, x1, y1) - 0.01), to_fx(8), 0xff2b2f3au}});
       }
       fast[0].samples.push_back(std::move(w));
     }
@@ -557,8 +558,8 @@ int main(int argc, char** argv) {
       double x = 200 + k * 30, y = 150;
       for (int i = 0; i < 128; ++i) {
         const double nx = x + 0.6 * std::sin(i * 0.2), ny = y + 2.9;
-        w.push_back({InkVertex{F(x), F(y), F(depth_at(depth, x, y) - 0.01), F(8), 0xff2b2f3au},
-                     InkVertex{F(nx), F(ny), F(depth_at(depth, nx, ny) - 0.01), F(8), 0xff2b2f3au}});
+        w.push_back({InkVertex{to_fx(x), to_fx(y), to_fx(depth_at(depth, x, y) - 0.01), to_fx(8), 0xff2b2f3au},
+                     InkVertex{to_fx(nx), to_fx(ny), to_fx(depth_at(depth, nx, ny) - 0.01), to_fx(8), 0xff2b2f3au}});
         x = nx, y = ny;
       }
       worst[0].samples.push_back(std::move(w));

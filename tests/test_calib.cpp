@@ -15,20 +15,21 @@ extern "C" {
 }
 
 #include "calib/calib.hpp"
+#include "tests/support/fixed_double.hpp"
 
 using furrow::fx;
 using furrow::calib::Area;
 using furrow::calib::PenToScreen;
 using furrow::calib::Rotation;
+using furrow_test::to_d;
 
 namespace {
 
-double px_of(fx v) { return v.raw / 65536.0; }
 
 // Within half a raw unit (2^-17 pixel) of the exact position: correctly rounded.
 void expect_near(fx got, double want, const char* what) {
   if (std::fabs(got.raw - want * 65536.0) > 0.5001) {  // rounded to nearest
-    print_error("%s: got %.6f, want %.6f\n", what, px_of(got), want);
+    print_error("%s: got %.6f, want %.6f\n", what, to_d(got), want);
     fail();
   }
 }
@@ -128,7 +129,7 @@ void rotations_keep_centre_and_scale(void**) {
     fx x0, y0, x1, y1;
     m.map(0, 0, x0, y0);
     m.map(44704, 27940, x1, y1);
-    const double w = std::fabs(px_of(x1) - px_of(x0)), h = std::fabs(px_of(y1) - px_of(y0));
+    const double w = std::fabs(to_d(x1) - to_d(x0)), h = std::fabs(to_d(y1) - to_d(y0));
     assert_true(std::fabs((quarter ? h : w) - 44704.0 * s) < 1e-4);
     assert_true(std::fabs((quarter ? w : h) - 27940.0 * s) < 1e-4);
   }

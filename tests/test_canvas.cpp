@@ -15,15 +15,15 @@ extern "C" {
 }
 
 #include "device/canvas/canvas.hpp"
+#include "tests/support/fixed_double.hpp"
 
 using namespace furrow;
+using furrow_test::to_d;
 
 namespace {
 
 constexpr int W = 320, H = 240;
 const Sphere unit_sphere({fx{}, fx{}, fx{}}, fx::from_int(1));
-
-double d(fx v) { return v.raw / 65536.0; }
 
 std::unique_ptr<Canvas> make_canvas(const Field& field) {
   const Camera cam = Camera::framing(field.bounds(), fx::from_int(20), fx::from_int(15), W, H);
@@ -56,17 +56,17 @@ void skeleton_lies_on_the_sphere(void**) {
   const auto& sk = c->skeleton();
   assert_true(sk.size() > 40);  // subdivision adds points between samples
   for (const SkeletonPoint& p : sk) {
-    const double r = std::sqrt(d(p.point.x) * d(p.point.x) + d(p.point.y) * d(p.point.y) + d(p.point.z) * d(p.point.z));
+    const double r = std::sqrt(to_d(p.point.x) * to_d(p.point.x) + to_d(p.point.y) * to_d(p.point.y) + to_d(p.point.z) * to_d(p.point.z));
     assert_true(std::fabs(r - 1.0) < 0.002);
     // The normal of a sphere points away from its centre.
-    const double n_dot = (d(p.normal.x) * d(p.point.x) + d(p.normal.y) * d(p.point.y) + d(p.normal.z) * d(p.point.z)) / r;
+    const double n_dot = (to_d(p.normal.x) * to_d(p.point.x) + to_d(p.normal.y) * to_d(p.point.y) + to_d(p.normal.z) * to_d(p.point.z)) / r;
     assert_true(n_dot > 0.999);
   }
   // Pieces drawn with the pen down are short on screen.
   for (size_t i = 1; i < sk.size(); ++i) {
     if (!sk[i].pen_down) continue;
     const Projected a = c->camera().project(sk[i - 1].point), b = c->camera().project(sk[i].point);
-    const double len = std::hypot(d(a.x) - d(b.x), d(a.y) - d(b.y));
+    const double len = std::hypot(to_d(a.x) - to_d(b.x), to_d(a.y) - to_d(b.y));
     assert_true(len <= 6.0);
   }
   assert_false(sk.front().pen_down);

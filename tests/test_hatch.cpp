@@ -20,15 +20,15 @@ extern "C" {
 
 #include "device/hatch/hatch.hpp"
 #include "host/session.hpp"
+#include "tests/support/fixed_double.hpp"
 
 using namespace furrow;
+using furrow_test::to_d;
 
 namespace {
 
 constexpr int W = 240, H = 180;
 const Sphere unit_sphere({fx{}, fx{}, fx{}}, fx::from_int(1));
-
-double d(fx v) { return v.raw / 65536.0; }
 
 std::unique_ptr<Canvas> make_canvas() {
   const Camera cam = Camera::framing(unit_sphere.bounds(), fx::from_int(10), fx::from_int(10), W, H);
@@ -63,7 +63,7 @@ void motifs_lie_on_the_surface(void**) {
   assert_true(p.progress().motifs_done >= 6);
   assert_true(c->skeleton_size() > 200);
   for (const SkeletonPoint& s : c->skeleton()) {
-    const double r = std::sqrt(d(s.point.x) * d(s.point.x) + d(s.point.y) * d(s.point.y) + d(s.point.z) * d(s.point.z));
+    const double r = std::sqrt(to_d(s.point.x) * to_d(s.point.x) + to_d(s.point.y) * to_d(s.point.y) + to_d(s.point.z) * to_d(s.point.z));
     assert_true(std::fabs(r - 1.0) < 0.003);
   }
   // A Hilbert motif of order 2 is 15 steps of motif_size / extent (extent 3 steps).
@@ -175,9 +175,9 @@ void threshold_hatches_only_the_dark(void**) {
   int starts = 0;
   for (const SkeletonPoint& s : c->skeleton()) {
     if (s.pen_down) continue;
-    const double ex = d(eye.x) - d(s.point.x), ey = d(eye.y) - d(s.point.y), ez = d(eye.z) - d(s.point.z);
+    const double ex = to_d(eye.x) - to_d(s.point.x), ey = to_d(eye.y) - to_d(s.point.y), ez = to_d(eye.z) - to_d(s.point.z);
     const double el = std::sqrt(ex * ex + ey * ey + ez * ez);
-    const double ndv = (d(s.normal.x) * ex + d(s.normal.y) * ey + d(s.normal.z) * ez) / el;
+    const double ndv = (to_d(s.normal.x) * ex + to_d(s.normal.y) * ey + to_d(s.normal.z) * ez) / el;
     assert_true(1.0 - ndv > 0.5 - 0.01);
     ++starts;
   }

@@ -21,15 +21,16 @@ extern "C" {
 }
 
 #include "device/ink/ink.hpp"
+#include "tests/support/fixed_double.hpp"
 
 using namespace furrow;
+using furrow_test::to_fx;
 
 namespace {
 
-fx F(double v) { return fx::from_raw(int32_t(std::lround(v * 65536.0))); }
 
 InkVertex V(double x, double y, double width, Rgba color = 0xff000000u, double depth = 0) {
-  return {F(x), F(y), F(depth), F(width), color};
+  return {to_fx(x), to_fx(y), to_fx(depth), to_fx(width), color};
 }
 
 int alpha_at(const InkLayer& l, int x, int y) { return int(l.at(x, y) >> 24); }
@@ -273,8 +274,8 @@ void depth_test_hides_ink_behind_the_surface(void**) {
   constexpr int W = 240, H = 60;
   InkLayer l;
   l.resize(W, H);
-  std::vector<int32_t> depth(W * H, F(10).raw);
-  const fx tol = F(0.5);
+  std::vector<int32_t> depth(W * H, to_fx(10).raw);
+  const fx tol = to_fx(0.5);
   auto count_inked = [&] {
     int n = 0;
     for (int i = 0; i < W * H; ++i) n += (l.pixels()[i] >> 24) != 0;
@@ -302,7 +303,7 @@ void depth_test_hides_ink_behind_the_surface(void**) {
   // A nearer object on the left half, empty background below row 32: only the rest is inked.
   std::vector<int32_t> mixed(W * H);
   for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) mixed[y * W + x] = y >= 32 ? INT32_MAX : (x < 120 ? F(3).raw : F(10).raw);
+    for (int x = 0; x < W; ++x) mixed[y * W + x] = y >= 32 ? INT32_MAX : (x < 120 ? to_fx(3).raw : to_fx(10).raw);
   l.clear();
   l.draw_segment(V(20, 30, 8, 0xff000000u, 10), V(220, 30, 8, 0xff000000u, 10), mixed.data(), tol);
   for (int y = 0; y < H; ++y)
@@ -315,7 +316,7 @@ void depth_test_hides_ink_behind_the_surface(void**) {
   // The ink depth is interpolated: from 9 to 11 over a flat surface at 10 it goes behind at
   // depth 10.25, i.e. at x = 20 + 200 * 0.625 = 145.
   l.clear();
-  l.draw_segment(V(20, 30, 4, 0xff000000u, 9), V(220, 30, 4, 0xff000000u, 11), depth.data(), F(0.25));
+  l.draw_segment(V(20, 30, 4, 0xff000000u, 9), V(220, 30, 4, 0xff000000u, 11), depth.data(), to_fx(0.25));
   for (int x = 25; x < 215; ++x) {
     if (x + 0.5 < 144) assert_int_equal(alpha_at(l, x, 30), 255);
     if (x + 0.5 > 146) assert_int_equal(alpha_at(l, x, 30), 0);
@@ -328,7 +329,7 @@ void touched_rect_is_tight_and_holds_every_change(void**) {
   Lcg rng(12345);
   std::vector<int32_t> depth(96 * 72);
   for (int y = 0; y < 72; ++y)
-    for (int x = 0; x < 96; ++x) depth[y * 96 + x] = (x + y) % 7 == 0 ? INT32_MAX : F(5 + 0.05 * x).raw;
+    for (int x = 0; x < 96; ++x) depth[y * 96 + x] = (x + y) % 7 == 0 ? INT32_MAX : to_fx(5 + 0.05 * x).raw;
   int nonempty = 0;
   for (int i = 0; i < 600; ++i) {
     const auto before = snapshot(l);
@@ -341,7 +342,7 @@ void touched_rect_is_tight_and_holds_every_change(void**) {
     if (rng.range(0, 9) == 0) l.begin_stroke();
     const int mode = rng.range(0, 5);
     const Rect r = mode == 0 ? l.erase_segment(a, b)
-                             : l.draw_segment(a, b, mode == 1 ? depth.data() : nullptr, F(rng.uniform(0, 2)));
+                             : l.draw_segment(a, b, mode == 1 ? depth.data() : nullptr, to_fx(rng.uniform(0, 2)));
     const Rect box = changed_box(before, l);
     if (box.empty()) {
       assert_true(r.empty());
@@ -484,7 +485,7 @@ void clipping_never_writes_out_of_bounds(void**) {
 
   // A huge width covers everything.
   l.clear();
-  const InkVertex huge{F(32), F(24), fx{}, fx::max(), 0xff000000u};
+  const InkVertex huge{to_fx(32), to_fx(24), fx{}, fx::max(), 0xff000000u};
   r = l.draw_segment(huge, huge, nullptr, fx{});
   assert_true(r == (Rect{0, 0, W, H}));
   for (int i = 0; i < W * H; ++i) assert_int_equal(l.pixels()[i], 0xff000000u);
@@ -497,7 +498,7 @@ void clipping_never_writes_out_of_bounds(void**) {
     auto pick = [&] { return rng.range(0, 3) == 0 ? extremes[rng.range(0, 7)] : int32_t(rng.next() << 1 ^ rng.next()); };
     InkVertex a{fx::from_raw(pick()), fx::from_raw(pick()), fx::from_raw(pick()), fx::from_raw(pick()), rng.next()};
     InkVertex b{fx::from_raw(pick()), fx::from_raw(pick()), fx::from_raw(pick()), fx::from_raw(pick()), rng.next()};
-    if (i % 3 == 0) b = InkVertex{F(rng.uniform(-20, 84)), F(rng.uniform(-20, 68)), a.depth, F(rng.uniform(0, 20)), b.color};
+    if (i % 3 == 0) b = InkVertex{to_fx(rng.uniform(-20, 84)), to_fx(rng.uniform(-20, 68)), a.depth, to_fx(rng.uniform(0, 20)), b.color};
     const auto before = snapshot(l);
     r = (i % 5 == 0) ? l.erase_segment(a, b) : l.draw_segment(a, b, nullptr, fx::from_raw(pick()));
     assert_true(r.empty() || (r.x0 >= 0 && r.y0 >= 0 && r.x1 <= W && r.y1 <= H));

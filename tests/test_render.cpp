@@ -17,20 +17,21 @@ extern "C" {
 }
 
 #include "device/render/render.hpp"
+#include "tests/support/fixed_double.hpp"
 
 using namespace furrow;
+using furrow_test::to_d;
+using furrow_test::to_fx;
 
 namespace {
 
-double d(fx v) { return v.raw / 65536.0; }
-fx f(double v) { return fx::from_raw(int32_t(std::lround(v * 65536.0))); }
 fx deg(int v) { return fx::from_int(v); }
 fx centre(int i) { return fx::from_raw((i << 16) + 32768); }
 
 struct D3 {
   double x, y, z;
 };
-D3 d3(const vec3& v) { return {d(v.x), d(v.y), d(v.z)}; }
+D3 d3(const vec3& v) { return {to_d(v.x), to_d(v.y), to_d(v.z)}; }
 double dot3(const D3& a, const D3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 D3 sub(const D3& a, const D3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 double len3(const D3& a) { return std::sqrt(dot3(a, a)); }
@@ -110,16 +111,16 @@ void view_height_spans_the_image(void**) {
     const Projected c = cam.project(target);
     assert_true(c.in_front);
     // (the eye is target - forward * distance in fixed point: a few raw units off the axis)
-    assert_true(std::fabs(d(c.x) - 320) < 0.02 && std::fabs(d(c.y) - 240) < 0.02);
-    assert_true(std::fabs(d(c.depth) - 4) < 1e-3);
+    assert_true(std::fabs(to_d(c.x) - 320) < 0.02 && std::fabs(to_d(c.y) - 240) < 0.02);
+    assert_true(std::fabs(to_d(c.depth) - 4) < 1e-3);
     // Half the view height above the target is the top edge; the same distance to the right
     // is as many pixels (square pixels).
     const Projected top = cam.project(target + cam.up() * fx::ratio(3, 2));
-    assert_true(std::fabs(d(top.x) - 320) < 1e-2 && std::fabs(d(top.y) - 0) < 1e-2);
+    assert_true(std::fabs(to_d(top.x) - 320) < 1e-2 && std::fabs(to_d(top.y) - 0) < 1e-2);
     const Projected right = cam.project(target + cam.right() * fx::ratio(3, 2));
-    assert_true(std::fabs(d(right.x) - 560) < 1e-2 && std::fabs(d(right.y) - 240) < 1e-2);
+    assert_true(std::fabs(to_d(right.x) - 560) < 1e-2 && std::fabs(to_d(right.y) - 240) < 1e-2);
     // One pixel at the target is view_height / height wide.
-    assert_true(std::fabs(d(cam.pixel_size_at(fx::from_int(4))) - 3.0 / 480) < 2e-5);
+    assert_true(std::fabs(to_d(cam.pixel_size_at(fx::from_int(4))) - 3.0 / 480) < 2e-5);
   }
 }
 
@@ -143,8 +144,8 @@ void ray_and_project_round_trip(void**) {
         for (const fx t : {fx::ratio(1, 2), fx::from_int(2), fx::ratio(37, 10), fx::from_int(7)}) {
           const Projected p = cam.project(r.origin + r.dir * t);
           assert_true(p.in_front);
-          const double err = std::max(std::fabs(d(p.x - px)), std::fabs(d(p.y - py)));
-          const double bound = 0.01 + d(cam.focal()) * (2.5 + 1 / d(t)) / 65536;
+          const double err = std::max(std::fabs(to_d(p.x - px)), std::fabs(to_d(p.y - py)));
+          const double bound = 0.01 + to_d(cam.focal()) * (2.5 + 1 / to_d(t)) / 65536;
           worst_px = std::max(worst_px, err);
           worst_ratio = std::max(worst_ratio, err / bound);
           worst_depth = std::max(worst_depth, std::abs(p.depth.raw - cam.depth_of(r, t).raw));
@@ -163,11 +164,11 @@ void perspective_rays_fan_out_and_orthographic_rays_are_parallel(void**) {
   const Ray pl = p.ray(centre(0), centre(50)), pr = p.ray(centre(199), centre(50));
   assert_true(pl.origin == p.eye() && pr.origin == p.eye());
   // The view spans 4 x 2 world units at depth 4: the edge rays leave at about +-26.5 degrees.
-  assert_true(std::fabs(d(pl.dir.x) + 0.4455) < 0.002 && std::fabs(d(pr.dir.x) - 0.4455) < 0.002);
+  assert_true(std::fabs(to_d(pl.dir.x) + 0.4455) < 0.002 && std::fabs(to_d(pr.dir.x) - 0.4455) < 0.002);
   const Ray ol = o.ray(centre(0), centre(50)), orr = o.ray(centre(199), centre(50));
   assert_true(ol.dir == o.forward() && orr.dir == o.forward());
   // Orthographic: 200 pixels span 2 * 200 / 100 = 4 world units.
-  assert_true(std::fabs(d(orr.origin.x - ol.origin.x) - 199 * 0.02) < 1e-4);
+  assert_true(std::fabs(to_d(orr.origin.x - ol.origin.x) - 199 * 0.02) < 1e-4);
   // A point behind a perspective eye is not in front; an orthographic one at the eye plane is.
   assert_false(p.project({fx{}, fx{}, fx::from_int(5)}).in_front);
 }
@@ -182,7 +183,7 @@ void framing_fits_the_box_and_the_object(void**) {
         const vec3 k{(i & 1) ? box.hi.x : box.lo.x, (i & 2) ? box.hi.y : box.lo.y, (i & 4) ? box.hi.z : box.lo.z};
         const Projected p = cam.project(k);
         assert_true(p.in_front);
-        max_half = std::max({max_half, std::fabs(d(p.x) - 200), std::fabs(d(p.y) - 120)});
+        max_half = std::max({max_half, std::fabs(to_d(p.x) - 200), std::fabs(to_d(p.y) - 120)});
       }
       assert_true(std::fabs(max_half - 0.85 * 120) < 1.0);
       // The object framing: the silhouette's extent is about 85% of the shorter side.
@@ -226,7 +227,7 @@ void ray_box_slabs(void**) {
   const fx s = fx::from_raw(46341);  // 1/sqrt(2)
   const Ray diag{{-fx::from_int(2), fx{}, fx{}}, {s, s, fx{}}};
   assert_true(ray_box(diag, b, tn, tf));
-  assert_true(std::fabs(d(tn) - std::sqrt(2.0)) < 1e-4 && std::fabs(d(tf) - 2 * std::sqrt(2.0)) < 1e-4);
+  assert_true(std::fabs(to_d(tn) - std::sqrt(2.0)) < 1e-4 && std::fabs(to_d(tf) - 2 * std::sqrt(2.0)) < 1e-4);
 }
 
 // Hits on the analytic sphere: every hit point lies within tolerance + 3 raw units of the
@@ -258,18 +259,18 @@ void march_hits_the_analytic_sphere(void**) {
             continue;
           }
           // Deeper than min_step inside the rim: the chord is longer than a step.
-          if (1.0 - closest > d(tol.min_step)) assert_true(h.hit);
+          if (1.0 - closest > to_d(tol.min_step)) assert_true(h.hit);
           if (!h.hit) continue;
           ++hits;
           const D3 p = d3(h.point);
           const double off_surface = std::fabs(len3(sub(p, c)) - 1.0);
           worst_surface = std::max(worst_surface, off_surface);
-          assert_true(off_surface <= d(tol.tolerance) + 3.0 / 65536);
+          assert_true(off_surface <= to_d(tol.tolerance) + 3.0 / 65536);
           const D3 q{o.x + dir.x * t_true - c.x, o.y + dir.y * t_true - c.y, o.z + dir.z * t_true - c.z};
           const double incidence = -dot3(dir, q) / len3(q);
           if (incidence > 0.2) {
-            worst_t = std::max(worst_t, std::fabs(d(h.t) - t_true));
-            assert_true(std::fabs(d(h.t) - t_true) <= d(tol.tolerance) + 8.0 / 65536);
+            worst_t = std::max(worst_t, std::fabs(to_d(h.t) - t_true));
+            assert_true(std::fabs(to_d(h.t) - t_true) <= to_d(tol.tolerance) + 8.0 / 65536);
           }
         }
       }
@@ -293,7 +294,7 @@ void march_edge_cases(void**) {
   // Head on: t = 4 to within the tolerance, in few evaluations (the step is f / L).
   h = march(s, r, fx{}, fx::from_int(10), fx::ratio(1, 100), fx::ratio(1, 1000));
   assert_true(h.hit);
-  assert_true(std::fabs(d(h.t) - 4) <= 1.0 / 1000);
+  assert_true(std::fabs(to_d(h.t) - 4) <= 1.0 / 1000);
   assert_true(h.steps < 8);
   // A field whose Lipschitz bound is 3 (the sphere scaled by 3) takes steps of f/3 and still
   // lands on the surface.
@@ -303,7 +304,7 @@ void march_edge_cases(void**) {
     Box bounds() const override { return {{-fx::from_int(1), -fx::from_int(1), -fx::from_int(1)}, {fx::from_int(1), fx::from_int(1), fx::from_int(1)}}; }
   } steep;
   h = march(steep, r, fx{}, fx::from_int(10), fx::ratio(1, 100), fx::ratio(1, 1000));
-  assert_true(h.hit && std::fabs(d(h.t) - 4) <= 1.0 / 1000);
+  assert_true(h.hit && std::fabs(to_d(h.t) - 4) <= 1.0 / 1000);
 }
 
 // A thin shell (two spheres 0.02 apart) stands in for a fine feature: a step of f / L never
@@ -315,12 +316,12 @@ void march_does_not_skip_a_thin_shell(void**) {
   for (int i = 0; i < 200; ++i) {
     // Rays from far away that cut the shell obliquely near its rim.
     const double a = 0.9 + 0.0005 * i;  // offset from the axis, up to the rim
-    const Ray r{{f(a), fx{}, fx::from_int(6)}, {fx{}, fx{}, -fx::from_int(1)}};
+    const Ray r{{to_fx(a), fx{}, fx::from_int(6)}, {fx{}, fx{}, -fx::from_int(1)}};
     const Hit h = march(shell, r, fx{}, fx::from_int(12), fx::ratio(1, 1000), fx::ratio(1, 10000));
     const bool truth = a < 1.0 - 0.0005;  // clearly inside the rim
     if (truth) {
       assert_true(h.hit);
-      assert_true(std::fabs(d(h.t) - (6 - std::sqrt(1 - a * a))) < 2e-3);
+      assert_true(std::fabs(to_d(h.t) - (6 - std::sqrt(1 - a * a))) < 2e-3);
     }
   }
 }
@@ -356,7 +357,7 @@ void assert_only_grazing(const char* name, const Field& field, const Camera& cam
 // settled by the first refinement sample's Newton step as well as for the secant ones.
 void assert_hits_on_surface(const char* name, const Field& field, const Camera& cam, const SurfaceBuffers& b) {
   const MarchTolerances tol = render_tolerances(field, cam);
-  const double allowed = d(field.lipschitz()) * (d(tol.tolerance) + 16.0 / 65536);
+  const double allowed = to_d(field.lipschitz()) * (to_d(tol.tolerance) + 16.0 / 65536);
   double worst = 0;
   for (int y = 0; y < b.height; ++y) {
     for (int x = 0; x < b.width; ++x) {
@@ -366,8 +367,8 @@ void assert_hits_on_surface(const char* name, const Field& field, const Camera& 
       const double along = dot3(d3(r.dir), d3(cam.forward()));
       const D3 o = d3(r.origin), dir = d3(r.dir);
       const double t = (z / 65536.0) / along;
-      const vec3 p{f(o.x + dir.x * t), f(o.y + dir.y * t), f(o.z + dir.z * t)};
-      const double off = std::fabs(d(field.value(p)));
+      const vec3 p{to_fx(o.x + dir.x * t), to_fx(o.y + dir.y * t), to_fx(o.z + dir.z * t)};
+      const double off = std::fabs(to_d(field.value(p)));
       worst = std::max(worst, off);
       if (off > allowed) fail_msg("%s: (%d, %d) hit is %.1f raw off the surface (allowed %.1f)", name, x, y, off * 65536, allowed * 65536);
     }
@@ -406,7 +407,7 @@ void render_matches_the_analytic_sphere(void**) {
         const bool got = b.depth[i] != depth_none;
         if (truth != got) {
           // Only where the ray grazes the rim by less than a step.
-          assert_true(std::fabs(1.0 - closest) <= d(tol.min_step));
+          assert_true(std::fabs(1.0 - closest) <= to_d(tol.min_step));
           ++disagree;
           continue;
         }
@@ -421,7 +422,7 @@ void render_matches_the_analytic_sphere(void**) {
         const double true_depth = dot3(sub(p, d3(cam.eye())), d3(cam.forward()));
         const D3 q = sub(p, c);
         const double incidence = -dot3(dir, q);
-        if (incidence > 0.2) assert_true(std::fabs(d(b.depth_at(x, y)) - true_depth) <= d(tol.tolerance) + 8.0 / 65536);
+        if (incidence > 0.2) assert_true(std::fabs(to_d(b.depth_at(x, y)) - true_depth) <= to_d(tol.tolerance) + 8.0 / 65536);
         const D3 n{b.normal[3 * i] / 16384.0, b.normal[3 * i + 1] / 16384.0, b.normal[3 * i + 2] / 16384.0};
         assert_true(std::fabs(len3(n) - 1) < 3e-4);
         assert_true(dot3(n, q) > 0.999);
@@ -487,9 +488,9 @@ void accelerated_matches_the_naive_march(void**) {
           continue;
         }
         ++hits;
-        const double facing = -(n.normal[3 * i] * d(cam.ray(centre(x), centre(y)).dir.x) +
-                                n.normal[3 * i + 1] * d(cam.ray(centre(x), centre(y)).dir.y) +
-                                n.normal[3 * i + 2] * d(cam.ray(centre(x), centre(y)).dir.z)) / 16384.0;
+        const double facing = -(n.normal[3 * i] * to_d(cam.ray(centre(x), centre(y)).dir.x) +
+                                n.normal[3 * i + 1] * to_d(cam.ray(centre(x), centre(y)).dir.y) +
+                                n.normal[3 * i + 2] * to_d(cam.ray(centre(x), centre(y)).dir.z)) / 16384.0;
         const int32_t diff = std::abs(a.depth[i] - n.depth[i]);
         const fx footprint = cam.pixel_size_at(fx::from_raw(n.depth[i]));
         if (facing > 0.2) {
@@ -551,7 +552,7 @@ void misses_are_depth_none(void**) {
   // A camera looking away from the object sees nothing at all.
   const Camera away = Camera::orbit({fx{}, fx{}, fx::from_int(10)}, fx::from_int(3), deg(180), deg(0), fx::from_int(2), 64, 48,
                                     Projection::perspective);
-  assert_true(d(away.forward().z) > 0.999);  // from z = 7 towards +z, away from the torus
+  assert_true(to_d(away.forward().z) > 0.999);  // from z = 7 towards +z, away from the torus
   const SurfaceBuffers b = render(torus, away);
   for (int32_t z : b.depth) assert_int_equal(z, depth_none);
 }

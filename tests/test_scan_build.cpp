@@ -15,6 +15,7 @@
 #include "device/volume/volume.hpp"
 #include "scan/scan.hpp"
 #include "tests/support/files.hpp"
+#include "tests/support/fixed_double.hpp"
 #include "tests/support/scan_points.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
@@ -28,6 +29,8 @@ extern "C" {
 
 using namespace furrow;
 using namespace furrow::scan;
+using furrow_test::to_d;
+using furrow_test::to_fx;
 
 namespace {
 
@@ -38,8 +41,6 @@ furrow::scan::PointCloud g_head;
 furrow::VoxelGrid g_head_grid;
 furrow::scan::BuildReport g_head_report;
 
-double to_d(fx v) { return v.raw / 65536.0; }
-fx to_fx(double v) { return fx::from_raw(int32_t(std::lround(v * 65536.0))); }
 
 VoxelGrid build_ok(const PointCloud& cloud, const BuildOptions& options, BuildReport* report = nullptr) {
   VoxelGrid grid;

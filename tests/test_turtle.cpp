@@ -14,15 +14,16 @@ extern "C" {
 }
 
 #include "device/turtle/turtle.hpp"
+#include "tests/support/fixed_double.hpp"
 
 using namespace furrow;
+using furrow_test::to_d;
+using furrow_test::to_fx;
 
 namespace {
 
-double d(fx v) { return v.raw / 65536.0; }
-fx f(double v) { return fx::from_raw(int32_t(std::lround(v * 65536))); }
-double len(const vec3& v) { return std::sqrt(d(v.x) * d(v.x) + d(v.y) * d(v.y) + d(v.z) * d(v.z)); }
-double dotd(const vec3& a, const vec3& b) { return d(a.x) * d(b.x) + d(a.y) * d(b.y) + d(a.z) * d(b.z); }
+double len(const vec3& v) { return std::sqrt(to_d(v.x) * to_d(v.x) + to_d(v.y) * to_d(v.y) + to_d(v.z) * to_d(v.z)); }
+double dotd(const vec3& a, const vec3& b) { return to_d(a.x) * to_d(b.x) + to_d(a.y) * to_d(b.y) + to_d(a.z) * to_d(b.z); }
 
 // The plane y = 0 (inside below).
 class Plane final : public Field {
@@ -53,15 +54,15 @@ struct Collect final : TurtleSink {
 
 void forward_on_a_sphere_stays_on_it_and_walks_the_distance(void**) {
   const double r = 0.8;
-  const Sphere sphere({fx{}, fx{}, fx{}}, f(r));
+  const Sphere sphere({fx{}, fx{}, fx{}}, to_fx(r));
   for (int k = 0; k < 12; ++k) {
     Turtle t(sphere);
     const double a = 0.5 * k;
-    assert_true(t.place({f(std::cos(a)), f(0.3 * std::sin(3 * a)), f(std::sin(a))}, {fx{}, 1_fx, fx{}}));
+    assert_true(t.place({to_fx(std::cos(a)), to_fx(0.3 * std::sin(3 * a)), to_fx(std::sin(a))}, {fx{}, 1_fx, fx{}}));
     const vec3 start = t.state().position;
     const double dist = 0.2 + 0.1 * k;  // up to ~1.8 rad of arc
     Collect sink;
-    assert_true(t.forward(f(dist), &sink));
+    assert_true(t.forward(to_fx(dist), &sink));
     for (const vec3& p : sink.points) assert_true(std::fabs(len(p) - r) < 1e-3);
     // Geodesic distance on the sphere between start and end (the walk is a great circle).
     const double cosang = dotd(start, t.state().position) / (len(start) * len(t.state().position));
@@ -83,9 +84,9 @@ void heading_stays_tangent_and_unit(void**) {
   Turtle t(sphere);
   assert_true(t.place({1_fx, fx::ratio(1, 5), fx{}}, {fx{}, fx{}, 1_fx}));
   for (int i = 0; i < 200; ++i) {
-    t.turn(f(0.37 * ((i % 7) - 3)));
-    if (i % 5 == 0) t.turn_to({f(std::sin(i * 0.1)), f(std::cos(i * 0.3)), f(0.5)});
-    assert_true(t.forward(f(0.05), nullptr));
+    t.turn(to_fx(0.37 * ((i % 7) - 3)));
+    if (i % 5 == 0) t.turn_to({to_fx(std::sin(i * 0.1)), to_fx(std::cos(i * 0.3)), to_fx(0.5)});
+    assert_true(t.forward(to_fx(0.05), nullptr));
     const TurtleState& s = t.state();
     assert_true(std::fabs(len(s.heading) - 1) < 1e-3);
     assert_true(std::fabs(len(s.normal) - 1) < 1e-3);
@@ -97,31 +98,31 @@ void turn_rotates_about_the_normal(void**) {
   const Plane plane;
   Turtle t(plane);
   assert_true(t.place({fx{}, fx::ratio(1, 10), fx{}}, {1_fx, fx{}, fx{}}));
-  t.turn(f(M_PI / 2));
+  t.turn(to_fx(M_PI / 2));
   // Counter-clockwise seen from +y (outside): x turns towards -z.
   const TurtleState& s = t.state();
-  assert_true(std::fabs(d(s.heading.x)) < 1e-4);
-  assert_true(std::fabs(d(s.heading.z) + 1) < 1e-4);
+  assert_true(std::fabs(to_d(s.heading.x)) < 1e-4);
+  assert_true(std::fabs(to_d(s.heading.z) + 1) < 1e-4);
 }
 
 void closed_square_on_a_plane_returns_to_start(void**) {
   const Plane plane;
   Turtle t(plane);
-  assert_true(t.place({f(0.3), f(0.05), f(-0.2)}, {f(0.6), fx{}, f(0.8)}));
+  assert_true(t.place({to_fx(0.3), to_fx(0.05), to_fx(-0.2)}, {to_fx(0.6), fx{}, to_fx(0.8)}));
   const vec3 start = t.state().position;
   for (int side = 0; side < 4; ++side) {
-    assert_true(t.forward(f(1.25), nullptr));
-    t.turn(f(M_PI / 2));
+    assert_true(t.forward(to_fx(1.25), nullptr));
+    t.turn(to_fx(M_PI / 2));
   }
   assert_true(len(t.state().position - start) < 2e-3);
-  assert_true(std::fabs(d(t.state().position.y)) < 1e-3);
+  assert_true(std::fabs(to_d(t.state().position.y)) < 1e-3);
 }
 
 void line_to_reaches_the_target(void**) {
   const Sphere sphere({fx{}, fx{}, fx{}}, 1_fx);
   Turtle t(sphere);
   assert_true(t.place({1_fx, fx{}, fx{}}, {fx{}, 1_fx, fx{}}));
-  const vec3 target{fx{}, f(0.6), f(0.8)};
+  const vec3 target{fx{}, to_fx(0.6), to_fx(0.8)};
   Collect sink;
   assert_true(t.line_to(target, &sink));
   assert_true(len(t.state().position - target) < 0.02);
@@ -132,22 +133,22 @@ void sharp_edge_lifts_the_pen(void**) {
   const Cube cube(fx::ratio(1, 2));
   Turtle t(cube);
   // On the top face, heading to +x, walk over the edge at x = 0.5 and down the side.
-  assert_true(t.place({fx{}, f(0.52), fx{}}, {1_fx, fx{}, fx{}}));
+  assert_true(t.place({fx{}, to_fx(0.52), fx{}}, {1_fx, fx{}, fx{}}));
   Collect sink;
-  assert_true(t.forward(f(0.9), &sink));
+  assert_true(t.forward(to_fx(0.9), &sink));
   int drawn = 0, lifted = 0;
   for (bool dr : sink.drawn) (dr ? drawn : lifted)++;
   assert_true(lifted >= 1);
   assert_true(drawn > lifted);
   // It went over the edge: ends on the side face below the top.
-  assert_true(d(t.state().position.y) < 0.45);
-  assert_true(std::fabs(d(t.state().position.x) - 0.5) < 0.01);
+  assert_true(to_d(t.state().position.y) < 0.45);
+  assert_true(std::fabs(to_d(t.state().position.x) - 0.5) < 0.01);
   // Pen up: nothing is drawn at all.
   Turtle u(cube);
-  assert_true(u.place({fx{}, f(0.52), fx{}}, {1_fx, fx{}, fx{}}));
+  assert_true(u.place({fx{}, to_fx(0.52), fx{}}, {1_fx, fx{}, fx{}}));
   u.pen(false);
   Collect none;
-  assert_true(u.forward(f(0.3), &none));
+  assert_true(u.forward(to_fx(0.3), &none));
   for (bool dr : none.drawn) assert_false(dr);
 }
 
@@ -166,25 +167,25 @@ void substeps_stretch_only_where_flat(void**) {
   assert_true(t.place({fx{}, fx::ratio(1, 10), fx{}}, {1_fx, fx{}, fx{}}));
   assert_true(t.forward(1_fx, nullptr));
   assert_true(t.steps() >= 16 && t.steps() <= 18);
-  assert_true(std::fabs(d(t.state().position.x) - 1.0) < 1e-3);
+  assert_true(std::fabs(to_d(t.state().position.x) - 1.0) < 1e-3);
   // Spheres: a sub-step longer than the base one never turns the normal by much more than
   // flat_turn, and on a small sphere (the normal turns by 0.3 per base sub-step) none is longer.
   for (const double r : {0.05, 0.3, 1.0}) {
-    const Sphere sphere({fx{}, fx{}, fx{}}, f(r));
+    const Sphere sphere({fx{}, fx{}, fx{}}, to_fx(r));
     Turtle u(sphere, params);
-    assert_true(u.place({f(r), f(0.2 * r), fx{}}, {fx{}, 1_fx, f(0.3)}));
+    assert_true(u.place({to_fx(r), to_fx(0.2 * r), fx{}}, {fx{}, 1_fx, to_fx(0.3)}));
     CollectNormals sink;
     vec3 prev_p = u.state().position, prev_n = u.state().normal;
     for (int i = 0; i < 40; ++i) {
-      assert_true(u.forward(f(0.05), &sink));
-      u.turn(f(0.4 * ((i % 5) - 2)));
+      assert_true(u.forward(to_fx(0.05), &sink));
+      u.turn(to_fx(0.4 * ((i % 5) - 2)));
     }
     int long_steps = 0;
     for (size_t i = 0; i < sink.points.size(); ++i) {
       const double chord = len(sink.points[i] - prev_p), turned = len(sink.normals[i] - prev_n);
-      if (chord > d(params.max_substep) * 1.02) {
+      if (chord > to_d(params.max_substep) * 1.02) {
         ++long_steps;
-        assert_true(turned <= 2 * d(params.flat_turn) + 2e-3);
+        assert_true(turned <= 2 * to_d(params.flat_turn) + 2e-3);
       }
       prev_p = sink.points[i];
       prev_n = sink.normals[i];
@@ -204,11 +205,11 @@ void a_walk_split_over_calls_is_the_same_walk(void**) {
   assert_true(b.place(start, {fx{}, 1_fx, fx{}}));
   CollectNormals sa, sb;
   for (int i = 0; i < 30; ++i) {
-    const fx turn = f(0.3 * ((i % 7) - 3));
+    const fx turn = to_fx(0.3 * ((i % 7) - 3));
     a.turn(turn);
     b.turn(turn);
-    assert_true(a.forward(f(0.04), &sa));
-    fx left = f(0.04);
+    assert_true(a.forward(to_fx(0.04), &sa));
+    fx left = to_fx(0.04);
     while (left.raw > 0) assert_true(b.forward_some(left, 1 + i % 3, &sb));
   }
   assert_int_equal(sa.points.size(), sb.points.size());
@@ -235,8 +236,8 @@ void predicted_settle_stays_on_the_surface_cheaply(void**) {
       c.turn(fx::from_raw(int32_t(seed >> 14) - (1 << 17)));
       if (!c.forward(fx::ratio(1, 32), &points)) assert_true(c.place(field->bounds().hi, {fx{}, 1_fx, fx{}}));
     }
-    const double tol = d(params.locator.tolerance) * d(field->lipschitz());
-    for (const vec3& p : points.points) assert_true(std::fabs(d(field->value(p))) <= tol + 1.0 / 65536);
+    const double tol = to_d(params.locator.tolerance) * to_d(field->lipschitz());
+    for (const vec3& p : points.points) assert_true(std::fabs(to_d(field->value(p))) <= tol + 1.0 / 65536);
   }
   const Field* shell = builtin_model("seashell");
   Turtle t(*shell, params);
@@ -253,9 +254,9 @@ void predicted_settle_stays_on_the_surface_cheaply(void**) {
     }
   }
   assert_true(restarts <= 2);
-  const double tol = d(params.locator.tolerance) * d(shell->lipschitz());
+  const double tol = to_d(params.locator.tolerance) * to_d(shell->lipschitz());
   double worst = 0;
-  for (const vec3& p : sink.points) worst = std::fmax(worst, std::fabs(d(shell->value(p))));
+  for (const vec3& p : sink.points) worst = std::fmax(worst, std::fabs(to_d(shell->value(p))));
   assert_true(worst <= tol + 1.0 / 65536);
   const TurtleCounters& k = t.counters();
   const double steps = double(t.steps());
@@ -264,11 +265,11 @@ void predicted_settle_stays_on_the_surface_cheaply(void**) {
   assert_true(double(k.gradients) <= 1.2 * steps);
   assert_true(double(k.locator) <= 0.1 * steps);
   // On a sphere the prediction is all it takes.
-  const Sphere sphere({fx{}, fx{}, fx{}}, f(0.7));
+  const Sphere sphere({fx{}, fx{}, fx{}}, to_fx(0.7));
   Turtle u(sphere, params);
   assert_true(u.place({1_fx, fx{}, fx{}}, {fx{}, 1_fx, fx{}}));
   for (int i = 0; i < 100; ++i) {
-    u.turn(f(0.5));
+    u.turn(to_fx(0.5));
     assert_true(u.forward(fx::ratio(1, 32), nullptr));
   }
   assert_true(u.counters().values <= uint64_t(u.steps()) + 2);

@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include "device/fixed/fixed.hpp"
+#include "tests/support/fixed_double.hpp"
 
 namespace furrow::reference {
 
@@ -23,8 +24,8 @@ inline double len(D3 a) { return std::sqrt(dot(a, a)); }
 inline D3 unit(D3 a) { const double l = len(a); return l > 0 ? a * (1 / l) : a; }
 
 // The core's fixed point as the reference's doubles and back (to the nearest raw unit).
-inline double to_d(fx v) { return v.raw / 65536.0; }
-inline fx to_fx(double v) { return fx::from_raw(int32_t(std::lround(v * 65536.0))); }
+using furrow_test::to_d;
+using furrow_test::to_fx;
 inline vec3 to_fx(D3 p) { return {to_fx(p.x), to_fx(p.y), to_fx(p.z)}; }
 inline D3 to_d(const vec3& p) { return {to_d(p.x), to_d(p.y), to_d(p.z)}; }
 
