@@ -15,23 +15,18 @@ extern "C" {
 }
 
 #include "device/canvas/canvas.hpp"
+#include "tests/support/canvas.hpp"
 #include "tests/support/fixed_double.hpp"
 
 using namespace furrow;
 using furrow_test::to_d;
+using furrow_test::unit_sphere;
 
 namespace {
 
 constexpr int W = 320, H = 240;
-const Sphere unit_sphere({fx{}, fx{}, fx{}}, fx::from_int(1));
-
 std::unique_ptr<Canvas> make_canvas(const Field& field) {
-  const Camera cam = Camera::framing(field.bounds(), fx::from_int(20), fx::from_int(15), W, H);
-  auto c = std::make_unique<Canvas>(field, cam);
-  c->render_background_rows(0, H);
-  c->finish_background();
-  c->dirty().clear();
-  return c;
+  return furrow_test::drawn_canvas(field, fx::from_int(20), fx::from_int(15), W, H);
 }
 
 void stroke(Canvas& c, double x0, double y0, double x1, double y1, int steps, PenStyle style = {}) {

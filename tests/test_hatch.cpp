@@ -20,23 +20,18 @@ extern "C" {
 
 #include "device/hatch/hatch.hpp"
 #include "host/session.hpp"
+#include "tests/support/canvas.hpp"
 #include "tests/support/fixed_double.hpp"
 
 using namespace furrow;
 using furrow_test::to_d;
+using furrow_test::unit_sphere;
 
 namespace {
 
 constexpr int W = 240, H = 180;
-const Sphere unit_sphere({fx{}, fx{}, fx{}}, fx::from_int(1));
-
 std::unique_ptr<Canvas> make_canvas() {
-  const Camera cam = Camera::framing(unit_sphere.bounds(), fx::from_int(10), fx::from_int(10), W, H);
-  auto c = std::make_unique<Canvas>(unit_sphere, cam);
-  c->render_background_rows(0, H);
-  c->finish_background();
-  c->dirty().clear();
-  return c;
+  return furrow_test::drawn_canvas(unit_sphere, fx::from_int(10), fx::from_int(10), W, H);
 }
 
 HatchParams small_params() {
