@@ -39,6 +39,16 @@ double peak_rss_mb() {
   std::exit(1);
 }
 
+// A point file's points as the builder fits them: read, then cleaned.
+PointCloud cleaned_points(const std::string& path) {
+  PointCloud cloud;
+  std::string error, problem;
+  if (!read_point_file(path, cloud, error)) die(error);
+  CleanReport clean;
+  clean_points(cloud, clean, problem);
+  return cloud;
+}
+
 int cmd_build(int argc, char** argv) {
   if (argc < 1) die("build: missing FILE");
   const std::string path = argv[0];
@@ -64,11 +74,7 @@ int cmd_build(int argc, char** argv) {
   const double peak = peak_rss_mb();
 
   // Measurement (not part of the timing): the input points in model units against the grid.
-  PointCloud cloud;
-  if (!read_point_file(path, cloud, error)) die(error);
-  CleanReport clean;
-  std::string problem;
-  clean_points(cloud, clean, problem);
+  const PointCloud cloud = cleaned_points(path);
   std::vector<Point3> points(cloud.points.size());
   for (size_t i = 0; i < points.size(); ++i) points[i] = report.normalization.to_model(cloud.points[i]);
   std::vector<Triangle> surface;
@@ -126,11 +132,7 @@ bool read_off_mesh(const std::string& path, std::vector<Point3>& vertices, std::
 
 int cmd_mesh_residual(int argc, char** argv) {
   if (argc < 2) die("mesh-residual: need POINTS MESH.off");
-  PointCloud cloud;
-  std::string error, problem;
-  if (!read_point_file(argv[0], cloud, error)) die(error);
-  CleanReport clean;
-  clean_points(cloud, clean, problem);
+  const PointCloud cloud = cleaned_points(argv[0]);
   std::vector<Point3> vertices;
   std::vector<Triangle> triangles;
   if (!read_off_mesh(argv[1], vertices, triangles)) die(std::string(argv[1]) + ": cannot read the mesh");
@@ -142,11 +144,7 @@ int cmd_mesh_residual(int argc, char** argv) {
 
 int cmd_make_points(int argc, char** argv) {
   if (argc < 3) die("make-points: need FILE N OUT.xyz");
-  PointCloud cloud;
-  std::string error, problem;
-  if (!read_point_file(argv[0], cloud, error)) die(error);
-  CleanReport clean;
-  clean_points(cloud, clean, problem);
+  PointCloud cloud = cleaned_points(argv[0]);
   const size_t n = size_t(std::atoll(argv[1]));
   std::mt19937_64 rng(argc > 3 ? std::strtoull(argv[3], nullptr, 10) : 1);
   std::vector<Point3>& pts = cloud.points;

@@ -8,7 +8,6 @@
 
 #include <cstdint>
 #include <cstring>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -62,41 +61,30 @@ std::vector<uint32_t> pattern(int w, int h, bool opaque) {
   return p;
 }
 
-void opaque_round_trip(void**) {
+// A w x h picture written and read back: the same pixels, an alpha channel only when some
+// pixel is translucent, and only the picture left in the folder (the temporary file is gone).
+void expect_round_trip(int w, int h, bool opaque) {
   const std::string dir = furrow_test::make_temp_dir("test-png");
   const std::string path = dir + "/frame.png";
-  const std::vector<uint32_t> px = pattern(7, 5, true);
+  const std::vector<uint32_t> px = pattern(w, h, opaque);
   std::string error;
-  assert_true(write_png(path, px.data(), 7, 5, error));
+  assert_true(write_png(path, px.data(), w, h, error));
   const Decoded d = read_png(path);
-  assert_int_equal(d.width, 7);
-  assert_int_equal(d.height, 5);
-  assert_false(d.has_alpha);
+  assert_int_equal(d.width, w);
+  assert_int_equal(d.height, h);
+  assert_int_equal(d.has_alpha, !opaque);
   assert_memory_equal(d.argb.data(), px.data(), px.size() * 4);
-  // Only the picture: the temporary file is gone.
   assert_int_equal(furrow_test::dir_entries(dir).size(), 1);
   furrow_test::remove_tree(dir);
 }
 
-void translucent_round_trip(void**) {
-  const std::string dir = furrow_test::make_temp_dir("test-png");
-  const std::string path = dir + "/frame.png";
-  const std::vector<uint32_t> px = pattern(9, 4, false);
-  std::string error;
-  assert_true(write_png(path, px.data(), 9, 4, error));
-  const Decoded d = read_png(path);
-  assert_true(d.has_alpha);
-  assert_memory_equal(d.argb.data(), px.data(), px.size() * 4);
-  furrow_test::remove_tree(dir);
-}
+void opaque_round_trip(void**) { expect_round_trip(7, 5, true); }
+void translucent_round_trip(void**) { expect_round_trip(9, 4, false); }
 
 void replaces_existing_file(void**) {
   const std::string dir = furrow_test::make_temp_dir("test-png");
   const std::string path = dir + "/frame.png";
-  {
-    std::ofstream f(path);
-    f << "old";
-  }
+  furrow_test::write_text(path, "old");
   const std::vector<uint32_t> px = pattern(3, 3, true);
   std::string error;
   assert_true(write_png(path, px.data(), 3, 3, error));

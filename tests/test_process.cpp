@@ -107,6 +107,13 @@ static void tip_threshold_with_hysteresis(void** state) {
   }
 }
 
+// The samples proc.tick(now) hands out.
+static std::vector<PenSample> tick(PenProcessor& proc, int64_t now) {
+  std::vector<PenSample> out;
+  proc.tick(now, out);
+  return out;
+}
+
 static void silence_timeouts(void** state) {
   (void)state;
   const Recording r = recording("Wacom_Intuos4_6x9.stylus-drag.events");
@@ -124,31 +131,23 @@ static void silence_timeouts(void** state) {
   }
   const PenSample last = r.samples[i];
   const int64_t now0 = base + last.t_us;
-  out.clear();
-  proc.tick(now0 + 100000, out);
-  assert_true(out.empty());
-  proc.tick(now0 + 260000, out);
-  assert_int_equal(out.size(), 1);
-  assert_false(out[0].tip_down);
-  assert_true(out[0].in_proximity);
-  assert_int_equal(out[0].t_us, last.t_us + 260000);  // in the recording's clock
-  assert_int_equal(out[0].x, last.x);
-  out.clear();
-  proc.tick(now0 + 300000, out);
-  assert_true(out.empty());
-  proc.tick(now0 + 700000, out);
-  assert_int_equal(out.size(), 1);
-  assert_false(out[0].in_proximity);
-  assert_int_equal(int(out[0].tool), int(PenTool::none));
-  out.clear();
-  proc.tick(now0 + 2000000, out);
-  assert_true(out.empty());
+  assert_true(tick(proc, now0 + 100000).empty());
+  const std::vector<PenSample> lifted = tick(proc, now0 + 260000);
+  assert_int_equal(lifted.size(), 1);
+  assert_false(lifted[0].tip_down);
+  assert_true(lifted[0].in_proximity);
+  assert_int_equal(lifted[0].t_us, last.t_us + 260000);  // in the recording's clock
+  assert_int_equal(lifted[0].x, last.x);
+  assert_true(tick(proc, now0 + 300000).empty());
+  const std::vector<PenSample> away = tick(proc, now0 + 700000);
+  assert_int_equal(away.size(), 1);
+  assert_false(away[0].in_proximity);
+  assert_int_equal(int(away[0].tool), int(PenTool::none));
+  assert_true(tick(proc, now0 + 2000000).empty());
   // Off by default: a good tablet's pen resting still stays down.
   PenProcessor quiet(r.info, ProcessOptions{});
   quiet.feed(last, 0, out);
-  out.clear();
-  quiet.tick(60000000, out);
-  assert_true(out.empty());
+  assert_true(tick(quiet, 60000000).empty());
 }
 
 static void active_area(void** state) {

@@ -53,6 +53,22 @@ const char* good_header =
     "tilt_y -60 60 1\n"
     "samples\n";
 
+// Runs `child` in a forked process, which ends it with _exit(code) (it must not assert: the
+// parent holds the test's state), and returns the code.
+template <typename F>
+int exit_status_of_child(F&& child) {
+  const pid_t pid = fork();
+  assert_true(pid >= 0);
+  if (pid == 0) {
+    child();
+    _exit(99);
+  }
+  int status = 0;
+  assert_int_equal(waitpid(pid, &status, 0), pid);
+  assert_true(WIFEXITED(status));
+  return WEXITSTATUS(status);
+}
+
 PenDeviceInfo test_info() {
   PenDeviceInfo info;
   info.name = "Test Tablet";
@@ -437,9 +453,7 @@ void writer_reports_errors(void**) {
 void writer_survives_a_full_disk(void**) {
   const std::string dir = furrow_test::make_temp_dir("test-replay");
   const std::string path = dir + "/full.fpen";
-  const pid_t child = fork();
-  assert_true(child >= 0);
-  if (child == 0) {
+  const int status = exit_status_of_child([&] {
     signal(SIGXFSZ, SIG_IGN);
     const rlimit limit{3000, 3000};
     if (setrlimit(RLIMIT_FSIZE, &limit) != 0) _exit(10);
@@ -452,11 +466,8 @@ void writer_survives_a_full_disk(void**) {
     if (w.close(error)) _exit(13);  // close reports the earlier failure
     if (error.find("samples before it are kept in " + path) == std::string::npos) _exit(14);
     _exit(0);
-  }
-  int status = 0;
-  assert_int_equal(waitpid(child, &status, 0), child);
-  assert_true(WIFEXITED(status));
-  assert_int_equal(WEXITSTATUS(status), 0);
+  });
+  assert_int_equal(status, 0);
   Recording r;
   std::string error;
   assert_true(load_recording(path, r, error));
@@ -470,18 +481,14 @@ void writer_survives_a_full_disk(void**) {
 void interrupted_recording_keeps_its_samples(void**) {
   const std::string dir = furrow_test::make_temp_dir("test-replay");
   const std::string path = dir + "/crash.fpen";
-  const pid_t child = fork();
-  assert_true(child >= 0);
-  if (child == 0) {
+  const int status = exit_status_of_child([&] {
     RecordingWriter w;
     std::string error;
     if (!w.open(path, test_info(), error)) _exit(3);
     for (int i = 0; i < 300; ++i) w.write(pen_sample(5000 * i, i, 0, i, true, i % 50 > 10));
     _exit(0);  // no close, no destructors: like a crash or a power cut of the process
-  }
-  int status = 0;
-  assert_int_equal(waitpid(child, &status, 0), child);
-  assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  });
+  assert_int_equal(status, 0);
   assert_int_equal(access(path.c_str(), F_OK), -1);  // never renamed
   const std::vector<std::string> left = furrow_test::dir_entries(dir);
   assert_int_equal(left.size(), 1);

@@ -62,54 +62,63 @@ struct Worst {
     check_unit(at.normal);
     iterations = std::max(iterations, at.iterations);
   }
+  void expect_within(double max_point, double max_normal, int max_iterations) const {
+    assert_true(point <= max_point);
+    assert_true(normal <= max_normal);
+    assert_true(iterations <= max_iterations);
+  }
   void print(const char* name) const {
     std::printf("%s: closest point within %.2e, normal within %.2e, at most %d iterations\n", name, point, normal,
                 iterations);
   }
 };
 
+// From 5000 starting points start(rng): the locator's worst against truth (as locate_from).
+template <typename Start, typename Truth>
+Worst worst_of_5000(const char* name, const Field& f, uint64_t seed, Start&& start, Truth&& truth) {
+  SplitMix64 rng{seed};
+  Worst worst;
+  for (int n = 0; n < 5000; ++n) worst.locate_from(f, start(rng), truth);
+  worst.print(name);
+  return worst;
+}
+
 void test_sphere_closest_point(void**) {
   const D3 c{0.1, -0.05, 0.2};
   const double r = 0.7;
   const Sphere sphere(to_fx(c), to_fx(r));
-  SplitMix64 rng{1};
-  Worst worst;
-  for (int n = 0; n < 5000; ++n) {
-    const D3 dir = random_direction(rng);
-    const D3 start = c + dir * (r + rng.uniform(-0.4, 0.4));
-    worst.locate_from(sphere, start, [&](D3 s, D3& closest, D3& normal) {
-      normal = unit(s - c);
-      closest = c + normal * r;
-    });
-  }
-  worst.print("sphere");
-  assert_true(worst.point <= 2e-4);
-  assert_true(worst.normal <= 1e-3);
+  const Worst worst = worst_of_5000(
+      "sphere", sphere, 1,
+      [&](SplitMix64& rng) {
+        const D3 dir = random_direction(rng);
+        return c + dir * (r + rng.uniform(-0.4, 0.4));
+      },
+      [&](D3 s, D3& closest, D3& normal) {
+        normal = unit(s - c);
+        closest = c + normal * r;
+      });
   // 0.4 away with steps of 1/8: four clamped steps, then Newton converges in one or two.
-  assert_true(worst.iterations <= 8);
+  worst.expect_within(2e-4, 1e-3, 8);
 }
 
 void test_torus_closest_point(void**) {
   const double R = 0.62, r = 0.26;
   const Torus torus({}, to_fx(R), to_fx(r));
-  SplitMix64 rng{2};
-  Worst worst;
-  for (int n = 0; n < 5000; ++n) {
-    // A point at distance d from the tube's core circle, d in (0.1, 0.4).
-    const double a = rng.uniform(0, 2 * reference::kPi), b = rng.uniform(0, 2 * reference::kPi);
-    const double d = rng.uniform(0.1, 0.4);
-    const D3 start{(R + d * std::cos(b)) * std::cos(a), d * std::sin(b), (R + d * std::cos(b)) * std::sin(a)};
-    worst.locate_from(torus, start, [&](D3 s, D3& closest, D3& normal) {
-      const double ring = std::hypot(s.x, s.z);
-      const D3 core{s.x / ring * R, 0, s.z / ring * R};
-      normal = unit(s - core);
-      closest = core + normal * r;
-    });
-  }
-  worst.print("torus");
-  assert_true(worst.point <= 3e-4);
-  assert_true(worst.normal <= 2e-3);
-  assert_true(worst.iterations <= 8);
+  const Worst worst = worst_of_5000(
+      "torus", torus, 2,
+      [&](SplitMix64& rng) {
+        // A point at distance d from the tube's core circle, d in (0.1, 0.4).
+        const double a = rng.uniform(0, 2 * reference::kPi), b = rng.uniform(0, 2 * reference::kPi);
+        const double d = rng.uniform(0.1, 0.4);
+        return D3{(R + d * std::cos(b)) * std::cos(a), d * std::sin(b), (R + d * std::cos(b)) * std::sin(a)};
+      },
+      [&](D3 s, D3& closest, D3& normal) {
+        const double ring = std::hypot(s.x, s.z);
+        const D3 core{s.x / ring * R, 0, s.z / ring * R};
+        normal = unit(s - core);
+        closest = core + normal * r;
+      });
+  worst.expect_within(3e-4, 2e-3, 8);
 }
 
 // Points within 0.05 of the seashell's surface: found by bisection between a point inside and
