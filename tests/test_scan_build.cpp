@@ -140,19 +140,9 @@ void test_head_closed_and_through_points(void**) {
   for (const Point3& p : c.far_cells) assert_true(p.y < b.lo.y);
 }
 
-void torus_points(std::vector<Point3>& p) {
-  const double R = 1, r = 0.4;
-  for (int i = 0; i < 100; ++i)
-    for (int j = 0; j < 36; ++j) {
-      const double u = 2 * M_PI * (i + 0.5 * (j % 2)) / 100, v = 2 * M_PI * j / 36;
-      const Point3 ring{std::cos(u), 0, std::sin(u)};
-      p.push_back(ring * (R + r * std::cos(v)) + Point3{0, r * std::sin(v), 0});
-    }
-}
-
 void test_torus_keeps_its_hole(void**) {
   PointCloud cloud;
-  torus_points(cloud.points);
+  scan_test::torus_points(100, 36, 1, 0.4, cloud.points);
   BuildOptions options;
   options.resolution = 64;
   BuildReport report;

@@ -23,22 +23,10 @@ using furrow_test::SplitMix64;
 
 namespace {
 
-void torus_points(size_t nu, size_t nv, std::vector<Point3>& p, std::vector<Point3>& n) {
-  const double R = 1, r = 0.35;
-  for (size_t i = 0; i < nu; ++i)
-    for (size_t j = 0; j < nv; ++j) {
-      const double u = 2 * M_PI * (double(i) + 0.5 * double(j % 2)) / double(nu), v = 2 * M_PI * double(j) / double(nv);
-      const Point3 ring{std::cos(u), 0, std::sin(u)};
-      const Point3 out = ring * std::cos(v) + Point3{0, std::sin(v), 0};
-      p.push_back(ring * R + out * r);
-      n.push_back(out);
-    }
-}
-
 void test_normals_estimated_and_oriented(void**) {
   // A torus is not star-shaped from its centre: orientation must really propagate.
   std::vector<Point3> p, truth;
-  torus_points(90, 30, p, truth);
+  scan_test::torus_points(90, 30, 1, 0.35, p, &truth);
   Octree tree;
   tree.build(p);
   std::vector<Point3> n;

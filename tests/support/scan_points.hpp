@@ -29,6 +29,19 @@ inline void fibonacci_sphere(size_t n, Point3 centre, double radius, std::vector
 }
 
 
+// A torus around the y axis (ring radius R, tube radius r): nu points round the ring by nv
+// round the tube, every other ring of the tube turned by half a step; with outward normals.
+inline void torus_points(size_t nu, size_t nv, double R, double r, std::vector<Point3>& points,
+                         std::vector<Point3>* normals = nullptr) {
+  for (size_t i = 0; i < nu; ++i)
+    for (size_t j = 0; j < nv; ++j) {
+      const double u = 2 * M_PI * (double(i) + 0.5 * double(j % 2)) / double(nu), v = 2 * M_PI * double(j) / double(nv);
+      const Point3 ring{std::cos(u), 0, std::sin(u)};
+      points.push_back(ring * (R + r * std::cos(v)) + Point3{0, r * std::sin(v), 0});
+      if (normals) normals->push_back(ring * std::cos(v) + Point3{0, std::sin(v), 0});
+    }
+}
+
 inline std::string xyz_text(const std::vector<Point3>& points, const std::vector<Point3>* normals = nullptr) {
   std::string s;
   char line[200];
