@@ -2,28 +2,18 @@
 // model, corrupt .fvol, bad recording, bad sizes, unwritable output) give one line on stderr and
 // a non-zero status and leave no output file; a good render prints its hash and writes a PNG;
 // the headless kiosk draws the same picture as render.
-#include <dirent.h>
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <map>
-#include <optional>
-#include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "device/volume/volume.hpp"
 #include "tests/support/files.hpp"
+#include "tests/support/run.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>
@@ -33,23 +23,14 @@ extern "C" {
 #include <cmocka.h>
 }
 
-extern char** environ;
-
 namespace {
 
 const std::string furrow_binary = std::string(FURROW_BINARY_DIR) + "/bin/furrow";
 const std::string demo_recording = std::string(FURROW_SOURCE_DIR) + "/data/demo.fpen";
 
-struct Result {
-  int status = -1;  // exit status, or 128 + signal
-  std::string out, err;
-};
-
+using Result = furrow_test::RunResult;
+using furrow_test::EnvChanges;
 using furrow_test::read_file;
-
-
-// Environment changes for the child: a value sets, nullopt removes.
-using EnvChanges = std::map<std::string, std::optional<std::string>>;
 
 // Headless by default: no test may need a display.
 const EnvChanges headless{{"SDL_VIDEODRIVER", "dummy"}};
@@ -63,55 +44,11 @@ EnvChanges offscreen_env(EnvChanges env) {
 }
 
 Result run(const std::vector<std::string>& args, const EnvChanges& env = headless) {
-  const std::string dir = furrow_test::make_temp_dir("test-cli");
-  const std::string out_path = dir + "/stdout", err_path = dir + "/stderr";
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-
-  std::vector<std::string> argv_s{furrow_binary};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : argv_s) argv.push_back(a.data());
-  argv.push_back(nullptr);
-
-  std::vector<std::string> env_s;
-  for (char** e = environ; *e; ++e) {
-    const std::string entry = *e;
-    const std::string name = entry.substr(0, entry.find('='));
-    if (env.count(name) == 0) env_s.push_back(entry);
-  }
-  for (const auto& [name, value] : env)
-    if (value) env_s.push_back(name + "=" + *value);
-  std::vector<char*> envp;
-  for (std::string& e : env_s) envp.push_back(e.data());
-  envp.push_back(nullptr);
-
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, furrow_binary.c_str(), &actions, nullptr, argv.data(), envp.data());
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) fail_msg("cannot start %s: %s", furrow_binary.c_str(), std::strerror(rc));
-
+  std::vector<std::string> argv{furrow_binary};
+  argv.insert(argv.end(), args.begin(), args.end());
+  const Result r = furrow_test::run_program(argv, env);
   // A hang is a failure, not a stuck test run.
-  Result r;
-  int wstatus = 0;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  for (;;) {
-    const pid_t w = waitpid(pid, &wstatus, WNOHANG);
-    if (w == pid) break;
-    if (std::chrono::steady_clock::now() > deadline) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &wstatus, 0);
-      fail_msg("furrow %s: did not finish", args.empty() ? "" : args[0].c_str());
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  r.status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128 + WTERMSIG(wstatus);
-  r.out = read_file(out_path);
-  r.err = read_file(err_path);
-  furrow_test::remove_tree(dir);
+  if (r.status < 0 || r.timed_out) fail_msg("furrow %s: %s", args.empty() ? "" : args[0].c_str(), r.err.c_str());
   return r;
 }
 
@@ -136,11 +73,6 @@ std::string hash_line(const std::string& out) {
     if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) fail_msg("not a hash: %s", h.c_str());
   if (out[at + 22] != '\n') fail_msg("hash line has more: %s", out.c_str());
   return h;
-}
-
-void write_file(const std::string& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary);
-  f << text;
 }
 
 // ------------------------------------------------------------------------------------------
@@ -189,7 +121,7 @@ void bad_inputs_leave_no_output(void**) {
   expect_one_line_error(render({"--model", "builtin:nope"}), "builtin:nope", 1);
 
   const std::string garbage = dir + "/garbage.fvol";
-  write_file(garbage, std::string(300, 'z'));
+  furrow_test::write_text(garbage, std::string(300, 'z'));
   expect_one_line_error(render({"--model", garbage}), garbage, 1);
 
   // A real volume with one sample byte flipped: the checksum catches it.
@@ -200,12 +132,12 @@ void bad_inputs_leave_no_output(void**) {
   grid.serialize(bytes);
   bytes[bytes.size() - 5] ^= 0x10;
   const std::string corrupt = dir + "/corrupt.fvol";
-  write_file(corrupt, std::string(bytes.begin(), bytes.end()));
+  furrow_test::write_text(corrupt, std::string(bytes.begin(), bytes.end()));
   expect_one_line_error(render({"--model", corrupt}), corrupt, 1);
   expect_one_line_error(render({"--model", dir + "/missing.fvol"}), dir + "/missing.fvol", 1);
 
   const std::string bad_recording = dir + "/bad.fpen";
-  write_file(bad_recording, "furrow-pen 1\nthis line is not part of the format\n");
+  furrow_test::write_text(bad_recording, "furrow-pen 1\nthis line is not part of the format\n");
   expect_one_line_error(render({"--model", "builtin:sphere", "--replay", bad_recording}), bad_recording, 1);
   expect_one_line_error(render({"--model", "builtin:sphere", "--replay", dir + "/none.fpen"}), dir + "/none.fpen", 1);
 
@@ -232,7 +164,7 @@ void bad_inputs_leave_no_output(void**) {
   }
 
   // A failed render leaves an existing output file as it was.
-  write_file(out, "previous picture");
+  furrow_test::write_text(out, "previous picture");
   expect_one_line_error(render({"--model", "builtin:nope"}), "builtin:nope", 1);
   assert_string_equal(read_file(out).c_str(), "previous picture");
   furrow_test::remove_tree(dir);

@@ -11,6 +11,7 @@
 
 #include "tests/support/evemu.hpp"
 #include "tests/support/hal_input.hpp"
+#include "tests/support/run.hpp"
 
 #include <stdarg.h>
 #include <stddef.h>
@@ -25,9 +26,9 @@ static const std::string evemu_dir = std::string(FURROW_SHARED_DATA) + "/evemu";
 static const std::string hid_dir = std::string(FURROW_SHARED_DATA) + "/hid";
 static const std::string scratch = std::string(FURROW_BINARY_DIR) + "/test_cli_input";
 
-using Run = hal_test::CommandResult;
+using Run = furrow_test::RunResult;
 
-static Run run(const std::string& args) { return hal_test::run_command(furrow_binary + " " + args, scratch + "/stderr.txt"); }
+static Run run(const std::string& args) { return furrow_test::run_program(furrow_test::split_words(furrow_binary + " " + args)); }
 
 static std::vector<std::vector<std::string>> sample_lines(const std::string& out) {
   std::vector<std::vector<std::string>> rows;

@@ -2,17 +2,14 @@
 // configuration file (--config, $XDG_CONFIG_HOME/furrow/furrow.conf), the command line over the
 // file, and one-line errors with non-zero exits. Runs the built program headless on the real
 // recordings.
-#include <sys/wait.h>
-
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include "tests/support/hal_input.hpp"
+#include "tests/support/run.hpp"
 
 #include <stdarg.h>
 #include <stddef.h>
@@ -27,18 +24,17 @@ static const std::string evemu_dir = std::string(FURROW_SHARED_DATA) + "/evemu";
 static const std::string tap = evemu_dir + "/Wacom_Intuos4_6x9.stylus-tap.events";
 static const std::string scratch = std::string(FURROW_BINARY_DIR) + "/test_cli_input_settings";
 
-using Run = hal_test::CommandResult;
+using Run = furrow_test::RunResult;
 
 // Headless, and with a configuration folder of the test's own (so no file of the machine's counts).
 static Run run(const std::string& args, const std::string& xdg = scratch + "/no-config") {
-  return hal_test::run_command("SDL_VIDEODRIVER=dummy XDG_CONFIG_HOME=" + xdg + " " + furrow + " " + args,
-                               scratch + "/stderr.txt");
+  return furrow_test::run_program(furrow_test::split_words(furrow + " " + args),
+                                  {{"SDL_VIDEODRIVER", "dummy"}, {"XDG_CONFIG_HOME", xdg}});
 }
 
 static void write(const std::string& path, const std::string& text) {
   std::filesystem::create_directories(std::filesystem::path(path).parent_path());
-  std::ofstream f(path, std::ios::binary);
-  f << text;
+  furrow_test::write_text(path, text);
 }
 
 static void one_line_error(const Run& r, const char* says) {

@@ -4,7 +4,6 @@
 // furrow-make-demo regenerates the committed demo byte for byte.
 #include <dirent.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -33,11 +32,10 @@ extern "C" {
 #include "hal/replay/replay.hpp"
 #include "tests/support/files.hpp"
 #include "tests/support/pen_samples.hpp"
+#include "tests/support/run.hpp"
 
 using namespace furrow::hal;
 using furrow_test::pen_sample;
-
-extern char** environ;
 
 namespace {
 
@@ -681,21 +679,10 @@ void device_specs_reach_their_backends(void**) {
 // ------------------------------------------------------------------------------------------
 // The bundled demo
 
-int run(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  pid_t pid;
-  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return -1;
-  int status = 0;
-  if (waitpid(pid, &status, 0) != pid || !WIFEXITED(status)) return -1;
-  return WEXITSTATUS(status);
-}
-
 void demo_tool_regenerates_the_committed_file(void**) {
   const std::string dir = furrow_test::make_temp_dir("test-replay");
   const std::string out = dir + "/demo.fpen";
-  assert_int_equal(run({FURROW_MAKE_DEMO, out}), 0);
+  assert_int_equal(furrow_test::run_program({FURROW_MAKE_DEMO, out}).status, 0);
   const std::string fresh = furrow_test::read_file(out);
   const std::string committed = furrow_test::read_file(demo_path);
   assert_true(committed.size() > 1000);
@@ -706,8 +693,8 @@ void demo_tool_regenerates_the_committed_file(void**) {
                 "regenerate it with the furrow-update-demo target\n", line);
     fail();
   }
-  assert_int_equal(run({FURROW_MAKE_DEMO}), 2);  // usage error
-  assert_int_equal(run({FURROW_MAKE_DEMO, "/nonexistent/dir/demo.fpen"}), 1);
+  assert_int_equal(furrow_test::run_program({FURROW_MAKE_DEMO}).status, 2);  // usage error
+  assert_int_equal(furrow_test::run_program({FURROW_MAKE_DEMO, "/nonexistent/dir/demo.fpen"}).status, 1);
   furrow_test::remove_tree(dir);
 }
 

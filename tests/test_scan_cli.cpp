@@ -15,6 +15,7 @@
 
 #include "device/volume/volume.hpp"
 #include "tests/support/files.hpp"
+#include "tests/support/run.hpp"
 #include "tests/support/scan_points.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
@@ -32,41 +33,11 @@ const std::string furrow_binary = std::string(FURROW_BINARY_DIR) + "/bin/furrow"
 const std::string head_path = std::string(FURROW_SHARED_DATA) + "/models/head.off";
 const std::string& g_dir = furrow_test::group_dir();
 
-struct Result {
-  int status = -1;
-  std::string out, err;
-};
+using Result = furrow_test::RunResult;
 
-std::string quote(const std::string& s) {
-  std::string q(1, '\'');
-  for (char c : s) {
-    if (c == '\'') q.append("'\\''");
-    else q.push_back(c);
-  }
-  q.push_back('\'');
-  return q;
-}
-
-Result run(const std::vector<std::string>& args) {
-  std::string cmd = quote(furrow_binary);
-  for (const std::string& a : args) {
-    cmd.push_back(' ');
-    cmd.append(quote(a));
-  }
-  const std::string out = g_dir + "/stdout.txt", err = g_dir + "/stderr.txt";
-  cmd.append(" > ");
-  cmd.append(quote(out));
-  cmd.append(" 2> ");
-  cmd.append(quote(err));
-  cmd.append(" < /dev/null");
-  const int w = std::system(cmd.c_str());
-  Result r;
-  r.status = WIFEXITED(w) ? WEXITSTATUS(w) : 128 + (WIFSIGNALED(w) ? WTERMSIG(w) : 0);
-  r.out = furrow_test::read_file(out);
-  r.err = furrow_test::read_file(err);
-  unlink(out.c_str());
-  unlink(err.c_str());
-  return r;
+Result run(std::vector<std::string> args) {
+  args.insert(args.begin(), furrow_binary);
+  return furrow_test::run_program(args);
 }
 
 size_t lines(const std::string& s) {

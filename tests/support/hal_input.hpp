@@ -1,9 +1,7 @@
-// Helpers for the pen-input tests: running a command, an independent reading of the decoded
+// Helpers for the pen-input tests: an independent reading of the decoded
 // descriptor texts (*.hid.txt), and a bit packer for building HID reports. Nothing here calls
 // the code under test, so the tests compare two independent readings.
 #pragma once
-
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -17,24 +15,6 @@
 #include "tests/support/files.hpp"
 
 namespace hal_test {
-
-// A shell command's exit status, standard output and standard error (through err_file).
-struct CommandResult {
-  int status = -1;
-  std::string out, err;
-};
-inline CommandResult run_command(const std::string& command, const std::string& err_file) {
-  CommandResult r;
-  FILE* p = popen((command + " 2>" + err_file).c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  r.err = furrow_test::read_file(err_file);
-  return r;
-}
 
 // How many times the tip goes down in a sample sequence (any type with a tip_down member).
 template <typename Sample>

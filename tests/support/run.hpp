@@ -1,0 +1,104 @@
+// Running a program as a user would, for the command-line tests: standard input from /dev/null,
+// standard output and error captured, environment changes on top of the test's own, and a hang
+// ended after two minutes instead of holding up the run.
+#pragma once
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <map>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "tests/support/files.hpp"
+
+extern char** environ;
+
+namespace furrow_test {
+
+struct RunResult {
+  int status = -1;  // exit status, 128 + signal, or -1 when the program could not be started
+  bool timed_out = false;
+  std::string out, err;
+};
+
+// Environment changes for the child: a value sets, nullopt removes.
+using EnvChanges = std::map<std::string, std::optional<std::string>>;
+
+// The words of a command line written as one string, split at spaces (no quoting).
+inline std::vector<std::string> split_words(const std::string& line) {
+  std::vector<std::string> words;
+  size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && line[i] == ' ') ++i;
+    const size_t start = i;
+    while (i < line.size() && line[i] != ' ') ++i;
+    if (i > start) words.push_back(line.substr(start, i - start));
+  }
+  return words;
+}
+
+inline std::vector<std::string> environment_with(const EnvChanges& env) {
+  std::vector<std::string> out;
+  for (char** e = environ; *e; ++e) {
+    const std::string entry = *e;
+    if (env.count(entry.substr(0, entry.find('='))) == 0) out.push_back(entry);
+  }
+  for (const auto& [name, value] : env)
+    if (value) out.push_back(name + "=" + *value);
+  return out;
+}
+
+// Runs argv[0] (a path) with the arguments after it.
+inline RunResult run_program(std::vector<std::string> argv, const EnvChanges& env = {}) {
+  RunResult r;
+  const std::string dir = make_temp_dir("run");
+  const std::string out_path = dir + "/stdout", err_path = dir + "/stderr";
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::vector<char*> args;
+  for (std::string& a : argv) args.push_back(a.data());
+  args.push_back(nullptr);
+  std::vector<std::string> env_s = environment_with(env);
+  std::vector<char*> envp;
+  for (std::string& e : env_s) envp.push_back(e.data());
+  envp.push_back(nullptr);
+
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), envp.data());
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) {
+    r.err = "cannot start " + argv[0] + ": " + std::strerror(rc);
+    remove_tree(dir);
+    return r;
+  }
+  int wstatus = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (waitpid(pid, &wstatus, WNOHANG) != pid) {
+    if (std::chrono::steady_clock::now() > deadline) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &wstatus, 0);
+      r.timed_out = true;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  r.status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128 + WTERMSIG(wstatus);
+  r.out = read_file(out_path);
+  r.err = read_file(err_path);
+  if (r.timed_out) r.err += argv[0] + ": did not finish in 120 s\n";
+  remove_tree(dir);
+  return r;
+}
+
+}  // namespace furrow_test
