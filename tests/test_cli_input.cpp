@@ -24,7 +24,8 @@ extern "C" {
 static const std::string furrow_binary = std::string(FURROW_BINARY_DIR) + "/bin/furrow";
 static const std::string evemu_dir = std::string(FURROW_SHARED_DATA) + "/evemu";
 static const std::string hid_dir = std::string(FURROW_SHARED_DATA) + "/hid";
-static const std::string scratch = std::string(FURROW_BINARY_DIR) + "/test_cli_input";
+// The group's own temporary folder (made in setup, removed at the end).
+static const std::string& scratch = furrow_test::group_dir();
 
 using Run = furrow_test::RunResult;
 
@@ -43,12 +44,6 @@ static std::vector<std::vector<std::string>> sample_lines(const std::string& out
     rows.push_back(f);
   }
   return rows;
-}
-
-static int setup(void** state) {
-  (void)state;
-  std::filesystem::create_directories(scratch);
-  return 0;
 }
 
 static void decode_evemu(void** state) {
@@ -211,5 +206,5 @@ int main(void) {
       cmocka_unit_test(import_to_fpen_and_back),
       cmocka_unit_test(record_from_replay),
   };
-  return cmocka_run_group_tests(tests, setup, nullptr);
+  return cmocka_run_group_tests(tests, furrow_test::make_group_dir, furrow_test::remove_group_dir);
 }

@@ -22,7 +22,8 @@ extern "C" {
 static const std::string furrow = std::string(FURROW_BINARY_DIR) + "/bin/furrow";
 static const std::string evemu_dir = std::string(FURROW_SHARED_DATA) + "/evemu";
 static const std::string tap = evemu_dir + "/Wacom_Intuos4_6x9.stylus-tap.events";
-static const std::string scratch = std::string(FURROW_BINARY_DIR) + "/test_cli_input_settings";
+// The group's own temporary folder (made in setup, removed at the end).
+static const std::string& scratch = furrow_test::group_dir();
 
 using Run = furrow_test::RunResult;
 
@@ -149,8 +150,7 @@ static void kiosk_config_file(void** state) {
 }
 
 static int setup(void** state) {
-  (void)state;
-  std::filesystem::remove_all(scratch);
+  furrow_test::make_group_dir(state);
   std::filesystem::create_directories(scratch + "/no-config");
   return 0;
 }
@@ -161,5 +161,5 @@ int main(void) {
       cmocka_unit_test(record_with_settings),
       cmocka_unit_test(kiosk_config_file),
   };
-  return cmocka_run_group_tests(tests, setup, nullptr);
+  return cmocka_run_group_tests(tests, setup, furrow_test::remove_group_dir);
 }

@@ -14,6 +14,7 @@
 #include "gesture/gesture.hpp"
 #include "hal/hal.hpp"
 #include "hal/settings/settings.hpp"
+#include "tests/support/files.hpp"
 #include "tests/support/hal_input.hpp"
 
 #include <stdarg.h>
@@ -28,7 +29,8 @@ using namespace furrow::hal;
 namespace calib = furrow::calib;
 
 static const std::string evemu_dir = std::string(FURROW_SHARED_DATA) + "/evemu";
-static const std::string scratch = std::string(FURROW_BINARY_DIR) + "/test_settings";
+// The group's own temporary folder (made in setup, removed at the end).
+static const std::string& scratch = furrow_test::group_dir();
 
 // ---------------------------------------------------------------- the configuration file
 
@@ -410,12 +412,6 @@ static void timeouts_on_samples(void** state) {
   }
 }
 
-static int setup(void** state) {
-  (void)state;
-  std::filesystem::create_directories(scratch);
-  return 0;
-}
-
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(config_good),
@@ -428,5 +424,5 @@ int main(void) {
       cmocka_unit_test(area_and_rotation_on_samples),
       cmocka_unit_test(timeouts_on_samples),
   };
-  return cmocka_run_group_tests(tests, setup, nullptr);
+  return cmocka_run_group_tests(tests, furrow_test::make_group_dir, furrow_test::remove_group_dir);
 }
