@@ -1,5 +1,5 @@
-// Temporary folders and whole-file reads and writes for the tests. Plain functions with no
-// cmocka in them, so any test can include this before or after cmocka.
+// Temporary folders and whole-file reads and writes for the tests and benchmarks. Plain
+// functions with no cmocka in them, so any test can include this before or after cmocka.
 #pragma once
 
 #include <dirent.h>
