@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "files/files.hpp"
-#include "test_files.hpp"
+#include "tests/support/files.hpp"
 
 extern "C" {
 #include <setjmp.h>
@@ -78,11 +78,11 @@ void atomic_file_replaces_only_on_commit(void**) {
     assert_true(starts_with(f.temp_path(), path + ".tmp-"));
     assert_true(f.write("new"));
     // Until the commit the old file is what readers see.
-    assert_string_equal(furrow_test::slurp(path).c_str(), "old contents");
+    assert_string_equal(furrow_test::read_file(path).c_str(), "old contents");
     assert_int_equal(furrow_test::dir_entries(dir).size(), 2);
     assert_true(f.commit(error));
   }
-  assert_string_equal(furrow_test::slurp(path).c_str(), "new");
+  assert_string_equal(furrow_test::read_file(path).c_str(), "new");
   assert_int_equal(furrow_test::dir_entries(dir).size(), 1);  // no temporary left behind
   struct stat st {};
   assert_int_equal(stat(path.c_str(), &st), 0);
@@ -94,7 +94,7 @@ void atomic_file_replaces_only_on_commit(void**) {
     assert_true(f.temp_path().size() > 8 && f.temp_path().compare(f.temp_path().size() - 8, 8, ".partial") == 0);
     assert_true(f.write("abandoned"));
   }  // destroyed without a commit: the temporary is gone, the file untouched
-  assert_string_equal(furrow_test::slurp(path).c_str(), "new");
+  assert_string_equal(furrow_test::read_file(path).c_str(), "new");
   assert_int_equal(furrow_test::dir_entries(dir).size(), 1);
 }
 
@@ -103,7 +103,7 @@ void atomic_write_errors_name_the_file(void**) {
   assert_false(files::write_file_atomically(g_dir + "/missing/x.fvol", "data", error));
   assert_true(starts_with(error, g_dir + "/missing/x.fvol: cannot create: No such file"));
   assert_true(files::write_file_atomically(g_dir + "/w.txt", "whole", error));
-  assert_string_equal(furrow_test::slurp(g_dir + "/w.txt").c_str(), "whole");
+  assert_string_equal(furrow_test::read_file(g_dir + "/w.txt").c_str(), "whole");
   // Committing over a folder fails and removes the temporary.
   const std::string folder = g_dir + "/a-folder";
   mkdir(folder.c_str(), 0755);
@@ -122,7 +122,7 @@ void keep_on_failure_keeps_the_temporary(void**) {
   assert_true(f.write("samples"));
   const std::string temp = f.temp_path();
   assert_false(f.commit(error));
-  assert_string_equal(furrow_test::slurp(temp).c_str(), "samples");
+  assert_string_equal(furrow_test::read_file(temp).c_str(), "samples");
   unlink(temp.c_str());
 }
 
@@ -203,7 +203,7 @@ void stale_temporaries_are_removed_on_the_next_write(void**) {
   assert_int_equal(stat(held.c_str(), &st), 0);       // its writer is alive
   assert_int_equal(stat(partial.c_str(), &st), 0);    // a recording's samples are never removed
   assert_int_equal(stat(other.c_str(), &st), 0);      // another output's
-  assert_string_equal(furrow_test::slurp(out).c_str(), "new");
+  assert_string_equal(furrow_test::read_file(out).c_str(), "new");
 }
 
 void outputs_of_one_command_are_committed_together(void**) {
@@ -218,8 +218,8 @@ void outputs_of_one_command_are_committed_together(void**) {
     assert_true(svg.write("svg"));
     assert_true(files::commit_together({&png, &svg}, error));
   }
-  assert_string_equal(furrow_test::slurp(dir + "/out.png").c_str(), "png");
-  assert_string_equal(furrow_test::slurp(dir + "/out.svg").c_str(), "svg");
+  assert_string_equal(furrow_test::read_file(dir + "/out.png").c_str(), "png");
+  assert_string_equal(furrow_test::read_file(dir + "/out.svg").c_str(), "svg");
   // The second cannot be written in full (the file size limit stands in for a full disk): the
   // first is not put in place either, and no temporary is left.
   signal(SIGXFSZ, SIG_IGN);
@@ -238,8 +238,8 @@ void outputs_of_one_command_are_committed_together(void**) {
     assert_true(error.find(dir + "/out.svg: write failed: File too large") == 0);
   }
   setrlimit(RLIMIT_FSIZE, &saved);
-  assert_string_equal(furrow_test::slurp(dir + "/out.png").c_str(), "png");
-  assert_string_equal(furrow_test::slurp(dir + "/out.svg").c_str(), "svg");
+  assert_string_equal(furrow_test::read_file(dir + "/out.png").c_str(), "png");
+  assert_string_equal(furrow_test::read_file(dir + "/out.svg").c_str(), "svg");
   assert_int_equal(furrow_test::dir_entries(dir).size(), 2);
 }
 
@@ -274,7 +274,7 @@ void standard_output_is_written_as_it_comes(void**) {
   dup2(saved, STDOUT_FILENO);
   close(saved);
   assert_true(ok);
-  assert_string_equal(furrow_test::slurp(path).c_str(), "to the stream");
+  assert_string_equal(furrow_test::read_file(path).c_str(), "to the stream");
 }
 
 }  // namespace

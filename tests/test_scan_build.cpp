@@ -14,7 +14,9 @@
 #include "device/render/render.hpp"
 #include "device/volume/volume.hpp"
 #include "scan/scan.hpp"
-#include "tests/scan_testutil.hpp"
+#include "tests/support/files.hpp"
+#include "tests/support/fixed_double.hpp"
+#include "tests/support/scan_points.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>
@@ -27,18 +29,18 @@ extern "C" {
 
 using namespace furrow;
 using namespace furrow::scan;
+using furrow_test::to_d;
+using furrow_test::to_fx;
 
 namespace {
 
 const std::string head_path = std::string(FURROW_SHARED_DATA) + "/models/head.off";
-std::string g_dir;
+const std::string& g_dir = furrow_test::group_dir();
 // The head at 64 samples, built once for the tests that look at it.
 furrow::scan::PointCloud g_head;
 furrow::VoxelGrid g_head_grid;
 furrow::scan::BuildReport g_head_report;
 
-double to_d(fx v) { return v.raw / 65536.0; }
-fx to_fx(double v) { return fx::from_raw(int32_t(std::lround(v * 65536.0))); }
 
 VoxelGrid build_ok(const PointCloud& cloud, const BuildOptions& options, BuildReport* report = nullptr) {
   VoxelGrid grid;
@@ -138,19 +140,9 @@ void test_head_closed_and_through_points(void**) {
   for (const Point3& p : c.far_cells) assert_true(p.y < b.lo.y);
 }
 
-void torus_points(std::vector<Point3>& p) {
-  const double R = 1, r = 0.4;
-  for (int i = 0; i < 100; ++i)
-    for (int j = 0; j < 36; ++j) {
-      const double u = 2 * M_PI * (i + 0.5 * (j % 2)) / 100, v = 2 * M_PI * j / 36;
-      const Point3 ring{std::cos(u), 0, std::sin(u)};
-      p.push_back(ring * (R + r * std::cos(v)) + Point3{0, r * std::sin(v), 0});
-    }
-}
-
 void test_torus_keeps_its_hole(void**) {
   PointCloud cloud;
-  torus_points(cloud.points);
+  scan_test::torus_points(100, 36, 1, 0.4, cloud.points);
   BuildOptions options;
   options.resolution = 64;
   BuildReport report;
@@ -320,13 +312,13 @@ void test_cache(void**) {
   PointCloud sphere;
   scan_test::fibonacci_sphere(300, {0, 0, 0}, 1, sphere.points);
   const std::string input = g_dir + "/ball.xyz";
-  scan_test::write_text(input, scan_test::xyz_text(sphere.points));
+  furrow_test::write_text(input, scan_test::xyz_text(sphere.points));
   BuildOptions o;
   o.resolution = 32;
   VoxelGrid first, second, third;
   std::string error;
   assert_true(load_or_build_cached(input, o, first, error));
-  std::vector<std::string> files = scan_test::dir_entries(cache + "/furrow");
+  std::vector<std::string> files = furrow_test::dir_entries(cache + "/furrow");
   assert_int_equal(files.size(), 1);
   const std::string cached = cache + "/furrow/" + files[0];
   // Second time: read from the cache (made unreadable as a point file would not matter).
@@ -336,7 +328,7 @@ void test_cache(void**) {
   std::vector<uint8_t> bytes;
   assert_true(read_scan_file(cached, bytes, error));
   bytes[bytes.size() / 2] ^= 0x55;
-  scan_test::write_bytes(cached, bytes.data(), bytes.size());
+  furrow_test::write_bytes(cached, bytes.data(), bytes.size());
   assert_true(load_or_build_cached(input, o, third, error));
   assert_true(third.samples() == first.samples());
   VoxelGrid check;
@@ -344,11 +336,11 @@ void test_cache(void**) {
   // Other options or other content: another entry.
   o.resolution = 33;
   assert_true(load_or_build_cached(input, o, third, error));
-  assert_int_equal(scan_test::dir_entries(cache + "/furrow").size(), 2);
+  assert_int_equal(furrow_test::dir_entries(cache + "/furrow").size(), 2);
   sphere.points[0].x += 1e-9;
-  scan_test::write_text(input, scan_test::xyz_text(sphere.points));
+  furrow_test::write_text(input, scan_test::xyz_text(sphere.points));
   assert_true(load_or_build_cached(input, o, third, error));
-  assert_int_equal(scan_test::dir_entries(cache + "/furrow").size(), 3);
+  assert_int_equal(furrow_test::dir_entries(cache + "/furrow").size(), 3);
   // Without XDG_CACHE_HOME the cache is under HOME; an unusable cache only costs a rebuild.
   unsetenv("XDG_CACHE_HOME");
   const std::string home = g_dir + "/home";
@@ -356,7 +348,7 @@ void test_cache(void**) {
   setenv("HOME", home.c_str(), 1);
   assert_true(cache_directory() == home + "/.cache/furrow");
   const std::string blocker = g_dir + "/blocker";
-  scan_test::write_text(blocker, "a file where the cache folder should be");
+  furrow_test::write_text(blocker, "a file where the cache folder should be");
   setenv("XDG_CACHE_HOME", blocker.c_str(), 1);
   assert_true(load_or_build_cached(input, o, third, error));
   // Errors still name the file.
@@ -366,16 +358,12 @@ void test_cache(void**) {
 }
 
 int setup(void**) {
-  g_dir = scan_test::make_temp_dir("scan-build");
+  furrow_test::make_group_dir(nullptr);
   std::string error, problem;
-  if (g_dir.empty() || !read_point_file(head_path, g_head, error)) return -1;
+  if (!read_point_file(head_path, g_head, error)) return -1;
   BuildOptions options;
   options.resolution = 64;
   return build_volume(g_head, options, g_head_grid, &g_head_report, {}, problem) ? 0 : -1;
-}
-int teardown(void**) {
-  scan_test::remove_tree(g_dir);
-  return 0;
 }
 
 }  // namespace
@@ -391,5 +379,5 @@ int main() {
       cmocka_unit_test(test_options_refused),
       cmocka_unit_test(test_cache),
   };
-  return cmocka_run_group_tests(tests, setup, teardown);
+  return cmocka_run_group_tests(tests, setup, furrow_test::remove_group_dir);
 }

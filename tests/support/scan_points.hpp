@@ -1,35 +1,16 @@
-// Helpers shared by the scan tests: deterministic random numbers, synthetic point sets, and
-// temporary folders and files.
+// Helpers shared by the scan tests: synthetic point sets and their text form.
 #pragma once
 
-#include <dirent.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <cmath>
-#include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <string>
 #include <vector>
 
 #include "scan/scan.hpp"
-#include "test_files.hpp"
 
 namespace scan_test {
 
 using furrow::scan::Point3;
-
-struct SplitMix64 {
-  uint64_t s;
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double uniform(double lo, double hi) { return lo + (hi - lo) * double(next() >> 11) * 0x1.0p-53; }
-};
 
 // n points on a sphere by the golden-angle spiral (even spacing), with outward normals.
 inline void fibonacci_sphere(size_t n, Point3 centre, double radius, std::vector<Point3>& points,
@@ -47,11 +28,19 @@ inline void fibonacci_sphere(size_t n, Point3 centre, double radius, std::vector
   }
 }
 
-using furrow_test::make_temp_dir;
-using furrow_test::dir_entries;
-using furrow_test::remove_tree;
-using furrow_test::write_bytes;
-using furrow_test::write_text;
+
+// A torus around the y axis (ring radius R, tube radius r): nu points round the ring by nv
+// round the tube, every other ring of the tube turned by half a step; with outward normals.
+inline void torus_points(size_t nu, size_t nv, double R, double r, std::vector<Point3>& points,
+                         std::vector<Point3>* normals = nullptr) {
+  for (size_t i = 0; i < nu; ++i)
+    for (size_t j = 0; j < nv; ++j) {
+      const double u = 2 * M_PI * (double(i) + 0.5 * double(j % 2)) / double(nu), v = 2 * M_PI * double(j) / double(nv);
+      const Point3 ring{std::cos(u), 0, std::sin(u)};
+      points.push_back(ring * (R + r * std::cos(v)) + Point3{0, r * std::sin(v), 0});
+      if (normals) normals->push_back(ring * std::cos(v) + Point3{0, std::sin(v), 0});
+    }
+}
 
 inline std::string xyz_text(const std::vector<Point3>& points, const std::vector<Point3>* normals = nullptr) {
   std::string s;

@@ -1,5 +1,5 @@
 // Pen processing (pressure curve, tip hysteresis, stuck tip, proximity-out on silence, active
-// area) and the known-tablets data files, on the real recordings and descriptors.
+// area) on the real recordings.
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -7,8 +7,7 @@
 
 #include "hal/import/import.hpp"
 #include "hal/process/process.hpp"
-#include "hal/tablets/tablets.hpp"
-#include "hal_input_testutil.hpp"
+#include "tests/support/hal_input.hpp"
 
 #include <stdarg.h>
 #include <stddef.h>
@@ -23,7 +22,6 @@ using namespace furrow::hal::process;
 namespace calib = furrow::calib;
 
 static const std::string evemu_dir = std::string(FURROW_SHARED_DATA) + "/evemu";
-static const std::string tablets_dir = std::string(FURROW_SOURCE_DIR) + "/data/tablets";
 
 static Recording recording(const std::string& name) {
   import::Imported im;
@@ -109,6 +107,13 @@ static void tip_threshold_with_hysteresis(void** state) {
   }
 }
 
+// The samples proc.tick(now) hands out.
+static std::vector<PenSample> tick(PenProcessor& proc, int64_t now) {
+  std::vector<PenSample> out;
+  proc.tick(now, out);
+  return out;
+}
+
 static void silence_timeouts(void** state) {
   (void)state;
   const Recording r = recording("Wacom_Intuos4_6x9.stylus-drag.events");
@@ -126,31 +131,23 @@ static void silence_timeouts(void** state) {
   }
   const PenSample last = r.samples[i];
   const int64_t now0 = base + last.t_us;
-  out.clear();
-  proc.tick(now0 + 100000, out);
-  assert_true(out.empty());
-  proc.tick(now0 + 260000, out);
-  assert_int_equal(out.size(), 1);
-  assert_false(out[0].tip_down);
-  assert_true(out[0].in_proximity);
-  assert_int_equal(out[0].t_us, last.t_us + 260000);  // in the recording's clock
-  assert_int_equal(out[0].x, last.x);
-  out.clear();
-  proc.tick(now0 + 300000, out);
-  assert_true(out.empty());
-  proc.tick(now0 + 700000, out);
-  assert_int_equal(out.size(), 1);
-  assert_false(out[0].in_proximity);
-  assert_int_equal(int(out[0].tool), int(PenTool::none));
-  out.clear();
-  proc.tick(now0 + 2000000, out);
-  assert_true(out.empty());
+  assert_true(tick(proc, now0 + 100000).empty());
+  const std::vector<PenSample> lifted = tick(proc, now0 + 260000);
+  assert_int_equal(lifted.size(), 1);
+  assert_false(lifted[0].tip_down);
+  assert_true(lifted[0].in_proximity);
+  assert_int_equal(lifted[0].t_us, last.t_us + 260000);  // in the recording's clock
+  assert_int_equal(lifted[0].x, last.x);
+  assert_true(tick(proc, now0 + 300000).empty());
+  const std::vector<PenSample> away = tick(proc, now0 + 700000);
+  assert_int_equal(away.size(), 1);
+  assert_false(away[0].in_proximity);
+  assert_int_equal(int(away[0].tool), int(PenTool::none));
+  assert_true(tick(proc, now0 + 2000000).empty());
   // Off by default: a good tablet's pen resting still stays down.
   PenProcessor quiet(r.info, ProcessOptions{});
   quiet.feed(last, 0, out);
-  out.clear();
-  quiet.tick(60000000, out);
-  assert_true(out.empty());
+  assert_true(tick(quiet, 60000000).empty());
 }
 
 static void active_area(void** state) {
@@ -186,80 +183,12 @@ static void active_area(void** state) {
   assert_false(ActiveArea::parse("0,0,1,1.5", a, e));
 }
 
-static void tablets_files(void** state) {
-  (void)state;
-  tablets::Database db;
-  std::string e;
-  const bool ok = db.load_directory(tablets_dir, e);
-  if (!ok) print_message("%s\n", e.c_str());
-  assert_true(ok);
-  assert_true(db.tablets().size() >= 30);
-  const tablets::Tablet* h = db.find(0x256c, 0x006d);
-  assert_non_null(h);
-  assert_string_equal(h->name.c_str(), "Huion H1161");
-  assert_int_equal(h->mode_switch.string_descriptor, 200);
-  // The mode switch's parameters, read from a string descriptor carrying the H1161's values,
-  // fill the template into exactly the pen part of the H1161's real report descriptor.
-  const std::vector<uint8_t> string_descriptor{18, 3, 0x48, 0xda, 0x00, 0x6d, 0x88, 0x00, 0xff, 0x1f, 0xd8, 0x13,
-                                               0, 0, 0, 0, 0, 0};
-  std::map<std::string, int64_t> params;
-  assert_true(tablets::read_mode_switch_params(h->mode_switch, string_descriptor, params, e));
-  assert_int_equal(params["x_max"], 55880);
-  assert_int_equal(params["resolution"], 5080);
-  std::vector<uint8_t> rdesc;
-  assert_true(tablets::fill_report_descriptor(h->mode_switch.report_descriptor_template, params, rdesc, e));
-  const auto real = hal_test::read_bytes(std::string(FURROW_SHARED_DATA) + "/hid/Huion_H1161__0003:256C:006D.0008.hid.bin");
-  assert_true(rdesc.size() > 100 && rdesc.size() < real.size());
-  assert_memory_equal(rdesc.data(), real.data(), rdesc.size());
-  assert_false(tablets::read_mode_switch_params(h->mode_switch, std::vector<uint8_t>{4, 3, 1, 0}, params, e));
-  // Malformed files: a clear error naming the file and line.
-  tablets::Database bad;
-  assert_false(bad.parse("[X]\nMatchUSB=zz:01\n", "x.tablet", e));
-  assert_non_null(strstr(e.c_str(), "x.tablet:2:"));
-  assert_false(bad.parse("MatchUSB=056a:0001\n", "y.tablet", e));
-  assert_false(bad.parse("[X]\nFrobnicate=1\n", "z.tablet", e));
-  assert_false(bad.parse("[X]\nName=x\n", "w.tablet", e));
-  assert_false(tablets::fill_report_descriptor("05 {nope:2}", params, rdesc, e));
-  assert_false(tablets::fill_report_descriptor("05 0", params, rdesc, e));
-  assert_false(tablets::fill_report_descriptor("{x_max/0:2}", params, rdesc, e));
-}
-
-// The Intuos4 recordings report tilt 0..127 against a declared -64..63: with the tablets
-// file's quirk the tilt is centred again instead of being clamped at the top.
-static void tilt_quirk(void** state) {
-  (void)state;
-  tablets::Database db;
-  std::string e;
-  assert_true(db.load_directory(tablets_dir, e));
-  import::ImportOptions with;
-  with.tablets = &db;
-  import::Imported raw, fixed;
-  const std::string path = evemu_dir + "/Wacom_Intuos4_6x9.stylus-move.events";
-  assert_true(import::import_file(path, import::ImportOptions{}, raw, e));
-  assert_true(import::import_file(path, with, fixed, e));
-  assert_int_equal(raw.recording.samples.size(), fixed.recording.samples.size());
-  int clamped_raw = 0, clamped_fixed = 0;
-  for (size_t i = 0; i < raw.recording.samples.size(); ++i) {
-    const PenSample &a = raw.recording.samples[i], &b = fixed.recording.samples[i];
-    clamped_raw += a.tilt_x == 63;
-    clamped_fixed += b.tilt_x == 63;
-    assert_true(b.tilt_x >= -64 && b.tilt_x <= 63);
-    if (!b.in_proximity) continue;
-    // The raw values are 0..127: reported v maps to -64 + v * 127 / 127.
-    if (a.tilt_x < 63) assert_int_equal(b.tilt_x, -64 + a.tilt_x);
-  }
-  assert_true(clamped_raw > 20);
-  assert_true(clamped_fixed < clamped_raw / 4);
-}
-
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(pressure_curves),
       cmocka_unit_test(tip_threshold_with_hysteresis),
       cmocka_unit_test(silence_timeouts),
       cmocka_unit_test(active_area),
-      cmocka_unit_test(tablets_files),
-      cmocka_unit_test(tilt_quirk),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

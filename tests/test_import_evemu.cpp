@@ -1,12 +1,12 @@
 // evemu recordings of real Wacom and UC-Logic tablets (shared/data/evemu) through the importer and
-// the evdev tablet state machine, checked against facts read from the files line by line.
+// the evdev tablet state machine, checked against facts worked out from the files' own lines.
 #include <cstring>
 #include <string>
 #include <vector>
 
 #include "hal/evdev/evdev.hpp"
 #include "hal/import/import.hpp"
-#include "hal_input_testutil.hpp"
+#include "tests/support/evemu.hpp"
 
 #include <stdarg.h>
 #include <stddef.h>
@@ -24,17 +24,17 @@ static const std::string intuos_desc = evemu_dir + "/Wacom_Intuos4_6x9_Pen.desc"
 
 // The description that goes with each events file (SOURCES.md): inline, or the Intuos4 .desc.
 static std::string description_for(const std::string& events) {
-  return events.find("Wacom_Intuos4_6x9.") != std::string::npos ? hal_test::read_text(intuos_desc) : std::string{};
+  return events.find("Wacom_Intuos4_6x9.") != std::string::npos ? furrow_test::read_file(intuos_desc) : std::string{};
 }
 
 static void every_recording_decodes(void** state) {
   (void)state;
-  const auto files = hal_test::files_with_suffix(evemu_dir, ".events");
+  const auto files = furrow_test::files_with_suffix(evemu_dir, ".events");
   assert_int_equal(files.size(), 5);
   for (const std::string& path : files) {
-    const std::string text = hal_test::read_text(path);
+    const std::string text = furrow_test::read_file(path);
     const std::string desc = description_for(path);
-    const hal_test::EvemuFacts facts = hal_test::evemu_facts(text, desc);
+    const furrow_test::EvemuFacts facts = furrow_test::evemu_facts(text, desc);
 
     // Through import_file, which finds the .desc beside the Intuos4 event files by itself.
     Imported im;
@@ -106,25 +106,36 @@ static void tools_and_proximity(void** state) {
   assert_false(im.notes.empty());
 }
 
-static std::vector<evdev::InputEvent> events_of(const std::string& text) {
-  std::vector<evdev::InputEvent> out;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("E:", 0) != 0) continue;
-    std::istringstream w(line.substr(2));
-    std::string t, type, code;
-    long long value = 0;
-    w >> t >> type >> code >> value;
-    const size_t dot = t.find('.');
-    evdev::InputEvent e;
-    e.t_us = std::atoll(t.substr(0, dot).c_str()) * 1000000 + std::atoll(t.substr(dot + 1).c_str());
-    e.type = uint16_t(std::strtol(type.c_str(), nullptr, 16));
-    e.code = uint16_t(std::strtol(code.c_str(), nullptr, 16));
-    e.value = int32_t(value);
-    out.push_back(e);
-  }
-  return out;
+// The E: lines as events: file order, times as recorded, hex type and code, a trailing comment
+// ignored; a bad line is an error naming its line.
+static void events_as_recorded(void** state) {
+  (void)state;
+  std::vector<evdev::InputEvent> ev;
+  std::string error;
+  assert_true(parse_evemu_events("# EVEMU 1.3\nN: pen\nE: 12.000500 0003 0000 1234\nE: 12.000500 0000 0000 0\n"
+                                 "E: 13.1 0001 014a -1\t# BTN_TOUCH\n",
+                                 ev, error));
+  assert_int_equal(ev.size(), 3);
+  assert_int_equal(ev[0].t_us, 12000500);
+  assert_int_equal(ev[0].type, 3);
+  assert_int_equal(ev[0].code, 0);
+  assert_int_equal(ev[0].value, 1234);
+  assert_int_equal(ev[1].t_us, 12000500);
+  assert_int_equal(ev[1].type, 0);
+  assert_int_equal(ev[2].t_us, 13100000);
+  assert_int_equal(ev[2].type, 1);
+  assert_int_equal(ev[2].code, 0x14a);
+  assert_int_equal(ev[2].value, -1);
+  // A real recording: one event per E: line, in time order, ending on a SYN_REPORT.
+  const std::string text = furrow_test::read_file(evemu_dir + "/Wacom_Cintiq_12WX.events");
+  assert_true(parse_evemu_events(text, ev, error));
+  size_t lines = text.rfind("E:", 0) == 0;
+  for (size_t at = text.find("\nE:"); at != std::string::npos; at = text.find("\nE:", at + 1)) ++lines;
+  assert_int_equal(ev.size(), lines);
+  for (size_t i = 1; i < ev.size(); ++i) assert_true(ev[i].t_us >= ev[i - 1].t_us);
+  assert_true(ev.back().type == 0 && ev.back().code == 0);
+  assert_false(parse_evemu_events("E: 1.0 0003 0000 5\nE: 1.1 0003 0000\n", ev, error));
+  assert_non_null(strstr(error.c_str(), "2: E: needs"));
 }
 
 // Unplugged mid-stroke: the state machine ends the stroke with a synthesized pen-up.
@@ -132,9 +143,10 @@ static void unplug_mid_stroke(void** state) {
   (void)state;
   evdev::DeviceDescription d;
   std::string error;
-  assert_true(parse_evemu_description(hal_test::read_text(intuos_desc), d, error));
+  assert_true(parse_evemu_description(furrow_test::read_file(intuos_desc), d, error));
   assert_true(evdev::is_pen_tablet(d));
-  const auto events = events_of(hal_test::read_text(evemu_dir + "/Wacom_Intuos4_6x9.stylus-drag.events"));
+  std::vector<evdev::InputEvent> events;
+  assert_true(parse_evemu_events(furrow_test::read_file(evemu_dir + "/Wacom_Intuos4_6x9.stylus-drag.events"), events, error));
   evdev::TabletState t(d);
   PenSample s, last;
   for (size_t i = 0; i < events.size(); ++i) {
@@ -157,9 +169,9 @@ static void unplug_mid_stroke(void** state) {
 static void syn_dropped_discards_the_frame(void** state) {
   (void)state;
   const std::string path = evemu_dir + "/Wacom_Intuos4_6x9.stylus-move.events";
-  std::string text = hal_test::read_text(path);
-  const std::string desc = hal_test::read_text(intuos_desc);
-  const int frames = hal_test::evemu_facts(text, desc).frames_with_pen_state;
+  std::string text = furrow_test::read_file(path);
+  const std::string desc = furrow_test::read_file(intuos_desc);
+  const int frames = furrow_test::evemu_facts(text, desc).frames_with_pen_state;
   // Insert a SYN_DROPPED after the first event of the 100th frame.
   size_t pos = 0;
   for (int syn = 0; syn < 99; ++syn) pos = text.find(" 0000 0000 ", pos) + 1;
@@ -174,8 +186,8 @@ static void syn_dropped_discards_the_frame(void** state) {
 
 static void malformed_recordings(void** state) {
   (void)state;
-  const std::string desc = hal_test::read_text(intuos_desc);
-  const std::string good = hal_test::read_text(evemu_dir + "/Wacom_Intuos4_6x9.stylus-tap.events");
+  const std::string desc = furrow_test::read_file(intuos_desc);
+  const std::string good = furrow_test::read_file(evemu_dir + "/Wacom_Intuos4_6x9.stylus-tap.events");
   Imported im;
   std::string e;
   // Garbage lines, with the line number in the message.
@@ -209,6 +221,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(every_recording_decodes),
       cmocka_unit_test(tools_and_proximity),
+      cmocka_unit_test(events_as_recorded),
       cmocka_unit_test(unplug_mid_stroke),
       cmocka_unit_test(syn_dropped_discards_the_frame),
       cmocka_unit_test(malformed_recordings),

@@ -16,99 +16,109 @@ extern "C" {
 #include <cstdio>
 
 #include "device/volume/volume.hpp"
-#include "tests/volume_reference.hpp"
+#include "tests/support/splitmix64.hpp"
+#include "tests/support/volume_reference.hpp"
 
 using namespace furrow;
+using furrow_test::SplitMix64;
 using reference::D3;
 using reference::len;
+using reference::to_d;
+using reference::to_fx;
 using reference::unit;
 
 namespace {
 
-struct SplitMix64 {
-  uint64_t s;
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
+// A uniformly distributed unit vector (rejection sampling in the unit ball).
+D3 random_direction(SplitMix64& rng) {
+  while (true) {
+    const D3 d{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
+    const double l = len(d);
+    if (l > 0.1 && l <= 1) return d * (1 / l);
   }
-  double uniform(double lo, double hi) { return lo + (hi - lo) * double(next() >> 11) * 0x1.0p-53; }
-  D3 direction() {
-    while (true) {
-      const D3 d{uniform(-1, 1), uniform(-1, 1), uniform(-1, 1)};
-      const double l = len(d);
-      if (l > 0.1 && l <= 1) return d * (1 / l);
-    }
-  }
-};
-
-double to_d(fx v) { return v.raw / 65536.0; }
-fx to_fx(double v) { return fx::from_raw(int32_t(std::lround(v * 65536.0))); }
-vec3 to_fx(D3 p) { return {to_fx(p.x), to_fx(p.y), to_fx(p.z)}; }
-D3 to_d(const vec3& p) { return {to_d(p.x), to_d(p.y), to_d(p.z)}; }
+}
 
 const LocatorParams defaults{};
 double tolerance_value(const Field& f) { return to_d(defaults.tolerance) * to_d(f.lipschitz()) + 1.0 / 65536; }
 
 void check_unit(const vec3& n) { assert_true(std::fabs(len(to_d(n)) - 1.0) < 1e-3); }
 
+// The worst the locator does against an analytic answer over many starting points.
+struct Worst {
+  double point = 0, normal = 0;
+  int iterations = 0;
+
+  // Locates from `start` and compares with truth(s, closest, normal): the closest point and
+  // the normal there for the start s as the core sees it.
+  template <typename Truth>
+  void locate_from(const Field& f, D3 start, Truth&& truth) {
+    const Located at = locate(f, to_fx(start));
+    assert_true(at.ok);
+    assert_true(std::fabs(to_d(f.value(at.point))) <= tolerance_value(f));
+    D3 closest{}, n{};
+    truth(to_d(to_fx(start)), closest, n);
+    point = std::max(point, len(to_d(at.point) - closest));
+    normal = std::max(normal, len(to_d(at.normal) - n));
+    check_unit(at.normal);
+    iterations = std::max(iterations, at.iterations);
+  }
+  void expect_within(double max_point, double max_normal, int max_iterations) const {
+    assert_true(point <= max_point);
+    assert_true(normal <= max_normal);
+    assert_true(iterations <= max_iterations);
+  }
+  void print(const char* name) const {
+    std::printf("%s: closest point within %.2e, normal within %.2e, at most %d iterations\n", name, point, normal,
+                iterations);
+  }
+};
+
+// From 5000 starting points start(rng): the locator's worst against truth (as locate_from).
+template <typename Start, typename Truth>
+Worst worst_of_5000(const char* name, const Field& f, uint64_t seed, Start&& start, Truth&& truth) {
+  SplitMix64 rng{seed};
+  Worst worst;
+  for (int n = 0; n < 5000; ++n) worst.locate_from(f, start(rng), truth);
+  worst.print(name);
+  return worst;
+}
+
 void test_sphere_closest_point(void**) {
   const D3 c{0.1, -0.05, 0.2};
   const double r = 0.7;
   const Sphere sphere(to_fx(c), to_fx(r));
-  SplitMix64 rng{1};
-  double worst_point = 0, worst_normal = 0;
-  int worst_iterations = 0;
-  for (int n = 0; n < 5000; ++n) {
-    const D3 dir = rng.direction();
-    const D3 start = c + dir * (r + rng.uniform(-0.4, 0.4));
-    const Located at = locate(sphere, to_fx(start));
-    assert_true(at.ok);
-    assert_true(std::fabs(to_d(sphere.value(at.point))) <= tolerance_value(sphere));
-    const D3 s = to_d(to_fx(start));
-    const D3 closest = c + unit(s - c) * r;  // the analytic answer, in double
-    worst_point = std::max(worst_point, len(to_d(at.point) - closest));
-    worst_normal = std::max(worst_normal, len(to_d(at.normal) - unit(s - c)));
-    check_unit(at.normal);
-    worst_iterations = std::max(worst_iterations, at.iterations);
-  }
-  std::printf("sphere: closest point within %.2e, normal within %.2e, at most %d iterations\n", worst_point, worst_normal,
-              worst_iterations);
-  assert_true(worst_point <= 2e-4);
-  assert_true(worst_normal <= 1e-3);
+  const Worst worst = worst_of_5000(
+      "sphere", sphere, 1,
+      [&](SplitMix64& rng) {
+        const D3 dir = random_direction(rng);
+        return c + dir * (r + rng.uniform(-0.4, 0.4));
+      },
+      [&](D3 s, D3& closest, D3& normal) {
+        normal = unit(s - c);
+        closest = c + normal * r;
+      });
   // 0.4 away with steps of 1/8: four clamped steps, then Newton converges in one or two.
-  assert_true(worst_iterations <= 8);
+  worst.expect_within(2e-4, 1e-3, 8);
 }
 
 void test_torus_closest_point(void**) {
   const double R = 0.62, r = 0.26;
   const Torus torus({}, to_fx(R), to_fx(r));
-  SplitMix64 rng{2};
-  double worst_point = 0, worst_normal = 0;
-  int worst_iterations = 0;
-  for (int n = 0; n < 5000; ++n) {
-    // A point at distance d from the tube's core circle, d in (0.1, 0.4).
-    const double a = rng.uniform(0, 2 * reference::kPi), b = rng.uniform(0, 2 * reference::kPi);
-    const double d = rng.uniform(0.1, 0.4);
-    const D3 start{(R + d * std::cos(b)) * std::cos(a), d * std::sin(b), (R + d * std::cos(b)) * std::sin(a)};
-    const Located at = locate(torus, to_fx(start));
-    assert_true(at.ok);
-    assert_true(std::fabs(to_d(torus.value(at.point))) <= tolerance_value(torus));
-    const D3 s = to_d(to_fx(start));
-    const double ring = std::hypot(s.x, s.z);
-    const D3 core{s.x / ring * R, 0, s.z / ring * R};
-    const D3 normal = unit(s - core);
-    worst_point = std::max(worst_point, len(to_d(at.point) - (core + normal * r)));
-    worst_normal = std::max(worst_normal, len(to_d(at.normal) - normal));
-    check_unit(at.normal);
-    worst_iterations = std::max(worst_iterations, at.iterations);
-  }
-  std::printf("torus: closest point within %.2e, normal within %.2e, at most %d iterations\n", worst_point, worst_normal,
-              worst_iterations);
-  assert_true(worst_point <= 3e-4);
-  assert_true(worst_normal <= 2e-3);
-  assert_true(worst_iterations <= 8);
+  const Worst worst = worst_of_5000(
+      "torus", torus, 2,
+      [&](SplitMix64& rng) {
+        // A point at distance d from the tube's core circle, d in (0.1, 0.4).
+        const double a = rng.uniform(0, 2 * reference::kPi), b = rng.uniform(0, 2 * reference::kPi);
+        const double d = rng.uniform(0.1, 0.4);
+        return D3{(R + d * std::cos(b)) * std::cos(a), d * std::sin(b), (R + d * std::cos(b)) * std::sin(a)};
+      },
+      [&](D3 s, D3& closest, D3& normal) {
+        const double ring = std::hypot(s.x, s.z);
+        const D3 core{s.x / ring * R, 0, s.z / ring * R};
+        normal = unit(s - core);
+        closest = core + normal * r;
+      });
+  worst.expect_within(3e-4, 2e-3, 8);
 }
 
 // Points within 0.05 of the seashell's surface: found by bisection between a point inside and
@@ -128,7 +138,7 @@ void test_seashell_settles(void**) {
       const D3 m = (lo + hi) * 0.5;
       if ((shell.value(to_fx(m)).raw < 0) == a_in) lo = m; else hi = m;
     }
-    const D3 start = lo + rng.direction() * rng.uniform(0, 0.05);
+    const D3 start = lo + random_direction(rng) * rng.uniform(0, 0.05);
     ++tried;
     const Located at = locate(shell, to_fx(start));
     if (!at.ok) continue;
