@@ -55,6 +55,7 @@ add_library(furrow_host STATIC
   frame_hash.cpp
   platform.cpp
   progress_bar.cpp
+  scene_options.cpp
   kiosk/pen_connection.cpp
   kiosk/kiosk_loop.cpp
   kiosk/kiosk_report.cpp

@@ -10,6 +10,7 @@
 #include "hal/input/input.hpp"
 #include "hal/replay/replay.hpp"
 #include "host/commands.hpp"
+#include "host/recordings.hpp"
 
 namespace furrow::host {
 
@@ -39,14 +40,11 @@ std::string range(const char* name, const hal::AxisRange& r, const char* per) {
 }
 
 void run_decode(const DecodeOptions& o) {
-  hal::import::ImportOptions io;
-  io.description_path = o.description;
-  io.tablets = &hal::input::known_tablets();
   hal::import::Imported im;
   std::string error;
   const bool foreign = hal::input::is_foreign_recording(o.input);
   if (foreign) {
-    if (!hal::import::import_file(o.input, io, im, error)) throw CommandError(error);
+    im = import_recording(o.input, o.description);
   } else {
     if (!hal::load_recording(o.input, im.recording, error))
       throw CommandError(o.input + ": not an evemu, hid-recorder, libinput record or .fpen recording (" + error + ")");

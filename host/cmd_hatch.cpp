@@ -21,6 +21,7 @@
 #include "host/motif_file.hpp"
 #include "host/platform.hpp"
 #include "host/png.hpp"
+#include "host/scene_options.hpp"
 #include "host/session.hpp"
 #include "host/svg.hpp"
 #include "host/values.hpp"
@@ -155,10 +156,10 @@ void add_hatch_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "hatch", "Hatch a model with motifs walked by the surface turtle (the paper's procedure); write a PNG, "
                "optionally an SVG of the visible skeletons, and print the frame's hash.");
-  cmd->add_option("-m,--model", o->model, "builtin:NAME, FILE.fvol, or a point file (.off .obj .xyz .pwn .ply: built once, then cached)")->type_name("SPEC")->capture_default_str();
+  add_model_option(cmd, o->model)->capture_default_str();
   add_hatch_options(cmd, o->hatch);
-  cmd->add_option("--size", o->size, "Image size in pixels")->type_name("WxH")->capture_default_str();
-  cmd->add_option("--view", o->view, "Camera yaw and pitch in degrees (default: the model's own, 30,20 for the analytic objects, -60,10 for the head)")->type_name("YAW,PITCH");
+  add_size_option(cmd, o->size, "Image size in pixels")->capture_default_str();
+  add_view_option(cmd, o->view);
   cmd->add_option("--budget", o->budget, "Work per increment (one kiosk frame), in turtle sub-steps")
       ->check(CLI::Range(1, 10000000))->capture_default_str();
   cmd->add_option("-o,--output", o->output, "PNG file to write")->type_name("FILE")->required();

@@ -27,13 +27,9 @@ struct ImportCommandOptions {
 namespace {
 
 void run_import(const ImportCommandOptions& o) {
-  hal::import::ImportOptions io;
-  io.description_path = o.description;
-  io.tablets = &hal::input::known_tablets();
-  hal::import::Imported im;
   std::string error;
   if (!files::check_outputs({o.input, o.description}, {o.output}, error)) throw CommandError(error);
-  if (!hal::import::import_file(o.input, io, im, error)) throw CommandError(error);
+  const hal::import::Imported im = import_recording(o.input, o.description);
   write_recording(im.recording, o.output, o.format);
   std::printf("%s: %zu samples from %lld frames (%s) written to %s\n", o.input.c_str(), im.recording.samples.size(),
               static_cast<long long>(im.frames), hal::import::format_name(im.format), o.output.c_str());

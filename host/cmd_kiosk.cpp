@@ -26,6 +26,7 @@
 #include "host/pen_options.hpp"
 #include "host/platform.hpp"
 #include "host/recordings.hpp"
+#include "host/scene_options.hpp"
 #include "host/session.hpp"
 #include "host/values.hpp"
 
@@ -197,12 +198,9 @@ void add_kiosk_command(CLI::App& app) {
   auto options = std::make_shared<KioskOptions>();
   CLI::App* cmd = app.add_subcommand(
       "kiosk", "Run the installation: the object full screen, painted with the pen (or a recording).");
-  cmd->add_option("-m,--model", options->model, "builtin:head, builtin:seashell, builtin:sphere, builtin:torus, builtin:csg, FILE.fvol, or a point file (.off .obj .xyz .pwn .ply: built once, then cached)")
-      ->type_name("SPEC")
-      ->capture_default_str();
-  cmd->add_option("--view", options->view, "Camera yaw and pitch in degrees, decimals allowed (default: the model's own, 30,20 for the analytic objects, -60,10 for the head)")
-      ->type_name("YAW,PITCH");
-  cmd->add_option("--size", options->size, "Canvas size (default: the screen's; headless: 1280x800)")->type_name("WxH");
+  add_model_option(cmd, options->model)->capture_default_str();
+  add_view_option(cmd, options->view);
+  add_size_option(cmd, options->size, "Canvas size (default: the screen's; headless: " + format_size(default_size) + ")");
   cmd->add_option("--windowed", options->windowed, "Open a window this size instead of full screen (Esc quits)")
       ->type_name("WxH");
   auto* replay = cmd->add_option("--replay", options->replay, "Draw a pen recording (.fpen) instead of the pen")->type_name("FILE");
@@ -226,10 +224,7 @@ void add_kiosk_command(CLI::App& app) {
   cmd->add_flag("--stats", options->stats, "Print upload and frame counters at exit");
   cmd->add_flag("--full-frame-upload", options->full_frame_upload,
                 "Upload the whole frame whenever anything changed (for comparison with dirty rectangles)");
-  cmd->add_option("--threads", options->threads, "Background threads; 0: one per core")
-      ->type_name("N")
-      ->check(CLI::Range(0, 256).description(""))
-      ->capture_default_str();
+  add_threads_option(cmd, options->threads);
   cmd->footer(
       "The video driver is SDL's (SDL_VIDEODRIVER). On the offscreen or dummy driver, or with no DISPLAY or\n"
       "WAYLAND_DISPLAY, the kiosk runs headless: recordings replay as fast as possible and the final frame is\n"

@@ -14,6 +14,7 @@
 #include "host/platform.hpp"
 #include "host/png.hpp"
 #include "host/recordings.hpp"
+#include "host/scene_options.hpp"
 #include "host/session.hpp"
 #include "host/stroke_feeder.hpp"
 #include "host/values.hpp"
@@ -79,18 +80,12 @@ void add_render_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "render", "Render a model headless, replay a pen recording onto it as fast as possible, write a PNG and print "
                 "the frame's hash.");
-  cmd->add_option("-m,--model", options->model, "builtin:head, builtin:seashell, builtin:sphere, builtin:torus, builtin:csg, FILE.fvol, or a point file (.off .obj .xyz .pwn .ply: built once, then cached)")
-      ->type_name("SPEC")
-      ->required();
+  add_model_option(cmd, options->model)->required();
   cmd->add_option("--replay", options->replay, "Pen recording (.fpen) to draw onto the model")->type_name("FILE");
-  cmd->add_option("--size", options->size, "Image size in pixels")->type_name("WxH")->capture_default_str();
-  cmd->add_option("--view", options->view, "Camera yaw and pitch in degrees, decimals allowed (default: the model's own, 30,20 for the analytic objects, -60,10 for the head)")
-      ->type_name("YAW,PITCH");
+  add_size_option(cmd, options->size, "Image size in pixels")->capture_default_str();
+  add_view_option(cmd, options->view);
   cmd->add_option("-o,--output", options->output, "PNG file to write (replaced atomically)")->type_name("FILE")->required();
-  cmd->add_option("--threads", options->threads, "Background threads; 0: one per core (the picture is the same)")
-      ->type_name("N")
-      ->check(CLI::Range(0, 256).description(""))
-      ->capture_default_str();
+  add_threads_option(cmd, options->threads);
   cmd->add_flag("--stats", options->stats, "Also print timings and counts");
   cmd->footer(
       "Prints 'hash: <16 hex digits>': FNV-1a 64 over the final frame's pixels, each taken as a little-endian\n"

@@ -2,6 +2,7 @@
 
 #include "files/files.hpp"
 #include "hal/import/import.hpp"
+#include "hal/input/input.hpp"
 #include "host/commands.hpp"
 
 namespace furrow::host {
@@ -40,6 +41,16 @@ std::unique_ptr<hal::PenSource> open_recording(const std::string& path, const ha
   std::unique_ptr<hal::PenSource> source = hal::open_replay_file(path, options, error, checked);
   if (!source) throw CommandError(error);
   return source;
+}
+
+hal::import::Imported import_recording(const std::string& path, const std::string& description) {
+  hal::import::ImportOptions options;
+  options.description_path = description;
+  options.tablets = &hal::input::known_tablets();
+  hal::import::Imported imported;
+  std::string error;
+  if (!hal::import::import_file(path, options, imported, error)) throw CommandError(error);
+  return imported;
 }
 
 void check_recording_file(const std::string& path) {

@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "hal/hal.hpp"
+#include "hal/import/import.hpp"
 #include "hal/replay/replay.hpp"
 
 namespace furrow::host {
@@ -23,6 +24,10 @@ std::unique_ptr<hal::PenSource> open_recording(const std::string& path, const ha
                                                bool checked = false);
 // Checks a .fpen file whole, as open_recording does (then give it checked = true).
 void check_recording_file(const std::string& path);
+
+// An evemu, hid-recorder or libinput record file (with an evemu description file, or "" to
+// look for one beside it), imported with the known tablets' facts.
+hal::import::Imported import_recording(const std::string& path, const std::string& description);
 
 // format "fpen" (the project's, through RecordingWriter) or "evemu"; never half-written.
 void write_recording(const hal::Recording& r, const std::string& path, const std::string& format);

@@ -530,12 +530,6 @@ fx Seashell::evaluate(const vec3& p, vec3* gradient) const {
 
 fx Seashell::value(const vec3& p) const { return evaluate<false>(p, nullptr); }
 
-vec3 Seashell::gradient(const vec3& p) const {
-  vec3 g;
-  evaluate<true>(p, &g);
-  return g;
-}
-
 fx Seashell::value_gradient(const vec3& p, vec3& g) const { return evaluate<true>(p, &g); }
 
 }  // namespace furrow

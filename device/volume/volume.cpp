@@ -226,12 +226,6 @@ fx Sphere::value_gradient(const vec3& p, vec3& g) const {
   return saturated_root(sr.root) - r_;
 }
 
-vec3 Sphere::gradient(const vec3& p) const {
-  vec3 g;
-  value_gradient(p, g);
-  return g;
-}
-
 Box Sphere::bounds() const {
   const vec3 r{r_, r_, r_};
   return {c_ - r, c_ + r};
@@ -262,12 +256,6 @@ fx Torus::value_gradient(const vec3& p, vec3& g) const {
   const fx across = st.unit(ring.raw);
   g = {radial.x * across, st.unit(d.y.raw), radial.z * across};
   return saturated_root(st.root) - r_;
-}
-
-vec3 Torus::gradient(const vec3& p) const {
-  vec3 g;
-  value_gradient(p, g);
-  return g;
 }
 
 Box Torus::bounds() const {
@@ -305,12 +293,6 @@ fx RoundBox::value_gradient(const vec3& p, vec3& g) const {
   return dist + inside - r_;
 }
 
-vec3 RoundBox::gradient(const vec3& p) const {
-  vec3 g;
-  value_gradient(p, g);
-  return g;
-}
-
 fx Csg::value(const vec3& p) const {
   const fx a = a_.value(p);
   const fx b = b_.value(p);
@@ -338,12 +320,6 @@ fx Csg::value_gradient(const vec3& p, vec3& g) const {
       g = a >= -b ? ga : -gb;
       return fmax(a, -b);
   }
-}
-
-vec3 Csg::gradient(const vec3& p) const {
-  vec3 g;
-  value_gradient(p, g);
-  return g;
 }
 
 Box Csg::bounds() const {

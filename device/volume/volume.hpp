@@ -127,13 +127,22 @@ class VoxelGrid final : public Field {
 };
 
 // ---------------------------------------------------------------------------------------------
-// Analytic objects. They own no heap memory and may be nested by reference.
+// Analytic objects. They own no heap memory and may be nested by reference. Each computes its
+// value and exact gradient in one pass; gradient() is that pass's.
+class AnalyticField : public Field {
+ public:
+  vec3 gradient(const vec3& p) const final {
+    vec3 g;
+    value_gradient(p, g);
+    return g;
+  }
+  fx value_gradient(const vec3& p, vec3& gradient) const override = 0;
+};
 
-class Sphere final : public Field {
+class Sphere final : public AnalyticField {
  public:
   constexpr Sphere(vec3 center, fx radius) : c_(center), r_(radius) {}
   fx value(const vec3& p) const override;
-  vec3 gradient(const vec3& p) const override;
   fx value_gradient(const vec3& p, vec3& gradient) const override;
   fx lipschitz() const override { return fx::from_int(1); }
   Box bounds() const override;
@@ -143,11 +152,10 @@ class Sphere final : public Field {
 };
 
 // Torus around the y axis through `center`: ring radius R, tube radius r.
-class Torus final : public Field {
+class Torus final : public AnalyticField {
  public:
   constexpr Torus(vec3 center, fx ring_radius, fx tube_radius) : c_(center), R_(ring_radius), r_(tube_radius) {}
   fx value(const vec3& p) const override;
-  vec3 gradient(const vec3& p) const override;
   fx value_gradient(const vec3& p, vec3& gradient) const override;
   fx lipschitz() const override { return fx::from_int(1); }
   Box bounds() const override;
@@ -157,11 +165,10 @@ class Torus final : public Field {
 };
 
 // Box with rounded edges: half extents `half` (including the rounding), corner radius `round`.
-class RoundBox final : public Field {
+class RoundBox final : public AnalyticField {
  public:
   constexpr RoundBox(vec3 center, vec3 half, fx round) : c_(center), h_(half), r_(round) {}
   fx value(const vec3& p) const override;
-  vec3 gradient(const vec3& p) const override;
   fx value_gradient(const vec3& p, vec3& gradient) const override;
   fx lipschitz() const override { return fx::from_int(1); }
   Box bounds() const override { return {c_ - h_, c_ + h_}; }
@@ -173,12 +180,11 @@ class RoundBox final : public Field {
 enum class CsgOp : uint8_t { unite, intersect, subtract };
 
 // min / max combinations keep the Lipschitz bound of the larger operand.
-class Csg final : public Field {
+class Csg final : public AnalyticField {
  public:
   constexpr Csg(CsgOp op, const Field& a, const Field& b) : op_(op), a_(a), b_(b) {}
   fx value(const vec3& p) const override;
   // Gradient of the operand that decides the value (negated for the subtracted one).
-  vec3 gradient(const vec3& p) const override;
   fx value_gradient(const vec3& p, vec3& gradient) const override;
   fx lipschitz() const override { return fmax(a_.lipschitz(), b_.lipschitz()); }
   Box bounds() const override;
@@ -203,14 +209,13 @@ inline constexpr fx value_noise_lipschitz = fx::from_int(3);
 //
 // The field is the distance, in the half-plane through the axis, to the tube's circular cross-
 // sections (two candidates, chosen in closed form); docs/performance/volume.md gives its cost.
-class Seashell final : public Field {
+class Seashell final : public AnalyticField {
  public:
   constexpr explicit Seashell(fx noise_amplitude = fx::ratio(1, 100))
       : noise_(fabs(noise_amplitude)),
         lipschitz_(smooth_lipschitz() + noise_ * (noise_frequency * value_noise_lipschitz.to_int_floor())) {}
   fx value(const vec3& p) const override;
   // Exact derivative of the evaluated pieces (no finite differences): one evaluation's cost.
-  vec3 gradient(const vec3& p) const override;
   fx value_gradient(const vec3& p, vec3& gradient) const override;
   fx lipschitz() const override { return lipschitz_; }
   Box bounds() const override;
