@@ -124,6 +124,38 @@ bool read_off_mesh(const std::string& path, std::vector<Point3>& vertices, std::
   return true;
 }
 
+// Normals estimated on the bare points against the file's own (given, or from its faces).
+int cmd_normals(int argc, char** argv) {
+  if (argc < 1) die("normals: need FILE");
+  PointCloud cloud;
+  std::string error, problem;
+  if (!read_point_file(argv[0], cloud, error)) die(error);
+  CleanReport clean;
+  if (!clean_points(cloud, clean, problem)) die(problem);
+  const Normalization n = normalization_for(bounds_of(cloud.points));
+  std::vector<Point3> points(cloud.points.size());
+  for (size_t i = 0; i < points.size(); ++i) points[i] = n.to_model(cloud.points[i]);
+  std::vector<Point3> reference = cloud.normals;
+  if (reference.empty()) {
+    if (cloud.faces.empty()) die("normals: the file has neither normals nor faces");
+    std::vector<uint8_t> has;
+    MeshReport mesh;
+    mesh_normals(points, cloud.faces, reference, has, mesh);
+    std::printf("faces=%zu turned=%zu pieces=%zu pieces_turned=%zu non_manifold=%zu without_faces=%zu\n", mesh.faces,
+                mesh.faces_turned, mesh.pieces, mesh.pieces_turned, mesh.non_manifold_edges, mesh.points_without_faces);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  Octree tree;
+  tree.build(points);
+  std::vector<Point3> estimated;
+  estimate_oriented_normals(points, tree, estimated);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const NormalAgreement a = compare_normals(reference, estimated);
+  std::printf("file=%s points=%zu within_30=%.3f%% flipped=%zu seconds=%.3f\n", argv[0], a.points,
+              100.0 * double(a.within_30_degrees) / double(a.points), a.flipped, seconds);
+  return 0;
+}
+
 int cmd_mesh_residual(int argc, char** argv) {
   if (argc < 2) die("mesh-residual: need POINTS MESH.off");
   PointCloud cloud;
@@ -190,5 +222,6 @@ int main(int argc, char** argv) {
   if (cmd == "build") return cmd_build(argc - 2, argv + 2);
   if (cmd == "mesh-residual") return cmd_mesh_residual(argc - 2, argv + 2);
   if (cmd == "make-points") return cmd_make_points(argc - 2, argv + 2);
+  if (cmd == "normals") return cmd_normals(argc - 2, argv + 2);
   die("unknown command " + cmd);
 }

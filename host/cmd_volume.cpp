@@ -117,11 +117,9 @@ void run_build(const BuildArgs& a) {
   if (report.duplicates_merged > 0)
     std::fprintf(stderr, "furrow: %s: warning: %zu duplicate points merged\n", a.input.c_str(), report.duplicates_merged);
   if (a.quiet && !a.measure) return;
-  std::printf("%s: %ux%ux%u samples from %zu points (normals %s), %zu levels, %.2f s\n", a.output.c_str(), grid.nx(),
-              grid.ny(), grid.nz(), report.points_used,
-              report.normals_from_file ? (report.normals_flipped ? "from the file, flipped outward" : "from the file")
-                                       : "estimated",
-              report.levels.size(), seconds);
+  std::printf("%s: %ux%ux%u samples from %zu points (%s), %zu levels, %.2f s\n", a.output.c_str(), grid.nx(),
+              grid.ny(), grid.nz(), report.points_used, scan::describe_normals(report).c_str(), report.levels.size(),
+              seconds);
   if (a.measure) {
     scan::PointCloud cloud;
     if (!scan::read_point_file(a.input, cloud, error)) throw CommandError(error);
@@ -258,7 +256,7 @@ void add_volume_command(CLI::App& app) {
   auto b = std::make_shared<BuildArgs>();
   CLI::App* build = volume->add_subcommand(
       "build", "Fit a scan (.off, .obj vertices, .xyz, .pwn, .ply) with Wendland RBFs and write its signed-distance grid.");
-  build->add_option("INPUT", b->input, "Point file; faces and colours are ignored, normals used when present")
+  build->add_option("INPUT", b->input, "Point file; its normals, else its faces' normals, are used when present")
       ->type_name("FILE")
       ->required();
   build->add_option("-o,--output", b->output, ".fvol file to write (replaced atomically)")->type_name("FILE")->required();

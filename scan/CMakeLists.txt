@@ -7,6 +7,7 @@ add_library(furrow_scan STATIC
   points.cpp
   octree.cpp
   normals.cpp
+  mesh.cpp
   fit.cpp
   voxelize.cpp
   measure.cpp

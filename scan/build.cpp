@@ -185,9 +185,15 @@ bool build_volume(PointCloud cloud, const BuildOptions& options, VoxelGrid& out,
   if (!normals.empty()) {
     r.normals_from_file = true;
     r.normals_flipped = make_normals_outward(points, normals);
+  } else if (!cloud.faces.empty()) {
+    // Faces say which way the surface faces; points on no face are estimated around them.
+    r.normals_from_faces = true;
+    std::vector<uint8_t> known;
+    mesh_normals(points, cloud.faces, normals, known, r.mesh);
+    if (r.mesh.points_without_faces > 0)
+      r.normals_disagreeing = estimate_oriented_normals(points, tree, normals, options.threads, &known);
   } else {
-    estimate_normals(points, tree, normal_neighbours, normals, options.threads);
-    orient_normals(points, tree, orientation_neighbours, normals, options.threads);
+    r.normals_disagreeing = estimate_oriented_normals(points, tree, normals, options.threads);
   }
   r.seconds_normals = seconds_since(t1);
 
@@ -222,6 +228,20 @@ bool build_volume(PointCloud cloud, const BuildOptions& options, VoxelGrid& out,
   r.seconds_grid = seconds_since(t3);
   r.seconds_read = std::chrono::duration<double>(t1 - t0).count();
   return true;
+}
+
+std::string describe_normals(const BuildReport& r) {
+  auto count = [](size_t n, const char* one, const char* many) {
+    return std::to_string(n) + " " + (n == 1 ? one : many);
+  };
+  if (r.normals_from_file) return r.normals_flipped ? "normals from the file, flipped outward" : "normals from the file";
+  if (!r.normals_from_faces) return "normals estimated";
+  std::string s = "normals from the faces";
+  if (r.mesh.faces_turned > 0) s += ", " + count(r.mesh.faces_turned, "face", "faces") + " turned to agree";
+  if (r.mesh.pieces_turned > 0) s += ", " + count(r.mesh.pieces_turned, "piece", "pieces") + " turned outward";
+  if (r.mesh.points_without_faces > 0)
+    s += ", " + count(r.mesh.points_without_faces, "point", "points") + " on no face estimated";
+  return s;
 }
 
 bool build_volume_from_file(const std::string& path, const BuildOptions& options, VoxelGrid& out,

@@ -45,8 +45,18 @@ bool clean_points(PointCloud& cloud, CleanReport& report, std::string& problem) 
   };
   std::sort(idx.begin(), idx.end(), less);
   std::vector<uint8_t> keep(pts.size(), 1);
-  for (size_t i = 1; i < idx.size(); ++i)
-    if (pts[idx[i]] == pts[idx[i - 1]]) keep[idx[i]] = 0;
+  std::vector<uint32_t> copy_of(pts.size());  // the copy that stays, for each point
+  for (size_t i = 0; i < idx.size(); ++i) {
+    const bool repeat = i > 0 && pts[idx[i]] == pts[idx[i - 1]];
+    if (repeat) keep[idx[i]] = 0;
+    copy_of[idx[i]] = repeat ? copy_of[idx[i - 1]] : idx[i];
+  }
+  for (const Face& f : cloud.faces)
+    for (uint32_t c : f.v)
+      if (c >= pts.size()) {
+        problem = "face corner " + std::to_string(c) + " out of range (" + std::to_string(pts.size()) + " points)";
+        return false;
+      }
   const size_t distinct = size_t(std::count(keep.begin(), keep.end(), uint8_t(1)));
   if (distinct == 1 && pts.size() > 1) {
     problem = "all " + std::to_string(pts.size()) + " points are identical";
@@ -72,6 +82,19 @@ bool clean_points(PointCloud& cloud, CleanReport& report, std::string& problem) 
     pts.resize(w);
     if (!cloud.normals.empty()) cloud.normals.resize(w);
   }
+  // Faces onto the copies that stay, in their new numbering.
+  std::vector<uint32_t> new_index(keep.size(), 0);
+  for (size_t i = 0, w = 0; i < keep.size(); ++i)
+    if (keep[i]) new_index[i] = uint32_t(w++);
+  size_t kept_faces = 0;
+  for (const Face& f : cloud.faces) {
+    Face g;
+    for (int c = 0; c < 3; ++c) g.v[c] = new_index[copy_of[f.v[c]]];
+    if (g.v[0] == g.v[1] || g.v[1] == g.v[2] || g.v[2] == g.v[0]) continue;
+    cloud.faces[kept_faces++] = g;
+  }
+  report.degenerate_faces = cloud.faces.size() - kept_faces;
+  cloud.faces.resize(kept_faces);
 
   // A line (or a near-line) spans no surface: every point within a tiny fraction of the extent
   // from the principal axis.

@@ -1,8 +1,8 @@
-// Point file readers: OFF, OBJ (vertices), XYZ / PWN, PLY (ascii and binary).
+// Point file readers: OFF, OBJ (vertices and faces), XYZ / PWN, PLY (ascii and binary).
 //
 // Every reader works on the whole file image in memory, reports the first problem with its line
-// (text) or vertex number (binary), and never trusts a count in a header further than the bytes
-// that are actually there.
+// (text) or vertex / face number (binary), and never trusts a count in a header further than the
+// bytes that are actually there.
 #include <algorithm>
 #include <bit>
 #include <cctype>
@@ -128,6 +128,16 @@ size_t safe_reserve(uint64_t claimed, size_t bytes_left, size_t min_bytes_per_it
   return size_t(std::min<uint64_t>(claimed, possible));
 }
 
+// A polygon as a fan of triangles (the area-weighted normals only need the fan's vector area,
+// which for a planar polygon is the polygon's). Fewer than three corners: no face.
+void add_polygon(const uint32_t* corners, size_t n, std::vector<Face>& faces) {
+  for (size_t i = 2; i < n; ++i) faces.push_back({{corners[0], corners[i - 1], corners[i]}});
+}
+
+std::string corner_out_of_range(uint64_t index, size_t vertices) {
+  return "face corner " + std::to_string(index) + " out of range (" + std::to_string(vertices) + " vertices)";
+}
+
 // ---------------------------------------------------------------------------------------------
 
 bool parse_off(const char* begin, const char* end, PointCloud& out, std::string& problem) {
@@ -169,7 +179,7 @@ bool parse_off(const char* begin, const char* end, PointCloud& out, std::string&
     }
   }
   // Counts: vertices faces [edges].
-  uint64_t vertex_count = 0;
+  uint64_t vertex_count = 0, face_count = 0;
   {
     std::string_view counts = rest;
     while (Tokens(counts).count() == 0) {
@@ -188,6 +198,11 @@ bool parse_off(const char* begin, const char* end, PointCloud& out, std::string&
     }
     if (!parse_count(first, vertex_count)) {
       problem = at_line(lines.number(), "bad vertex count " + quoted(first));
+      return false;
+    }
+    std::string_view second;
+    if (t.next(second) && !parse_count(second, face_count)) {
+      problem = at_line(lines.number(), "bad face count " + quoted(second));
       return false;
     }
   }
@@ -212,15 +227,82 @@ bool parse_off(const char* begin, const char* end, PointCloud& out, std::string&
     out.points.push_back({v[0], v[1], v[2]});
     if (normals) out.normals.push_back({v[3], v[4], v[5]});
   }
+  // Faces: a corner count, the corners, perhaps a colour.
+  out.faces.reserve(safe_reserve(face_count, size_t(end - lines.position()), 6));
+  std::vector<uint32_t> corners;
+  for (uint64_t f = 0; f < face_count;) {
+    if (!lines.next(line)) {
+      problem = "truncated: " + std::to_string(f) + " of " + std::to_string(face_count) + " faces";
+      return false;
+    }
+    Tokens t(strip_comment(line));
+    std::string_view token;
+    if (!t.next(token)) continue;
+    uint64_t n = 0;
+    if (!parse_count(token, n)) {
+      problem = at_line(lines.number(), "bad face corner count " + quoted(token));
+      return false;
+    }
+    corners.clear();
+    for (uint64_t i = 0; i < n; ++i) {
+      uint64_t c = 0;
+      if (!t.next(token) || !parse_count(token, c)) {
+        problem = at_line(lines.number(), "face has fewer than " + std::to_string(n) + " corners");
+        return false;
+      }
+      if (c >= vertex_count) {
+        problem = at_line(lines.number(), corner_out_of_range(c, size_t(vertex_count)));
+        return false;
+      }
+      corners.push_back(uint32_t(c));
+    }
+    add_polygon(corners.data(), corners.size(), out.faces);
+    ++f;
+  }
   return true;
+}
+
+// One corner of an OBJ face, "v", "v/vt", "v//vn" or "v/vt/vn": the vertex, 1-based, or
+// negative counting back from the last vertex read so far. Returns a 0-based index (perhaps
+// beyond the vertices read so far: OBJ lets a face come before its vertices), or -1.
+int64_t obj_corner(std::string_view token, size_t vertices_so_far) {
+  token = token.substr(0, token.find('/'));
+  int64_t v = 0;
+  const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
+  if (ec != std::errc() || ptr != token.data() + token.size() || v == 0) return -1;
+  if (v < 0) return int64_t(vertices_so_far) + v;  // -1 is the last vertex read
+  return v - 1;
 }
 
 bool parse_obj(const char* begin, const char* end, PointCloud& out, std::string& problem) {
   Lines lines(begin, end);
   std::string_view line;
   out.points.reserve(size_t(end - begin) / 64);
+  std::vector<uint32_t> corners;
+  int64_t highest = -1;  // the largest corner index, checked once every vertex is known
+  size_t highest_line = 0;
   while (lines.next(line)) {
-    if (line.size() < 2 || line[0] != 'v' || !is_space(line[1])) continue;
+    if (line.size() < 2 || !is_space(line[1])) continue;
+    if (line[0] == 'f') {
+      Tokens t(strip_comment(line.substr(2)));
+      std::string_view token;
+      corners.clear();
+      while (t.next(token)) {
+        const int64_t c = obj_corner(token, out.points.size());
+        if (c < 0 || c > int64_t(UINT32_MAX)) {
+          problem = at_line(lines.number(), "bad face corner " + quoted(token));
+          return false;
+        }
+        if (c > highest) {
+          highest = c;
+          highest_line = lines.number();
+        }
+        corners.push_back(uint32_t(c));
+      }
+      add_polygon(corners.data(), corners.size(), out.faces);
+      continue;
+    }
+    if (line[0] != 'v') continue;
     Tokens t(strip_comment(line.substr(2)));
     double v[3];
     if (!read_numbers(t, 3, v, lines.number(), problem)) return false;
@@ -237,6 +319,10 @@ bool parse_obj(const char* begin, const char* end, PointCloud& out, std::string&
   }
   if (out.points.empty()) {
     problem = "no vertices ('v' lines)";
+    return false;
+  }
+  if (highest >= int64_t(out.points.size())) {
+    problem = at_line(highest_line, corner_out_of_range(uint64_t(highest) + 1, out.points.size()));
     return false;
   }
   return true;
@@ -462,48 +548,91 @@ bool parse_ply(const char* begin, const char* end, PointCloud& out, std::string&
     return false;
   }
 
+  // The faces' corner lists, when the file has a face element with one.
+  size_t face_element = elements.size();
+  size_t face_list = 0;
+  for (size_t i = 0; i < elements.size() && face_element == elements.size(); ++i) {
+    if (elements[i].name != "face") continue;
+    for (size_t k = 0; k < elements[i].properties.size(); ++k) {
+      const PlyProperty& prop = elements[i].properties[k];
+      if ((prop.name == "vertex_indices" || prop.name == "vertex_index") && prop.count_type != PlyType::none) {
+        face_element = i;
+        face_list = k;
+        break;
+      }
+    }
+  }
+  // Elements after the last one needed are never read (a damaged tail there does not matter).
+  const size_t last_needed = face_element == elements.size() ? vertex_element : std::max(vertex_element, face_element);
+  std::vector<uint32_t> corners;
+  // A corner read as a number: an index of a vertex the header declares, else false with `problem`.
+  auto take_corner = [&](double c, const std::string& where) {
+    if (!(c >= 0 && c < double(vertex.count) && c == std::floor(c))) {
+      problem = where + corner_out_of_range(uint64_t(std::max(c, 0.0)), size_t(vertex.count));
+      return false;
+    }
+    corners.push_back(uint32_t(c));
+    return true;
+  };
+  auto vertices_truncated = [&]() {
+    problem = "truncated: " + std::to_string(out.points.size()) + " of " + std::to_string(vertex.count) + " vertices";
+    return false;
+  };
+  auto faces_truncated = [&](uint64_t read) {
+    problem = "truncated: " + std::to_string(read) + " of " + std::to_string(elements[face_element].count) + " faces";
+    return false;
+  };
+
   const char* body = lines.position();
   const size_t body_size = size_t(end - body);
   if (format == Format::ascii) {
-    // Elements before the vertices are skipped line by line (one item per line).
-    for (size_t e = 0; e < vertex_element; ++e)
-      for (uint64_t i = 0; i < elements[e].count; ++i) {
+    std::vector<double> values;
+    for (size_t e = 0; e <= last_needed; ++e) {
+      const PlyElement& element = elements[e];
+      if (e == vertex_element) {
+        out.points.reserve(safe_reserve(vertex.count, body_size, 6));
+        if (normals) out.normals.reserve(out.points.capacity());
+      } else if (e == face_element) {
+        out.faces.reserve(safe_reserve(element.count, size_t(end - lines.position()), 8));
+      }
+      for (uint64_t item = 0; item < element.count;) {
         if (!lines.next(line)) {
-          problem = "truncated: file ends in element '" + elements[e].name + "'";
+          if (e == vertex_element) return vertices_truncated();
+          if (e == face_element) return faces_truncated(item);
+          problem = "truncated: file ends in element '" + element.name + "'";
           return false;
         }
-        if (Tokens(line).count() == 0) --i;
-      }
-    out.points.reserve(safe_reserve(vertex.count, body_size, 6));
-    if (normals) out.normals.reserve(out.points.capacity());
-    std::vector<double> values;
-    while (out.points.size() < vertex.count) {
-      if (!lines.next(line)) {
-        problem = "truncated: " + std::to_string(out.points.size()) + " of " + std::to_string(vertex.count) +
-                  " vertices";
-        return false;
-      }
-      Tokens t(line);
-      if (t.count() == 0) continue;
-      values.clear();
-      for (const PlyProperty& p : vertex.properties) {
-        uint64_t items = 1;
-        if (p.count_type != PlyType::none) {
-          std::string_view c;
-          if (!t.next(c) || !parse_count(c, items)) {
-            problem = at_line(lines.number(), "bad list count");
-            return false;
+        Tokens t(line);
+        if (t.count() == 0) continue;
+        ++item;
+        if (e != vertex_element && e != face_element) continue;  // one item per line, skipped
+        values.clear();
+        corners.clear();
+        for (size_t k = 0; k < element.properties.size(); ++k) {
+          const PlyProperty& p = element.properties[k];
+          uint64_t items = 1;
+          if (p.count_type != PlyType::none) {
+            std::string_view c;
+            if (!t.next(c) || !parse_count(c, items)) {
+              problem = at_line(lines.number(), "bad list count");
+              return false;
+            }
           }
+          for (uint64_t i = 0; i < items; ++i) {
+            double v = 0;
+            if (!read_numbers(t, 1, &v, lines.number(), problem)) return false;
+            if (e == face_element && k == face_list && !take_corner(v, at_line(lines.number(), ""))) return false;
+            if (i == 0) values.push_back(v);
+          }
+          if (items == 0) values.push_back(0);
         }
-        for (uint64_t k = 0; k < items; ++k) {
-          double v = 0;
-          if (!read_numbers(t, 1, &v, lines.number(), problem)) return false;
-          if (k == 0) values.push_back(v);
+        if (e == face_element) {
+          add_polygon(corners.data(), corners.size(), out.faces);
+          continue;
         }
-        if (items == 0) values.push_back(0);
+        out.points.push_back({values[size_t(slot[0])], values[size_t(slot[1])], values[size_t(slot[2])]});
+        if (normals) out.normals.push_back({values[size_t(slot[3])], values[size_t(slot[4])], values[size_t(slot[5])]});
       }
-      out.points.push_back({values[size_t(slot[0])], values[size_t(slot[1])], values[size_t(slot[2])]});
-      if (normals) out.normals.push_back({values[size_t(slot[3])], values[size_t(slot[4])], values[size_t(slot[5])]});
     }
     return true;
   }
@@ -511,49 +640,13 @@ bool parse_ply(const char* begin, const char* end, PointCloud& out, std::string&
   const bool swap = (format == Format::big) != (std::endian::native == std::endian::big);
   const uint8_t* p = reinterpret_cast<const uint8_t*>(body);
   const uint8_t* stop = reinterpret_cast<const uint8_t*>(end);
-  // Skips one item of `e` (lists need their counts read); false when the file ends inside it.
-  auto skip_item = [&](const PlyElement& e) {
-    for (const PlyProperty& prop : e.properties) {
-      uint64_t items = 1;
-      if (prop.count_type != PlyType::none) {
-        if (size_t(stop - p) < ply_size(prop.count_type)) return false;
-        const double c = read_binary(p, prop.count_type, swap);
-        p += ply_size(prop.count_type);
-        if (c < 0) return false;
-        items = uint64_t(c);
-      }
-      const uint64_t bytes = items * ply_size(prop.type);
-      if (uint64_t(stop - p) < bytes) return false;
-      p += bytes;
-    }
-    return true;
-  };
-  for (size_t e = 0; e < vertex_element; ++e)
-    for (uint64_t i = 0; i < elements[e].count; ++i)
-      if (!skip_item(elements[e])) {
-        problem = "truncated: file ends in element '" + elements[e].name + "'";
-        return false;
-      }
-  bool fixed_size = true;
-  size_t stride = 0;
-  std::vector<size_t> offset(vertex.properties.size());
-  for (size_t i = 0; i < vertex.properties.size(); ++i) {
-    offset[i] = stride;
-    if (vertex.properties[i].count_type != PlyType::none) fixed_size = false;
-    stride += ply_size(vertex.properties[i].type);
-  }
-  if (fixed_size && uint64_t(stop - p) / stride < vertex.count) {
-    problem = "truncated: binary vertex data holds " + std::to_string(uint64_t(stop - p) / stride) + " of " +
-              std::to_string(vertex.count) + " vertices";
-    return false;
-  }
-  out.points.reserve(safe_reserve(vertex.count, size_t(stop - p), stride));
-  if (normals) out.normals.reserve(out.points.capacity());
+  // Reads one item of `e` item by item (lists need their counts read), keeping the vertex
+  // slots in v and the face's corners; false when the file ends inside it or a corner is bad
+  // (problem set for a bad corner only).
   double v[6] = {0, 0, 0, 0, 0, 0};
-  // A vertex with list properties: read item by item; false when the file ends inside it.
-  auto read_variable_vertex = [&]() {
-    for (size_t k = 0; k < vertex.properties.size(); ++k) {
-      const PlyProperty& prop = vertex.properties[k];
+  auto read_item = [&](const PlyElement& e, bool is_vertex, bool is_face, uint64_t index) {
+    for (size_t k = 0; k < e.properties.size(); ++k) {
+      const PlyProperty& prop = e.properties[k];
       uint64_t items = 1;
       if (prop.count_type != PlyType::none) {
         if (size_t(stop - p) < ply_size(prop.count_type)) return false;
@@ -562,29 +655,70 @@ bool parse_ply(const char* begin, const char* end, PointCloud& out, std::string&
         items = c < 0 ? 0 : uint64_t(c);
       }
       if (uint64_t(stop - p) / ply_size(prop.type) < items) return false;
-      for (int s = 0; s < 6; ++s)
-        if (slot[s] == int(k)) v[s] = read_binary(p, prop.type, swap);
+      if (is_vertex) {
+        for (int s = 0; s < 6; ++s)
+          if (slot[s] == int(k)) v[s] = read_binary(p, prop.type, swap);
+      } else if (is_face && k == face_list) {
+        for (uint64_t i = 0; i < items; ++i)
+          if (!take_corner(read_binary(p + i * ply_size(prop.type), prop.type, swap),
+                           "face " + std::to_string(index) + ": "))
+            return false;
+      }
       p += items * ply_size(prop.type);
     }
     return true;
   };
-  for (uint64_t i = 0; i < vertex.count; ++i) {
-    if (fixed_size) {
-      for (int s = 0; s < 6; ++s)
-        if (slot[s] >= 0) v[s] = read_binary(p + offset[size_t(slot[s])], vertex.properties[size_t(slot[s])].type, swap);
-      p += stride;
-    } else if (!read_variable_vertex()) {
-      problem = "truncated: binary vertex data holds " + std::to_string(out.points.size()) + " of " +
-                std::to_string(vertex.count) + " vertices";
-      return false;
-    }
-    for (int s = 0; s < (normals ? 6 : 3); ++s)
-      if (!std::isfinite(v[s])) {
-        problem = "vertex " + std::to_string(i) + ": non-finite number";
+  bool fixed_size = true;
+  size_t stride = 0;
+  std::vector<size_t> offset(vertex.properties.size());
+  for (size_t i = 0; i < vertex.properties.size(); ++i) {
+    offset[i] = stride;
+    if (vertex.properties[i].count_type != PlyType::none) fixed_size = false;
+    stride += ply_size(vertex.properties[i].type);
+  }
+  for (size_t e = 0; e <= last_needed; ++e) {
+    const PlyElement& element = elements[e];
+    if (e == vertex_element) {
+      if (fixed_size && uint64_t(stop - p) / stride < vertex.count) {
+        problem = "truncated: binary vertex data holds " + std::to_string(uint64_t(stop - p) / stride) + " of " +
+                  std::to_string(vertex.count) + " vertices";
         return false;
       }
-    out.points.push_back({v[0], v[1], v[2]});
-    if (normals) out.normals.push_back({v[3], v[4], v[5]});
+      out.points.reserve(safe_reserve(vertex.count, size_t(stop - p), stride));
+      if (normals) out.normals.reserve(out.points.capacity());
+      for (uint64_t i = 0; i < vertex.count; ++i) {
+        if (fixed_size) {
+          for (int s = 0; s < 6; ++s)
+            if (slot[s] >= 0) v[s] = read_binary(p + offset[size_t(slot[s])], vertex.properties[size_t(slot[s])].type, swap);
+          p += stride;
+        } else if (!read_item(vertex, true, false, i)) {
+          problem = "truncated: binary vertex data holds " + std::to_string(out.points.size()) + " of " +
+                    std::to_string(vertex.count) + " vertices";
+          return false;
+        }
+        for (int s = 0; s < (normals ? 6 : 3); ++s)
+          if (!std::isfinite(v[s])) {
+            problem = "vertex " + std::to_string(i) + ": non-finite number";
+            return false;
+          }
+        out.points.push_back({v[0], v[1], v[2]});
+        if (normals) out.normals.push_back({v[3], v[4], v[5]});
+      }
+      continue;
+    }
+    const bool is_face = e == face_element;
+    if (is_face) out.faces.reserve(safe_reserve(element.count, size_t(stop - p), 13));
+    for (uint64_t i = 0; i < element.count; ++i) {
+      corners.clear();
+      problem.clear();
+      if (!read_item(element, false, is_face, i)) {
+        if (!problem.empty()) return false;
+        if (is_face) return faces_truncated(i);
+        problem = "truncated: file ends in element '" + element.name + "'";
+        return false;
+      }
+      if (is_face) add_polygon(corners.data(), corners.size(), out.faces);
+    }
   }
   return true;
 }

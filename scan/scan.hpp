@@ -51,15 +51,20 @@ struct Bounds {
 Bounds bounds_of(const std::vector<Point3>& points);
 
 // ---------------------------------------------------------------------------------------------
-// Point files. Faces, colours and anything else beyond positions and normals are ignored.
+// Point files: positions, normals where the file has them, and faces (OFF, OBJ and PLY meshes),
+// which give the points oriented normals. Colours and other properties are skipped.
 
 enum class PointFormat { unknown, off, obj, xyz, pwn, ply };
 // By extension, case-insensitive: .off .obj .xyz .pwn .ply.
 PointFormat point_format_of(const std::string& path);
 
+struct Face {
+  uint32_t v[3];  // indices into PointCloud::points; polygons are split into fans of triangles
+};
 struct PointCloud {
   std::vector<Point3> points;
   std::vector<Point3> normals;  // empty, or one per point as given by the file
+  std::vector<Face> faces;      // empty for point sets
 };
 
 // Parses a file image. On failure returns false and `problem` says what is wrong (without the
@@ -72,9 +77,12 @@ bool read_point_file(const std::string& path, PointCloud& out, std::string& erro
 // one line are errors; exact duplicates are merged (first one kept); normals that are zero or
 // not finite make the whole set count as unoriented (they are estimated instead).
 inline constexpr size_t min_points = 10;
+// Faces follow the merge (a duplicate's faces go to the copy that stays); faces left with a
+// repeated corner are dropped.
 struct CleanReport {
   size_t duplicates_merged = 0;
   bool normals_dropped = false;  // the file had normals but some were unusable
+  size_t degenerate_faces = 0;   // faces dropped because two of their corners are one point
 };
 bool clean_points(PointCloud& cloud, CleanReport& report, std::string& problem);
 
@@ -166,23 +174,55 @@ void Octree::for_each_in_radius(const Point3& q, double radius, Visit&& visit) c
 }
 
 // ---------------------------------------------------------------------------------------------
-// Normals for unoriented scans: PCA of the k nearest neighbours gives each point's tangent
-// plane; orientation is propagated over the symmetric k-neighbour graph along a minimum spanning
-// tree of the weights 1 - |n_i . n_j| (Hoppe et al. 1992) plus how far the edge leaves the
-// tangent planes (so it does not cut through thin parts), starting in every connected piece from
-// its point farthest from the centre, whose normal is turned outward; then the few points that
-// disagree with their neighbours along the surface follow them.
-// The neighbourhoods the builder uses: PCA over enough points to average out scanner noise, a
-// sparser graph for the orientation (fewer edges through thin parts).
-inline constexpr int normal_neighbours = 24;
+// Normals for unoriented scans: PCA of the nearest neighbours gives each point's tangent plane
+// (24 of them, or where those are far from flat the flattest of 12, 16, 24 and 32: the
+// neighbourhood follows the local density); orientation is propagated over the symmetric
+// k-neighbour graph along a minimum spanning tree of the weights 1 - |n_i . n_j| (Hoppe et al.
+// 1992) plus how far the edge leaves the tangent planes (so it does not cut through thin parts).
+// Each connected piece is grown from known normals where it has some, else from one point and
+// then turned as a whole so that its outermost points along 64 directions face those directions.
+// The consistency check: points that disagree with most of their neighbours along the surface
+// follow them (four rounds); orient_normals returns how many still disagree after that.
+// The neighbourhoods the builder uses: up to 32 points for the planes, a sparser graph for the
+// orientation (fewer edges through thin parts).
+inline constexpr int normal_neighbours = 32;
 inline constexpr int orientation_neighbours = 12;
 void estimate_normals(const std::vector<Point3>& points, const Octree& tree, int k, std::vector<Point3>& normals,
                       int threads = 0);
-void orient_normals(const std::vector<Point3>& points, const Octree& tree, int k, std::vector<Point3>& normals,
-                    int threads = 0);
+size_t orient_normals(const std::vector<Point3>& points, const Octree& tree, int k, std::vector<Point3>& normals,
+                      int threads = 0, const std::vector<uint8_t>* known = nullptr);
+// What the builder does for points without normals: estimate, then orient. Points marked in
+// `known` (when given) keep their normals and orient their neighbours.
+// Returns orient_normals' count of points that still disagree with their neighbours.
+size_t estimate_oriented_normals(const std::vector<Point3>& points, const Octree& tree, std::vector<Point3>& normals,
+                                 int threads = 0, const std::vector<uint8_t>* known = nullptr);
+// How far estimated normals are from reference ones (unit vectors, one per point).
+struct NormalAgreement {
+  size_t points = 0;
+  size_t within_30_degrees = 0;
+  size_t flipped = 0;  // more than 90 degrees off
+};
+NormalAgreement compare_normals(const std::vector<Point3>& reference, const std::vector<Point3>& estimated);
 // Given normals may all point inward; flips them all when the extreme points say so.
 // Returns true when it flipped.
 bool make_normals_outward(const std::vector<Point3>& points, std::vector<Point3>& normals);
+
+// Normals from a mesh's faces. Faces are walked across the edges that exactly two of them share
+// and their corner orders made to agree (the file's majority order wins in each edge-connected
+// piece), a piece whose faces enclose negative volume is turned, and each point gets the sum of
+// its faces' area vectors, made unit length. Points on no face (or whose faces cancel) get
+// has_normal 0 and a zero normal. `faces` is rewritten in the agreeing order.
+struct MeshReport {
+  size_t faces = 0;
+  size_t faces_turned = 0;        // corner orders reversed to agree with their neighbours
+  size_t pieces = 0;              // edge-connected pieces
+  size_t pieces_turned = 0;       // turned as a whole to face outward
+  size_t non_manifold_edges = 0;  // shared by three or more faces: orientation does not cross them
+  size_t conflicting_edges = 0;   // where no order agrees (a Moebius-like piece)
+  size_t points_without_faces = 0;
+};
+void mesh_normals(const std::vector<Point3>& points, std::vector<Face>& faces, std::vector<Point3>& normals,
+                  std::vector<uint8_t>& has_normal, MeshReport& report);
 
 // ---------------------------------------------------------------------------------------------
 // Building a volume.
@@ -226,8 +266,11 @@ struct BuildReport {
   size_t points_read = 0;
   size_t points_used = 0;
   size_t duplicates_merged = 0;
-  bool normals_from_file = false;
-  bool normals_flipped = false;
+  bool normals_from_file = false;   // the file's own normals
+  bool normals_from_faces = false;  // the file's faces (mesh_normals); points on no face estimated
+  bool normals_flipped = false;     // the file's normals all pointed inward and were turned
+  MeshReport mesh;                  // when normals_from_faces
+  size_t normals_disagreeing = 0;   // estimated normals still at odds with their neighbours
   Normalization normalization;
   std::vector<LevelReport> levels;
   size_t components_flipped = 0;  // unsupported blobs removed from the sign grid
@@ -296,6 +339,9 @@ bool voxelize(const RbfField& field, const GridShape& shape, const std::vector<P
 // The whole pipeline on a cloud read from a file (file units). `problem` has no file name.
 bool build_volume(PointCloud cloud, const BuildOptions& options, VoxelGrid& out, BuildReport* report,
                   const Progress& progress, std::string& problem);
+// Where the normals came from, for the build's summary line: "normals from the faces, 3 faces
+// turned to agree", "normals estimated", and the like.
+std::string describe_normals(const BuildReport& report);
 // Reads, builds; `error` is one line naming the file.
 bool build_volume_from_file(const std::string& path, const BuildOptions& options, VoxelGrid& out,
                             BuildReport* report, const Progress& progress, std::string& error);

@@ -108,7 +108,7 @@ void test_build_and_info(void**) {
   assert_int_equal(r.status, 0);
   assert_true(r.err.empty());  // no progress bar when stderr is not a terminal
   assert_true(r.out.find(output + ": ") == 0);
-  assert_true(r.out.find("from 1487 points (normals estimated)") != std::string::npos);
+  assert_true(r.out.find("from 1487 points (normals from the faces, 1 piece turned outward)") != std::string::npos);
   assert_true(r.out.find("residual: mean ") != std::string::npos);
   std::vector<uint8_t> bytes;
   const std::string data = slurp(output);
