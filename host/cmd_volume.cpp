@@ -81,6 +81,7 @@ struct BuildArgs {
   int threads = 0;
   bool quiet = false;
   bool measure = false;
+  bool close_holes = false, open_holes = false;
 };
 
 void run_build(const BuildArgs& a) {
@@ -93,6 +94,9 @@ void run_build(const BuildArgs& a) {
   options.support = a.support;
   options.levels = a.levels;
   options.threads = a.threads;
+  options.holes = a.close_holes ? scan::BuildOptions::Holes::close
+                  : a.open_holes  ? scan::BuildOptions::Holes::open
+                                  : scan::BuildOptions::Holes::automatic;
   std::string problem;
   if (!scan::check_options(options, problem)) throw CommandError(a.input + ": " + problem);
   if (scan::point_format_of(a.input) == scan::PointFormat::unknown)
@@ -115,9 +119,9 @@ void run_build(const BuildArgs& a) {
   if (report.duplicates_merged > 0)
     std::fprintf(stderr, "furrow: %s: warning: %zu duplicate points merged\n", a.input.c_str(), report.duplicates_merged);
   if (a.quiet && !a.measure) return;
-  std::printf("%s: %ux%ux%u samples from %zu points (%s), %zu levels, %.2f s\n", a.output.c_str(), grid.nx(),
+  std::printf("%s: %ux%ux%u samples from %zu points (%s), %zu levels, %s, %.2f s\n", a.output.c_str(), grid.nx(),
               grid.ny(), grid.nz(), report.points_used, scan::describe_normals(report).c_str(), report.levels.size(),
-              seconds);
+              scan::describe_holes(report, options).c_str(), seconds);
   if (a.measure) {
     scan::PointCloud cloud;
     if (!scan::read_point_file(a.input, cloud, error)) throw CommandError(error);
@@ -272,6 +276,12 @@ void add_volume_command(CLI::App& app) {
       ->type_name("N")
       ->check(CLI::Range(0, 256).description(""))
       ->capture_default_str();
+  CLI::Option* close = build->add_flag(
+      "--close-holes", b->close_holes,
+      "Close the scan's openings with the fit's smooth caps (default: an open scan, one whose closed fit puts more "
+      "than 1% of its surface beyond a few point spacings from the points, stays open where the points end)");
+  build->add_flag("--open-holes", b->open_holes, "Leave the surface only near the points, even on a closed scan")
+      ->excludes(close);
   build->add_flag("-q,--quiet", b->quiet, "No progress bar and no summary");
   build->add_flag("--measure", b->measure,
                   "Also print the residual (points to the grid's zero set) and the zero crossings' distance to the data");

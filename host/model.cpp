@@ -16,17 +16,24 @@ constexpr std::string_view builtin_prefix = "builtin:";
 constexpr std::string_view head_name = "head";
 
 std::unique_ptr<VoxelGrid> build_points(const std::string& name, const std::vector<uint8_t>& bytes,
-                                        scan::PointFormat format) {
+                                        scan::PointFormat format, const scan::BuildOptions& options = {}) {
   auto grid = std::make_unique<VoxelGrid>();
   std::string error;
-  if (!scan::load_or_build_cached(name, bytes, format, scan::BuildOptions{}, *grid, error)) throw CommandError(error);
+  if (!scan::load_or_build_cached(name, bytes, format, options, *grid, error)) throw CommandError(error);
   return grid;
+}
+
+// The paper's head is shown closed under its open neck, as in the paper's figures.
+scan::BuildOptions head_options() {
+  scan::BuildOptions o;
+  o.holes = scan::BuildOptions::Holes::close;
+  return o;
 }
 
 std::unique_ptr<VoxelGrid> load_fvol(const std::string& path) {
   std::vector<uint8_t> bytes;
   std::string error;
-  if (!files::read_file(path, fvol_header_size + fvol_max_samples * sizeof(int32_t), bytes, error))
+  if (!files::read_file(path, fvol_header_size + 2 * fvol_max_samples * sizeof(int32_t), bytes, error))
     throw CommandError(error);
   auto grid = std::make_unique<VoxelGrid>();
   const FvolError e = VoxelGrid::parse(bytes.data(), bytes.size(), *grid);
@@ -51,7 +58,7 @@ Model Model::load(const std::string& spec) {
     const std::string name = spec.substr(builtin_prefix.size());
     if (name == head_name && embedded_head_size > 0) {
       m.grid_ = build_points(spec, std::vector<uint8_t>(embedded_head_bytes, embedded_head_bytes + embedded_head_size),
-                             scan::PointFormat::off);
+                             scan::PointFormat::off, head_options());
       m.field_ = m.grid_.get();
       m.view_ = head_view;
       return m;

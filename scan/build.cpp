@@ -21,7 +21,7 @@ namespace {
 constexpr int max_grid_growths = 2;
 // Bumped whenever a change to the method changes the grids it makes, so cached grids of an
 // older build are not reused.
-constexpr const char* cache_format = "scan-v2";
+constexpr const char* cache_format = "scan-v3";
 // Point files larger than this are refused rather than read (no real scan is this big).
 constexpr uint64_t max_input_bytes = uint64_t(4) << 30;
 
@@ -136,11 +136,34 @@ bool build_volume(PointCloud cloud, const BuildOptions& options, VoxelGrid& out,
 
   auto t3 = std::chrono::steady_clock::now();
   // Closing a large hole can bulge past the margin; the box then grows on that side (the fit
-  // does not depend on the grid) so the closure is not cut flat.
+  // does not depend on the grid) so the closure is not cut flat. An open scan's band ends its
+  // surface well inside the margin, so its box never needs to grow.
+  const std::vector<double> spacing = options.holes == BuildOptions::Holes::close
+                                          ? std::vector<double>{}
+                                          : local_spacing(points, tree, options.threads);
   for (int attempt = 0;; ++attempt) {
     VoxelizeReport vr;
     if (!voxelize(field, shape, points, options.threads, out, &vr, progress, problem)) return false;
     r.components_flipped = vr.components_flipped;
+    if (attempt == 0 && options.holes != BuildOptions::Holes::close) {
+      const double least = band_cells * shape.cell_model();
+      std::vector<Point3> centres = points;
+      std::vector<double> radius(spacing.size());
+      for (size_t i = 0; i < radius.size(); ++i) radius[i] = std::max(band_spacings * spacing[i], least);
+      for (const Face& f : cloud.faces) {
+        const Point3 c = (points[f.v[0]] + points[f.v[1]] + points[f.v[2]]) * (1.0 / 3);
+        centres.push_back(c);
+        radius.push_back(std::max({norm(points[f.v[0]] - c), norm(points[f.v[1]] - c), norm(points[f.v[2]] - c), least}));
+      }
+      const std::vector<float> distances = band_distances(out, centres, radius, options.threads);
+      r.surface_beyond_band = surface_beyond_band(out, distances);
+      const bool has_rim = r.normals_from_faces ? r.mesh.boundary_edges > 0 : r.surface_beyond_band > open_scan_fraction;
+      r.open = options.holes == BuildOptions::Holes::open || has_rim;
+      if (r.open) {
+        add_band(out, distances);
+        break;
+      }
+    }
     bool grew = false;
     if (attempt < max_grid_growths)
       for (int side = 0; side < 6; ++side) {
@@ -171,6 +194,18 @@ std::string describe_normals(const BuildReport& r) {
   if (r.mesh.points_without_faces > 0)
     s += ", " + count(r.mesh.points_without_faces, "point", "points") + " on no face estimated";
   return s;
+}
+
+std::string describe_holes(const BuildReport& r, const BuildOptions& o) {
+  if (o.holes == BuildOptions::Holes::close) return "holes closed";
+  char text[96];
+  if (r.normals_from_faces && o.holes == BuildOptions::Holes::automatic)
+    std::snprintf(text, sizeof text, "%s: %zu edges on one face, %.1f%% of the closed fit beyond the faces",
+                  r.open ? "open" : "closed", r.mesh.boundary_edges, 100 * r.surface_beyond_band);
+  else
+    std::snprintf(text, sizeof text, "%s: %.1f%% of the closed fit beyond the points", r.open ? "open" : "closed",
+                  100 * r.surface_beyond_band);
+  return text;
 }
 
 bool build_volume_from_file(const std::string& path, const BuildOptions& options, VoxelGrid& out,

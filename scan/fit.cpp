@@ -44,23 +44,10 @@ struct Constraint {
   double value;
 };
 
-double median_spacing(const std::vector<Point3>& points, const Octree& tree, int threads) {
-  // Mean distance to the six nearest neighbours, median over (a sample of) the points.
-  const size_t stride = std::max<size_t>(1, points.size() / 20000);
-  const size_t samples = (points.size() + stride - 1) / stride;
-  std::vector<double> spacing(samples);
-  detail::parallel_for(samples, 512, threads, [&](size_t begin, size_t end, int) {
-    std::vector<uint32_t> idx;
-    std::vector<double> d2;
-    for (size_t s = begin; s < end; ++s) {
-      tree.nearest(points[s * stride], 7, idx, d2);
-      double sum = 0;
-      for (size_t j = 1; j < d2.size(); ++j) sum += std::sqrt(d2[j]);
-      spacing[s] = d2.size() > 1 ? sum / double(d2.size() - 1) : 0;
-    }
-  });
-  std::nth_element(spacing.begin(), spacing.begin() + long(samples / 2), spacing.end());
-  return spacing[samples / 2];
+double median_spacing(std::vector<double> spacing) {
+  const size_t middle = spacing.size() / 2;
+  std::nth_element(spacing.begin(), spacing.begin() + long(middle), spacing.end());
+  return spacing[middle];
 }
 
 // One representative per occupied cell of edge `cell`: the point nearest the cell's centroid,
@@ -149,6 +136,21 @@ void make_constraints(const std::vector<Point3>& pts, const std::vector<Point3>&
 
 }  // namespace
 
+std::vector<double> local_spacing(const std::vector<Point3>& points, const Octree& tree, int threads) {
+  std::vector<double> spacing(points.size(), 0);
+  detail::parallel_for(points.size(), 512, threads, [&](size_t begin, size_t end, int) {
+    std::vector<uint32_t> idx;
+    std::vector<double> d2;
+    for (size_t i = begin; i < end; ++i) {
+      tree.nearest(points[i], 7, idx, d2);
+      double sum = 0;
+      for (size_t j = 1; j < d2.size(); ++j) sum += std::sqrt(d2[j]);
+      spacing[i] = d2.size() > 1 ? sum / double(d2.size() - 1) : 0;
+    }
+  });
+  return spacing;
+}
+
 double RbfField::value(const Point3& p) const {
   double v = base_;
   for (const Level& level : levels_) {
@@ -186,7 +188,8 @@ bool fit_field(const std::vector<Point3>& points, const std::vector<Point3>& nor
   Octree all;
   all.build(points);
   const double diagonal = bounds_of(points).diagonal();
-  const double spacing = median_spacing(points, all, threads);
+  const std::vector<double> point_spacing = local_spacing(points, all, threads);
+  const double spacing = median_spacing(point_spacing);
   const double finest = options.support > 0 ? options.support * diagonal
                                             : std::max(finest_support_spacings * spacing, 1e-6 * diagonal);
   int level_count = options.levels;

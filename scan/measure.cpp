@@ -18,8 +18,9 @@ Point3 sample_position(const VoxelGrid& g, uint32_t i, uint32_t j, uint32_t k) {
           double(g.origin().z.raw) / fx::one_raw + k * h};
 }
 
+// The value at a node, the band's where an open scan's band is the larger.
 double sample_value(const VoxelGrid& g, uint32_t i, uint32_t j, uint32_t k) {
-  return double(g.at(i, j, k).raw) / fx::one_raw;
+  return double(g.node_value(i, j, k).raw) / fx::one_raw;
 }
 
 Point3 crossing(const Point3& a, double va, const Point3& b, double vb) {
@@ -225,7 +226,7 @@ CrossingReport crossing_report(const VoxelGrid& g, const std::vector<Point3>& po
       for (uint32_t j = 0; j + 1 < g.ny(); ++j)
         for (uint32_t i = 0; i + 1 < g.nx(); ++i) {
           int negative = 0;
-          for (int c = 0; c < 8; ++c) negative += g.at(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1)).raw < 0;
+          for (int c = 0; c < 8; ++c) negative += g.node_value(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1)).raw < 0;
           if (negative == 0 || negative == 8) continue;
           const Point3 centre = (sample_position(g, i, j, k) + sample_position(g, i + 1, j + 1, k + 1)) * 0.5;
           double d2 = 0;

@@ -19,7 +19,7 @@ struct FaceLink {
 
 // CSR adjacency of the faces over their manifold edges; counts the edges with more than two faces.
 void link_faces(const std::vector<Face>& faces, std::vector<uint32_t>& start, std::vector<FaceLink>& links,
-                size_t& non_manifold) {
+                size_t& non_manifold, size_t& boundary) {
   struct HalfEdge {
     uint64_t key;   // the edge's two corners, lower first
     uint32_t face;
@@ -34,7 +34,7 @@ void link_faces(const std::vector<Face>& faces, std::vector<uint32_t>& start, st
   std::sort(half.begin(), half.end(), [](const HalfEdge& x, const HalfEdge& y) {
     return x.key != y.key ? x.key < y.key : x.face < y.face;
   });
-  non_manifold = 0;
+  non_manifold = boundary = 0;
   std::vector<std::pair<uint32_t, FaceLink>> pairs;
   for (size_t i = 0; i < half.size();) {
     size_t j = i;
@@ -43,6 +43,8 @@ void link_faces(const std::vector<Face>& faces, std::vector<uint32_t>& start, st
       const bool reversed = half[i].forward == half[i + 1].forward;
       pairs.push_back({half[i].face, {half[i + 1].face, reversed}});
       pairs.push_back({half[i + 1].face, {half[i].face, reversed}});
+    } else if (j - i == 1) {
+      ++boundary;  // on one face only: the rim of an opening
     } else if (j - i > 2) {
       ++non_manifold;  // three or more faces on one edge: orientation does not travel across it
     }
@@ -69,7 +71,7 @@ void mesh_normals(const std::vector<Point3>& points, std::vector<Face>& faces, s
   report.faces = faces.size();
   std::vector<uint32_t> start;
   std::vector<FaceLink> links;
-  link_faces(faces, start, links, report.non_manifold_edges);
+  link_faces(faces, start, links, report.non_manifold_edges, report.boundary_edges);
 
   // Each edge-connected piece: corner orders made to agree by a breadth-first walk, the
   // majority of the file's own orders kept, then the piece turned if it encloses negative volume.

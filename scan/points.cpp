@@ -150,7 +150,9 @@ bool check_options(const BuildOptions& o, std::string& problem) {
 
 std::string options_key(const BuildOptions& o) {
   char buf[96];
-  std::snprintf(buf, sizeof buf, "res=%u support=%.17g levels=%d", o.resolution, o.support, o.levels);
+  static const char* const holes[] = {"auto", "close", "open"};
+  std::snprintf(buf, sizeof buf, "res=%u support=%.17g levels=%d holes=%s", o.resolution, o.support, o.levels,
+                holes[int(o.holes)]);
   return buf;
 }
 

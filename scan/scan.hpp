@@ -218,6 +218,7 @@ struct MeshReport {
   size_t pieces = 0;              // edge-connected pieces
   size_t pieces_turned = 0;       // turned as a whole to face outward
   size_t non_manifold_edges = 0;  // shared by three or more faces: orientation does not cross them
+  size_t boundary_edges = 0;      // on one face only: the mesh is open there
   size_t conflicting_edges = 0;   // where no order agrees (a Moebius-like piece)
   size_t points_without_faces = 0;
 };
@@ -232,8 +233,23 @@ struct BuildOptions {
   double support = 0;         // finest level's support radius, fraction of the bbox diagonal; 0 = auto
   int levels = 0;             // number of levels, 0 = auto (coarsest support 1/4 to 1/2 of the diagonal)
   int threads = 0;            // 0 = all cores
+  // What to do with the scan's openings: keep the fit's smooth closure, or end the surface where
+  // the points end (the "no surface" band). Automatic: a mesh is open when it has edges on one
+  // face only (its faces say where the data ends); a point set when more than
+  // open_scan_fraction of the closed fit's surface lies beyond the band.
+  enum class Holes : uint8_t { automatic, close, open } holes = Holes::automatic;
 };
+inline constexpr double open_scan_fraction = 0.01;
 inline constexpr uint32_t max_resolution = 1024;
+// The band an open scan's surface is kept in: within band_spacings of its point's spacing (the
+// mean distance to its six nearest neighbours) of some point, and at least band_cells cells
+// (so the grid resolves it); a mesh's band also holds every face (a ball around its centroid
+// through its farthest corner), so sparse faces are never cut. Beyond it the band's samples rise to band_cap_cells cells. The
+// solid is a shell band_shell_cells thick under the surface, so an opening shows the inside.
+inline constexpr double band_spacings = 2.0;
+inline constexpr double band_cells = 1.5;
+inline constexpr double band_cap_cells = 2.0;
+inline constexpr double band_shell_cells = 2.0;
 // "resolution 0 is out of range (2..1024)" and the like.
 bool check_options(const BuildOptions& options, std::string& problem);
 // A short stable text of the options that change the result (for cache keys).
@@ -274,6 +290,8 @@ struct BuildReport {
   Normalization normalization;
   std::vector<LevelReport> levels;
   size_t components_flipped = 0;  // unsupported blobs removed from the sign grid
+  bool open = false;              // the grid has the "no surface" band
+  double surface_beyond_band = 0; // of the closed fit's surface (zero-crossing cells); 0 if not asked
   int grid_growths = 0;           // times the box grew because the surface ran out of it
   double seconds_read = 0, seconds_normals = 0, seconds_fit = 0, seconds_grid = 0;
 };
@@ -335,6 +353,18 @@ struct VoxelizeReport {
 bool voxelize(const RbfField& field, const GridShape& shape, const std::vector<Point3>& model_points,
               int threads, VoxelGrid& out, VoxelizeReport* report, const Progress& progress,
               std::string& problem, bool exact_everywhere = false);
+// Each point's spacing: the mean distance to its six nearest neighbours (model units).
+std::vector<double> local_spacing(const std::vector<Point3>& points, const Octree& tree, int threads);
+// The "no surface" band of an open scan (VoxelGrid::band), in three steps. The distances at the
+// grid's nodes: min(cap, min over points p of |x - p| - radius[p]), cap band_cap_cells cells, so
+// negative within the union of the balls of those radii around the points.
+std::vector<float> band_distances(const VoxelGrid& grid, const std::vector<Point3>& points,
+                                  const std::vector<double>& radius, int threads);
+// The fraction of the zero-crossing cells of the grid's field that lie wholly beyond the band.
+double surface_beyond_band(const VoxelGrid& grid, const std::vector<float>& distances);
+// The band itself, max(distance, -f - shell) with shell band_shell_cells cells: the surface is
+// kept within the balls, and the solid ends `shell` under it. Recomputes the Lipschitz bound.
+void add_band(VoxelGrid& grid, const std::vector<float>& distances);
 
 // The whole pipeline on a cloud read from a file (file units). `problem` has no file name.
 bool build_volume(PointCloud cloud, const BuildOptions& options, VoxelGrid& out, BuildReport* report,
@@ -342,6 +372,8 @@ bool build_volume(PointCloud cloud, const BuildOptions& options, VoxelGrid& out,
 // Where the normals came from, for the build's summary line: "normals from the faces, 3 faces
 // turned to agree", "normals estimated", and the like.
 std::string describe_normals(const BuildReport& report);
+// Whether the result is open, for the same line: "open: 6.2% of the closed fit beyond the points".
+std::string describe_holes(const BuildReport& report, const BuildOptions& options);
 // Reads, builds; `error` is one line naming the file.
 bool build_volume_from_file(const std::string& path, const BuildOptions& options, VoxelGrid& out,
                             BuildReport* report, const Progress& progress, std::string& error);
@@ -353,7 +385,8 @@ struct Triangle {
   Point3 a, b, c;
 };
 // The zero level set of the grid's trilinear field, cut into triangles (each cell split into six
-// tetrahedra, linear along every edge). Model units.
+// tetrahedra, linear along every edge), from the nodes' values (VoxelGrid::node_value: an open
+// scan's band included). Model units.
 void extract_zero_set(const VoxelGrid& grid, std::vector<Triangle>& out);
 
 // Exact point-to-triangle-soup distance with a uniform bucket grid.

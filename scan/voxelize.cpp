@@ -556,4 +556,89 @@ bool voxelize(const RbfField& field, const GridShape& shape, const std::vector<P
   return true;
 }
 
+std::vector<float> band_distances(const VoxelGrid& grid, const std::vector<Point3>& points,
+                                  const std::vector<double>& radius, int threads) {
+  const GridShape shape{{grid.nx(), grid.ny(), grid.nz()}, grid.origin(), grid.cell()};
+  const Point3 o = shape.origin_model();
+  const double h = shape.cell_model();
+  const double cap = band_cap_cells * h;
+  const size_t nx = grid.nx(), ny = grid.ny(), nz = grid.nz();
+  // Points by z, so each plane visits only the points whose reach (radius + cap) touches it.
+  std::vector<uint32_t> by_z(points.size());
+  for (uint32_t i = 0; i < by_z.size(); ++i) by_z[i] = i;
+  std::sort(by_z.begin(), by_z.end(), [&](uint32_t a, uint32_t b) { return points[a].z < points[b].z; });
+  double reach_max = 0;
+  for (double r : radius) reach_max = std::max(reach_max, r + cap);
+  std::vector<float> band(nx * ny * nz, float(cap));
+  detail::parallel_for(nz, 1, threads, [&](size_t k0, size_t k1, int) {
+    for (size_t k = k0; k < k1; ++k) {
+      const double z = o.z + double(k) * h;
+      float* plane = band.data() + k * nx * ny;
+      auto it = std::lower_bound(by_z.begin(), by_z.end(), z - reach_max,
+                                 [&](uint32_t a, double v) { return points[a].z < v; });
+      for (; it != by_z.end() && points[*it].z <= z + reach_max; ++it) {
+        const Point3& p = points[*it];
+        const double reach = radius[*it] + cap, dz = z - p.z;
+        const double rz2 = reach * reach - dz * dz;
+        if (rz2 <= 0) continue;
+        const double ry = std::sqrt(rz2);
+        const long j0 = std::max(0L, long(std::ceil((p.y - ry - o.y) / h))), j1 = std::min(long(ny) - 1, long(std::floor((p.y + ry - o.y) / h)));
+        for (long j = j0; j <= j1; ++j) {
+          const double dy = o.y + double(j) * h - p.y;
+          const double rx2 = rz2 - dy * dy;
+          if (rx2 <= 0) continue;
+          const double rx = std::sqrt(rx2);
+          const long i0 = std::max(0L, long(std::ceil((p.x - rx - o.x) / h))), i1 = std::min(long(nx) - 1, long(std::floor((p.x + rx - o.x) / h)));
+          float* row = plane + size_t(j) * nx;
+          for (long i = i0; i <= i1; ++i) {
+            const double dx = o.x + double(i) * h - p.x;
+            const float m = float(std::sqrt(dx * dx + dy * dy + dz * dz) - radius[*it]);
+            if (m < row[i]) row[i] = m;
+          }
+        }
+      }
+    }
+  });
+  return band;
+}
+
+double surface_beyond_band(const VoxelGrid& grid, const std::vector<float>& distances) {
+  const size_t nx = grid.nx(), ny = grid.ny();
+  size_t crossing = 0, beyond = 0;
+  for (uint32_t k = 0; k + 1 < grid.nz(); ++k)
+    for (uint32_t j = 0; j + 1 < grid.ny(); ++j)
+      for (uint32_t i = 0; i + 1 < grid.nx(); ++i) {
+        int negative = 0;
+        bool outside = true;
+        for (int c = 0; c < 8; ++c) {
+          const uint32_t a = i + (c & 1), b = j + ((c >> 1) & 1), e = k + ((c >> 2) & 1);
+          negative += grid.at(a, b, e).raw < 0;
+          outside = outside && distances[(size_t(e) * ny + b) * nx + a] > 0;
+        }
+        if (negative == 0 || negative == 8) continue;
+        ++crossing;
+        beyond += outside;
+      }
+  return crossing ? double(beyond) / double(crossing) : 0;
+}
+
+void add_band(VoxelGrid& grid, const std::vector<float>& band) {
+  const size_t nx = grid.nx(), ny = grid.ny(), nz = grid.nz();
+  const double h = double(grid.cell().raw) / fx::one_raw;
+  // Inside, the band also ends the solid band_shell_cells below the surface (-f - shell), so
+  // what a ray sees through an opening is the inner side of the surface, offset by that much,
+  // rather than the union of the points' balls.
+  const double shell = band_shell_cells * h;
+  grid.add_band(fx{});
+  for (size_t k = 0; k < nz; ++k)
+    for (size_t j = 0; j < ny; ++j)
+      for (size_t i = 0; i < nx; ++i) {
+        const double f = double(grid.at(uint32_t(i), uint32_t(j), uint32_t(k)).raw) / fx::one_raw;
+        fx b = to_fx(std::max(double(band[(k * ny + j) * nx + i]), -f - shell));
+        if (b.raw == 0) b = fx::from_raw(-1);  // on the band's edge: still inside it
+        grid.band_at(uint32_t(i), uint32_t(j), uint32_t(k)) = b;
+      }
+  grid.update_lipschitz();
+}
+
 }  // namespace furrow::scan

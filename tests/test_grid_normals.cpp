@@ -78,6 +78,7 @@ void continuous_across_cell_faces(void**) {
 
 void head_normals_turn_smoothly(void**) {
   scan::BuildOptions options;
+  options.holes = scan::BuildOptions::Holes::close;  // builtin:head, as the kiosk shows it
   options.resolution = 64;
   VoxelGrid head;
   std::string error;

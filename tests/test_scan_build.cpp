@@ -94,11 +94,12 @@ void test_sphere_radius(void**) {
   }
 }
 
-// The paper's head: 1,487 points, open at the neck.
+// The paper's head: 1,487 points, open at the neck, closed when asked (--close-holes).
 void test_head_closed_and_through_points(void**) {
   const VoxelGrid& grid = g_head_grid;
   const BuildReport& report = g_head_report;
   assert_false(report.normals_from_file);
+  assert_false(grid.has_band());
   assert_int_equal(report.points_used, 1487);
   const std::vector<Point3> points = to_model(g_head, report.normalization);
 
@@ -221,6 +222,100 @@ void test_fvol_loads_and_marches(void**) {
   assert_true(march(grid, centre, t0, t1, fx::ratio(1, 512), fx::ratio(1, 8192)).hit);
   const Ray corner = camera.ray(fx::ratio(1, 2), fx::ratio(1, 2));
   if (ray_box(corner, grid.bounds(), t0, t1)) assert_false(march(grid, corner, t0, t1, fx::ratio(1, 512), fx::ratio(1, 8192)).hit);
+}
+
+// An open scan: a hemisphere shell of points (a bowl open at the top). By default its surface
+// ends where the points end: a ray down the axis passes through the opening and meets the inside
+// of the bowl at its bottom, a ray across the opening meets nothing, and no surface lies farther
+// from the points than the band, also in a rendered picture. With Holes::close the fit's cap
+// closes the bowl and the same rays stop on it.
+void hemisphere_points(std::vector<Point3>& points) {
+  std::vector<Point3> sphere;
+  scan_test::fibonacci_sphere(5000, {0, 0, 0}, 1, sphere);
+  for (const Point3& p : sphere)
+    if (p.y < 0) points.push_back(p);
+}
+
+void test_open_scan_lets_rays_through(void**) {
+  PointCloud cloud;
+  hemisphere_points(cloud.points);
+  BuildOptions options;
+  options.resolution = 64;
+  BuildReport report;
+  const VoxelGrid open = build_ok(cloud, options, &report);
+  std::printf("hemisphere: %.1f%% of the closed fit beyond the points\n", 100 * report.surface_beyond_band);
+  assert_true(report.open);
+  assert_true(open.has_band());
+  options.holes = BuildOptions::Holes::close;
+  BuildReport closed_report;
+  const VoxelGrid closed = build_ok(cloud, options, &closed_report);
+  assert_false(closed.has_band());
+
+  const Normalization& n = report.normalization;
+  const double bottom = n.to_model({0, -1, 0}).y, rim = n.to_model({0, 0, 0}).y;
+  const Point3 axis = n.to_model({0, 0, 0});
+  const Ray down{{to_fx(axis.x), fx::from_int(2), to_fx(axis.z)}, {fx{}, -fx::from_int(1), fx{}}};
+  const Hit through = march(open, down, fx{}, fx::from_int(4), fx::ratio(1, 256), fx::ratio(1, 4096));
+  assert_true(through.hit);
+  std::printf("ray down the axis: open scan hits at y=%.3f (bottom %.3f, rim %.3f)\n", to_d(through.point.y), bottom, rim);
+  assert_true(to_d(through.point.y) < bottom + 0.1);  // the inside of the bowl, not a cap
+  const Hit capped = march(closed, down, fx{}, fx::from_int(4), fx::ratio(1, 256), fx::ratio(1, 4096));
+  assert_true(capped.hit);
+  assert_true(to_d(capped.point.y) > rim - 0.05);     // closed: the cap over the opening
+  // Across the opening, above the rim and its band: nothing there when open, the cap when closed.
+  for (double above : {0.15, 0.05}) {
+    const Ray across{{fx::from_int(-2), to_fx(rim + above), to_fx(axis.z)}, {fx::from_int(1), fx{}, fx{}}};
+    const bool open_hit = march(open, across, fx{}, fx::from_int(4), fx::ratio(1, 256), fx::ratio(1, 4096)).hit;
+    const bool closed_hit = march(closed, across, fx{}, fx::from_int(4), fx::ratio(1, 256), fx::ratio(1, 4096)).hit;
+    std::printf("ray across the opening %.2f above the rim: open %s, closed %s\n", above, open_hit ? "hit" : "passes",
+                closed_hit ? "hit" : "passes");
+    if (above > 0.1) assert_false(open_hit);
+    else assert_true(closed_hit);
+  }
+
+  // No surface beyond the band: a cell the surface crosses has a corner inside some point's
+  // ball, so its centre is within the largest radius and half a cell diagonal of a point.
+  const std::vector<Point3> points = to_model(cloud, n);
+  Octree tree;
+  tree.build(points);
+  const double cell = open.cell().raw / 65536.0, diagonal = bounds_of(points).diagonal();
+  double radius = band_cells * cell;
+  for (double s : local_spacing(points, tree, 0)) radius = std::max(radius, band_spacings * s);
+  const double band = radius + cell * std::sqrt(3.0) / 2;
+  const CrossingReport c = crossing_report(open, points);
+  const CrossingReport cc = crossing_report(closed, points);
+  std::printf("farthest zero crossing: open %.2f%%, closed %.2f%% of the diagonal, band %.2f%%\n", 100 * c.farthest,
+              100 * cc.farthest, 100 * band / diagonal);
+  assert_true(c.farthest * diagonal <= band);
+  assert_true(cc.farthest * diagonal > 3 * band);
+
+  // The picture from above and to the side: every pixel that shows a surface shows it within the
+  // band of a point, and some pixels look through the opening onto the inside of the bowl.
+  const Camera camera = Camera::framing(static_cast<const Field&>(open), fx::from_int(30), fx::from_int(50), 64, 64);
+  SurfaceBuffers buffers;
+  buffers.resize(64, 64);
+  assert_true(render_rows(open, camera, buffers, 0, 64));
+  int hits = 0, inside = 0;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) {
+      const int32_t depth = buffers.depth[size_t(y) * 64 + size_t(x)];
+      if (depth == depth_none) continue;
+      ++hits;
+      const Ray r = camera.ray(fx::from_int(x) + fx::ratio(1, 2), fx::from_int(y) + fx::ratio(1, 2));
+      const double t = (depth / 65536.0) / to_d(dot(r.dir, camera.forward()));
+      const Point3 p{to_d(r.origin.x) + to_d(r.dir.x) * t, to_d(r.origin.y) + to_d(r.dir.y) * t,
+                     to_d(r.origin.z) + to_d(r.dir.z) * t};
+      double d2 = 0;
+      tree.nearest_one(p, &d2);
+      assert_true(std::sqrt(d2) < band);
+      // Seen from above, a point of the bowl's inside faces up.
+      const int16_t* normal = &buffers.normal[3 * (size_t(y) * 64 + size_t(x))];
+      const Point3 nrm{normal[0] / 16384.0, normal[1] / 16384.0, normal[2] / 16384.0};
+      if (dot(nrm, p - axis) < -0.5) ++inside;
+    }
+  std::printf("picture: %d pixels show the surface, %d of them the inside of the bowl\n", hits, inside);
+  assert_true(hits > 64 * 64 / 5);
+  assert_true(inside > hits / 5);
 }
 
 // The sampler evaluates the field exactly only in blocks the surface may cross and fills the
@@ -371,6 +466,7 @@ int setup(void**) {
   if (g_dir.empty() || !read_point_file(head_path, g_head, error)) return -1;
   BuildOptions options;
   options.resolution = 64;
+  options.holes = BuildOptions::Holes::close;  // as the kiosk shows it: closed under the neck
   return build_volume(g_head, options, g_head_grid, &g_head_report, {}, problem) ? 0 : -1;
 }
 int teardown(void**) {
@@ -386,6 +482,7 @@ int main() {
       cmocka_unit_test(test_head_closed_and_through_points),
       cmocka_unit_test(test_torus_keeps_its_hole),
       cmocka_unit_test(test_fvol_loads_and_marches),
+      cmocka_unit_test(test_open_scan_lets_rays_through),
       cmocka_unit_test(test_sampling_skips_only_what_does_not_matter),
       cmocka_unit_test(test_same_result_on_any_thread_count),
       cmocka_unit_test(test_options_refused),

@@ -262,7 +262,8 @@ void test_fvol_round_trip(void**) {
   g.serialize(bytes);
   assert_int_equal(bytes.size(), fvol_header_size + 5 * 4 * 3 * 4);
   assert_memory_equal(bytes.data(), "FVOL\r\n\x1a\n", 8);
-  assert_int_equal(bytes[8], 1);  // version, little-endian
+  assert_int_equal(bytes[8], 2);  // version, little-endian
+  assert_int_equal(bytes[48], 1);  // sample format: the field alone
   VoxelGrid back;
   assert_int_equal(int(VoxelGrid::parse(bytes.data(), bytes.size(), back)), int(FvolError::ok));
   assert_int_equal(back.nx(), 5);
@@ -286,6 +287,60 @@ void test_fvol_round_trip(void**) {
   fix_header_crc(bold);
   assert_int_equal(int(VoxelGrid::parse(bold.data(), bold.size(), back)), int(FvolError::ok));
   assert_int_equal(back.lipschitz().raw, g.lipschitz().raw);
+}
+
+// Version 1 files (no band, written before the band existed) still read as they did.
+void test_fvol_version_1_still_read(void**) {
+  const VoxelGrid g = small_grid();
+  std::vector<uint8_t> bytes;
+  g.serialize(bytes);
+  put32(bytes, 8, 1);
+  fix_header_crc(bytes);
+  VoxelGrid back;
+  assert_int_equal(int(VoxelGrid::parse(bytes.data(), bytes.size(), back)), int(FvolError::ok));
+  assert_true(back.samples() == g.samples());
+  assert_false(back.has_band());
+  // Version 1 has no band format.
+  std::vector<uint8_t> banded;
+  VoxelGrid b = small_grid();
+  b.add_band(fx::from_int(-1));
+  b.serialize(banded);
+  put32(banded, 8, 1);
+  fix_header_crc(banded);
+  assert_int_equal(int(VoxelGrid::parse(banded.data(), banded.size(), back)), int(FvolError::bad_header));
+}
+
+// The band travels with the samples: format 2, twice the payload, the same values back, and the
+// field is max(field, band) wherever the band is the larger.
+void test_fvol_band_round_trip(void**) {
+  VoxelGrid g = small_grid();
+  g.add_band(fx{});
+  for (uint32_t k = 0; k < g.nz(); ++k)
+    for (uint32_t j = 0; j < g.ny(); ++j)
+      for (uint32_t i = 0; i < g.nx(); ++i) g.band_at(i, j, k) = fx::from_raw(int32_t(i * 9000) - 15000);
+  g.update_lipschitz();
+  std::vector<uint8_t> bytes;
+  g.serialize(bytes);
+  assert_int_equal(bytes.size(), fvol_header_size + 2 * 5 * 4 * 3 * 4);
+  assert_int_equal(bytes[48], 2);
+  VoxelGrid back;
+  assert_int_equal(int(VoxelGrid::parse(bytes.data(), bytes.size(), back)), int(FvolError::ok));
+  assert_true(back.has_band());
+  assert_true(back.band() == g.band());
+  assert_true(back.samples() == g.samples());
+  assert_true(back.lipschitz() == g.lipschitz());
+  for (uint32_t k = 0; k < g.nz(); ++k)
+    for (uint32_t j = 0; j < g.ny(); ++j)
+      for (uint32_t i = 0; i < g.nx(); ++i) {
+        const vec3 p = g.origin() + vec3{g.cell() * int32_t(i), g.cell() * int32_t(j), g.cell() * int32_t(k)};
+        assert_int_equal(back.value(p).raw, fmax(g.at(i, j, k), g.band_at(i, j, k)).raw);
+        assert_int_equal(back.node_value(i, j, k).raw, fmax(g.at(i, j, k), g.band_at(i, j, k)).raw);
+      }
+  // Every truncation of a banded file is still "truncated".
+  for (size_t n = 0; n < bytes.size(); n += 7) {
+    std::vector<uint8_t> part(bytes.begin(), bytes.begin() + long(n));
+    assert_int_equal(int(VoxelGrid::parse(n ? part.data() : nullptr, n, back)), int(FvolError::truncated));
+  }
 }
 
 void test_fvol_every_truncation(void**) {
@@ -341,10 +396,11 @@ void test_fvol_bad_headers(void**) {
   assert_int_equal(parse(magic), int(FvolError::bad_magic));
   const char* text = "P6\n5 4\n255\n";
   assert_int_equal(int(VoxelGrid::parse(reinterpret_cast<const uint8_t*>(text), std::strlen(text), out)), int(FvolError::bad_magic));
-  assert_int_equal(parse(with(8, 2)), int(FvolError::bad_version));
+  assert_int_equal(parse(with(8, 3)), int(FvolError::bad_version));
   assert_int_equal(parse(with(8, 0)), int(FvolError::bad_version));
+  assert_int_equal(parse(with(48, 3)), int(FvolError::bad_header));    // sample format
   assert_int_equal(parse(with(12, 65)), int(FvolError::bad_header));   // header size
-  assert_int_equal(parse(with(48, 2)), int(FvolError::bad_header));    // sample format
+  assert_int_equal(parse(with(48, 2)), int(FvolError::bad_header));    // a band, but no band samples
   assert_int_equal(parse(with(40, 0)), int(FvolError::bad_header));    // cell
   assert_int_equal(parse(with(40, 0x80000000u)), int(FvolError::bad_header));
   assert_int_equal(parse(with(44, 0)), int(FvolError::bad_header));    // lipschitz
@@ -782,6 +838,8 @@ int main() {
       cmocka_unit_test(test_grid_sphere_marching),
       cmocka_unit_test(test_crc32_check_value),
       cmocka_unit_test(test_fvol_round_trip),
+      cmocka_unit_test(test_fvol_version_1_still_read),
+      cmocka_unit_test(test_fvol_band_round_trip),
       cmocka_unit_test(test_fvol_every_truncation),
       cmocka_unit_test(test_fvol_flipped_bytes),
       cmocka_unit_test(test_fvol_bad_headers),

@@ -69,7 +69,9 @@ const char* fvol_error_text(FvolError e) {
 
 void VoxelGrid::serialize(std::vector<uint8_t>& out) const {
   const size_t count = samples_.size();
-  out.assign(fvol_header_size + count * 4, 0);
+  const bool banded = band_.size() == count && count > 0;
+  const size_t values = banded ? 2 * count : count;
+  out.assign(fvol_header_size + values * 4, 0);
   uint8_t* h = out.data();
   std::memcpy(h, magic, sizeof magic);
   put_u32(h + off_version, fvol_version);
@@ -82,11 +84,13 @@ void VoxelGrid::serialize(std::vector<uint8_t>& out) const {
   put_u32(h + off_origin + 8, uint32_t(origin_.z.raw));
   put_u32(h + off_cell, uint32_t(cell_.raw));
   put_u32(h + off_lipschitz, uint32_t(lipschitz_.raw));
-  put_u32(h + off_format, fvol_format_q16_16);
-  put_u32(h + off_payload_size, uint32_t(count * 4));
+  put_u32(h + off_format, banded ? fvol_format_q16_16_band : fvol_format_q16_16);
+  put_u32(h + off_payload_size, uint32_t(values * 4));
   uint8_t* payload = h + fvol_header_size;
   for (size_t i = 0; i < count; ++i) put_u32(payload + 4 * i, uint32_t(samples_[i].raw));
-  put_u32(h + off_payload_crc, crc32(payload, count * 4));
+  if (banded)
+    for (size_t i = 0; i < count; ++i) put_u32(payload + 4 * (count + i), uint32_t(band_[i].raw));
+  put_u32(h + off_payload_crc, crc32(payload, values * 4));
   put_u32(h + off_header_crc, crc32(h, off_header_crc));
 }
 
@@ -96,7 +100,8 @@ FvolError VoxelGrid::parse(const uint8_t* data, size_t size, VoxelGrid& out) {
   if (std::memcmp(data, magic, size < sizeof magic ? size : sizeof magic) != 0) return FvolError::bad_magic;
   if (size < fvol_header_size) return FvolError::truncated;
   if (crc32(data, off_header_crc) != get_u32(data + off_header_crc)) return FvolError::header_checksum;
-  if (get_u32(data + off_version) != fvol_version) return FvolError::bad_version;
+  const uint32_t version = get_u32(data + off_version);
+  if (version != 1 && version != fvol_version) return FvolError::bad_version;
   if (get_u32(data + off_header_size) != fvol_header_size) return FvolError::bad_header;
 
   uint32_t dims[3];
@@ -107,7 +112,10 @@ FvolError VoxelGrid::parse(const uint8_t* data, size_t size, VoxelGrid& out) {
   const int32_t cell = get_i32(data + off_cell);
   const int32_t lipschitz = get_i32(data + off_lipschitz);
   if (cell <= 0 || lipschitz <= 0) return FvolError::bad_header;
-  if (get_u32(data + off_format) != fvol_format_q16_16) return FvolError::bad_header;
+  // Version 1 knows only the field; version 2 may add the band.
+  const uint32_t format = get_u32(data + off_format);
+  const bool banded = format == fvol_format_q16_16_band;
+  if (format != fvol_format_q16_16 && !(banded && version >= 2)) return FvolError::bad_header;
   int32_t origin[3];
   for (int a = 0; a < 3; ++a) {
     origin[a] = get_i32(data + off_origin + 4 * a);
@@ -117,7 +125,7 @@ FvolError VoxelGrid::parse(const uint8_t* data, size_t size, VoxelGrid& out) {
   }
   const uint64_t count = uint64_t(dims[0]) * dims[1] * dims[2];
   if (count > fvol_max_samples) return FvolError::too_large;
-  const uint64_t payload_size = count * 4;
+  const uint64_t payload_size = count * 4 * (banded ? 2 : 1);
   if (get_u32(data + off_payload_size) != payload_size) return FvolError::bad_header;
   if (size - fvol_header_size < payload_size) return FvolError::truncated;
   if (size - fvol_header_size > payload_size) return FvolError::trailing_data;
@@ -126,9 +134,12 @@ FvolError VoxelGrid::parse(const uint8_t* data, size_t size, VoxelGrid& out) {
 
   VoxelGrid grid(dims[0], dims[1], dims[2], {fx::from_raw(origin[0]), fx::from_raw(origin[1]), fx::from_raw(origin[2])},
                  fx::from_raw(cell), fx{});
-  for (size_t i = 0; i < size_t(count); ++i) {
-    const int32_t v = get_i32(payload + 4 * i);
-    grid.samples_[i] = fx::from_raw(v == INT32_MIN ? -INT32_MAX : v);  // keep the fx range symmetric
+  // INT32_MIN is read as -INT32_MAX: keep the fx range symmetric.
+  auto read = [&](size_t i) { const int32_t v = get_i32(payload + 4 * i); return fx::from_raw(v == INT32_MIN ? -INT32_MAX : v); };
+  for (size_t i = 0; i < size_t(count); ++i) grid.samples_[i] = read(i);
+  if (banded) {
+    grid.band_.resize(size_t(count));
+    for (size_t i = 0; i < size_t(count); ++i) grid.band_[i] = read(size_t(count) + i);
   }
   grid.update_lipschitz();
   // A writer may ask for a more cautious bound than the samples imply, never a bolder one.

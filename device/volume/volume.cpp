@@ -70,27 +70,38 @@ bool VoxelGrid::locate_cell(const vec3& p, Local& l) const {
   return true;
 }
 
-fx VoxelGrid::value(const vec3& p) const {
-  Local l;
-  if (!locate_cell(p, l)) return fx::max();
+int64_t VoxelGrid::interpolate(const std::vector<fx>& samples, const Local& l) const {
   const size_t sx = 1, sy = nx_, sz = size_t(nx_) * ny_;
-  const fx* s = &samples_[index(l.i[0], l.i[1], l.i[2])];
+  const fx* s = &samples[index(l.i[0], l.i[1], l.i[2])];
   const int64_t c00 = lerp_raw(s[0].raw, s[sx].raw, l.t[0]);
   const int64_t c10 = lerp_raw(s[sy].raw, s[sy + sx].raw, l.t[0]);
   const int64_t c01 = lerp_raw(s[sz].raw, s[sz + sx].raw, l.t[0]);
   const int64_t c11 = lerp_raw(s[sz + sy].raw, s[sz + sy + sx].raw, l.t[0]);
   const int64_t c0 = lerp_raw(c00, c10, l.t[1]);
   const int64_t c1 = lerp_raw(c01, c11, l.t[1]);
-  const fx inside = fx::saturate(lerp_raw(c0, c1, l.t[2]));
+  return lerp_raw(c0, c1, l.t[2]);
+}
+
+const std::vector<fx>& VoxelGrid::deciding(const Local& l) const {
+  return !band_.empty() && interpolate(band_, l) > interpolate(samples_, l) ? band_ : samples_;
+}
+
+fx VoxelGrid::value(const vec3& p) const {
+  Local l;
+  if (!locate_cell(p, l)) return fx::max();
+  int64_t v = interpolate(samples_, l);
+  if (!band_.empty()) {
+    const int64_t b = interpolate(band_, l);
+    if (b > v) v = b;
+  }
+  const fx inside = fx::saturate(v);
   if (l.out[0] == 0 && l.out[1] == 0 && l.out[2] == 0) return inside;
   return inside + fast_length(fx::saturate(l.out[0]), fx::saturate(l.out[1]), fx::saturate(l.out[2]));
 }
 
-vec3 VoxelGrid::gradient(const vec3& p) const {
-  Local l;
-  if (!locate_cell(p, l)) return {};
+vec3 VoxelGrid::interpolant_gradient(const std::vector<fx>& samples, const Local& l) const {
   const size_t st[3] = {1, nx_, size_t(nx_) * ny_};
-  const fx* s = &samples_[index(l.i[0], l.i[1], l.i[2])];
+  const fx* s = &samples[index(l.i[0], l.i[1], l.i[2])];
   fx g[3];
   for (int a = 0; a < 3; ++a) {
     if (l.out[a] != 0) { g[a] = fx{}; continue; }
@@ -101,16 +112,20 @@ vec3 VoxelGrid::gradient(const vec3& p) const {
     const int64_t d = lerp_raw(lerp_raw(d00, d10, l.t[b]), lerp_raw(d01, d11, l.t[b]), l.t[c]);
     g[a] = fx::ratio(d, cell_.raw);
   }
-  vec3 grad{g[0], g[1], g[2]};
+  return {g[0], g[1], g[2]};
+}
+
+vec3 VoxelGrid::gradient(const vec3& p) const {
+  Local l;
+  if (!locate_cell(p, l)) return {};
+  vec3 grad = interpolant_gradient(deciding(l), l);
   if (l.out[0] != 0 || l.out[1] != 0 || l.out[2] != 0) {
     grad += normalize(vec3{fx::saturate(l.out[0]), fx::saturate(l.out[1]), fx::saturate(l.out[2])});
   }
   return grad;
 }
 
-vec3 VoxelGrid::shading_gradient(const vec3& p) const {
-  Local l;
-  if (!locate_cell(p, l) || l.out[0] != 0 || l.out[1] != 0 || l.out[2] != 0) return gradient(p);
+vec3 VoxelGrid::node_gradient(const std::vector<fx>& samples, const Local& l) const {
   const uint32_t n[3] = {nx_, ny_, nz_};
   const size_t st[3] = {1, nx_, size_t(nx_) * ny_};
   fx g[3];
@@ -123,8 +138,8 @@ vec3 VoxelGrid::shading_gradient(const vec3& p) const {
           const uint32_t node[3] = {l.i[0] + uint32_t(ci), l.i[1] + uint32_t(cj), l.i[2] + uint32_t(ck)};
           const size_t at = index(node[0], node[1], node[2]);
           const bool has_lo = node[a] > 0, has_hi = node[a] + 1 < n[a];
-          const int64_t hi = samples_[has_hi ? at + st[a] : at].raw;
-          const int64_t lo = samples_[has_lo ? at - st[a] : at].raw;
+          const int64_t hi = samples[has_hi ? at + st[a] : at].raw;
+          const int64_t lo = samples[has_lo ? at - st[a] : at].raw;
           d[ck][cj][ci] = (has_lo && has_hi) ? hi - lo : 2 * (hi - lo);
         }
     const int64_t x00 = lerp_raw(d[0][0][0], d[0][0][1], l.t[0]), x10 = lerp_raw(d[0][1][0], d[0][1][1], l.t[0]);
@@ -135,44 +150,77 @@ vec3 VoxelGrid::shading_gradient(const vec3& p) const {
   return {g[0], g[1], g[2]};
 }
 
+vec3 VoxelGrid::shading_gradient(const vec3& p) const {
+  Local l;
+  if (!locate_cell(p, l) || l.out[0] != 0 || l.out[1] != 0 || l.out[2] != 0) return gradient(p);
+  return node_gradient(deciding(l), l);
+}
+
 Box VoxelGrid::bounds() const {
   const auto far = [this](fx o, uint32_t n) { return fx::saturate(int64_t(o.raw) + int64_t(n > 0 ? n - 1 : 0) * cell_.raw); };
   return {origin_, {far(origin_.x, nx_), far(origin_.y, ny_), far(origin_.z, nz_)}};
+}
+
+// Largest |difference| along each axis over the four parallel edges of the cell at `base`:
+// that bounds the interpolant's gradient component everywhere in the cell.
+fx VoxelGrid::cell_slope(const std::vector<fx>& s, size_t base) const {
+  const size_t st[3] = {1, nx_, size_t(nx_) * ny_};
+  fx g[3];
+  for (int a = 0; a < 3; ++a) {
+    const int b = (a + 1) % 3, c = (a + 2) % 3;
+    int64_t m = 0;
+    for (int jb = 0; jb < 2; ++jb)
+      for (int jc = 0; jc < 2; ++jc) {
+        const size_t off = base + jb * st[b] + jc * st[c];
+        const int64_t d = abs64(int64_t(s[off + st[a]].raw) - s[off].raw);
+        if (d > m) m = d;
+      }
+    g[a] = fx::ratio(m, cell_.raw);
+  }
+  return length(vec3{g[0], g[1], g[2]});
+}
+
+// The same for the face square at `base` spanned by axes b and c: its two tangential components.
+fx VoxelGrid::face_slope(const std::vector<fx>& s, size_t base, int b, int c) const {
+  const size_t st[3] = {1, nx_, size_t(nx_) * ny_};
+  auto edge_max = [&](int along, int across) {
+    int64_t m = 0;
+    for (int j = 0; j < 2; ++j) {
+      const size_t off = base + j * st[across];
+      const int64_t d = abs64(int64_t(s[off + st[along]].raw) - s[off].raw);
+      if (d > m) m = d;
+    }
+    return fx::ratio(m, cell_.raw);
+  };
+  return length(vec3{edge_max(b, c), edge_max(c, b), fx{}});
 }
 
 void VoxelGrid::update_lipschitz() {
   if (nx_ < 2 || ny_ < 2 || nz_ < 2) { lipschitz_ = fx::from_int(1); return; }
   const size_t st[3] = {1, nx_, size_t(nx_) * ny_};
   const uint32_t n[3] = {nx_, ny_, nz_};
-  // Largest |difference| along each axis over the four parallel edges of a cell (or the two
-  // edges of a face square): that bounds the gradient component everywhere in the cell.
-  auto edge_max = [&](size_t base, int a, int b, int c, bool face) {
-    int64_t m = 0;
-    for (int jb = 0; jb < 2; ++jb) {
-      for (int jc = 0; jc < (face ? 1 : 2); ++jc) {
-        const size_t off = base + jb * st[b] + jc * st[c];
-        const int64_t d = abs64(int64_t(samples_[off + st[a]].raw) - samples_[off].raw);
-        if (d > m) m = d;
-      }
-    }
-    return fx::ratio(m, cell_.raw);
-  };
-  // A cell whose eight samples are all negative is solid throughout (the interpolant is a convex
-  // blend of them): a marcher stops before it ever steps there, so its slopes do not count. That
-  // leaves out the kinks of a distance field's medial axis deep inside scanned objects.
-  auto solid = [&](size_t base) {
-    for (int c = 0; c < 8; ++c)
-      if (samples_[base + ((c & 1) ? st[0] : 0) + ((c & 2) ? st[1] : 0) + ((c & 4) ? st[2] : 0)].raw >= 0) return false;
-    return true;
-  };
+  const bool banded = !band_.empty();
+  // A cell whose eight node values are all negative is solid throughout (each interpolant is a
+  // convex blend of its nodes): a marcher stops before it ever steps there, so its slopes do not
+  // count. That leaves out the kinks of a distance field's medial axis deep inside scanned
+  // objects. With a band, where one set of samples is the larger at all eight nodes it is the
+  // larger throughout the cell, and only its slopes count.
   fx inner{}, face{};
   for (uint32_t k = 0; k + 1 < nz_; ++k) {
     for (uint32_t j = 0; j + 1 < ny_; ++j) {
       for (uint32_t i = 0; i + 1 < nx_; ++i) {
         const size_t base = index(i, j, k);
-        if (solid(base)) continue;
-        const vec3 g{edge_max(base, 0, 1, 2, false), edge_max(base, 1, 2, 0, false), edge_max(base, 2, 0, 1, false)};
-        inner = fmax(inner, length(g));
+        bool solid = true, field_decides = true, band_decides = banded;
+        for (int c = 0; c < 8; ++c) {
+          const size_t at = base + ((c & 1) ? st[0] : 0) + ((c & 2) ? st[1] : 0) + ((c & 4) ? st[2] : 0);
+          const bool band_larger = banded && band_[at] > samples_[at];
+          solid = solid && (band_larger ? band_[at] : samples_[at]).raw < 0;
+          field_decides = field_decides && !band_larger;
+          band_decides = band_decides && band_larger;
+        }
+        if (solid) continue;
+        if (!band_decides) inner = fmax(inner, cell_slope(samples_, base));
+        if (banded && !field_decides) inner = fmax(inner, cell_slope(band_, base));
       }
     }
   }
@@ -186,10 +234,8 @@ void VoxelGrid::update_lipschitz() {
           uint32_t idx[3];
           idx[a] = ia; idx[b] = jb; idx[c] = jc;
           const size_t base = index(idx[0], idx[1], idx[2]);
-          // Along b the two edges differ in c, along c they differ in b.
-          const fx gb = edge_max(base, b, c, a, true);
-          const fx gc = edge_max(base, c, b, a, true);
-          face = fmax(face, length(vec3{gb, gc, fx{}}));
+          face = fmax(face, face_slope(samples_, base, b, c));
+          if (banded) face = fmax(face, face_slope(band_, base, b, c));
         }
       }
     }

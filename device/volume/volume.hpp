@@ -64,12 +64,14 @@ enum class FvolError : uint8_t {
 };
 const char* fvol_error_text(FvolError e);
 
-inline constexpr uint32_t fvol_version = 1;
+// Version 2 added the "no surface" band (sample format 2); version 1 files are still read.
+inline constexpr uint32_t fvol_version = 2;
 inline constexpr size_t fvol_header_size = 64;
 inline constexpr uint32_t fvol_max_dim = 1024;
 inline constexpr uint64_t fvol_max_samples = uint64_t(1) << 28;
 // Sample format codes (header field `sample_format`).
-inline constexpr uint32_t fvol_format_q16_16 = 1;  // int32 little-endian, Q16.16
+inline constexpr uint32_t fvol_format_q16_16 = 1;       // int32 little-endian, Q16.16
+inline constexpr uint32_t fvol_format_q16_16_band = 2;  // the same, then as many band samples
 
 uint32_t crc32(const uint8_t* data, size_t size, uint32_t crc = 0);
 
@@ -88,6 +90,22 @@ class VoxelGrid final : public Field {
   fx at(uint32_t i, uint32_t j, uint32_t k) const { return samples_[index(i, j, k)]; }
   const std::vector<fx>& samples() const { return samples_; }
 
+  // The "no surface" band of an open scan: a second grid of samples, negative within the band
+  // around the scanned points and positive beyond it, where the field has no surface (the fitted
+  // field's closure of an opening lies there). With a band the grid's field is
+  // max(field, band), both interpolated trilinearly: rays pass through an opening, and the
+  // surface ends in a rim where the band cuts it. No band: the field alone.
+  bool has_band() const { return !band_.empty(); }
+  void add_band(fx fill) { band_.assign(samples_.size(), fill); }
+  fx& band_at(uint32_t i, uint32_t j, uint32_t k) { return band_[index(i, j, k)]; }
+  fx band_at(uint32_t i, uint32_t j, uint32_t k) const { return band_[index(i, j, k)]; }
+  const std::vector<fx>& band() const { return band_; }
+  // The field's value at a node: the sample, or the band's where that is larger.
+  fx node_value(uint32_t i, uint32_t j, uint32_t k) const {
+    const size_t n = index(i, j, k);
+    return band_.empty() || band_[n] < samples_[n] ? samples_[n] : band_[n];
+  }
+
   // Outside the grid the field is continued as distance-to-grid plus the clamped sample, so
   // rays that start outside still march towards it.
   fx value(const vec3& p) const override;
@@ -104,7 +122,9 @@ class VoxelGrid final : public Field {
   // Recomputes the Lipschitz bound from the samples: per cell, the largest neighbour difference
   // along each axis over the cell bounds that component of the interpolant's gradient; outside
   // the grid the distance term adds a unit component orthogonal to the face's own gradient.
-  // Cells with all eight samples negative are solid and skipped (a marcher never steps there).
+  // Cells with all eight node values negative are solid and skipped (a marcher never steps
+  // there). With a band, a cell counts the slopes of the field, of the band, or of both,
+  // according to which is larger at its nodes.
   // Called by parse and by tools after filling the grid.
   void update_lipschitz();
   void set_lipschitz(fx l) { lipschitz_ = l; }
@@ -118,12 +138,21 @@ class VoxelGrid final : public Field {
   size_t index(uint32_t i, uint32_t j, uint32_t k) const { return (size_t(k) * ny_ + j) * nx_ + i; }
   struct Local;
   bool locate_cell(const vec3& p, Local& l) const;
+  // Trilinear value (raw) and gradients of one set of samples, samples_ or band_, at l.
+  int64_t interpolate(const std::vector<fx>& s, const Local& l) const;
+  vec3 interpolant_gradient(const std::vector<fx>& s, const Local& l) const;
+  vec3 node_gradient(const std::vector<fx>& s, const Local& l) const;
+  // The samples that decide the value at l: the band where it interpolates larger.
+  const std::vector<fx>& deciding(const Local& l) const;
+  fx cell_slope(const std::vector<fx>& s, size_t base) const;
+  fx face_slope(const std::vector<fx>& s, size_t base, int b, int c) const;
   uint32_t nx_ = 0, ny_ = 0, nz_ = 0;
   vec3 origin_{};
   fx cell_ = fx::from_int(1);
   fx lipschitz_ = fx::from_int(1);
   uint64_t inv_cell_ = 0;  // ceil(2^47 / cell.raw): world offset to Q16 cell units by a multiply
   std::vector<fx> samples_;
+  std::vector<fx> band_;  // empty, or one per sample
 };
 
 // ---------------------------------------------------------------------------------------------
