@@ -76,10 +76,10 @@ int cmd_build(int argc, char** argv) {
   const Residual r = point_residual(points, surface);
   const CrossingReport crossings = crossing_report(grid, points);
   const double sheet = crossings.farthest;
-  std::printf("file=%s points=%zu res=%u grid=%ux%ux%u levels=%zu seconds=%.3f read=%.3f normals=%.3f fit=%.3f "
+  std::printf("file=%s points=%zu fitted=%zu res=%u grid=%ux%ux%u levels=%zu seconds=%.3f read=%.3f normals=%.3f fit=%.3f "
               "grid_time=%.3f peak_mb=%.1f residual_mean=%.5f residual_max=%.5f beyond=%zu farthest_crossing=%.4f "
               "far_crossing_cells=%zu lipschitz=%.3f flipped=%zu grown=%d triangles=%zu\n",
-              path.c_str(), report.points_used, options.resolution, grid.nx(), grid.ny(), grid.nz(),
+              path.c_str(), report.points_used, report.points_fitted, options.resolution, grid.nx(), grid.ny(), grid.nz(),
               report.levels.size(), total, report.seconds_read, report.seconds_normals, report.seconds_fit,
               report.seconds_grid, peak, r.mean, r.max, r.beyond_limit, sheet,
               crossings.far_cells.size(), double(grid.lipschitz().raw) / fx::one_raw, report.components_flipped,

@@ -119,9 +119,11 @@ void run_build(const BuildArgs& a) {
   if (report.duplicates_merged > 0)
     std::fprintf(stderr, "furrow: %s: warning: %zu duplicate points merged\n", a.input.c_str(), report.duplicates_merged);
   if (a.quiet && !a.measure) return;
-  std::printf("%s: %ux%ux%u samples from %zu points (%s), %zu levels, %s, %.2f s\n", a.output.c_str(), grid.nx(),
-              grid.ny(), grid.nz(), report.points_used, scan::describe_normals(report).c_str(), report.levels.size(),
-              scan::describe_holes(report, options).c_str(), seconds);
+  const std::string thinned =
+      report.points_fitted < report.points_used ? ", thinned to " + std::to_string(report.points_fitted) + " for the grid" : "";
+  std::printf("%s: %ux%ux%u samples from %zu points (%s%s), %zu levels, %s, %.2f s\n", a.output.c_str(), grid.nx(),
+              grid.ny(), grid.nz(), report.points_used, scan::describe_normals(report).c_str(), thinned.c_str(),
+              report.levels.size(), scan::describe_holes(report, options).c_str(), seconds);
   if (a.measure) {
     scan::PointCloud cloud;
     if (!scan::read_point_file(a.input, cloud, error)) throw CommandError(error);

@@ -111,18 +111,35 @@ bool build_volume(PointCloud cloud, const BuildOptions& options, VoxelGrid& out,
   std::vector<Point3> normals = std::move(cloud.normals);
   Octree tree;
   tree.build(points);
+  std::vector<uint8_t> known;
   if (!normals.empty()) {
     r.normals_from_file = true;
     r.normals_flipped = make_normals_outward(points, normals);
   } else if (!cloud.faces.empty()) {
     // Faces say which way the surface faces; points on no face are estimated around them.
     r.normals_from_faces = true;
-    std::vector<uint8_t> known;
     mesh_normals(points, cloud.faces, normals, known, r.mesh);
-    if (r.mesh.points_without_faces > 0)
-      r.normals_disagreeing = estimate_oriented_normals(points, tree, normals, options.threads, &known);
-  } else {
+    if (r.mesh.points_without_faces == 0) known.clear();
+  }
+  r.points_fitted = points.size();
+  std::vector<double> all_spacing = local_spacing(points, tree, options.threads);
+  std::nth_element(all_spacing.begin(), all_spacing.begin() + long(all_spacing.size() / 2), all_spacing.end());
+  if (all_spacing[all_spacing.size() / 2] < thin_below_cells * shape.cell_model()) {
+    std::vector<Point3> kept, kept_normals;
+    // Points on no face are estimated on the thinned set like a point set's.
+    thin_points(points, known.empty() ? normals : std::vector<Point3>{}, thin_cell_cells * shape.cell_model(), kept,
+                kept_normals);
+    points = std::move(kept);
+    normals = std::move(kept_normals);
+    known.clear();
+    cloud.faces.clear();  // they number the points before thinning
+    tree.build(points);
+    r.points_fitted = points.size();
+  }
+  if (normals.empty()) {
     r.normals_disagreeing = estimate_oriented_normals(points, tree, normals, options.threads);
+  } else if (!known.empty()) {
+    r.normals_disagreeing = estimate_oriented_normals(points, tree, normals, options.threads, &known);
   }
   r.seconds_normals = seconds_since(t1);
 

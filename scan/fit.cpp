@@ -26,6 +26,7 @@ namespace {
 
 // Tuning, explained in docs/SCAN.md.
 constexpr double finest_support_spacings = 3.0;    // finest support radius in point spacings
+constexpr double finest_support_cells = 1.5;       // ... and at least this many grid cells
 constexpr double coarsest_support_diagonals = 0.25;  // the coarsest support is at least this
 constexpr double support_per_cell = 2.0;           // support radius over the level's cell size
 constexpr double offset_per_support = 0.2;         // off-surface distance over the support radius
@@ -48,56 +49,6 @@ double median_spacing(std::vector<double> spacing) {
   const size_t middle = spacing.size() / 2;
   std::nth_element(spacing.begin(), spacing.begin() + long(middle), spacing.end());
   return spacing[middle];
-}
-
-// One representative per occupied cell of edge `cell`: the point nearest the cell's centroid,
-// with the cell's mean normal (or its own if the cell's normals disagree, as across a thin sheet).
-void representatives(const std::vector<Point3>& points, const std::vector<Point3>& normals, double cell,
-                     std::vector<Point3>& rep_points, std::vector<Point3>& rep_normals) {
-  struct Acc {
-    Point3 sum, normal_sum;
-    size_t count = 0;
-    size_t best = SIZE_MAX;
-    double best_d2 = 0;
-  };
-  const Bounds b = bounds_of(points);
-  auto key = [&](const Point3& p) {
-    const uint64_t i = uint64_t(std::floor((p.x - b.lo.x) / cell));
-    const uint64_t j = uint64_t(std::floor((p.y - b.lo.y) / cell));
-    const uint64_t k = uint64_t(std::floor((p.z - b.lo.z) / cell));
-    return (i << 42) | (j << 21) | k;
-  };
-  std::unordered_map<uint64_t, Acc> cells;
-  cells.reserve(points.size() / 4 + 16);
-  for (size_t i = 0; i < points.size(); ++i) {
-    Acc& a = cells[key(points[i])];
-    a.sum = a.sum + points[i];
-    a.normal_sum = a.normal_sum + normals[i];
-    ++a.count;
-  }
-  for (size_t i = 0; i < points.size(); ++i) {
-    Acc& a = cells[key(points[i])];
-    const double d2 = distance2(points[i], a.sum * (1.0 / double(a.count)));
-    if (a.best == SIZE_MAX || d2 < a.best_d2) {
-      a.best = i;
-      a.best_d2 = d2;
-    }
-  }
-  rep_points.clear();
-  rep_normals.clear();
-  // Deterministic output order regardless of hashing: by representative index.
-  std::vector<std::pair<size_t, Point3>> picked;
-  picked.reserve(cells.size());
-  for (const auto& [k, a] : cells) {
-    const double len = norm(a.normal_sum);
-    Point3 n = len > 0.5 * double(a.count) ? a.normal_sum * (1 / len) : normals[a.best];
-    picked.emplace_back(a.best, n);
-  }
-  std::sort(picked.begin(), picked.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-  for (const auto& [i, n] : picked) {
-    rep_points.push_back(points[i]);
-    rep_normals.push_back(n);
-  }
 }
 
 // Surface constraints and off-surface pairs; an off-surface point that would lie nearer to some
@@ -135,6 +86,54 @@ void make_constraints(const std::vector<Point3>& pts, const std::vector<Point3>&
 }
 
 }  // namespace
+
+void thin_points(const std::vector<Point3>& points, const std::vector<Point3>& normals, double cell,
+                     std::vector<Point3>& rep_points, std::vector<Point3>& rep_normals) {
+  struct Acc {
+    Point3 sum, normal_sum;
+    size_t count = 0;
+    size_t best = SIZE_MAX;
+    double best_d2 = 0;
+  };
+  const Bounds b = bounds_of(points);
+  auto key = [&](const Point3& p) {
+    const uint64_t i = uint64_t(std::floor((p.x - b.lo.x) / cell));
+    const uint64_t j = uint64_t(std::floor((p.y - b.lo.y) / cell));
+    const uint64_t k = uint64_t(std::floor((p.z - b.lo.z) / cell));
+    return (i << 42) | (j << 21) | k;
+  };
+  std::unordered_map<uint64_t, Acc> cells;
+  cells.reserve(points.size() / 4 + 16);
+  for (size_t i = 0; i < points.size(); ++i) {
+    Acc& a = cells[key(points[i])];
+    a.sum = a.sum + points[i];
+    if (!normals.empty()) a.normal_sum = a.normal_sum + normals[i];
+    ++a.count;
+  }
+  for (size_t i = 0; i < points.size(); ++i) {
+    Acc& a = cells[key(points[i])];
+    const double d2 = distance2(points[i], a.sum * (1.0 / double(a.count)));
+    if (a.best == SIZE_MAX || d2 < a.best_d2) {
+      a.best = i;
+      a.best_d2 = d2;
+    }
+  }
+  rep_points.clear();
+  rep_normals.clear();
+  // Deterministic output order regardless of hashing: by representative index.
+  std::vector<std::pair<size_t, Point3>> picked;
+  picked.reserve(cells.size());
+  for (const auto& [k, a] : cells) {
+    const double len = norm(a.normal_sum);
+    Point3 n = normals.empty() ? Point3{} : (len > 0.5 * double(a.count) ? a.normal_sum * (1 / len) : normals[a.best]);
+    picked.emplace_back(a.best, n);
+  }
+  std::sort(picked.begin(), picked.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  for (const auto& [i, n] : picked) {
+    rep_points.push_back(points[i]);
+    if (!normals.empty()) rep_normals.push_back(n);
+  }
+}
 
 std::vector<double> local_spacing(const std::vector<Point3>& points, const Octree& tree, int threads) {
   std::vector<double> spacing(points.size(), 0);
@@ -190,8 +189,14 @@ bool fit_field(const std::vector<Point3>& points, const std::vector<Point3>& nor
   const double diagonal = bounds_of(points).diagonal();
   const std::vector<double> point_spacing = local_spacing(points, all, threads);
   const double spacing = median_spacing(point_spacing);
+  // Detail finer than the grid's cells cannot be stored, so a scan denser than the grid (a
+  // million points into 256^3) is fitted at the grid's scale: its finest level takes one point
+  // per cell, and the cost follows the grid rather than the number of points.
+  const double grid_cell = 2 * (model_half_extent + model_margin) / double(std::max(options.resolution, 2u) - 1);
   const double finest = options.support > 0 ? options.support * diagonal
-                                            : std::max(finest_support_spacings * spacing, 1e-6 * diagonal);
+                                            : std::max({finest_support_spacings * spacing,
+                                                        finest_support_cells * grid_cell, 1e-6 * diagonal});
+  const bool denser_than_grid = options.support <= 0 && finest > finest_support_spacings * spacing;
   int level_count = options.levels;
   if (level_count <= 0) {
     const double ratio = coarsest_support_diagonals * diagonal / finest;
@@ -215,11 +220,16 @@ bool fit_field(const std::vector<Point3>& points, const std::vector<Point3>& nor
       // The last level only pulls the surface through every point: the coarser levels already
       // give the field its slope, and a third of the unknowns makes this largest system cheap.
       constraints.clear();
-      for (const Point3& p : points) constraints.push_back({p, 0});
+      if (!denser_than_grid) {
+        for (const Point3& p : points) constraints.push_back({p, 0});
+      } else {
+        thin_points(points, normals, cell, level_points, level_normals);
+        for (const Point3& p : level_points) constraints.push_back({p, 0});
+      }
     } else if (every_point) {
       make_constraints(points, normals, offset, all, threads, constraints);
     } else {
-      representatives(points, normals, cell, level_points, level_normals);
+      thin_points(points, normals, cell, level_points, level_normals);
       make_constraints(level_points, level_normals, offset, all, threads, constraints);
     }
     const size_t n = constraints.size();

@@ -240,6 +240,11 @@ struct BuildOptions {
   enum class Holes : uint8_t { automatic, close, open } holes = Holes::automatic;
 };
 inline constexpr double open_scan_fraction = 0.01;
+// A scan whose median spacing is below thin_below_cells grid cells holds more detail than the
+// grid can store: it is thinned to one point per cell of thin_cell_cells grid cells (after its
+// normals from the file or the faces are taken) before normals are estimated and fitted.
+inline constexpr double thin_below_cells = 0.5;
+inline constexpr double thin_cell_cells = 0.5;
 inline constexpr uint32_t max_resolution = 1024;
 // The band an open scan's surface is kept in: within band_spacings of its point's spacing (the
 // mean distance to its six nearest neighbours) of some point, and at least band_cells cells
@@ -281,6 +286,7 @@ struct LevelReport {
 struct BuildReport {
   size_t points_read = 0;
   size_t points_used = 0;
+  size_t points_fitted = 0;  // after thinning a scan far denser than the grid (thin_below_cells)
   size_t duplicates_merged = 0;
   bool normals_from_file = false;   // the file's own normals
   bool normals_from_faces = false;  // the file's faces (mesh_normals); points on no face estimated
@@ -353,6 +359,11 @@ struct VoxelizeReport {
 bool voxelize(const RbfField& field, const GridShape& shape, const std::vector<Point3>& model_points,
               int threads, VoxelGrid& out, VoxelizeReport* report, const Progress& progress,
               std::string& problem, bool exact_everywhere = false);
+// One representative per occupied cell of edge `cell`: the point nearest the cell's centroid,
+// with the cell's mean normal (or its own if the cell's normals disagree, as across a thin
+// sheet). `normals` may be empty (then rep_normals is too). Output in the points' own order.
+void thin_points(const std::vector<Point3>& points, const std::vector<Point3>& normals, double cell,
+                 std::vector<Point3>& rep_points, std::vector<Point3>& rep_normals);
 // Each point's spacing: the mean distance to its six nearest neighbours (model units).
 std::vector<double> local_spacing(const std::vector<Point3>& points, const Octree& tree, int threads);
 // The "no surface" band of an open scan (VoxelGrid::band), in three steps. The distances at the
