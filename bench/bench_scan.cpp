@@ -39,6 +39,16 @@ double peak_rss_mb() {
   std::exit(1);
 }
 
+// A point file read and cleaned as the builder does, or the benchmark stops with its error.
+PointCloud read_clean(const char* path) {
+  PointCloud cloud;
+  std::string error, problem;
+  if (!read_point_file(path, cloud, error)) die(error);
+  CleanReport clean;
+  if (!clean_points(cloud, clean, problem)) die(std::string(path) + ": " + problem);
+  return cloud;
+}
+
 int cmd_build(int argc, char** argv) {
   if (argc < 1) die("build: missing FILE");
   const std::string path = argv[0];
@@ -64,11 +74,7 @@ int cmd_build(int argc, char** argv) {
   const double peak = peak_rss_mb();
 
   // Measurement (not part of the timing): the input points in model units against the grid.
-  PointCloud cloud;
-  if (!read_point_file(path, cloud, error)) die(error);
-  CleanReport clean;
-  std::string problem;
-  clean_points(cloud, clean, problem);
+  const PointCloud cloud = read_clean(path.c_str());
   std::vector<Point3> points(cloud.points.size());
   for (size_t i = 0; i < points.size(); ++i) points[i] = report.normalization.to_model(cloud.points[i]);
   std::vector<Triangle> surface;
@@ -94,44 +100,10 @@ int cmd_build(int argc, char** argv) {
   return 0;
 }
 
-bool read_off_mesh(const std::string& path, std::vector<Point3>& vertices, std::vector<Triangle>& triangles) {
-  std::FILE* f = std::fopen(path.c_str(), "r");
-  if (!f) return false;
-  char magic[16] = {};
-  size_t nv = 0, nf = 0, ne = 0;
-  if (std::fscanf(f, "%15s %zu %zu %zu", magic, &nv, &nf, &ne) != 4 || std::strcmp(magic, "OFF") != 0) {
-    std::fclose(f);
-    return false;
-  }
-  vertices.resize(nv);
-  for (Point3& v : vertices)
-    if (std::fscanf(f, "%lf %lf %lf", &v.x, &v.y, &v.z) != 3) {
-      std::fclose(f);
-      return false;
-    }
-  for (size_t i = 0; i < nf; ++i) {
-    size_t n = 0;
-    if (std::fscanf(f, "%zu", &n) != 1) break;
-    std::vector<size_t> idx(n);
-    for (size_t& k : idx)
-      if (std::fscanf(f, "%zu", &k) != 1 || k >= nv) {
-        std::fclose(f);
-        return false;
-      }
-    for (size_t k = 1; k + 1 < n; ++k) triangles.push_back({vertices[idx[0]], vertices[idx[k]], vertices[idx[k + 1]]});
-  }
-  std::fclose(f);
-  return true;
-}
-
 // Normals estimated on the bare points against the file's own (given, or from its faces).
 int cmd_normals(int argc, char** argv) {
   if (argc < 1) die("normals: need FILE");
-  PointCloud cloud;
-  std::string error, problem;
-  if (!read_point_file(argv[0], cloud, error)) die(error);
-  CleanReport clean;
-  if (!clean_points(cloud, clean, problem)) die(problem);
+  PointCloud cloud = read_clean(argv[0]);
   const Normalization n = normalization_for(bounds_of(cloud.points));
   std::vector<Point3> points(cloud.points.size());
   for (size_t i = 0; i < points.size(); ++i) points[i] = n.to_model(cloud.points[i]);
@@ -158,14 +130,13 @@ int cmd_normals(int argc, char** argv) {
 
 int cmd_mesh_residual(int argc, char** argv) {
   if (argc < 2) die("mesh-residual: need POINTS MESH.off");
-  PointCloud cloud;
-  std::string error, problem;
-  if (!read_point_file(argv[0], cloud, error)) die(error);
-  CleanReport clean;
-  clean_points(cloud, clean, problem);
-  std::vector<Point3> vertices;
+  const PointCloud cloud = read_clean(argv[0]);
+  // The mesh through the scan readers (its faces, uncleaned: every triangle as written).
+  PointCloud mesh;
+  std::string error;
+  if (!read_point_file(argv[1], mesh, error)) die(error);
   std::vector<Triangle> triangles;
-  if (!read_off_mesh(argv[1], vertices, triangles)) die(std::string(argv[1]) + ": cannot read the mesh");
+  for (const Face& f : mesh.faces) triangles.push_back({mesh.points[f.v[0]], mesh.points[f.v[1]], mesh.points[f.v[2]]});
   const Residual r = point_residual(cloud.points, triangles);
   std::printf("mesh=%s triangles=%zu residual_mean=%.5f residual_max=%.5f beyond=%zu\n", argv[1], triangles.size(),
               r.mean, r.max, r.beyond_limit);
@@ -174,11 +145,7 @@ int cmd_mesh_residual(int argc, char** argv) {
 
 int cmd_make_points(int argc, char** argv) {
   if (argc < 3) die("make-points: need FILE N OUT.xyz");
-  PointCloud cloud;
-  std::string error, problem;
-  if (!read_point_file(argv[0], cloud, error)) die(error);
-  CleanReport clean;
-  clean_points(cloud, clean, problem);
+  PointCloud cloud = read_clean(argv[0]);
   const size_t n = size_t(std::atoll(argv[1]));
   std::mt19937_64 rng(argc > 3 ? std::strtoull(argv[3], nullptr, 10) : 1);
   std::vector<Point3>& pts = cloud.points;

@@ -9,7 +9,8 @@
 # process. Then CGAL (libcgal-dev, installed here if missing; the tests never need it) on the same
 # files: its own normal estimation when the file has none, Poisson, and its mesher at default and
 # at finer settings, residual measured by the same code on its mesh. Then the growth curve: the
-# bunny subsampled or replicated with jitter to 10k, 30k, 100k and 300k points, at 128^3.
+# bunny subsampled or replicated with jitter to 10k, 30k, 100k and 300k points, at 128^3, and the
+# large scans: 300k, 1M, 2M and 3M points at 256^3 with two threads.
 # Prints markdown tables; docs/performance/scan.md holds a run.
 set -eu
 
@@ -112,3 +113,16 @@ for n in 10000 30000 100000 300000; do
   per=$(awk -v s="$1" -v n="$n" 'BEGIN { printf "%.2f", s / n * 100000 }')
   echo "| $n | $1 | $2 | $per | $(pct "$3") |"
 done
+
+echo
+echo "Large scans (the same bunny replicated, at 256^3, two threads, one run each: minutes per run):"
+echo
+echo "| points | fitted | wall s | normals s | fit s | grid s | peak MB | residual mean | residual max |"
+echo "|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+# One row: N points built at 256^3 on two threads.
+large_row() {
+  "$bench" make-points "$models/bunny.obj" "$1" "$work/large.xyz" 1
+  line=$("$bench" build "$work/large.xyz" --res 256 --threads 2 | head -n 1)
+  echo "| $1 | $(field fitted "$line") | $(field seconds "$line") | $(field normals "$line") | $(field fit "$line") | $(field grid_time "$line") | $(field peak_mb "$line") | $(pct "$(field residual_mean "$line")") | $(pct "$(field residual_max "$line")") |"
+}
+for n in 300000 1000000 2000000 3000000; do large_row "$n"; done
