@@ -131,6 +131,14 @@ void test_build_and_info(void**) {
   assert_int_equal(lines(bad.err), 1);
   assert_true(bad.err.find(output + ": ") != std::string::npos);
 
+  // The head's mesh is open under the neck: open by default, closed when asked, never both.
+  assert_true(r.out.find("open: 58 edges on one face") != std::string::npos);
+  const Result closed = run({"volume", "build", head_path, "-o", output, "--res", "32", "--close-holes"});
+  assert_int_equal(closed.status, 0);
+  assert_true(closed.out.find(", holes closed, ") != std::string::npos);
+  const Result both = run({"volume", "build", head_path, "-o", output, "--res", "32", "--close-holes", "--open-holes"});
+  assert_int_equal(both.status, 2);
+
   const Result quiet = run({"volume", "build", head_path, "-o", output, "--res", "32", "-q"});
   assert_int_equal(quiet.status, 0);
   assert_true(quiet.out.empty() && quiet.err.empty());
