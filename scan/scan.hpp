@@ -241,10 +241,11 @@ struct BuildOptions {
 };
 inline constexpr double open_scan_fraction = 0.01;
 // A scan whose median spacing is below thin_below_cells grid cells holds more detail than the
-// grid can store: it is thinned to one point per cell of thin_cell_cells grid cells (after its
-// normals from the file or the faces are taken) before normals are estimated and fitted.
+// grid can store: it is thinned to one point per cell of thin_cell_cells grid cells (the cell of
+// its finest level's representatives) after its normals from the file or the faces are taken,
+// before normals are estimated and fitted.
 inline constexpr double thin_below_cells = 0.5;
-inline constexpr double thin_cell_cells = 0.5;
+inline constexpr double thin_cell_cells = 0.75;
 inline constexpr uint32_t max_resolution = 1024;
 // The band an open scan's surface is kept in: within band_spacings of its point's spacing (the
 // mean distance to its six nearest neighbours) of some point, and at least band_cells cells

@@ -94,6 +94,26 @@ void test_sphere_radius(void**) {
   }
 }
 
+// A scan far denser than its grid is thinned to the grid's scale first and keeps its shape.
+void test_dense_scan_thinned_to_the_grid(void**) {
+  const Point3 centre{3, -2, 5};
+  const double radius = 1.7;
+  PointCloud cloud;
+  scan_test::fibonacci_sphere(60000, centre, radius, cloud.points);
+  BuildOptions options;
+  options.resolution = 40;
+  BuildReport report;
+  const VoxelGrid grid = build_ok(cloud, options, &report);
+  std::printf("dense sphere: %zu points fitted as %zu\n", report.points_used, report.points_fitted);
+  assert_int_equal(report.points_used, 60000);
+  assert_true(report.points_fitted < report.points_used / 4);
+  assert_false(report.open);
+  double mean = 0, worst = 0;
+  sphere_error(grid, report.normalization, centre, radius, mean, worst);
+  std::printf("dense sphere at 40: radius error mean %.4f%%, max %.4f%%\n", 100 * mean, 100 * worst);
+  assert_true(worst <= 0.01);
+}
+
 // The paper's head: 1,487 points, open at the neck, closed when asked (--close-holes).
 void test_head_closed_and_through_points(void**) {
   const VoxelGrid& grid = g_head_grid;
@@ -479,6 +499,7 @@ int teardown(void**) {
 int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_sphere_radius),
+      cmocka_unit_test(test_dense_scan_thinned_to_the_grid),
       cmocka_unit_test(test_head_closed_and_through_points),
       cmocka_unit_test(test_torus_keeps_its_hole),
       cmocka_unit_test(test_fvol_loads_and_marches),
