@@ -216,11 +216,15 @@ void run_info(const std::string& path) {
     const Box b = grid.bounds();
     fx lo = fx::max(), hi = fx::min();
     size_t inside = 0;
-    for (const fx s : grid.samples()) {
-      lo = fmin(lo, s);
-      hi = fmax(hi, s);
-      inside += s < fx{};
-    }
+    // The field's values at the nodes (an open scan's band included).
+    for (uint32_t k = 0; k < grid.nz(); ++k)
+      for (uint32_t j = 0; j < grid.ny(); ++j)
+        for (uint32_t i = 0; i < grid.nx(); ++i) {
+          const fx s = grid.node_value(i, j, k);
+          lo = fmin(lo, s);
+          hi = fmax(hi, s);
+          inside += s < fx{};
+        }
     std::printf("%s: %u x %u x %u samples, cell %.5f\n", path.c_str(), grid.nx(), grid.ny(), grid.nz(),
                 double(grid.cell()));
     std::printf("  bounds (%.4f, %.4f, %.4f) .. (%.4f, %.4f, %.4f)\n", double(b.lo.x), double(b.lo.y),
@@ -228,6 +232,7 @@ void run_info(const std::string& path) {
     std::printf("  size %zu bytes; values %.4f .. %.4f, %.1f%% of samples inside; Lipschitz bound %.3f\n",
                 bytes.size(), double(lo), double(hi), 100.0 * double(inside) / double(grid.samples().size()),
                 double(grid.lipschitz()));
+    if (grid.has_band()) std::printf("  \"no surface\" band: yes (an open scan: no surface beyond the band)\n");
     std::printf("  checksums: header ok, payload ok\n");
     std::fflush(stdout);
     return;
