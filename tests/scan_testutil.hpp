@@ -53,6 +53,14 @@ using furrow_test::remove_tree;
 using furrow_test::write_bytes;
 using furrow_test::write_text;
 
+// Reads a point file; false (with the error printed) when it does not read.
+inline bool read_or_report(const std::string& path, furrow::scan::PointCloud& cloud) {
+  std::string error;
+  if (furrow::scan::read_point_file(path, cloud, error)) return true;
+  std::fprintf(stderr, "unexpected error: %s\n", error.c_str());
+  return false;
+}
+
 inline std::string xyz_text(const std::vector<Point3>& points, const std::vector<Point3>* normals = nullptr) {
   std::string s;
   char line[200];

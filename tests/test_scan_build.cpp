@@ -256,19 +256,22 @@ void hemisphere_points(std::vector<Point3>& points) {
     if (p.y < 0) points.push_back(p);
 }
 
+BuildOptions options_at(uint32_t resolution, BuildOptions::Holes holes) {
+  BuildOptions o;
+  o.resolution = resolution;
+  o.holes = holes;
+  return o;
+}
+
 void test_open_scan_lets_rays_through(void**) {
   PointCloud cloud;
   hemisphere_points(cloud.points);
-  BuildOptions options;
-  options.resolution = 64;
-  BuildReport report;
-  const VoxelGrid open = build_ok(cloud, options, &report);
+  BuildReport report, closed_report;
+  const VoxelGrid open = build_ok(cloud, options_at(64, BuildOptions::Holes::automatic), &report);
   std::printf("hemisphere: %.1f%% of the closed fit beyond the points\n", 100 * report.surface_beyond_band);
   assert_true(report.open);
   assert_true(open.has_band());
-  options.holes = BuildOptions::Holes::close;
-  BuildReport closed_report;
-  const VoxelGrid closed = build_ok(cloud, options, &closed_report);
+  const VoxelGrid closed = build_ok(cloud, options_at(64, BuildOptions::Holes::close), &closed_report);
   assert_false(closed.has_band());
 
   const Normalization& n = report.normalization;

@@ -26,10 +26,7 @@ const std::string models = std::string(FURROW_SHARED_DATA) + "/models/";
 
 PointCloud read_ok(const std::string& path) {
   PointCloud c;
-  std::string error;
-  const bool ok = read_point_file(path, c, error);
-  if (!ok) std::fprintf(stderr, "unexpected error: %s\n", error.c_str());
-  assert_true(ok);
+  assert_true(scan_test::read_or_report(path, c));
   return c;
 }
 

@@ -32,10 +32,7 @@ bool contains(const std::string& s, const char* what) { return s.find(what) != s
 
 PointCloud read_ok(const std::string& path) {
   PointCloud c;
-  std::string error;
-  const bool ok = read_point_file(path, c, error);
-  if (!ok) std::fprintf(stderr, "unexpected error: %s\n", error.c_str());
-  assert_true(ok);
+  assert_true(scan_test::read_or_report(path, c));
   return c;
 }
 
