@@ -28,6 +28,13 @@ using namespace furrow::scan;
 
 namespace {
 
+// User and system CPU seconds of the process so far (both threads' work, whatever the load).
+double cpu_seconds() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
 double peak_rss_mb() {
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
@@ -72,6 +79,7 @@ int cmd_build(int argc, char** argv) {
   if (!build_volume_from_file(path, options, grid, &report, {}, error)) die(error);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double peak = peak_rss_mb();
+  const double cpu = cpu_seconds();
 
   // Measurement (not part of the timing): the input points in model units against the grid.
   const PointCloud cloud = read_clean(path.c_str());
@@ -82,11 +90,11 @@ int cmd_build(int argc, char** argv) {
   const Residual r = point_residual(points, surface);
   const CrossingReport crossings = crossing_report(grid, points);
   const double sheet = crossings.farthest;
-  std::printf("file=%s points=%zu fitted=%zu res=%u grid=%ux%ux%u levels=%zu seconds=%.3f read=%.3f normals=%.3f fit=%.3f "
+  std::printf("file=%s points=%zu fitted=%zu res=%u grid=%ux%ux%u levels=%zu seconds=%.3f cpu=%.1f read=%.3f normals=%.3f fit=%.3f "
               "grid_time=%.3f peak_mb=%.1f residual_mean=%.5f residual_max=%.5f beyond=%zu farthest_crossing=%.4f "
               "far_crossing_cells=%zu lipschitz=%.3f flipped=%zu grown=%d triangles=%zu\n",
               path.c_str(), report.points_used, report.points_fitted, options.resolution, grid.nx(), grid.ny(), grid.nz(),
-              report.levels.size(), total, report.seconds_read, report.seconds_normals, report.seconds_fit,
+              report.levels.size(), total, cpu, report.seconds_read, report.seconds_normals, report.seconds_fit,
               report.seconds_grid, peak, r.mean, r.max, r.beyond_limit, sheet,
               crossings.far_cells.size(), double(grid.lipschitz().raw) / fx::one_raw, report.components_flipped,
               report.grid_growths, surface.size());
