@@ -21,6 +21,7 @@
 #include "host/motif_file.hpp"
 #include "host/platform.hpp"
 #include "host/png.hpp"
+#include "host/scene_options.hpp"
 #include "host/session.hpp"
 #include "host/svg.hpp"
 #include "host/values.hpp"
@@ -96,10 +97,28 @@ void paint_all(HatchPainter& painter, Canvas& canvas, int budget, PaintTimes& t)
   std::sort(t.increments_cpu.begin(), t.increments_cpu.end());
 }
 
+// The picture and its SVG are put in place together or not at all.
+void write_outputs(const HatchCommandOptions& o, const Canvas& canvas, const PenStyle& style) {
+  std::string error;
+  std::vector<uint8_t> png;
+  if (!encode_png(canvas.framebuffer(), canvas.width(), canvas.height(), png, o.output, error)) throw CommandError(error);
+  files::AtomicFile png_file, svg_file;
+  if (!png_file.open(o.output, error)) throw CommandError(error);
+  png_file.write(png.data(), png.size());
+  if (o.svg.empty()) {
+    if (!png_file.commit(error)) throw CommandError(error);
+    return;
+  }
+  if (!svg_file.open(o.svg, error)) throw CommandError(error);
+  svg_file.write(skeleton_svg(canvas, style));
+  if (!files::commit_together({&png_file, &svg_file}, error)) throw CommandError(error);
+}
+
 void run_hatch(const HatchCommandOptions& o) {
   std::string error;
-  if (!files::check_output_path(o.output, error)) throw CommandError(error);
-  if (!o.svg.empty() && !files::check_output_path(o.svg, error)) throw CommandError(error);
+  std::vector<std::string> outputs{o.output};
+  if (!o.svg.empty()) outputs.push_back(o.svg);
+  if (!files::check_outputs({o.model, o.hatch.motif}, outputs, error)) throw CommandError(error);
   const Size size = parse_size(o.size);
   std::optional<ViewAngles> asked_view;
   if (!o.view.empty()) asked_view = parse_view(o.view);
@@ -124,8 +143,7 @@ void run_hatch(const HatchCommandOptions& o) {
   paint_all(*painter, session.canvas(), o.budget, times);
 
   const Canvas& canvas = session.canvas();
-  if (!write_png(o.output, canvas.framebuffer(), canvas.width(), canvas.height(), error)) throw CommandError(error);
-  if (!o.svg.empty()) write_skeleton_svg(o.svg, canvas, params.style);
+  write_outputs(o, canvas, params.style);
   std::printf("hash: %s\n", hash_hex(frame_hash(canvas.framebuffer(), canvas.width(), canvas.height())).c_str());
   if (o.stats) print_hatch_stats(*painter, canvas, times, o.budget);
   std::fflush(stdout);
@@ -138,10 +156,10 @@ void add_hatch_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "hatch", "Hatch a model with motifs walked by the surface turtle (the paper's procedure); write a PNG, "
                "optionally an SVG of the visible skeletons, and print the frame's hash.");
-  cmd->add_option("-m,--model", o->model, "builtin:NAME, FILE.fvol, or a point file (.off .obj .xyz .pwn .ply: built once, then cached)")->type_name("SPEC")->capture_default_str();
+  add_model_option(cmd, o->model)->capture_default_str();
   add_hatch_options(cmd, o->hatch);
-  cmd->add_option("--size", o->size, "Image size in pixels")->type_name("WxH")->capture_default_str();
-  cmd->add_option("--view", o->view, "Camera yaw and pitch in degrees (default: the model's own, 30,20 for the analytic objects, -60,10 for the head)")->type_name("YAW,PITCH");
+  add_size_option(cmd, o->size, "Image size in pixels")->capture_default_str();
+  add_view_option(cmd, o->view);
   cmd->add_option("--budget", o->budget, "Work per increment (one kiosk frame), in turtle sub-steps")
       ->check(CLI::Range(1, 10000000))->capture_default_str();
   cmd->add_option("-o,--output", o->output, "PNG file to write")->type_name("FILE")->required();

@@ -26,6 +26,7 @@
 #include "host/pen_options.hpp"
 #include "host/platform.hpp"
 #include "host/recordings.hpp"
+#include "host/scene_options.hpp"
 #include "host/session.hpp"
 #include "host/values.hpp"
 
@@ -61,7 +62,8 @@ struct KioskInputs {
   std::optional<Model> model;
   std::optional<Motif> motif;  // hatching, when asked
   HatchParams hatch;
-  std::optional<hal::Recording> recording;  // a replay; otherwise the pen source below
+  std::string replay;  // a recording file to replay,
+  bool demo = false;   // or the bundled demo; otherwise the pen source below
   hal::input::SourceSpec pen;
 };
 
@@ -71,7 +73,7 @@ void read_pen_settings(const KioskOptions& o, KioskInputs& in) {
   in.config = o.config.empty() ? hal::settings::default_config_file() : o.config;
   if (!in.config.empty() && !hal::settings::load_file(in.config, in.pen_settings, error)) throw CommandError(error);
   hal::settings::PenSettings given;
-  if (!hal::settings::from_options(o.pen_settings, given, error)) throw CommandError(error);
+  if (!hal::settings::from_options(o.pen_settings, given, error)) throw CommandError(error, 2);  // a malformed option value
   in.pen_settings.merge(given);
 }
 
@@ -79,11 +81,12 @@ void read_pen_settings(const KioskOptions& o, KioskInputs& in) {
 // misspelt spec or a bad recording stays bad: both are refused now instead of retried for ever.
 void choose_pen_input(const KioskOptions& o, KioskInputs& in) {
   if (!o.replay.empty()) {
-    in.recording = load_recording_file(o.replay);
+    check_recording_file(o.replay);
+    in.replay = o.replay;
     return;
   }
   if (o.demo || (o.pen.empty() && !in.pen_settings.input && o.exit_when_done)) {
-    in.recording = embedded_demo();
+    in.demo = true;
     return;
   }
   const bool from_config = o.pen.empty() && in.pen_settings.input;
@@ -99,7 +102,8 @@ void choose_pen_input(const KioskOptions& o, KioskInputs& in) {
 KioskInputs gather_inputs(const KioskOptions& o) {
   KioskInputs in;
   std::string error;
-  if (!o.snapshot.empty() && !files::check_output_path(o.snapshot, error)) throw CommandError(error);
+  if (!o.snapshot.empty() && !files::check_outputs({o.model, o.replay, o.config}, {o.snapshot}, error))
+    throw CommandError(error);
   read_pen_settings(o, in);
   if (!o.size.empty()) in.size = parse_size(o.size);
   if (!o.windowed.empty()) in.window = parse_size(o.windowed, "--windowed");
@@ -141,6 +145,18 @@ Size frame_size(const Display& display, const KioskInputs& in) {
   return frame;
 }
 
+// A recording plays at its recorded pace (on a live display with pauses cut short); a tablet is
+// opened by the loop, and waited for while it is missing.
+PenConnection open_pen(const KioskInputs& in, bool headless, Size frame) {
+  if (!in.replay.empty() || in.demo) {
+    hal::ReplayOptions options;
+    options.pace = hal::ReplayPace::realtime;
+    options.max_pause_us = headless ? 0 : live_replay_max_pause_us;
+    return PenConnection(in.demo ? open_embedded_demo(options) : open_recording(in.replay, options, true), frame);
+  }
+  return PenConnection(in.pen, in.pen_settings, frame);
+}
+
 void report(const KioskOptions& o, const KioskInputs& in, Display& display, const KioskLoop& loop,
             const PenConnection& pen, const Canvas& canvas) {
   if (display.headless() || !o.snapshot.empty())
@@ -162,8 +178,7 @@ void run_kiosk(const KioskOptions& o) {
   Session session(std::move(*in.model), frame, view);
   std::string error;
   if (!display->create_frame(frame.width, frame.height, error)) throw CommandError(error);
-  PenConnection pen = in.recording ? PenConnection(std::move(*in.recording), frame)
-                                   : PenConnection(in.pen, in.pen_settings, frame);
+  PenConnection pen = open_pen(in, display->headless(), frame);
   KioskLoopOptions options;
   options.threads = o.threads;
   options.exit_when_done = o.exit_when_done;
@@ -183,12 +198,9 @@ void add_kiosk_command(CLI::App& app) {
   auto options = std::make_shared<KioskOptions>();
   CLI::App* cmd = app.add_subcommand(
       "kiosk", "Run the installation: the object full screen, painted with the pen (or a recording).");
-  cmd->add_option("-m,--model", options->model, "builtin:head, builtin:seashell, builtin:sphere, builtin:torus, builtin:csg, FILE.fvol, or a point file (.off .obj .xyz .pwn .ply: built once, then cached)")
-      ->type_name("SPEC")
-      ->capture_default_str();
-  cmd->add_option("--view", options->view, "Camera yaw and pitch in degrees, decimals allowed (default: the model's own, 30,20 for the analytic objects, -60,10 for the head)")
-      ->type_name("YAW,PITCH");
-  cmd->add_option("--size", options->size, "Canvas size (default: the screen's; headless: 1280x800)")->type_name("WxH");
+  add_model_option(cmd, options->model)->capture_default_str();
+  add_view_option(cmd, options->view);
+  add_size_option(cmd, options->size, "Canvas size (default: the screen's; headless: " + format_size(default_size) + ")");
   cmd->add_option("--windowed", options->windowed, "Open a window this size instead of full screen (Esc quits)")
       ->type_name("WxH");
   auto* replay = cmd->add_option("--replay", options->replay, "Draw a pen recording (.fpen) instead of the pen")->type_name("FILE");
@@ -212,10 +224,7 @@ void add_kiosk_command(CLI::App& app) {
   cmd->add_flag("--stats", options->stats, "Print upload and frame counters at exit");
   cmd->add_flag("--full-frame-upload", options->full_frame_upload,
                 "Upload the whole frame whenever anything changed (for comparison with dirty rectangles)");
-  cmd->add_option("--threads", options->threads, "Background threads; 0: one per core")
-      ->type_name("N")
-      ->check(CLI::Range(0, 256).description(""))
-      ->capture_default_str();
+  add_threads_option(cmd, options->threads);
   cmd->footer(
       "The video driver is SDL's (SDL_VIDEODRIVER). On the offscreen or dummy driver, or with no DISPLAY or\n"
       "WAYLAND_DISPLAY, the kiosk runs headless: recordings replay as fast as possible and the final frame is\n"

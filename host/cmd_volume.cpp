@@ -37,6 +37,7 @@ struct BuildArgs {
   int threads = 0;
   bool quiet = false;
   bool measure = false;
+  bool close_holes = false, open_holes = false;
 };
 
 void run_build(const BuildArgs& a) {
@@ -49,13 +50,15 @@ void run_build(const BuildArgs& a) {
   options.support = a.support;
   options.levels = a.levels;
   options.threads = a.threads;
+  options.holes = a.close_holes ? scan::BuildOptions::Holes::close
+                  : a.open_holes  ? scan::BuildOptions::Holes::open
+                                  : scan::BuildOptions::Holes::automatic;
   std::string problem;
   if (!scan::check_options(options, problem)) throw CommandError(a.input + ": " + problem);
   if (scan::point_format_of(a.input) == scan::PointFormat::unknown)
     throw CommandError(a.input + ": unknown extension (expected .off, .obj, .xyz, .pwn or .ply)");
   std::string error;
-  if (!files::check_output_path(a.output, error)) throw CommandError(error);
-  if (a.output == a.input) throw CommandError(a.output + ": the output would overwrite the input scan");
+  if (!files::check_outputs({a.input}, {a.output}, error)) throw CommandError(error);
 
   const auto t0 = std::chrono::steady_clock::now();
   ProgressBar bar(base_name(a.input), !a.quiet);
@@ -71,11 +74,11 @@ void run_build(const BuildArgs& a) {
   if (report.duplicates_merged > 0)
     std::fprintf(stderr, "furrow: %s: warning: %zu duplicate points merged\n", a.input.c_str(), report.duplicates_merged);
   if (a.quiet && !a.measure) return;
-  std::printf("%s: %ux%ux%u samples from %zu points (normals %s), %zu levels, %.2f s\n", a.output.c_str(), grid.nx(),
-              grid.ny(), grid.nz(), report.points_used,
-              report.normals_from_file ? (report.normals_flipped ? "from the file, flipped outward" : "from the file")
-                                       : "estimated",
-              report.levels.size(), seconds);
+  const std::string thinned =
+      report.points_fitted < report.points_used ? ", thinned to " + std::to_string(report.points_fitted) + " for the grid" : "";
+  std::printf("%s: %ux%ux%u samples from %zu points (%s%s), %zu levels, %s, %.2f s\n", a.output.c_str(), grid.nx(),
+              grid.ny(), grid.nz(), report.points_used, scan::describe_normals(report).c_str(), thinned.c_str(),
+              report.levels.size(), scan::describe_holes(report, options).c_str(), seconds);
   if (a.measure) {
     scan::PointCloud cloud;
     if (!scan::read_point_file(a.input, cloud, error)) throw CommandError(error);
@@ -168,11 +171,15 @@ void run_info(const std::string& path) {
     const Box b = grid.bounds();
     fx lo = fx::max(), hi = fx::min();
     size_t inside = 0;
-    for (const fx s : grid.samples()) {
-      lo = fmin(lo, s);
-      hi = fmax(hi, s);
-      inside += s < fx{};
-    }
+    // The field's values at the nodes (an open scan's band included).
+    for (uint32_t k = 0; k < grid.nz(); ++k)
+      for (uint32_t j = 0; j < grid.ny(); ++j)
+        for (uint32_t i = 0; i < grid.nx(); ++i) {
+          const fx s = grid.node_value(i, j, k);
+          lo = fmin(lo, s);
+          hi = fmax(hi, s);
+          inside += s < fx{};
+        }
     std::printf("%s: %u x %u x %u samples, cell %.5f\n", path.c_str(), grid.nx(), grid.ny(), grid.nz(),
                 double(grid.cell()));
     std::printf("  bounds (%.4f, %.4f, %.4f) .. (%.4f, %.4f, %.4f)\n", double(b.lo.x), double(b.lo.y),
@@ -180,6 +187,7 @@ void run_info(const std::string& path) {
     std::printf("  size %zu bytes; values %.4f .. %.4f, %.1f%% of samples inside; Lipschitz bound %.3f\n",
                 bytes.size(), double(lo), double(hi), 100.0 * double(inside) / double(grid.samples().size()),
                 double(grid.lipschitz()));
+    if (grid.has_band()) std::printf("  \"no surface\" band: yes (an open scan: no surface beyond the band)\n");
     std::printf("  checksums: header ok, payload ok\n");
     std::fflush(stdout);
     return;
@@ -212,7 +220,7 @@ void add_volume_command(CLI::App& app) {
   auto b = std::make_shared<BuildArgs>();
   CLI::App* build = volume->add_subcommand(
       "build", "Fit a scan (.off, .obj vertices, .xyz, .pwn, .ply) with Wendland RBFs and write its signed-distance grid.");
-  build->add_option("INPUT", b->input, "Point file; faces and colours are ignored, normals used when present")
+  build->add_option("INPUT", b->input, "Point file; its normals, else its faces' normals, are used when present")
       ->type_name("FILE")
       ->required();
   build->add_option("-o,--output", b->output, ".fvol file to write (replaced atomically)")->type_name("FILE")->required();
@@ -230,6 +238,12 @@ void add_volume_command(CLI::App& app) {
       ->type_name("N")
       ->check(CLI::Range(0, 256).description(""))
       ->capture_default_str();
+  CLI::Option* close = build->add_flag(
+      "--close-holes", b->close_holes,
+      "Close the scan's openings with the fit's smooth caps (default: an open scan, one whose closed fit puts more "
+      "than 1% of its surface beyond a few point spacings from the points, stays open where the points end)");
+  build->add_flag("--open-holes", b->open_holes, "Leave the surface only near the points, even on a closed scan")
+      ->excludes(close);
   build->add_flag("-q,--quiet", b->quiet, "No progress bar and no summary");
   build->add_flag("--measure", b->measure,
                   "Also print the residual (points to the grid's zero set) and the zero crossings' distance to the data");

@@ -2,6 +2,7 @@
 
 #include "files/files.hpp"
 #include "hal/import/import.hpp"
+#include "hal/input/input.hpp"
 #include "host/commands.hpp"
 
 namespace furrow::host {
@@ -30,12 +31,33 @@ hal::Recording load_recording_file(const std::string& path) {
   return rec;
 }
 
-std::unique_ptr<hal::PenSource> open_embedded_demo(hal::ReplayPace pace) {
-  return hal::make_replay_source(embedded_demo(), pace);
+std::unique_ptr<hal::PenSource> open_embedded_demo(const hal::ReplayOptions& options) {
+  return hal::make_replay_source(embedded_demo(), options);
 }
 
-std::unique_ptr<hal::PenSource> open_recording(const std::string& path, hal::ReplayPace pace) {
-  return hal::make_replay_source(load_recording_file(path), pace);
+std::unique_ptr<hal::PenSource> open_recording(const std::string& path, const hal::ReplayOptions& options,
+                                               bool checked) {
+  std::string error;
+  std::unique_ptr<hal::PenSource> source = hal::open_replay_file(path, options, error, checked);
+  if (!source) throw CommandError(error);
+  return source;
+}
+
+hal::import::Imported import_recording(const std::string& path, const std::string& description) {
+  hal::import::ImportOptions options;
+  options.description_path = description;
+  options.tablets = &hal::input::known_tablets();
+  hal::import::Imported imported;
+  std::string error;
+  if (!hal::import::import_file(path, options, imported, error)) throw CommandError(error);
+  return imported;
+}
+
+void check_recording_file(const std::string& path) {
+  hal::PenDeviceInfo info;
+  uint64_t samples = 0;
+  std::string error;
+  if (!hal::validate_recording_file(path, info, samples, error)) throw CommandError(error);
 }
 
 void write_recording(const hal::Recording& r, const std::string& path, const std::string& format) {
@@ -45,7 +67,7 @@ void write_recording(const hal::Recording& r, const std::string& path, const std
     return;
   }
   hal::RecordingWriter w;
-  if (!w.open(path, r.info, error)) throw CommandError(error);
+  if (!w.open(path, r.info, error, hal::RecordingWriter::OnFailure::write_nothing)) throw CommandError(error);
   for (const hal::PenSample& s : r.samples)
     if (!w.write(s)) break;
   if (!w.close(error)) throw CommandError(error);

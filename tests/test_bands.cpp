@@ -19,17 +19,13 @@ extern "C" {
 #include "device/hatch/hatch.hpp"
 #include "device/lsystem/lsystem.hpp"
 #include "firmware/scene.hpp"
+#include "tests/support/splitmix64.hpp"
 
 using namespace furrow;
 
 namespace {
 
-// xorshift64*: the same segments on every machine.
-struct Random {
-  uint64_t s;
-  uint64_t next() { return s ^= s >> 12, s ^= s << 25, s ^= s >> 27, s * 0x2545F4914F6CDD1Dull; }
-  int32_t in(int32_t lo, int32_t hi) { return int32_t(lo + int64_t(next() % uint64_t(int64_t(hi) - lo + 1))); }
-};
+
 
 template <typename T>
 void expect_rows_equal(const std::vector<T>& whole, const std::vector<T>& window, int width, int per_pixel,
@@ -71,7 +67,9 @@ void surface_windows_match_the_whole_frame(void**) {
 
 void ink_windows_match_the_whole_layer(void**) {
   constexpr int W = 120, H = 90;
-  Random rng{0x9E3779B97F4A7C15ull};
+  furrow_test::SplitMix64 rng{7};
+  // In [lo, hi], the same numbers on every machine.
+  auto in = [&](int32_t lo, int32_t hi) { return int32_t(lo + int64_t(rng.next() % uint64_t(int64_t(hi) - lo + 1))); };
   // A depth buffer with a hole, so the depth test both passes and fails.
   std::vector<int32_t> depth(size_t(W) * H);
   for (int y = 0; y < H; ++y)
@@ -83,10 +81,10 @@ void ink_windows_match_the_whole_layer(void**) {
   std::vector<Seg> segs;
   auto random_vertex = [&] {
     // Mostly on the layer, some far off it; widths from a hair to very wide.
-    const int32_t x = rng.in(-40 * 65536, (W + 40) * 65536), y = rng.in(-40 * 65536, (H + 40) * 65536);
-    const int32_t width = rng.next() % 4 == 0 ? rng.in(6000, 65535) : rng.in(65536, 30 * 65536);
-    return InkVertex{fx::from_raw(x), fx::from_raw(y), fx::from_raw(rng.in(3 << 16, 5 << 16)), fx::from_raw(width),
-                     uint32_t(rng.next() & 0xffffff) | (uint32_t(rng.in(40, 255)) << 24)};
+    const int32_t x = in(-40 * 65536, (W + 40) * 65536), y = in(-40 * 65536, (H + 40) * 65536);
+    const int32_t width = rng.next() % 4 == 0 ? in(6000, 65535) : in(65536, 30 * 65536);
+    return InkVertex{fx::from_raw(x), fx::from_raw(y), fx::from_raw(in(3 << 16, 5 << 16)), fx::from_raw(width),
+                     uint32_t(rng.next() & 0xffffff) | (uint32_t(in(40, 255)) << 24)};
   };
   InkVertex at = random_vertex();
   for (int i = 0; i < 300; ++i) {

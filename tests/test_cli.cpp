@@ -2,28 +2,18 @@
 // model, corrupt .fvol, bad recording, bad sizes, unwritable output) give one line on stderr and
 // a non-zero status and leave no output file; a good render prints its hash and writes a PNG;
 // the headless kiosk draws the same picture as render.
-#include <dirent.h>
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <map>
-#include <optional>
-#include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "device/volume/volume.hpp"
-#include "test_files.hpp"
+#include "tests/support/files.hpp"
+#include "tests/support/run.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>
@@ -33,32 +23,14 @@ extern "C" {
 #include <cmocka.h>
 }
 
-extern char** environ;
-
 namespace {
 
 const std::string furrow_binary = std::string(FURROW_BINARY_DIR) + "/bin/furrow";
 const std::string demo_recording = std::string(FURROW_SOURCE_DIR) + "/data/demo.fpen";
 
-struct Result {
-  int status = -1;  // exit status, or 128 + signal
-  std::string out, err;
-};
-
-using furrow_test::slurp;
-using furrow_test::dir_entries;
-using furrow_test::remove_tree;
-
-std::string temp_dir() {
-  const std::string d = furrow_test::make_temp_dir("test-cli");
-  assert_false(d.empty());
-  return d;
-}
-std::vector<std::string> entries(const std::string& dir) { return dir_entries(dir); }
-void remove_dir(const std::string& dir) { remove_tree(dir); }
-
-// Environment changes for the child: a value sets, nullopt removes.
-using EnvChanges = std::map<std::string, std::optional<std::string>>;
+using Result = furrow_test::RunResult;
+using furrow_test::EnvChanges;
+using furrow_test::read_file;
 
 // Headless by default: no test may need a display.
 const EnvChanges headless{{"SDL_VIDEODRIVER", "dummy"}};
@@ -72,55 +44,11 @@ EnvChanges offscreen_env(EnvChanges env) {
 }
 
 Result run(const std::vector<std::string>& args, const EnvChanges& env = headless) {
-  const std::string dir = temp_dir();
-  const std::string out_path = dir + "/stdout", err_path = dir + "/stderr";
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-
-  std::vector<std::string> argv_s{furrow_binary};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : argv_s) argv.push_back(a.data());
-  argv.push_back(nullptr);
-
-  std::vector<std::string> env_s;
-  for (char** e = environ; *e; ++e) {
-    const std::string entry = *e;
-    const std::string name = entry.substr(0, entry.find('='));
-    if (env.count(name) == 0) env_s.push_back(entry);
-  }
-  for (const auto& [name, value] : env)
-    if (value) env_s.push_back(name + "=" + *value);
-  std::vector<char*> envp;
-  for (std::string& e : env_s) envp.push_back(e.data());
-  envp.push_back(nullptr);
-
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, furrow_binary.c_str(), &actions, nullptr, argv.data(), envp.data());
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) fail_msg("cannot start %s: %s", furrow_binary.c_str(), std::strerror(rc));
-
+  std::vector<std::string> argv{furrow_binary};
+  argv.insert(argv.end(), args.begin(), args.end());
+  const Result r = furrow_test::run_program(argv, env);
   // A hang is a failure, not a stuck test run.
-  Result r;
-  int wstatus = 0;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  for (;;) {
-    const pid_t w = waitpid(pid, &wstatus, WNOHANG);
-    if (w == pid) break;
-    if (std::chrono::steady_clock::now() > deadline) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &wstatus, 0);
-      fail_msg("furrow %s: did not finish", args.empty() ? "" : args[0].c_str());
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  r.status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128 + WTERMSIG(wstatus);
-  r.out = slurp(out_path);
-  r.err = slurp(err_path);
-  remove_dir(dir);
+  if (r.status < 0 || r.timed_out) fail_msg("furrow %s: %s", args.empty() ? "" : args[0].c_str(), r.err.c_str());
   return r;
 }
 
@@ -145,11 +73,6 @@ std::string hash_line(const std::string& out) {
     if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) fail_msg("not a hash: %s", h.c_str());
   if (out[at + 22] != '\n') fail_msg("hash line has more: %s", out.c_str());
   return h;
-}
-
-void write_file(const std::string& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary);
-  f << text;
 }
 
 // ------------------------------------------------------------------------------------------
@@ -187,7 +110,7 @@ void wrong_flags(void**) {
 }
 
 void bad_inputs_leave_no_output(void**) {
-  const std::string dir = temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-cli");
   const std::string out = dir + "/out.png";
   const auto render = [&](std::vector<std::string> extra) {
     std::vector<std::string> args{"render", "-o", out};
@@ -198,7 +121,7 @@ void bad_inputs_leave_no_output(void**) {
   expect_one_line_error(render({"--model", "builtin:nope"}), "builtin:nope", 1);
 
   const std::string garbage = dir + "/garbage.fvol";
-  write_file(garbage, std::string(300, 'z'));
+  furrow_test::write_text(garbage, std::string(300, 'z'));
   expect_one_line_error(render({"--model", garbage}), garbage, 1);
 
   // A real volume with one sample byte flipped: the checksum catches it.
@@ -209,12 +132,12 @@ void bad_inputs_leave_no_output(void**) {
   grid.serialize(bytes);
   bytes[bytes.size() - 5] ^= 0x10;
   const std::string corrupt = dir + "/corrupt.fvol";
-  write_file(corrupt, std::string(bytes.begin(), bytes.end()));
+  furrow_test::write_text(corrupt, std::string(bytes.begin(), bytes.end()));
   expect_one_line_error(render({"--model", corrupt}), corrupt, 1);
   expect_one_line_error(render({"--model", dir + "/missing.fvol"}), dir + "/missing.fvol", 1);
 
   const std::string bad_recording = dir + "/bad.fpen";
-  write_file(bad_recording, "furrow-pen 1\nthis line is not part of the format\n");
+  furrow_test::write_text(bad_recording, "furrow-pen 1\nthis line is not part of the format\n");
   expect_one_line_error(render({"--model", "builtin:sphere", "--replay", bad_recording}), bad_recording, 1);
   expect_one_line_error(render({"--model", "builtin:sphere", "--replay", dir + "/none.fpen"}), dir + "/none.fpen", 1);
 
@@ -234,21 +157,21 @@ void bad_inputs_leave_no_output(void**) {
   expect_one_line_error(run({"kiosk", "--windowed", "1x1", "--snapshot", snap}), "--windowed", 2);
 
   // Nothing was written: only the inputs made above remain.
-  const std::vector<std::string> left = entries(dir);
+  const std::vector<std::string> left = furrow_test::dir_entries(dir);
   assert_int_equal(left.size(), 3);
   for (const std::string& n : left) {
     if (n != "garbage.fvol" && n != "corrupt.fvol" && n != "bad.fpen") fail_msg("left behind: %s", n.c_str());
   }
 
   // A failed render leaves an existing output file as it was.
-  write_file(out, "previous picture");
+  furrow_test::write_text(out, "previous picture");
   expect_one_line_error(render({"--model", "builtin:nope"}), "builtin:nope", 1);
-  assert_string_equal(slurp(out).c_str(), "previous picture");
-  remove_dir(dir);
+  assert_string_equal(read_file(out).c_str(), "previous picture");
+  furrow_test::remove_tree(dir);
 }
 
 void render_writes_png_and_hash(void**) {
-  const std::string dir = temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-cli");
   const std::string out = dir + "/sphere.png";
   const std::vector<std::string> args{"render", "--model", "builtin:sphere", "--size", "80x50", "--view", "15.5,-10",
                                       "--replay", demo_recording, "-o", out};
@@ -256,10 +179,10 @@ void render_writes_png_and_hash(void**) {
   if (r.status != 0) fail_msg("render failed: %s", r.err.c_str());
   assert_true(r.err.empty());
   const std::string hash = hash_line(r.out);
-  const std::string png = slurp(out);
+  const std::string png = read_file(out);
   assert_true(png.size() > 8);
   assert_memory_equal(png.data(), "\x89PNG\r\n\x1a\n", 8);
-  assert_int_equal(entries(dir).size(), 1);
+  assert_int_equal(furrow_test::dir_entries(dir).size(), 1);
 
   // Same inputs, same hash; the thread count does not matter; another view differs.
   std::vector<std::string> one_thread = args;
@@ -268,11 +191,11 @@ void render_writes_png_and_hash(void**) {
   std::vector<std::string> turned = args;
   turned[6] = "100,-10";
   assert_string_not_equal(hash_line(run(turned).out).c_str(), hash.c_str());
-  remove_dir(dir);
+  furrow_test::remove_tree(dir);
 }
 
 void headless_kiosk_matches_render(void**) {
-  const std::string dir = temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-cli");
   const Result render = run({"render", "--model", "builtin:torus", "--size", "120x80", "--replay", demo_recording, "-o",
                              dir + "/render.png"});
   if (render.status != 0) fail_msg("render failed: %s", render.err.c_str());
@@ -288,7 +211,7 @@ void headless_kiosk_matches_render(void**) {
     assert_string_equal(hash_line(k.out).c_str(), expected.c_str());
     assert_true(contains(k.out, "displayed frame matches the canvas framebuffer"));
     assert_true(contains(k.out, "stats: while drawing:"));
-    assert_memory_equal(slurp(snap).data(), "\x89PNG", 4);
+    assert_memory_equal(read_file(snap).data(), "\x89PNG", 4);
   }
 
   // No display at all and no driver named: the kiosk picks the offscreen driver by itself,
@@ -302,15 +225,15 @@ void headless_kiosk_matches_render(void**) {
   if (k.status != 0) fail_msg("kiosk failed: %s", k.err.c_str());
   assert_true(contains(k.out, "snapshot: " + dir + "/furrow-kiosk.png\n"));
   assert_string_equal(hash_line(k.out).c_str(), expected.c_str());
-  remove_dir(dir);
+  furrow_test::remove_tree(dir);
 }
 
 // The kiosk's progressive hatching paints, frame by frame, exactly what furrow hatch paints in
 // one go; bad motif options are refused before anything opens.
 void kiosk_hatching_matches_hatch(void**) {
-  const std::string dir = temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-cli");
   // A recording with a header and no samples: the kiosk then only paints the motifs.
-  const std::string demo = slurp(demo_recording);
+  const std::string demo = read_file(demo_recording);
   const std::string empty = dir + "/empty.fpen";
   furrow_test::write_text(empty, demo.substr(0, demo.find("\nsamples\n") + 9));
   const Result hatch = run({"hatch", "--model", "builtin:torus", "--motif", "gosper", "--order", "2", "--count", "20",
@@ -334,7 +257,7 @@ void kiosk_hatching_matches_hatch(void**) {
   expect_one_line_error(run({"kiosk", "--model", "builtin:torus", "--hatch", "dragon", "--hatch-order", "40", "--snapshot", snap}), "--hatch", 2);
   expect_one_line_error(run({"kiosk", "--model", "builtin:torus", "--hatch", "dragon", "--hatch-size", "0", "--snapshot", snap}), "--hatch-size", 2);
   expect_one_line_error(run({"kiosk", "--hatch-order", "3", "--snapshot", snap}), "--hatch", 2);
-  remove_dir(dir);
+  furrow_test::remove_tree(dir);
 }
 
 }  // namespace

@@ -2,17 +2,14 @@
 // configuration file (--config, $XDG_CONFIG_HOME/furrow/furrow.conf), the command line over the
 // file, and one-line errors with non-zero exits. Runs the built program headless on the real
 // recordings.
-#include <sys/wait.h>
-
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include "hal_input_testutil.hpp"
+#include "tests/support/run.hpp"
 
 #include <stdarg.h>
 #include <stddef.h>
@@ -25,20 +22,20 @@ extern "C" {
 static const std::string furrow = std::string(FURROW_BINARY_DIR) + "/bin/furrow";
 static const std::string evemu_dir = std::string(FURROW_SHARED_DATA) + "/evemu";
 static const std::string tap = evemu_dir + "/Wacom_Intuos4_6x9.stylus-tap.events";
-static const std::string scratch = std::string(FURROW_BINARY_DIR) + "/test_cli_input_settings";
+// The group's own temporary folder (made in setup, removed at the end).
+static const std::string& scratch = furrow_test::group_dir();
 
-using Run = hal_test::CommandResult;
+using Run = furrow_test::RunResult;
 
 // Headless, and with a configuration folder of the test's own (so no file of the machine's counts).
 static Run run(const std::string& args, const std::string& xdg = scratch + "/no-config") {
-  return hal_test::run_command("SDL_VIDEODRIVER=dummy XDG_CONFIG_HOME=" + xdg + " " + furrow + " " + args,
-                               scratch + "/stderr.txt");
+  return furrow_test::run_program(furrow_test::split_words(furrow + " " + args),
+                                  {{"SDL_VIDEODRIVER", "dummy"}, {"XDG_CONFIG_HOME", xdg}});
 }
 
 static void write(const std::string& path, const std::string& text) {
   std::filesystem::create_directories(std::filesystem::path(path).parent_path());
-  std::ofstream f(path, std::ios::binary);
-  f << text;
+  furrow_test::write_text(path, text);
 }
 
 static void one_line_error(const Run& r, const char* says) {
@@ -88,7 +85,7 @@ static void record_with_settings(void** state) {
   auto lines = [](const std::string& path) {
     std::vector<std::vector<long long>> rows;
     std::vector<std::string> header;
-    std::istringstream in(hal_test::read_text(path));
+    std::istringstream in(furrow_test::read_file(path));
     std::string line;
     bool samples = false;
     while (std::getline(in, line)) {
@@ -153,8 +150,7 @@ static void kiosk_config_file(void** state) {
 }
 
 static int setup(void** state) {
-  (void)state;
-  std::filesystem::remove_all(scratch);
+  furrow_test::make_group_dir(state);
   std::filesystem::create_directories(scratch + "/no-config");
   return 0;
 }
@@ -165,5 +161,5 @@ int main(void) {
       cmocka_unit_test(record_with_settings),
       cmocka_unit_test(kiosk_config_file),
   };
-  return cmocka_run_group_tests(tests, setup, nullptr);
+  return cmocka_run_group_tests(tests, setup, furrow_test::remove_group_dir);
 }

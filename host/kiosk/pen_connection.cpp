@@ -6,9 +6,8 @@
 
 namespace furrow::host {
 
-PenConnection::PenConnection(hal::Recording recording, Size screen)
-    : feeder_(std::make_unique<StrokeFeeder>(hal::make_replay_source(std::move(recording), hal::ReplayPace::realtime),
-                                             screen)),
+PenConnection::PenConnection(std::unique_ptr<hal::PenSource> recording, Size screen)
+    : feeder_(std::make_unique<StrokeFeeder>(std::move(recording), screen)),
       screen_(screen),
       replaying_(true) {}
 
