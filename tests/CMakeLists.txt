@@ -87,6 +87,8 @@ furrow_test(test_cli_input furrow_hal_import)
 add_dependencies(test_cli_input furrow)
 furrow_test(test_cli_input_settings)
 add_dependencies(test_cli_input_settings furrow)
+furrow_test(test_cli_files)
+add_dependencies(test_cli_files furrow)
 
 # The include rules of docs/ARCHITECTURE.md, checked on the sources.
 furrow_test(test_layering)

@@ -13,7 +13,6 @@
 
 #include "device/volume/volume.hpp"
 #include "tests/support/files.hpp"
-#include "tests/support/run.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>
@@ -23,17 +22,19 @@ extern "C" {
 #include <cmocka.h>
 }
 
+#include "tests/support/cli.hpp"
+
 namespace {
 
-const std::string furrow_binary = std::string(FURROW_BINARY_DIR) + "/bin/furrow";
 const std::string demo_recording = std::string(FURROW_SOURCE_DIR) + "/data/demo.fpen";
 
 using Result = furrow_test::RunResult;
+using furrow_test::contains;
 using furrow_test::EnvChanges;
+using furrow_test::expect_one_line_error;
+using furrow_test::hash_line;
+using furrow_test::headless;
 using furrow_test::read_file;
-
-// Headless by default: no test may need a display.
-const EnvChanges headless{{"SDL_VIDEODRIVER", "dummy"}};
 
 // SDL's offscreen driver loads Mesa for EGL, and Mesa leaks at exit; a sanitizer build must
 // not fail on that, so runs that may use the offscreen driver leave leak checking off.
@@ -44,35 +45,7 @@ EnvChanges offscreen_env(EnvChanges env) {
 }
 
 Result run(const std::vector<std::string>& args, const EnvChanges& env = headless) {
-  std::vector<std::string> argv{furrow_binary};
-  argv.insert(argv.end(), args.begin(), args.end());
-  const Result r = furrow_test::run_program(argv, env);
-  // A hang is a failure, not a stuck test run.
-  if (r.status < 0 || r.timed_out) fail_msg("furrow %s: %s", args.empty() ? "" : args[0].c_str(), r.err.c_str());
-  return r;
-}
-
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
-
-// A failure: non-zero status and exactly one line "furrow: ..." on stderr naming `names`.
-void expect_one_line_error(const Result& r, const std::string& names, int status = 0) {
-  if (r.status == 0) fail_msg("expected failure, got status 0; stderr: %s", r.err.c_str());
-  if (status && r.status != status) fail_msg("status %d, expected %d; stderr: %s", r.status, status, r.err.c_str());
-  if (r.status >= 128) fail_msg("killed by signal %d; stderr: %s", r.status - 128, r.err.c_str());
-  if (r.err.compare(0, 8, "furrow: ") != 0) fail_msg("stderr does not start with 'furrow: ': %s", r.err.c_str());
-  if (r.err.empty() || r.err.back() != '\n' || r.err.find('\n') != r.err.size() - 1)
-    fail_msg("stderr is not one line: [%s]", r.err.c_str());
-  if (!names.empty() && !contains(r.err, names)) fail_msg("stderr does not name '%s': %s", names.c_str(), r.err.c_str());
-}
-
-std::string hash_line(const std::string& out) {
-  const size_t at = out.find("hash: ");
-  if (at == std::string::npos || out.size() < at + 22) fail_msg("no hash in: %s", out.c_str());
-  const std::string h = out.substr(at + 6, 16);
-  for (char c : h)
-    if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) fail_msg("not a hash: %s", h.c_str());
-  if (out[at + 22] != '\n') fail_msg("hash line has more: %s", out.c_str());
-  return h;
+  return furrow_test::run_furrow(args, env);
 }
 
 // ------------------------------------------------------------------------------------------

@@ -1,6 +1,6 @@
 // Running a program as a user would, for the command-line tests: standard input from /dev/null,
 // standard output and error captured, environment changes on top of the test's own, and a hang
-// ended after two minutes instead of holding up the run.
+// ended after a time limit (two minutes unless given) instead of holding up the run.
 #pragma once
 
 #include <fcntl.h>
@@ -57,7 +57,7 @@ inline std::vector<std::string> environment_with(const EnvChanges& env) {
 }
 
 // Runs argv[0] (a path) with the arguments after it.
-inline RunResult run_program(std::vector<std::string> argv, const EnvChanges& env = {}) {
+inline RunResult run_program(std::vector<std::string> argv, const EnvChanges& env = {}, int timeout_s = 120) {
   RunResult r;
   const std::string dir = make_temp_dir("run");
   const std::string out_path = dir + "/stdout", err_path = dir + "/stderr";
@@ -83,7 +83,7 @@ inline RunResult run_program(std::vector<std::string> argv, const EnvChanges& en
     return r;
   }
   int wstatus = 0;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(timeout_s);
   while (waitpid(pid, &wstatus, WNOHANG) != pid) {
     if (std::chrono::steady_clock::now() > deadline) {
       kill(pid, SIGKILL);
@@ -96,7 +96,7 @@ inline RunResult run_program(std::vector<std::string> argv, const EnvChanges& en
   r.status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128 + WTERMSIG(wstatus);
   r.out = read_file(out_path);
   r.err = read_file(err_path);
-  if (r.timed_out) r.err += argv[0] + ": did not finish in 120 s\n";
+  if (r.timed_out) r.err += argv[0] + ": did not finish in " + std::to_string(timeout_s) + " s\n";
   remove_tree(dir);
   return r;
 }
