@@ -5,6 +5,7 @@
 // kiosk, every malformed option value exits 2, and the motif language means one thing.
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -101,11 +102,15 @@ void an_output_is_never_an_input(void**) {
 
 // 2. A device node or FIFO given as output is refused, never replaced; "-" is the stream.
 void devices_and_fifos_are_never_replaced(void**) {
-  expect_one_line_error(run({"render", "--model", "builtin:sphere", "--size", "160x100", "-o", "/dev/null"}),
-                        "/dev/null: is a device", 1);
+  // A device node of our own (as root; /dev/null itself would be the victim of a regression).
+  const std::string node = g_dir + "/null-node";
   struct stat st {};
-  assert_int_equal(stat("/dev/null", &st), 0);
-  assert_true(S_ISCHR(st.st_mode));
+  if (mknod(node.c_str(), S_IFCHR | 0666, makedev(1, 3)) == 0) {
+    expect_one_line_error(run({"render", "--model", "builtin:sphere", "--size", "160x100", "-o", node}), "is a device", 1);
+    assert_int_equal(lstat(node.c_str(), &st), 0);
+    assert_true(S_ISCHR(st.st_mode));
+    unlink(node.c_str());
+  }
   const std::string fifo = g_dir + "/out-fifo";
   assert_int_equal(mkfifo(fifo.c_str(), 0600), 0);
   expect_one_line_error(run({"render", "--model", "builtin:sphere", "--size", "160x100", "-o", fifo}), "is a FIFO", 1);

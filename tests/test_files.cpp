@@ -142,6 +142,7 @@ void output_paths_are_checked_before_work(void**) {
 
 void outputs_that_are_not_regular_files_are_refused(void**) {
   std::string error;
+  // check_output_path only looks, so /dev/null itself is safe to ask about.
   assert_false(files::check_output_path("/dev/null", error));
   assert_string_equal(error.c_str(), "/dev/null: is a device, not a regular file: refusing to replace it");
   const std::string fifo = g_dir + "/out-fifo";
