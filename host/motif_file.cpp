@@ -76,9 +76,15 @@ Motif load_motif(const std::string& name, bool files_allowed) {
     throw CommandError(name + ": not a builtin motif (" + builtin_motif_list() + ") nor a readable file");
   std::string text, error;
   if (!files::read_file(name, LSystem::max_text, text, error)) throw CommandError(error);
+  return parse_motif_text(name, text);
+}
+
+Motif parse_motif_text(const std::string& name, const std::string& text) {
+  Motif motif;
+  motif.name = name;
   if (parse_polyline(name, text, motif.polyline)) return motif;
-  const LSystemError pe = LSystem::parse(text.data(), text.size(), motif.lsystem);
-  if (pe) lsystem_error(name, pe);
+  const LSystemError e = LSystem::parse(text.data(), text.size(), motif.lsystem);
+  if (e) lsystem_error(name, e);
   return motif;
 }
 

@@ -29,7 +29,11 @@ std::string builtin_motif_list();
 // A builtin name, or (when `files_allowed`) a motif file. Throws CommandError naming the motif
 // and the problem ("FILE:LINE: ..." for polylines, "FILE: line L, column C: ..." for L-systems).
 Motif load_motif(const std::string& name_or_path, bool files_allowed);
-// Refuses an L-system whose expansion at `order` is longer than max_motif_commands.
+// A motif file's text (`name` is what errors call it): a polyline if it starts with the
+// "furrow-polyline" header, else L-system text. Throws CommandError.
+Motif parse_motif_text(const std::string& name, const std::string& text);
+// Refuses an L-system whose expansion at `order` is longer than max_motif_commands, draws
+// nothing, or nests brackets deeper than the painter's stack.
 void check_motif_order(const Motif& motif, int order);
 
 }  // namespace furrow::host
