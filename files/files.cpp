@@ -19,7 +19,7 @@ std::string with_reason(const std::string& path, const char* what, int err) { re
 // it is before reading anything. A file still growing (a recording in progress) is read to its
 // end, within the limit.
 template <class Bytes>
-bool read_whole(const std::string& path, uint64_t max_bytes, Bytes& out, std::string& error) {
+bool read_whole(const std::string& path, uint64_t max_bytes, Bytes& out, std::string& error, bool head_only = false) {
   out.clear();
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) {
@@ -39,10 +39,11 @@ bool read_whole(const std::string& path, uint64_t max_bytes, Bytes& out, std::st
     error = printable(path) + ": too large (" + std::to_string(size) + " bytes, at most " + std::to_string(max_bytes) + ")";
     return false;
   };
-  if (uint64_t(st.st_size) > max_bytes) return too_large(uint64_t(st.st_size));
-  out.resize(size_t(st.st_size) + 1);
+  if (uint64_t(st.st_size) > max_bytes && !head_only) return too_large(uint64_t(st.st_size));
+  out.resize(size_t(std::min<uint64_t>(uint64_t(st.st_size), max_bytes)) + 1);
   size_t got = 0;
   for (;;) {
+    if (head_only && got >= max_bytes) break;
     if (got == out.size()) {
       if (got > max_bytes) return too_large(got);
       out.resize(std::min<uint64_t>(max_bytes + 1, uint64_t(out.size()) * 2));
@@ -59,6 +60,7 @@ bool read_whole(const std::string& path, uint64_t max_bytes, Bytes& out, std::st
     got += size_t(n);
   }
   ::close(fd);
+  if (head_only && got > max_bytes) got = size_t(max_bytes);
   if (got > max_bytes) return too_large(got);
   out.resize(got);
   return true;
@@ -84,6 +86,10 @@ bool read_file(const std::string& path, uint64_t max_bytes, std::vector<uint8_t>
 
 bool read_file(const std::string& path, uint64_t max_bytes, std::string& out, std::string& error) {
   return read_whole(path, max_bytes, out, error);
+}
+
+bool read_head(const std::string& path, uint64_t max_bytes, std::string& out, std::string& error) {
+  return read_whole(path, max_bytes, out, error, true);
 }
 
 std::string folder_of(const std::string& path) {

@@ -29,6 +29,9 @@ namespace furrow::files {
 // Reads the whole of a regular file of at most `max_bytes`. False with `error` set otherwise.
 bool read_file(const std::string& path, uint64_t max_bytes, std::vector<uint8_t>& out, std::string& error);
 bool read_file(const std::string& path, uint64_t max_bytes, std::string& out, std::string& error);
+// The first `max_bytes` of a regular file (all of it when shorter), to tell what it is before
+// deciding how much of it may be read.
+bool read_head(const std::string& path, uint64_t max_bytes, std::string& out, std::string& error);
 
 // ---------------------------------------------------------------------------------------------
 // Writing

@@ -475,8 +475,8 @@ bool import_text(std::string_view text, std::string_view description, Imported& 
 namespace {
 
 // Every file an import names (the recording, its --desc) goes through the one checked reader.
-bool read_whole(const std::string& path, std::string& out, std::string& error) {
-  if (!files::read_file(path, max_import_bytes, out, error)) return false;
+bool read_whole(const std::string& path, size_t limit, std::string& out, std::string& error) {
+  if (!files::read_file(path, limit, out, error)) return false;
   if (out.find('\0') != std::string::npos) return error = files::printable(path) + ": binary data, not a text recording", false;
   return true;
 }
@@ -506,10 +506,18 @@ std::string find_description(const std::string& path) {
 }  // namespace
 
 bool import_file(const std::string& path, const ImportOptions& options, Imported& out, std::string& error) {
-  std::string text;
-  if (!read_whole(path, text, error)) return false;
-  const Format f = detect_format(text);
+  // What the file is decides how much of it may be read: known before anything is allocated.
+  std::string head;
+  if (!files::read_head(path, 64 * 1024, head, error)) return false;
+  const Format f = detect_format(head);
   if (f == Format::unknown) return error = path + ": not an evemu, hid-recorder or libinput record file", false;
+  std::string text;
+  const size_t limit = f == Format::libinput_record ? max_libinput_record_bytes : max_import_bytes;
+  if (!read_whole(path, limit, text, error)) {
+    if (f == Format::libinput_record && error.find("too large") != std::string::npos)
+      error += ": a libinput record is read whole, about 30 bytes of memory per byte; record shorter sessions";
+    return false;
+  }
   std::string description;
   std::string description_path = options.description_path;
   if (f == Format::evemu && description_path.empty()) {
@@ -519,7 +527,7 @@ bool import_file(const std::string& path, const ImportOptions& options, Imported
     if (parse_evemu(text, c, e) && !evemu_description(c, d)) description_path = find_description(path);
   }
   if (!description_path.empty() && (f == Format::evemu || f == Format::evemu_description)) {
-    if (!read_whole(description_path, description, error)) return false;
+    if (!read_whole(description_path, max_import_bytes, description, error)) return false;
   }
   std::string e;
   if (!import_text(text, description, out, e, options)) {

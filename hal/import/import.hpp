@@ -28,8 +28,11 @@ enum class Format : uint8_t { unknown, evemu, evemu_description, hid_recorder, l
 Format detect_format(std::string_view text);
 const char* format_name(Format f);
 
-// Refuses larger inputs before parsing them (a day of 200 Hz events is well under this).
+// Refuses larger inputs before reading them (a day of 200 Hz events is well under this). An
+// evemu or hid-recorder import holds about 2.5 bytes of memory per byte of the file (1.3 GB at
+// the limit); a libinput record's YAML tree about 30, so its limit is lower (about 2 GB there).
 inline constexpr size_t max_import_bytes = size_t(512) << 20;
+inline constexpr size_t max_libinput_record_bytes = size_t(64) << 20;
 // Longer lines are refused (the longest real line, a hid-recorder R: line, is under 50 KB).
 inline constexpr size_t max_import_line = 1 << 20;
 

@@ -1,7 +1,5 @@
 #include "hal/input/input.hpp"
 
-#include <fcntl.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -258,17 +256,8 @@ std::vector<Device> list_devices(std::vector<std::string>& problems) {
 bool is_foreign_recording(const std::string& path) {
   // Only the start of a regular file is looked at (a FIFO or device is not waited on); a line
   // cut at the end of the sample would only hide the last line from the sniffer.
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) return false;
-  struct stat st {};
-  std::string head;
-  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
-    head.resize(64 * 1024);
-    const ssize_t n = ::read(fd, head.data(), head.size());
-    head.resize(n > 0 ? size_t(n) : 0);
-  }
-  ::close(fd);
-  return import::detect_format(head) != import::Format::unknown;
+  std::string head, error;
+  return files::read_head(path, 64 * 1024, head, error) && import::detect_format(head) != import::Format::unknown;
 }
 
 bool load_foreign_recording(const std::string& path, Recording& out, std::string& error, std::vector<std::string>* notes) {
