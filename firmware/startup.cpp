@@ -65,10 +65,11 @@ void* _sbrk(ptrdiff_t increment) {
   return old;
 }
 
-// Static objects with destructors (the core's builtin models) register them at start; the
-// firmware never exits that way (it ends by semihosting), so they are not kept.
+// Static objects with destructors (the core's builtin models) register them at start (ARM's
+// EABI names the call __aeabi_atexit); the firmware never exits that way (it ends by
+// semihosting), so they are not kept.
 void* __dso_handle = &__dso_handle;
-int __cxa_atexit(void (*)(void*), void*, void*) { return 0; }
+int __aeabi_atexit(void*, void (*)(void*), void*) { return 0; }
 
 [[noreturn]] void _exit(int status) { board::exit(status == 0); }
 int _kill(int, int) {
@@ -109,6 +110,12 @@ __attribute__((section(".vectors"), used)) const void* const vector_table[16] = 
 };
 
 }  // extern "C"
+
+// What std::vector calls where a hosted build would throw (libstdc++'s library is not linked:
+// cmake/toolchains/cortex-m7.cmake): a report instead of an exception.
+namespace std {
+[[noreturn]] void __throw_length_error(const char*) { firmware::fail("container length error"); }
+}  // namespace std
 
 // The firmware's own operator new: newlib's malloc, and a report instead of an exception.
 void* operator new(size_t size) {
