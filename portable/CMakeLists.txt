@@ -22,6 +22,15 @@ function(furrow_portable_tests)
   add_test(NAME portable_float_free
            COMMAND bash ${PROJECT_SOURCE_DIR}/portable/check-float-free ${CMAKE_SYSTEM_PROCESSOR} ${CMAKE_OBJDUMP}
                    ${CMAKE_NM} ${archives})
+  # The check itself, on this target: it must report the floats of a function that has some
+  # (FPU instructions, or soft-float calls on the Cortex-M).
+  add_library(furrow_float_sample STATIC ${PROJECT_SOURCE_DIR}/portable/float_sample.cpp)
+  target_link_libraries(furrow_float_sample PRIVATE furrow_warnings)
+  add_test(NAME portable_float_free_finds_floats
+           COMMAND bash ${PROJECT_SOURCE_DIR}/portable/check-float-free ${CMAKE_SYSTEM_PROCESSOR} ${CMAKE_OBJDUMP}
+                   ${CMAKE_NM} $<TARGET_FILE:furrow_float_sample>)
+  set_tests_properties(portable_float_free_finds_floats PROPERTIES PASS_REGULAR_EXPRESSION
+    "check-float-free: [^:]+: ([1-9][0-9]* floating-point instructions and [0-9]+|[0-9]+ floating-point instructions and [1-9][0-9]*) float calls")
   if(NOT TARGET furrow-scenes)
     return()
   endif()
