@@ -290,11 +290,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "furrow-scenes: firmware-scene: the banded frame differs from the whole frame\n");
     ++mismatches;
   }
+  int goldens = 0;
   for (const Result& r : results) {
     const std::string got = hex(r.hash);
     std::printf("%s %s\n", r.name.c_str(), got.c_str());
     if (!in.golden.empty()) {
       const std::string path = in.golden + "/" + r.name + ".hash", want = first_word(path);
+      goldens += !want.empty();
       if (!want.empty() && want != got) {
         std::fprintf(stderr, "furrow-scenes: %s: hash %s, the committed picture has %s (%s)\n", r.name.c_str(),
                      got.c_str(), want.c_str(), path.c_str());
@@ -309,6 +311,11 @@ int main(int argc, char** argv) {
         ++mismatches;
       }
     }
+  }
+  // Not every scene has a committed picture, but a folder that gives none is the wrong folder.
+  if (!in.golden.empty() && goldens == 0) {
+    std::fprintf(stderr, "furrow-scenes: %s: no committed picture (NAME.hash) of any scene\n", in.golden.c_str());
+    ++mismatches;
   }
   std::fflush(stdout);
   return mismatches == 0 ? 0 : 1;
