@@ -6,7 +6,6 @@
 //
 // Without --size it runs 1280x800 and 1920x1080; without --model, every model. --png writes
 // each accelerated frame's background as DIR/render_MODEL_WxH.png.
-#include <png.h>
 
 #include <time.h>
 
@@ -21,6 +20,7 @@
 #include <vector>
 
 #include "device/render/render.hpp"
+#include "host/png.hpp"
 
 using namespace furrow;
 using Clock = std::chrono::steady_clock;
@@ -77,40 +77,12 @@ void render_threads(const Field& f, const Camera& cam, SurfaceBuffers& out, int 
     for (const RenderStats& s : per) *stats += s;
 }
 
-// libpng reports errors by longjmp: nothing this function changes after setjmp is read after it.
-bool encode_png(png_structp png, png_infop info, FILE* f, const SurfaceBuffers& b, std::vector<uint8_t>& row) {
-  if (setjmp(png_jmpbuf(png))) return false;
-  png_init_io(png, f);
-  png_set_IHDR(png, info, uint32_t(b.width), uint32_t(b.height), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_write_info(png, info);
-  for (int y = 0; y < b.height; ++y) {
-    for (int x = 0; x < b.width; ++x) {
-      const uint32_t c = b.background[size_t(y) * b.width + x];
-      row[3 * x] = uint8_t(c >> 16);
-      row[3 * x + 1] = uint8_t(c >> 8);
-      row[3 * x + 2] = uint8_t(c);
-    }
-    png_write_row(png, row.data());
-  }
-  png_write_end(png, nullptr);
-  return true;
-}
-
-// Written to a temporary name and renamed, so a failed run leaves no half-written picture.
+// The background buffer as a picture, through the program's one PNG writer.
 bool write_png(const std::string& path, const SurfaceBuffers& b) {
-  const std::string tmp = path + ".tmp";
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) return false;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  std::vector<uint8_t> row(size_t(b.width) * 3);
-  bool ok = png && info && encode_png(png, info, f, b, row);
-  png_destroy_write_struct(png ? &png : nullptr, info ? &info : nullptr);
-  if (std::fclose(f) != 0) ok = false;
-  if (ok && std::rename(tmp.c_str(), path.c_str()) != 0) ok = false;
-  if (!ok) std::remove(tmp.c_str());
-  return ok;
+  std::string error;
+  if (furrow::host::write_png(path, b.background.data(), b.width, b.height, error)) return true;
+  std::fprintf(stderr, "%s\n", error.c_str());
+  return false;
 }
 
 struct Compare {

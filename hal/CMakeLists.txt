@@ -2,6 +2,21 @@
 add_library(furrow_hal INTERFACE)
 target_include_directories(furrow_hal INTERFACE ${PROJECT_SOURCE_DIR})
 
+# A backend built on an optional library: SOURCES when its pkg-config target was found, else
+# ABSENT (a source that says the backend is left out), COMMON either way.
+function(furrow_pen_backend target)
+  cmake_parse_arguments(B "" "FOUND;PACKAGE;MISSING" "SOURCES;ABSENT;COMMON;LINKS" ${ARGN})
+  if(${B_FOUND})
+    add_library(${target} STATIC ${B_SOURCES} ${B_COMMON})
+    target_link_libraries(${target} PRIVATE ${B_PACKAGE})
+  else()
+    message(STATUS "furrow: ${B_MISSING}")
+    add_library(${target} STATIC ${B_ABSENT} ${B_COMMON})
+  endif()
+  target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${target} PUBLIC ${B_LINKS} PRIVATE furrow_warnings)
+endfunction()
+
 # In dependency order: each folder's library links only folders above it in this list.
 add_subdirectory(replay)
 add_subdirectory(hid)

@@ -1,10 +1,4 @@
 # evdev: the tablet state machine (pure, always built) and the libevdev backend (when found).
-if(LIBEVDEV_FOUND)
-  add_library(furrow_hal_evdev STATIC evdev_tablet.cpp evdev_device.cpp)
-  target_link_libraries(furrow_hal_evdev PRIVATE PkgConfig::LIBEVDEV)
-else()
-  message(STATUS "furrow: libevdev not found: the evdev pen backend is left out (replay and imports still work)")
-  add_library(furrow_hal_evdev STATIC evdev_tablet.cpp evdev_absent.cpp)
-endif()
-target_include_directories(furrow_hal_evdev PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(furrow_hal_evdev PUBLIC furrow_hal PRIVATE furrow_warnings)
+furrow_pen_backend(furrow_hal_evdev FOUND LIBEVDEV_FOUND PACKAGE PkgConfig::LIBEVDEV
+  SOURCES evdev_device.cpp ABSENT evdev_absent.cpp COMMON evdev_tablet.cpp LINKS furrow_hal
+  MISSING "libevdev not found: the evdev pen backend is left out (replay and imports still work)")

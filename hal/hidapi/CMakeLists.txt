@@ -1,10 +1,4 @@
 # hidapi backend: pen tablets through hidraw (when hidapi-hidraw is found).
-if(HIDAPI_FOUND)
-  add_library(furrow_hal_hidapi STATIC hidapi.cpp)
-  target_link_libraries(furrow_hal_hidapi PRIVATE PkgConfig::HIDAPI)
-else()
-  message(STATUS "furrow: hidapi-hidraw not found: the hidapi pen backend is left out")
-  add_library(furrow_hal_hidapi STATIC hidapi_absent.cpp)
-endif()
-target_include_directories(furrow_hal_hidapi PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(furrow_hal_hidapi PUBLIC furrow_hal_hid PRIVATE furrow_warnings)
+furrow_pen_backend(furrow_hal_hidapi FOUND HIDAPI_FOUND PACKAGE PkgConfig::HIDAPI
+  SOURCES hidapi.cpp ABSENT hidapi_absent.cpp LINKS furrow_hal_hid
+  MISSING "hidapi-hidraw not found: the hidapi pen backend is left out")

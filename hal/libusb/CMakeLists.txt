@@ -1,10 +1,4 @@
 # libusb backend: tablets without a kernel driver (when libusb-1.0 is found).
-if(LIBUSB_FOUND)
-  add_library(furrow_hal_libusb STATIC libusb.cpp libusb_common.cpp)
-  target_link_libraries(furrow_hal_libusb PRIVATE PkgConfig::LIBUSB)
-else()
-  message(STATUS "furrow: libusb-1.0 not found: the libusb pen backend is left out")
-  add_library(furrow_hal_libusb STATIC libusb_absent.cpp libusb_common.cpp)
-endif()
-target_include_directories(furrow_hal_libusb PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(furrow_hal_libusb PUBLIC furrow_hal_hid furrow_hal_tablets PRIVATE furrow_warnings)
+furrow_pen_backend(furrow_hal_libusb FOUND LIBUSB_FOUND PACKAGE PkgConfig::LIBUSB
+  SOURCES libusb.cpp ABSENT libusb_absent.cpp COMMON libusb_common.cpp LINKS furrow_hal_hid furrow_hal_tablets
+  MISSING "libusb-1.0 not found: the libusb pen backend is left out")
