@@ -313,6 +313,41 @@ static void evemu_round_trip(void** state) {
   }
 }
 
+// An axis whose minimum is above its maximum is the input's fault, said at its line, in every
+// format that states ranges; a device that still ends up with an empty range is refused by the
+// import whatever its format.
+static void axis_ranges_above_their_maximum_refused(void** state) {
+  (void)state;
+  std::string events = furrow_test::read_file(evemu_dir + "/UC-LOGIC_Tablet_WP5540U_Pen.events");
+  const std::string x_axis = "\nA: 00 0 32767 ";
+  const size_t at = events.find(x_axis);
+  assert_true(at != std::string::npos);
+  std::string bad = events;
+  bad.replace(at, x_axis.size(), "\nA: 00 40000 32767 ");
+  Imported im;
+  std::string e;
+  assert_true(import_text(events, "", im, e));
+  assert_false(import_text(bad, "", im, e));
+  assert_non_null(strstr(e.c_str(), ": A: the axis's minimum is above its maximum"));
+
+  const std::string tap = furrow_test::read_file(evemu_dir + "/Wacom_Intuos4_6x9.stylus-tap.events");
+  const std::string desc = furrow_test::read_file(evemu_dir + "/Wacom_Intuos4_6x9_Pen.desc");
+  std::string yaml = as_libinput_record(tap, desc);
+  const std::string x_info = "      0: [0, ";
+  const size_t x = yaml.find(x_info, yaml.find("absinfo:"));
+  assert_true(x != std::string::npos);
+  yaml.replace(x, x_info.size(), "      0: [99999999, ");
+  assert_false(import_text(yaml, "", im, e));
+  assert_non_null(strstr(e.c_str(), "absinfo: the axis's minimum is above its maximum"));
+
+  // The same range reached through the description a header-only file carries.
+  Imported good;
+  assert_true(import_text(tap, desc, good, e));
+  good.recording.info.pressure.min = good.recording.info.pressure.max + 1;
+  assert_false(device_axes_problem(good.recording.info).empty());
+  assert_non_null(strstr(device_axes_problem(good.recording.info).c_str(), "invalid pressure range"));
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(hid_recorder_files),
@@ -321,6 +356,7 @@ int main(void) {
       cmocka_unit_test(libinput_record_errors),
       cmocka_unit_test(formats_detected_from_content),
       cmocka_unit_test(evemu_round_trip),
+      cmocka_unit_test(axis_ranges_above_their_maximum_refused),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

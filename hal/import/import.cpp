@@ -179,6 +179,7 @@ bool parse_evemu(std::string_view text, EvemuContent& c, std::string& error) {
             !parse_int(w[1], a.minimum) || !parse_int(w[2], a.maximum) || !parse_int(w[3], a.fuzz) ||
             !parse_int(w[4], a.flat) || (w.size() == 6 && !parse_int(w[5], a.resolution)))
           return error = at_line(n, "A: needs code min max fuzz flat [resolution]"), false;
+        if (a.minimum > a.maximum) return error = at_line(n, "A: the axis's minimum is above its maximum"), false;
         c.lines.abs.set(code);
         c.lines.types.set(EV_ABS);
         c.lines.absinfo[code] = a;
@@ -456,8 +457,10 @@ bool import_hid_recorder(std::string_view text, Imported& out, std::string& erro
   return false;
 }
 
-bool import_text(std::string_view text, std::string_view description, Imported& out, std::string& error,
-                 const ImportOptions& options) {
+namespace {
+
+bool import_by_format(std::string_view text, std::string_view description, Imported& out, std::string& error,
+                      const ImportOptions& options) {
   switch (detect_format(text)) {
     case Format::evemu:
     case Format::evemu_description:
@@ -470,6 +473,20 @@ bool import_text(std::string_view text, std::string_view description, Imported& 
       error = "not an evemu, hid-recorder or libinput record file";
       return false;
   }
+}
+
+}  // namespace
+
+// Whatever the format, a device whose axes cannot hold a sample is refused here, so the input
+// is blamed and not the file it would have been written to.
+bool import_text(std::string_view text, std::string_view description, Imported& out, std::string& error,
+                 const ImportOptions& options) {
+  if (!import_by_format(text, description, out, error, options)) return false;
+  if (const std::string problem = device_axes_problem(out.recording.info); !problem.empty()) {
+    error = "the device has an " + problem;
+    return false;
+  }
+  return true;
 }
 
 namespace {

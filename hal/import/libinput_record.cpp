@@ -58,6 +58,7 @@ bool read_description(const Node& dev, evdev::DeviceDescription& d, std::string&
           !as_int(&v.items[0], a.minimum) || !as_int(&v.items[1], a.maximum) || !as_int(&v.items[2], a.fuzz) ||
           !as_int(&v.items[3], a.flat) || !as_int(&v.items[4], a.resolution))
         return error = at(v, "absinfo entries are CODE: [min, max, fuzz, flat, resolution]"), false;
+      if (a.minimum > a.maximum) return error = at(v, "absinfo: the axis's minimum is above its maximum"), false;
       d.abs.set(code);
       d.absinfo[code] = a;
     }

@@ -310,7 +310,6 @@ void append_axis(std::string& s, const char* key, const AxisRange& a) {
 
 int32_t clamp_to(int32_t v, const AxisRange& a) { return v < a.min ? a.min : (v > a.max ? a.max : v); }
 
-bool valid_axis(const AxisRange& a) { return a.min <= a.max && a.resolution >= 0; }
 
 // Writes all of `data` (write(2) may write less than asked).
 bool write_all(int fd, const char* data, size_t size) {
@@ -485,6 +484,16 @@ bool load_recording(const std::string& path, Recording& out, std::string& error)
   return true;
 }
 
+std::string device_axes_problem(const PenDeviceInfo& info) {
+  const AxisRange* axes[5] = {&info.x, &info.y, &info.pressure, &info.tilt_x, &info.tilt_y};
+  const char* names[5] = {"x", "y", "pressure", "tilt_x", "tilt_y"};
+  for (int k = 0; k < 5; ++k)
+    if (axes[k]->min > axes[k]->max || axes[k]->resolution < 0)
+      return std::string("invalid ") + names[k] + " range " + num(axes[k]->min) + ".." + num(axes[k]->max) +
+             " (resolution " + num(axes[k]->resolution) + ")";
+  return {};
+}
+
 std::string format_recording_header(const PenDeviceInfo& info) {
   std::string s = "# Furrow pen recording (format: docs/RECORDING.md)\n";
   s += std::string(magic) + ' ' + num(recording_version) + '\n';
@@ -531,14 +540,10 @@ bool RecordingWriter::open(const std::string& path, const PenDeviceInfo& info, s
     error = "cannot record: empty file name";
     return false;
   }
-  const AxisRange* axes[5] = {&info.x, &info.y, &info.pressure, &info.tilt_x, &info.tilt_y};
-  const char* names[5] = {"x", "y", "pressure", "tilt_x", "tilt_y"};
-  for (int k = 0; k < 5; ++k)
-    if (!valid_axis(*axes[k])) {
-      error = printable(path) + ": cannot record: invalid " + names[k] + " range " + num(axes[k]->min) + ".." +
-              num(axes[k]->max) + " (resolution " + num(axes[k]->resolution) + ")";
-      return false;
-    }
+  if (const std::string problem = device_axes_problem(info); !problem.empty()) {
+    error = printable(path) + ": cannot record: " + problem;
+    return false;
+  }
 
   // The temporary name is unique, so an interrupted recording left behind is never overwritten.
   on_failure_ = on_failure;

@@ -130,6 +130,10 @@ class RecordingReader {
 // Reads a whole file through a RecordingReader: its device and how many samples it holds.
 bool validate_recording_file(const std::string& path, PenDeviceInfo& info, uint64_t& samples, std::string& error);
 
+// What makes a device's axes unusable ("invalid x range 40000..32767 (resolution 235)"), or
+// empty when every axis has min <= max and a resolution >= 0; recordings and imports check it.
+std::string device_axes_problem(const PenDeviceInfo& info);
+
 // Complete lines, each ending in '\n': format_recording_header(info) followed by format_sample
 // for each sample is a recording that parse_recording reads back exactly. Control characters in
 // the device name become spaces, surrounding blanks are dropped and it is cut to 256 bytes;
