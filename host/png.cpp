@@ -35,14 +35,11 @@ bool encode_png(const uint32_t* pixels, int width, int height, std::vector<uint8
   image.width = png_uint_32(width);
   image.height = png_uint_32(height);
   image.format = opaque ? PNG_FORMAT_RGB : PNG_FORMAT_RGBA;
-  // First the size, then the encoding into memory: the file then gets one write.
-  png_alloc_size_t size = 0;
-  encoded.clear();
-  bool ok = png_image_write_to_memory(&image, nullptr, &size, 0, bytes.data(), 0, nullptr) != 0;
-  if (ok) {
-    encoded.resize(size);
-    ok = png_image_write_to_memory(&image, encoded.data(), &size, 0, bytes.data(), 0, nullptr) != 0;
-  }
+  // Encoded once into a buffer of the largest size a PNG of this image can have; the file then
+  // gets one write.
+  encoded.resize(PNG_IMAGE_PNG_SIZE_MAX(image));
+  png_alloc_size_t size = encoded.size();
+  const bool ok = png_image_write_to_memory(&image, encoded.data(), &size, 0, bytes.data(), 0, nullptr) != 0;
   if (!ok) {
     error = path + ": PNG encoding failed: " + image.message;
     png_image_free(&image);
