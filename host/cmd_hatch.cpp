@@ -123,7 +123,7 @@ void run_hatch(const HatchCommandOptions& o) {
   std::optional<ViewAngles> asked_view;
   if (!o.view.empty()) asked_view = parse_view(o.view);
   const Motif motif = load_motif(o.hatch.motif, true);
-  check_motif_order(motif, o.hatch.order);
+  check_motif_order(motif, with_motif_look(o.hatch).order);
   Model model = Model::load(o.model);
   HatchParams params = resolve_hatch_params(o.hatch, model);
 

@@ -112,7 +112,7 @@ KioskInputs gather_inputs(const KioskOptions& o) {
   if (!o.hatch.motif.empty()) {
     try {
       in.motif = load_motif(o.hatch.motif, false);
-      check_motif_order(*in.motif, o.hatch.order);
+      check_motif_order(*in.motif, with_motif_look(o.hatch).order);
     } catch (const CommandError& e) {
       throw CommandError(std::string("--hatch: ") + e.what(), e.code);
     }
@@ -164,7 +164,7 @@ void report(const KioskOptions& o, const KioskInputs& in, Display& display, cons
   if (o.stats) {
     print_kiosk_stats(display, loop.drawing_stats(), pen.feeder());
     print_display_check(display, canvas);
-    if (loop.painter()) print_hatching_stats(*loop.painter(), o.hatch.count, in.motif->name);
+    if (loop.painter()) print_hatching_stats(*loop.painter(), in.hatch.count, in.motif->name);
   }
   std::fflush(stdout);
 }

@@ -36,6 +36,22 @@ std::string name_of(const OptionName& n, HatchOptionNames names) {
   return names == HatchOptionNames::hatch ? n.hatch : n.kiosk;
 }
 
+// How each builtin motif reads well on a whole object (the gallery's figures 1, 2 and 6): small
+// space-filling curves many times, long curves fewer times; the last row is for motif files.
+struct MotifLook {
+  const char* motif;
+  int order, count;
+  const char* size;
+  const char* width;
+  const char* tone;
+};
+constexpr MotifLook motif_looks[] = {
+    {"meander", 8, 80, "0.03", "0.5,1.4", "width"},   {"dragon", 7, 60, "0.1", "0.5,1.4", "density"},
+    {"hilbert", 3, 110, "0.06", "0.5,1.4", "density"}, {"gosper", 2, 260, "0.05", "0.5,1.3", "density"},
+    {"sierpinski", 4, 80, "0.08", "0.5,1.4", "width"}, {"koch", 3, 120, "0.05", "0.5,1.4", "width"},
+    {"", 3, 200, "0.12", "0.6,2.2", "width"},
+};
+
 fx degrees_to_radians(fx deg) { return deg * fx_pi / 180; }
 
 ToneMode parse_tone(const std::string& text, const std::string& option, fx& threshold) {
@@ -66,6 +82,19 @@ void parse_width(const std::string& text, const std::string& option, PenStyle& s
 
 }  // namespace
 
+HatchOptionText with_motif_look(const HatchOptionText& given) {
+  const MotifLook* look = &motif_looks[std::size(motif_looks) - 1];
+  for (const MotifLook& l : motif_looks)
+    if (given.motif == l.motif) look = &l;
+  HatchOptionText t = given;
+  if (t.order < 0) t.order = look->order;
+  if (t.count == 0) t.count = look->count;
+  if (t.motif_size.empty()) t.motif_size = look->size;
+  if (t.width.empty()) t.width = look->width;
+  if (t.tone.empty()) t.tone = look->tone;
+  return t;
+}
+
 CLI::Option* add_hatch_options(CLI::App* cmd, HatchOptionText& t) {
   const HatchOptionNames n = t.names;
   const bool kiosk = n == HatchOptionNames::kiosk;
@@ -78,19 +107,18 @@ CLI::Option* add_hatch_options(CLI::App* cmd, HatchOptionText& t) {
                            ->type_name(kiosk ? "MOTIF" : "NAME|FILE");
   if (!kiosk) motif->capture_default_str();
   const auto with_motif = [&](CLI::Option* o) { return kiosk ? o->needs(motif) : o; };
-  with_motif(cmd->add_option(name_of(order_name, n), t.order, "L-system order (a motif without rules repeats this many times)")
-                 ->check(CLI::Range(0, LSystem::max_order))
-                 ->capture_default_str());
-  with_motif(cmd->add_option(name_of(count_name, n), t.count, "Motifs to paint")
-                 ->check(CLI::Range(1, max_hatch_count))
-                 ->capture_default_str());
-  with_motif(cmd->add_option(name_of(size_name, n), t.motif_size, "Motif extent as a fraction of the model's larger side")
-                 ->type_name("S")
-                 ->capture_default_str());
+  with_motif(cmd->add_option(name_of(order_name, n), t.order,
+                             "L-system order (a motif without rules repeats this many times; default: the motif's)")
+                 ->check(CLI::Range(0, LSystem::max_order)));
+  with_motif(cmd->add_option(name_of(count_name, n), t.count, "Motifs to paint (default: the motif's)")
+                 ->check(CLI::Range(1, max_hatch_count)));
+  with_motif(cmd->add_option(name_of(size_name, n), t.motif_size,
+                             "Motif extent as a fraction of the model's larger side (default: the motif's)")
+                 ->type_name("S"));
   with_motif(cmd->add_option(name_of(seed_name, n), t.seed, "Seed of the start points and the noise")->capture_default_str());
   with_motif(cmd->add_option(name_of(tone_name, n), t.tone,
-                             "none | width | color | density | threshold[:LEVEL] from the normal-to-view angle")
-                 ->capture_default_str());
+                             "none | width | color | density | threshold[:LEVEL] from the normal-to-view angle "
+                             "(default: the motif's)"));
   with_motif(cmd->add_flag(name_of(light_name, n), t.light, "Take the tone from the background's light instead of the view angle"));
   with_motif(cmd->add_option(name_of(reference_name, n), t.reference,
                              "Motif x axis: view-up (projected) or curvature (principal direction)")
@@ -107,13 +135,14 @@ CLI::Option* add_hatch_options(CLI::App* cmd, HatchOptionText& t) {
   with_motif(cmd->add_option(name_of(gap_name, n), t.gap, "Gap length between dashes (fraction of the model's side)")
                  ->capture_default_str());
   with_motif(cmd->add_option(name_of(color_name, n), t.color, "Ink colour")->type_name("RRGGBB")->capture_default_str());
-  with_motif(cmd->add_option(name_of(width_name, n), t.width, "Stroke width range in pixels (tone picks within it)")
-                 ->type_name("MIN,MAX")
-                 ->capture_default_str());
+  with_motif(cmd->add_option(name_of(width_name, n), t.width,
+                             "Stroke width range in pixels (tone picks within it; default: the motif's)")
+                 ->type_name("MIN,MAX"));
   return motif;
 }
 
-HatchParams resolve_hatch_params(const HatchOptionText& t, const Model& model) {
+HatchParams resolve_hatch_params(const HatchOptionText& given, const Model& model) {
+  const HatchOptionText t = with_motif_look(given);
   const auto name = [&](const OptionName& o) { return name_of(o, t.names); };
   HatchParams params;
   params.count = t.count;

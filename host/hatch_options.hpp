@@ -20,15 +20,16 @@ inline constexpr int max_motif_fraction = 4;  // motif sizes are fractions of th
 // Which command the options belong to: it decides their names.
 enum class HatchOptionNames : uint8_t { hatch, kiosk };
 
-// The options as given; the defaults are the look of the gallery's pictures.
+// The options as given. Order, count, size, width and tone left unset take the look chosen for
+// the motif (with_motif_look): the gallery's pictures, which read as hatching on every model.
 struct HatchOptionText {
   HatchOptionNames names = HatchOptionNames::hatch;
   std::string motif = "gosper";
-  int order = 3;
-  int count = 200;
-  std::string motif_size = "0.12";
+  int order = -1;          // -1: the motif's
+  int count = 0;           // 0: the motif's
+  std::string motif_size{};  // empty: the motif's
   uint32_t seed = 0;
-  std::string tone = "width";
+  std::string tone{};  // empty: the motif's
   bool light = false;
   std::string reference = "view-up";
   std::string rotation = "0";
@@ -38,8 +39,12 @@ struct HatchOptionText {
   std::string dash = "0";
   std::string gap = "0";
   std::string color = "2b2f3a";
-  std::string width = "0.6,2.2";
+  std::string width{};  // empty: the motif's
 };
+
+// `given` with what it leaves unset taken from the look chosen for its motif (a builtin's own, or
+// one for motif files); the table is in hatch_options.cpp and docs/MOTIFS.md.
+HatchOptionText with_motif_look(const HatchOptionText& given);
 
 // Registers every option on `cmd` under the names `text.names` selects; returns the motif option
 // (the kiosk's --hatch), which the others need when it has no default.

@@ -20,6 +20,7 @@ extern "C" {
 
 #include "device/hatch/hatch.hpp"
 #include "host/frame_hash.hpp"
+#include "host/hatch_options.hpp"
 #include "host/session.hpp"
 #include "tests/support/canvas.hpp"
 #include "tests/support/fixed_double.hpp"
@@ -228,11 +229,43 @@ void hatch_renders_match_golden(void**) {
   }
 }
 
+// Each builtin motif's default look leaves the object readable: it is hatched (more than 5% of
+// its pixels darkened) but not buried in ink (at most 40%), as the gallery's pictures are.
+void default_looks_leave_the_object_readable(void**) {
+  int wrong = 0;
+  for (const char* name : {"meander", "dragon", "hilbert", "gosper", "sierpinski", "koch"}) {
+    host::Session session(host::Model::load("builtin:sphere"), {320, 200}, host::default_view);
+    session.render_background(2);
+    const Canvas& canvas = session.canvas();
+    const std::vector<uint32_t> before(canvas.framebuffer(), canvas.framebuffer() + size_t(canvas.width()) * size_t(canvas.height()));
+    host::HatchOptionText text;
+    text.motif = name;
+    HatchParams params = host::resolve_hatch_params(text, session.model());
+    host::fit_hatch_to_view(params, session.model(), session.camera());
+    HatchPainter p(session.canvas(), motif(name), params);
+    while (!p.finished()) p.run(4000);
+    const SurfaceBuffers& surface = session.canvas().surface();
+    const uint32_t* after = session.canvas().framebuffer();
+    long object = 0, inked = 0;
+    for (size_t i = 0; i < before.size(); ++i) {
+      if (surface.depth[i] == depth_none) continue;
+      ++object;
+      const auto luma = [](uint32_t c) { return int((c >> 16) & 255) + int((c >> 8) & 255) + int(c & 255); };
+      if (luma(after[i]) < luma(before[i]) * 3 / 4) ++inked;
+    }
+    const double fraction = double(inked) / double(object);
+    print_message("%s: %.1f%% of the object inked\n", name, 100 * fraction);
+    if (fraction <= 0.05 || fraction > 0.40) ++wrong;
+  }
+  assert_int_equal(wrong, 0);
+}
+
 }  // namespace
 
 int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(motifs_lie_on_the_surface),
+      cmocka_unit_test(default_looks_leave_the_object_readable),
       cmocka_unit_test(increments_do_not_change_the_picture),
       cmocka_unit_test(budget_bounds_every_increment),
       cmocka_unit_test(increments_report_what_they_changed),
