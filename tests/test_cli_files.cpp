@@ -158,6 +158,34 @@ void errors_leave_nothing_behind(void**) {
   assert_int_equal(furrow_test::dir_entries(dir).size(), 1);
 }
 
+// 3. SIGTERM while a large output is being written: the temporary goes, nothing is published.
+void a_signal_leaves_no_temporary(void**) {
+  const std::string dir = g_dir + "/signal";
+  mkdir(dir.c_str(), 0755);
+  const std::string out = dir + "/big.fvol";
+  const pid_t child = fork();
+  assert_true(child >= 0);
+  if (child == 0) {
+    execl(furrow_test::furrow_binary.c_str(), "furrow", "volume", "from-function", "seashell", "--res", "300", "-o",
+          out.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // The temporary appears once the grid is computed and is written for a while (86 MB).
+  bool seen = false;
+  int status = 0;
+  for (int waited_ms = 0; waited_ms < 120'000 && !seen; ++waited_ms) {
+    if (waitpid(child, &status, WNOHANG) == child) break;
+    seen = temporaries_of(dir, "big.fvol") > 0;
+    if (!seen) usleep(1000);
+  }
+  assert_true(seen);
+  kill(child, SIGTERM);
+  assert_int_equal(waitpid(child, &status, 0), child);
+  assert_false(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  assert_int_equal(temporaries_of(dir, "big.fvol"), 0);
+  assert_int_equal(furrow_test::dir_entries(dir).size(), 0);
+}
+
 // 4 and 5. Files named by options go through the same checked reader; a FIFO is refused at once.
 void inputs_that_are_not_files_are_refused_at_once(void**) {
   expect_one_line_error(run({"decode", evemu_events, "--desc", "/dev/zero"}, 20), "/dev/zero: not a regular file", 1);
@@ -227,6 +255,17 @@ void malformed_values_exit_2(void**) {
 // 10. Messages say what was wrong: a folder given as --desc, a write's reason.
 void messages_say_what_was_wrong(void**) {
   expect_one_line_error(run({"decode", evemu_events, "--desc", g_dir}), g_dir + ": is a directory, not a regular file", 1);
+  expect_one_line_error(run({"kiosk", "--hatch", "dragon", "--hatch-order", "-1"}), "--hatch-order: Value -1 not in range 0 to 32", 2);
+  // An axis whose range is empty is the input's fault, named at its line; nothing is written.
+  std::string events = furrow_test::read_file(shared + "/evemu/UC-LOGIC_Tablet_WP5540U_Pen.events");
+  const std::string x_axis = "\nA: 00 0 32767 ";
+  assert_true(events.find(x_axis) != std::string::npos);
+  events.replace(events.find(x_axis), x_axis.size(), "\nA: 00 40000 32767 ");
+  const std::string bad = g_dir + "/empty-axis.events";
+  furrow_test::write_text(bad, events);
+  expect_one_line_error(run({"decode", bad}), bad + ":63: A: the axis's minimum is above its maximum", 1);
+  expect_one_line_error(run({"import", bad, "-o", g_dir + "/empty-axis.fpen"}), bad + ":63: A:", 1);
+  assert_int_equal(access((g_dir + "/empty-axis.fpen").c_str(), F_OK), -1);
 }
 
 // 11 to 14. The motif language: one reader; brackets, empty motifs and deep nesting mean one thing.
@@ -280,6 +319,7 @@ int main() {
       cmocka_unit_test(an_output_is_never_an_input),
       cmocka_unit_test(devices_and_fifos_are_never_replaced),
       cmocka_unit_test(errors_leave_nothing_behind),
+      cmocka_unit_test(a_signal_leaves_no_temporary),
       cmocka_unit_test(inputs_that_are_not_files_are_refused_at_once),
       cmocka_unit_test(a_long_pause_is_skipped_headless),
       cmocka_unit_test(malformed_pen_specs_are_refused),
