@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,30 @@ struct PenDeviceInfo {
   friend bool operator==(const PenDeviceInfo&, const PenDeviceInfo&) = default;
 };
 
+// Smoothing of a pen's position and of its pressure: the speed-adaptive low-pass of Casiez,
+// Roussel and Vogel ("1€ filter", CHI 2012) that gesture/ runs in fixed point. A still pen is
+// filtered at min_cutoff; the cutoff rises by beta for each unit of speed, so a moving pen lags
+// little. Values are exact decimals in millionths, so a setting read from text reaches the
+// fixed-point filter without floating point.
+struct OneEuroSetting {
+  bool on = false;            // off is a valid setting: the samples pass unfiltered
+  int64_t min_cutoff_e6 = 0;  // Hz
+  int64_t beta_e6 = 0;        // Hz per mm/s (position), Hz per pressure range/s (pressure)
+  int64_t d_cutoff_e6 = 0;    // Hz: the cutoff of the speed estimate
+  friend bool operator==(const OneEuroSetting&, const OneEuroSetting&) = default;
+};
+
+// What a source's tablet asks for (data/tablets); unset: gesture/'s defaults.
+struct PenFilters {
+  std::optional<OneEuroSetting> position, pressure;
+  // The filters given in `over` replace these.
+  void merge(const PenFilters& over) {
+    if (over.position) position = over.position;
+    if (over.pressure) pressure = over.pressure;
+  }
+  friend bool operator==(const PenFilters&, const PenFilters&) = default;
+};
+
 enum class SourceState : uint8_t {
   active,        // samples may come
   disconnected,  // the device went away; the source is waiting for it to come back
@@ -65,6 +90,9 @@ class PenSource {
   // on a simulated clock can skip a pause at once; -1 when that is unknown (a tablet) or when
   // nothing more will come.
   virtual int64_t next_due_us() const { return -1; }
+  // The smoothing the tablet behind this source asks for (its tablets file); a recording asks
+  // for nothing.
+  virtual PenFilters filters() const { return {}; }
   virtual const std::string& error() const = 0;
 };
 

@@ -11,8 +11,10 @@
 namespace furrow::host {
 
 // Each given option's text lands in `values` under its settings key (left empty when not given).
-inline void add_pen_setting_options(CLI::App* cmd, std::map<std::string, std::string>& values) {
+// `drawing`: also the settings of what is drawn (the filters), for a command that draws.
+inline void add_pen_setting_options(CLI::App* cmd, std::map<std::string, std::string>& values, bool drawing = false) {
   for (const hal::settings::OptionText& t : hal::settings::options) {
+    if (t.drawing && !drawing) continue;
     std::string& value = values[std::string(t.key)];
     if (t.key == "left-handed") {
       auto* left = cmd->add_flag_callback("--left-handed", [&value] { value = "true"; }, std::string(t.help));

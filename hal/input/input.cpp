@@ -58,6 +58,7 @@ process::ProcessOptions with_quirks(const DeviceOptions& d, uint16_t vendor, uin
   if (const tablets::Tablet* t = known_tablets().find(vendor, product)) {
     if (t->quirks.stuck_tip_timeout_us) o.stuck_tip_timeout_us = t->quirks.stuck_tip_timeout_us;
     if (t->quirks.proximity_timeout_us) o.proximity_timeout_us = t->quirks.proximity_timeout_us;
+    o.filters.merge(t->quirks.filters);
   }
   // A tablet that never says the pen left: end proximity on silence.
   if (!reports_proximity && o.proximity_timeout_us == 0) o.proximity_timeout_us = 500000;
@@ -123,6 +124,7 @@ class AutoSource final : public PenSource {
   const PenDeviceInfo& info() const override { return inner_ ? inner_->info() : info_; }
   const std::string& error() const override { return inner_ ? inner_->error() : error_; }
   int poll_fd() const override { return inner_ ? inner_->poll_fd() : -1; }
+  PenFilters filters() const override { return inner_ ? inner_->filters() : PenFilters{}; }
   SourceState read(std::vector<PenSample>& out, int64_t now_us) override {
     if (inner_) return inner_->read(out, now_us);
     if (now_us < next_try_us_) return SourceState::disconnected;

@@ -43,6 +43,26 @@ calib::Rotation turn_half(calib::Rotation r) {
   return r;
 }
 
+// A decimal ("12", "0.007", ".5") to millionths, exactly; at most 6 places and 9 integer digits.
+bool parse_millionths(std::string_view s, int64_t& out) {
+  while (!s.empty() && s.front() == ' ') s.remove_prefix(1);
+  while (!s.empty() && s.back() == ' ') s.remove_suffix(1);
+  int64_t whole = 0, fraction = 0;
+  int whole_digits = 0, places = 0;
+  size_t i = 0;
+  for (; i < s.size() && s[i] >= '0' && s[i] <= '9'; ++i, ++whole_digits) whole = whole * 10 + (s[i] - '0');
+  if (i < s.size() && s[i] == '.') {
+    for (++i; i < s.size() && s[i] >= '0' && s[i] <= '9'; ++i, ++places) {
+      if (places == 6) return false;
+      fraction = fraction * 10 + (s[i] - '0');
+    }
+  }
+  if (i != s.size() || whole_digits + places == 0 || whole_digits > 9) return false;
+  for (int p = places; p < 6; ++p) fraction *= 10;
+  out = whole * 1000000 + fraction;
+  return true;
+}
+
 class ProcessedSource final : public PenSource {
  public:
   ProcessedSource(std::unique_ptr<PenSource> inner, const ProcessOptions& o)
@@ -51,6 +71,11 @@ class ProcessedSource final : public PenSource {
   const std::string& error() const override { return inner_->error(); }
   int poll_fd() const override { return inner_->poll_fd(); }
   int64_t next_due_us() const override { return inner_->next_due_us(); }
+  PenFilters filters() const override {
+    PenFilters f = inner_->filters();
+    f.merge(options_.filters);
+    return f;
+  }
   SourceState read(std::vector<PenSample>& out, int64_t now_us) override {
     raw_.clear();
     const SourceState st = inner_->read(raw_, now_us);
@@ -136,6 +161,29 @@ bool PressureCurve::parse(std::string_view text, PressureCurve& out, std::string
   }
   return error = "pressure curve '" + std::string(text) + "': expected linear, gamma:G, bezier:X1,Y1,X2,Y2 or X1 Y1 X2 Y2",
          false;
+}
+
+bool parse_one_euro(std::string_view text, OneEuroSetting& out, std::string& error) {
+  const auto fail = [&] {
+    error = "filter '" + std::string(text) +
+            "': expected off or MIN_CUTOFF,BETA[,D_CUTOFF] (cutoffs in (0, 1000] Hz, beta in [0, 1000], up to 6 decimals)";
+    return false;
+  };
+  if (text == "off") {
+    out = OneEuroSetting{};
+    return true;
+  }
+  int64_t v[3] = {0, 0, 1000000};
+  int n = 0;
+  for (size_t start = 0; start <= text.size() && n < 4; ++n) {
+    const size_t comma = std::min(text.find(',', start), text.size());
+    if (n == 3 || !parse_millionths(text.substr(start, comma - start), v[n])) return fail();
+    start = comma + 1;
+  }
+  constexpr int64_t top = 1000 * int64_t(1000000);
+  if (n < 2 || v[0] <= 0 || v[0] > top || v[1] > top || v[2] <= 0 || v[2] > top) return fail();
+  out = OneEuroSetting{true, v[0], v[1], v[2]};
+  return true;
 }
 
 PenProcessor::PenProcessor(const PenDeviceInfo& info, const ProcessOptions& options) : info_(info), options_(options) {

@@ -45,6 +45,11 @@ struct ActiveArea {
   }
 };
 
+// "off", or "MIN_CUTOFF,BETA[,D_CUTOFF]": decimals with up to six places, min cutoff and
+// derivative cutoff in (0, 1000] Hz (the derivative cutoff defaults to 1 Hz), beta in [0, 1000].
+// False with `error` ("filter 'x': problem").
+bool parse_one_euro(std::string_view text, OneEuroSetting& out, std::string& error);
+
 struct ProcessOptions {
   PressureCurve curve;
   // The tip goes down at tip_on and up below tip_off (fractions of the pressure range), so a
@@ -60,6 +65,9 @@ struct ProcessOptions {
   int64_t proximity_timeout_us = 0;
   // The part of the tablet used and how it lies; the whole tablet, unturned, changes nothing.
   ActiveArea area;
+  // The smoothing the tablets file asks for: not applied here, but handed on with the samples
+  // (PenSource::filters) to gesture/, which filters in fixed point.
+  PenFilters filters;
 };
 
 class PenProcessor {

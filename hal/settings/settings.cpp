@@ -124,6 +124,8 @@ void PenSettings::merge(const PenSettings& o) {
   if (o.left_handed) left_handed = o.left_handed;
   if (o.stuck_tip_timeout_us) stuck_tip_timeout_us = o.stuck_tip_timeout_us;
   if (o.proximity_timeout_us) proximity_timeout_us = o.proximity_timeout_us;
+  if (o.pen_filter) pen_filter = o.pen_filter;
+  if (o.pressure_filter) pressure_filter = o.pressure_filter;
 }
 
 bool PenSettings::changes_processing() const {
@@ -167,6 +169,10 @@ bool set(PenSettings& s, std::string_view key, std::string_view raw, std::string
     bool b = false;
     if (!parse_bool(value, b, error)) return false;
     s.left_handed = b;
+  } else if (key == "pen-filter" || key == "pressure-filter") {
+    OneEuroSetting f;
+    if (!process::parse_one_euro(value, f, e)) return error = after_label(e) + ", not '" + shown(value) + "'", false;
+    (key == "pen-filter" ? s.pen_filter : s.pressure_filter) = f;
   } else {
     int64_t us = 0;
     if (!parse_milliseconds(value, us, error)) return false;
@@ -230,6 +236,13 @@ std::string default_config_file() {
   }
   const std::string system = "/etc/furrow/furrow.conf";
   return stat(system.c_str(), &sb) == 0 ? system : std::string();
+}
+
+PenFilters filters(const PenSettings& s) {
+  PenFilters f;
+  f.position = s.pen_filter;
+  f.pressure = s.pressure_filter;
+  return f;
 }
 
 process::ProcessOptions processing(const PenSettings& s, process::ProcessOptions o) {

@@ -11,6 +11,10 @@
 //   left-handed           true | false
 //   stuck-tip-timeout-ms  lift a tip silent this long (0: off)
 //   proximity-timeout-ms  end proximity after this long without a sample (0: off)
+//   pen-filter            off | MIN_CUTOFF,BETA[,D_CUTOFF]: the 1€ smoothing of the position
+//   pressure-filter       off | MIN_CUTOFF,BETA[,D_CUTOFF]: the same for the pressure
+// The two filters are not sample processing: gesture/ runs them on whatever source is drawn
+// (a tablet, its recording, the demo), over the tablets file's choice.
 #pragma once
 
 #include <array>
@@ -37,6 +41,7 @@ struct PenSettings {
   std::optional<calib::Rotation> rotation;
   std::optional<bool> left_handed;
   std::optional<int64_t> stuck_tip_timeout_us, proximity_timeout_us;
+  std::optional<OneEuroSetting> pen_filter, pressure_filter;
 
   // The fields given in `over` replace these.
   void merge(const PenSettings& over);
@@ -44,9 +49,9 @@ struct PenSettings {
   bool changes_processing() const;
 };
 
-inline constexpr std::array<std::string_view, 8> keys = {
+inline constexpr std::array<std::string_view, 10> keys = {
     "input", "pressure-curve", "tip-threshold", "area", "rotate", "left-handed", "stuck-tip-timeout-ms",
-    "proximity-timeout-ms"};
+    "proximity-timeout-ms", "pen-filter", "pressure-filter"};
 
 // Sets one key from its text; false with `error` naming the problem (the caller says where:
 // "FILE:LINE: KEY: ..." or "--KEY: ...").
@@ -54,11 +59,13 @@ bool set(PenSettings& settings, std::string_view key, std::string_view value, st
 
 // The command-line options, one per key but `input` (each command has its own --input):
 // --pressure-curve CURVE, ..., and --left-handed (with --right-handed to undo the file's),
-// flags that give "true" / "false".
+// flags that give "true" / "false". `drawing` marks the settings of what is drawn (the filters)
+// rather than of the samples: a command that only records samples leaves them out.
 struct OptionText {
   std::string_view key, value_name, help;
+  bool drawing = false;
 };
-inline constexpr std::array<OptionText, 7> options = {{
+inline constexpr std::array<OptionText, 9> options = {{
     {"pressure-curve", "CURVE", "Pressure curve: linear, gamma:G (0.1..10), bezier:X1,Y1,X2,Y2 or \"X1 Y1 X2 Y2\" (0..100, as xf86-input-wacom's PressureCurve)"},
     {"tip-threshold", "ON[,OFF]", "Tip down at ON, up below OFF, percent of the pressure range (kiosk default 2,1; 0: the tablet's own tip, as furrow record keeps it)"},
     {"area", "L,T,R,B", "Active area: the part of the tablet used, as fractions (default 0,0,1,1)"},
@@ -66,6 +73,8 @@ inline constexpr std::array<OptionText, 7> options = {{
     {"left-handed", "", "Left-handed: the tablet turned by 180 degrees"},
     {"stuck-tip-timeout-ms", "MS", "Lift a tip that stays down this long without a sample (0: off; default: the tablets file's)"},
     {"proximity-timeout-ms", "MS", "End proximity after this long without a sample (0: off; default: the tablets file's, or 500 for tablets that do not report it)"},
+    {"pen-filter", "MIN,BETA[,DCUT]", "Smoothing of the pen position (1€ filter): min cutoff Hz, beta Hz per mm/s, derivative cutoff Hz (default 1); or off (default: the tablets file's, else the defaults of docs/INPUT.md)", true},
+    {"pressure-filter", "MIN,BETA[,DCUT]", "Smoothing of the pressure (1€ filter), beta Hz per pressure range/s; or off (default: the tablets file's, else the defaults of docs/INPUT.md)", true},
 }};
 // The values given on the command line, by key (an empty value: not given). False with
 // "--KEY: problem".
@@ -80,6 +89,9 @@ bool parse_text(std::string_view text, const std::string& name, PenSettings& out
 // The configuration file the kiosk reads: $XDG_CONFIG_HOME/furrow/furrow.conf (XDG_CONFIG_HOME
 // defaulting to ~/.config), else /etc/furrow/furrow.conf; "" when neither exists.
 std::string default_config_file();
+
+// The filters given (pen-filter, pressure-filter); they go over a source's own.
+PenFilters filters(const PenSettings& settings);
 
 // The settings applied on top of `base`.
 process::ProcessOptions processing(const PenSettings& settings, process::ProcessOptions base);

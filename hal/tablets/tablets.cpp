@@ -1,6 +1,7 @@
 #include "hal/tablets/tablets.hpp"
 
 #include "files/files.hpp"
+#include "hal/process/process.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -157,6 +158,11 @@ bool Database::parse(std::string_view text, const std::string& file, std::string
       int64_t ms = 0;
       if (!number(value, ms) || ms < 0 || ms > 60000) return fail(std::string(key) + " needs milliseconds (0..60000)");
       (key == "StuckTipTimeoutMs" ? t.quirks.stuck_tip_timeout_us : t.quirks.proximity_timeout_us) = ms * 1000;
+    } else if (key == "PenFilter" || key == "PressureFilter") {
+      OneEuroSetting f;
+      std::string problem;
+      if (!process::parse_one_euro(value, f, problem)) return fail(std::string(key) + ": " + problem);
+      (key == "PenFilter" ? t.quirks.filters.position : t.quirks.filters.pressure) = f;
     } else {
       return fail("unknown key '" + std::string(key) + "'");
     }

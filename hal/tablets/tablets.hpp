@@ -10,6 +10,8 @@
 //   TiltReportedRange=0:127        (the device reports this range where it declares another)
 //   StuckTipTimeoutMs=250          (no tip-up after a fast lift)
 //   ProximityTimeoutMs=500         (no proximity reporting)
+//   PenFilter=1.5,0.02             (1€ smoothing of the position: MIN_CUTOFF,BETA[,D_CUTOFF], or off)
+//   PressureFilter=off             (the same for the pressure)
 //
 // A report-descriptor template is hex bytes with {EXPR:N} placeholders: EXPR is a parameter
 // name, an integer, or NAME*K/NAME..., evaluated left to right; N is the little-endian width.
@@ -22,6 +24,8 @@
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "hal/hal.hpp"
 
 namespace furrow::hal::tablets {
 
@@ -41,6 +45,7 @@ struct Quirks {
   std::optional<std::pair<int32_t, int32_t>> tilt_reported_range;
   int64_t stuck_tip_timeout_us = 0;
   int64_t proximity_timeout_us = 0;
+  PenFilters filters;  // the tablet's jitter calls for this smoothing (gesture/ runs it)
 };
 
 struct Tablet {
