@@ -10,3 +10,5 @@ add_dependencies(test_cli furrow)
 furrow_test(test_files furrow_files)
 # The include rules of docs/ARCHITECTURE.md, checked on the sources.
 furrow_test(test_layering)
+# Strokes walked by the turtle with brushes (device/stroke).
+furrow_test(test_stroke furrow_stroke)

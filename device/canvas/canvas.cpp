@@ -72,7 +72,7 @@ bool Canvas::pick(fx px, fx py, vec3& point, vec3& normal) const {
 
 InkVertex Canvas::vertex(const Sample& s) const {
   return {s.screen.x, s.screen.y, s.screen.depth, lerp(style_.min_width, style_.max_width, s.pressure),
-          style_.color};
+          s.color != 0 ? s.color : style_.color};
 }
 
 void Canvas::draw_piece(const Sample& a, const Sample& b) {
@@ -151,8 +151,9 @@ void Canvas::path_begin(const PenStyle& style) {
   ink_.begin_stroke();
 }
 
-void Canvas::path_to(const vec3& point, const vec3& normal, bool drawn, fx pressure) {
+void Canvas::path_to(const vec3& point, const vec3& normal, bool drawn, fx pressure, Rgba color) {
   Sample s;
+  s.color = color;
   s.on_surface = true;
   s.point = point;
   s.normal = normal;

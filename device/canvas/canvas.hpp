@@ -64,8 +64,9 @@ class Canvas {
 
   // Paths whose points are already on the surface (the turtle's steps): no casting, the same
   // joining of skeleton, raster and depth test. `drawn` false lifts the pen before `point`.
+  // `color` 0 inks in the style's colour, anything else in its own (a tone per point).
   void path_begin(const PenStyle& style);
-  void path_to(const vec3& point, const vec3& normal, bool drawn, fx pressure);
+  void path_to(const vec3& point, const vec3& normal, bool drawn, fx pressure, Rgba color = 0);
   // Composites what was drawn since the last flush, marks it dirty and returns it
   // (stroke_to flushes by itself).
   Rect flush();
@@ -89,6 +90,7 @@ class Canvas {
     vec3 point{}, normal{};
     fx pressure{};
     Projected screen{};
+    Rgba color = 0;  // 0: the style's
   };
   bool cast(fx px, fx py, Sample& out) const;
   void join(const Sample& a, const Sample& b, int depth);

@@ -38,7 +38,7 @@ TurtleParams turtle_params(const HatchParams& p) {
 
 HatchPainter::HatchPainter(Canvas& canvas, const LSystem& lsys, const HatchParams& params)
     : canvas_(canvas), lsys_(&lsys), params_(params), turtle_(canvas.field(), turtle_params(params)),
-      sobol_(3, params.seed), walker_(lsys, params.order), rng_(0x9e3779b97f4a7c15ull ^ params.seed) {
+      pen_(params, params.seed), sobol_(3, params.seed), walker_(lsys, params.order) {
   turn_angle_ = lsys.angle_radians();
   sincos(turn_angle_, turn_sin_, turn_cos_);
   // A motif without rules (the meander) is its own every order: it is repeated instead.
@@ -51,7 +51,7 @@ HatchPainter::HatchPainter(Canvas& canvas, const LSystem& lsys, const HatchParam
 
 HatchPainter::HatchPainter(Canvas& canvas, const PolylineStep* steps, int count, const HatchParams& params)
     : canvas_(canvas), poly_(steps), poly_count_(count), params_(params), turtle_(canvas.field(), turtle_params(params)),
-      sobol_(3, params.seed), walker_(empty_lsystem(), 0), rng_(0x9e3779b97f4a7c15ull ^ params.seed) {
+      pen_(params, params.seed), sobol_(3, params.seed), walker_(empty_lsystem(), 0) {
   measure_extent();
   find_target();
 }
@@ -119,30 +119,6 @@ void HatchPainter::measure_extent() {
   step_ = params_.motif_size / extent_;
 }
 
-fx HatchPainter::noise(fx amplitude) {
-  if (amplitude.raw == 0) return fx{};
-  rng_ ^= rng_ >> 12;
-  rng_ ^= rng_ << 25;
-  rng_ ^= rng_ >> 27;
-  const uint64_t r = rng_ * 0x2545f4914f6cdd1dull;
-  const fx unit = fx::from_raw(int32_t(r >> 47) - 65536);  // [-1, 1)
-  return unit * amplitude;
-}
-
-fx HatchPainter::darkness(const vec3& point, const vec3& normal) const {
-  const Camera& cam = canvas_.camera();
-  if (params_.tone_source == ToneSource::light) {
-    const Projected pr = cam.project(point);
-    const int x = pr.x.to_int_floor(), y = pr.y.to_int_floor();
-    if (x >= 0 && y >= 0 && x < canvas_.width() && y < canvas_.height()) {
-      const int shade = canvas_.surface().shade[size_t(y) * canvas_.width() + x];
-      return fx::ratio(255 - shade, 255);
-    }
-  }
-  const vec3 to_eye = cam.projection() == Projection::perspective ? normalize(cam.eye() - point) : -cam.forward();
-  return fx::from_int(1) - clamp(dot(normal, to_eye), fx{}, fx::from_int(1));
-}
-
 vec3 HatchPainter::reference_direction(const vec3& point, const vec3& normal) const {
   const Camera& cam = canvas_.camera();
   vec3 t1 = tangent_part(cam.up(), normal);
@@ -177,7 +153,7 @@ int64_t HatchPainter::start_motif() {
     cost += on_object ? start_attempt_cost : background_attempt_cost;
     vec3 point, normal;
     if (!on_object || !canvas_.pick(px, py, point, normal)) continue;
-    const fx dark = darkness(point, normal);
+    const fx dark = pen_.darkness(canvas_, point, normal);
     if (params_.tone == ToneMode::density && u[2] >= dark) continue;
     if (params_.tone == ToneMode::threshold && dark <= params_.threshold) continue;
     TurtleState st;
@@ -186,25 +162,18 @@ int64_t HatchPainter::start_motif() {
     st.heading = reference_direction(point, normal);
     st.pen_down = true;
     turtle_.set_state(st);
-    turtle_.turn(params_.rotation + noise(params_.rotation_jitter));
+    turtle_.turn(params_.rotation + pen_.noise(params_.rotation_jitter));
     PenStyle style = params_.style;
     pressure_ = params_.tone == ToneMode::width ? dark : fx::ratio(1, 2);
-    if (params_.tone == ToneMode::color) {
-      // Lighter where the surface is lit, full colour in the dark.
-      const uint32_t alpha = style.color >> 24;
-      const uint32_t scaled = uint32_t(((fx::ratio(1, 4) + dark * fx::ratio(3, 4)) * int32_t(alpha)).to_int_round());
-      style.color = (style.color & 0x00ffffffu) | (scaled > 255 ? 255u : scaled) << 24;
-    }
+    // Lighter where the surface is lit, full colour in the dark.
+    if (params_.tone == ToneMode::color) style.color = pen_.toned_color(dark);
     canvas_.path_begin(style);
-    canvas_.path_to(point, normal, false, pressure_);
-    last_point_ = point;
+    pen_.jump(canvas_, point, normal, pressure_, true);
     walker_.restart();
     poly_pos_ = 0;
     repeats_left_ = repeats_;
     pending_turn_ = fx{};
     stack_top_ = 0;
-    dash_walked_ = fx{};
-    dash_on_ = true;
     walk_left_ = fx{};
     in_motif_ = true;
     return cost;
@@ -218,10 +187,10 @@ bool HatchPainter::step_command() {
   if (poly_) {
     if (poly_pos_ >= poly_count_) return false;
     turtle_.turn(poly_[poly_pos_].turn);
-    turtle_.turn(noise(params_.heading_noise));
+    turtle_.turn(pen_.noise(params_.heading_noise));
     turtle_.pen(true);
     const fx len = poly_[poly_pos_++].forward * step_;
-    walk_left_ = len + len * noise(params_.step_noise);
+    walk_left_ = len + len * pen_.noise(params_.step_noise);
     return true;
   }
   if (pending_turn_.raw != 0) {
@@ -239,9 +208,9 @@ bool HatchPainter::step_command() {
   switch (cmd.op) {
     case TurtleOp::draw:
     case TurtleOp::move: {
-      turtle_.turn(noise(params_.heading_noise));
+      turtle_.turn(pen_.noise(params_.heading_noise));
       turtle_.pen(cmd.op == TurtleOp::draw);
-      walk_left_ = step_ + step_ * noise(params_.step_noise);
+      walk_left_ = step_ + step_ * pen_.noise(params_.step_noise);
       if (walk_left_.raw <= 0) turtle_.pen(true);
       return true;
     }
@@ -255,8 +224,7 @@ bool HatchPainter::step_command() {
       if (stack_top_ > 0) {
         turtle_.set_state(stack_[--stack_top_]);
         const TurtleState& s = turtle_.state();
-        canvas_.path_to(s.position, s.normal, false, pressure_);
-        last_point_ = s.position;
+        pen_.jump(canvas_, s.position, s.normal, pressure_, false);
       }
       return true;
   }
@@ -296,19 +264,7 @@ void HatchPainter::end_motif() {
 }
 
 void HatchPainter::moved(const vec3& point, const vec3& normal, bool drawn) {
-  if (params_.dash.raw > 0) {
-    dash_walked_ += length(point - last_point_);
-    const fx limit = dash_on_ ? params_.dash : (params_.gap.raw > 0 ? params_.gap : params_.dash);
-    if (dash_walked_ >= limit) {
-      dash_walked_ -= limit;
-      dash_on_ = !dash_on_;
-    }
-  }
-  last_point_ = point;
-  const Camera& cam = canvas_.camera();
-  const vec3 to_eye = cam.projection() == Projection::perspective ? cam.eye() - point : -cam.forward();
-  const bool facing = dot(normal, to_eye).raw > 0;
-  canvas_.path_to(point, normal, drawn && dash_on_ && facing, pressure_);
+  pen_.lay(canvas_, point, normal, drawn, pressure_);
 }
 
 Rect HatchPainter::run(int step_budget) {

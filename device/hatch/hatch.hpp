@@ -19,13 +19,12 @@
 #include "device/fixed/fixed.hpp"
 #include "device/lsystem/lsystem.hpp"
 #include "device/sobol/sobol.hpp"
+#include "device/stroke/stroke.hpp"
 #include "device/turtle/turtle.hpp"
 
 namespace furrow {
 
 enum class HatchReference : uint8_t { view_up, curvature };
-enum class ToneMode : uint8_t { none, width, color, density, threshold };
-enum class ToneSource : uint8_t { view, light };
 
 // A motif drawn by hand: turn then walk, per piece (lengths in motif units).
 struct PolylineStep {
@@ -33,7 +32,10 @@ struct PolylineStep {
   fx forward;  // motif units
 };
 
-struct HatchParams {
+// The brush (pen, noise on step and heading, dashes, tone) and where and how many motifs go.
+// The tone's width mode sets each motif's width from the darkness at its start point.
+struct HatchParams : Brush {
+  HatchParams() { tone = ToneMode::width; }
   int count = 200;                    // motifs to paint
   int order = 3;                      // L-system order
   fx motif_size = fx::ratio(1, 4);    // world extent of one motif's larger side
@@ -41,13 +43,7 @@ struct HatchParams {
   fx rotation_jitter{};               // each motif turned by up to +- this (radians)
   uint32_t seed = 0;
   HatchReference reference = HatchReference::view_up;
-  ToneMode tone = ToneMode::width;
-  ToneSource tone_source = ToneSource::view;
   fx threshold = fx::ratio(1, 2);     // threshold mode: hatch where darkness is above this
-  fx step_noise{};                    // relative, each step scaled by 1 +- up to this
-  fx heading_noise{};                 // radians, each step turned by up to +- this
-  fx dash{}, gap{};                   // world lengths; dash 0 draws solid lines
-  PenStyle style{};
   TurtleParams turtle{};
   int attempts_per_motif = 8;         // start points tried before a motif is skipped
 };
@@ -91,8 +87,6 @@ class HatchPainter final : private TurtleSink {
   bool step_command();   // false when the motif is done
   void start_repeat();
   void end_motif();
-  fx noise(fx amplitude);
-  fx darkness(const vec3& point, const vec3& normal) const;
   vec3 reference_direction(const vec3& point, const vec3& normal) const;
 
   Canvas& canvas_;
@@ -101,6 +95,7 @@ class HatchPainter final : private TurtleSink {
   int poly_count_ = 0;
   HatchParams params_;
   Turtle turtle_;
+  BrushPen pen_;  // noise, dashes, tone
   Sobol sobol_;
   LSystemWalker walker_;
   HatchProgress progress_{};
@@ -122,10 +117,6 @@ class HatchPainter final : private TurtleSink {
   TurtleState stack_[max_stack];
   int stack_top_ = 0;
   fx pressure_{};     // width from tone for the current motif
-  fx dash_walked_{};  // distance into the current dash or gap
-  bool dash_on_ = true;
-  vec3 last_point_{};
-  uint64_t rng_ = 0;
 };
 
 }  // namespace furrow
