@@ -47,6 +47,7 @@ add_library(furrow_host STATIC
   session.cpp
   background_job.cpp
   stroke_feeder.cpp
+  brushes.cpp
   recordings.cpp
   motif_file.cpp
   hatch_options.cpp

@@ -15,6 +15,7 @@
 #include "files/files.hpp"
 #include "hal/input/input.hpp"
 #include "hal/settings/settings.hpp"
+#include "host/brushes.hpp"
 #include "host/commands.hpp"
 #include "host/display/display.hpp"
 #include "host/hatch_options.hpp"
@@ -43,6 +44,7 @@ struct KioskOptions {
   std::string config;
   std::map<std::string, std::string> pen_settings;  // --pressure-curve and the rest, by key
   bool demo = false;
+  std::string brush = "plain";
   // Motif hatching painted over the object after it appears, a frame's budget at a time.
   HatchOptionText hatch{HatchOptionNames::kiosk, ""};
   bool exit_when_done = false;
@@ -63,6 +65,7 @@ struct KioskInputs {
   HatchParams hatch;
   std::optional<hal::Recording> recording;  // a replay; otherwise the pen source below
   hal::input::SourceSpec pen;
+  BrushKind brush = BrushKind::plain;
 };
 
 // Pen settings: the configuration file, then the command line over it.
@@ -105,6 +108,7 @@ KioskInputs gather_inputs(const KioskOptions& o) {
   if (!o.size.empty()) in.size = parse_size(o.size);
   if (!o.windowed.empty()) in.window = parse_size(o.windowed, "--windowed");
   if (!o.view.empty()) in.view = parse_view(o.view);
+  in.brush = parse_brush(o.brush);
   in.model = Model::load(o.model);
   if (!o.hatch.motif.empty()) {
     try {
@@ -164,8 +168,13 @@ void run_kiosk(const KioskOptions& o) {
   std::string error;
   if (!display->create_frame(frame.width, frame.height, error)) throw CommandError(error);
   const int64_t max_pause_us = display->headless() ? 0 : live_replay_max_pause_us;
-  PenConnection pen = in.recording ? PenConnection(std::move(*in.recording), frame, max_pause_us)
-                                   : PenConnection(in.pen, in.pen_settings, frame);
+  FeederOptions drawing;
+  const BrushSetup brush = make_brush(in.brush, session.model().field(), session.camera());
+  drawing.brush = brush.brush;
+  drawing.spacing = brush.spacing;
+  drawing.filters = hal::settings::filters(in.pen_settings);  // a recording is smoothed as a tablet is
+  PenConnection pen = in.recording ? PenConnection(std::move(*in.recording), frame, max_pause_us, drawing)
+                                   : PenConnection(in.pen, in.pen_settings, frame, drawing);
   KioskLoopOptions options;
   options.threads = o.threads;
   options.exit_when_done = o.exit_when_done;
@@ -203,7 +212,10 @@ void add_kiosk_command(CLI::App& app) {
                   "Pen settings file (default: $XDG_CONFIG_HOME/furrow/furrow.conf, else /etc/furrow/furrow.conf; "
                   "docs/INPUT.md)")
       ->type_name("FILE");
-  add_pen_setting_options(cmd, options->pen_settings);
+  add_pen_setting_options(cmd, options->pen_settings, true);
+  cmd->add_option("--brush", options->brush, "What strokes are drawn with: " + brush_list())
+      ->type_name("NAME")
+      ->capture_default_str();
   add_hatch_options(cmd, options->hatch);
   cmd->add_flag("--exit-when-done", options->exit_when_done,
                 "Quit when the recording has played (with no input given: plays the bundled demo)");

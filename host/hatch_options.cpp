@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "host/brushes.hpp"
 #include "host/motif_file.hpp"
 #include "host/values.hpp"
 
@@ -35,8 +36,6 @@ constexpr OptionName width_name{"--width", "--hatch-width"};
 std::string name_of(const OptionName& n, HatchOptionNames names) {
   return names == HatchOptionNames::hatch ? n.hatch : n.kiosk;
 }
-
-fx degrees_to_radians(fx deg) { return deg * fx_pi / 180; }
 
 ToneMode parse_tone(const std::string& text, const std::string& option, fx& threshold) {
   const std::string name = text.substr(0, text.find(':'));
@@ -143,9 +142,7 @@ HatchParams resolve_hatch_params(const HatchOptionText& t, const Model& model) {
 }
 
 void fit_hatch_to_view(HatchParams& params, const Model& model, const Camera& camera) {
-  const Box b = model.field().bounds();
-  const fx pixel = camera.pixel_size_at(dot(b.center() - camera.eye(), camera.forward()));
-  params.turtle.max_substep = fmax(pixel * 3 / 2, fx::ratio(1, 2048));
+  params.turtle.max_substep = turtle_step_for_view(model.field(), camera);
 }
 
 }  // namespace furrow::host

@@ -48,8 +48,7 @@ CLI::Option* add_hatch_options(CLI::App* cmd, HatchOptionText& text);
 // The painter's parameters for `model`. Throws CommandError (usage errors, exit status 2)
 // naming the option as the command spells it.
 HatchParams resolve_hatch_params(const HatchOptionText& text, const Model& model);
-// Sub-steps follow the surface at about a pixel and a half of this camera, never coarser than
-// 1/2048 of a world unit.
+// Sub-steps follow the surface at the scale strokes walk at (turtle_step_for_view).
 void fit_hatch_to_view(HatchParams& params, const Model& model, const Camera& camera);
 
 }  // namespace furrow::host

@@ -12,8 +12,6 @@ namespace furrow::host {
 
 namespace {
 
-fx degrees_to_radians(fx deg) { return deg * fx_pi / 180; }
-
 [[noreturn]] void lsystem_error(const std::string& name, const LSystemError& e) {
   char buf[256];
   throw CommandError(name + ": " + describe(e, buf, sizeof buf));

@@ -1,5 +1,6 @@
 #include "host/stroke_feeder.hpp"
 
+#include "host/brushes.hpp"
 #include "host/commands.hpp"
 
 namespace furrow::host {
@@ -8,43 +9,86 @@ calib::PenToScreen screen_mapping(const hal::PenDeviceInfo& info, Size screen) {
   return calib::PenToScreen(gesture::full_area(info), screen.width, screen.height);
 }
 
-StrokeFeeder::StrokeFeeder(std::unique_ptr<hal::PenSource> source, Size screen, PenStyle style)
-    : source_(std::move(source)),
-      segmenter_(source_->info(), screen_mapping(source_->info(), screen)),
-      style_(style) {
+StrokeFeeder::StrokeFeeder(std::unique_ptr<hal::PenSource> source, Size screen, FeederOptions options)
+    : source_(std::move(source)), screen_(screen), options_(std::move(options)) {
   buffer_.reserve(1024);
+  follow_source_info();
 }
 
-void StrokeFeeder::on_event(Canvas& canvas, const gesture::StrokeEvent& ev) {
+// A source that finds its tablet later (auto) or reconnects to another has other ranges and
+// another tablets file: the gestures start over with them.
+void StrokeFeeder::follow_source_info() {
+  if (gestures_ && source_->info() == info_) return;
+  end_stroke();
+  info_ = source_->info();
+  hal::PenFilters chosen = source_->filters();
+  chosen.merge(options_.filters);
+  filters_ = gesture::GestureFilters::resolve(chosen);
+  gestures_.emplace(info_, screen_mapping(info_, screen_), filters_, options_.gestures);
+}
+
+StrokeWalker& StrokeFeeder::walker(Canvas& canvas) {
+  if (!walker_ || walker_canvas_ != &canvas) {
+    StrokeParams p;
+    if (options_.walk) p = *options_.walk;
+    else p.turtle.max_substep = turtle_step_for_view(canvas.field(), canvas.camera());
+    walker_.emplace(canvas, p);
+    walker_canvas_ = &canvas;
+  }
+  return *walker_;
+}
+
+void StrokeFeeder::end_stroke() {
+  if (!walker_ || !walker_->active()) return;
+  walker_->end();
+  finished_.push_back(Stroke{walker_->brush(), walker_->seed(), walker_->points()});
+}
+
+void StrokeFeeder::on_event(Canvas& canvas, const gesture::GestureEvent& ev) {
+  using gesture::GestureType;
+  const gesture::PenPoint& at = ev.at;
   switch (ev.type) {
-    case gesture::StrokeEventType::begin: {
-      PenStyle style = style_;
-      style.eraser = ev.eraser;
-      canvas.stroke_begin(style);
-      canvas.stroke_to(ev.x, ev.y, ev.pressure);
-      ++strokes_;
+    case GestureType::stroke_begin: {
+      Brush brush = options_.brush;
+      brush.style.eraser = ev.tool == hal::PenTool::eraser;
+      // The stroke's number seeds its noise, so a replay draws the same engraving.
+      walker(canvas).begin(brush, uint32_t(counts_.strokes), options_.spacing);
+      walker_->to(at.x, at.y, at.pressure, at.t_us);
+      ++counts_.strokes;
       break;
     }
-    case gesture::StrokeEventType::point:
-      if (canvas.in_stroke()) canvas.stroke_to(ev.x, ev.y, ev.pressure);
+    case GestureType::stroke_point:
+      if (walker_ && walker_->active()) walker_->to(at.x, at.y, at.pressure, at.t_us);
       break;
-    case gesture::StrokeEventType::end:
-      if (canvas.in_stroke()) canvas.stroke_end();
-      break;
+    case GestureType::stroke_end: end_stroke(); break;
+    case GestureType::tap: ++counts_.taps; break;
+    case GestureType::long_press: ++counts_.long_presses; break;
+    case GestureType::button_down: ++counts_.button_presses; break;
+    case GestureType::tool_change: ++counts_.tool_changes; break;
+    case GestureType::proximity_in: ++counts_.proximity_ins; break;
+    case GestureType::hover:
+    case GestureType::button_up:
+    case GestureType::proximity_out: break;
   }
+  hover_.in_range = ev.type != GestureType::proximity_out && !gestures_->in_stroke();
+  hover_.x = at.x;
+  hover_.y = at.y;
+  hover_.eraser = ev.tool == hal::PenTool::eraser;
+  if (listener_) listener_(ev);
 }
 
 hal::SourceState StrokeFeeder::pump(Canvas& canvas, int64_t now_us) {
   buffer_.clear();
   const hal::SourceState state = source_->read(buffer_, now_us);
   samples_ += buffer_.size();
-  for (const hal::PenSample& s : buffer_) segmenter_.feed(s, [&](const gesture::StrokeEvent& ev) { on_event(canvas, ev); });
+  follow_source_info();
+  for (const hal::PenSample& s : buffer_) gestures_->feed(s, [&](const gesture::GestureEvent& ev) { on_event(canvas, ev); });
   return state;
 }
 
 void StrokeFeeder::finish(Canvas& canvas) {
-  segmenter_.finish([&](const gesture::StrokeEvent& ev) { on_event(canvas, ev); });
-  if (canvas.in_stroke()) canvas.stroke_end();
+  gestures_->finish([&](const gesture::GestureEvent& ev) { on_event(canvas, ev); });
+  end_stroke();
 }
 
 void StrokeFeeder::play_to_end(Canvas& canvas) {

@@ -1,13 +1,18 @@
-// The stroke pipeline: pen samples from a source are mapped to the screen (calib), segmented
-// into strokes (gesture) and drawn on a canvas (the core).
+// The stroke pipeline: pen samples from a source are mapped to the screen and read as gestures
+// (gesture/: 1€-filtered, strokes, taps, buttons, the eraser, hover) and each stroke is walked
+// over the object by the turtle with the current brush (device/stroke), live, sample by sample.
+// Every finished stroke's skeleton is kept: the drawing's truth.
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "calib/calib.hpp"
 #include "device/canvas/canvas.hpp"
+#include "device/stroke/stroke.hpp"
 #include "gesture/gesture.hpp"
 #include "hal/hal.hpp"
 #include "host/values.hpp"
@@ -17,9 +22,29 @@ namespace furrow::host {
 // The whole tablet area on a screen of this size.
 calib::PenToScreen screen_mapping(const hal::PenDeviceInfo& info, Size screen);
 
+struct FeederOptions {
+  hal::PenFilters filters;          // over the source's own (the pen settings' pen-filter, pressure-filter)
+  gesture::GestureParams gestures;  // tap and long-press thresholds
+  Brush brush{};                    // what strokes are drawn with (the eraser end erases with its widths)
+  fx spacing{};                     // arc length between a stroke's points (0: the walker's)
+  std::optional<StrokeParams> walk;  // the turtle's sub-steps; unset: fitted to the canvas's view
+};
+
+// Where the pen hovers, for the on-screen cursor (screen pixels).
+struct HoverState {
+  bool in_range = false;  // in proximity with the tip up
+  fx x, y;
+  bool eraser = false;
+};
+
+// What the pen did, counted (a visitor's tools give taps and buttons their meaning).
+struct GestureCounts {
+  uint64_t strokes = 0, taps = 0, long_presses = 0, button_presses = 0, tool_changes = 0, proximity_ins = 0;
+};
+
 class StrokeFeeder {
  public:
-  StrokeFeeder(std::unique_ptr<hal::PenSource> source, Size screen, PenStyle style = {});
+  StrokeFeeder(std::unique_ptr<hal::PenSource> source, Size screen, FeederOptions options = {});
 
   // Reads every sample due by now_us and draws what it produces.
   hal::SourceState pump(Canvas& canvas, int64_t now_us);
@@ -30,15 +55,41 @@ class StrokeFeeder {
 
   hal::PenSource& source() { return *source_; }
   uint64_t samples_read() const { return samples_; }
-  uint64_t strokes() const { return strokes_; }
+  uint64_t strokes() const { return counts_.strokes; }
+  const GestureCounts& counts() const { return counts_; }
+  const HoverState& hover() const { return hover_; }
+  // Every stroke finished so far, in order.
+  const std::vector<Stroke>& finished_strokes() const { return finished_; }
+  // Called with every gesture, after the feeder has drawn it.
+  void on_gesture(std::function<void(const gesture::GestureEvent&)> f) { listener_ = std::move(f); }
+  // The brush of strokes begun from now on.
+  void set_brush(const Brush& brush, fx spacing) {
+    options_.brush = brush;
+    options_.spacing = spacing;
+  }
+  // The filters in force (the source's, the settings' over them, the defaults).
+  const gesture::GestureFilters& filters() const { return filters_; }
 
  private:
-  void on_event(Canvas& canvas, const gesture::StrokeEvent& ev);
+  void follow_source_info();
+  void on_event(Canvas& canvas, const gesture::GestureEvent& ev);
+  void end_stroke();
+  StrokeWalker& walker(Canvas& canvas);
+
   std::unique_ptr<hal::PenSource> source_;
-  gesture::StrokeSegmenter segmenter_;
-  PenStyle style_;
+  Size screen_;
+  FeederOptions options_;
+  hal::PenDeviceInfo info_;
+  gesture::GestureFilters filters_;
+  std::optional<gesture::PenGestures> gestures_;
+  std::optional<StrokeWalker> walker_;
+  const Canvas* walker_canvas_ = nullptr;
   std::vector<hal::PenSample> buffer_;
-  uint64_t samples_ = 0, strokes_ = 0;
+  std::vector<Stroke> finished_;
+  std::function<void(const gesture::GestureEvent&)> listener_;
+  HoverState hover_;
+  GestureCounts counts_;
+  uint64_t samples_ = 0;
 };
 
 }  // namespace furrow::host

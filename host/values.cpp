@@ -110,4 +110,6 @@ uint32_t parse_color(std::string_view text, std::string_view what) {
   return 0xff000000u | rgb;
 }
 
+fx degrees_to_radians(fx degrees) { return degrees * fx_pi / 180; }
+
 }  // namespace furrow::host

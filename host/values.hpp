@@ -47,6 +47,7 @@ bool parse_decimal(std::string_view text, fx& out);
 fx parse_decimal_option(std::string_view text, std::string_view what);
 // An fx as the shortest decimal that reads back to it within 1e-4 ("0.12", "-3").
 std::string format_decimal(fx v);
+fx degrees_to_radians(fx degrees);
 // "RRGGBB" or "#RRGGBB" to an opaque 0xAARRGGBB.
 uint32_t parse_color(std::string_view text, std::string_view what);
 

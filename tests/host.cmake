@@ -12,3 +12,6 @@ furrow_test(test_files furrow_files)
 furrow_test(test_layering)
 # Strokes walked by the turtle with brushes (device/stroke).
 furrow_test(test_stroke furrow_stroke)
+# What the kiosk draws from a pen: gestures, the turtle, the brushes, skeletons drawn again.
+furrow_test(test_drawing furrow_host)
+add_dependencies(test_drawing furrow)

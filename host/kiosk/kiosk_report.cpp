@@ -40,7 +40,12 @@ void print_kiosk_stats(const Display& display, const DisplayStats& drawing, cons
               "bytes (%.0f per batch); dirty/full = %.3g\n",
               u(drawing.frames_with_upload), u(drawing.bytes_uploaded), batches ? double(drawing.bytes_uploaded) / batches : 0.0,
               u(drawing.full_frame_bytes), batches ? double(drawing.full_frame_bytes) / batches : 0.0, ratio);
-  if (feeder) std::printf("stats: pen samples %llu, strokes %llu\n", u(feeder->samples_read()), u(feeder->strokes()));
+  if (!feeder) return;
+  const GestureCounts& g = feeder->counts();
+  std::printf("stats: pen samples %llu, strokes %llu, taps %llu, long presses %llu, button presses %llu, tool changes %llu, "
+              "arrivals in range %llu\n",
+              u(feeder->samples_read()), u(g.strokes), u(g.taps), u(g.long_presses), u(g.button_presses), u(g.tool_changes),
+              u(g.proximity_ins));
 }
 
 void print_hatching_stats(const HatchPainter& painter, int hatch_count, const std::string& motif) {

@@ -15,13 +15,20 @@ hal::ReplayOptions paced(int64_t max_pause_us) {
 }
 }  // namespace
 
-PenConnection::PenConnection(hal::Recording recording, Size screen, int64_t max_pause_us)
-    : feeder_(std::make_unique<StrokeFeeder>(hal::make_replay_source(std::move(recording), paced(max_pause_us)), screen)),
-      screen_(screen),
-      replaying_(true) {}
+PenConnection::PenConnection(hal::Recording recording, Size screen, int64_t max_pause_us, FeederOptions options)
+    : PenConnection(hal::make_replay_source(std::move(recording), paced(max_pause_us)), screen, std::move(options), true) {}
 
-PenConnection::PenConnection(hal::input::SourceSpec spec, hal::settings::PenSettings settings, Size screen)
-    : screen_(screen), spec_(std::move(spec)), settings_(std::move(settings)) {}
+PenConnection::PenConnection(std::unique_ptr<hal::PenSource> source, Size screen, FeederOptions options, bool replay)
+    : feeder_(std::make_unique<StrokeFeeder>(std::move(source), screen, options)),
+      screen_(screen),
+      options_(std::move(options)),
+      replaying_(replay) {}
+
+PenConnection::PenConnection(hal::input::SourceSpec spec, hal::settings::PenSettings settings, Size screen,
+                             FeederOptions options)
+    : screen_(screen), options_(std::move(options)), spec_(std::move(spec)), settings_(std::move(settings)) {
+  options_.filters.merge(hal::settings::filters(settings_));
+}
 
 void PenConnection::try_open(int64_t now_us) {
   next_attempt_us_ = now_us + reopen_interval_us;
@@ -34,7 +41,7 @@ void PenConnection::try_open(int64_t now_us) {
     return;
   }
   last_error_.clear();
-  feeder_ = std::make_unique<StrokeFeeder>(std::move(source), screen_);
+  feeder_ = std::make_unique<StrokeFeeder>(std::move(source), screen_, options_);
 }
 
 // One line in the journal each time the tablet goes away or comes (back).

@@ -20,9 +20,12 @@ class PenConnection {
  public:
   // A recording, played from the first pump at its recorded pace, pauses cut to `max_pause_us`
   // (0: as recorded).
-  PenConnection(hal::Recording recording, Size screen, int64_t max_pause_us);
+  PenConnection(hal::Recording recording, Size screen, int64_t max_pause_us, FeederOptions options = {});
   // A tablet, opened at the first pump and reopened every reopen_interval_us while it fails.
-  PenConnection(hal::input::SourceSpec spec, hal::settings::PenSettings settings, Size screen);
+  // The settings' filters go over the tablet's own.
+  PenConnection(hal::input::SourceSpec spec, hal::settings::PenSettings settings, Size screen, FeederOptions options = {});
+  // A source already open (a benchmark's), played like a recording when `replay`.
+  PenConnection(std::unique_ptr<hal::PenSource> source, Size screen, FeederOptions options, bool replay);
 
   static constexpr int64_t reopen_interval_us = 2'000'000;
 
@@ -46,6 +49,7 @@ class PenConnection {
   int64_t next_due_us() const { return feeder_ && !finished_ ? feeder_->source().next_due_us() : -1; }
   bool connected() const { return feeder_ != nullptr; }
   const StrokeFeeder* feeder() const { return feeder_.get(); }
+  StrokeFeeder* feeder() { return feeder_.get(); }
 
  private:
   void try_open(int64_t now_us);
@@ -53,6 +57,7 @@ class PenConnection {
 
   std::unique_ptr<StrokeFeeder> feeder_;
   Size screen_;
+  FeederOptions options_;
   bool replaying_ = false;
   bool finished_ = false;
   hal::input::SourceSpec spec_;

@@ -1,0 +1,168 @@
+// What the kiosk draws from a pen, end to end in process: the bundled demo through gestures and
+// the turtle on the seashell; each finished stroke's skeleton lays the same pixels again on a
+// fresh canvas (the drawing's truth), and on a turned view only what faces the eye; the brushes
+// each change the picture and repeat exactly; the kiosk's --brush and filter options are checked
+// as usage errors, and recording does not take the drawing options.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "hal_input_testutil.hpp"
+#include "host/brushes.hpp"
+#include "host/frame_hash.hpp"
+#include "host/recordings.hpp"
+#include "host/session.hpp"
+#include "host/stroke_feeder.hpp"
+
+// cmocka last: its fail() macro clashes with the standard library.
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+extern "C" {
+#include <cmocka.h>
+}
+
+using namespace furrow;
+using namespace furrow::host;
+
+namespace {
+
+constexpr Size size{480, 300};
+const std::string furrow_binary = std::string(FURROW_BINARY_DIR) + "/bin/furrow";
+
+uint64_t hash_of(const Canvas& c) { return frame_hash(c.framebuffer(), c.width(), c.height()); }
+
+struct Drawn {
+  uint64_t hash = 0, background = 0;
+  std::vector<Stroke> strokes;
+  GestureCounts counts;
+};
+
+Drawn draw_demo(BrushKind kind, ViewAngles view = default_view) {
+  Session session(Model::load("builtin:seashell"), size, view);
+  session.render_background(2);
+  Drawn d;
+  d.background = hash_of(session.canvas());
+  FeederOptions o;
+  const BrushSetup b = make_brush(kind, session.model().field(), session.camera());
+  o.brush = b.brush;
+  o.spacing = b.spacing;
+  StrokeFeeder feeder(open_embedded_demo(hal::ReplayPace::fast), size, o);
+  feeder.play_to_end(session.canvas());
+  d.hash = hash_of(session.canvas());
+  d.strokes = feeder.finished_strokes();
+  d.counts = feeder.counts();
+  return d;
+}
+
+void the_demo_is_eleven_strokes_kept_as_skeletons(void**) {
+  const Drawn d = draw_demo(BrushKind::plain);
+  assert_int_equal(d.counts.strokes, 11);
+  assert_int_equal(d.strokes.size(), 11);
+  assert_int_equal(d.counts.taps, 0);
+  assert_int_equal(d.counts.proximity_ins, 2);  // it leaves range once in the middle
+  for (const Stroke& s : d.strokes) {
+    assert_true(s.points.size() > 3);
+    assert_true(s.points.front().starts);
+    for (size_t i = 1; i < s.points.size(); ++i) assert_true(s.points[i].t_us >= s.points[i - 1].t_us);
+  }
+  assert_true(d.hash != d.background);
+}
+
+void skeletons_draw_the_same_picture_again(void**) {
+  for (BrushKind kind : {BrushKind::plain, BrushKind::engraved, BrushKind::dashed, BrushKind::tone, BrushKind::tone_color}) {
+    const Drawn live = draw_demo(kind);
+    Session again(Model::load("builtin:seashell"), size, default_view);
+    again.render_background(1);
+    for (const Stroke& s : live.strokes) draw_stroke(again.canvas(), s);
+    assert_true(hash_of(again.canvas()) == live.hash);
+  }
+}
+
+void brushes_differ_and_repeat(void**) {
+  std::vector<uint64_t> hashes;
+  for (BrushKind kind : {BrushKind::plain, BrushKind::engraved, BrushKind::dashed, BrushKind::tone, BrushKind::tone_color}) {
+    const Drawn a = draw_demo(kind), b = draw_demo(kind);
+    assert_true(a.hash == b.hash);
+    for (uint64_t h : hashes) assert_true(h != a.hash);
+    hashes.push_back(a.hash);
+  }
+}
+
+// The object turned half round: the skeletons laid on that view ink only near their points
+// that the turned eye sees (facing it, and not behind the surface the background shows there);
+// the rest of each stroke, on the far side now, stays hidden.
+void a_half_turn_shows_only_what_faces_the_eye(void**) {
+  const Drawn front = draw_demo(BrushKind::plain);
+  Session behind(Model::load("builtin:seashell"), size, ViewAngles{default_view.yaw + fx::from_int(180), default_view.pitch});
+  behind.render_background(2);
+  const Canvas& c = behind.canvas();
+  const Camera& cam = behind.camera();
+  struct Seen {
+    double x, y;
+  };
+  std::vector<Seen> seen;
+  size_t points = 0;
+  for (const Stroke& s : front.strokes) {
+    draw_stroke(behind.canvas(), s);
+    for (const StrokePoint& p : s.points) {
+      ++points;
+      const Projected q = cam.project(p.point);
+      const int x = q.x.to_int_floor(), y = q.y.to_int_floor();
+      if (!q.in_front || x < 0 || y < 0 || x >= c.width() || y >= c.height()) continue;
+      const fx surface = c.surface().depth_at(x, y);
+      const bool facing = dot(p.normal, cam.eye() - p.point).raw > 0;
+      const bool in_view = surface.raw != depth_none && q.depth <= surface + cam.pixel_size_at(surface) * 8;
+      if (facing && in_view) seen.push_back({double(q.x), double(q.y)});
+    }
+  }
+  int64_t inked = 0;
+  for (int y = 0; y < c.height(); ++y)
+    for (int x = 0; x < c.width(); ++x) {
+      if (c.ink().at(x, y) == 0) continue;
+      ++inked;
+      double best = 1e9;
+      for (const Seen& p : seen) best = std::min(best, std::hypot(p.x - (x + 0.5), p.y - (y + 0.5)));
+      if (best > 4) fail_msg("ink at %d,%d, %.1f px from any point the turned eye sees", x, y, best);
+    }
+  print_message("%zu of %zu skeleton points seen from behind, %lld pixels inked\n", seen.size(), points, (long long)inked);
+  assert_true(seen.size() < points / 4);
+}
+
+void options_are_checked(void**) {
+  const std::string err = std::string(FURROW_BINARY_DIR) + "/test_drawing.err";
+  struct Case {
+    const char* args;
+    const char* says;
+  } cases[] = {
+      {"kiosk --brush charcoal", "--brush: expected one of plain, engraved, dashed, tone, tone-color, got 'charcoal'"},
+      {"kiosk --pen-filter 2", "--pen-filter: expected off or MIN_CUTOFF,BETA[,D_CUTOFF]"},
+      {"kiosk --pressure-filter 1,2,3,4", "--pressure-filter: expected off or"},
+  };
+  for (const Case& c : cases) {
+    const hal_test::CommandResult r =
+        hal_test::run_command("SDL_VIDEODRIVER=dummy " + furrow_binary + " " + c.args + " --exit-when-done", err);
+    if (r.status != 2 || r.err.find(c.says) == std::string::npos || r.err.find('\n') != r.err.size() - 1)
+      fail_msg("furrow %s: status %d, '%s'", c.args, r.status, r.err.c_str());
+  }
+  // Recording takes the samples' settings only.
+  const hal_test::CommandResult r = hal_test::run_command(furrow_binary + " record --pen-filter off --input x -o /dev/null", err);
+  assert_int_equal(r.status, 2);
+  assert_non_null(std::strstr(r.err.c_str(), "pen-filter"));
+}
+
+}  // namespace
+
+int main() {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(the_demo_is_eleven_strokes_kept_as_skeletons),
+      cmocka_unit_test(skeletons_draw_the_same_picture_again),
+      cmocka_unit_test(brushes_differ_and_repeat),
+      cmocka_unit_test(a_half_turn_shows_only_what_faces_the_eye),
+      cmocka_unit_test(options_are_checked),
+  };
+  return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
