@@ -51,6 +51,7 @@ struct KioskOptions {
   std::string snapshot;
   bool stats = false;
   bool full_frame_upload = false;
+  std::string present = "auto";
   int threads = 0;
 };
 
@@ -130,6 +131,7 @@ std::unique_ptr<Display> open_display(const KioskOptions& o, const KioskInputs& 
   d.window_width = window.width;
   d.window_height = window.height;
   d.full_frame_upload = o.full_frame_upload;
+  d.present = o.present == "texture" ? PresentPath::texture : o.present == "surface" ? PresentPath::surface : PresentPath::automatic;
   std::string error;
   std::unique_ptr<Display> display = Display::open(d, error);
   if (!display) throw CommandError(error);
@@ -226,6 +228,12 @@ void add_kiosk_command(CLI::App& app) {
   cmd->add_flag("--stats", options->stats, "Print upload and frame counters at exit");
   cmd->add_flag("--full-frame-upload", options->full_frame_upload,
                 "Upload the whole frame whenever anything changed (for comparison with dirty rectangles)");
+  cmd->add_option("--present", options->present,
+                  "How frames reach the screen: auto (the window's surface on a software renderer, else a texture), "
+                  "texture, surface")
+      ->type_name("PATH")
+      ->check(CLI::IsMember({"auto", "texture", "surface"}))
+      ->capture_default_str();
   cmd->add_option("--threads", options->threads, "Background threads; 0: one per core")
       ->type_name("N")
       ->check(CLI::Range(0, 256).description(""))

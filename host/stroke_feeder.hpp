@@ -58,6 +58,8 @@ class StrokeFeeder {
   uint64_t strokes() const { return counts_.strokes; }
   const GestureCounts& counts() const { return counts_; }
   const HoverState& hover() const { return hover_; }
+  // The pen is in range (hovering or drawing).
+  bool pen_in_range() const { return gestures_ && gestures_->in_proximity(); }
   // Every stroke finished so far, in order.
   const std::vector<Stroke>& finished_strokes() const { return finished_; }
   // Called with every gesture, after the feeder has drawn it.

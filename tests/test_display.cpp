@@ -1,6 +1,7 @@
-// The SDL display on the headless drivers (dummy and offscreen; no screen needed): only the
-// dirty rectangles reach the texture, from the right place in the frame, the dirty list is
-// cleared, and the counters add up. The texture is read back through the renderer.
+// The SDL display on the headless drivers (dummy and offscreen; no screen needed), on both ways
+// to the screen (the streaming texture and the window's surface): only the dirty rectangles go
+// up, from the right place in the frame, the dirty list is cleared, and the counters add up;
+// the pen cursor is an overlay that never touches the frame; presents keep to the refresh.
 #include <cstdint>
 #include <cstdlib>
 #include <string>
@@ -27,19 +28,22 @@ namespace {
 
 constexpr int W = 67, H = 41;  // odd sizes catch pitch mistakes
 
-std::unique_ptr<Display> open_headless(const char* driver, bool full_frame = false) {
+std::unique_ptr<Display> open_headless(const char* driver, bool full_frame = false, PresentPath path = PresentPath::automatic) {
   setenv("SDL_VIDEODRIVER", driver, 1);
   DisplayOptions o;
   o.fullscreen = true;  // ignored headless
   o.window_width = W;
   o.window_height = H;
   o.full_frame_upload = full_frame;
+  o.present = path;
   std::string error;
   std::unique_ptr<Display> d = Display::open(o, error);
   if (!d) fail_msg("open on %s: %s", driver, error.c_str());
   assert_true(d->headless());
   assert_string_equal(d->driver().c_str(), driver);
   if (!d->create_frame(W, H, error)) fail_msg("frame: %s", error.c_str());
+  // Headless the renderer is SDL's software one: the frame goes to the window's surface.
+  assert_true(d->path() == (path == PresentPath::automatic ? PresentPath::surface : path));
   return d;
 }
 
@@ -62,8 +66,8 @@ std::vector<uint32_t> shown(Display& d) {
 
 bool inside(const Rect& r, int x, int y) { return x >= r.x0 && x < r.x1 && y >= r.y0 && y < r.y1; }
 
-void only_dirty_rectangles_are_uploaded(const char* driver) {
-  std::unique_ptr<Display> d = open_headless(driver);
+void only_dirty_rectangles_are_uploaded(const char* driver, PresentPath path) {
+  std::unique_ptr<Display> d = open_headless(driver, false, path);
   const std::vector<uint32_t> first = filled(1);
   DirtyRects dirty;
   dirty.add_all(W, H);
@@ -106,17 +110,110 @@ void only_dirty_rectangles_are_uploaded(const char* driver) {
   assert_int_equal(d->stats().frames_presented, 1);
 }
 
-void dirty_rectangles_dummy(void**) { only_dirty_rectangles_are_uploaded("dummy"); }
+void dirty_rectangles_dummy(void**) {
+  only_dirty_rectangles_are_uploaded("dummy", PresentPath::surface);
+  only_dirty_rectangles_are_uploaded("dummy", PresentPath::texture);
+}
 // SDL's offscreen driver loads Mesa for EGL, and Mesa leaks at exit: under the leak checker,
 // allocations made while this test runs are not counted.
 void dirty_rectangles_offscreen(void**) {
 #if defined(__SANITIZE_ADDRESS__)
   __lsan_disable();
 #endif
-  only_dirty_rectangles_are_uploaded("offscreen");
+  only_dirty_rectangles_are_uploaded("offscreen", PresentPath::surface);
+  only_dirty_rectangles_are_uploaded("offscreen", PresentPath::texture);
 #if defined(__SANITIZE_ADDRESS__)
   __lsan_enable();
 #endif
+}
+
+// The pen cursor is drawn over the frame on its way to the window and never into the frame;
+// where it was, the frame's pixels come back; a present that only moves it sends only the two
+// cursor rectangles.
+void the_cursor_is_an_overlay(void**) {
+  std::unique_ptr<Display> d = open_headless("dummy", false, PresentPath::surface);
+  const std::vector<uint32_t> frame = filled(7), kept = frame;
+  DirtyRects dirty;
+  dirty.add_all(W, H);
+  d->upload(frame.data(), dirty);
+  d->present();
+  const uint64_t sent_before = d->stats().pixels_sent;
+  PenCursor c;
+  c.visible = true;
+  c.x = fx::from_int(20);
+  c.y = fx::from_int(15);
+  d->set_cursor(c);
+  assert_true(d->needs_present());
+  d->present();
+  const std::vector<uint32_t> first = shown(*d);
+  const Rect at_first{20 - 11, 15 - 11, 20 + 12, 15 + 12};
+  int covered = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const size_t i = size_t(y) * W + x;
+      if (!inside(at_first, x, y) && first[i] != frame[i]) fail_msg("pixel %d,%d changed outside the cursor", x, y);
+      covered += first[i] != frame[i];
+    }
+  assert_true(covered > 40);
+  assert_true(frame == kept);
+  assert_true(d->stats().pixels_sent - sent_before == uint64_t(at_first.area()));
+  // Moved: the old place shows the frame again.
+  c.x = fx::from_int(45);
+  c.y = fx::from_int(25);
+  d->set_cursor(c);
+  d->present();
+  const std::vector<uint32_t> second = shown(*d);
+  const Rect at_second{45 - 11, 25 - 11, 45 + 12, 25 + 12};
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const size_t i = size_t(y) * W + x;
+      if (!inside(at_second, x, y) && second[i] != frame[i]) fail_msg("pixel %d,%d not repaired", x, y);
+    }
+  // Ink arriving under the cursor is drawn under it, the cursor stays on top.
+  std::vector<uint32_t> inked = frame;
+  for (int y = 20; y < 30; ++y)
+    for (int x = 40; x < 50; ++x) inked[size_t(y) * W + x] = 0xff101010u;
+  dirty.add(Rect{40, 20, 50, 30});
+  d->upload(inked.data(), dirty);
+  d->present();
+  const std::vector<uint32_t> third = shown(*d);
+  int ink_shows = 0, ring_shows = 0;
+  for (int y = 20; y < 30; ++y)
+    for (int x = 40; x < 50; ++x) {
+      const size_t i = size_t(y) * W + x;
+      (third[i] == inked[i] ? ink_shows : ring_shows) += 1;
+    }
+  assert_true(ink_shows > 20 && ring_shows > 4);
+  // Hidden: the window shows the frame, all of it.
+  c.visible = false;
+  d->set_cursor(c);
+  d->present();
+  assert_true(shown(*d) == inked);
+  // Nothing changed: nothing to present.
+  d->set_cursor(c);
+  assert_false(d->needs_present());
+}
+
+// Presents keep to the refresh rate, and the display says when the next may go.
+void presents_keep_to_the_refresh(void**) {
+  setenv("SDL_VIDEODRIVER", "dummy", 1);
+  DisplayOptions o;
+  o.window_width = W;
+  o.window_height = H;
+  o.present_headless = true;
+  std::string error;
+  std::unique_ptr<Display> d = Display::open(o, error);
+  assert_non_null(d.get());
+  assert_true(d->create_frame(W, H, error));
+  assert_true(d->presenting());
+  const std::vector<uint32_t> frame = filled(9);
+  d->upload_all(frame.data());
+  d->present();
+  const int64_t after = d->slot_us() - 1000000 / d->refresh_hz();
+  d->upload_all(frame.data());
+  assert_false(d->present_due(after));
+  assert_int_equal(d->until_present_us(after), 1000000 / d->refresh_hz());
+  assert_true(d->present_due(d->slot_us()));
 }
 
 void full_frame_mode_uploads_everything(void**) {
@@ -154,6 +251,8 @@ int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(dirty_rectangles_dummy),
       cmocka_unit_test(dirty_rectangles_offscreen),
+      cmocka_unit_test(the_cursor_is_an_overlay),
+      cmocka_unit_test(presents_keep_to_the_refresh),
       cmocka_unit_test(full_frame_mode_uploads_everything),
       cmocka_unit_test(rows_upload),
   };

@@ -132,6 +132,50 @@ void a_half_turn_shows_only_what_faces_the_eye(void**) {
   assert_true(seen.size() < points / 4);
 }
 
+// The hover cursor's state: where the pen hovers, hidden while it draws and once it leaves; the
+// eraser end says so.
+void the_hover_state_follows_the_pen(void**) {
+  hal::Recording r;
+  r.info.name = "pen";
+  r.info.x = {0, 4799, 10};
+  r.info.y = {0, 2999, 10};
+  r.info.pressure = {0, 100, 0};
+  const auto sample = [](int64_t t, int32_t x, bool tip, bool in, hal::PenTool tool = hal::PenTool::pen) {
+    hal::PenSample s;
+    s.t_us = t;
+    s.x = x;
+    s.y = 1500;
+    s.pressure = tip ? 50 : 0;
+    s.tip_down = tip;
+    s.in_proximity = in;
+    s.tool = in ? tool : hal::PenTool::none;
+    return s;
+  };
+  r.samples = {sample(0, 2000, false, true), sample(5000, 2100, false, true), sample(10000, 2200, true, true),
+               sample(15000, 2205, true, true), sample(20000, 2400, false, true),
+               sample(25000, 2500, false, true, hal::PenTool::eraser), sample(30000, 2500, false, false)};
+  Session session(Model::load("builtin:sphere"), size, default_view);
+  session.render_background(1);
+  StrokeFeeder feeder(hal::make_replay_source(r, hal::ReplayPace::fast), size, FeederOptions{});
+  std::vector<HoverState> seen;
+  feeder.on_gesture([&](const gesture::GestureEvent&) { seen.push_back(feeder.hover()); });
+  feeder.play_to_end(session.canvas());
+  // proximity_in hover | hover | stroke_begin | stroke_point | stroke_end tap (10 ms, 0.5 mm)
+  // hover | tool_change hover | proximity_out.
+  assert_true(seen.size() >= 8);
+  assert_true(seen[0].in_range && seen[1].in_range);
+  assert_true(std::fabs(double(seen[1].x) - 2000.5 / 10) < 1);  // 4800 units on 480 pixels
+  bool drew_hidden = false;
+  for (const HoverState& h : seen) drew_hidden |= !h.in_range;
+  assert_true(drew_hidden);
+  assert_false(feeder.hover().in_range);
+  bool eraser_seen = false;
+  for (const HoverState& h : seen) eraser_seen |= h.in_range && h.eraser;
+  assert_true(eraser_seen);
+  assert_int_equal(feeder.counts().strokes, 1);
+  assert_int_equal(feeder.counts().taps, 1);
+}
+
 void options_are_checked(void**) {
   const std::string err = std::string(FURROW_BINARY_DIR) + "/test_drawing.err";
   struct Case {
@@ -162,6 +206,7 @@ int main() {
       cmocka_unit_test(skeletons_draw_the_same_picture_again),
       cmocka_unit_test(brushes_differ_and_repeat),
       cmocka_unit_test(a_half_turn_shows_only_what_faces_the_eye),
+      cmocka_unit_test(the_hover_state_follows_the_pen),
       cmocka_unit_test(options_are_checked),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <thread>
@@ -33,6 +34,56 @@ void choose_default_video_driver() {
 
 bool is_headless_driver(const std::string& driver) { return driver == "offscreen" || driver == "dummy"; }
 
+// OpenGL drawn by the CPU (Mesa's llvmpipe and softpipe, the X server's swrast): as slow to
+// present a whole frame as SDL's software renderer. The renderer's context is current here.
+bool gl_renders_in_software(const std::string& renderer) {
+  if (renderer.rfind("opengl", 0) != 0) return false;
+  using GetString = const unsigned char* (*)(unsigned);
+  const auto get = reinterpret_cast<GetString>(SDL_GL_GetProcAddress("glGetString"));
+  const unsigned char* name = get ? get(0x1F01 /* GL_RENDERER */) : nullptr;
+  if (!name) return false;
+  const std::string n(reinterpret_cast<const char*>(name));
+  for (const char* soft : {"llvmpipe", "softpipe", "Software Rasterizer", "swrast"})
+    if (n.find(soft) != std::string::npos) return true;
+  return false;
+}
+
+// The pen cursor: a dark ring in a light halo (visible on the object and on ink), a dot at the
+// pen's point; the eraser's ring is wider and has no dot. Straight-alpha 0xAARRGGBB.
+constexpr int cursor_side(bool eraser) { return eraser ? 31 : 23; }
+
+std::vector<uint32_t> cursor_sprite(bool eraser) {
+  const int side = cursor_side(eraser);
+  const double c = side / 2.0, ring = eraser ? 12.5 : 8.5;
+  const auto cover = [](double dist, double radius, double width) {
+    return std::clamp(width / 2 + 0.5 - std::fabs(dist - radius), 0.0, 1.0);
+  };
+  std::vector<uint32_t> px(size_t(side) * side);
+  for (int y = 0; y < side; ++y)
+    for (int x = 0; x < side; ++x) {
+      const double d = std::hypot(x + 0.5 - c, y + 0.5 - c);
+      double dark = cover(d, ring, 1.6);
+      if (!eraser) dark = std::max(dark, std::clamp(1.7 - d, 0.0, 1.0));
+      const double halo = std::max(cover(d, ring, 4.2), eraser ? 0.0 : std::clamp(2.9 - d, 0.0, 1.0)) * 0.85;
+      const double a = dark + halo * (1 - dark);
+      const double lum = a > 0 ? (0x28 * dark + 0xff * halo * (1 - dark)) / a : 0;
+      const uint32_t g = uint32_t(std::lround(lum)), al = uint32_t(std::lround(a * 255));
+      px[size_t(y) * side + x] = al << 24 | g << 16 | g << 8 | std::min(255u, g + 8);
+    }
+  return px;
+}
+
+uint32_t blend(uint32_t under, uint32_t over) {
+  const uint32_t a = over >> 24;
+  const auto ch = [&](int shift) {
+    const uint32_t u = (under >> shift) & 0xff, o = (over >> shift) & 0xff;
+    return ((o * a + u * (255 - a) + 127) / 255) << shift;
+  };
+  return 0xff000000u | ch(16) | ch(8) | ch(0);
+}
+
+SDL_Rect sdl_rect(const Rect& r) { return SDL_Rect{r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0}; }
+
 }  // namespace
 
 std::unique_ptr<Display> Display::open(const DisplayOptions& options, std::string& error) {
@@ -41,6 +92,10 @@ std::unique_ptr<Display> Display::open(const DisplayOptions& options, std::strin
   // full-screen kiosk ignores on purpose.
   SDL_SetHint(SDL_HINT_NO_SIGNAL_HANDLERS, "1");
   SDL_SetHint(SDL_HINT_VIDEO_MINIMIZE_ON_FOCUS_LOSS, "0");
+  // A window's surface is the window system's own memory (X11's shared memory, the offscreen
+  // driver's buffer), not a GPU texture SDL would stream it through: without a GPU that
+  // texture is drawn by a software rasteriser on every present, whole.
+  SDL_SetHint(SDL_HINT_FRAMEBUFFER_ACCELERATION, "0");
   if (SDL_InitSubSystem(SDL_INIT_VIDEO) != 0) {
     const char* want = SDL_GetHint(SDL_HINT_VIDEODRIVER);
     error = std::string("cannot start video") + (want ? std::string(" driver '") + want + "'" : std::string()) +
@@ -53,6 +108,7 @@ std::unique_ptr<Display> Display::open(const DisplayOptions& options, std::strin
   d->headless_ = is_headless_driver(d->driver_);
   d->fullscreen_ = options.fullscreen && !d->headless_;
   d->full_frame_upload_ = options.full_frame_upload;
+  d->present_headless_ = options.present_headless;
   // Headless, nothing is looked at: the software renderer needs no GL stack.
   if (d->headless_) SDL_SetHint(SDL_HINT_RENDER_DRIVER, "software");
   SDL_SetHint(SDL_HINT_RENDER_SCALE_QUALITY, "linear");
@@ -82,16 +138,57 @@ std::unique_ptr<Display> Display::open(const DisplayOptions& options, std::strin
   if (SDL_GetCurrentDisplayMode(index < 0 ? 0 : index, &mode) == 0 && mode.refresh_rate > 0) {
     d->refresh_hz_ = std::clamp(mode.refresh_rate, 24, 360);
   }
+  d->period_us_ = 1000000 / d->refresh_hz_;
   if (d->fullscreen_) SDL_ShowCursor(SDL_DISABLE);
-  // Black until the first frame arrives, rather than whatever the screen held.
-  SDL_SetRenderDrawColor(d->renderer_, 0, 0, 0, 255);
-  SDL_RenderClear(d->renderer_);
-  SDL_RenderPresent(d->renderer_);
+  if (!d->choose_path(options.present, error)) return nullptr;
   d->last_present_us_ = now_us();
   return d;
 }
 
+bool Display::choose_path(PresentPath asked, std::string& error) {
+  const bool software = renderer_name_ == "software" || gl_renders_in_software(renderer_name_);
+  path_ = asked != PresentPath::automatic ? asked : software ? PresentPath::surface : PresentPath::texture;
+  if (path_ == PresentPath::texture) {
+    // Black until the first frame arrives, rather than whatever the screen held.
+    SDL_SetRenderDrawColor(renderer_, 0, 0, 0, 255);
+    SDL_RenderClear(renderer_);
+    SDL_RenderPresent(renderer_);
+    for (bool eraser : {false, true}) {
+      const int side = cursor_side(eraser);
+      const std::vector<uint32_t> sprite = cursor_sprite(eraser);
+      SDL_Texture*& t = cursor_texture_[eraser];
+      t = SDL_CreateTexture(renderer_, SDL_PIXELFORMAT_ARGB8888, SDL_TEXTUREACCESS_STATIC, side, side);
+      if (t) SDL_UpdateTexture(t, nullptr, sprite.data(), side * int(sizeof(uint32_t)));
+      if (t) SDL_SetTextureBlendMode(t, SDL_BLENDMODE_BLEND);
+    }
+    return true;
+  }
+  // A window's surface and a renderer cannot share the window.
+  SDL_DestroyRenderer(renderer_);
+  renderer_ = nullptr;
+  vsync_ = false;
+  if (!surface_ready()) {
+    error = "cannot get the window's surface on video driver '" + driver_ + "': " + SDL_GetError();
+    return false;
+  }
+  SDL_Surface* surface = SDL_GetWindowSurface(window_);
+  SDL_FillRect(surface, nullptr, SDL_MapRGB(surface->format, 0, 0, 0));
+  SDL_UpdateWindowSurface(window_);
+  return true;
+}
+
+// The window's surface, got again after a resize; the frame is centred on it.
+bool Display::surface_ready() {
+  SDL_Surface* surface = SDL_GetWindowSurface(window_);
+  if (!surface) return false;
+  offset_x_ = (surface->w - frame_w_) / 2;
+  offset_y_ = (surface->h - frame_h_) / 2;
+  return true;
+}
+
 Display::~Display() {
+  for (SDL_Texture* t : cursor_texture_)
+    if (t) SDL_DestroyTexture(t);
   if (texture_) SDL_DestroyTexture(texture_);
   if (renderer_) SDL_DestroyRenderer(renderer_);
   if (window_) SDL_DestroyWindow(window_);
@@ -101,17 +198,26 @@ Display::~Display() {
 
 int Display::output_width() const {
   int w = 0, h = 0;
-  if (SDL_GetRendererOutputSize(renderer_, &w, &h) != 0) SDL_GetWindowSize(window_, &w, &h);
+  if (!renderer_ || SDL_GetRendererOutputSize(renderer_, &w, &h) != 0) SDL_GetWindowSize(window_, &w, &h);
   return w;
 }
 
 int Display::output_height() const {
   int w = 0, h = 0;
-  if (SDL_GetRendererOutputSize(renderer_, &w, &h) != 0) SDL_GetWindowSize(window_, &w, &h);
+  if (!renderer_ || SDL_GetRendererOutputSize(renderer_, &w, &h) != 0) SDL_GetWindowSize(window_, &w, &h);
   return h;
 }
 
 bool Display::create_frame(int width, int height, std::string& error) {
+  if (path_ == PresentPath::surface) {
+    frame_w_ = width;
+    frame_h_ = height;
+    if (!surface_ready()) {
+      error = std::string("cannot get the window's surface: ") + SDL_GetError();
+      return false;
+    }
+    return true;
+  }
   if (texture_) SDL_DestroyTexture(texture_);
   // ARGB8888 is a packed 32-bit format, so its memory layout is the canvas's uint32 0xAARRGGBB
   // on any byte order.
@@ -131,10 +237,74 @@ bool Display::create_frame(int width, int height, std::string& error) {
 void Display::upload_rect(const uint32_t* frame, const Rect& r) {
   const Rect c = rect_intersection(r, Rect{0, 0, frame_w_, frame_h_});
   if (c.empty()) return;
-  const SDL_Rect area{c.x0, c.y0, c.x1 - c.x0, c.y1 - c.y0};
+  frame_ = frame;
+  ++stats_.rects_uploaded;
+  if (path_ == PresentPath::surface) {
+    blit_to_surface(c);
+    return;
+  }
+  const SDL_Rect area = sdl_rect(c);
   const uint32_t* first = frame + size_t(c.y0) * size_t(frame_w_) + size_t(c.x0);
   SDL_UpdateTexture(texture_, &area, first, frame_w_ * int(sizeof(uint32_t)));
-  ++stats_.rects_uploaded;
+}
+
+// Pixels of the frame rectangle `r` into the window's surface (the window system's format) and
+// the rectangle onto the list the next present sends. `first` is the pixel at r's corner, rows
+// `pitch` pixels apart.
+void Display::copy_to_surface(const uint32_t* first, int pitch, const Rect& r) {
+  SDL_Surface* surface = SDL_GetWindowSurface(window_);
+  if (!surface || !first) return;
+  const Rect in_window = rect_intersection(Rect{r.x0 + offset_x_, r.y0 + offset_y_, r.x1 + offset_x_, r.y1 + offset_y_},
+                                           Rect{0, 0, surface->w, surface->h});
+  if (in_window.empty()) return;
+  const int w = in_window.x1 - in_window.x0, h = in_window.y1 - in_window.y0;
+  const uint32_t* src = first + size_t(in_window.y0 - offset_y_ - r.y0) * size_t(pitch) + size_t(in_window.x0 - offset_x_ - r.x0);
+  if (SDL_MUSTLOCK(surface)) SDL_LockSurface(surface);
+  uint8_t* dst = static_cast<uint8_t*>(surface->pixels) + size_t(in_window.y0) * size_t(surface->pitch) +
+                 size_t(in_window.x0) * surface->format->BytesPerPixel;
+  const uint32_t f = surface->format->format;
+  if (f == SDL_PIXELFORMAT_RGB888 || f == SDL_PIXELFORMAT_ARGB8888) {
+    for (int y = 0; y < h; ++y) std::memcpy(dst + size_t(y) * size_t(surface->pitch), src + size_t(y) * size_t(pitch), size_t(w) * 4);
+  } else {
+    SDL_ConvertPixels(w, h, SDL_PIXELFORMAT_ARGB8888, src, pitch * int(sizeof(uint32_t)), f, dst, surface->pitch);
+  }
+  if (SDL_MUSTLOCK(surface)) SDL_UnlockSurface(surface);
+  pending_.push_back(in_window);
+}
+
+void Display::blit_to_surface(const Rect& r) {
+  if (!frame_ || r.empty()) return;
+  copy_to_surface(frame_ + size_t(r.y0) * size_t(frame_w_) + size_t(r.x0), frame_w_, r);
+}
+
+Rect Display::cursor_rect(const PenCursor& c) const {
+  const int side = cursor_side(c.eraser);
+  const int x0 = c.x.to_int_floor() - side / 2, y0 = c.y.to_int_floor() - side / 2;
+  return Rect{x0, y0, x0 + side, y0 + side};
+}
+
+void Display::set_cursor(const PenCursor& cursor) {
+  if (cursor == cursor_ || (!cursor.visible && !cursor_.visible)) return;
+  cursor_ = cursor;
+  needs_present_ = true;
+}
+
+// The cursor blended over the frame's pixels (not the surface's, so it never builds up) into
+// the window's surface.
+void Display::draw_cursor_on_surface() {
+  const Rect full = cursor_rect(cursor_);
+  const Rect r = rect_intersection(full, Rect{0, 0, frame_w_, frame_h_});
+  if (!frame_ || r.empty()) return;
+  const int side = cursor_side(cursor_.eraser);
+  static const std::vector<uint32_t> sprites[2] = {cursor_sprite(false), cursor_sprite(true)};
+  const std::vector<uint32_t>& sprite = sprites[cursor_.eraser];
+  const int w = r.x1 - r.x0;
+  std::vector<uint32_t> mixed(size_t(w) * size_t(r.y1 - r.y0));
+  for (int y = r.y0; y < r.y1; ++y)
+    for (int x = r.x0; x < r.x1; ++x)
+      mixed[size_t(y - r.y0) * size_t(w) + size_t(x - r.x0)] =
+          blend(frame_[size_t(y) * size_t(frame_w_) + size_t(x)], sprite[size_t(y - full.y0) * side + size_t(x - full.x0)]);
+  copy_to_surface(mixed.data(), w, r);
 }
 
 void Display::finish_batch(uint64_t bytes) {
@@ -146,7 +316,7 @@ void Display::finish_batch(uint64_t bytes) {
 }
 
 void Display::upload(const uint32_t* frame, DirtyRects& dirty) {
-  if (!texture_ || dirty.size() == 0) {
+  if (!has_frame() || dirty.size() == 0) {
     dirty.clear();
     return;
   }
@@ -167,7 +337,7 @@ void Display::upload(const uint32_t* frame, DirtyRects& dirty) {
 }
 
 void Display::upload_rows(const uint32_t* frame, int row_begin, int row_end) {
-  if (!texture_) return;
+  if (!has_frame()) return;
   const Rect r{0, std::max(0, row_begin), frame_w_, std::min(frame_h_, row_end)};
   if (r.empty()) return;
   const int64_t start = now_us();
@@ -184,16 +354,38 @@ void Display::draw() {
   if (texture_) SDL_RenderCopy(renderer_, texture_, nullptr, nullptr);
 }
 
+// Where vsync works the present call blocks until the blank (a present may go a little early);
+// where it does not (software paths, some virtual displays) presents keep to one per refresh.
+int64_t Display::until_present_us(int64_t now_us) const {
+  if (!presenting()) return 0;
+  return now_us < slot_us() ? slot_us() - now_us : 0;
+}
+
 void Display::present() {
-  // Where vsync works the present call blocks until the blank; where it does not (software
-  // renderers, some virtual displays) this keeps presents to one per refresh anyway.
-  const int64_t period = 1000000 / refresh_hz_;
-  const int64_t earliest = last_present_us_ + (vsync_ ? period - 2000 : period);
-  const int64_t now = now_us();
-  if (!headless_ && now < earliest) std::this_thread::sleep_for(std::chrono::microseconds(earliest - now));
-  draw();
-  SDL_RenderPresent(renderer_);
+  const int64_t start = now_us();
+  if (path_ == PresentPath::texture) {
+    draw();
+    if (cursor_.visible && cursor_texture_[cursor_.eraser]) {
+      const SDL_Rect r = sdl_rect(cursor_rect(cursor_));
+      SDL_RenderCopy(renderer_, cursor_texture_[cursor_.eraser], nullptr, &r);
+    }
+    SDL_RenderPresent(renderer_);
+    stats_.pixels_sent += uint64_t(output_width()) * uint64_t(output_height());
+  } else {
+    if (shown_cursor_.visible && !(shown_cursor_ == cursor_)) blit_to_surface(rect_intersection(cursor_rect(shown_cursor_), Rect{0, 0, frame_w_, frame_h_}));
+    if (cursor_.visible) draw_cursor_on_surface();
+    shown_cursor_ = cursor_;
+    std::vector<SDL_Rect> rects;
+    rects.reserve(pending_.size());
+    for (const Rect& r : pending_) {
+      rects.push_back(sdl_rect(r));
+      stats_.pixels_sent += uint64_t(r.area());
+    }
+    if (!rects.empty()) SDL_UpdateWindowSurfaceRects(window_, rects.data(), int(rects.size()));
+    pending_.clear();
+  }
   last_present_us_ = now_us();
+  stats_.present_us += uint64_t(last_present_us_ - start);
   needs_present_ = false;
   ++stats_.frames_presented;
 }
@@ -216,6 +408,8 @@ DisplayEvent Display::poll_events(bool user_may_quit) {
           case SDL_WINDOWEVENT_RESTORED:
           case SDL_WINDOWEVENT_SIZE_CHANGED:
             needs_present_ = true;
+            // A new size is a new surface: the frame goes onto it again, centred.
+            if (path_ == PresentPath::surface) reset_ = surface_ready();
             break;
           default:
             break;
@@ -241,7 +435,7 @@ DisplayEvent Display::poll_events(bool user_may_quit) {
 }
 
 void Display::wait(int timeout_ms, int fd) {
-  if (headless_ || timeout_ms <= 0) return;
+  if (!presenting() || timeout_ms <= 0) return;
   if (fd >= 0) {
     pollfd p{fd, POLLIN, 0};
     ::poll(&p, 1, timeout_ms);
@@ -251,6 +445,25 @@ void Display::wait(int timeout_ms, int fd) {
 }
 
 bool Display::read_back(std::vector<uint32_t>& out, std::string& error) {
+  if (path_ == PresentPath::surface) {
+    SDL_Surface* surface = SDL_GetWindowSurface(window_);
+    if (!surface || offset_x_ != 0 || offset_y_ != 0 || surface->w != frame_w_ || surface->h != frame_h_) {
+      error = "the window is not the frame's size";
+      return false;
+    }
+    out.assign(size_t(frame_w_) * size_t(frame_h_), 0);
+    if (SDL_MUSTLOCK(surface)) SDL_LockSurface(surface);
+    const int failed = SDL_ConvertPixels(frame_w_, frame_h_, surface->format->format, surface->pixels, surface->pitch,
+                                         SDL_PIXELFORMAT_ARGB8888, out.data(), frame_w_ * int(sizeof(uint32_t)));
+    if (SDL_MUSTLOCK(surface)) SDL_UnlockSurface(surface);
+    if (failed) {
+      error = std::string("cannot read the window's surface: ") + SDL_GetError();
+      return false;
+    }
+    // The window system keeps no alpha: the frame is opaque.
+    for (uint32_t& p : out) p |= 0xff000000u;
+    return true;
+  }
   if (!texture_) {
     error = "no frame to read back";
     return false;

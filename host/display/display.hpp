@@ -6,10 +6,22 @@
 // display is headless: nothing is shown, but uploads still go through the texture so the same
 // code path (and its counters) runs in tests and on build machines.
 //
-// Presenting: the frame is presented when something changed (an upload, or the window system
-// asking for a repaint), at most once per refresh. With vsync the present call itself waits for
-// the vertical blank; where the renderer cannot sync, the display paces presents to the refresh
-// rate itself. An idle kiosk therefore presents nothing and sleeps in wait().
+// Presenting: the frame is presented when something changed (an upload, the pen cursor, or the
+// window system asking for a repaint), at most once per refresh: present_due() says when, and
+// the caller waits for it (in wait(), on the pen's descriptor) rather than the present call
+// sleeping, so samples that come meanwhile are in the frame. With vsync the present call itself
+// waits for the vertical blank. An idle kiosk presents nothing and sleeps in wait().
+//
+// Two ways to the screen, chosen when the display opens by what the renderer is: a renderer
+// that draws with a GPU gets the streaming texture (dirty rectangles uploaded, the texture drawn
+// scaled to the window each present); a software renderer (SDL's own, or OpenGL on a software
+// rasteriser such as llvmpipe) would copy and scale the whole frame every present, so instead
+// the dirty rectangles are copied into the window's surface and only they are sent to the
+// window system (SDL_UpdateWindowSurfaceRects). The frame is then shown unscaled, centred.
+//
+// The pen cursor is an overlay: drawn over the frame on the way to the screen, never into the
+// frame (the canvas's pixels and their hash do not know it), and on the surface path repaired
+// from the frame where it was, through rectangles.
 #pragma once
 
 #include <cstdint>
@@ -17,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "device/fixed/fixed.hpp"
 #include "device/ink/ink.hpp"
 
 struct SDL_Window;
@@ -25,11 +38,29 @@ struct SDL_Texture;
 
 namespace furrow::host {
 
+enum class PresentPath : uint8_t {
+  automatic,  // by what the renderer is (above)
+  texture,    // a streaming texture drawn by the renderer
+  surface,    // dirty rectangles straight into the window's surface
+};
+
 struct DisplayOptions {
   bool fullscreen = true;            // SDL_WINDOW_FULLSCREEN_DESKTOP
   int window_width = 1280, window_height = 800;  // when not full screen
   std::string title = "Furrow";
   bool full_frame_upload = false;    // upload the whole frame whenever anything changed
+  PresentPath present = PresentPath::automatic;
+  // The headless drivers present too (a benchmark of the whole way to the screen); otherwise
+  // nothing is presented there, since nothing is looked at.
+  bool present_headless = false;
+};
+
+// Where the pen hovers, in frame pixels: a ring (a wider one for the eraser end).
+struct PenCursor {
+  bool visible = false;
+  fx x, y;
+  bool eraser = false;
+  friend bool operator==(const PenCursor&, const PenCursor&) = default;
 };
 
 // Counters for comparing dirty-rectangle uploads with full-frame uploads.
@@ -40,7 +71,9 @@ struct DisplayStats {
   uint64_t bytes_uploaded = 0;
   uint64_t full_frame_bytes = 0;      // what uploading the whole frame each time would have sent
   uint64_t max_bytes_in_frame = 0;
-  uint64_t upload_us = 0;             // time spent in SDL_UpdateTexture
+  uint64_t upload_us = 0;             // time spent uploading (texture, or copying into the window surface)
+  uint64_t present_us = 0;            // time spent presenting (drawing the texture or sending the rectangles)
+  uint64_t pixels_sent = 0;           // pixels presents sent to the window system (the texture path: whole windows)
 };
 
 enum class DisplayEvent : uint8_t {
@@ -58,6 +91,9 @@ class Display {
   Display& operator=(const Display&) = delete;
 
   bool headless() const { return headless_; }
+  // Frames reach a screen (or, headless with present_headless, the driver's framebuffer).
+  bool presenting() const { return !headless_ || present_headless_; }
+  PresentPath path() const { return path_; }
   const std::string& driver() const { return driver_; }
   const std::string& renderer_name() const { return renderer_name_; }
   // Drawable size in pixels (full screen: the screen's).
@@ -78,9 +114,16 @@ class Display {
   // Uploads the whole frame (after a device reset, when textures are lost).
   void upload_all(const uint32_t* frame);
 
-  // True when a present is due: something was uploaded or the window needs a repaint.
+  // The pen cursor drawn over the frame from the next present on.
+  void set_cursor(const PenCursor& cursor);
+  // True when something changed: an upload, the cursor, or the window needs a repaint.
   bool needs_present() const { return needs_present_; }
-  // Draws the texture and presents; waits for the vertical blank (or paces itself).
+  // Microseconds until the next present may go (0: now); presents keep to the refresh rate.
+  int64_t until_present_us(int64_t now_us) const;
+  bool present_due(int64_t now_us) const { return needs_present_ && until_present_us(now_us) == 0; }
+  // When the next present is allowed: the start of its refresh slot.
+  int64_t slot_us() const { return last_present_us_ + (vsync_ ? period_us_ - 2000 : period_us_); }
+  // Shows the frame and the cursor; with vsync the call waits for the vertical blank.
   void present();
 
   // Handles pending window-system events. `user_may_quit`: Esc and the close button quit
@@ -103,13 +146,28 @@ class Display {
 
  private:
   Display() = default;
+  bool choose_path(PresentPath asked, std::string& error);
+  bool has_frame() const { return frame_w_ > 0 && (path_ == PresentPath::surface || texture_ != nullptr); }
   void upload_rect(const uint32_t* frame, const Rect& r);
   void finish_batch(uint64_t bytes);
   void draw();
+  Rect cursor_rect(const PenCursor& c) const;
+  void copy_to_surface(const uint32_t* first, int pitch, const Rect& r);
+  void blit_to_surface(const Rect& r);
+  void draw_cursor_on_surface();
+  bool surface_ready();
 
   SDL_Window* window_ = nullptr;
   SDL_Renderer* renderer_ = nullptr;
   SDL_Texture* texture_ = nullptr;
+  SDL_Texture* cursor_texture_[2] = {nullptr, nullptr};  // pen, eraser
+  PresentPath path_ = PresentPath::texture;
+  const uint32_t* frame_ = nullptr;  // the last frame uploaded (the surface path repairs from it)
+  std::vector<Rect> pending_;        // surface path: rectangles to send at the next present
+  PenCursor cursor_{}, shown_cursor_{};
+  int offset_x_ = 0, offset_y_ = 0;  // surface path: where the frame sits in the window
+  bool present_headless_ = false;
+  int64_t period_us_ = 16667;
   bool headless_ = false;
   bool fullscreen_ = false;
   bool full_frame_upload_ = false;

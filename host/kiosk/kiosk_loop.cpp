@@ -23,6 +23,8 @@ DisplayStats minus(const DisplayStats& a, const DisplayStats& b) {
   d.full_frame_bytes = a.full_frame_bytes - b.full_frame_bytes;
   d.max_bytes_in_frame = a.max_bytes_in_frame;
   d.upload_us = a.upload_us - b.upload_us;
+  d.present_us = a.present_us - b.present_us;
+  d.pixels_sent = a.pixels_sent - b.pixels_sent;
   return d;
 }
 }  // namespace
@@ -34,7 +36,7 @@ KioskLoop::KioskLoop(Display& display, Session& session, PenConnection& pen, Kio
       pen_(pen),
       options_(options),
       headless_(display.headless()),
-      simulated_clock_(display.headless() && pen.is_replay()),
+      simulated_clock_(display.headless() && pen.is_replay() && !options.real_time),
       frame_us_(1000000 / display.refresh_hz()),
       simulated_step_(frame_us_) {}
 
@@ -49,20 +51,20 @@ bool KioskLoop::show_background() {
         job.cancel();
         return false;
       }
-      if (headless_) {
+      if (!display_.presenting()) {
         sleep_ms(5);
         continue;
       }
       rows.clear();
       job.take_finished(rows);
       for (const Rect& r : rows) display_.upload_rows(canvas_.surface().background.data(), r.y0, r.y1);
-      if (display_.needs_present()) display_.present();
+      if (display_.present_due(monotonic_us())) present();
       else display_.wait(10);
     }
     if (!job.wait()) return false;
   }
   display_.upload(canvas_.framebuffer(), canvas_.dirty());
-  if (!headless_) display_.present();
+  if (display_.presenting()) present();
   before_drawing_ = display_.stats();
   return true;
 }
@@ -83,20 +85,41 @@ int64_t KioskLoop::now_us() {
 bool KioskLoop::pump_pen(int64_t now) { return pen_.pump(canvas_, now); }
 
 // One frame's budget of turtle steps per turn, so the pen and the display stay responsive; a
-// visitor's first stroke on a live tablet stops it.
+// quarter of it while the pen is in range, so a sample waits at most half a millisecond or so
+// for the loop (presents still come once a refresh, so the painting goes as fast). A visitor's
+// first stroke on a live tablet stops it.
 bool KioskLoop::paint_hatching() {
   if (!painter_ || painter_->finished()) return false;
   if (!pen_.is_replay() && pen_.has_strokes()) {
     painter_->cancel();
     return false;
   }
-  painter_->run(HatchPainter::frame_budget);
+  painter_->run(pen_.pen_in_range() ? HatchPainter::frame_budget / 4 : HatchPainter::frame_budget);
   return true;
+}
+
+// The pen's cursor where it hovers (hidden while it draws, and out of range).
+PenCursor KioskLoop::cursor() const {
+  PenCursor c;
+  const StrokeFeeder* f = pen_.feeder();
+  if (!f || !f->hover().in_range) return c;
+  c.visible = true;
+  c.x = f->hover().x;
+  c.y = f->hover().y;
+  c.eraser = f->hover().eraser;
+  return c;
+}
+
+void KioskLoop::present() {
+  const int64_t slot = display_.slot_us();
+  display_.present();
+  if (options_.observer) options_.observer->presented(slot, monotonic_us());
 }
 
 void KioskLoop::show_changes() {
   display_.upload(canvas_.framebuffer(), canvas_.dirty());
-  if (!headless_ && display_.needs_present()) display_.present();
+  display_.set_cursor(cursor());
+  if (display_.presenting() && display_.present_due(monotonic_us())) present();
 }
 
 // Done: the recording has played and the hatching is painted (with a tablet, whose input never
@@ -115,9 +138,13 @@ void KioskLoop::wait(bool painting, bool idle) {
   }
   if (painting) return;  // the next increment comes with the next frame
   const bool reading = pen_.connected() && !pen_.finished();
-  if (!headless_ && !display_.needs_present()) {
-    display_.wait(reading ? 4 : 50, pen_.poll_fd());
-  } else if (headless_ && !simulated_clock_) {
+  if (display_.presenting()) {
+    // A change waits for its refresh slot, the pen heard meanwhile; with nothing to show, the
+    // pen wakes the loop (a source without a descriptor is looked at every 4 ms).
+    const int64_t idle_us = reading ? 4000 : 50000;
+    const int64_t until = display_.needs_present() ? std::min(display_.until_present_us(monotonic_us()), idle_us) : idle_us;
+    display_.wait(int((until + 999) / 1000), pen_.poll_fd());
+  } else if (!simulated_clock_) {
     sleep_ms(pen_.connected() ? 4 : 50);
   }
 }
@@ -133,7 +160,8 @@ void KioskLoop::run() {
     const bool painted = paint_hatching();
     const bool painting = painter_ && !painter_->finished();
     show_changes();
-    if (done(painting)) break;
+    if (options_.observer && samples && !display_.needs_present()) options_.observer->nothing_to_show();
+    if (done(painting) || (options_.observer && options_.observer->enough())) break;
     wait(painting, !samples && !painted);
   }
 }
@@ -142,7 +170,8 @@ void KioskLoop::finish() {
   // Quitting mid-stroke keeps what was drawn.
   pen_.finish(canvas_);
   display_.upload(canvas_.framebuffer(), canvas_.dirty());
-  if (!headless_) display_.present();
+  display_.set_cursor(PenCursor{});
+  if (display_.presenting()) present();
 }
 
 DisplayStats KioskLoop::drawing_stats() const { return minus(display_.stats(), before_drawing_); }

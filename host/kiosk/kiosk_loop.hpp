@@ -19,10 +19,28 @@ namespace furrow::host {
 // running overnight plays on after two seconds); headless, pauses are skipped at once.
 inline constexpr int64_t live_replay_max_pause_us = 2'000'000;
 
+// What a benchmark watches of the loop: each frame as it is presented.
+class LoopObserver {
+ public:
+  virtual ~LoopObserver() = default;
+  // `slot_us`: when the refresh slot the frame waited for opened; `done_us`: when the present
+  // call returned (the loop's monotonic clock).
+  virtual void presented(int64_t slot_us, int64_t done_us) = 0;
+  // The samples read since the last present changed nothing on screen (the pen off the object,
+  // out of range): no present will show them.
+  virtual void nothing_to_show() {}
+  // Asked every turn: true ends the loop.
+  virtual bool enough() const { return false; }
+};
+
 struct KioskLoopOptions {
   int threads = 0;               // background render threads; 0: one per core
   bool exit_when_done = false;   // quit once the recording has played and the hatching is painted
   bool user_may_quit = false;    // Esc and the close button quit (windowed development only)
+  // Headless, a recording is replayed on a simulated clock as fast as the machine goes; this
+  // keeps the real clock (a benchmark of the loop with a display that presents).
+  bool real_time = false;
+  LoopObserver* observer = nullptr;
 };
 
 class KioskLoop {
@@ -50,6 +68,8 @@ class KioskLoop {
   bool pump_pen(int64_t now);        // true when samples came
   bool paint_hatching();             // true when an increment was painted
   void show_changes();
+  void present();
+  PenCursor cursor() const;
   bool done(bool painting) const;
   void wait(bool painting, bool idle);
 

@@ -27,13 +27,16 @@ void save_snapshot(const std::string& path, const Canvas& canvas) {
 void print_kiosk_stats(const Display& display, const DisplayStats& drawing, const StrokeFeeder* feeder) {
   const DisplayStats& all = display.stats();
   const auto u = [](uint64_t v) { return static_cast<unsigned long long>(v); };
-  std::printf("stats: video driver %s, renderer %s, frame %dx%d, refresh %d Hz%s\n", display.driver().c_str(),
-              display.renderer_name().c_str(), display.frame_width(), display.frame_height(), display.refresh_hz(),
+  std::printf("stats: video driver %s, renderer %s, present path %s, frame %dx%d, refresh %d Hz%s\n", display.driver().c_str(),
+              display.renderer_name().c_str(), display.path() == PresentPath::surface ? "window surface" : "texture",
+              display.frame_width(), display.frame_height(), display.refresh_hz(),
               display.headless() ? " (headless: simulated frame clock)" : "");
   std::printf("stats: frames presented %llu, upload batches %llu, rectangles %llu\n", u(all.frames_presented),
               u(all.frames_with_upload), u(all.rects_uploaded));
-  std::printf("stats: uploaded %llu bytes in total, %llu in the largest batch, %.1f ms in SDL_UpdateTexture\n",
-              u(all.bytes_uploaded), u(all.max_bytes_in_frame), double(all.upload_us) / 1000.0);
+  std::printf("stats: uploaded %llu bytes in total, %llu in the largest batch, %.1f ms uploading, %.1f ms presenting, "
+              "%llu pixels sent to the window system\n",
+              u(all.bytes_uploaded), u(all.max_bytes_in_frame), double(all.upload_us) / 1000.0, double(all.present_us) / 1000.0,
+              u(all.pixels_sent));
   const double ratio = drawing.full_frame_bytes ? double(drawing.bytes_uploaded) / double(drawing.full_frame_bytes) : 0.0;
   const double batches = double(drawing.frames_with_upload);
   std::printf("stats: while drawing: %llu batches, %llu bytes uploaded (%.0f per batch); full frames would be %llu "

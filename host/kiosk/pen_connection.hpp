@@ -48,6 +48,7 @@ class PenConnection {
   // When a recording's next sample is due on the caller's clock; -1 for a tablet or at the end.
   int64_t next_due_us() const { return feeder_ && !finished_ ? feeder_->source().next_due_us() : -1; }
   bool connected() const { return feeder_ != nullptr; }
+  bool pen_in_range() const { return feeder_ && feeder_->pen_in_range(); }
   const StrokeFeeder* feeder() const { return feeder_.get(); }
   StrokeFeeder* feeder() { return feeder_.get(); }
 
