@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "bench/pen_metrics.hpp"
+#include "tests/support/pen_metrics.hpp"
 #include "hal/input/input.hpp"
 #include "hal/process/process.hpp"
 #include "hal/tablets/tablets.hpp"

@@ -164,7 +164,7 @@ void run_loop(const Config& c, Size size, PresentPath path) {
   Session session(std::move(model), size, view);
   auto timed = std::make_unique<TimedReplay>(std::move(demo));
   const TimedReplay& source = *timed;
-  PenConnection pen(std::move(timed), size, FeederOptions{}, true);
+  PenConnection pen(std::move(timed), size);
   Latencies watch(source);
   KioskLoopOptions lo;
   lo.real_time = true;

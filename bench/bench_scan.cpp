@@ -28,6 +28,13 @@ using namespace furrow::scan;
 
 namespace {
 
+// User and system CPU seconds of the process so far (both threads' work, whatever the load).
+double cpu_seconds() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return double(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * double(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
 double peak_rss_mb() {
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
@@ -37,6 +44,16 @@ double peak_rss_mb() {
 [[noreturn]] void die(const std::string& message) {
   std::fprintf(stderr, "bench_scan: %s\n", message.c_str());
   std::exit(1);
+}
+
+// A point file read and cleaned as the builder does, or the benchmark stops with its error.
+PointCloud read_clean(const char* path) {
+  PointCloud cloud;
+  std::string error, problem;
+  if (!read_point_file(path, cloud, error)) die(error);
+  CleanReport clean;
+  if (!clean_points(cloud, clean, problem)) die(std::string(path) + ": " + problem);
+  return cloud;
 }
 
 int cmd_build(int argc, char** argv) {
@@ -62,13 +79,10 @@ int cmd_build(int argc, char** argv) {
   if (!build_volume_from_file(path, options, grid, &report, {}, error)) die(error);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double peak = peak_rss_mb();
+  const double cpu = cpu_seconds();
 
   // Measurement (not part of the timing): the input points in model units against the grid.
-  PointCloud cloud;
-  if (!read_point_file(path, cloud, error)) die(error);
-  CleanReport clean;
-  std::string problem;
-  clean_points(cloud, clean, problem);
+  const PointCloud cloud = read_clean(path.c_str());
   std::vector<Point3> points(cloud.points.size());
   for (size_t i = 0; i < points.size(); ++i) points[i] = report.normalization.to_model(cloud.points[i]);
   std::vector<Triangle> surface;
@@ -76,13 +90,13 @@ int cmd_build(int argc, char** argv) {
   const Residual r = point_residual(points, surface);
   const CrossingReport crossings = crossing_report(grid, points);
   const double sheet = crossings.farthest;
-  std::printf("file=%s points=%zu res=%u grid=%ux%ux%u levels=%zu seconds=%.3f read=%.3f normals=%.3f fit=%.3f "
+  std::printf("file=%s points=%zu fitted=%zu res=%u grid=%ux%ux%u levels=%zu seconds=%.3f cpu=%.1f read=%.3f normals=%.3f fit=%.3f "
               "grid_time=%.3f peak_mb=%.1f residual_mean=%.5f residual_max=%.5f beyond=%zu farthest_crossing=%.4f "
               "far_crossing_cells=%zu lipschitz=%.3f flipped=%zu grown=%d triangles=%zu\n",
-              path.c_str(), report.points_used, options.resolution, grid.nx(), grid.ny(), grid.nz(),
-              report.levels.size(), total, report.seconds_read, report.seconds_normals, report.seconds_fit,
+              path.c_str(), report.points_used, report.points_fitted, options.resolution, grid.nx(), grid.ny(), grid.nz(),
+              report.levels.size(), total, cpu, report.seconds_read, report.seconds_normals, report.seconds_fit,
               report.seconds_grid, peak, r.mean, r.max, r.beyond_limit, sheet,
-              crossings.far_cells.size(), double(grid.lipschitz().raw) / fx::one_raw, report.components_flipped,
+              crossings.far_cells.size(), double(grid.lipschitz()), report.components_flipped,
               report.grid_growths, surface.size());
   for (size_t l = 0; l < report.levels.size(); ++l) {
     const LevelReport& lv = report.levels[l];
@@ -94,46 +108,43 @@ int cmd_build(int argc, char** argv) {
   return 0;
 }
 
-bool read_off_mesh(const std::string& path, std::vector<Point3>& vertices, std::vector<Triangle>& triangles) {
-  std::FILE* f = std::fopen(path.c_str(), "r");
-  if (!f) return false;
-  char magic[16] = {};
-  size_t nv = 0, nf = 0, ne = 0;
-  if (std::fscanf(f, "%15s %zu %zu %zu", magic, &nv, &nf, &ne) != 4 || std::strcmp(magic, "OFF") != 0) {
-    std::fclose(f);
-    return false;
+// Normals estimated on the bare points against the file's own (given, or from its faces).
+int cmd_normals(int argc, char** argv) {
+  if (argc < 1) die("normals: need FILE");
+  PointCloud cloud = read_clean(argv[0]);
+  const Normalization n = normalization_for(bounds_of(cloud.points));
+  std::vector<Point3> points(cloud.points.size());
+  for (size_t i = 0; i < points.size(); ++i) points[i] = n.to_model(cloud.points[i]);
+  std::vector<Point3> reference = cloud.normals;
+  if (reference.empty()) {
+    if (cloud.faces.empty()) die("normals: the file has neither normals nor faces");
+    std::vector<uint8_t> has;
+    MeshReport mesh;
+    mesh_normals(points, cloud.faces, reference, has, mesh);
+    std::printf("faces=%zu turned=%zu pieces=%zu pieces_turned=%zu non_manifold=%zu without_faces=%zu\n", mesh.faces,
+                mesh.faces_turned, mesh.pieces, mesh.pieces_turned, mesh.non_manifold_edges, mesh.points_without_faces);
   }
-  vertices.resize(nv);
-  for (Point3& v : vertices)
-    if (std::fscanf(f, "%lf %lf %lf", &v.x, &v.y, &v.z) != 3) {
-      std::fclose(f);
-      return false;
-    }
-  for (size_t i = 0; i < nf; ++i) {
-    size_t n = 0;
-    if (std::fscanf(f, "%zu", &n) != 1) break;
-    std::vector<size_t> idx(n);
-    for (size_t& k : idx)
-      if (std::fscanf(f, "%zu", &k) != 1 || k >= nv) {
-        std::fclose(f);
-        return false;
-      }
-    for (size_t k = 1; k + 1 < n; ++k) triangles.push_back({vertices[idx[0]], vertices[idx[k]], vertices[idx[k + 1]]});
-  }
-  std::fclose(f);
-  return true;
+  const auto t0 = std::chrono::steady_clock::now();
+  Octree tree;
+  tree.build(points);
+  std::vector<Point3> estimated;
+  estimate_oriented_normals(points, tree, estimated);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const NormalAgreement a = compare_normals(reference, estimated);
+  std::printf("file=%s points=%zu within_30=%.3f%% flipped=%zu seconds=%.3f\n", argv[0], a.points,
+              100.0 * double(a.within_30_degrees) / double(a.points), a.flipped, seconds);
+  return 0;
 }
 
 int cmd_mesh_residual(int argc, char** argv) {
   if (argc < 2) die("mesh-residual: need POINTS MESH.off");
-  PointCloud cloud;
-  std::string error, problem;
-  if (!read_point_file(argv[0], cloud, error)) die(error);
-  CleanReport clean;
-  clean_points(cloud, clean, problem);
-  std::vector<Point3> vertices;
+  const PointCloud cloud = read_clean(argv[0]);
+  // The mesh through the scan readers (its faces, uncleaned: every triangle as written).
+  PointCloud mesh;
+  std::string error;
+  if (!read_point_file(argv[1], mesh, error)) die(error);
   std::vector<Triangle> triangles;
-  if (!read_off_mesh(argv[1], vertices, triangles)) die(std::string(argv[1]) + ": cannot read the mesh");
+  for (const Face& f : mesh.faces) triangles.push_back({mesh.points[f.v[0]], mesh.points[f.v[1]], mesh.points[f.v[2]]});
   const Residual r = point_residual(cloud.points, triangles);
   std::printf("mesh=%s triangles=%zu residual_mean=%.5f residual_max=%.5f beyond=%zu\n", argv[1], triangles.size(),
               r.mean, r.max, r.beyond_limit);
@@ -142,11 +153,7 @@ int cmd_mesh_residual(int argc, char** argv) {
 
 int cmd_make_points(int argc, char** argv) {
   if (argc < 3) die("make-points: need FILE N OUT.xyz");
-  PointCloud cloud;
-  std::string error, problem;
-  if (!read_point_file(argv[0], cloud, error)) die(error);
-  CleanReport clean;
-  clean_points(cloud, clean, problem);
+  PointCloud cloud = read_clean(argv[0]);
   const size_t n = size_t(std::atoll(argv[1]));
   std::mt19937_64 rng(argc > 3 ? std::strtoull(argv[3], nullptr, 10) : 1);
   std::vector<Point3>& pts = cloud.points;
@@ -190,5 +197,6 @@ int main(int argc, char** argv) {
   if (cmd == "build") return cmd_build(argc - 2, argv + 2);
   if (cmd == "mesh-residual") return cmd_mesh_residual(argc - 2, argv + 2);
   if (cmd == "make-points") return cmd_make_points(argc - 2, argv + 2);
+  if (cmd == "normals") return cmd_normals(argc - 2, argv + 2);
   die("unknown command " + cmd);
 }

@@ -27,6 +27,7 @@
 #include "host/pen_options.hpp"
 #include "host/platform.hpp"
 #include "host/recordings.hpp"
+#include "host/scene_options.hpp"
 #include "host/session.hpp"
 #include "host/values.hpp"
 
@@ -64,7 +65,8 @@ struct KioskInputs {
   std::optional<Model> model;
   std::optional<Motif> motif;  // hatching, when asked
   HatchParams hatch;
-  std::optional<hal::Recording> recording;  // a replay; otherwise the pen source below
+  std::string replay;  // a recording file to replay,
+  bool demo = false;   // or the bundled demo; otherwise the pen source below
   hal::input::SourceSpec pen;
   BrushKind brush = BrushKind::plain;
 };
@@ -83,11 +85,12 @@ void read_pen_settings(const KioskOptions& o, KioskInputs& in) {
 // misspelt spec or a bad recording stays bad: both are refused now instead of retried for ever.
 void choose_pen_input(const KioskOptions& o, KioskInputs& in) {
   if (!o.replay.empty()) {
-    in.recording = load_recording_file(o.replay);
+    check_recording_file(o.replay);
+    in.replay = o.replay;
     return;
   }
   if (o.demo || (o.pen.empty() && !in.pen_settings.input && o.exit_when_done)) {
-    in.recording = embedded_demo();
+    in.demo = true;
     return;
   }
   const bool from_config = o.pen.empty() && in.pen_settings.input;
@@ -148,6 +151,21 @@ Size frame_size(const Display& display, const KioskInputs& in) {
   return frame;
 }
 
+// A recording plays at its recorded pace (on a live display with pauses cut short); a tablet is
+// opened by the loop, and waited for while it is missing.
+// A recording is smoothed with the pen settings' filters, as a tablet is.
+PenConnection open_pen(const KioskInputs& in, bool headless, Size frame, FeederOptions drawing) {
+  if (!in.replay.empty() || in.demo) {
+    hal::ReplayOptions options;
+    options.pace = hal::ReplayPace::realtime;
+    options.max_pause_us = headless ? 0 : live_replay_max_pause_us;
+    drawing.filters = hal::settings::filters(in.pen_settings);
+    return PenConnection(in.demo ? open_embedded_demo(options) : open_recording(in.replay, options, true), frame,
+                         std::move(drawing));
+  }
+  return PenConnection(in.pen, in.pen_settings, frame, std::move(drawing));
+}
+
 void report(const KioskOptions& o, const KioskInputs& in, Display& display, const KioskLoop& loop,
             const PenConnection& pen, const Canvas& canvas) {
   if (display.headless() || !o.snapshot.empty())
@@ -169,14 +187,11 @@ void run_kiosk(const KioskOptions& o) {
   Session session(std::move(*in.model), frame, view);
   std::string error;
   if (!display->create_frame(frame.width, frame.height, error)) throw CommandError(error);
-  const int64_t max_pause_us = display->headless() ? 0 : live_replay_max_pause_us;
-  FeederOptions drawing;
   const BrushSetup brush = make_brush(in.brush, session.model().field(), session.camera());
+  FeederOptions drawing;
   drawing.brush = brush.brush;
   drawing.spacing = brush.spacing;
-  drawing.filters = hal::settings::filters(in.pen_settings);  // a recording is smoothed as a tablet is
-  PenConnection pen = in.recording ? PenConnection(std::move(*in.recording), frame, max_pause_us, drawing)
-                                   : PenConnection(in.pen, in.pen_settings, frame, drawing);
+  PenConnection pen = open_pen(in, display->headless(), frame, drawing);
   KioskLoopOptions options;
   options.threads = o.threads;
   options.exit_when_done = o.exit_when_done;
@@ -196,12 +211,9 @@ void add_kiosk_command(CLI::App& app) {
   auto options = std::make_shared<KioskOptions>();
   CLI::App* cmd = app.add_subcommand(
       "kiosk", "Run the installation: the object full screen, painted with the pen (or a recording).");
-  cmd->add_option("-m,--model", options->model, "builtin:head, builtin:seashell, builtin:sphere, builtin:torus, builtin:csg, FILE.fvol, or a point file (.off .obj .xyz .pwn .ply: built once, then cached)")
-      ->type_name("SPEC")
-      ->capture_default_str();
-  cmd->add_option("--view", options->view, "Camera yaw and pitch in degrees, decimals allowed (default: the model's own, 30,20 for the analytic objects, -60,10 for the head)")
-      ->type_name("YAW,PITCH");
-  cmd->add_option("--size", options->size, "Canvas size (default: the screen's; headless: 1280x800)")->type_name("WxH");
+  add_model_option(cmd, options->model)->capture_default_str();
+  add_view_option(cmd, options->view);
+  add_size_option(cmd, options->size, "Canvas size (default: the screen's; headless: " + format_size(default_size) + ")");
   cmd->add_option("--windowed", options->windowed, "Open a window this size instead of full screen (Esc quits)")
       ->type_name("WxH");
   auto* replay = cmd->add_option("--replay", options->replay, "Draw a pen recording (.fpen) instead of the pen")->type_name("FILE");
@@ -231,13 +243,10 @@ void add_kiosk_command(CLI::App& app) {
   cmd->add_option("--present", options->present,
                   "How frames reach the screen: auto (the window's surface on a software renderer, else a texture), "
                   "texture, surface")
-      ->type_name("PATH")
+      ->type_name("MODE")
       ->check(CLI::IsMember({"auto", "texture", "surface"}))
       ->capture_default_str();
-  cmd->add_option("--threads", options->threads, "Background threads; 0: one per core")
-      ->type_name("N")
-      ->check(CLI::Range(0, 256).description(""))
-      ->capture_default_str();
+  add_threads_option(cmd, options->threads);
   cmd->footer(
       "The video driver is SDL's (SDL_VIDEODRIVER). On the offscreen or dummy driver, or with no DISPLAY or\n"
       "WAYLAND_DISPLAY, the kiosk runs headless: recordings replay as fast as possible and the final frame is\n"

@@ -10,12 +10,12 @@
 #include <string>
 #include <vector>
 
-#include "hal_input_testutil.hpp"
 #include "host/brushes.hpp"
 #include "host/frame_hash.hpp"
 #include "host/recordings.hpp"
 #include "host/session.hpp"
 #include "host/stroke_feeder.hpp"
+#include "tests/support/run.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>
@@ -50,7 +50,7 @@ Drawn draw_demo(BrushKind kind, ViewAngles view = default_view) {
   const BrushSetup b = make_brush(kind, session.model().field(), session.camera());
   o.brush = b.brush;
   o.spacing = b.spacing;
-  StrokeFeeder feeder(open_embedded_demo(hal::ReplayPace::fast), size, o);
+  StrokeFeeder feeder(open_embedded_demo(hal::ReplayOptions{hal::ReplayPace::fast}), size, o);
   feeder.play_to_end(session.canvas());
   d.hash = hash_of(session.canvas());
   d.strokes = feeder.finished_strokes();
@@ -177,7 +177,6 @@ void the_hover_state_follows_the_pen(void**) {
 }
 
 void options_are_checked(void**) {
-  const std::string err = std::string(FURROW_BINARY_DIR) + "/test_drawing.err";
   struct Case {
     const char* args;
     const char* says;
@@ -187,13 +186,14 @@ void options_are_checked(void**) {
       {"kiosk --pressure-filter 1,2,3,4", "--pressure-filter: expected off or"},
   };
   for (const Case& c : cases) {
-    const hal_test::CommandResult r =
-        hal_test::run_command("SDL_VIDEODRIVER=dummy " + furrow_binary + " " + c.args + " --exit-when-done", err);
+    const furrow_test::RunResult r = furrow_test::run_program(
+        furrow_test::split_words(furrow_binary + " " + c.args + " --exit-when-done"), {{"SDL_VIDEODRIVER", "dummy"}});
     if (r.status != 2 || r.err.find(c.says) == std::string::npos || r.err.find('\n') != r.err.size() - 1)
       fail_msg("furrow %s: status %d, '%s'", c.args, r.status, r.err.c_str());
   }
   // Recording takes the samples' settings only.
-  const hal_test::CommandResult r = hal_test::run_command(furrow_binary + " record --pen-filter off --input x -o /dev/null", err);
+  const furrow_test::RunResult r =
+      furrow_test::run_program(furrow_test::split_words(furrow_binary + " record --pen-filter off --input x -o /dev/null"));
   assert_int_equal(r.status, 2);
   assert_non_null(std::strstr(r.err.c_str(), "pen-filter"));
 }

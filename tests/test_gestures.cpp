@@ -13,12 +13,13 @@
 #include <string>
 #include <vector>
 
-#include "bench/pen_metrics.hpp"
 #include "gesture/gesture.hpp"
 #include "hal/input/input.hpp"
 #include "hal/replay/replay.hpp"
 #include "hal/tablets/tablets.hpp"
-#include "hal_input_testutil.hpp"
+#include "tests/support/evemu.hpp"
+#include "tests/support/files.hpp"
+#include "tests/support/pen_metrics.hpp"
 
 #include <setjmp.h>
 #include <stdarg.h>
@@ -294,9 +295,9 @@ void real_recordings_classify(void**) {
                {"UC-LOGIC_Tablet_WP5540U_Pen.events", false}};
   for (const Case& c : cases) {
     const std::string path = data_dir + "/evemu/" + c.file;
-    const std::string text = hal_test::read_text(path);
-    const std::string desc = std::strstr(c.file, "Intuos4") ? hal_test::read_text(data_dir + "/evemu/Wacom_Intuos4_6x9_Pen.desc") : "";
-    const hal_test::EvemuFacts facts = hal_test::evemu_facts(text, desc);
+    const std::string text = furrow_test::read_file(path);
+    const std::string desc = std::strstr(c.file, "Intuos4") ? furrow_test::read_file(data_dir + "/evemu/Wacom_Intuos4_6x9_Pen.desc") : "";
+    const furrow_test::EvemuFacts facts = furrow_test::evemu_facts(text, desc);
     const std::vector<GestureEvent> ev = events_of(load(path));
     const int strokes = count(ev, GestureType::stroke_begin), taps = count(ev, GestureType::tap);
     if (strokes != facts.touch_down || taps != (c.taps ? facts.touch_down : 0))
@@ -334,7 +335,7 @@ ButtonRecording uclogic_buttons(const std::string& path) {
   info.x = {0, 32000, 157};
   info.y = {0, 20000, 157};
   info.pressure = {0, 2047, 0};
-  std::istringstream in(hal_test::read_text(path));
+  std::istringstream in(furrow_test::read_file(path));
   std::string line;
   unsigned held = 0;
   while (std::getline(in, line)) {

@@ -14,7 +14,9 @@
 #include "device/render/render.hpp"
 #include "device/volume/volume.hpp"
 #include "scan/scan.hpp"
-#include "tests/scan_testutil.hpp"
+#include "tests/support/files.hpp"
+#include "tests/support/fixed_double.hpp"
+#include "tests/support/scan_points.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>
@@ -27,18 +29,18 @@ extern "C" {
 
 using namespace furrow;
 using namespace furrow::scan;
+using furrow_test::to_d;
+using furrow_test::to_fx;
 
 namespace {
 
 const std::string head_path = std::string(FURROW_SHARED_DATA) + "/models/head.off";
-std::string g_dir;
+const std::string& g_dir = furrow_test::group_dir();
 // The head at 64 samples, built once for the tests that look at it.
 furrow::scan::PointCloud g_head;
 furrow::VoxelGrid g_head_grid;
 furrow::scan::BuildReport g_head_report;
 
-double to_d(fx v) { return v.raw / 65536.0; }
-fx to_fx(double v) { return fx::from_raw(int32_t(std::lround(v * 65536.0))); }
 
 VoxelGrid build_ok(const PointCloud& cloud, const BuildOptions& options, BuildReport* report = nullptr) {
   VoxelGrid grid;
@@ -94,11 +96,32 @@ void test_sphere_radius(void**) {
   }
 }
 
-// The paper's head: 1,487 points, open at the neck.
+// A scan far denser than its grid is thinned to the grid's scale first and keeps its shape.
+void test_dense_scan_thinned_to_the_grid(void**) {
+  const Point3 centre{3, -2, 5};
+  const double radius = 1.7;
+  PointCloud cloud;
+  scan_test::fibonacci_sphere(60000, centre, radius, cloud.points);
+  BuildOptions options;
+  options.resolution = 40;
+  BuildReport report;
+  const VoxelGrid grid = build_ok(cloud, options, &report);
+  std::printf("dense sphere: %zu points fitted as %zu\n", report.points_used, report.points_fitted);
+  assert_int_equal(report.points_used, 60000);
+  assert_true(report.points_fitted < report.points_used / 4);
+  assert_false(report.open);
+  double mean = 0, worst = 0;
+  sphere_error(grid, report.normalization, centre, radius, mean, worst);
+  std::printf("dense sphere at 40: radius error mean %.4f%%, max %.4f%%\n", 100 * mean, 100 * worst);
+  assert_true(worst <= 0.01);
+}
+
+// The paper's head: 1,487 points, open at the neck, closed when asked (--close-holes).
 void test_head_closed_and_through_points(void**) {
   const VoxelGrid& grid = g_head_grid;
   const BuildReport& report = g_head_report;
   assert_false(report.normals_from_file);
+  assert_false(grid.has_band());
   assert_int_equal(report.points_used, 1487);
   const std::vector<Point3> points = to_model(g_head, report.normalization);
 
@@ -138,19 +161,9 @@ void test_head_closed_and_through_points(void**) {
   for (const Point3& p : c.far_cells) assert_true(p.y < b.lo.y);
 }
 
-void torus_points(std::vector<Point3>& p) {
-  const double R = 1, r = 0.4;
-  for (int i = 0; i < 100; ++i)
-    for (int j = 0; j < 36; ++j) {
-      const double u = 2 * M_PI * (i + 0.5 * (j % 2)) / 100, v = 2 * M_PI * j / 36;
-      const Point3 ring{std::cos(u), 0, std::sin(u)};
-      p.push_back(ring * (R + r * std::cos(v)) + Point3{0, r * std::sin(v), 0});
-    }
-}
-
 void test_torus_keeps_its_hole(void**) {
   PointCloud cloud;
-  torus_points(cloud.points);
+  scan_test::torus_points(100, 36, 1, 0.4, cloud.points);
   BuildOptions options;
   options.resolution = 64;
   BuildReport report;
@@ -221,6 +234,103 @@ void test_fvol_loads_and_marches(void**) {
   assert_true(march(grid, centre, t0, t1, fx::ratio(1, 512), fx::ratio(1, 8192)).hit);
   const Ray corner = camera.ray(fx::ratio(1, 2), fx::ratio(1, 2));
   if (ray_box(corner, grid.bounds(), t0, t1)) assert_false(march(grid, corner, t0, t1, fx::ratio(1, 512), fx::ratio(1, 8192)).hit);
+}
+
+// An open scan: a hemisphere shell of points (a bowl open at the top). By default its surface
+// ends where the points end: a ray down the axis passes through the opening and meets the inside
+// of the bowl at its bottom, a ray across the opening meets nothing, and no surface lies farther
+// from the points than the band, also in a rendered picture. With Holes::close the fit's cap
+// closes the bowl and the same rays stop on it.
+void hemisphere_points(std::vector<Point3>& points) {
+  std::vector<Point3> sphere;
+  scan_test::fibonacci_sphere(5000, {0, 0, 0}, 1, sphere);
+  for (const Point3& p : sphere)
+    if (p.y < 0) points.push_back(p);
+}
+
+BuildOptions options_at(uint32_t resolution, BuildOptions::Holes holes) {
+  BuildOptions o;
+  o.resolution = resolution;
+  o.holes = holes;
+  return o;
+}
+
+void test_open_scan_lets_rays_through(void**) {
+  PointCloud cloud;
+  hemisphere_points(cloud.points);
+  BuildReport report, closed_report;
+  const VoxelGrid open = build_ok(cloud, options_at(64, BuildOptions::Holes::automatic), &report);
+  std::printf("hemisphere: %.1f%% of the closed fit beyond the points\n", 100 * report.surface_beyond_band);
+  assert_true(report.open);
+  assert_true(open.has_band());
+  const VoxelGrid closed = build_ok(cloud, options_at(64, BuildOptions::Holes::close), &closed_report);
+  assert_false(closed.has_band());
+
+  const Normalization& n = report.normalization;
+  const double bottom = n.to_model({0, -1, 0}).y, rim = n.to_model({0, 0, 0}).y;
+  const Point3 axis = n.to_model({0, 0, 0});
+  const Ray down{{to_fx(axis.x), fx::from_int(2), to_fx(axis.z)}, {fx{}, -fx::from_int(1), fx{}}};
+  const Hit through = march(open, down, fx{}, fx::from_int(4), fx::ratio(1, 256), fx::ratio(1, 4096));
+  assert_true(through.hit);
+  std::printf("ray down the axis: open scan hits at y=%.3f (bottom %.3f, rim %.3f)\n", to_d(through.point.y), bottom, rim);
+  assert_true(to_d(through.point.y) < bottom + 0.1);  // the inside of the bowl, not a cap
+  const Hit capped = march(closed, down, fx{}, fx::from_int(4), fx::ratio(1, 256), fx::ratio(1, 4096));
+  assert_true(capped.hit);
+  assert_true(to_d(capped.point.y) > rim - 0.05);     // closed: the cap over the opening
+  // Across the opening, above the rim and its band: nothing there when open, the cap when closed.
+  for (double above : {0.15, 0.05}) {
+    const Ray across{{fx::from_int(-2), to_fx(rim + above), to_fx(axis.z)}, {fx::from_int(1), fx{}, fx{}}};
+    const bool open_hit = march(open, across, fx{}, fx::from_int(4), fx::ratio(1, 256), fx::ratio(1, 4096)).hit;
+    const bool closed_hit = march(closed, across, fx{}, fx::from_int(4), fx::ratio(1, 256), fx::ratio(1, 4096)).hit;
+    std::printf("ray across the opening %.2f above the rim: open %s, closed %s\n", above, open_hit ? "hit" : "passes",
+                closed_hit ? "hit" : "passes");
+    if (above > 0.1) assert_false(open_hit);
+    else assert_true(closed_hit);
+  }
+
+  // No surface beyond the band: a cell the surface crosses has a corner inside some point's
+  // ball, so its centre is within the largest radius and half a cell diagonal of a point.
+  const std::vector<Point3> points = to_model(cloud, n);
+  Octree tree;
+  tree.build(points);
+  const double cell = open.cell().raw / 65536.0, diagonal = bounds_of(points).diagonal();
+  double radius = band_cells * cell;
+  for (double s : local_spacing(points, tree, 0)) radius = std::max(radius, band_spacings * s);
+  const double band = radius + cell * std::sqrt(3.0) / 2;
+  const CrossingReport c = crossing_report(open, points);
+  const CrossingReport cc = crossing_report(closed, points);
+  std::printf("farthest zero crossing: open %.2f%%, closed %.2f%% of the diagonal, band %.2f%%\n", 100 * c.farthest,
+              100 * cc.farthest, 100 * band / diagonal);
+  assert_true(c.farthest * diagonal <= band);
+  assert_true(cc.farthest * diagonal > 3 * band);
+
+  // The picture from above and to the side: every pixel that shows a surface shows it within the
+  // band of a point, and some pixels look through the opening onto the inside of the bowl.
+  const Camera camera = Camera::framing(static_cast<const Field&>(open), fx::from_int(30), fx::from_int(50), 64, 64);
+  SurfaceBuffers buffers;
+  buffers.resize(64, 64);
+  assert_true(render_rows(open, camera, buffers, 0, 64));
+  int hits = 0, inside = 0;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) {
+      const int32_t depth = buffers.depth[size_t(y) * 64 + size_t(x)];
+      if (depth == depth_none) continue;
+      ++hits;
+      const Ray r = camera.ray(fx::from_int(x) + fx::ratio(1, 2), fx::from_int(y) + fx::ratio(1, 2));
+      const double t = (depth / 65536.0) / to_d(dot(r.dir, camera.forward()));
+      const Point3 p{to_d(r.origin.x) + to_d(r.dir.x) * t, to_d(r.origin.y) + to_d(r.dir.y) * t,
+                     to_d(r.origin.z) + to_d(r.dir.z) * t};
+      double d2 = 0;
+      tree.nearest_one(p, &d2);
+      assert_true(std::sqrt(d2) < band);
+      // Seen from above, a point of the bowl's inside faces up.
+      const int16_t* normal = &buffers.normal[3 * (size_t(y) * 64 + size_t(x))];
+      const Point3 nrm{normal[0] / 16384.0, normal[1] / 16384.0, normal[2] / 16384.0};
+      if (dot(nrm, p - axis) < -0.5) ++inside;
+    }
+  std::printf("picture: %d pixels show the surface, %d of them the inside of the bowl\n", hits, inside);
+  assert_true(hits > 64 * 64 / 5);
+  assert_true(inside > hits / 5);
 }
 
 // The sampler evaluates the field exactly only in blocks the surface may cross and fills the
@@ -320,13 +430,13 @@ void test_cache(void**) {
   PointCloud sphere;
   scan_test::fibonacci_sphere(300, {0, 0, 0}, 1, sphere.points);
   const std::string input = g_dir + "/ball.xyz";
-  scan_test::write_text(input, scan_test::xyz_text(sphere.points));
+  furrow_test::write_text(input, scan_test::xyz_text(sphere.points));
   BuildOptions o;
   o.resolution = 32;
   VoxelGrid first, second, third;
   std::string error;
   assert_true(load_or_build_cached(input, o, first, error));
-  std::vector<std::string> files = scan_test::dir_entries(cache + "/furrow");
+  std::vector<std::string> files = furrow_test::dir_entries(cache + "/furrow");
   assert_int_equal(files.size(), 1);
   const std::string cached = cache + "/furrow/" + files[0];
   // Second time: read from the cache (made unreadable as a point file would not matter).
@@ -336,7 +446,7 @@ void test_cache(void**) {
   std::vector<uint8_t> bytes;
   assert_true(read_scan_file(cached, bytes, error));
   bytes[bytes.size() / 2] ^= 0x55;
-  scan_test::write_bytes(cached, bytes.data(), bytes.size());
+  furrow_test::write_bytes(cached, bytes.data(), bytes.size());
   assert_true(load_or_build_cached(input, o, third, error));
   assert_true(third.samples() == first.samples());
   VoxelGrid check;
@@ -344,11 +454,11 @@ void test_cache(void**) {
   // Other options or other content: another entry.
   o.resolution = 33;
   assert_true(load_or_build_cached(input, o, third, error));
-  assert_int_equal(scan_test::dir_entries(cache + "/furrow").size(), 2);
+  assert_int_equal(furrow_test::dir_entries(cache + "/furrow").size(), 2);
   sphere.points[0].x += 1e-9;
-  scan_test::write_text(input, scan_test::xyz_text(sphere.points));
+  furrow_test::write_text(input, scan_test::xyz_text(sphere.points));
   assert_true(load_or_build_cached(input, o, third, error));
-  assert_int_equal(scan_test::dir_entries(cache + "/furrow").size(), 3);
+  assert_int_equal(furrow_test::dir_entries(cache + "/furrow").size(), 3);
   // Without XDG_CACHE_HOME the cache is under HOME; an unusable cache only costs a rebuild.
   unsetenv("XDG_CACHE_HOME");
   const std::string home = g_dir + "/home";
@@ -356,7 +466,7 @@ void test_cache(void**) {
   setenv("HOME", home.c_str(), 1);
   assert_true(cache_directory() == home + "/.cache/furrow");
   const std::string blocker = g_dir + "/blocker";
-  scan_test::write_text(blocker, "a file where the cache folder should be");
+  furrow_test::write_text(blocker, "a file where the cache folder should be");
   setenv("XDG_CACHE_HOME", blocker.c_str(), 1);
   assert_true(load_or_build_cached(input, o, third, error));
   // Errors still name the file.
@@ -366,16 +476,13 @@ void test_cache(void**) {
 }
 
 int setup(void**) {
-  g_dir = scan_test::make_temp_dir("scan-build");
+  furrow_test::make_group_dir(nullptr);
   std::string error, problem;
-  if (g_dir.empty() || !read_point_file(head_path, g_head, error)) return -1;
+  if (!read_point_file(head_path, g_head, error)) return -1;
   BuildOptions options;
   options.resolution = 64;
+  options.holes = BuildOptions::Holes::close;  // as the kiosk shows it: closed under the neck
   return build_volume(g_head, options, g_head_grid, &g_head_report, {}, problem) ? 0 : -1;
-}
-int teardown(void**) {
-  scan_test::remove_tree(g_dir);
-  return 0;
 }
 
 }  // namespace
@@ -383,13 +490,15 @@ int teardown(void**) {
 int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_sphere_radius),
+      cmocka_unit_test(test_dense_scan_thinned_to_the_grid),
       cmocka_unit_test(test_head_closed_and_through_points),
       cmocka_unit_test(test_torus_keeps_its_hole),
       cmocka_unit_test(test_fvol_loads_and_marches),
+      cmocka_unit_test(test_open_scan_lets_rays_through),
       cmocka_unit_test(test_sampling_skips_only_what_does_not_matter),
       cmocka_unit_test(test_same_result_on_any_thread_count),
       cmocka_unit_test(test_options_refused),
       cmocka_unit_test(test_cache),
   };
-  return cmocka_run_group_tests(tests, setup, teardown);
+  return cmocka_run_group_tests(tests, setup, furrow_test::remove_group_dir);
 }

@@ -28,8 +28,11 @@ enum class Format : uint8_t { unknown, evemu, evemu_description, hid_recorder, l
 Format detect_format(std::string_view text);
 const char* format_name(Format f);
 
-// Refuses larger inputs before parsing them (a day of 200 Hz events is well under this).
+// Refuses larger inputs before reading them (a day of 200 Hz events is well under this). An
+// evemu or hid-recorder import holds about 2.5 bytes of memory per byte of the file (1.3 GB at
+// the limit); a libinput record's YAML tree about 30, so its limit is lower (about 2 GB there).
 inline constexpr size_t max_import_bytes = size_t(512) << 20;
+inline constexpr size_t max_libinput_record_bytes = size_t(64) << 20;
 // Longer lines are refused (the longest real line, a hid-recorder R: line, is under 50 KB).
 inline constexpr size_t max_import_line = 1 << 20;
 
@@ -56,6 +59,9 @@ struct ImportOptions {
 bool import_evemu(std::string_view text, std::string_view description, Imported& out, std::string& error,
                   const ImportOptions& options = {});
 bool parse_evemu_description(std::string_view text, evdev::DeviceDescription& out, std::string& error);
+// The events of an evemu file's E: lines in file order, times as recorded (not from zero); every
+// other line is checked as import_evemu checks it.
+bool parse_evemu_events(std::string_view text, std::vector<evdev::InputEvent>& out, std::string& error);
 // A descriptor with no pen field is an error; a pen descriptor without reports is zero samples.
 bool import_hid_recorder(std::string_view text, Imported& out, std::string& error);
 bool import_libinput_record(std::string_view text, Imported& out, std::string& error,

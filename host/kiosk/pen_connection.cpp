@@ -6,23 +6,11 @@
 
 namespace furrow::host {
 
-namespace {
-hal::ReplayOptions paced(int64_t max_pause_us) {
-  hal::ReplayOptions o;
-  o.pace = hal::ReplayPace::realtime;
-  o.max_pause_us = max_pause_us;
-  return o;
-}
-}  // namespace
-
-PenConnection::PenConnection(hal::Recording recording, Size screen, int64_t max_pause_us, FeederOptions options)
-    : PenConnection(hal::make_replay_source(std::move(recording), paced(max_pause_us)), screen, std::move(options), true) {}
-
-PenConnection::PenConnection(std::unique_ptr<hal::PenSource> source, Size screen, FeederOptions options, bool replay)
-    : feeder_(std::make_unique<StrokeFeeder>(std::move(source), screen, options)),
+PenConnection::PenConnection(std::unique_ptr<hal::PenSource> recording, Size screen, FeederOptions options)
+    : feeder_(std::make_unique<StrokeFeeder>(std::move(recording), screen, options)),
       screen_(screen),
       options_(std::move(options)),
-      replaying_(replay) {}
+      replaying_(true) {}
 
 PenConnection::PenConnection(hal::input::SourceSpec spec, hal::settings::PenSettings settings, Size screen,
                              FeederOptions options)

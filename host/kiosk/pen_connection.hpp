@@ -18,14 +18,11 @@ namespace furrow::host {
 
 class PenConnection {
  public:
-  // A recording, played from the first pump at its recorded pace, pauses cut to `max_pause_us`
-  // (0: as recorded).
-  PenConnection(hal::Recording recording, Size screen, int64_t max_pause_us, FeederOptions options = {});
+  // A recording (a replay source), played from the first pump.
+  PenConnection(std::unique_ptr<hal::PenSource> recording, Size screen, FeederOptions options = {});
   // A tablet, opened at the first pump and reopened every reopen_interval_us while it fails.
   // The settings' filters go over the tablet's own.
   PenConnection(hal::input::SourceSpec spec, hal::settings::PenSettings settings, Size screen, FeederOptions options = {});
-  // A source already open (a benchmark's), played like a recording when `replay`.
-  PenConnection(std::unique_ptr<hal::PenSource> source, Size screen, FeederOptions options, bool replay);
 
   static constexpr int64_t reopen_interval_us = 2'000'000;
 
