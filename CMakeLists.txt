@@ -53,6 +53,8 @@ endforeach()
 
 pkg_check_modules(SDL2 REQUIRED IMPORTED_TARGET sdl2)
 find_package(PNG REQUIRED)
+# PNG output compresses with libdeflate (fast at a given size); libpng reads pictures back (tests, tools).
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Eigen3 3.3 NO_MODULE)
 

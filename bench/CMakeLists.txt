@@ -30,3 +30,5 @@ furrow_bench(bench_scan furrow_scan)
 furrow_bench(bench_gesture furrow_gesture furrow_hal_input furrow_hal_tablets furrow_hal_process)
 # Pen sample to screen through the whole kiosk loop, on each present path and size.
 furrow_bench(bench_kiosk furrow_host)
+# Writing frames as PNG: furrow's encoder against libpng's simplified API and other settings.
+furrow_bench(bench_png furrow_host PNG::PNG)

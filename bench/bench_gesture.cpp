@@ -1,6 +1,6 @@
 // The 1€ filter on real pen recordings: jitter (RMS second difference while hovering or moving
 // slowly) and lag at drawing speed, side by side for the raw stream, the 1€ filter and a plain
-// exponential filter tuned to the same jitter reduction (bench/pen_metrics.hpp says how).
+// exponential filter tuned to the same jitter reduction (tests/support/pen_metrics.hpp says how).
 //
 //   build/bin/bench_gesture [--filter MIN,BETA[,DCUT]] [--grid]
 //

@@ -82,6 +82,34 @@ void expect_round_trip(int w, int h, bool opaque) {
 void opaque_round_trip(void**) { expect_round_trip(7, 5, true); }
 void translucent_round_trip(void**) { expect_round_trip(9, 4, false); }
 
+// Every row filter and several levels, decoded by libpng (an independent reader): the same
+// pixels, on a picture whose rows differ in every way a filter predicts (left, above, both).
+void every_filter_round_trips(void**) {
+  const int w = 37, h = 23;
+  for (bool opaque : {true, false})
+    for (PngFilter filter : {PngFilter::none, PngFilter::sub, PngFilter::up, PngFilter::paeth, PngFilter::adaptive})
+      for (int level : {0, 1, 6, 12}) {
+        const std::vector<uint32_t> px = pattern(w, h, opaque);
+        std::vector<uint8_t> bytes;
+        std::string error;
+        assert_true(encode_png(px.data(), w, h, bytes, "memory", error, PngSettings{level, filter}));
+        png_image image;
+        std::memset(&image, 0, sizeof image);
+        image.version = PNG_IMAGE_VERSION;
+        if (!png_image_begin_read_from_memory(&image, bytes.data(), bytes.size())) fail_msg("read: %s", image.message);
+        image.format = PNG_FORMAT_BGRA;  // 0xAARRGGBB in memory on a little-endian machine
+        std::vector<uint32_t> back(size_t(w) * h);
+        if (!png_image_finish_read(&image, nullptr, back.data(), 0, nullptr)) fail_msg("decode: %s", image.message);
+        assert_memory_equal(back.data(), px.data(), px.size() * 4);
+      }
+  // A level libdeflate does not have is an error, not a crash.
+  std::vector<uint8_t> bytes;
+  std::string error;
+  const std::vector<uint32_t> px = pattern(4, 4, true);
+  assert_false(encode_png(px.data(), 4, 4, bytes, "memory", error, PngSettings{13, PngFilter::sub}));
+  assert_int_equal(error.compare(0, 8, "memory: "), 0);
+}
+
 void replaces_existing_file(void**) {
   const std::string dir = furrow_test::make_temp_dir("test-png");
   const std::string path = dir + "/frame.png";
@@ -139,6 +167,7 @@ int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(opaque_round_trip),
       cmocka_unit_test(translucent_round_trip),
+      cmocka_unit_test(every_filter_round_trips),
       cmocka_unit_test(replaces_existing_file),
       cmocka_unit_test(failures_leave_nothing),
       cmocka_unit_test(writes_into_current_folder),
