@@ -16,7 +16,9 @@
 //
 // On SDL's offscreen driver by default (SDL_VIDEODRIVER=offscreen when neither it nor DISPLAY is
 // set); under xvfb-run the window is a real X11 window:
-//   xvfb-run -s "-screen 0 1920x1080x24" build/bin/bench_kiosk
+//   xvfb-run -a -s "-screen 0 1920x1080x24" build/bin/bench_kiosk --size 1920x1080 --present surface
+// one size and path a process: under Xvfb a second window in the same process could not reach
+// the server ("x11 not available").
 #include <sys/timerfd.h>
 #include <time.h>
 #include <unistd.h>

@@ -53,7 +53,8 @@ Frame make_frame(const std::string& model, bool demo, Size size) {
                c.width(), c.height()};
 }
 
-// libpng's simplified API at its defaults: what furrow wrote with before.
+// libpng's simplified API at its defaults, encoded once into a buffer of the largest size the
+// image can take: what furrow wrote with before.
 bool simplified(const Frame& f, std::vector<uint8_t>& out) {
   std::vector<uint8_t> rgb(size_t(f.width) * f.height * 3);
   for (size_t i = 0; i < f.pixels.size(); ++i) {
@@ -67,9 +68,8 @@ bool simplified(const Frame& f, std::vector<uint8_t>& out) {
   image.width = png_uint_32(f.width);
   image.height = png_uint_32(f.height);
   image.format = PNG_FORMAT_RGB;
-  png_alloc_size_t size = 0;
-  if (!png_image_write_to_memory(&image, nullptr, &size, 0, rgb.data(), 0, nullptr)) return false;
-  out.resize(size);
+  out.resize(PNG_IMAGE_PNG_SIZE_MAX(image));
+  png_alloc_size_t size = out.size();
   const bool ok = png_image_write_to_memory(&image, out.data(), &size, 0, rgb.data(), 0, nullptr) != 0;
   png_image_free(&image);
   out.resize(size);
