@@ -39,7 +39,7 @@ struct OneEuroParams {
 };
 
 // The defaults where neither the tablets file nor the settings choose, measured on the real
-// recordings (bench_gesture, docs/performance/gesture.md).
+// recordings (bench_gesture, docs/PERFORMANCE.md).
 OneEuroParams default_position_filter();
 OneEuroParams default_pressure_filter();
 
