@@ -26,3 +26,9 @@ furrow_bench(bench_hal furrow_hal_import furrow_hal_process)
 # Scan to volume: time, peak memory and residual per model and resolution, and the residual of
 # an external mesh (CGAL's Poisson output) on the same metric. Driven by bench/scan_bench.sh.
 furrow_bench(bench_scan furrow_scan)
+# The 1€ filter on the real recordings: jitter and lag against no filter and an exponential one.
+furrow_bench(bench_gesture furrow_gesture furrow_hal_input furrow_hal_tablets furrow_hal_process)
+# Pen sample to screen through the whole kiosk loop, on each present path and size.
+furrow_bench(bench_kiosk furrow_host)
+# Writing frames as PNG: furrow's encoder against libpng's simplified API and other settings.
+furrow_bench(bench_png furrow_host PNG::PNG)

@@ -6,6 +6,12 @@
 add_library(furrow_motif_files STATIC motif_file.cpp values.cpp)
 target_include_directories(furrow_motif_files PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(furrow_motif_files PUBLIC furrow_hatch furrow_files PRIVATE furrow_warnings)
+# The stroke pipeline (pen source -> gestures -> strokes walked by the turtle) and the brushes,
+# likewise: the other CPUs replay recordings through the same code as the program.
+add_library(furrow_stroke_feeder STATIC stroke_feeder.cpp brushes.cpp)
+target_include_directories(furrow_stroke_feeder PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(furrow_stroke_feeder
+  PUBLIC furrow_stroke furrow_motif_files furrow_gesture furrow_calib furrow_hal PRIVATE furrow_warnings)
 if(FURROW_PORTABLE_ONLY)
   return()
 endif()
@@ -48,13 +54,12 @@ set(furrow_head_cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_head.cpp)
 furrow_embed(${PROJECT_SOURCE_DIR}/data/models/head.off embedded_head ${furrow_head_cpp})
 
 # What else the subcommands share, one job per file: models, the session, the background job,
-# the stroke pipeline, recordings, hatching options, pictures (PNG, SVG, the frame hash), the
+# recordings, hatching options, pictures (PNG, SVG, the frame hash), the
 # platform pieces, and the kiosk's loop.
 add_library(furrow_host STATIC
   model.cpp
   session.cpp
   background_job.cpp
-  stroke_feeder.cpp
   recordings.cpp
   hatch_options.cpp
   png.cpp
@@ -70,9 +75,9 @@ add_library(furrow_host STATIC
   ${furrow_head_cpp})
 target_include_directories(furrow_host PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(furrow_host
-  PUBLIC furrow_device furrow_motif_files furrow_files furrow_hal_replay furrow_hal_input furrow_hal_settings furrow_calib furrow_gesture
+  PUBLIC furrow_device furrow_motif_files furrow_stroke_feeder furrow_files furrow_hal_replay furrow_hal_input furrow_hal_settings furrow_calib furrow_gesture
          furrow_display CLI11::CLI11 Threads::Threads
-  PRIVATE furrow_hal_import furrow_scan PNG::PNG furrow_warnings)
+  PRIVATE furrow_hal_import furrow_scan PkgConfig::LIBDEFLATE furrow_warnings)
 
 # The SDL2 display.
 add_library(furrow_display STATIC display/display.cpp)

@@ -4,7 +4,7 @@
 if(NOT CMAKE_SYSTEM_NAME STREQUAL "Generic")
   add_executable(furrow-scenes furrow_scenes.cpp)
   target_link_libraries(furrow-scenes
-    PRIVATE furrow_firmware_scene furrow_gesture furrow_hal_replay furrow_motif_files furrow_warnings)
+    PRIVATE furrow_firmware_scene furrow_stroke_feeder furrow_hal_replay furrow_motif_files furrow_warnings)
 endif()
 
 # Another machine's `furrow-scenes` output, which this build's must equal (the x86-64 run, for

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -23,10 +24,10 @@
 #include "device/turtle/turtle.hpp"
 #include "device/volume/volume.hpp"
 #include "firmware/scene.hpp"
-#include "gesture/gesture.hpp"
 #include "hal/replay/replay.hpp"
 #include "host/commands.hpp"
 #include "host/motif_file.hpp"
+#include "host/stroke_feeder.hpp"
 
 using namespace furrow;
 
@@ -57,30 +58,25 @@ struct Frame {
   }
 };
 
-// The recording drawn as the host's replay draws it (calib, gesture, canvas), at full speed.
-void replay(Canvas& canvas, const hal::Recording& rec) {
-  gesture::StrokeSegmenter segmenter(
-      rec.info, calib::PenToScreen(gesture::full_area(rec.info), canvas.width(), canvas.height()));
-  const PenStyle style{};
-  auto draw = [&](const gesture::StrokeEvent& ev) { gesture::draw_event(canvas, ev, style); };
-  for (const hal::PenSample& s : rec.samples) segmenter.feed(s, draw);
-  segmenter.finish(draw);
-  if (canvas.in_stroke()) canvas.stroke_end();
-}
-
-hal::Recording load_demo(const Inputs& in) {
+// The demo recording drawn as the host's replay draws it (`furrow render --replay`: the stroke
+// pipeline's gestures and the turtle's strokes, default brush), at full speed.
+void replay(Canvas& canvas, const Inputs& in) {
   if (in.demo.empty()) usage_error("--demo FILE is required (the bundled data/demo.fpen)");
-  hal::Recording rec;
   std::string error;
-  if (!hal::load_recording(in.demo, rec, error)) usage_error(error);
-  return rec;
+  std::unique_ptr<hal::PenSource> source = hal::open_replay_file(in.demo, hal::ReplayOptions{hal::ReplayPace::fast}, error);
+  if (!source) usage_error(error);
+  host::StrokeFeeder feeder(std::move(source), host::Size{canvas.width(), canvas.height()});
+  try {
+    feeder.play_to_end(canvas);
+  } catch (const host::CommandError& e) {
+    usage_error(in.demo + ": " + e.what());
+  }
 }
 
 // The end-to-end golden (tests/test_golden.cpp): the demo on the seashell at 640x400.
 uint64_t seashell_demo(const Inputs& in) {
-  const hal::Recording rec = load_demo(in);
   Frame f(*builtin_model("seashell"), 640, 400, 30, 20);
-  replay(f.canvas, rec);
+  replay(f.canvas, in);
   return hash_frame(f.canvas);
 }
 
@@ -136,9 +132,8 @@ uint64_t head_fvol(const Inputs& in) {
   VoxelGrid grid;
   const FvolError e = VoxelGrid::parse(bytes.data(), bytes.size(), grid);
   if (e != FvolError::ok) usage_error(in.fvol + ": not a usable .fvol volume: " + fvol_error_text(e));
-  const hal::Recording rec = load_demo(in);
   Frame f(grid, 320, 200, -60, 10);
-  replay(f.canvas, rec);
+  replay(f.canvas, in);
   return hash_frame(f.canvas);
 }
 

@@ -39,6 +39,8 @@ furrow_test(test_hatch furrow_hatch furrow_host)
 furrow_test(test_lsystem furrow_lsystem)
 furrow_test(test_sobol furrow_sobol)
 furrow_test(test_turtle furrow_turtle)
+# Strokes walked by the turtle with brushes (device/stroke).
+furrow_test(test_stroke furrow_stroke)
 
 # hal/: the .fpen recording and the replay source (and furrow-make-demo's output against the
 # committed data/demo.fpen), the HID parser and decoder, the HID backends' reconnect loop, the
@@ -55,10 +57,14 @@ furrow_test(test_import furrow_hal_import)
 furrow_test(test_process furrow_hal_process furrow_hal_import)
 furrow_test(test_tablets furrow_hal_tablets furrow_hal_import)
 furrow_test(test_settings furrow_hal_replay furrow_hal_settings furrow_calib furrow_gesture)
+# The pen's smoothing as data: tablets files, pen settings, sources handing it on.
+furrow_test(test_pen_filters furrow_hal_settings furrow_hal_input furrow_hal_replay furrow_hal_tablets furrow_hal_process)
 
-# calib/ and gesture/: the pen-to-screen mapping and stroke segmentation.
+# calib/ and gesture/: the pen-to-screen mapping, stroke segmentation, and the gestures (the 1€
+# filter, taps, long presses, buttons, the eraser) on the real recordings.
 furrow_test(test_calib furrow_calib)
 furrow_test(test_gesture furrow_gesture furrow_hal_replay furrow_hal_import)
+furrow_test(test_gestures furrow_gesture furrow_hal_input furrow_hal_tablets furrow_hal_replay furrow_hal_import)
 
 # scan/: point files, Wendland RBFs, the octree, normals, the multi-level fit, the voxel grid it
 # writes (loaded and ray-marched by the core), and `furrow volume` run as a program.
@@ -81,6 +87,9 @@ furrow_test(test_session furrow_host furrow_scan)
 furrow_test(test_png furrow_host PNG::PNG)
 furrow_test(test_display furrow_display)
 furrow_test(test_golden furrow_host)
+# What the kiosk draws from a pen: gestures, the turtle, the brushes, skeletons drawn again.
+furrow_test(test_drawing furrow_host)
+add_dependencies(test_drawing furrow)
 furrow_test(test_cli furrow_volume)
 add_dependencies(test_cli furrow)
 furrow_test(test_cli_input furrow_hal_import)

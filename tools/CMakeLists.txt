@@ -6,3 +6,6 @@ add_custom_target(furrow-update-demo
   COMMAND furrow-make-demo ${PROJECT_SOURCE_DIR}/data/demo.fpen
   COMMENT "Regenerating data/demo.fpen"
   VERBATIM)
+# furrow-png-diff compares two pictures pixel by pixel (how far a change moved a picture).
+add_executable(furrow-png-diff png_diff.cpp)
+target_link_libraries(furrow-png-diff PRIVATE PNG::PNG furrow_warnings)
