@@ -2,6 +2,7 @@
 
 #include "device/hatch/hatch.hpp"
 #include "device/lsystem/lsystem.hpp"
+#include "device/stroke/stroke.hpp"
 
 namespace furrow::firmware {
 namespace {
@@ -20,7 +21,10 @@ constexpr Sample fall[] = {{450, 260, 900}, {458, 300, 880}, {470, 340, 860}, {4
 constexpr Sample rub[] = {{400, 625, 1000}, {440, 620, 1000}, {480, 615, 1000}, {520, 612, 1000}, {560, 610, 1000},
                           {600, 606, 1000}, {620, 604, 1000}};
 
-struct Stroke {
+// The pen's samples come every 5 ms (a 200 Hz tablet).
+constexpr int64_t sample_interval_us = 5000;
+
+struct PenStroke {
   const Sample* samples;
   int count;
   PenStyle style;
@@ -29,9 +33,25 @@ struct Stroke {
 constexpr PenStyle ink{0xff2b2f3a, fx::ratio(6, 10), fx::from_int(5), false};
 constexpr PenStyle rust{0xff9a3b1c, fx::ratio(8, 10), fx::from_int(4), false};
 constexpr PenStyle eraser{0xff000000, fx::from_int(3), fx::from_int(6), true};
-constexpr Stroke strokes[] = {{wave, int(sizeof wave / sizeof wave[0]), ink},
+constexpr PenStroke strokes[] = {{wave, int(sizeof wave / sizeof wave[0]), ink},
                               {fall, int(sizeof fall / sizeof fall[0]), rust},
                               {rub, int(sizeof rub / sizeof rub[0]), eraser}};
+
+// Sub-steps of about a pixel and a half where the shell is, as the program's strokes and
+// motifs take them.
+fx view_substep(const Canvas& canvas) {
+  const Box b = canvas.field().bounds();
+  const Camera& cam = canvas.camera();
+  return fmax(cam.pixel_size_at(dot(b.center() - cam.eye(), cam.forward())) * 3 / 2, fx::ratio(1, 2048));
+}
+
+// The strokes are walked by the turtle as the program walks a pen's; no skeleton is kept.
+StrokeParams stroke_params(const Canvas& canvas) {
+  StrokeParams p;
+  p.turtle.max_substep = view_substep(canvas);
+  p.max_points = 0;
+  return p;
+}
 
 // The motifs: few and small, so the whole scene stays a matter of seconds on the board.
 HatchParams motif_params(const Canvas& canvas) {
@@ -45,10 +65,7 @@ HatchParams motif_params(const Canvas& canvas) {
   p.motif_size = fx::ratio(10, 100) * side;
   p.style.min_width = fx::ratio(6, 10);
   p.style.max_width = fx::ratio(20, 10);
-  const Camera& cam = canvas.camera();
-  // Sub-steps of about a pixel and a half where the shell is, as the painter's callers do.
-  p.turtle.max_substep =
-      fmax(cam.pixel_size_at(dot(b.center() - cam.eye(), cam.forward())) * 3 / 2, fx::ratio(1, 2048));
+  p.turtle.max_substep = view_substep(canvas);
   return p;
 }
 
@@ -69,12 +86,17 @@ CanvasLimits scene_limits(int band_rows) {
 }
 
 void draw_scene(Canvas& canvas) {
-  for (const Stroke& s : strokes) {
-    canvas.stroke_begin(s.style);
+  StrokeWalker walker(canvas, stroke_params(canvas));
+  uint32_t seed = 0;
+  for (const PenStroke& s : strokes) {
+    Brush brush;
+    brush.style = s.style;
+    walker.begin(brush, seed++);
     for (int i = 0; i < s.count; ++i)
-      canvas.stroke_to(fx::ratio(int64_t(s.samples[i].x) * canvas.width(), 1000),
-                       fx::ratio(int64_t(s.samples[i].y) * canvas.height(), 1000), fx::ratio(s.samples[i].pressure, 1000));
-    canvas.stroke_end();
+      walker.to(fx::ratio(int64_t(s.samples[i].x) * canvas.width(), 1000),
+                fx::ratio(int64_t(s.samples[i].y) * canvas.height(), 1000), fx::ratio(s.samples[i].pressure, 1000),
+                int64_t(i) * sample_interval_us);
+    walker.end();
   }
   LSystem hilbert;
   if (builtin_lsystem("hilbert", hilbert)) return;

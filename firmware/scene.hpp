@@ -1,6 +1,7 @@
 // The scene the firmware draws, defined once for the firmware image and for the hosts that
 // check its hash: the seashell in the default view (yaw 30, pitch 20), three pen strokes (the
-// last one with the eraser, across the second) and a few Hilbert motifs hatched in the dark.
+// last one with the eraser, across the second) walked over the shell by the turtle as the
+// program walks a pen's, and a few Hilbert motifs hatched in the dark.
 // Only the core is used: no files, no clock, and no allocation once the canvas exists.
 #pragma once
 
