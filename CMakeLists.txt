@@ -51,6 +51,17 @@ elseif(FURROW_HAVE_SOFT_FLOAT)
 else()
   message(STATUS "furrow: no compile-time float ban for device/ here; the float-free check covers it")
 endif()
+# Gestures take the ban too, but they include hal/'s types (<memory>, <string>), which the
+# 32-bit ARM hard-float headers cannot build with it: there they are built without it.
+set(furrow_hal_headers_probe
+    "#include <cstdint>\n#include <memory>\n#include <optional>\n#include <string>\n#include <vector>\nint main() { return 0; }\n")
+set(CMAKE_REQUIRED_FLAGS ${FURROW_DEVICE_FLAGS})
+check_cxx_source_compiles("${furrow_hal_headers_probe}" FURROW_HAL_HEADERS_TAKE_FLOAT_BAN)
+unset(CMAKE_REQUIRED_FLAGS)
+set(FURROW_GESTURE_FLAGS)
+if(FURROW_HAL_HEADERS_TAKE_FLOAT_BAN)
+  set(FURROW_GESTURE_FLAGS ${FURROW_DEVICE_FLAGS})
+endif()
 
 if(FURROW_PORTABLE_ONLY)
   enable_testing()
