@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +16,8 @@
 #include "device/volume/volume.hpp"
 #include "host/commands.hpp"
 #include "host/progress_bar.hpp"
+#include "host/scene_options.hpp"
+#include "host/values.hpp"
 #include "files/files.hpp"
 #include "scan/scan.hpp"
 
@@ -28,12 +31,64 @@ std::string base_name(const std::string& path) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// --res, --support and --levels are taken as typed and checked here: a message repeats what was
+// given (a number beyond any integer type, a support of 1e308), and a wrong value is a usage
+// error (exit status 2), like a wrong flag.
+
+long long whole_option(const char* option, const std::string& text, long long lo, long long hi, const std::string& range) {
+  long long v = 0;
+  const char* begin = text.data() + (text.rfind('+', 0) == 0 ? 1 : 0);
+  const auto [end, ec] = std::from_chars(begin, text.data() + text.size(), v);
+  if (end != text.data() + text.size() || (ec != std::errc() && ec != std::errc::result_out_of_range) || begin == end)
+    usage_error(std::string(option) + " " + single_quoted(files::printable(text, 40)) + ": not a whole number");
+  if (ec == std::errc::result_out_of_range || v < lo || v > hi)
+    usage_error(std::string(option) + " " + single_quoted(files::printable(text, 40)) + ": out of range (" + range + ")");
+  return v;
+}
+
+uint32_t resolution_option(const std::string& text) {
+  return uint32_t(whole_option("--res", text, scan::min_resolution, scan::max_resolution,
+                               std::to_string(scan::min_resolution) + ".." + std::to_string(scan::max_resolution)));
+}
+
+double support_option(const std::string& text) {
+  double v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  const std::string given = "--support " + single_quoted(files::printable(text, 40));
+  if (end != text.data() + text.size() || (ec != std::errc() && ec != std::errc::result_out_of_range) || text.empty())
+    usage_error(given + ": not a number");
+  if (ec == std::errc::result_out_of_range || !std::isfinite(v) || v < 0 || v > scan::max_support)
+    usage_error(given + ": out of range (0 for automatic, or up to " + std::to_string(int(scan::max_support)) +
+                " diagonal)");
+  return v;
+}
+
+int levels_option(const std::string& text) {
+  return int(whole_option("--levels", text, 0, scan::max_levels,
+                          "0 for automatic, or 1.." + std::to_string(scan::max_levels)));
+}
+
+CLI::Option* add_resolution_option(CLI::App* cmd, std::string& resolution) {
+  return cmd
+      ->add_option("--res", resolution,
+                   "Samples along the grid's longest side (" + std::to_string(scan::min_resolution) + ".." +
+                       std::to_string(scan::max_resolution) + ")")
+      ->type_name("N")
+      ->capture_default_str();
+}
+
+CLI::Option* add_worker_threads_option(CLI::App* cmd, int& threads, const char* help) {
+  return cmd->add_option("--threads", threads, help)
+      ->type_name("N")
+      ->check(CLI::Range(0, max_threads).description(""))
+      ->capture_default_str();
+}
+
+// ---------------------------------------------------------------------------------------------
 
 struct BuildArgs {
   std::string input, output;
-  long long resolution = 128;
-  double support = 0;
-  int levels = 0;
+  std::string resolution = "128", support = "0", levels = "0";
   int threads = 0;
   bool quiet = false;
   bool measure = false;
@@ -42,13 +97,10 @@ struct BuildArgs {
 
 void run_build(const BuildArgs& a) {
   // Everything that can be refused is refused before the fit starts.
-  if (a.resolution < 2 || a.resolution > scan::max_resolution)
-    throw CommandError(a.input + ": --res " + std::to_string(a.resolution) + " is out of range (2.." +
-                       std::to_string(scan::max_resolution) + ")");
   scan::BuildOptions options;
-  options.resolution = uint32_t(a.resolution);
-  options.support = a.support;
-  options.levels = a.levels;
+  options.resolution = resolution_option(a.resolution);
+  options.support = support_option(a.support);
+  options.levels = levels_option(a.levels);
   options.threads = a.threads;
   options.holes = a.close_holes ? scan::BuildOptions::Holes::close
                   : a.open_holes  ? scan::BuildOptions::Holes::open
@@ -102,7 +154,7 @@ void run_build(const BuildArgs& a) {
 
 struct FunctionArgs {
   std::string name, output;
-  long long resolution = 128;
+  std::string resolution = "128";
   int threads = 0;
 };
 
@@ -113,11 +165,9 @@ void run_from_function(const FunctionArgs& a) {
   if (!field) {
     std::string known;
     for (const char* const* n = builtin_model_names(); n && *n; ++n) known += std::string(known.empty() ? "" : ", ") + *n;
-    throw CommandError(a.name + ": unknown builtin object (known: " + known + ")");
+    usage_error(a.name + ": unknown builtin object (known: " + known + ")");
   }
-  if (a.resolution < 2 || a.resolution > scan::max_resolution)
-    throw CommandError(a.name + ": --res " + std::to_string(a.resolution) + " is out of range (2.." +
-                       std::to_string(scan::max_resolution) + ")");
+  const uint32_t resolution = resolution_option(a.resolution);
   std::string error;
   if (!files::check_output_path(a.output, error)) throw CommandError(error);
 
@@ -127,11 +177,12 @@ void run_from_function(const FunctionArgs& a) {
                    {double(b.hi.x), double(b.hi.y), double(b.hi.z)}};
   const scan::Point3 e = box.extent();
   const double longest = std::max({e.x, e.y, e.z});
-  const double pad = std::max(0.05 * longest, 3 * longest / double(a.resolution));
+  const double pad = std::max(0.05 * longest, 3 * longest / double(resolution));
   box.lo = box.lo - scan::Point3{pad, pad, pad};
   box.hi = box.hi + scan::Point3{pad, pad, pad};
   scan::GridShape shape;
-  if (!scan::grid_shape(box, uint32_t(a.resolution), shape, error)) throw CommandError(a.name + ": " + error);
+  // Decided by the options alone (the object is builtin): a usage error.
+  if (!scan::grid_shape(box, resolution, shape, error)) usage_error(a.name + ": " + error);
 
   VoxelGrid grid(shape.n[0], shape.n[1], shape.n[2], shape.origin, shape.cell, fx{});
   // Planes of z in parallel; the samples are the core's own fixed-point values.
@@ -224,20 +275,17 @@ void add_volume_command(CLI::App& app) {
       ->type_name("FILE")
       ->required();
   build->add_option("-o,--output", b->output, ".fvol file to write (replaced atomically)")->type_name("FILE")->required();
-  build->add_option("--res", b->resolution, "Samples along the grid's longest side (2..1024)")
-      ->type_name("N")
-      ->capture_default_str();
+  add_resolution_option(build, b->resolution);
   build->add_option("--support", b->support,
                     "Finest support radius as a fraction of the bounding-box diagonal; 0: from the point spacing")
       ->type_name("R")
       ->capture_default_str();
-  build->add_option("--levels", b->levels, "Levels of the coarse-to-fine fit; 0: enough to span a quarter diagonal")
+  build->add_option("--levels", b->levels,
+                    "Levels of the coarse-to-fine fit (up to " + std::to_string(scan::max_levels) +
+                        "); 0: enough to span a quarter diagonal")
       ->type_name("L")
       ->capture_default_str();
-  build->add_option("--threads", b->threads, "Worker threads; 0: one per core (the result is the same)")
-      ->type_name("N")
-      ->check(CLI::Range(0, 256).description(""))
-      ->capture_default_str();
+  add_worker_threads_option(build, b->threads, "Worker threads; 0: one per core (the result is the same)");
   CLI::Option* close = build->add_flag(
       "--close-holes", b->close_holes,
       "Close the scan's openings with the fit's smooth caps (default: an open scan, one whose closed fit puts more "
@@ -256,13 +304,8 @@ void add_volume_command(CLI::App& app) {
   CLI::App* from = volume->add_subcommand("from-function", "Sample a builtin analytic object on a grid.");
   from->add_option("NAME", f->name, "sphere, torus, seashell, csg, ... (builtin:NAME also accepted)")->required();
   from->add_option("-o,--output", f->output, ".fvol file to write (replaced atomically)")->type_name("FILE")->required();
-  from->add_option("--res", f->resolution, "Samples along the grid's longest side (2..1024)")
-      ->type_name("N")
-      ->capture_default_str();
-  from->add_option("--threads", f->threads, "Worker threads; 0: one per core")
-      ->type_name("N")
-      ->check(CLI::Range(0, 256).description(""))
-      ->capture_default_str();
+  add_resolution_option(from, f->resolution);
+  add_worker_threads_option(from, f->threads, "Worker threads; 0: one per core");
   from->callback([f] { run_from_function(*f); });
 
   auto path = std::make_shared<std::string>();

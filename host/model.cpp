@@ -73,10 +73,10 @@ Model Model::load(const std::string& spec) {
   }
   const scan::PointFormat points = scan::point_format_of(spec);
   if (points != scan::PointFormat::unknown) {
-    std::vector<uint8_t> bytes;
+    // Read as a stream (a huge file is never held whole), then built once and cached.
+    m.grid_ = std::make_unique<VoxelGrid>();
     std::string error;
-    if (!scan::read_scan_file(spec, bytes, error)) throw CommandError(error);
-    m.grid_ = build_points(spec, bytes, points);
+    if (!scan::load_or_build_cached(spec, scan::BuildOptions{}, *m.grid_, error)) throw CommandError(error);
   } else {
     m.grid_ = load_fvol(spec);
   }

@@ -21,9 +21,7 @@ namespace {
 constexpr int max_grid_growths = 2;
 // Bumped whenever a change to the method changes the grids it makes, so cached grids of an
 // older build are not reused.
-constexpr const char* cache_format = "scan-v3";
-// Point files larger than this are refused rather than read (no real scan is this big).
-constexpr uint64_t max_input_bytes = uint64_t(4) << 30;
+constexpr const char* cache_format = "scan-v4";
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -75,12 +73,18 @@ std::string cache_directory() {
   return {};
 }
 
-std::string cache_path_for(const std::vector<uint8_t>& file_bytes, const BuildOptions& options) {
+uint64_t content_hash(const PointCloud& cloud) {
+  auto bytes_of = [](const auto& v) { return reinterpret_cast<const uint8_t*>(v.data()); };
+  uint64_t h = content_hash(bytes_of(cloud.points), cloud.points.size() * sizeof(Point3));
+  h = content_hash(bytes_of(cloud.normals), cloud.normals.size() * sizeof(Point3), h);
+  return content_hash(bytes_of(cloud.faces), cloud.faces.size() * sizeof(Face), h);
+}
+
+std::string cache_path_for(const PointCloud& cloud, const BuildOptions& options) {
   const std::string dir = cache_directory();
   if (dir.empty()) return {};
   const std::string key = std::string(cache_format) + " " + options_key(options);
-  const uint64_t content = content_hash(file_bytes.data(), file_bytes.size());
-  const uint64_t h = content_hash(reinterpret_cast<const uint8_t*>(key.data()), key.size(), content);
+  const uint64_t h = content_hash(reinterpret_cast<const uint8_t*>(key.data()), key.size(), content_hash(cloud));
   return dir + "/" + hex64(h) + ".fvol";
 }
 
@@ -244,26 +248,12 @@ bool build_volume_from_file(const std::string& path, const BuildOptions& options
   return true;
 }
 
-bool load_or_build_cached(const std::string& path, const BuildOptions& options, VoxelGrid& out, std::string& error,
-                          const Progress& progress) {
-  const PointFormat format = point_format_of(path);
-  if (format == PointFormat::unknown) {
-    error = path + ": unknown extension (expected .off, .obj, .xyz, .pwn or .ply)";
-    return false;
-  }
-  std::vector<uint8_t> bytes;
-  if (!read_scan_file(path, bytes, error)) return false;
-  return load_or_build_cached(path, bytes, format, options, out, error, progress);
-}
+namespace {
 
-bool load_or_build_cached(const std::string& name, const std::vector<uint8_t>& bytes, PointFormat format,
-                          const BuildOptions& options, VoxelGrid& out, std::string& error, const Progress& progress) {
-  std::string problem;
-  if (!check_options(options, problem)) {
-    error = name + ": " + problem;
-    return false;
-  }
-  const std::string cached = cache_path_for(bytes, options);
+// The cached grid of this cloud and these options, else built and stored in the cache.
+bool cached_or_built(const std::string& name, PointCloud cloud, const BuildOptions& options, VoxelGrid& out,
+                     std::string& error, const Progress& progress) {
+  const std::string cached = cache_path_for(cloud, options);
   if (!cached.empty()) {
     std::string ignored;
     VoxelGrid grid;
@@ -273,12 +263,8 @@ bool load_or_build_cached(const std::string& name, const std::vector<uint8_t>& b
       return true;
     }
   }
-  PointCloud cloud;
-  if (!parse_points(bytes.data(), bytes.size(), format, cloud, problem)) {
-    error = name + ": " + problem;
-    return false;
-  }
   VoxelGrid grid;
+  std::string problem;
   if (!build_volume(std::move(cloud), options, grid, nullptr, progress, problem)) {
     error = name + ": " + problem;
     return false;
@@ -291,6 +277,31 @@ bool load_or_build_cached(const std::string& name, const std::vector<uint8_t>& b
   }
   out = std::move(grid);
   return true;
+}
+
+}  // namespace
+
+bool load_or_build_cached(const std::string& path, const BuildOptions& options, VoxelGrid& out, std::string& error,
+                          const Progress& progress) {
+  std::string problem;
+  if (!check_options(options, problem)) {
+    error = path + ": " + problem;
+    return false;
+  }
+  PointCloud cloud;
+  if (!read_point_file(path, cloud, error)) return false;
+  return cached_or_built(path, std::move(cloud), options, out, error, progress);
+}
+
+bool load_or_build_cached(const std::string& name, const std::vector<uint8_t>& bytes, PointFormat format,
+                          const BuildOptions& options, VoxelGrid& out, std::string& error, const Progress& progress) {
+  std::string problem;
+  PointCloud cloud;
+  if (!check_options(options, problem) || !parse_points(bytes.data(), bytes.size(), format, cloud, problem)) {
+    error = name + ": " + problem;
+    return false;
+  }
+  return cached_or_built(name, std::move(cloud), options, out, error, progress);
 }
 
 }  // namespace furrow::scan

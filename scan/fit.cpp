@@ -35,7 +35,6 @@ constexpr double regularization = 1e-2;            // added to the diagonal, rel
 constexpr size_t direct_solve_limit = 2000;        // unknowns; larger systems use conjugate gradients
 constexpr double solver_tolerance = 1e-6;          // relative residual of the iterative solver
 constexpr size_t direct_fallback_limit = 50000;    // unknowns a stalled iterative solve may factor
-constexpr int max_levels = 12;
 constexpr size_t max_nonzeros = 40000000;           // about 1 GB of matrix while it is assembled
 
 using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;

@@ -10,6 +10,83 @@
 
 namespace furrow::scan {
 
+namespace {
+
+// The points' extent in the range where doubles still resolve it: finite, well above the
+// subnormals, and not lost in the coordinates' own precision. Everything after this works in
+// model units (the box scaled to about 1.6), so any extent in that range is fitted alike.
+constexpr double least_extent = 1e-290;
+constexpr double least_relative_extent = 1e-12;
+
+bool usable_extent(const std::vector<Point3>& pts, std::string& problem) {
+  const Bounds b = bounds_of(pts);
+  const Point3 e = b.extent();
+  const double longest = std::max({e.x, e.y, e.z});
+  double magnitude = 0;
+  for (int a = 0; a < 3; ++a) magnitude = std::max({magnitude, std::fabs(b.lo[a]), std::fabs(b.hi[a])});
+  char text[160];
+  if (!std::isfinite(longest)) {
+    std::snprintf(text, sizeof text, "the points span more than the floating-point range (coordinates up to %.3g)", magnitude);
+  } else if (longest < least_extent) {
+    std::snprintf(text, sizeof text, "the points span only %.3g, below the usable floating-point range (at least %.0e)",
+                  longest, least_extent);
+  } else if (longest < least_relative_extent * magnitude) {
+    std::snprintf(text, sizeof text, "the points span only %.3g at coordinates of %.3g: below the numbers' precision",
+                  longest, magnitude);
+  } else {
+    return true;
+  }
+  problem = text;
+  return false;
+}
+
+// A line (or a near-line) spans no surface: every point within a tiny fraction of the extent
+// from the principal axis. Measured on the points scaled to their box, so the answer does not
+// depend on the units (1e160 or 1e-200 would overflow or underflow the covariance).
+bool not_on_a_line(const std::vector<Point3>& pts, std::string& problem) {
+  const Bounds b = bounds_of(pts);
+  const Point3 e = b.extent();
+  const double unit = 1 / std::max({e.x, e.y, e.z});
+  const Point3 mid = b.center();
+  Point3 c;
+  for (const Point3& p : pts) c = c + (p - mid) * unit;
+  c = c * (1.0 / double(pts.size()));
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Point3& p : pts) {
+    const Point3 q = (p - mid) * unit - c;
+    const Eigen::Vector3d d(q.x, q.y, q.z);
+    cov += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const Eigen::Vector3d axis = eig.eigenvectors().col(2);
+  const Point3 a{axis.x(), axis.y(), axis.z()};
+  double along = 0, off = 0;
+  for (const Point3& p : pts) {
+    const Point3 d = (p - mid) * unit - c;
+    const double t = dot(d, a);
+    along = std::max(along, std::fabs(t));
+    off = std::max(off, norm(d - a * t));
+  }
+  if (off <= 1e-9 * along) {
+    problem = "all points lie on one line";
+    return false;
+  }
+  return true;
+}
+
+// A normal made unit length without squaring huge or tiny components; false if it has no direction.
+bool make_unit(Point3& n) {
+  const double big = std::max({std::fabs(n.x), std::fabs(n.y), std::fabs(n.z)});
+  if (!(big > 0) || !std::isfinite(big)) return false;
+  n = n * (1 / big);
+  const double len = norm(n);
+  if (!(len > 1e-12)) return false;
+  n = n * (1 / len);
+  return true;
+}
+
+}  // namespace
+
 bool clean_points(PointCloud& cloud, CleanReport& report, std::string& problem) {
   report = CleanReport{};
   std::vector<Point3>& pts = cloud.points;
@@ -21,15 +98,12 @@ bool clean_points(PointCloud& cloud, CleanReport& report, std::string& problem) 
     cloud.normals.clear();
     report.normals_dropped = true;
   }
-  for (Point3& n : cloud.normals) {
-    const double len = norm(n);
-    if (!(len > 1e-12) || !std::isfinite(len)) {
+  for (Point3& n : cloud.normals)
+    if (!make_unit(n)) {
       cloud.normals.clear();
       report.normals_dropped = true;
       break;
     }
-    n = n * (1 / len);
-  }
 
   // Exact duplicates would make two rows of the interpolation matrix equal; the first copy
   // stays (with its normal).
@@ -96,31 +170,7 @@ bool clean_points(PointCloud& cloud, CleanReport& report, std::string& problem) 
   report.degenerate_faces = cloud.faces.size() - kept_faces;
   cloud.faces.resize(kept_faces);
 
-  // A line (or a near-line) spans no surface: every point within a tiny fraction of the extent
-  // from the principal axis.
-  Point3 c;
-  for (const Point3& p : pts) c = c + p;
-  c = c * (1.0 / double(pts.size()));
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const Point3& p : pts) {
-    const Eigen::Vector3d d(p.x - c.x, p.y - c.y, p.z - c.z);
-    cov += d * d.transpose();
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-  const Eigen::Vector3d axis = eig.eigenvectors().col(2);
-  const Point3 a{axis.x(), axis.y(), axis.z()};
-  double along = 0, off = 0;
-  for (const Point3& p : pts) {
-    const Point3 d = p - c;
-    const double t = dot(d, a);
-    along = std::max(along, std::fabs(t));
-    off = std::max(off, norm(d - a * t));
-  }
-  if (off <= 1e-9 * along) {
-    problem = "all points lie on one line";
-    return false;
-  }
-  return true;
+  return usable_extent(pts, problem) && not_on_a_line(pts, problem);
 }
 
 Normalization normalization_for(const Bounds& b) {
@@ -133,16 +183,20 @@ Normalization normalization_for(const Bounds& b) {
 }
 
 bool check_options(const BuildOptions& o, std::string& problem) {
-  if (o.resolution < 2 || o.resolution > max_resolution) {
-    problem = "resolution " + std::to_string(o.resolution) + " is out of range (2.." + std::to_string(max_resolution) + ")";
+  const std::string resolutions = std::to_string(min_resolution) + ".." + std::to_string(max_resolution);
+  if (o.resolution < min_resolution || o.resolution > max_resolution) {
+    problem = "resolution " + std::to_string(o.resolution) + " is out of range (" + resolutions + ")";
     return false;
   }
-  if (!std::isfinite(o.support) || o.support < 0 || o.support > 1) {
-    problem = "support " + std::to_string(o.support) + " is out of range (0 for automatic, or up to 1 diagonal)";
+  if (!std::isfinite(o.support) || o.support < 0 || o.support > max_support) {
+    char text[64];
+    std::snprintf(text, sizeof text, "%.6g", o.support);
+    problem = std::string("support ") + text + " is out of range (0 for automatic, or up to " + std::to_string(int(max_support)) +
+              " diagonal)";
     return false;
   }
-  if (o.levels < 0 || o.levels > 16) {
-    problem = "levels " + std::to_string(o.levels) + " is out of range (0 for automatic, or 1..16)";
+  if (o.levels < 0 || o.levels > max_levels) {
+    problem = "levels " + std::to_string(o.levels) + " is out of range (0 for automatic, or 1.." + std::to_string(max_levels) + ")";
     return false;
   }
   return true;

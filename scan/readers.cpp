@@ -1,16 +1,23 @@
 // Point file readers: OFF, OBJ (vertices and faces), XYZ / PWN, PLY (ascii and binary).
 //
-// Every reader works on the whole file image in memory, reports the first problem with its line
-// (text) or vertex / face number (binary), and never trusts a count in a header further than the
-// bytes that are actually there.
+// Every reader works on a stream of lines (and bytes, for binary PLY), from memory or read from
+// the file a chunk at a time, reports the first problem with its line (text) or vertex / face
+// number (binary) as soon as it reaches it, and never trusts a count in a header further than
+// the bytes that are actually there, nor beyond max_points and max_triangles.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <bit>
 #include <cctype>
 #include <charconv>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <string_view>
 
+#include "files/files.hpp"
 #include "scan/scan.hpp"
 
 namespace furrow::scan {
@@ -24,26 +31,97 @@ std::string lower(std::string s) {
 
 bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v'; }
 
-// Splits a buffer into lines, counting them from 1.
-class Lines {
+constexpr size_t max_line_bytes = size_t(1) << 20;
+
+// Where a parser's bytes come from: a file image in memory, or a file read a chunk at a time, so
+// that a huge file is never held whole and its first bad line is reported as soon as it is read.
+// Lines are handed out without their '\n' and counted from 1; a line longer than max_line_bytes
+// is refused (in memory too, so both give one answer). A view stays valid until the next call.
+class Source {
  public:
-  Lines(const char* begin, const char* end) : p_(begin), end_(end) {}
-  bool next(std::string_view& line) {
-    if (p_ >= end_) return false;
-    const char* nl = static_cast<const char*>(std::memchr(p_, '\n', size_t(end_ - p_)));
-    const char* stop = nl ? nl : end_;
-    line = std::string_view(p_, size_t(stop - p_));
-    p_ = nl ? nl + 1 : end_;
-    ++number_;
-    return true;
+  Source(const char* begin, const char* end) : p_(begin), end_(end), size_(uint64_t(end - begin)) {}
+  Source(int fd, uint64_t size) : fd_(fd), size_(size), buffer_(buffer_bytes), at_end_(false) {
+    p_ = end_ = buffer_.data();
   }
-  size_t number() const { return number_; }
-  const char* position() const { return p_; }
+
+  bool next_line(std::string_view& line) {
+    for (;;) {
+      const char* nl = static_cast<const char*>(std::memchr(p_, '\n', size_t(end_ - p_)));
+      if (nl || at_end_) {
+        if (!nl && p_ == end_) return false;
+        const char* stop = nl ? nl : end_;
+        if (size_t(stop - p_) > max_line_bytes) return too_long();
+        line = std::string_view(p_, size_t(stop - p_));
+        p_ = nl ? nl + 1 : end_;
+        ++number_;
+        if (!content_) content_ = std::any_of(line.begin(), line.end(), [](char c) { return !is_space(c); });
+        return true;
+      }
+      if (size_t(end_ - p_) > max_line_bytes) return too_long();
+      if (!fill()) return false;
+    }
+  }
+  // The next n bytes (binary data), or nullptr if fewer remain.
+  const uint8_t* take(size_t n) {
+    while (size_t(end_ - p_) < n) {
+      if (at_end_ || n > max_line_bytes) return nullptr;
+      if (!fill()) return nullptr;
+    }
+    content_ = true;
+    const char* at = p_;
+    p_ += n;
+    return reinterpret_cast<const uint8_t*>(at);
+  }
+  size_t line_number() const { return number_; }
+  // Bytes of the input not yet handed out (by its size when opened).
+  uint64_t bytes_left() const {
+    const uint64_t handed = read_ - uint64_t(end_ - p_);
+    return fd_ < 0 ? uint64_t(end_ - p_) : (size_ > handed ? size_ - handed : 0);
+  }
+  bool saw_content() const { return content_; }
+  // Set when reading failed or a line was too long; it is the answer whatever the parser says.
+  const std::string& failure() const { return failure_; }
 
  private:
+  static constexpr size_t buffer_bytes = size_t(4) << 20;
+  // Moves what is left to the front and reads more after it; false (at_end_) at the end.
+  bool fill() {
+    if (fd_ < 0) return at_end_ = true, false;
+    const size_t left = size_t(end_ - p_);
+    std::memmove(buffer_.data(), p_, left);
+    p_ = buffer_.data();
+    end_ = p_ + left;
+    for (;;) {
+      const ssize_t n = ::read(fd_, buffer_.data() + left, buffer_.size() - left);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) failure_ = std::string("read error: ") + std::strerror(errno);
+      if (n <= 0) return at_end_ = true, false;
+      read_ += uint64_t(n);
+      if (read_ > max_input_bytes) {  // grown past the limit since it was opened
+        failure_ = "too large (more than " + std::to_string(max_input_bytes) + " bytes)";
+        return at_end_ = true, false;
+      }
+      end_ += n;
+      return true;
+    }
+  }
+  bool too_long() {
+    failure_ = "line " + std::to_string(number_ + 1) + ": longer than " + std::to_string(max_line_bytes) +
+               " bytes (not a point file?)";
+    p_ = end_;
+    at_end_ = true;
+    return false;
+  }
+
   const char* p_;
   const char* end_;
+  int fd_ = -1;
+  uint64_t size_ = 0, read_ = 0;
+  std::vector<char> buffer_;
+  bool at_end_ = true;
+  bool content_ = false;
   size_t number_ = 0;
+  std::string failure_;
 };
 
 std::string_view strip_comment(std::string_view line) {
@@ -76,12 +154,12 @@ class Tokens {
   size_t i_ = 0;
 };
 
-enum class NumberStatus { ok, not_a_number, non_finite };
+enum class NumberStatus { ok, not_a_number, non_finite, out_of_range };
 
 NumberStatus parse_double(std::string_view token, double& out) {
   if (!token.empty() && token[0] == '+') token.remove_prefix(1);
   const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), out);
-  if (ec == std::errc::result_out_of_range) return NumberStatus::non_finite;
+  if (ec == std::errc::result_out_of_range && ptr == token.data() + token.size()) return NumberStatus::out_of_range;
   if (ec != std::errc() || ptr != token.data() + token.size()) return NumberStatus::not_a_number;
   return std::isfinite(out) ? NumberStatus::ok : NumberStatus::non_finite;
 }
@@ -113,6 +191,10 @@ bool read_numbers(Tokens& tokens, size_t n, double* values, size_t line, std::st
       problem = at_line(line, "non-finite number " + quoted(t));
       return false;
     }
+    if (s == NumberStatus::out_of_range) {
+      problem = at_line(line, "number beyond the floating-point range " + quoted(t));
+      return false;
+    }
     if (s != NumberStatus::ok) {
       problem = at_line(line, "not a number: " + quoted(t));
       return false;
@@ -122,16 +204,43 @@ bool read_numbers(Tokens& tokens, size_t n, double* values, size_t line, std::st
 }
 
 // A header count that promises more vertices than bytes left cannot be honoured; reserving it
-// would only risk a huge allocation.
-size_t safe_reserve(uint64_t claimed, size_t bytes_left, size_t min_bytes_per_item) {
+// would only risk a huge allocation. What is reserved but never filled costs address space only.
+size_t safe_reserve(uint64_t claimed, uint64_t bytes_left, size_t min_bytes_per_item) {
   const uint64_t possible = bytes_left / std::max<size_t>(min_bytes_per_item, 1) + 1;
-  return size_t(std::min<uint64_t>(claimed, possible));
+  return size_t(std::min({claimed, possible, max_points}));
+}
+
+std::string too_many(const char* what, uint64_t limit) {
+  return std::string("more than ") + std::to_string(limit) + " " + what +
+         " (the most one build holds in memory); thin the scan first, e.g. keep every second point";
+}
+
+// Counts a header declares, refused before anything is read or allocated for them.
+bool within_limits(uint64_t points, uint64_t faces, std::string& problem) {
+  if (points > max_points) problem = too_many("points", max_points);
+  else if (faces > max_triangles) problem = too_many("faces", max_triangles);
+  return problem.empty();
+}
+
+bool add_point(PointCloud& out, const Point3& p, const Point3* normal, std::string& problem) {
+  if (out.points.size() >= max_points) {
+    problem = too_many("points", max_points);
+    return false;
+  }
+  out.points.push_back(p);
+  if (normal) out.normals.push_back(*normal);
+  return true;
 }
 
 // A polygon as a fan of triangles (the area-weighted normals only need the fan's vector area,
 // which for a planar polygon is the polygon's). Fewer than three corners: no face.
-void add_polygon(const uint32_t* corners, size_t n, std::vector<Face>& faces) {
+bool add_polygon(const uint32_t* corners, size_t n, std::vector<Face>& faces, std::string& problem) {
+  if (n > 2 && faces.size() + (n - 2) > max_triangles) {
+    problem = too_many("triangles", max_triangles);
+    return false;
+  }
   for (size_t i = 2; i < n; ++i) faces.push_back({{corners[0], corners[i - 1], corners[i]}});
+  return true;
 }
 
 std::string corner_out_of_range(uint64_t index, size_t vertices) {
@@ -140,14 +249,13 @@ std::string corner_out_of_range(uint64_t index, size_t vertices) {
 
 // ---------------------------------------------------------------------------------------------
 
-bool parse_off(const char* begin, const char* end, PointCloud& out, std::string& problem) {
-  Lines lines(begin, end);
+bool parse_off(Source& lines, PointCloud& out, std::string& problem) {
   std::string_view line;
   // The header keyword, possibly followed by the counts on the same line.
   std::string_view rest;
   bool normals = false;
   for (;;) {
-    if (!lines.next(line)) {
+    if (!lines.next_line(line)) {
       problem = "no OFF header";
       return false;
     }
@@ -156,14 +264,14 @@ bool parse_off(const char* begin, const char* end, PointCloud& out, std::string&
     std::string_view keyword;
     if (!t.next(keyword)) continue;
     if (keyword.size() < 3 || keyword.substr(keyword.size() - 3) != "OFF") {
-      problem = at_line(lines.number(), "expected an OFF header, found " + quoted(keyword));
+      problem = at_line(lines.line_number(), "expected an OFF header, found " + quoted(keyword));
       return false;
     }
     for (char c : keyword.substr(0, keyword.size() - 3)) {
       if (c == 'N') {
         normals = true;
       } else if (c != 'C' && c != 'S' && c != 'T') {
-        problem = at_line(lines.number(), "unsupported OFF variant " + quoted(keyword));
+        problem = at_line(lines.line_number(), "unsupported OFF variant " + quoted(keyword));
         return false;
       }
     }
@@ -183,7 +291,7 @@ bool parse_off(const char* begin, const char* end, PointCloud& out, std::string&
   {
     std::string_view counts = rest;
     while (Tokens(counts).count() == 0) {
-      if (!lines.next(line)) {
+      if (!lines.next_line(line)) {
         problem = "no vertex count after the OFF header";
         return false;
       }
@@ -197,12 +305,12 @@ bool parse_off(const char* begin, const char* end, PointCloud& out, std::string&
       return false;
     }
     if (!parse_count(first, vertex_count)) {
-      problem = at_line(lines.number(), "bad vertex count " + quoted(first));
+      problem = at_line(lines.line_number(), "bad vertex count " + quoted(first));
       return false;
     }
     std::string_view second;
     if (t.next(second) && !parse_count(second, face_count)) {
-      problem = at_line(lines.number(), "bad face count " + quoted(second));
+      problem = at_line(lines.line_number(), "bad face count " + quoted(second));
       return false;
     }
   }
@@ -210,11 +318,12 @@ bool parse_off(const char* begin, const char* end, PointCloud& out, std::string&
     problem = "no points (vertex count is 0)";
     return false;
   }
+  if (!within_limits(vertex_count, face_count, problem)) return false;
   const size_t columns = normals ? 6 : 3;
-  out.points.reserve(safe_reserve(vertex_count, size_t(end - lines.position()), 6));
+  out.points.reserve(safe_reserve(vertex_count, lines.bytes_left(), 6));
   if (normals) out.normals.reserve(out.points.capacity());
   while (out.points.size() < vertex_count) {
-    if (!lines.next(line)) {
+    if (!lines.next_line(line)) {
       problem = "truncated: " + std::to_string(out.points.size()) + " of " + std::to_string(vertex_count) +
                 " vertices";
       return false;
@@ -223,15 +332,15 @@ bool parse_off(const char* begin, const char* end, PointCloud& out, std::string&
     Tokens t(line);
     if (t.count() == 0) continue;
     double v[6];
-    if (!read_numbers(t, columns, v, lines.number(), problem)) return false;
+    if (!read_numbers(t, columns, v, lines.line_number(), problem)) return false;
     out.points.push_back({v[0], v[1], v[2]});
     if (normals) out.normals.push_back({v[3], v[4], v[5]});
   }
   // Faces: a corner count, the corners, perhaps a colour.
-  out.faces.reserve(safe_reserve(face_count, size_t(end - lines.position()), 6));
+  out.faces.reserve(safe_reserve(face_count, lines.bytes_left(), 8));
   std::vector<uint32_t> corners;
   for (uint64_t f = 0; f < face_count;) {
-    if (!lines.next(line)) {
+    if (!lines.next_line(line)) {
       problem = "truncated: " + std::to_string(f) + " of " + std::to_string(face_count) + " faces";
       return false;
     }
@@ -240,23 +349,23 @@ bool parse_off(const char* begin, const char* end, PointCloud& out, std::string&
     if (!t.next(token)) continue;
     uint64_t n = 0;
     if (!parse_count(token, n)) {
-      problem = at_line(lines.number(), "bad face corner count " + quoted(token));
+      problem = at_line(lines.line_number(), "bad face corner count " + quoted(token));
       return false;
     }
     corners.clear();
     for (uint64_t i = 0; i < n; ++i) {
       uint64_t c = 0;
       if (!t.next(token) || !parse_count(token, c)) {
-        problem = at_line(lines.number(), "face has fewer than " + std::to_string(n) + " corners");
+        problem = at_line(lines.line_number(), "face has fewer than " + std::to_string(n) + " corners");
         return false;
       }
       if (c >= vertex_count) {
-        problem = at_line(lines.number(), corner_out_of_range(c, size_t(vertex_count)));
+        problem = at_line(lines.line_number(), corner_out_of_range(c, size_t(vertex_count)));
         return false;
       }
       corners.push_back(uint32_t(c));
     }
-    add_polygon(corners.data(), corners.size(), out.faces);
+    if (!add_polygon(corners.data(), corners.size(), out.faces, problem)) return false;
     ++f;
   }
   return true;
@@ -274,14 +383,13 @@ int64_t obj_corner(std::string_view token, size_t vertices_so_far) {
   return v - 1;
 }
 
-bool parse_obj(const char* begin, const char* end, PointCloud& out, std::string& problem) {
-  Lines lines(begin, end);
+bool parse_obj(Source& lines, PointCloud& out, std::string& problem) {
   std::string_view line;
-  out.points.reserve(size_t(end - begin) / 64);
+  out.points.reserve(safe_reserve(max_points, lines.bytes_left(), 8));
   std::vector<uint32_t> corners;
   int64_t highest = -1;  // the largest corner index, checked once every vertex is known
   size_t highest_line = 0;
-  while (lines.next(line)) {
+  while (lines.next_line(line)) {
     if (line.size() < 2 || !is_space(line[1])) continue;
     if (line[0] == 'f') {
       Tokens t(strip_comment(line.substr(2)));
@@ -290,32 +398,32 @@ bool parse_obj(const char* begin, const char* end, PointCloud& out, std::string&
       while (t.next(token)) {
         const int64_t c = obj_corner(token, out.points.size());
         if (c < 0 || c > int64_t(UINT32_MAX)) {
-          problem = at_line(lines.number(), "bad face corner " + quoted(token));
+          problem = at_line(lines.line_number(), "bad face corner " + quoted(token));
           return false;
         }
         if (c > highest) {
           highest = c;
-          highest_line = lines.number();
+          highest_line = lines.line_number();
         }
         corners.push_back(uint32_t(c));
       }
-      add_polygon(corners.data(), corners.size(), out.faces);
+      if (!add_polygon(corners.data(), corners.size(), out.faces, problem)) return false;
       continue;
     }
     if (line[0] != 'v') continue;
     Tokens t(strip_comment(line.substr(2)));
     double v[3];
-    if (!read_numbers(t, 3, v, lines.number(), problem)) return false;
+    if (!read_numbers(t, 3, v, lines.line_number(), problem)) return false;
     // Further numbers are a weight or a colour: ignored, but they must be numbers.
     std::string_view extra;
     while (t.next(extra)) {
       double ignored;
       if (parse_double(extra, ignored) == NumberStatus::not_a_number) {
-        problem = at_line(lines.number(), "not a number: " + quoted(extra));
+        problem = at_line(lines.line_number(), "not a number: " + quoted(extra));
         return false;
       }
     }
-    out.points.push_back({v[0], v[1], v[2]});
+    if (!add_point(out, {v[0], v[1], v[2]}, nullptr, problem)) return false;
   }
   if (out.points.empty()) {
     problem = "no vertices ('v' lines)";
@@ -329,14 +437,12 @@ bool parse_obj(const char* begin, const char* end, PointCloud& out, std::string&
 }
 
 // x y z, or x y z nx ny nz, one point a line; an optional first line with just the count.
-bool parse_xyz(const char* begin, const char* end, PointCloud& out, std::string& problem) {
-  Lines lines(begin, end);
+bool parse_xyz(Source& lines, PointCloud& out, std::string& problem) {
   std::string_view line;
   size_t columns = 0;
   size_t first_line = 0;
   bool count_line_allowed = true;
-  out.points.reserve(size_t(end - begin) / 24);
-  while (lines.next(line)) {
+  while (lines.next_line(line)) {
     line = strip_comment(line);
     Tokens t(line);
     const size_t n = t.count();
@@ -347,26 +453,28 @@ bool parse_xyz(const char* begin, const char* end, PointCloud& out, std::string&
       uint64_t ignored;
       count_line_allowed = false;
       if (parse_count(token, ignored)) continue;
-      problem = at_line(lines.number(), "expected 3 or 6 numbers, found 1");
+      problem = at_line(lines.line_number(), "expected 3 or 6 numbers, found 1");
       return false;
     }
     count_line_allowed = false;
     if (n != 3 && n != 6) {
-      problem = at_line(lines.number(), "expected 3 or 6 numbers, found " + std::to_string(n));
+      problem = at_line(lines.line_number(), "expected 3 or 6 numbers, found " + std::to_string(n));
       return false;
     }
     if (columns == 0) {
       columns = n;
-      first_line = lines.number();
+      first_line = lines.line_number();
+      out.points.reserve(safe_reserve(max_points, lines.bytes_left() + line.size() + 1, 2 * n));
+      if (n == 6) out.normals.reserve(out.points.capacity());
     } else if (n != columns) {
-      problem = at_line(lines.number(), std::to_string(n) + " numbers, but line " + std::to_string(first_line) +
+      problem = at_line(lines.line_number(), std::to_string(n) + " numbers, but line " + std::to_string(first_line) +
                                             " has " + std::to_string(columns));
       return false;
     }
     double v[6];
-    if (!read_numbers(t, n, v, lines.number(), problem)) return false;
-    out.points.push_back({v[0], v[1], v[2]});
-    if (n == 6) out.normals.push_back({v[3], v[4], v[5]});
+    if (!read_numbers(t, n, v, lines.line_number(), problem)) return false;
+    const Point3 normal{v[3], v[4], v[5]};
+    if (!add_point(out, {v[0], v[1], v[2]}, n == 6 ? &normal : nullptr, problem)) return false;
   }
   if (out.points.empty()) {
     problem = "no points";
@@ -432,17 +540,16 @@ double read_binary(const uint8_t* p, PlyType t, bool swap) {
   }
 }
 
-bool parse_ply(const char* begin, const char* end, PointCloud& out, std::string& problem) {
-  Lines lines(begin, end);
+bool parse_ply(Source& lines, PointCloud& out, std::string& problem) {
   std::string_view line;
-  if (!lines.next(line) || (line != "ply" && line != "ply\r")) {
+  if (!lines.next_line(line) || (line != "ply" && line != "ply\r")) {
     problem = "not a PLY file (no 'ply' magic line)";
     return false;
   }
   enum class Format { none, ascii, little, big } format = Format::none;
   std::vector<PlyElement> elements;
   bool header_done = false;
-  while (lines.next(line)) {
+  while (lines.next_line(line)) {
     Tokens t(line);
     std::string_view word;
     if (!t.next(word)) continue;
@@ -458,53 +565,53 @@ bool parse_ply(const char* begin, const char* end, PointCloud& out, std::string&
       else if (f == "binary_little_endian") format = Format::little;
       else if (f == "binary_big_endian") format = Format::big;
       else {
-        problem = at_line(lines.number(), "unknown PLY format " + quoted(f));
+        problem = at_line(lines.line_number(), "unknown PLY format " + quoted(f));
         return false;
       }
     } else if (word == "element") {
       std::string_view name, count;
       PlyElement e;
       if (!t.next(name) || !t.next(count) || !parse_count(count, e.count)) {
-        problem = at_line(lines.number(), "bad element line");
+        problem = at_line(lines.line_number(), "bad element line");
         return false;
       }
       e.name = std::string(name);
       elements.push_back(std::move(e));
     } else if (word == "property") {
       if (elements.empty()) {
-        problem = at_line(lines.number(), "property before any element");
+        problem = at_line(lines.line_number(), "property before any element");
         return false;
       }
       PlyProperty p;
       std::string_view type, name;
       if (!t.next(type)) {
-        problem = at_line(lines.number(), "bad property line");
+        problem = at_line(lines.line_number(), "bad property line");
         return false;
       }
       if (type == "list") {
         std::string_view count_type, item_type;
         if (!t.next(count_type) || !t.next(item_type) || !t.next(name)) {
-          problem = at_line(lines.number(), "bad list property line");
+          problem = at_line(lines.line_number(), "bad list property line");
           return false;
         }
         p.count_type = ply_type(count_type);
         p.type = ply_type(item_type);
         if (p.count_type == PlyType::none || p.count_type == PlyType::f32 || p.count_type == PlyType::f64 ||
             p.type == PlyType::none) {
-          problem = at_line(lines.number(), "bad list property types");
+          problem = at_line(lines.line_number(), "bad list property types");
           return false;
         }
       } else {
         p.type = ply_type(type);
         if (p.type == PlyType::none || !t.next(name)) {
-          problem = at_line(lines.number(), "unknown property type " + quoted(type));
+          problem = at_line(lines.line_number(), "unknown property type " + quoted(type));
           return false;
         }
       }
       p.name = std::string(name);
       elements.back().properties.push_back(std::move(p));
     } else {
-      problem = at_line(lines.number(), "unknown header line " + quoted(word));
+      problem = at_line(lines.line_number(), "unknown header line " + quoted(word));
       return false;
     }
   }
@@ -583,20 +690,24 @@ bool parse_ply(const char* begin, const char* end, PointCloud& out, std::string&
     return false;
   };
 
-  const char* body = lines.position();
-  const size_t body_size = size_t(end - body);
+  // The counts the body can hold (a lying header is found truncated, not refused as too large).
+  const uint64_t faces_declared = face_element == elements.size() ? 0 : elements[face_element].count;
+  const size_t min_vertex_bytes = format == Format::ascii ? 6 : 3, min_face_bytes = format == Format::ascii ? 8 : 4;
+  if (!within_limits(std::min(vertex.count, lines.bytes_left() / min_vertex_bytes + 1),
+                     std::min(faces_declared, lines.bytes_left() / min_face_bytes + 1), problem))
+    return false;
   if (format == Format::ascii) {
     std::vector<double> values;
     for (size_t e = 0; e <= last_needed; ++e) {
       const PlyElement& element = elements[e];
       if (e == vertex_element) {
-        out.points.reserve(safe_reserve(vertex.count, body_size, 6));
+        out.points.reserve(safe_reserve(vertex.count, lines.bytes_left(), 6));
         if (normals) out.normals.reserve(out.points.capacity());
       } else if (e == face_element) {
-        out.faces.reserve(safe_reserve(element.count, size_t(end - lines.position()), 8));
+        out.faces.reserve(safe_reserve(element.count, lines.bytes_left(), 8));
       }
       for (uint64_t item = 0; item < element.count;) {
-        if (!lines.next(line)) {
+        if (!lines.next_line(line)) {
           if (e == vertex_element) return vertices_truncated();
           if (e == face_element) return faces_truncated(item);
           problem = "truncated: file ends in element '" + element.name + "'";
@@ -614,20 +725,20 @@ bool parse_ply(const char* begin, const char* end, PointCloud& out, std::string&
           if (p.count_type != PlyType::none) {
             std::string_view c;
             if (!t.next(c) || !parse_count(c, items)) {
-              problem = at_line(lines.number(), "bad list count");
+              problem = at_line(lines.line_number(), "bad list count");
               return false;
             }
           }
           for (uint64_t i = 0; i < items; ++i) {
             double v = 0;
-            if (!read_numbers(t, 1, &v, lines.number(), problem)) return false;
-            if (e == face_element && k == face_list && !take_corner(v, at_line(lines.number(), ""))) return false;
+            if (!read_numbers(t, 1, &v, lines.line_number(), problem)) return false;
+            if (e == face_element && k == face_list && !take_corner(v, at_line(lines.line_number(), ""))) return false;
             if (i == 0) values.push_back(v);
           }
           if (items == 0) values.push_back(0);
         }
         if (e == face_element) {
-          add_polygon(corners.data(), corners.size(), out.faces);
+          if (!add_polygon(corners.data(), corners.size(), out.faces, problem)) return false;
           continue;
         }
         out.points.push_back({values[size_t(slot[0])], values[size_t(slot[1])], values[size_t(slot[2])]});
@@ -638,33 +749,32 @@ bool parse_ply(const char* begin, const char* end, PointCloud& out, std::string&
   }
 
   const bool swap = (format == Format::big) != (std::endian::native == std::endian::big);
-  const uint8_t* p = reinterpret_cast<const uint8_t*>(body);
-  const uint8_t* stop = reinterpret_cast<const uint8_t*>(end);
-  // Reads one item of `e` item by item (lists need their counts read), keeping the vertex
-  // slots in v and the face's corners; false when the file ends inside it or a corner is bad
-  // (problem set for a bad corner only).
+  // Reads one item of `e` property by property (lists need their counts read), keeping the
+  // vertex slots in v and the face's corners; false when the file ends inside it or a corner is
+  // bad (problem set for a bad corner only).
   double v[6] = {0, 0, 0, 0, 0, 0};
   auto read_item = [&](const PlyElement& e, bool is_vertex, bool is_face, uint64_t index) {
     for (size_t k = 0; k < e.properties.size(); ++k) {
       const PlyProperty& prop = e.properties[k];
       uint64_t items = 1;
       if (prop.count_type != PlyType::none) {
-        if (size_t(stop - p) < ply_size(prop.count_type)) return false;
-        const double c = read_binary(p, prop.count_type, swap);
-        p += ply_size(prop.count_type);
+        const uint8_t* count = lines.take(ply_size(prop.count_type));
+        if (!count) return false;
+        const double c = read_binary(count, prop.count_type, swap);
         items = c < 0 ? 0 : uint64_t(c);
       }
-      if (uint64_t(stop - p) / ply_size(prop.type) < items) return false;
-      if (is_vertex) {
-        for (int s = 0; s < 6; ++s)
-          if (slot[s] == int(k)) v[s] = read_binary(p, prop.type, swap);
-      } else if (is_face && k == face_list) {
-        for (uint64_t i = 0; i < items; ++i)
-          if (!take_corner(read_binary(p + i * ply_size(prop.type), prop.type, swap),
-                           "face " + std::to_string(index) + ": "))
-            return false;
+      if (lines.bytes_left() / ply_size(prop.type) < items) return false;
+      for (uint64_t i = 0; i < items; ++i) {
+        const uint8_t* item = lines.take(ply_size(prop.type));
+        if (!item) return false;
+        if (is_vertex) {
+          for (int s = 0; s < 6; ++s)
+            if (slot[s] == int(k) && i == 0) v[s] = read_binary(item, prop.type, swap);
+        } else if (is_face && k == face_list &&
+                   !take_corner(read_binary(item, prop.type, swap), "face " + std::to_string(index) + ": ")) {
+          return false;
+        }
       }
-      p += items * ply_size(prop.type);
     }
     return true;
   };
@@ -679,18 +789,19 @@ bool parse_ply(const char* begin, const char* end, PointCloud& out, std::string&
   for (size_t e = 0; e <= last_needed; ++e) {
     const PlyElement& element = elements[e];
     if (e == vertex_element) {
-      if (fixed_size && uint64_t(stop - p) / stride < vertex.count) {
-        problem = "truncated: binary vertex data holds " + std::to_string(uint64_t(stop - p) / stride) + " of " +
+      if (fixed_size && lines.bytes_left() / stride < vertex.count) {
+        problem = "truncated: binary vertex data holds " + std::to_string(lines.bytes_left() / stride) + " of " +
                   std::to_string(vertex.count) + " vertices";
         return false;
       }
-      out.points.reserve(safe_reserve(vertex.count, size_t(stop - p), stride));
+      out.points.reserve(safe_reserve(vertex.count, lines.bytes_left(), stride));
       if (normals) out.normals.reserve(out.points.capacity());
       for (uint64_t i = 0; i < vertex.count; ++i) {
         if (fixed_size) {
+          const uint8_t* record = lines.take(stride);
+          if (!record) return vertices_truncated();
           for (int s = 0; s < 6; ++s)
-            if (slot[s] >= 0) v[s] = read_binary(p + offset[size_t(slot[s])], vertex.properties[size_t(slot[s])].type, swap);
-          p += stride;
+            if (slot[s] >= 0) v[s] = read_binary(record + offset[size_t(slot[s])], vertex.properties[size_t(slot[s])].type, swap);
         } else if (!read_item(vertex, true, false, i)) {
           problem = "truncated: binary vertex data holds " + std::to_string(out.points.size()) + " of " +
                     std::to_string(vertex.count) + " vertices";
@@ -707,7 +818,7 @@ bool parse_ply(const char* begin, const char* end, PointCloud& out, std::string&
       continue;
     }
     const bool is_face = e == face_element;
-    if (is_face) out.faces.reserve(safe_reserve(element.count, size_t(stop - p), 13));
+    if (is_face) out.faces.reserve(safe_reserve(element.count, lines.bytes_left(), 13));
     for (uint64_t i = 0; i < element.count; ++i) {
       corners.clear();
       problem.clear();
@@ -717,7 +828,7 @@ bool parse_ply(const char* begin, const char* end, PointCloud& out, std::string&
         problem = "truncated: file ends in element '" + element.name + "'";
         return false;
       }
-      if (is_face) add_polygon(corners.data(), corners.size(), out.faces);
+      if (is_face && !add_polygon(corners.data(), corners.size(), out.faces, problem)) return false;
     }
   }
   return true;
@@ -738,25 +849,36 @@ PointFormat point_format_of(const std::string& path) {
   return PointFormat::unknown;
 }
 
-bool parse_points(const uint8_t* data, size_t size, PointFormat format, PointCloud& out, std::string& problem) {
+namespace {
+
+// The one parse of every format, from memory or from a file.
+bool parse_source(Source& in, PointFormat format, PointCloud& out, std::string& problem) {
   out = PointCloud{};
-  const char* begin = reinterpret_cast<const char*>(data);
-  const char* end = begin + size;
-  if (std::all_of(begin, end, is_space)) {
-    problem = "empty file";
-    return false;
-  }
   bool ok = false;
   switch (format) {
-    case PointFormat::off: ok = parse_off(begin, end, out, problem); break;
-    case PointFormat::obj: ok = parse_obj(begin, end, out, problem); break;
+    case PointFormat::off: ok = parse_off(in, out, problem); break;
+    case PointFormat::obj: ok = parse_obj(in, out, problem); break;
     case PointFormat::xyz:
-    case PointFormat::pwn: ok = parse_xyz(begin, end, out, problem); break;
-    case PointFormat::ply: ok = parse_ply(begin, end, out, problem); break;
+    case PointFormat::pwn: ok = parse_xyz(in, out, problem); break;
+    case PointFormat::ply: ok = parse_ply(in, out, problem); break;
     default: problem = "unknown point file format"; break;
+  }
+  if (!in.failure().empty()) {
+    problem = in.failure();
+    ok = false;
+  } else if (!ok && !in.saw_content()) {
+    problem = "empty file";
   }
   if (!ok) out = PointCloud{};
   return ok;
+}
+
+}  // namespace
+
+bool parse_points(const uint8_t* data, size_t size, PointFormat format, PointCloud& out, std::string& problem) {
+  const char* begin = reinterpret_cast<const char*>(data);
+  Source in(begin, begin + size);
+  return parse_source(in, format, out, problem);
 }
 
 bool read_point_file(const std::string& path, PointCloud& out, std::string& error) {
@@ -765,14 +887,25 @@ bool read_point_file(const std::string& path, PointCloud& out, std::string& erro
     error = path + ": unknown extension (expected .off, .obj, .xyz, .pwn or .ply)";
     return false;
   }
-  std::vector<uint8_t> bytes;
-  if (!read_scan_file(path, bytes, error)) return false;
-  std::string problem;
-  if (!parse_points(bytes.data(), bytes.size(), format, out, problem)) {
-    error = path + ": " + problem;
+  // Opened without blocking and looked at first: a FIFO or device is refused, not waited on.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    error = files::error_text(path, "cannot open", errno);
     return false;
   }
-  return true;
+  struct stat st {};
+  std::string problem;
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    problem = S_ISDIR(st.st_mode) ? "is a directory, not a regular file" : "not a regular file";
+  } else if (uint64_t(st.st_size) > max_input_bytes) {
+    problem = "too large (" + std::to_string(st.st_size) + " bytes, at most " + std::to_string(max_input_bytes) + ")";
+  } else {
+    Source in(fd, uint64_t(st.st_size));
+    parse_source(in, format, out, problem);
+  }
+  ::close(fd);
+  if (!problem.empty()) error = files::printable(path) + ": " + problem;
+  return problem.empty();
 }
 
 }  // namespace furrow::scan

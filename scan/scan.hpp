@@ -67,6 +67,13 @@ struct PointCloud {
   std::vector<Face> faces;      // empty for point sets
 };
 
+// The most points and triangles a file may hold. Reading keeps 24 bytes a point (48 with
+// normals) and 12 a triangle, a build before thinning about 60 bytes more a point (docs/SCAN.md),
+// so a build stays within a few GB. A file beyond them is refused as soon as the reader counts
+// past them, or at once when a header (OFF, PLY) declares more.
+inline constexpr uint64_t max_points = 40000000;
+inline constexpr uint64_t max_triangles = 80000000;
+
 // Parses a file image. On failure returns false and `problem` says what is wrong (without the
 // file name), e.g. "line 12: non-finite coordinate".
 bool parse_points(const uint8_t* data, size_t size, PointFormat format, PointCloud& out, std::string& problem);
@@ -228,10 +235,16 @@ void mesh_normals(const std::vector<Point3>& points, std::vector<Face>& faces, s
 // ---------------------------------------------------------------------------------------------
 // Building a volume.
 
+// The options' ranges, one definition for the library and the command line.
+inline constexpr uint32_t min_resolution = 2;
+inline constexpr uint32_t max_resolution = 1024;
+inline constexpr double max_support = 1;  // bounding-box diagonals
+inline constexpr int max_levels = 12;
+
 struct BuildOptions {
-  uint32_t resolution = 128;  // samples along the longest axis of the grid (2..1024)
+  uint32_t resolution = 128;  // samples along the longest axis of the grid (min_resolution..max_resolution)
   double support = 0;         // finest level's support radius, fraction of the bbox diagonal; 0 = auto
-  int levels = 0;             // number of levels, 0 = auto (coarsest support 1/4 to 1/2 of the diagonal)
+  int levels = 0;             // number of levels (up to max_levels), 0 = auto (coarsest support 1/4 to 1/2 of the diagonal)
   int threads = 0;            // 0 = all cores
   // What to do with the scan's openings: keep the fit's smooth closure, or end the surface where
   // the points end (the "no surface" band). Automatic: a mesh is open when it has edges on one
@@ -246,7 +259,6 @@ inline constexpr double open_scan_fraction = 0.01;
 // before normals are estimated and fitted.
 inline constexpr double thin_below_cells = 0.5;
 inline constexpr double thin_cell_cells = 0.75;
-inline constexpr uint32_t max_resolution = 1024;
 // The band an open scan's surface is kept in: within band_spacings of its point's spacing (the
 // mean distance to its six nearest neighbours) of some point, and at least band_cells cells
 // (so the grid resolves it); a mesh's band also holds every face (a ball around its centroid
@@ -439,7 +451,9 @@ CrossingReport crossing_report(const VoxelGrid& grid, const std::vector<Point3>&
 // ---------------------------------------------------------------------------------------------
 // Files and the cache.
 
-// A scan or volume file, whole (files::read_file with the scan module's size limit, 4 GiB).
+// Point and volume files larger than this are refused rather than read (no real scan is this big).
+inline constexpr uint64_t max_input_bytes = uint64_t(4) << 30;
+// A scan or volume file, whole (files::read_file with the scan module's size limit).
 bool read_scan_file(const std::string& path, std::vector<uint8_t>& bytes, std::string& error);
 // Written through a temporary file and a rename (files::AtomicFile): never half-written.
 bool save_fvol(const VoxelGrid& grid, const std::string& path, std::string& error);
@@ -449,8 +463,10 @@ bool load_fvol(const std::string& path, VoxelGrid& grid, std::string& error);
 uint64_t content_hash(const uint8_t* data, size_t size, uint64_t seed = 0xcbf29ce484222325ull);
 // $XDG_CACHE_HOME/furrow, else $HOME/.cache/furrow; empty if neither is set.
 std::string cache_directory();
-// The cache file a point file with these options maps to (content hash + options).
-std::string cache_path_for(const std::vector<uint8_t>& file_bytes, const BuildOptions& options);
+// The hash of what a file holds (its points, normals and faces as parsed).
+uint64_t content_hash(const PointCloud& cloud);
+// The cache file a point set with these options maps to (content hash + options).
+std::string cache_path_for(const PointCloud& cloud, const BuildOptions& options);
 // A point file given as a model: loads the cached grid if one exists for this content and these
 // options, otherwise builds it and stores it in the cache (a cache that cannot be written is not
 // an error). `error` is one line naming the file.

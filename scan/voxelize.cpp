@@ -472,31 +472,51 @@ Point3 GridShape::origin_model() const {
   return {double(origin.x.raw) / fx::one_raw, double(origin.y.raw) / fx::one_raw, double(origin.z.raw) / fx::one_raw};
 }
 
-bool grid_shape(const Bounds& box, uint32_t resolution, GridShape& out, std::string& problem) {
-  if (resolution < 2 || resolution > max_resolution) {
-    problem = "resolution " + std::to_string(resolution) + " is out of range (2.." + std::to_string(max_resolution) + ")";
-    return false;
-  }
+namespace {
+
+// The grid's shape without the sample limit: `resolution` samples exactly along the box's longest
+// side (the cell is rounded to fx, so those samples span the side to within half a unit of fx
+// per cell), as many cubic cells as the other sides need, all centred on the box.
+bool shape_for(const Bounds& box, uint32_t resolution, GridShape& out) {
   const Point3 e = box.extent();
   const double longest = std::max({e.x, e.y, e.z});
   out.cell = to_fx(longest / double(resolution - 1));
-  if (out.cell.raw <= 0) {
-    problem = "resolution " + std::to_string(resolution) + " is too fine for the model's size";
-    return false;
-  }
+  if (out.cell.raw <= 0) return false;
   const double h = out.cell_model();
   const Point3 c = box.center();
   fx origin[3];
   for (int a = 0; a < 3; ++a) {
-    const double cells = std::ceil(e[a] / h - 1e-6);
-    out.n[a] = uint32_t(std::clamp(cells + 1, 2.0, double(max_resolution)));
+    const double cells = e[a] == longest ? double(resolution - 1) : std::ceil(e[a] / h - 1e-6);
+    out.n[a] = uint32_t(std::clamp(cells + 1, 2.0, double(resolution)));
     origin[a] = to_fx(c[a] - double(out.n[a] - 1) * h / 2);
   }
   out.origin = {origin[0], origin[1], origin[2]};
+  return true;
+}
+
+}  // namespace
+
+bool grid_shape(const Bounds& box, uint32_t resolution, GridShape& out, std::string& problem) {
+  if (resolution < min_resolution || resolution > max_resolution) {
+    problem = "resolution " + std::to_string(resolution) + " is out of range (" + std::to_string(min_resolution) +
+              ".." + std::to_string(max_resolution) + ")";
+    return false;
+  }
+  if (!shape_for(box, resolution, out)) {
+    problem = "resolution " + std::to_string(resolution) + " is too fine for the model's size";
+    return false;
+  }
   if (out.samples() > fvol_max_samples) {
+    // The finest resolution this box allows, for the message (the sample count grows with it).
+    uint32_t lo = min_resolution, hi = resolution;
+    GridShape s;
+    while (hi - lo > 1) {
+      const uint32_t mid = lo + (hi - lo) / 2;
+      (shape_for(box, mid, s) && s.samples() <= fvol_max_samples ? lo : hi) = mid;
+    }
     problem = "resolution " + std::to_string(resolution) + " gives " + std::to_string(out.n[0]) + "x" +
               std::to_string(out.n[1]) + "x" + std::to_string(out.n[2]) + " samples, more than the .fvol limit of " +
-              std::to_string(fvol_max_samples);
+              std::to_string(fvol_max_samples) + "; at most " + std::to_string(lo) + " fits this shape";
     return false;
   }
   return true;

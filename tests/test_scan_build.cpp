@@ -422,6 +422,29 @@ void test_options_refused(void**) {
   assert_true(std::fabs(report.levels[0].support - 0.2 * diagonal) < 1e-12);
 }
 
+// --res N is N samples along the box's longest side, for any box and N (the cell is rounded to
+// fixed point, which must not add or lose a sample).
+void test_resolution_is_the_longest_side(void**) {
+  const Bounds boxes[] = {{{-1, -1, -1}, {1, 1, 1}}, {{-1.2, -0.7, -1.1}, {1.2, 1.3, 0.9}}, {{0.3, -3, 2}, {0.9, 2.9, 2.5}}};
+  for (const Bounds& box : boxes)
+    for (uint32_t res = min_resolution; res <= max_resolution; ++res) {
+      GridShape shape;
+      std::string problem;
+      if (!grid_shape(box, res, shape, problem)) {
+        assert_true(problem.find("more than the .fvol limit") != std::string::npos);
+        continue;
+      }
+      const uint32_t longest = std::max({shape.n[0], shape.n[1], shape.n[2]});
+      if (longest != res) std::fprintf(stderr, "resolution %u gives %u\n", res, longest);
+      assert_int_equal(longest, res);
+      // The grid still covers the box to within the rounding of the cell.
+      for (int a = 0; a < 3; ++a) {
+        const double lo = shape.origin_model()[a], hi = lo + (shape.n[a] - 1) * shape.cell_model();
+        assert_true(lo <= box.lo[a] + res * 1e-5 && hi >= box.hi[a] - res * 1e-5);
+      }
+    }
+}
+
 void test_cache(void**) {
   const std::string cache = g_dir + "/cache";
   setenv("XDG_CACHE_HOME", cache.c_str(), 1);
@@ -498,6 +521,7 @@ int main() {
       cmocka_unit_test(test_sampling_skips_only_what_does_not_matter),
       cmocka_unit_test(test_same_result_on_any_thread_count),
       cmocka_unit_test(test_options_refused),
+      cmocka_unit_test(test_resolution_is_the_longest_side),
       cmocka_unit_test(test_cache),
   };
   return cmocka_run_group_tests(tests, setup, furrow_test::remove_group_dir);

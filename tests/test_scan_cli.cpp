@@ -143,15 +143,59 @@ void test_bad_inputs(void**) {
   }
   furrow_test::write_text(d + "/cut.ply", ply.substr(0, ply.size() - 100));
   expect_refused(d + "/cut.ply", {}, "truncated: binary vertex data holds 91 of 100 vertices");
-  // Resolutions out of range, refused before anything is read.
   furrow_test::write_text(d + "/good.xyz", good);
-  expect_refused(d + "/good.xyz", {"--res", "0"}, "--res 0 is out of range (2..1024)");
-  expect_refused(d + "/good.xyz", {"--res", "1025"}, "--res 1025 is out of range (2..1024)");
-  expect_refused(d + "/good.xyz", {"--support", "-1"}, "support");
   // A folder that does not exist is refused before the fit.
   const Result nowhere = run({"volume", "build", d + "/good.xyz", "-o", g_dir + "/no/such/dir/x.fvol"});
   assert_true(nowhere.status != 0);
   assert_int_equal(lines(nowhere.err), 1);
+}
+
+// A wrong option value is a usage error: exit status 2, one line that repeats the value as it was
+// typed, and nothing written. Checked before the input is read (it does not even exist here).
+void expect_usage_error(std::vector<std::string> args, const std::string& message) {
+  const std::string out_dir = g_dir + "/usage";
+  mkdir(out_dir.c_str(), 0755);
+  args.insert(args.begin() + 2, {g_dir + "/no-such-input.xyz", "-o", out_dir + "/x.fvol"});
+  if (args[1] == "from-function") args[2] = "sphere";
+  const Result r = run(args);
+  if (r.status != 2 || r.err != "furrow: " + message + "\n") std::fprintf(stderr, "status %d, got: %s", r.status, r.err.c_str());
+  assert_int_equal(r.status, 2);
+  assert_true(r.err == "furrow: " + message + "\n");
+  assert_true(furrow_test::dir_entries(out_dir).empty());
+}
+
+void test_option_values_are_usage_errors(void**) {
+  for (const char* command : {"build", "from-function"}) {
+    const std::string c = command;
+    expect_usage_error({"volume", c, "--res", "0"}, "--res '0': out of range (2..1024)");
+    expect_usage_error({"volume", c, "--res", "1"}, "--res '1': out of range (2..1024)");
+    expect_usage_error({"volume", c, "--res", "1025"}, "--res '1025': out of range (2..1024)");
+    expect_usage_error({"volume", c, "--res", "-3"}, "--res '-3': out of range (2..1024)");
+    expect_usage_error({"volume", c, "--res", "99999999999999999999"}, "--res '99999999999999999999': out of range (2..1024)");
+    expect_usage_error({"volume", c, "--res", "64x"}, "--res '64x': not a whole number");
+    expect_usage_error({"volume", c, "--res", "1.5"}, "--res '1.5': not a whole number");
+  }
+  const std::string range = ": out of range (0 for automatic, or up to 1 diagonal)";
+  expect_usage_error({"volume", "build", "--support", "-1"}, "--support '-1'" + range);
+  expect_usage_error({"volume", "build", "--support", "1e308"}, "--support '1e308'" + range);
+  expect_usage_error({"volume", "build", "--support", "1e999"}, "--support '1e999'" + range);
+  expect_usage_error({"volume", "build", "--support", "nan"}, "--support 'nan'" + range);
+  expect_usage_error({"volume", "build", "--support", "0.1mm"}, "--support '0.1mm': not a number");
+  expect_usage_error({"volume", "build", "--levels", "13"}, "--levels '13': out of range (0 for automatic, or 1..12)");
+  expect_usage_error({"volume", "build", "--levels", "-1"}, "--levels '-1': out of range (0 for automatic, or 1..12)");
+  expect_usage_error({"volume", "build", "--levels", "two"}, "--levels 'two': not a whole number");
+  // --threads has the limit every command's --threads has.
+  const Result threads = run({"volume", "build", head_path, "-o", g_dir + "/t.fvol", "--threads", "257"});
+  assert_int_equal(threads.status, 2);
+  assert_true(threads.err.find("--threads: Value 257 not in range 0 to 256") != std::string::npos);
+  // from-function decides its grid from the options alone: too many samples is a usage error that
+  // says what was asked, what it gives and what fits; an unknown object too.
+  const Result big = run({"volume", "from-function", "sphere", "-o", g_dir + "/big.fvol", "--res", "1024"});
+  assert_int_equal(big.status, 2);
+  assert_true(big.err == "furrow: sphere: resolution 1024 gives 1024x1024x1024 samples, more than the .fvol limit of "
+                         "268435456; at most 645 fits this shape\n");
+  const Result unknown = run({"volume", "from-function", "teapot", "-o", g_dir + "/teapot.fvol"});
+  assert_int_equal(unknown.status, 2);
 }
 
 void test_duplicates_are_merged(void**) {
@@ -168,12 +212,13 @@ void test_duplicates_are_merged(void**) {
 
 void test_from_function(void**) {
   const std::string output = g_dir + "/torus.fvol";
-  const Result r = run({"volume", "from-function", "torus", "-o", output, "--res", "40"});
+  const Result r = run({"volume", "from-function", "torus", "-o", output, "--res", "41"});
   assert_int_equal(r.status, 0);
   const std::string data = furrow_test::read_file(output);
   furrow::VoxelGrid grid;
   assert_int_equal(furrow::VoxelGrid::parse(reinterpret_cast<const uint8_t*>(data.data()), data.size(), grid),
                    furrow::FvolError::ok);
+  assert_int_equal(std::max({grid.nx(), grid.ny(), grid.nz()}), 41);  // what was asked
   // The samples are the analytic field's own values at the sample points.
   const furrow::Field* torus = furrow::builtin_model("torus");
   for (uint32_t k = 0; k < grid.nz(); k += 7)
@@ -196,6 +241,7 @@ int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_build_and_info),
       cmocka_unit_test(test_bad_inputs),
+      cmocka_unit_test(test_option_values_are_usage_errors),
       cmocka_unit_test(test_duplicates_are_merged),
       cmocka_unit_test(test_from_function),
   };

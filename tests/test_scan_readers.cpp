@@ -3,6 +3,9 @@
 // types, PWN, XYZ, OFF and OBJ variants), and on malformed files: each problem is reported with
 // its line or vertex, never a crash or a huge allocation. Also the clean-up before fitting
 // (too few, identical, collinear, duplicate points).
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -261,7 +264,8 @@ void test_bad_text_files(void**) {
   assert_true(contains(problem_of(" \n\t\n", PointFormat::off), "empty file"));
   assert_true(contains(problem_of("1 2 3\n4 5 nan\n", PointFormat::xyz), "line 2: non-finite"));
   assert_true(contains(problem_of("1 2 3\n4 5 -inf\n", PointFormat::xyz), "line 2: non-finite"));
-  assert_true(contains(problem_of("1 2 3\n4 5 1e999\n", PointFormat::xyz), "line 2: non-finite"));
+  assert_true(contains(problem_of("1 2 3\n4 5 1e999\n", PointFormat::xyz), "line 2: number beyond the floating-point range '1e999'"));
+  assert_true(contains(problem_of("1 2 3\n4 5 1e-999\n", PointFormat::xyz), "line 2: number beyond the floating-point range"));
   assert_true(contains(problem_of("1 2 3\n4 5 6x\n", PointFormat::xyz), "line 2: not a number: '6x'"));
   assert_true(contains(problem_of("1 2 3\n4 5 6 7\n", PointFormat::xyz), "line 2: expected 3 or 6 numbers, found 4"));
   assert_true(contains(problem_of("1 2 3\n1 2 3 0 0 1\n", PointFormat::xyz), "line 2: 6 numbers, but line 1 has 3"));
@@ -298,6 +302,78 @@ void test_file_errors_name_the_file(void**) {
   assert_true(error == bad + ": line 2: non-finite number 'nan'");
   assert_true(point_format_of("a/b.c/scan") == PointFormat::unknown);
   assert_true(point_format_of("scan.Ply") == PointFormat::ply);
+}
+
+// Huge files are read as a stream: the first bad line is reported as soon as it is read, and
+// memory does not grow with the file. Each file here is 2 GB, sparse (a hole costs no disk), so
+// a reader that took the file whole would need 2 GB before it could say anything.
+long peak_rss_mb() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return ru.ru_maxrss / 1024;
+}
+
+std::string sparse_file(const std::string& name, const std::string& head, off_t size) {
+  const std::string path = g_dir + "/" + name;
+  furrow_test::write_text(path, head);
+  assert_int_equal(truncate(path.c_str(), size), 0);
+  return path;
+}
+
+void test_huge_files_fail_at_once(void**) {
+  const off_t two_gb = off_t(2) << 30;
+  PointCloud c;
+  std::string error;
+  const std::string bad_line = sparse_file("bad.xyz", "1 2 3\nthis is not a point\n", two_gb);
+  assert_false(read_point_file(bad_line, c, error));
+  assert_true(error == bad_line + ": line 2: expected 3 or 6 numbers, found 5");
+  // Zeros with no line end: one line of 2 GB, refused once it passes the longest line allowed.
+  const std::string no_lines = sparse_file("zeros.xyz", "1 2 3\n", two_gb);
+  assert_false(read_point_file(no_lines, c, error));
+  assert_true(error == no_lines + ": line 2: longer than 1048576 bytes (not a point file?)");
+  const std::string obj = sparse_file("zeros.obj", "v 1 2 3\n", two_gb);
+  assert_false(read_point_file(obj, c, error));
+  assert_true(contains(error, ": line 2: longer than 1048576 bytes"));
+  // A binary PLY whose header declares more points than a build holds, with the bytes for them
+  // there: refused from its header, before any vertex is read.
+  const std::string ply = sparse_file("many.ply",
+                                      "ply\nformat binary_little_endian 1.0\nelement vertex 100000000\n"
+                                      "property float x\nproperty float y\nproperty float z\nend_header\n",
+                                      two_gb);
+  assert_false(read_point_file(ply, c, error));
+  std::printf("%s\n", error.c_str());
+  assert_true(contains(error, ": more than 40000000 points (the most one build holds in memory)"));
+  std::printf("peak memory after reading four 2 GB files: %ld MB\n", peak_rss_mb());
+  assert_true(peak_rss_mb() < 200);
+  // The same reader in memory gives the same answers.
+  const std::string text = "1 2 3\nthis is not a point\n" + std::string(1000, '\0');
+  assert_true(problem_of(text, PointFormat::xyz) == "line 2: expected 3 or 6 numbers, found 5");
+  assert_true(problem_of("1 2 3\n" + std::string((1 << 20) + 1, '0'), PointFormat::xyz) ==
+              "line 2: longer than 1048576 bytes (not a point file?)");
+}
+
+// A file read a chunk at a time gives what the whole image gives, lines across chunk borders
+// included (five copies of the bunny as xyz, 9.7 MB, in chunks of 4 MiB).
+void test_streamed_equals_in_memory(void**) {
+  const PointCloud bunny = read_ok(models + "bunny.obj");
+  std::string text;
+  for (int copy = 0; copy < 5; ++copy) text += scan_test::xyz_text(bunny.points);
+  const std::string path = g_dir + "/bunny5.xyz";
+  furrow_test::write_text(path, text);
+  assert_true(text.size() > (size_t(8) << 20));
+  const PointCloud streamed = read_ok(path);
+  PointCloud whole;
+  std::string problem;
+  assert_true(parse_points(reinterpret_cast<const uint8_t*>(text.data()), text.size(), PointFormat::xyz, whole, problem));
+  assert_int_equal(streamed.points.size(), 5 * bunny.points.size());
+  assert_true(streamed.points == whole.points);
+  for (size_t i = 0; i < bunny.points.size(); ++i) assert_true(streamed.points[i] == bunny.points[i]);
+  // A bad line far into the file (past the first chunks) is still found, with its number.
+  furrow_test::write_text(path, text + "1 2 x\n");
+  PointCloud c;
+  std::string error;
+  assert_false(read_point_file(path, c, error));
+  assert_true(error == path + ": line " + std::to_string(5 * bunny.points.size() + 1) + ": not a number: 'x'");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -353,6 +429,34 @@ void test_clean_points(void**) {
   assert_true(clean_points(zero, report, problem));
   assert_true(report.normals_dropped && zero.normals.empty());
 
+  // The checks do not depend on the units: the sphere at 1e160 or 1e-200 is a sphere, the line
+  // a line; extents the doubles cannot resolve are said to be so.
+  for (double scale : {1e160, 1e-200, 1e300}) {
+    std::vector<Point3> scaled, scaled_line;
+    for (const Point3& q : p) scaled.push_back(q * scale);
+    for (const Point3& q : line) scaled_line.push_back(q * scale);
+    PointCloud sphere = cloud_of(scaled), on_a_line = cloud_of(scaled_line);
+    assert_true(clean_points(sphere, report, problem));
+    assert_false(clean_points(on_a_line, report, problem));
+    assert_true(problem == "all points lie on one line");
+  }
+  std::vector<Point3> huge = p, tiny = p, far = p;
+  for (Point3& q : huge) q = q * 1.7e308;
+  for (Point3& q : tiny) q = q * 1e-300;
+  for (Point3& q : far) q = q * 1e-5 + Point3{1e9, 0, 0};
+  PointCloud h = cloud_of(huge), t = cloud_of(tiny), f = cloud_of(far);
+  assert_false(clean_points(h, report, problem));
+  assert_true(contains(problem, "the points span more than the floating-point range (coordinates up to 1."));
+  assert_false(clean_points(t, report, problem));
+  assert_true(contains(problem, "e-300, below the usable floating-point range (at least 1e-290)"));
+  assert_false(clean_points(f, report, problem));
+  assert_true(contains(problem, "e-05 at coordinates of 1e+09: below the numbers' precision"));
+  // Normals of any size are directions.
+  PointCloud big_normals = cloud_of(p);
+  big_normals.normals.assign(p.size(), Point3{0, 3e300, 4e300});
+  assert_true(clean_points(big_normals, report, problem));
+  assert_true(std::fabs(big_normals.normals[0].y - 0.6) < 1e-15 && std::fabs(big_normals.normals[0].z - 0.8) < 1e-15);
+
   // Flat is fine (a planar patch is a surface).
   std::vector<Point3> flat;
   for (int i = 0; i < 10; ++i)
@@ -372,6 +476,8 @@ int main() {
       cmocka_unit_test(test_text_variants),
       cmocka_unit_test(test_bad_text_files),
       cmocka_unit_test(test_file_errors_name_the_file),
+      cmocka_unit_test(test_huge_files_fail_at_once),
+      cmocka_unit_test(test_streamed_equals_in_memory),
       cmocka_unit_test(test_clean_points),
   };
   return cmocka_run_group_tests(tests, furrow_test::make_group_dir, furrow_test::remove_group_dir);
