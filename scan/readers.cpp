@@ -219,7 +219,8 @@ std::string too_many(const char* what, uint64_t limit) {
 bool within_limits(uint64_t points, uint64_t faces, std::string& problem) {
   if (points > max_points) problem = too_many("points", max_points);
   else if (faces > max_triangles) problem = too_many("faces", max_triangles);
-  return problem.empty();
+  else return true;
+  return false;
 }
 
 bool add_point(PointCloud& out, const Point3& p, const Point3* normal, std::string& problem) {

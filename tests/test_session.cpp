@@ -145,6 +145,14 @@ std::vector<uint8_t> bytes_of(const std::string& text) { return {text.begin(), t
 
 bool exists(const std::string& path) { return ::access(path.c_str(), F_OK) == 0; }
 
+// The cache is keyed by the parsed points, as the model loader parses them.
+scan::PointCloud parsed(const std::string& path) {
+  scan::PointCloud cloud;
+  std::string error;
+  assert_true(scan::read_point_file(path, cloud, error));
+  return cloud;
+}
+
 // A point file given as a model is fitted into a volume once, then read back from
 // $XDG_CACHE_HOME/furrow, keyed by the file's content; a damaged cache entry is rebuilt.
 void point_file_models(void**) {
@@ -153,7 +161,7 @@ void point_file_models(void**) {
   const std::string path = dir + "/ball.xyz";
   const std::vector<uint8_t> bytes = bytes_of(sphere_points_xyz(500));
   furrow_test::write_bytes(path, bytes);
-  const std::string cached = scan::cache_path_for(bytes, scan::BuildOptions{});
+  const std::string cached = scan::cache_path_for(parsed(path), scan::BuildOptions{});
   assert_true(starts_with(cached, dir + "/cache/furrow/"));
   assert_false(exists(cached));
 
@@ -188,8 +196,9 @@ void point_file_models(void**) {
   assert_true(scan::load_fvol(cached, reread, error));
 
   // Other content, other entry.
-  const std::vector<uint8_t> turned = bytes_of(sphere_points_xyz(500, 0.3));
-  assert_true(scan::cache_path_for(turned, scan::BuildOptions{}) != cached);
+  const std::string turned = dir + "/turned.xyz";
+  furrow_test::write_bytes(turned, bytes_of(sphere_points_xyz(500, 0.3)));
+  assert_true(scan::cache_path_for(parsed(turned), scan::BuildOptions{}) != cached);
 
   // A point file that does not parse names itself and the line.
   const std::string bad = dir + "/bad.xyz";
