@@ -374,9 +374,11 @@ bool voxelize(const RbfField& field, const GridShape& shape, const std::vector<P
               std::string& problem, bool exact_everywhere = false);
 // One representative per occupied cell of edge `cell`: the point nearest the cell's centroid,
 // with the cell's mean normal (or its own if the cell's normals disagree, as across a thin
-// sheet). `normals` may be empty (then rep_normals is too). Output in the points' own order.
+// sheet). `normals` may be empty (then rep_normals is too). Output in the points' own order;
+// `rep_index`, if given, gets each representative's index in `points`.
 void thin_points(const std::vector<Point3>& points, const std::vector<Point3>& normals, double cell,
-                 std::vector<Point3>& rep_points, std::vector<Point3>& rep_normals);
+                 std::vector<Point3>& rep_points, std::vector<Point3>& rep_normals,
+                 std::vector<size_t>* rep_index = nullptr);
 // Each point's spacing: the mean distance to its six nearest neighbours (model units).
 std::vector<double> local_spacing(const std::vector<Point3>& points, const Octree& tree, int threads);
 // The "no surface" band of an open scan (VoxelGrid::band), in three steps. The distances at the

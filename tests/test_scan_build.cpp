@@ -333,6 +333,51 @@ void test_open_scan_lets_rays_through(void**) {
   assert_true(inside > hits / 5);
 }
 
+// A sparse body with a fine part (a unit sphere of 600 or 3,000 points, a tube of radius 0.06
+// sampled every 0.02 or 0.03): whichever sets the median spacing, the body stays a closed sphere
+// without warts or holes, and the tube a tube, with no fin or blob around it.
+void test_sparse_body_and_fine_part_both_kept(void**) {
+  struct Case {
+    size_t body;
+    double tube_spacing;
+  };
+  const double tube_radius = 0.06;
+  for (const Case& k : {Case{600, 0.02}, Case{3000, 0.03}})
+    for (BuildOptions::Holes holes : {BuildOptions::Holes::automatic, BuildOptions::Holes::close}) {
+      PointCloud cloud;
+      scan_test::sphere_with_tube(k.body, tube_radius, k.tube_spacing, cloud.points);
+      BuildReport report;
+      const VoxelGrid grid = build_ok(cloud, options_at(128, holes), &report);
+      const Normalization& n = report.normalization;
+      const CrossingReport c = crossing_report(grid, to_model(cloud, n));
+      std::vector<Triangle> surface;
+      extract_zero_set(grid, surface);
+      double body_error = 0;
+      for (const Triangle& t : surface) {
+        const Point3 p = n.to_file(t.a);
+        if (p.x < 0.8) body_error = std::max(body_error, std::fabs(norm(p) - 1));
+      }
+      // Rays down onto the tube and up from below it: they meet its surface, not a fin.
+      double tube_error = 0;
+      for (double x : {1.1, 1.3, 1.5, 1.7, 1.8})
+        for (double side : {1.0, -1.0}) {
+          const Point3 from = n.to_model({x, 3 * side, 0});
+          const Ray r{{to_fx(from.x), to_fx(from.y), to_fx(from.z)}, {fx{}, to_fx(-side), fx{}}};
+          const Hit h = march(grid, r, fx{}, fx::from_int(4), fx::ratio(1, 256), fx::ratio(1, 4096));
+          const double y = h.hit ? n.to_file({to_d(h.point.x), to_d(h.point.y), to_d(h.point.z)}).y : 10;
+          tube_error = std::max(tube_error, std::fabs(y - side * tube_radius));
+        }
+      std::printf("sphere of %zu and tube every %.2f, %s: %zu levels, farthest crossing %.2f%%, body radius error "
+                  "%.2f%%, tube surface off by %.3f (radius %.2f)\n",
+                  k.body, k.tube_spacing, report.open ? "open" : "closed", report.levels.size(), 100 * c.farthest,
+                  100 * body_error, tube_error, tube_radius);
+      assert_false(report.open);  // a closed scan: its sparse body is covered
+      assert_true(c.far_cells.empty());
+      assert_true(body_error < 0.02);
+      assert_true(tube_error < 0.3 * tube_radius);
+    }
+}
+
 // The sampler evaluates the field exactly only in blocks the surface may cross and fills the
 // rest from a coarse lattice: the grid must be the one exact evaluation everywhere gives, and
 // every sample must have the sign of the exact field.
@@ -516,6 +561,7 @@ int main() {
       cmocka_unit_test(test_dense_scan_thinned_to_the_grid),
       cmocka_unit_test(test_head_closed_and_through_points),
       cmocka_unit_test(test_torus_keeps_its_hole),
+      cmocka_unit_test(test_sparse_body_and_fine_part_both_kept),
       cmocka_unit_test(test_fvol_loads_and_marches),
       cmocka_unit_test(test_open_scan_lets_rays_through),
       cmocka_unit_test(test_sampling_skips_only_what_does_not_matter),

@@ -1,6 +1,7 @@
 // Helpers shared by the scan tests: synthetic point sets and their text form.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -40,6 +41,30 @@ inline void torus_points(size_t nu, size_t nv, double R, double r, std::vector<P
       points.push_back(ring * (R + r * std::cos(v)) + Point3{0, r * std::sin(v), 0});
       if (normals) normals->push_back(ring * std::cos(v) + Point3{0, std::sin(v), 0});
     }
+}
+
+// A unit sphere sampled by n_body points with a thin tube along +x (radius tube_radius, from
+// x = 0.9 to 1.9, capped) sampled every tube_spacing: a sparse body with a fine part.
+inline void sphere_with_tube(size_t n_body, double tube_radius, double tube_spacing, std::vector<Point3>& points) {
+  std::vector<Point3> body;
+  fibonacci_sphere(n_body, {0, 0, 0}, 1, body);
+  points.clear();
+  for (const Point3& p : body)
+    if (p.x <= 0 || std::hypot(p.y, p.z) >= 1.5 * tube_radius) points.push_back(p);
+  const size_t around = std::max<size_t>(6, size_t(2 * M_PI * tube_radius / tube_spacing));
+  const size_t along = size_t(1.0 / tube_spacing);
+  for (size_t j = 0; j <= along; ++j)
+    for (size_t k = 0; k < around; ++k) {
+      const double a = 2 * M_PI * (double(k) + 0.5 * double(j % 2)) / double(around);
+      points.push_back({0.9 + double(j) / double(along), tube_radius * std::cos(a), tube_radius * std::sin(a)});
+    }
+  for (int ring = 1; ring < 4; ++ring) {
+    const double r = tube_radius * ring / 4;
+    const size_t m = std::max<size_t>(3, size_t(2 * M_PI * r / tube_spacing));
+    for (size_t k = 0; k < m; ++k)
+      points.push_back({1.9, r * std::cos(2 * M_PI * double(k) / double(m)), r * std::sin(2 * M_PI * double(k) / double(m))});
+  }
+  points.push_back({1.9, 0, 0});
 }
 
 // Reads a point file; false (with the error printed) when it does not read.
