@@ -17,7 +17,7 @@ void ProgressBar::update(double fraction, const char* stage) {
     double start, width;
   };
   static constexpr Share shares[] = {
-      {"normals", 0.00, 0.05}, {"fitting", 0.05, 0.45}, {"sampling", 0.50, 0.40}, {"distance", 0.90, 0.10}};
+      {"normals", 0.00, 0.30}, {"fitting", 0.30, 0.40}, {"sampling", 0.70, 0.22}, {"distance", 0.92, 0.08}};
   double overall = fraction;
   for (const Share& s : shares)
     if (std::string(stage) == s.stage) overall = s.start + s.width * std::clamp(fraction, 0.0, 1.0);

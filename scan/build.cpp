@@ -21,7 +21,7 @@ namespace {
 constexpr int max_grid_growths = 2;
 // Bumped whenever a change to the method changes the grids it makes, so cached grids of an
 // older build are not reused.
-constexpr const char* cache_format = "scan-v4";
+constexpr const char* cache_format = "scan-v5";
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -127,6 +127,7 @@ bool build_volume(PointCloud cloud, const BuildOptions& options, VoxelGrid& out,
   }
   r.points_fitted = points.size();
   std::vector<double> all_spacing = local_spacing(points, tree, options.threads);
+  if (progress) progress(0.3, "normals");
   std::nth_element(all_spacing.begin(), all_spacing.begin() + long(all_spacing.size() / 2), all_spacing.end());
   if (all_spacing[all_spacing.size() / 2] < thin_below_cells * shape.cell_model()) {
     std::vector<Point3> kept, kept_normals;
@@ -140,11 +141,13 @@ bool build_volume(PointCloud cloud, const BuildOptions& options, VoxelGrid& out,
     tree.build(points);
     r.points_fitted = points.size();
   }
+  if (progress) progress(0.5, "normals");
   if (normals.empty()) {
     r.normals_disagreeing = estimate_oriented_normals(points, tree, normals, options.threads);
   } else if (!known.empty()) {
     r.normals_disagreeing = estimate_oriented_normals(points, tree, normals, options.threads, &known);
   }
+  if (progress) progress(1, "normals");
   r.seconds_normals = seconds_since(t1);
 
   auto t2 = std::chrono::steady_clock::now();

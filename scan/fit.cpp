@@ -427,9 +427,11 @@ bool fit_field(const std::vector<Point3>& points, const std::vector<Point3>& nor
 
   // Outside every support the field is this small positive value: "outside".
   out.base_ = offset_per_support * plan.supports.front();
+  // Progress by level, each weighted by its share of the centres (4 times the level before).
+  const double total = (std::ldexp(1.0, 2 * int(plan.supports.size())) - 1) / 3;
   std::vector<Constraint> constraints;
   for (size_t l = 0; l < plan.supports.size(); ++l) {
-    if (progress) progress(double(l) / double(plan.supports.size()), "fitting");
+    if (progress) progress((std::ldexp(1.0, 2 * int(l)) - 1) / 3 / total, "fitting");
     level_constraints(points, normals, plan, l, spacing, all, threads, constraints);
     if (constraints.empty()) continue;  // every point here is left to finer levels
     RbfField::Level level;

@@ -378,6 +378,36 @@ void test_sparse_body_and_fine_part_both_kept(void**) {
     }
 }
 
+// The build reports its stages in order, each from 0 towards 1 and never backwards, the long
+// ones (normals, fitting: one step per level) in several steps.
+void test_progress_in_stages(void**) {
+  PointCloud cloud;
+  scan_test::fibonacci_sphere(2000, {0, 0, 0}, 1, cloud.points);
+  struct Step {
+    std::string stage;
+    double fraction;
+  };
+  std::vector<Step> steps;
+  VoxelGrid grid;
+  BuildReport report;
+  std::string problem;
+  assert_true(build_volume(cloud, options_at(48, BuildOptions::Holes::automatic), grid, &report,
+                           [&](double f, const char* stage) { steps.push_back({stage, f}); }, problem));
+  const std::vector<std::string> order{"normals", "fitting", "sampling", "distance"};
+  size_t stage = 0, normals = 0, fitting = 0;
+  for (size_t i = 0; i < steps.size(); ++i) {
+    while (stage < order.size() && steps[i].stage != order[stage]) ++stage;
+    assert_true(stage < order.size());
+    assert_true(steps[i].fraction >= 0 && steps[i].fraction <= 1);
+    if (i > 0 && steps[i - 1].stage == steps[i].stage) assert_true(steps[i].fraction >= steps[i - 1].fraction);
+    normals += steps[i].stage == "normals";
+    fitting += steps[i].stage == "fitting";
+  }
+  assert_int_equal(stage, order.size() - 1);
+  assert_true(normals >= 3);
+  assert_int_equal(fitting, report.levels.size() + 1);
+}
+
 // The sampler evaluates the field exactly only in blocks the surface may cross and fills the
 // rest from a coarse lattice: the grid must be the one exact evaluation everywhere gives, and
 // every sample must have the sign of the exact field.
@@ -562,6 +592,7 @@ int main() {
       cmocka_unit_test(test_head_closed_and_through_points),
       cmocka_unit_test(test_torus_keeps_its_hole),
       cmocka_unit_test(test_sparse_body_and_fine_part_both_kept),
+      cmocka_unit_test(test_progress_in_stages),
       cmocka_unit_test(test_fvol_loads_and_marches),
       cmocka_unit_test(test_open_scan_lets_rays_through),
       cmocka_unit_test(test_sampling_skips_only_what_does_not_matter),
