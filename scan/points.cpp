@@ -138,8 +138,8 @@ bool clean_points(PointCloud& cloud, CleanReport& report, std::string& problem) 
   }
   if (distinct < min_points) {
     problem = distinct == pts.size()
-                  ? "only " + std::to_string(pts.size()) + " points (at least " + std::to_string(min_points) +
-                        " needed)"
+                  ? "only " + std::to_string(pts.size()) + (pts.size() == 1 ? " point" : " points") + " (at least " +
+                        std::to_string(min_points) + " needed)"
                   : "only " + std::to_string(distinct) + " distinct points among " + std::to_string(pts.size()) +
                         " (at least " + std::to_string(min_points) + " needed)";
     return false;

@@ -315,7 +315,7 @@ void test_bad_scans(void**) {
   PointCloud one;
   one.points.push_back({1, 2, 3});
   assert_false(build_volume(one, options, grid, &report, {}, problem));
-  assert_string_equal(problem.c_str(), "only 1 points (at least 10 needed)");
+  assert_string_equal(problem.c_str(), "only 1 point (at least 10 needed)");
   // A NaN coordinate in any format names its line or vertex.
   PointCloud c;
   const std::string nan_xyz = "0 0 0\n1 nan 0\n";
