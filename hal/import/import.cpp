@@ -179,6 +179,7 @@ bool parse_evemu(std::string_view text, EvemuContent& c, std::string& error) {
             !parse_int(w[1], a.minimum) || !parse_int(w[2], a.maximum) || !parse_int(w[3], a.fuzz) ||
             !parse_int(w[4], a.flat) || (w.size() == 6 && !parse_int(w[5], a.resolution)))
           return error = at_line(n, "A: needs code min max fuzz flat [resolution]"), false;
+        if (a.minimum > a.maximum) return error = at_line(n, "A: the axis's minimum is above its maximum"), false;
         c.lines.abs.set(code);
         c.lines.types.set(EV_ABS);
         c.lines.absinfo[code] = a;
@@ -456,8 +457,10 @@ bool import_hid_recorder(std::string_view text, Imported& out, std::string& erro
   return false;
 }
 
-bool import_text(std::string_view text, std::string_view description, Imported& out, std::string& error,
-                 const ImportOptions& options) {
+namespace {
+
+bool import_by_format(std::string_view text, std::string_view description, Imported& out, std::string& error,
+                      const ImportOptions& options) {
   switch (detect_format(text)) {
     case Format::evemu:
     case Format::evemu_description:
@@ -472,11 +475,25 @@ bool import_text(std::string_view text, std::string_view description, Imported& 
   }
 }
 
+}  // namespace
+
+// Whatever the format, a device whose axes cannot hold a sample is refused here, so the input
+// is blamed and not the file it would have been written to.
+bool import_text(std::string_view text, std::string_view description, Imported& out, std::string& error,
+                 const ImportOptions& options) {
+  if (!import_by_format(text, description, out, error, options)) return false;
+  if (const std::string problem = device_axes_problem(out.recording.info); !problem.empty()) {
+    error = "the device has an " + problem;
+    return false;
+  }
+  return true;
+}
+
 namespace {
 
 // Every file an import names (the recording, its --desc) goes through the one checked reader.
-bool read_whole(const std::string& path, std::string& out, std::string& error) {
-  if (!files::read_file(path, max_import_bytes, out, error)) return false;
+bool read_whole(const std::string& path, size_t limit, std::string& out, std::string& error) {
+  if (!files::read_file(path, limit, out, error)) return false;
   if (out.find('\0') != std::string::npos) return error = files::printable(path) + ": binary data, not a text recording", false;
   return true;
 }
@@ -506,10 +523,18 @@ std::string find_description(const std::string& path) {
 }  // namespace
 
 bool import_file(const std::string& path, const ImportOptions& options, Imported& out, std::string& error) {
-  std::string text;
-  if (!read_whole(path, text, error)) return false;
-  const Format f = detect_format(text);
+  // What the file is decides how much of it may be read: known before anything is allocated.
+  std::string head;
+  if (!files::read_head(path, 64 * 1024, head, error)) return false;
+  const Format f = detect_format(head);
   if (f == Format::unknown) return error = path + ": not an evemu, hid-recorder or libinput record file", false;
+  std::string text;
+  const size_t limit = f == Format::libinput_record ? max_libinput_record_bytes : max_import_bytes;
+  if (!read_whole(path, limit, text, error)) {
+    if (f == Format::libinput_record && error.find("too large") != std::string::npos)
+      error += ": a libinput record is read whole, about 30 bytes of memory per byte; record shorter sessions";
+    return false;
+  }
   std::string description;
   std::string description_path = options.description_path;
   if (f == Format::evemu && description_path.empty()) {
@@ -519,7 +544,7 @@ bool import_file(const std::string& path, const ImportOptions& options, Imported
     if (parse_evemu(text, c, e) && !evemu_description(c, d)) description_path = find_description(path);
   }
   if (!description_path.empty() && (f == Format::evemu || f == Format::evemu_description)) {
-    if (!read_whole(description_path, description, error)) return false;
+    if (!read_whole(description_path, max_import_bytes, description, error)) return false;
   }
   std::string e;
   if (!import_text(text, description, out, e, options)) {
