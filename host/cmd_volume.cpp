@@ -119,6 +119,7 @@ void run_build(const BuildArgs& a) {
   const bool ok = scan::build_volume_from_file(
       a.input, options, grid, &report, [&](double f, const char* stage) { bar.update(f, stage); }, error);
   bar.finish();
+  if (!ok && report.grid_too_large) usage_error(error);
   if (!ok) throw CommandError(error);
   if (!scan::save_fvol(grid, a.output, error)) throw CommandError(error);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

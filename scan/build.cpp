@@ -108,7 +108,10 @@ bool build_volume(PointCloud cloud, const BuildOptions& options, VoxelGrid& out,
   const Point3 margin{model_margin, model_margin, model_margin};
   Bounds box{model_bounds.lo - margin, model_bounds.hi + margin};
   GridShape shape;
-  if (!grid_shape(box, options.resolution, shape, problem)) return false;
+  if (!grid_shape(box, options.resolution, shape, problem)) {
+    r.grid_too_large = true;
+    return false;
+  }
 
   auto t1 = std::chrono::steady_clock::now();
   if (progress) progress(0, "normals");

@@ -297,6 +297,7 @@ struct LevelReport {
 };
 
 struct BuildReport {
+  bool grid_too_large = false;  // the failure was --res too large for the points' shape (a usage error)
   size_t points_read = 0;
   size_t points_used = 0;
   size_t points_fitted = 0;  // after thinning a scan far denser than the grid (thin_below_cells)
