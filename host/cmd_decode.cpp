@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "hal/import/import.hpp"
 #include "hal/input/input.hpp"
@@ -39,33 +40,53 @@ std::string range(const char* name, const hal::AxisRange& r, const char* per) {
   return s;
 }
 
-void run_decode(const DecodeOptions& o) {
-  hal::import::Imported im;
-  std::string error;
-  const bool foreign = hal::input::is_foreign_recording(o.input);
-  if (foreign) {
-    im = import_recording(o.input, o.description);
-  } else {
-    if (!hal::load_recording(o.input, im.recording, error))
-      throw CommandError(o.input + ": not an evemu, hid-recorder, libinput record or .fpen recording (" + error + ")");
-    im.frames = int64_t(im.recording.samples.size());
-  }
-  const hal::PenDeviceInfo& i = im.recording.info;
-  std::printf("# furrow decode %s\n", o.input.c_str());
-  std::printf("# format: %s\n", foreign ? hal::import::format_name(im.format) : "furrow pen recording");
+void print_header(const std::string& input, const char* format, const hal::PenDeviceInfo& i,
+                  const std::vector<std::string>& notes) {
+  std::printf("# furrow decode %s\n", input.c_str());
+  std::printf("# format: %s\n", format);
   std::printf("# device: %s\n", i.name.c_str());
   std::printf("# %s, %s, %s, %s, %s\n", range("x", i.x, "/mm").c_str(), range("y", i.y, "/mm").c_str(),
               range("pressure", i.pressure, "").c_str(), range("tilt_x", i.tilt_x, "/deg").c_str(),
               range("tilt_y", i.tilt_y, "/deg").c_str());
-  for (const std::string& n : im.notes) std::printf("# note: %s\n", n.c_str());
+  for (const std::string& n : notes) std::printf("# note: %s\n", n.c_str());
   std::printf("# flags: P in proximity, T tip down, E eraser, 1 2 3 barrel buttons, - none\n");
   std::printf("# t_us x y pressure tilt_x tilt_y flags\n");
-  for (const hal::PenSample& s : im.recording.samples)
-    std::printf("%lld %d %d %d %d %d %s\n", static_cast<long long>(s.t_us), s.x, s.y, s.pressure, s.tilt_x, s.tilt_y,
-                flags_of(s).c_str());
-  std::printf("# %zu samples from %lld frames", im.recording.samples.size(), static_cast<long long>(im.frames));
-  if (im.dropped_frames) std::printf(", %lld cut by SYN_DROPPED", static_cast<long long>(im.dropped_frames));
-  std::printf("\n");
+}
+
+void print_sample(const hal::PenSample& s) {
+  std::printf("%lld %d %d %d %d %d %s\n", static_cast<long long>(s.t_us), s.x, s.y, s.pressure, s.tilt_x, s.tilt_y,
+              flags_of(s).c_str());
+}
+
+// A .fpen file is checked whole, then printed as it is read again: memory stays that of one
+// chunk however long the recording.
+void decode_own_recording(const std::string& input) {
+  hal::PenDeviceInfo info;
+  uint64_t samples = 0;
+  std::string error;
+  if (!hal::validate_recording_file(input, info, samples, error))
+    throw CommandError(input + ": not an evemu, hid-recorder, libinput record or .fpen recording (" + error + ")");
+  hal::RecordingReader reader;
+  if (!reader.open(input, error)) throw CommandError(error);
+  print_header(input, "furrow pen recording", reader.info(), {});
+  hal::PenSample s;
+  while (reader.next(s)) print_sample(s);
+  if (!reader.error().empty()) throw CommandError(reader.error());
+  std::printf("# %llu samples from %llu frames\n", static_cast<unsigned long long>(samples),
+              static_cast<unsigned long long>(samples));
+}
+
+void run_decode(const DecodeOptions& o) {
+  if (!hal::input::is_foreign_recording(o.input)) {
+    decode_own_recording(o.input);
+  } else {
+    const hal::import::Imported im = import_recording(o.input, o.description);
+    print_header(o.input, hal::import::format_name(im.format), im.recording.info, im.notes);
+    for (const hal::PenSample& s : im.recording.samples) print_sample(s);
+    std::printf("# %zu samples from %lld frames", im.recording.samples.size(), static_cast<long long>(im.frames));
+    if (im.dropped_frames) std::printf(", %lld cut by SYN_DROPPED", static_cast<long long>(im.dropped_frames));
+    std::printf("\n");
+  }
   if (std::fflush(stdout) != 0) throw CommandError("decode: cannot write the output");
 }
 

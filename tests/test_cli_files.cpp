@@ -6,6 +6,7 @@
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -203,6 +204,36 @@ void inputs_that_are_not_files_are_refused_at_once(void**) {
   unlink(fifo.c_str());
 }
 
+// 6. A long recording is decoded as it is read: the child's peak memory stays far below the
+// file's size (reading it whole took about three times the file).
+void a_long_recording_decodes_in_little_memory(void**) {
+  const std::string path = g_dir + "/long.fpen";
+  std::string text = furrow_test::read_file(source + "/data/demo.fpen");
+  text.resize(text.find("\nsamples\n") + 9);
+  text.reserve(size_t(40) << 20);
+  for (int i = 0; i < 1'000'000; ++i)
+    text += std::to_string(int64_t(i) * 2000) + " " + std::to_string(20000 + i % 5000) + " 14000 " +
+            std::to_string(i % 600 < 300 ? 4000 : 0) + " 0 0 p " + (i % 600 < 300 ? "rd" : "r") + "\n";
+  furrow_test::write_text(path, text);
+  const size_t file_mb = text.size() >> 20;
+  std::string().swap(text);  // the child's peak counts from this process's size at fork
+  const pid_t child = fork();
+  assert_true(child >= 0);
+  if (child == 0) {
+    if (!freopen("/dev/null", "w", stdout)) _exit(126);
+    execl(furrow_test::furrow_binary.c_str(), "furrow", "decode", path.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  int status = 0;
+  rusage usage{};
+  assert_int_equal(wait4(child, &status, 0, &usage), child);
+  assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  const long peak_mb = usage.ru_maxrss / 1024;
+  print_message("decode of %zu MB: peak %ld MB\n", file_mb, peak_mb);
+  assert_true(peak_mb < 24);
+  unlink(path.c_str());
+}
+
 // 7. A recording's long pause is not waited for headless.
 void a_long_pause_is_skipped_headless(void**) {
   std::string text = furrow_test::read_file(source + "/data/demo.fpen");
@@ -321,6 +352,7 @@ int main() {
       cmocka_unit_test(errors_leave_nothing_behind),
       cmocka_unit_test(a_signal_leaves_no_temporary),
       cmocka_unit_test(inputs_that_are_not_files_are_refused_at_once),
+      cmocka_unit_test(a_long_recording_decodes_in_little_memory),
       cmocka_unit_test(a_long_pause_is_skipped_headless),
       cmocka_unit_test(malformed_pen_specs_are_refused),
       cmocka_unit_test(malformed_values_exit_2),
