@@ -19,6 +19,10 @@ endfunction()
 
 # In dependency order: each folder's library links only folders above it in this list.
 add_subdirectory(replay)
+# Builds for other CPUs (FURROW_PORTABLE_ONLY) need only the types and the recording format.
+if(FURROW_PORTABLE_ONLY)
+  return()
+endif()
 add_subdirectory(hid)
 add_subdirectory(tablets)
 add_subdirectory(evdev)

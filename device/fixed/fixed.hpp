@@ -106,6 +106,16 @@ constexpr fx clamp(fx v, fx lo, fx hi) { return fmin(fmax(v, lo), hi); }
 // a + (b - a) * t with t in [0, 1]
 constexpr fx lerp(fx a, fx b, fx t) { return a + (b - a) * t; }
 
+// The same for integers, as std::min, std::max and std::clamp give them: the core leaves out
+// <algorithm>, whose inline float functions keep the 32-bit ARM hard-float compiler from
+// banning the FPU registers (-mgeneral-regs-only).
+template <typename T>
+constexpr T imin(T a, T b) { return b < a ? b : a; }
+template <typename T>
+constexpr T imax(T a, T b) { return a < b ? b : a; }
+template <typename T>
+constexpr T iclamp(T v, T lo, T hi) { return v < lo ? lo : (hi < v ? hi : v); }
+
 // Q2.30 constants, the precision the trigonometric kernels work in.
 inline constexpr int64_t q30_pi = 3373259426;        // pi * 2^30
 inline constexpr int64_t q30_half_pi = 1686629713;   // pi/2 * 2^30
@@ -157,6 +167,16 @@ constexpr uint32_t isqrt64(uint64_t v) {
     ++r;
   }
   return uint32_t(r >> (shift / 2));
+}
+
+// The high 64 bits of the 128-bit product a * b, exact, from 32-bit halves: 32-bit targets have
+// no 128-bit integer type, and the result must be the same on every machine.
+constexpr uint64_t mul_high_u64(uint64_t a, uint64_t b) {
+  const uint64_t a_lo = uint32_t(a), a_hi = a >> 32, b_lo = uint32_t(b), b_hi = b >> 32;
+  const uint64_t lo_lo = a_lo * b_lo, hi_lo = a_hi * b_lo, lo_hi = a_lo * b_hi;
+  // At most (2^32 - 1)^2 + 2 (2^32 - 1) = 2^64 - 1: the middle column cannot overflow.
+  const uint64_t middle = (lo_lo >> 32) + uint32_t(hi_lo) + lo_hi;
+  return a_hi * b_hi + (hi_lo >> 32) + (middle >> 32);
 }
 
 // sqrt of a non-negative value; negative input gives 0. Correctly rounded (<= 0.5 ulp).
