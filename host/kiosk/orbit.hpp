@@ -1,0 +1,55 @@
+// Turning the object: a drag on the background (or with the turn tool) orbits the camera about
+// the object. Yaw follows the horizontal drag freely; pitch follows the vertical drag and is
+// held within +-orbit_max_pitch so the object cannot be turned out of sight. The drag is in
+// screen pixels; a full screen width turns the object half round.
+//
+// While the drag goes on the view is shown coarse (a background rendered at a fraction of the
+// resolution and enlarged, the ink laid again from the skeletons), and refined to full quality
+// once the pen stops or lifts.
+#pragma once
+
+#include <cstdint>
+
+#include "host/values.hpp"
+
+namespace furrow::host {
+
+// Pitch stays within this many degrees of level (the object's top and bottom can be seen, the
+// object cannot be lost over the pole).
+inline constexpr int orbit_max_pitch = 60;
+
+// The view a drag gives: pure arithmetic on angles, no rendering (the kiosk loop renders).
+class OrbitDrag {
+ public:
+  // `start`: the view when the pen went down; `width`: the screen width in pixels (sets the
+  // degrees per pixel: 180 across the screen).
+  void begin(ViewAngles start, int width, int x, int y);
+  // The pen moved to (x, y); returns the view for it.
+  ViewAngles drag(int x, int y);
+  // The pen lifted at (x, y); returns the final view. Inactive afterwards.
+  ViewAngles end(int x, int y);
+  bool active() const { return active_; }
+  ViewAngles view() const { return view_; }
+
+  // The view `start` turned by a drag of (dx, dy) pixels on a screen `width` pixels wide,
+  // yaw wrapped to [-180, 180), pitch clamped to +-orbit_max_pitch.
+  static ViewAngles turned(ViewAngles start, int width, int dx, int dy);
+
+ private:
+  ViewAngles start_{}, view_{};
+  int width_ = 1, x0_ = 0, y0_ = 0;
+  bool active_ = false;
+};
+
+// What the tool strip's turn tool calls: the kiosk's turning, in screen pixels. Implemented by
+// the kiosk loop's orbit job.
+class Turner {
+ public:
+  virtual ~Turner() = default;
+  virtual void turn_begin(int x, int y) = 0;
+  virtual void turn_drag(int x, int y) = 0;
+  virtual void turn_end(int x, int y) = 0;
+  virtual bool turning() const = 0;
+};
+
+}  // namespace furrow::host
