@@ -90,6 +90,8 @@ furrow_test(test_golden furrow_host)
 # What the kiosk draws from a pen: gestures, the turtle, the brushes, skeletons drawn again.
 furrow_test(test_drawing furrow_host)
 add_dependencies(test_drawing furrow)
+# The kiosk between and during visits: turning the object by a drag, the idle watch.
+furrow_test(test_kiosk_visitor furrow_host)
 furrow_test(test_cli furrow_volume)
 add_dependencies(test_cli furrow)
 furrow_test(test_cli_input furrow_hal_import)

@@ -1,0 +1,172 @@
+// The kiosk between and during visits: a drag turns the object (yaw follows the pen, pitch is
+// held so the object cannot be lost), the strokes laid again from their skeletons on the turned
+// view stay on the surface and what now faces away stays hidden; the idle watch resets after
+// the timeout and not before, and the pen coming near stops attract mode in the same frame.
+// The clock is virtual throughout (microseconds given by the test).
+#include <cmath>
+#include <cstdint>
+#include <memory>
+
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+extern "C" {
+#include <cmocka.h>
+}
+
+#include "device/stroke/stroke.hpp"
+#include "host/kiosk/idle.hpp"
+#include "host/kiosk/orbit.hpp"
+
+using namespace furrow;
+using furrow::host::IdleEvent;
+using furrow::host::IdleWatch;
+using furrow::host::OrbitDrag;
+using furrow::host::ViewAngles;
+
+namespace {
+
+constexpr int W = 320, H = 240;
+const Sphere unit_sphere({fx{}, fx{}, fx{}}, fx::from_int(1));
+
+double d(fx v) { return v.raw / 65536.0; }
+fx px(double v) { return fx::from_raw(int32_t(std::lround(v * 65536))); }
+
+std::unique_ptr<Canvas> make_canvas(const Field& field, ViewAngles view) {
+  const Camera cam = Camera::framing(field.bounds(), view.yaw, view.pitch, W, H);
+  auto c = std::make_unique<Canvas>(field, cam);
+  c->render_background_rows(0, H);
+  c->finish_background();
+  c->dirty().clear();
+  return c;
+}
+
+int inked_pixels(const Canvas& c) {
+  int n = 0;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) n += c.ink().at(x, y) != 0;
+  return n;
+}
+
+// A stroke drawn across the middle of the front view.
+Stroke front_stroke(Canvas& c) {
+  StrokeParams p;
+  const Camera& cam = c.camera();
+  p.turtle.max_substep = cam.pixel_size_at(dot(vec3{} - cam.eye(), cam.forward())) * 3 / 2;
+  StrokeWalker w(c, p);
+  w.begin(Brush{}, 0);
+  for (int i = 0; i <= 40; ++i) w.to(px(110 + 2.5 * i), px(100 + 1.0 * i), fx::ratio(3, 4), int64_t(i) * 5000);
+  w.end();
+  return Stroke{w.brush(), w.seed(), w.points()};
+}
+
+// A drag turns the view: to the right lowers the yaw, a whole screen width is half a turn,
+// downwards raises the eye, and pitch stops at the limit however far the pen goes.
+void a_drag_turns_the_view_and_pitch_is_held(void**) {
+  const ViewAngles start{fx::from_int(20), fx::from_int(10)};
+  OrbitDrag drag;
+  drag.begin(start, 1920, 900, 500);
+  assert_true(drag.active());
+  ViewAngles v = drag.drag(900 + 480, 500);
+  assert_int_equal(v.yaw.raw, fx::from_int(20 - 45).raw);
+  assert_int_equal(v.pitch.raw, start.pitch.raw);
+  v = drag.drag(900 - 1920, 500);  // half a turn the other way: yaw wraps to [-180, 180)
+  assert_int_equal(v.yaw.raw, fx::from_int(200 - 360).raw);
+  v = drag.drag(900, 500 + 5000);
+  assert_int_equal(v.pitch.raw, fx::from_int(host::orbit_max_pitch).raw);
+  v = drag.end(900, 500 - 5000);
+  assert_int_equal(v.pitch.raw, fx::from_int(-host::orbit_max_pitch).raw);
+  assert_false(drag.active());
+}
+
+// Turned a quarter of the way round by a drag, every skeleton point that faces the new eye is
+// seen at the surface's depth at its pixel (within a pixel or two), so the ink lies on the
+// surface; turned half round, every point lies behind the surface and no pixel is inked.
+void turning_keeps_the_strokes_on_the_surface(void**) {
+  const ViewAngles start{fx::from_int(20), fx::from_int(15)};
+  auto front = make_canvas(unit_sphere, start);
+  const Stroke s = front_stroke(*front);
+  assert_true(s.points.size() > 20);
+
+  OrbitDrag drag;
+  drag.begin(start, W, 100, 100);
+  auto quarter = make_canvas(unit_sphere, drag.drag(100 - W / 4, 120));
+  draw_stroke(*quarter, s);
+  const Camera& cam = quarter->camera();
+  int facing = 0;
+  for (const StrokePoint& p : s.points) {
+    // Facing the eye at 60 degrees or less: a pixel's width then spans under two pixel sizes of depth.
+    if (dot(p.normal, normalize(cam.eye() - p.point)) <= fx::ratio(1, 2)) continue;
+    const Projected q = cam.project(p.point);
+    const int x = int(d(q.x)), y = int(d(q.y));
+    assert_true(x >= 0 && x < W && y >= 0 && y < H);
+    const int32_t surface = quarter->surface().depth[size_t(y) * W + x];
+    assert_int_not_equal(surface, depth_none);
+    const double off = std::fabs(d(q.depth) - d(fx::from_raw(surface))) / d(cam.pixel_size_at(q.depth));
+    if (off >= 2.0) print_error("off %.3f at %d,%d\n", off, x, y);
+    assert_true(off < 2.0);
+    ++facing;
+  }
+  assert_true(facing > int(s.points.size()) / 4);
+  assert_true(inked_pixels(*quarter) > 0);
+
+  auto behind = make_canvas(unit_sphere, drag.end(100 - W, 100));
+  draw_stroke(*behind, s);
+  assert_int_equal(inked_pixels(*behind), 0);
+  for (const StrokePoint& p : s.points) {
+    const Projected q = behind->camera().project(p.point);
+    const int x = int(d(q.x)), y = int(d(q.y));
+    if (x < 0 || x >= W || y < 0 || y >= H) continue;
+    const int32_t surface = behind->surface().depth[size_t(y) * W + x];
+    if (surface != depth_none) assert_true(q.depth.raw > surface);
+  }
+}
+
+constexpr int64_t second = 1'000'000;
+
+// No reset while the pen comes near now and then; one reset a timeout after it was last near,
+// not a microsecond before; none again while it stays away.
+void idle_reset_fires_after_the_timeout_and_not_before(void**) {
+  IdleWatch watch(90 * second);
+  assert_int_equal(int(watch.update(0, false)), int(IdleEvent::none));
+  for (int64_t t = second; t < 300 * second; t += 60 * second)
+    assert_int_equal(int(watch.update(t, true)), int(IdleEvent::none));
+  const int64_t last = watch.last_near_us();
+  for (int64_t t = last + second / 60; t < last + 90 * second; t += second / 60)
+    assert_int_equal(int(watch.update(t, false)), int(IdleEvent::none));
+  assert_int_equal(int(watch.update(last + 90 * second - 1, false)), int(IdleEvent::none));
+  assert_false(watch.idle());
+  assert_int_equal(int(watch.update(last + 90 * second, false)), int(IdleEvent::idle_reset));
+  assert_true(watch.idle());
+  for (int64_t t = last + 91 * second; t < last + 3600 * second; t += 7 * second)
+    assert_int_equal(int(watch.update(t, false)), int(IdleEvent::none));
+}
+
+// While idle, the first frame with the pen near reports the visitor (attract mode stops then),
+// and a new idle period starts from the pen's leaving.
+void the_pen_coming_near_stops_attract_mode_in_one_frame(void**) {
+  IdleWatch watch(10 * second);
+  watch.update(0, false);
+  assert_int_equal(int(watch.update(10 * second, false)), int(IdleEvent::idle_reset));
+  const int64_t frame = second / 60;
+  int64_t t = 10 * second;
+  for (int i = 0; i < 100; ++i) assert_int_equal(int(watch.update(t += frame, false)), int(IdleEvent::none));
+  assert_int_equal(int(watch.update(t += frame, true)), int(IdleEvent::visitor_arrived));
+  assert_false(watch.idle());
+  assert_int_equal(int(watch.update(t += frame, true)), int(IdleEvent::none));
+  const int64_t left = t;
+  assert_int_equal(int(watch.update(left + 10 * second - 1, false)), int(IdleEvent::none));
+  assert_int_equal(int(watch.update(left + 10 * second, false)), int(IdleEvent::idle_reset));
+}
+
+}  // namespace
+
+int main() {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(a_drag_turns_the_view_and_pitch_is_held),
+      cmocka_unit_test(turning_keeps_the_strokes_on_the_surface),
+      cmocka_unit_test(idle_reset_fires_after_the_timeout_and_not_before),
+      cmocka_unit_test(the_pen_coming_near_stops_attract_mode_in_one_frame),
+  };
+  return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
