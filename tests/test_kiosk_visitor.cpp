@@ -90,9 +90,14 @@ void turning_keeps_the_strokes_on_the_surface(void**) {
 
   OrbitDrag drag;
   drag.begin(start, W, 100, 100);
-  auto quarter = make_canvas(unit_sphere, drag.drag(100 - W / 4, 120));
-  draw_stroke(*quarter, s);
+  host::OrbitView orbit(*front);
+  const uint32_t* coarse = orbit.preview(drag.drag(100 - W / 4, 120), {s}, 2);
+  assert_non_null(coarse);
+  orbit.settle(drag.view(), {s}, 2);
+  Canvas* quarter = front.get();
   const Camera& cam = quarter->camera();
+  // The object keeps its place and size: the centre pixel still shows it.
+  assert_int_not_equal(quarter->surface().depth[size_t(H / 2) * W + W / 2], depth_none);
   int facing = 0;
   for (const StrokePoint& p : s.points) {
     // Facing the eye at 60 degrees or less: a pixel's width then spans under two pixel sizes of depth.
@@ -110,8 +115,8 @@ void turning_keeps_the_strokes_on_the_surface(void**) {
   assert_true(facing > int(s.points.size()) / 4);
   assert_true(inked_pixels(*quarter) > 0);
 
-  auto behind = make_canvas(unit_sphere, drag.end(100 - W, 100));
-  draw_stroke(*behind, s);
+  orbit.settle(drag.end(100 - W, 100), {s}, 2);
+  Canvas* behind = front.get();
   assert_int_equal(inked_pixels(*behind), 0);
   for (const StrokePoint& p : s.points) {
     const Projected q = behind->camera().project(p.point);

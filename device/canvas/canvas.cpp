@@ -26,6 +26,15 @@ void Canvas::clear_ink() {
   finish_background();
 }
 
+void Canvas::set_camera(const Camera& camera) {
+  if (camera.width() != width() || camera.height() != height()) return;
+  camera_ = camera;
+  ink_.clear();
+  skeleton_.clear();
+  in_stroke_ = false;
+  have_last_ = false;
+}
+
 void Canvas::stroke_begin(const PenStyle& style) {
   style_ = style;
   in_stroke_ = true;

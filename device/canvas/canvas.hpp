@@ -76,6 +76,10 @@ class Canvas {
 
   // Removes all ink (the background stays); marks the frame dirty.
   void clear_ink();
+  // Turns to another view of the same size (a different size is ignored): the ink and the
+  // skeleton go (strokes are laid again from their own skeletons); the background must be
+  // rendered again before finish_background.
+  void set_camera(const Camera& camera);
 
   const uint32_t* framebuffer() const { return frame_.data(); }
   const SurfaceBuffers& surface() const { return surface_; }

@@ -1,5 +1,7 @@
 #include "host/kiosk/orbit.hpp"
 
+#include "host/background_job.hpp"
+
 namespace furrow::host {
 
 ViewAngles OrbitDrag::turned(ViewAngles start, int width, int dx, int dy) {
@@ -40,6 +42,83 @@ ViewAngles OrbitDrag::end(int x, int y) {
   drag(x, y);
   active_ = false;
   return view_;
+}
+
+}  // namespace furrow::host
+
+namespace furrow::host {
+
+OrbitFraming OrbitFraming::of(const Camera& camera, const Box& bounds) {
+  OrbitFraming f;
+  f.projection = camera.projection();
+  f.distance = fmax(dot(bounds.center() - camera.eye(), camera.forward()), fx::ratio(1, 256));
+  f.target = camera.eye() + camera.forward() * f.distance;
+  // focal = distance * height / view_height (perspective), height / view_height (orthographic).
+  const fx height = fx::from_int(camera.height());
+  f.view_height = f.projection == Projection::perspective ? f.distance * (height / camera.focal())
+                                                          : height / camera.focal();
+  return f;
+}
+
+Camera OrbitFraming::camera(ViewAngles view, int width, int height) const {
+  return Camera::orbit(target, distance, view.yaw, view.pitch, view_height, width, height, projection);
+}
+
+namespace {
+
+// Lays each stroke on `canvas` with its widths scaled by 1/scale (the coarse frame's pixels
+// are larger).
+void lay_strokes(Canvas& canvas, const std::vector<Stroke>& strokes, int scale) {
+  for (const Stroke& s : strokes) {
+    if (scale == 1) {
+      draw_stroke(canvas, s);
+      continue;
+    }
+    Stroke scaled = s;
+    scaled.brush.style.min_width = s.brush.style.min_width / scale;
+    scaled.brush.style.max_width = s.brush.style.max_width / scale;
+    draw_stroke(canvas, scaled);
+  }
+}
+
+void render_all(Canvas& canvas, int threads) {
+  BackgroundJob job(canvas, threads);
+  job.wait();
+}
+
+}  // namespace
+
+OrbitView::OrbitView(Canvas& canvas) : canvas_(canvas), framing_(OrbitFraming::of(canvas.camera(), canvas.field().bounds())) {}
+
+const uint32_t* OrbitView::preview(ViewAngles view, const std::vector<Stroke>& strokes, int threads) {
+  const int w = canvas_.width(), h = canvas_.height();
+  const int cw = (w + preview_factor - 1) / preview_factor, ch = (h + preview_factor - 1) / preview_factor;
+  const Camera cam = framing_.camera(view, cw, ch);
+  if (!coarse_) {
+    CanvasLimits limits;
+    limits.max_skeleton_points = 1 << 14;
+    coarse_ = std::make_unique<Canvas>(canvas_.field(), cam, limits);
+    enlarged_.assign(size_t(w) * size_t(h), 0);
+  } else {
+    coarse_->set_camera(cam);
+  }
+  render_all(*coarse_, threads);
+  lay_strokes(*coarse_, strokes, preview_factor);
+  const uint32_t* src = coarse_->framebuffer();
+  for (int y = 0; y < h; ++y) {
+    const uint32_t* row = src + size_t(y / preview_factor) * cw;
+    uint32_t* out = enlarged_.data() + size_t(y) * w;
+    for (int x = 0; x < w; ++x) out[x] = row[x / preview_factor];
+  }
+  return enlarged_.data();
+}
+
+void OrbitView::settle(ViewAngles view, const std::vector<Stroke>& strokes, int threads) {
+  coarse_.reset();
+  std::vector<uint32_t>().swap(enlarged_);
+  canvas_.set_camera(framing_.camera(view, canvas_.width(), canvas_.height()));
+  render_all(canvas_, threads);
+  lay_strokes(canvas_, strokes, 1);
 }
 
 }  // namespace furrow::host

@@ -9,7 +9,11 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
+#include <vector>
 
+#include "device/canvas/canvas.hpp"
+#include "device/stroke/stroke.hpp"
 #include "host/values.hpp"
 
 namespace furrow::host {
@@ -50,6 +54,41 @@ class Turner {
   virtual void turn_drag(int x, int y) = 0;
   virtual void turn_end(int x, int y) = 0;
   virtual bool turning() const = 0;
+};
+
+// The framing a turn keeps: the object stays where it is on screen and as large, only the eye
+// goes round it.
+struct OrbitFraming {
+  vec3 target{};
+  fx distance{}, view_height{};
+  Projection projection = Projection::perspective;
+
+  // The framing of `camera` about the centre of `bounds` (at its depth along the view).
+  static OrbitFraming of(const Camera& camera, const Box& bounds);
+  Camera camera(ViewAngles view, int width, int height) const;
+};
+
+// Shows the object turned: coarse frames while the pen drags (the background rendered at
+// 1/preview_factor of the resolution on each side, the strokes laid on it from their skeletons
+// at widths scaled alike, enlarged to the screen), then the full-quality view on the canvas.
+class OrbitView {
+ public:
+  static constexpr int preview_factor = 4;
+  // `canvas` must outlive the view; its camera gives the framing kept while turning.
+  explicit OrbitView(Canvas& canvas);
+
+  // A coarse frame of `view`, canvas-sized (width * height, 0xFFRRGGBB). Its storage lives
+  // until settle.
+  const uint32_t* preview(ViewAngles view, const std::vector<Stroke>& strokes, int threads);
+  // The canvas turned to `view` at full quality: background rendered again, strokes laid again
+  // from their skeletons (hidden parts hidden), the whole frame dirty.
+  void settle(ViewAngles view, const std::vector<Stroke>& strokes, int threads);
+
+ private:
+  Canvas& canvas_;
+  OrbitFraming framing_;
+  std::unique_ptr<Canvas> coarse_;
+  std::vector<uint32_t> enlarged_;
 };
 
 }  // namespace furrow::host
