@@ -21,6 +21,9 @@ furrow_bench(bench_render furrow_render furrow_host Threads::Threads)
 furrow_bench(bench_canvas furrow_device furrow_hal_replay furrow_gesture PkgConfig::SDL2 Threads::Threads)
 furrow_bench(bench_ink furrow_ink furrow_hal_import)
 furrow_bench(bench_turtle furrow_turtle)
+# Turning the object: the coarse frame while dragging and the full frame after release, against
+# the full render.
+furrow_bench(bench_orbit furrow_host)
 # Pen input: HID report and evdev frame decoding rates, the HAL's work per sample.
 furrow_bench(bench_hal furrow_hal_import furrow_hal_process)
 # Scan to volume: time, peak memory and residual per model and resolution, and the residual of
