@@ -4,7 +4,7 @@
 
 namespace furrow::host {
 
-Session::Session(Model model, Size size, ViewAngles view) : model_(std::move(model)) {
+Session::Session(Model model, Size size, ViewAngles view) : model_(std::move(model)), view_(view) {
   const Camera camera =
       Camera::framing(model_.field(), view.yaw, view.pitch, size.width, size.height, Projection::perspective);
   canvas_ = std::make_unique<Canvas>(model_.field(), camera);

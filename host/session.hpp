@@ -25,12 +25,15 @@ class Session {
   Canvas& canvas() { return *canvas_; }
   const Canvas& canvas() const { return *canvas_; }
   Size size() const { return {canvas_->width(), canvas_->height()}; }
+  // The view the session started with.
+  ViewAngles view() const { return view_; }
 
   // Renders the whole background and composes the frame; threads <= 0: one per core.
   RenderStats render_background(int threads = 0);
 
  private:
   Model model_;
+  ViewAngles view_;
   std::unique_ptr<Canvas> canvas_;
 };
 

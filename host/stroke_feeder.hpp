@@ -62,6 +62,8 @@ class StrokeFeeder {
   bool pen_in_range() const { return gestures_ && gestures_->in_proximity(); }
   // Every stroke finished so far, in order.
   const std::vector<Stroke>& finished_strokes() const { return finished_; }
+  // Lets the visitor's strokes go (a reset; the canvas clears the ink).
+  void forget_strokes() { finished_.clear(); }
   // Called with every gesture, after the feeder has drawn it.
   void on_gesture(std::function<void(const gesture::GestureEvent&)> f) { listener_ = std::move(f); }
   // The brush of strokes begun from now on.

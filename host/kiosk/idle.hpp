@@ -18,6 +18,15 @@ enum class IdleEvent : uint8_t {
   visitor_arrived,  // the pen came near while idle: stop attracting
 };
 
+// What hears the kiosk's idle events (the journal compacts and the gallery is saved on
+// idle_reset). Called from the loop's thread, after the reset.
+class IdleListener {
+ public:
+  virtual ~IdleListener() = default;
+  virtual void idle_reset() = 0;
+  virtual void visitor_arrived() {}
+};
+
 class IdleWatch {
  public:
   explicit IdleWatch(int64_t timeout_us = int64_t(default_idle_timeout_s) * 1'000'000) : timeout_us_(timeout_us) {}

@@ -38,7 +38,8 @@ KioskLoop::KioskLoop(Display& display, Session& session, PenConnection& pen, Kio
       headless_(display.headless()),
       simulated_clock_(display.headless() && pen.is_replay() && !options.real_time),
       frame_us_(1000000 / display.refresh_hz()),
-      simulated_step_(frame_us_) {}
+      simulated_step_(frame_us_),
+      idle_(options.idle_timeout_us) {}
 
 bool KioskLoop::quit_asked() { return quit_requested() || display_.poll_events(options_.user_may_quit) == DisplayEvent::quit; }
 
@@ -156,7 +157,9 @@ void KioskLoop::run() {
       if (display_.poll_events(options_.user_may_quit) == DisplayEvent::quit) break;
     }
     if (display_.take_reset()) display_.upload_all(canvas_.framebuffer());
-    const bool samples = pump_pen(now_us());
+    const int64_t now = now_us();
+    const bool samples = pump_pen(now);
+    watch_idle(now);
     const bool painted = paint_hatching();
     const bool painting = painter_ && !painter_->finished();
     show_changes();
@@ -172,6 +175,40 @@ void KioskLoop::finish() {
   display_.upload(canvas_.framebuffer(), canvas_.dirty());
   display_.set_cursor(PenCursor{});
   if (display_.presenting()) present();
+}
+
+namespace {
+const std::vector<Stroke> no_strokes;
+}
+
+Turner& KioskLoop::turner() {
+  if (!turn_) {
+    auto strokes = [this]() -> const std::vector<Stroke>& {
+      const StrokeFeeder* f = pen_.feeder();
+      return f ? f->finished_strokes() : no_strokes;
+    };
+    turn_ = std::make_unique<KioskTurn>(canvas_, session_.view(), strokes, display_, options_.threads);
+  }
+  return *turn_;
+}
+
+void KioskLoop::reset_visit() {
+  if (painter_) painter_->cancel();
+  pen_.finish(canvas_);
+  if (StrokeFeeder* f = pen_.feeder()) f->forget_strokes();
+  if (turn_ && !(turn_->view() == session_.view())) turn_->reset(session_.view());
+  canvas_.clear_ink();
+}
+
+// The visitor left: a clean object and view, then the listeners hear of it.
+void KioskLoop::watch_idle(int64_t now) {
+  const IdleEvent e = idle_.update(now, pen_.pen_in_range());
+  if (e == IdleEvent::idle_reset) {
+    reset_visit();
+    if (options_.idle_listener) options_.idle_listener->idle_reset();
+  } else if (e == IdleEvent::visitor_arrived && options_.idle_listener) {
+    options_.idle_listener->visitor_arrived();
+  }
 }
 
 DisplayStats KioskLoop::drawing_stats() const { return minus(display_.stats(), before_drawing_); }

@@ -10,6 +10,8 @@
 #include "device/hatch/hatch.hpp"
 #include "host/display/display.hpp"
 #include "host/motif_file.hpp"
+#include "host/kiosk/idle.hpp"
+#include "host/kiosk/orbit.hpp"
 #include "host/kiosk/pen_connection.hpp"
 #include "host/session.hpp"
 
@@ -41,6 +43,9 @@ struct KioskLoopOptions {
   // keeps the real clock (a benchmark of the loop with a display that presents).
   bool real_time = false;
   LoopObserver* observer = nullptr;
+  // Without the pen near for this long the visitor has left: the kiosk resets (idle.hpp).
+  int64_t idle_timeout_us = int64_t(default_idle_timeout_s) * 1'000'000;
+  IdleListener* idle_listener = nullptr;
 };
 
 class KioskLoop {
@@ -62,11 +67,18 @@ class KioskLoop {
   // Display counters since the background was shown: what drawing cost.
   DisplayStats drawing_stats() const;
 
+  // Turning the object (the tool strip's turn tool, a drag on the background).
+  Turner& turner();
+  // A clean object in the starting view; the visitor's strokes go.
+  void reset_visit();
+  const IdleWatch& idle_watch() const { return idle_; }
+
  private:
   bool quit_asked();
   int64_t now_us();
   bool pump_pen(int64_t now);        // true when samples came
   bool paint_hatching();             // true when an increment was painted
+  void watch_idle(int64_t now);
   void show_changes();
   void present();
   PenCursor cursor() const;
@@ -87,6 +99,8 @@ class KioskLoop {
   int64_t simulated_now_ = 0, simulated_step_ = 0;
   uint64_t turns_ = 0;
   DisplayStats before_drawing_{};
+  std::unique_ptr<KioskTurn> turn_;
+  IdleWatch idle_;
 };
 
 }  // namespace furrow::host

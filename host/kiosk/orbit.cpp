@@ -121,4 +121,38 @@ void OrbitView::settle(ViewAngles view, const std::vector<Stroke>& strokes, int 
   lay_strokes(canvas_, strokes, 1);
 }
 
+KioskTurn::KioskTurn(Canvas& canvas, ViewAngles start, Strokes strokes, Display& display, int threads)
+    : canvas_(canvas), strokes_(std::move(strokes)), display_(display), threads_(threads), orbit_(canvas), view_(start) {}
+
+void KioskTurn::turn_begin(int x, int y) { drag_.begin(view_, canvas_.width(), x, y); }
+
+void KioskTurn::turn_drag(int x, int y) {
+  if (!drag_.active()) return;
+  const ViewAngles v = drag_.drag(x, y);
+  display_.upload_all(orbit_.preview(v, strokes_(), threads_));
+  coarse_shown_ = true;
+}
+
+void KioskTurn::turn_end(int x, int y) {
+  if (!drag_.active()) return;
+  view_ = drag_.end(x, y);
+  show_full();
+}
+
+void KioskTurn::refine() {
+  if (coarse_shown_) show_full();
+}
+
+void KioskTurn::reset(ViewAngles view) {
+  drag_ = OrbitDrag{};
+  view_ = view;
+  show_full();
+}
+
+void KioskTurn::show_full() {
+  orbit_.settle(drag_.active() ? drag_.view() : view_, strokes_(), threads_);
+  display_.upload(canvas_.framebuffer(), canvas_.dirty());
+  coarse_shown_ = false;
+}
+
 }  // namespace furrow::host

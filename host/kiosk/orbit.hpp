@@ -9,11 +9,13 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
 #include "device/canvas/canvas.hpp"
 #include "device/stroke/stroke.hpp"
+#include "host/display/display.hpp"
 #include "host/values.hpp"
 
 namespace furrow::host {
@@ -89,6 +91,38 @@ class OrbitView {
   OrbitFraming framing_;
   std::unique_ptr<Canvas> coarse_;
   std::vector<uint32_t> enlarged_;
+};
+
+// The kiosk's turning: a Turner over the canvas, the finished strokes and the display. Each drag
+// shows a coarse frame at once; the release (or refine(), once the pen has rested) renders the
+// full view.
+class KioskTurn final : public Turner {
+ public:
+  // `strokes` gives the visitor's finished strokes (laid again on every view; asked each time,
+  // as the pen's connection may be made anew); `start`: the angles the canvas's camera was made
+  // with.
+  using Strokes = std::function<const std::vector<Stroke>&()>;
+  KioskTurn(Canvas& canvas, ViewAngles start, Strokes strokes, Display& display, int threads);
+  void turn_begin(int x, int y) override;
+  void turn_drag(int x, int y) override;
+  void turn_end(int x, int y) override;
+  bool turning() const override { return drag_.active(); }
+  // The pen rests mid-drag: the full view now (the next drag goes coarse again).
+  void refine();
+  ViewAngles view() const { return view_; }
+  // Back to `view` at full quality (the idle reset's clean view).
+  void reset(ViewAngles view);
+
+ private:
+  void show_full();
+  Canvas& canvas_;
+  Strokes strokes_;
+  Display& display_;
+  int threads_;
+  OrbitView orbit_;
+  OrbitDrag drag_;
+  ViewAngles view_{};
+  bool coarse_shown_ = false;
 };
 
 }  // namespace furrow::host
