@@ -14,8 +14,14 @@ extern "C" {
 #include <cmocka.h>
 }
 
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
 #include "device/stroke/stroke.hpp"
+#include "hal/replay/replay.hpp"
 #include "host/kiosk/idle.hpp"
+#include "host/kiosk/kiosk_loop.hpp"
 #include "host/kiosk/orbit.hpp"
 
 using namespace furrow;
@@ -164,6 +170,96 @@ void the_pen_coming_near_stops_attract_mode_in_one_frame(void**) {
   assert_int_equal(int(watch.update(left + 10 * second, false)), int(IdleEvent::idle_reset));
 }
 
+// A recording: a stroke, the pen away for `away_s` seconds, then a second stroke lower down.
+std::string write_visits(int away_s) {
+  const std::string path = std::string(FURROW_BINARY_DIR) + "/test_kiosk_visits_" + std::to_string(away_s) + ".fpen";
+  FILE* f = std::fopen(path.c_str(), "w");
+  assert_non_null(f);
+  std::fprintf(f, "furrow-pen 1\ndevice test pen\nx 0 1600 100\ny 0 1200 100\npressure 0 1023 0\n"
+                  "tilt_x -64 63 1\ntilt_y -64 63 1\nsamples\n");
+  int64_t t = 0;
+  auto stroke = [&](int y) {
+    std::fprintf(f, "%lld 600 %d 0 0 0 p r\n", (long long)t, y);
+    for (int i = 0; i <= 40; ++i) std::fprintf(f, "%lld %d %d 700 0 0 p rd\n", (long long)(t += 5000), 600 + 10 * i, y);
+    std::fprintf(f, "%lld 1000 %d 0 0 0 p r\n", (long long)(t += 5000), y);
+    std::fprintf(f, "%lld 0 0 0 0 0 - -\n", (long long)(t += 5000));
+  };
+  stroke(560);
+  t += int64_t(away_s) * second;
+  stroke(680);
+  std::fclose(f);
+  return path;
+}
+
+struct CountingListener : host::IdleListener {
+  int resets = 0, arrivals = 0;
+  int ink_at_reset = -1;
+  const Canvas* canvas = nullptr;
+  void idle_reset() override {
+    ++resets;
+    ink_at_reset = 0;
+    for (int y = 0; y < canvas->height(); ++y)
+      for (int x = 0; x < canvas->width(); ++x) ink_at_reset += canvas->ink().at(x, y) != 0;
+  }
+  void visitor_arrived() override { ++arrivals; }
+};
+
+// Inked pixels of the canvas in rows [y0, y1) (the first stroke is at row 56, the second at 68).
+int inked_in_rows(const Canvas& c, int y0, int y1) {
+  int n = 0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = 0; x < c.width(); ++x) n += c.ink().at(x, y) != 0;
+  return n;
+}
+
+// The whole kiosk loop on a headless display, the recording replayed on its simulated clock:
+// the pen away for 5 s resets a kiosk with a 3 s timeout once (the first stroke's ink gone
+// before the listener hears of it, the second stroke drawn on the clean object), and a 6 s
+// timeout never fires, both strokes staying.
+void the_loop_resets_after_the_idle_timeout_and_not_before(void**) {
+  setenv("SDL_VIDEODRIVER", "dummy", 1);
+  for (int timeout_s : {3, 6}) {
+    host::DisplayOptions d;
+    d.fullscreen = false;
+    d.window_width = 160;
+    d.window_height = 120;
+    std::string error;
+    auto display = host::Display::open(d, error);
+    assert_non_null(display.get());
+    const host::Size size{160, 120};
+    host::Session session(host::Model::load("builtin:sphere"), size, host::default_view);
+    assert_true(display->create_frame(size.width, size.height, error));
+    hal::ReplayOptions ro;
+    ro.pace = hal::ReplayPace::realtime;
+    ro.max_pause_us = 0;
+    auto source = hal::open_replay_file(write_visits(5), ro, error);
+    assert_non_null(source.get());
+    host::PenConnection pen(std::move(source), size);
+    CountingListener listener;
+    listener.canvas = &session.canvas();
+    host::KioskLoopOptions o;
+    o.exit_when_done = true;
+    o.threads = 2;
+    o.idle_timeout_us = int64_t(timeout_s) * second;
+    o.idle_listener = &listener;
+    host::KioskLoop loop(*display, session, pen, o);
+    assert_true(loop.show_background());
+    loop.run();
+    loop.finish();
+    const Canvas& c = session.canvas();
+    const int first = inked_in_rows(c, 45, 62), second_stroke = inked_in_rows(c, 63, 80);
+    assert_true(second_stroke > 0);
+    if (timeout_s == 3) {
+      assert_int_equal(listener.resets, 1);
+      assert_int_equal(listener.ink_at_reset, 0);
+      assert_int_equal(first, 0);
+    } else {
+      assert_int_equal(listener.resets, 0);
+      assert_true(first > 0);
+    }
+  }
+}
+
 }  // namespace
 
 int main() {
@@ -172,6 +268,7 @@ int main() {
       cmocka_unit_test(turning_keeps_the_strokes_on_the_surface),
       cmocka_unit_test(idle_reset_fires_after_the_timeout_and_not_before),
       cmocka_unit_test(the_pen_coming_near_stops_attract_mode_in_one_frame),
+      cmocka_unit_test(the_loop_resets_after_the_idle_timeout_and_not_before),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -157,9 +157,11 @@ void KioskLoop::run() {
       if (display_.poll_events(options_.user_may_quit) == DisplayEvent::quit) break;
     }
     if (display_.take_reset()) display_.upload_all(canvas_.framebuffer());
+    // The idle watch looks before the pen is read: a replay's quiet stretch is skipped in one
+    // step, and the time it spans has passed before the next sample comes.
     const int64_t now = now_us();
-    const bool samples = pump_pen(now);
     watch_idle(now);
+    const bool samples = pump_pen(now);
     const bool painted = paint_hatching();
     const bool painting = painter_ && !painter_->finished();
     show_changes();
