@@ -60,6 +60,7 @@ struct KioskOptions {
 struct KioskInputs {
   std::string config;  // the settings file read, or ""
   hal::settings::PenSettings pen_settings;
+  hal::settings::KioskSettings kiosk_settings;
   std::optional<Size> size, window;
   std::optional<ViewAngles> view;
   std::optional<Model> model;
@@ -75,7 +76,7 @@ struct KioskInputs {
 void read_pen_settings(const KioskOptions& o, KioskInputs& in) {
   std::string error;
   in.config = o.config.empty() ? hal::settings::default_config_file() : o.config;
-  if (!in.config.empty() && !hal::settings::load_file(in.config, in.pen_settings, error)) throw CommandError(error);
+  if (!in.config.empty() && !hal::settings::load_file(in.config, in.pen_settings, in.kiosk_settings, error)) throw CommandError(error);
   hal::settings::PenSettings given;
   if (!hal::settings::from_options(o.pen_settings, given, error)) throw CommandError(error, 2);  // a malformed option value
   in.pen_settings.merge(given);
@@ -195,6 +196,7 @@ void run_kiosk(const KioskOptions& o) {
   KioskLoopOptions options;
   options.threads = o.threads;
   options.exit_when_done = o.exit_when_done;
+  if (in.kiosk_settings.idle_timeout_us) options.idle_timeout_us = *in.kiosk_settings.idle_timeout_us;
   // A visitor must not be able to quit a full-screen kiosk; signals always work.
   options.user_may_quit = !display->headless() && in.window.has_value();
   KioskLoop loop(*display, session, pen, options);

@@ -63,6 +63,17 @@ static void config_good(void** state) {
   assert_int_equal(*s.stuck_tip_timeout_us, 300000);
   assert_int_equal(*s.proximity_timeout_us, 0);
 
+  // The kiosk's section beside the pen's; the pen-only reader checks it and leaves it aside.
+  settings::KioskSettings kiosk;
+  settings::PenSettings pen;
+  assert_true(settings::parse_text("[kiosk]\nidle-timeout = 45\n[pen]\nrotate = 270\n", "k.conf", pen, kiosk, e));
+  assert_int_equal(*kiosk.idle_timeout_us, 45000000);
+  assert_int_equal(int(*pen.rotation), int(calib::Rotation::ccw90));
+  settings::KioskSettings untouched;
+  assert_true(settings::parse_text("[pen]\n", "p.conf", pen, untouched, e));
+  assert_false(untouched.idle_timeout_us.has_value());
+  assert_true(settings::parse_text("[kiosk]\nidle-timeout = 45\n", "k.conf", pen, e));
+
   // An empty file and one with only a [pen] header set nothing.
   settings::PenSettings none;
   assert_true(settings::parse_text("", "empty.conf", none, e));
@@ -117,6 +128,12 @@ static void config_bad(void** state) {
       // The first problem is the one reported, whichever kind it is.
       {"[pen]\nbroken\nrotate = 45\n", "bad.conf:2:", "expected [section]"},
       {"[pen]\nrotate = 45\nbroken\n", "bad.conf:2:", "rotate: expected"},
+      // The kiosk's section.
+      {"[kiosk]\nidle-timeout = 0\n", "bad.conf:2:", "idle-timeout: expected whole seconds in 1..86400, not '0'"},
+      {"[pen]\nrotate = 90\n[kiosk]\nidle-timeout = 1.5\n", "bad.conf:4:", "idle-timeout: expected whole seconds"},
+      {"[kiosk]\nidle-timeout = 90000\n", "bad.conf:2:", "idle-timeout: expected whole seconds"},
+      {"[kiosk]\nidle-timeout = 60\nidle-timeout = 30\n", "bad.conf:3:", "given twice"},
+      {"[kiosk]\nrotate = 90\n", "bad.conf:2:", "rotate: unknown key in [kiosk]"},
   };
   for (const Case& c : cases) {
     settings::PenSettings s;

@@ -74,6 +74,7 @@ std::string after_label(const std::string& e) {
 
 struct ParseState {
   PenSettings settings;
+  KioskSettings kiosk;
   int line = 0;  // the line the reader handed over last
   int error_line = 0;
   std::string error;
@@ -104,11 +105,12 @@ int on_key(void* user, const char* section, const char* name, const char* value)
   };
   const std::string sec = section;
   if (sec.empty()) return fail(std::string(name) + ": a key before any section (expected [pen] first)");
-  if (sec != "pen") return fail("unknown section [" + shown(sec) + "] (expected [pen])");
-  if (!st->seen.insert(name).second)
+  if (sec != "pen" && sec != "kiosk") return fail("unknown section [" + shown(sec) + "] (expected [pen] or [kiosk])");
+  if (!st->seen.insert(sec + "." + name).second)
     return fail(std::string(name) + ": given twice (an indented line continues the key above it)");
   std::string e;
-  if (!set(st->settings, name, value, e)) return fail(shown(name) + ": " + e);
+  const bool ok = sec == "pen" ? set(st->settings, name, value, e) : set(st->kiosk, name, value, e);
+  if (!ok) return fail(shown(name) + ": " + e);
   return 1;
 }
 
@@ -181,6 +183,25 @@ bool set(PenSettings& s, std::string_view key, std::string_view raw, std::string
   return true;
 }
 
+bool set(KioskSettings& s, std::string_view key, std::string_view raw, std::string& error) {
+  const std::string_view value = trim(raw);
+  if (std::find(kiosk_keys.begin(), kiosk_keys.end(), key) == kiosk_keys.end()) {
+    error = "unknown key in [kiosk] (expected one of";
+    for (std::string_view k : kiosk_keys) {
+      error += ' ';
+      error += k;
+    }
+    error += ")";
+    return false;
+  }
+  int64_t seconds = -1;
+  const auto r = std::from_chars(value.data(), value.data() + value.size(), seconds);
+  if (value.empty() || r.ec != std::errc() || r.ptr != value.data() + value.size() || seconds < 1 || seconds > 86400)
+    return error = "expected whole seconds in 1..86400, not '" + shown(value) + "'", false;
+  s.idle_timeout_us = seconds * 1'000'000;
+  return true;
+}
+
 bool from_options(const std::map<std::string, std::string>& values, PenSettings& out, std::string& error) {
   for (const auto& [key, value] : values) {
     if (value.empty()) continue;
@@ -191,6 +212,17 @@ bool from_options(const std::map<std::string, std::string>& values, PenSettings&
 }
 
 bool parse_text(std::string_view text, const std::string& name, PenSettings& out, std::string& error) {
+  KioskSettings ignored;
+  return parse_text(text, name, out, ignored, error);
+}
+
+bool load_file(const std::string& path, PenSettings& out, std::string& error) {
+  KioskSettings ignored;
+  return load_file(path, out, ignored, error);
+}
+
+bool parse_text(std::string_view text, const std::string& name, PenSettings& out, KioskSettings& kiosk,
+                std::string& error) {
   // inih reads at most INI_MAX_LINE - 1 characters a line and takes the rest as another line;
   // a NUL would end the text early. Both are refused here with the right line number.
   int line = 1;
@@ -215,14 +247,15 @@ bool parse_text(std::string_view text, const std::string& name, PenSettings& out
     return error = name + ":" + std::to_string(bad) + ": expected [section], key = value or a comment", false;
   if (st.error_line) return error = name + ":" + std::to_string(st.error_line) + ": " + st.error, false;
   out = st.settings;
+  kiosk = st.kiosk;
   return true;
 }
 
-bool load_file(const std::string& path, PenSettings& out, std::string& error) {
+bool load_file(const std::string& path, PenSettings& out, KioskSettings& kiosk, std::string& error) {
   constexpr uint64_t max_bytes = 1 << 20;  // far more than any configuration file
   std::string text;
   if (!files::read_file(path, max_bytes, text, error)) return false;
-  return parse_text(text, path, out, error);
+  return parse_text(text, path, out, kiosk, error);
 }
 
 std::string default_config_file() {

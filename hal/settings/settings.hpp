@@ -80,10 +80,24 @@ inline constexpr std::array<OptionText, 9> options = {{
 // "--KEY: problem".
 bool from_options(const std::map<std::string, std::string>& values, PenSettings& out, std::string& error);
 
-// Reads a configuration file: a [pen] section of `key = value` lines, comments on lines starting
-// with '#' or ';' (or after " ;"). False with one line "FILE:LINE: problem" (or "FILE: problem").
-bool load_file(const std::string& path, PenSettings& out, std::string& error);
+// The kiosk's own section of the same file, [kiosk]:
+//   idle-timeout          SECONDS without the pen near after which the visitor has left and the
+//                         kiosk saves and resets (1..86400; default 90)
+struct KioskSettings {
+  std::optional<int64_t> idle_timeout_us;
+};
+inline constexpr std::array<std::string_view, 1> kiosk_keys = {"idle-timeout"};
+bool set(KioskSettings& settings, std::string_view key, std::string_view value, std::string& error);
+
+// Reads a configuration file: a [pen] section and a [kiosk] section of `key = value` lines,
+// comments on lines starting with '#' or ';' (or after " ;"). False with one line
+// "FILE:LINE: problem" (or "FILE: problem").
+bool load_file(const std::string& path, PenSettings& out, KioskSettings& kiosk, std::string& error);
 // The same from text (`name` is what errors call it).
+bool parse_text(std::string_view text, const std::string& name, PenSettings& out, KioskSettings& kiosk,
+                std::string& error);
+// The pen's settings only (a [kiosk] section is checked and left aside).
+bool load_file(const std::string& path, PenSettings& out, std::string& error);
 bool parse_text(std::string_view text, const std::string& name, PenSettings& out, std::string& error);
 
 // The configuration file the kiosk reads: $XDG_CONFIG_HOME/furrow/furrow.conf (XDG_CONFIG_HOME
