@@ -42,6 +42,7 @@ void StrokeFeeder::end_stroke() {
   if (!walker_ || !walker_->active()) return;
   walker_->end();
   finished_.push_back(Stroke{walker_->brush(), walker_->seed(), walker_->points()});
+  if (options_.hooks.stroke_done) options_.hooks.stroke_done(finished_.back());
 }
 
 void StrokeFeeder::on_event(Canvas& canvas, const gesture::GestureEvent& ev) {
@@ -49,8 +50,11 @@ void StrokeFeeder::on_event(Canvas& canvas, const gesture::GestureEvent& ev) {
   const gesture::PenPoint& at = ev.at;
   switch (ev.type) {
     case GestureType::stroke_begin: {
+      claimed_ = options_.hooks.claims && options_.hooks.claims(ev);
+      if (claimed_) break;
+      if (options_.hooks.brush) options_.hooks.brush(options_.brush, options_.spacing);
       Brush brush = options_.brush;
-      brush.style.eraser = ev.tool == hal::PenTool::eraser;
+      brush.style.eraser = brush.style.eraser || ev.tool == hal::PenTool::eraser;
       // The stroke's number seeds its noise, so a replay draws the same engraving.
       walker(canvas).begin(brush, uint32_t(counts_.strokes), options_.spacing);
       walker_->to(at.x, at.y, at.pressure, at.t_us);
@@ -58,7 +62,7 @@ void StrokeFeeder::on_event(Canvas& canvas, const gesture::GestureEvent& ev) {
       break;
     }
     case GestureType::stroke_point:
-      if (walker_ && walker_->active()) walker_->to(at.x, at.y, at.pressure, at.t_us);
+      if (!claimed_ && walker_ && walker_->active()) walker_->to(at.x, at.y, at.pressure, at.t_us);
       break;
     case GestureType::stroke_end: end_stroke(); break;
     case GestureType::tap: ++counts_.taps; break;
@@ -74,6 +78,7 @@ void StrokeFeeder::on_event(Canvas& canvas, const gesture::GestureEvent& ev) {
   hover_.x = at.x;
   hover_.y = at.y;
   hover_.eraser = ev.tool == hal::PenTool::eraser;
+  if (options_.hooks.gesture) options_.hooks.gesture(ev);
   if (listener_) listener_(ev);
 }
 

@@ -22,12 +22,27 @@ namespace furrow::host {
 // The whole tablet area on a screen of this size.
 calib::PenToScreen screen_mapping(const hal::PenDeviceInfo& info, Size screen);
 
+// What a visitor's tools hear of the pen; each is optional. Part of the options, so a feeder
+// opened again (a tablet plugged back in) hears the same.
+struct FeederHooks {
+  // At each touch: true keeps it from drawing (a tap on the tool strip, a stamp being placed,
+  // the object being turned); its events still reach `gesture`.
+  std::function<bool(const gesture::GestureEvent&)> claims;
+  // At each touch that draws: the brush and spacing to draw it with (the tools' choice).
+  std::function<void(Brush&, fx&)> brush;
+  // Each stroke drawn, once finished.
+  std::function<void(const Stroke&)> stroke_done;
+  // Every gesture, after the feeder has drawn it.
+  std::function<void(const gesture::GestureEvent&)> gesture;
+};
+
 struct FeederOptions {
   hal::PenFilters filters;          // over the source's own (the pen settings' pen-filter, pressure-filter)
   gesture::GestureParams gestures;  // tap and long-press thresholds
   Brush brush{};                    // what strokes are drawn with (the eraser end erases with its widths)
   fx spacing{};                     // arc length between a stroke's points (0: the walker's)
   std::optional<StrokeParams> walk;  // the turtle's sub-steps; unset: fitted to the canvas's view
+  FeederHooks hooks;
 };
 
 // Where the pen hovers, for the on-screen cursor (screen pixels).
@@ -89,6 +104,7 @@ class StrokeFeeder {
   std::vector<hal::PenSample> buffer_;
   std::vector<Stroke> finished_;
   std::function<void(const gesture::GestureEvent&)> listener_;
+  bool claimed_ = false;  // the touch under way draws nothing
   HoverState hover_;
   GestureCounts counts_;
   uint64_t samples_ = 0;

@@ -141,6 +141,10 @@ vec3 HatchPainter::reference_direction(const vec3& point, const vec3& normal) co
 }
 
 int64_t HatchPainter::start_motif() {
+  if (params_.placed) {
+    begin_motif_at(params_.place_point, params_.place_normal, pen_.darkness(canvas_, params_.place_point, params_.place_normal));
+    return start_attempt_cost;
+  }
   const int w = target_.x1 - target_.x0, h = target_.y1 - target_.y0;
   int64_t cost = 0;
   for (int attempt = 0; attempt < params_.attempts_per_motif; ++attempt) {
@@ -156,29 +160,33 @@ int64_t HatchPainter::start_motif() {
     const fx dark = pen_.darkness(canvas_, point, normal);
     if (params_.tone == ToneMode::density && u[2] >= dark) continue;
     if (params_.tone == ToneMode::threshold && dark <= params_.threshold) continue;
-    TurtleState st;
-    st.position = point;
-    st.normal = normal;
-    st.heading = reference_direction(point, normal);
-    st.pen_down = true;
-    turtle_.set_state(st);
-    turtle_.turn(params_.rotation + pen_.noise(params_.rotation_jitter));
-    PenStyle style = params_.style;
-    pressure_ = params_.tone == ToneMode::width ? dark : fx::ratio(1, 2);
-    // Lighter where the surface is lit, full colour in the dark.
-    if (params_.tone == ToneMode::color) style.color = pen_.toned_color(dark);
-    canvas_.path_begin(style);
-    pen_.jump(canvas_, point, normal, pressure_, true);
-    walker_.restart();
-    poly_pos_ = 0;
-    repeats_left_ = repeats_;
-    pending_turn_ = fx{};
-    stack_top_ = 0;
-    walk_left_ = fx{};
-    in_motif_ = true;
+    begin_motif_at(point, normal, dark);
     return cost;
   }
   return cost;
+}
+
+void HatchPainter::begin_motif_at(const vec3& point, const vec3& normal, fx dark) {
+  TurtleState st;
+  st.position = point;
+  st.normal = normal;
+  st.heading = reference_direction(point, normal);
+  st.pen_down = true;
+  turtle_.set_state(st);
+  turtle_.turn(params_.rotation + pen_.noise(params_.rotation_jitter));
+  PenStyle style = params_.style;
+  pressure_ = params_.tone == ToneMode::width ? dark : fx::ratio(1, 2);
+  // Lighter where the surface is lit, full colour in the dark.
+  if (params_.tone == ToneMode::color) style.color = pen_.toned_color(dark);
+  canvas_.path_begin(style);
+  pen_.jump(canvas_, point, normal, pressure_, true);
+  walker_.restart();
+  poly_pos_ = 0;
+  repeats_left_ = repeats_;
+  pending_turn_ = fx{};
+  stack_top_ = 0;
+  walk_left_ = fx{};
+  in_motif_ = true;
 }
 
 // Draw and move commands only set up the walk (walk_left_); run() walks it sub-step by

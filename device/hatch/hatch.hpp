@@ -46,6 +46,10 @@ struct HatchParams : Brush {
   fx threshold = fx::ratio(1, 2);     // threshold mode: hatch where darkness is above this
   TurtleParams turtle{};
   int attempts_per_motif = 8;         // start points tried before a motif is skipped
+  // A stamp: the motifs start with their master frame at this surface point (the paper's
+  // interactive placement) rather than at scattered start points.
+  bool placed = false;
+  vec3 place_point{}, place_normal{};
 };
 
 struct HatchProgress {
@@ -84,6 +88,7 @@ class HatchPainter final : private TurtleSink {
   void measure_extent();
   void find_target();
   int64_t start_motif();  // its cost in eighths of a sub-step; in_motif_ tells whether one was found
+  void begin_motif_at(const vec3& point, const vec3& normal, fx dark);
   bool step_command();   // false when the motif is done
   void start_repeat();
   void end_motif();
