@@ -58,8 +58,12 @@ add_library(furrow_host STATIC
   progress_bar.cpp
   scene_options.cpp
   kiosk/pen_connection.cpp
+  kiosk/stamps.cpp
+  kiosk/history.cpp
   kiosk/kiosk_loop.cpp
   kiosk/kiosk_report.cpp
+  kiosk/tool_strip.cpp
+  kiosk/tools.cpp
   ${furrow_demo_cpp}
   ${furrow_head_cpp})
 target_include_directories(furrow_host PUBLIC ${PROJECT_SOURCE_DIR})

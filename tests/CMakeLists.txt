@@ -90,6 +90,8 @@ furrow_test(test_golden furrow_host)
 # What the kiosk draws from a pen: gestures, the turtle, the brushes, skeletons drawn again.
 furrow_test(test_drawing furrow_host)
 add_dependencies(test_drawing furrow)
+# The visitor's tools: the strip, picking, undo, redo, clear, driven by scripted recordings.
+furrow_test(test_kiosk_tools furrow_host)
 furrow_test(test_cli furrow_volume)
 add_dependencies(test_cli furrow)
 furrow_test(test_cli_input furrow_hal_import)

@@ -1,0 +1,142 @@
+#include "host/kiosk/tools.hpp"
+
+namespace furrow::host {
+
+fx width_scale(int width) {
+  static const fx scales[width_count] = {fx::ratio(1, 2), fx::from_int(1), fx::from_int(2)};
+  return scales[width < 0 ? 0 : width >= width_count ? width_count - 1 : width];
+}
+
+VisitorTools::VisitorTools(Canvas& canvas, Size screen, const ToolsSetup& setup)
+    : canvas_(canvas), strip_(screen, setup.strip), setup_(setup) {
+  reset();
+}
+
+void VisitorTools::reset() {
+  history_.reset();
+  state_ = StripState{};
+  state_.brush = int(setup_.first_brush);
+  barrel_turn_ = false;
+  touch_ = Touch::none;
+  changed();
+}
+
+FeederHooks VisitorTools::feeder_hooks() {
+  FeederHooks h;
+  h.claims = [this](const gesture::GestureEvent& ev) { return claims(ev); };
+  h.brush = [this](Brush& b, fx& spacing) { brush_for(b, spacing); };
+  h.stroke_done = [this](const Stroke& s) {
+    history_.add_stroke(s);
+    changed();
+  };
+  h.gesture = [this](const gesture::GestureEvent& ev) { gesture(ev); };
+  return h;
+}
+
+void VisitorTools::stamped(const Stroke& skeleton) {
+  history_.add_stroke(skeleton);
+  changed();
+}
+
+void VisitorTools::changed() {
+  state_.can_undo = history_.can_undo();
+  state_.can_redo = history_.can_redo();
+  strip_changed_ = true;
+}
+
+bool VisitorTools::take_strip_changed() {
+  const bool c = strip_changed_;
+  strip_changed_ = false;
+  return c;
+}
+
+// A touch on the strip is the strip's; on the object it turns, places a stamp or draws.
+bool VisitorTools::claims(const gesture::GestureEvent& ev) {
+  if (strip_.contains(ev.at.x, ev.at.y)) touch_ = Touch::strip;
+  else if (turning()) touch_ = Touch::turn;
+  else if (state_.stamp) touch_ = Touch::stamp;
+  else touch_ = Touch::none;
+  if (touch_ == Touch::none) {
+    if (stamp_) stamp_->finish_growing();
+    if (state_.clear_armed) {
+      state_.clear_armed = false;
+      changed();
+    }
+  }
+  if (touch_ == Touch::turn && turn_) turn_->turn_begin(ev.at.x, ev.at.y);
+  return touch_ != Touch::none;
+}
+
+// The picked brush (sized for the view), in the picked colour and width; the eraser end or the
+// eraser tool erase.
+void VisitorTools::brush_for(Brush& brush, fx& spacing) const {
+  const BrushSetup b = make_brush(BrushKind(state_.brush), canvas_.field(), canvas_.camera());
+  brush = b.brush;
+  spacing = b.spacing;
+  brush.style.color = strip_.palette()[size_t(state_.color)];
+  brush.style.min_width = brush.style.min_width * width_scale(state_.width);
+  brush.style.max_width = brush.style.max_width * width_scale(state_.width);
+  brush.style.eraser = state_.eraser;
+}
+
+// Taps on the strip act; drags go to the turn; a tap on the object places the stamp; the
+// barrel button undoes, or turns while it is held.
+void VisitorTools::gesture(const gesture::GestureEvent& ev) {
+  using gesture::GestureType;
+  switch (ev.type) {
+    case GestureType::stroke_point:
+      if (touch_ == Touch::turn && turn_) turn_->turn_to(ev.at.x, ev.at.y);
+      break;
+    case GestureType::stroke_end:
+      if (touch_ == Touch::turn && turn_) turn_->turn_end();
+      break;
+    case GestureType::tap:
+      if (touch_ == Touch::strip) {
+        if (const auto id = strip_.hit(ev.at.x, ev.at.y)) pick(*id);
+      } else if (touch_ == Touch::stamp && stamp_) {
+        vec3 point, normal;
+        if (canvas_.pick(ev.at.x, ev.at.y, point, normal)) stamp_->place(*state_.stamp, point, normal, width_scale(state_.width));
+      }
+      break;
+    case GestureType::button_down:
+      if (ev.button.group != gesture::ButtonGroup::stylus) break;
+      if (setup_.barrel == BarrelAction::undo) act(ToolId{ToolKind::undo, 0});
+      else barrel_turn_ = true;
+      break;
+    case GestureType::button_up:
+      if (ev.button.group == gesture::ButtonGroup::stylus) barrel_turn_ = false;
+      break;
+    default: break;
+  }
+}
+
+void VisitorTools::pick(ToolId id) {
+  const bool was_armed = state_.clear_armed;
+  state_.clear_armed = false;
+  switch (id.kind) {
+    case ToolKind::color: state_.color = id.index; state_.eraser = false; break;
+    case ToolKind::width: state_.width = id.index; break;
+    case ToolKind::brush: state_.brush = id.index; state_.eraser = false; state_.stamp.reset(); state_.turn = false; break;
+    case ToolKind::stamp: state_.stamp = id.index; state_.eraser = false; state_.turn = false; break;
+    case ToolKind::eraser: state_.eraser = !state_.eraser; state_.stamp.reset(); state_.turn = false; break;
+    case ToolKind::turn: state_.turn = !state_.turn; state_.stamp.reset(); break;
+    case ToolKind::clear:
+      // The first tap only asks; the second, straight after, clears.
+      if (was_armed) act(id);
+      else state_.clear_armed = true;
+      break;
+    case ToolKind::undo:
+    case ToolKind::redo: act(id); break;
+  }
+  changed();
+}
+
+void VisitorTools::act(ToolId id) {
+  if (stamp_) stamp_->finish_growing();  // the history is laid again from finished entries
+  if (id.kind == ToolKind::undo) history_.undo(canvas_);
+  else if (id.kind == ToolKind::redo) history_.redo(canvas_);
+  else if (id.kind == ToolKind::clear) history_.clear(canvas_);
+  changed();
+}
+
+}  // namespace furrow::host

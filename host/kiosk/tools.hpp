@@ -1,0 +1,95 @@
+// The visitor's tools: taps on the tool strip pick a colour, a width, a brush, a stamp, the
+// eraser or the turn tool, or act (undo, redo, clear on a second tap); strokes are drawn with
+// what was picked and kept in the history; the barrel button undoes or turns. Everything is
+// driven by the pen's gestures (FeederHooks), so a recording plays the same on every machine.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "host/brushes.hpp"
+#include "host/kiosk/history.hpp"
+#include "host/kiosk/tool_strip.hpp"
+#include "host/stroke_feeder.hpp"
+
+namespace furrow::host {
+
+enum class BarrelAction : uint8_t { undo, turn };
+
+// Where the object's turning goes: drags on the object while the turn tool is picked (or the
+// barrel button is held, when it turns). Screen pixels.
+class TurnTarget {
+ public:
+  virtual ~TurnTarget() = default;
+  virtual void turn_begin(fx x, fx y) = 0;
+  virtual void turn_to(fx x, fx y) = 0;
+  virtual void turn_end() = 0;
+};
+
+// Where a stamp goes: a tap on the object with a stamp picked (its motif, the tapped surface
+// point, the current width's scale).
+class StampTarget {
+ public:
+  virtual ~StampTarget() = default;
+  virtual void place(int motif, const vec3& point, const vec3& normal, fx width_scale) = 0;
+  // A stroke begins: a stamp still growing finishes at once.
+  virtual void finish_growing() = 0;
+};
+
+// Widths: thin, the brush's own, wide.
+inline constexpr int width_count = 3;
+fx width_scale(int width);
+
+struct ToolsSetup {
+  StripSpec strip;
+  BarrelAction barrel = BarrelAction::undo;
+  BrushKind first_brush = BrushKind::plain;
+};
+
+class VisitorTools {
+ public:
+  // `canvas` must outlive the tools; the hooks given by feeder_hooks() call into them.
+  VisitorTools(Canvas& canvas, Size screen, const ToolsSetup& setup);
+
+  // What the feeder must call (put them in its FeederOptions).
+  FeederHooks feeder_hooks();
+
+  void pick(ToolId id);
+  const ToolStrip& strip() const { return strip_; }
+  const StripState& state() const { return state_; }
+  // The strip's look changed since the last call (the display's overlay wants painting).
+  bool take_strip_changed();
+  History& history() { return history_; }
+  const History& history() const { return history_; }
+  bool turning() const { return state_.turn || barrel_turn_; }
+
+  void set_turn_target(TurnTarget* t) { turn_ = t; }
+  void set_stamp_target(StampTarget* s) { stamp_ = s; }
+  // A stamp finished growing: it joins the history.
+  void stamped(const Stroke& skeleton);
+  // The strip is shown anew (the display lost it).
+  void changed();
+  // A new visitor: the history forgotten, the first tools picked again (the canvas is the caller's).
+  void reset();
+
+ private:
+  bool claims(const gesture::GestureEvent& ev);
+  void brush_for(Brush& brush, fx& spacing) const;
+  void gesture(const gesture::GestureEvent& ev);
+  void act(ToolId id);
+
+  Canvas& canvas_;
+  ToolStrip strip_;
+  ToolsSetup setup_;
+  StripState state_;
+  History history_;
+  TurnTarget* turn_ = nullptr;
+  StampTarget* stamp_ = nullptr;
+  bool strip_changed_ = true;
+  bool barrel_turn_ = false;
+  enum class Touch : uint8_t { none, strip, turn, stamp } touch_ = Touch::none;
+};
+
+}  // namespace furrow::host

@@ -1,0 +1,392 @@
+// The visitor's tools, driven by recordings written here the way the demo-recording tool
+// writes them (a scripted pen: hovers, taps on the tool strip's targets, strokes, pauses) and
+// replayed through the gestures onto a real model: a palette tap changes the colour of later
+// ink; undo gives exactly the picture of a replay that never drew the stroke, redo gives it
+// back, and only the stroke's region is handed to the display; clear asks for a second tap;
+// the strip's targets are at least 8 mm on every screen from 1280x800 to 3840x2160.
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "hal/replay/replay.hpp"
+#include "host/frame_hash.hpp"
+#include "host/kiosk/stamps.hpp"
+#include "host/kiosk/tools.hpp"
+#include "host/session.hpp"
+#include "host/stroke_feeder.hpp"
+
+// cmocka last: its fail() macro clashes with the standard library.
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+extern "C" {
+#include <cmocka.h>
+}
+
+using namespace furrow;
+using namespace furrow::host;
+
+namespace {
+
+constexpr Size size{640, 400};
+
+uint64_t hash_of(const Canvas& c) { return frame_hash(c.framebuffer(), c.width(), c.height()); }
+
+// A pen on a tablet of ten units a pixel, sampled at 200 Hz.
+class Script {
+ public:
+  Script() {
+    rec_.info.name = "scripted pen";
+    rec_.info.x = {0, size.width * 10 - 1, 10};
+    rec_.info.y = {0, size.height * 10 - 1, 10};
+    rec_.info.pressure = {0, 1000, 0};
+  }
+  void hover(double x, double y, int samples = 4) {
+    for (int i = 0; i < samples; ++i) add(x, y, 0, false);
+  }
+  void tap(const Rect& r) { tap((r.x0 + r.x1) / 2.0, (r.y0 + r.y1) / 2.0); }
+  void tap(double x, double y) {
+    hover(x, y);
+    add(x, y, 600, true);
+    add(x, y, 600, true);
+    hover(x, y);
+  }
+  void line(double x0, double y0, double x1, double y1, int steps = 60) {
+    hover(x0, y0);
+    for (int i = 0; i <= steps; ++i) add(x0 + (x1 - x0) * i / steps, y0 + (y1 - y0) * i / steps, 700, true);
+    hover(x1, y1);
+  }
+  void barrel() {
+    const hal::PenSample last = rec_.samples.back();
+    add_raw(last, hal::button_stylus);
+    add_raw(last, 0);
+  }
+  void leave() {
+    hal::PenSample s = rec_.samples.back();
+    s.t_us += 5000;
+    s.in_proximity = false;
+    s.tool = hal::PenTool::none;
+    rec_.samples.push_back(s);
+  }
+  const hal::Recording& recording() const { return rec_; }
+
+ private:
+  void add(double x, double y, int32_t pressure, bool tip) {
+    hal::PenSample s;
+    s.t_us = t_;
+    t_ += 5000;
+    s.x = int32_t(std::lround(x * 10));
+    s.y = int32_t(std::lround(y * 10));
+    s.pressure = pressure;
+    s.tip_down = tip;
+    s.in_proximity = true;
+    s.tool = hal::PenTool::pen;
+    rec_.samples.push_back(s);
+  }
+  void add_raw(hal::PenSample s, uint32_t buttons) {
+    s.t_us = t_;
+    t_ += 5000;
+    s.buttons = buttons;
+    rec_.samples.push_back(s);
+  }
+  hal::Recording rec_;
+  int64_t t_ = 0;
+};
+
+ToolsSetup test_setup() {
+  ToolsSetup s;
+  s.strip.dpi = 96;
+  return s;
+}
+
+// A kiosk without its window: the session, the tools and a feeder with their hooks.
+struct Kiosk {
+  Session session{Model::load("builtin:sphere"), size, default_view};
+  VisitorTools tools{session.canvas(), size, test_setup()};
+  StampPainter stamps{session.canvas(), session.model(), tools};
+  Kiosk() { session.render_background(2); }
+  const Rect& button(ToolKind kind, int index = 0) const { return tools.strip().find(ToolId{kind, index})->rect; }
+  void play(const Script& script) {
+    FeederOptions o;
+    o.hooks = tools.feeder_hooks();
+    StrokeFeeder feeder(hal::make_replay_source(script.recording(), hal::ReplayPace::fast), size, o);
+    feeder.play_to_end(session.canvas());
+  }
+  uint64_t hash() const { return hash_of(session.canvas()); }
+};
+
+void first_stroke(Script& s) { s.line(230, 170, 410, 190); }
+void second_stroke(Script& s) { s.line(260, 260, 380, 140); }
+
+// Ink pixels (at least half covered) nearer `rgb` than `other` in colour, and those nearer `other`.
+int distance(Rgba a, Rgba b) {
+  int d = 0;
+  for (int s = 0; s < 24; s += 8) d += std::abs(int((a >> s) & 0xff) - int((b >> s) & 0xff));
+  return d;
+}
+int ink_pixels_of(const Canvas& c, Rgba rgb, Rgba other_rgb, int& other) {
+  int n = 0;
+  other = 0;
+  const Rgba* p = c.ink().pixels();
+  for (int i = 0; i < c.width() * c.height(); ++i) {
+    if ((p[i] >> 24) < 128) continue;
+    if (distance(p[i], rgb) < distance(p[i], other_rgb)) ++n;
+    else ++other;
+  }
+  return n;
+}
+
+void palette_tap_changes_later_ink(void**) {
+  Kiosk k;
+  const Rgba indigo = k.tools.strip().palette()[2], graphite = k.tools.strip().palette()[0];
+  Script first;
+  first_stroke(first);
+  k.play(first);
+  int other = 0;
+  const int before = ink_pixels_of(k.session.canvas(), graphite, indigo, other);
+  assert_true(before > 100);
+  assert_int_equal(other, 0);
+
+  Script pick;
+  pick.tap(k.button(ToolKind::color, 2));
+  second_stroke(pick);
+  k.play(pick);
+  const int blue = ink_pixels_of(k.session.canvas(), indigo, graphite, other);
+  assert_true(other >= before * 9 / 10);  // the first stroke kept its colour
+  assert_true(blue > 100);
+  assert_int_equal(k.tools.state().color, 2);
+  // The tap on the strip laid no ink of its own: the strip's pixels hold none.
+  const Rect strip = k.tools.strip().area();
+  const Rgba* ink = k.session.canvas().ink().pixels();
+  for (int y = strip.y0; y < strip.y1; ++y)
+    for (int x = strip.x0; x < strip.x1; ++x) assert_int_equal(ink[y * size.width + x] >> 24, 0);
+}
+
+void undo_is_the_replay_that_never_drew(void**) {
+  Kiosk only_first;
+  Script a;
+  first_stroke(a);
+  only_first.play(a);
+
+  Kiosk both;
+  Script b;
+  first_stroke(b);
+  second_stroke(b);
+  both.play(b);
+  const uint64_t with_both = both.hash();
+  assert_true(with_both != only_first.hash());
+  assert_int_equal(both.tools.history().entries(), 2);
+
+  Kiosk undone;
+  Script c;
+  first_stroke(c);
+  second_stroke(c);
+  c.tap(undone.button(ToolKind::undo));
+  undone.play(c);
+  assert_true(undone.hash() == only_first.hash());
+  assert_true(undone.tools.history().can_redo());
+
+  Script d;
+  d.tap(undone.button(ToolKind::redo));
+  undone.play(d);
+  assert_true(undone.hash() == with_both);
+  assert_false(undone.tools.history().can_redo());
+}
+
+// Undo hands the display the stroke's region, not the frame.
+void undo_uploads_only_the_stroke(void**) {
+  Kiosk k;
+  Script s;
+  first_stroke(s);
+  second_stroke(s);
+  k.play(s);
+  Canvas& canvas = k.session.canvas();
+  canvas.dirty().clear();
+  assert_true(k.tools.history().undo(canvas));
+  int64_t dirty = 0;
+  for (const Rect& r : canvas.dirty()) dirty += r.area();
+  assert_true(dirty > 0);
+  assert_true(dirty < int64_t(size.width) * size.height / 4);
+}
+
+void barrel_button_undoes(void**) {
+  Kiosk only_first;
+  Script a;
+  first_stroke(a);
+  only_first.play(a);
+
+  Kiosk k;
+  Script s;
+  first_stroke(s);
+  second_stroke(s);
+  s.barrel();
+  k.play(s);
+  assert_true(k.hash() == only_first.hash());
+}
+
+void clear_asks_for_a_second_tap(void**) {
+  Kiosk blank;
+  Kiosk k;
+  Script s;
+  first_stroke(s);
+  second_stroke(s);
+  k.play(s);
+  const uint64_t drawn = k.hash();
+
+  Script once;
+  once.tap(k.button(ToolKind::clear));
+  k.play(once);
+  assert_true(k.hash() == drawn);
+  assert_true(k.tools.state().clear_armed);
+
+  // A stroke in between disarms it: the next tap asks again.
+  Script between;
+  between.line(300, 120, 340, 120);
+  between.tap(k.button(ToolKind::clear));
+  k.play(between);
+  assert_true(k.hash() != blank.hash());
+  assert_true(k.tools.state().clear_armed);
+
+  Script twice;
+  twice.tap(k.button(ToolKind::clear));
+  k.play(twice);
+  assert_false(k.tools.state().clear_armed);
+  assert_true(k.hash() == blank.hash());
+
+  // Undo brings the drawing back.
+  Script undo;
+  undo.tap(k.button(ToolKind::undo));
+  k.play(undo);
+  assert_true(k.hash() != blank.hash());
+  assert_true(k.hash() != drawn);  // with the short stroke
+  Script again;
+  again.tap(k.button(ToolKind::undo));
+  k.play(again);
+  assert_true(k.hash() == drawn);
+}
+
+// Every target at least 8 mm, on the screen, apart, inside the strip; the side follows the hand.
+void strip_fits_every_screen(void**) {
+  const Size screens[] = {{1280, 800}, {1920, 1080}, {2560, 1440}, {3840, 2160}, {800, 1280}, {1080, 1920}, {2160, 3840}};
+  const double dpis[] = {fallback_dpi, 96, 141, 185, 280};
+  for (const Size& s : screens)
+    for (double dpi : dpis)
+      for (bool left : {false, true}) {
+        StripSpec spec;
+        spec.dpi = dpi;
+        spec.left_handed = left;
+        const ToolStrip strip(s, spec);
+        const double px_per_mm = dpi / 25.4;
+        const Rect a = strip.area();
+        assert_true(a.x0 >= 0 && a.y0 >= 0 && a.x1 <= s.width && a.y1 <= s.height);
+        if (s.width > s.height) assert_true(left ? a.x0 == 0 : a.x1 == s.width);
+        else assert_true(a.y1 == s.height);
+        assert_int_equal(strip.buttons().size(), 5 + 3 + 5 + 6 + 5);
+        for (size_t i = 0; i < strip.buttons().size(); ++i) {
+          const Rect& r = strip.buttons()[i].rect;
+          assert_true(r.x1 - r.x0 >= min_target_mm * px_per_mm && r.y1 - r.y0 >= min_target_mm * px_per_mm);
+          assert_true(r.x0 >= a.x0 && r.y0 >= a.y0 && r.x1 <= a.x1 && r.y1 <= a.y1);
+          for (size_t j = 0; j < i; ++j) assert_true(rect_intersection(r, strip.buttons()[j].rect).empty());
+          const fx cx = fx::from_int((r.x0 + r.x1) / 2), cy = fx::from_int((r.y0 + r.y1) / 2);
+          assert_true(strip.hit(cx, cy) == strip.buttons()[i].id);
+        }
+      }
+}
+
+// The selected tool is marked: its button's pixels change when it is picked.
+void selection_is_visible(void**) {
+  StripSpec spec;
+  spec.dpi = 96;
+  const ToolStrip strip({1920, 1080}, spec);
+  StripState plain, picked;
+  picked.color = 3;
+  std::vector<uint32_t> a, b;
+  strip.paint(plain, a);
+  strip.paint(picked, b);
+  const Rect r = strip.find(ToolId{ToolKind::color, 3})->rect, area = strip.area();
+  int changed = 0;
+  for (int y = r.y0; y < r.y1; ++y)
+    for (int x = r.x0; x < r.x1; ++x) {
+      const size_t i = size_t(y - area.y0) * size_t(area.x1 - area.x0) + size_t(x - area.x0);
+      changed += a[i] != b[i];
+    }
+  assert_true(changed > (r.x1 - r.x0) * 2);
+}
+
+// A stamp grows where it was tapped: its first skeleton point is the tapped surface point, within
+// a pixel on the screen; it grows a frame's budget at a time; a stroke finishes it at once;
+// undo takes it away exactly.
+void stamp_grows_at_the_tap(void**) {
+  Kiosk k;
+  const uint64_t blank = k.hash();
+  Script s;
+  s.tap(k.button(ToolKind::width, 2));
+  s.tap(k.button(ToolKind::stamp, 3));  // gosper
+  s.tap(300, 180);
+  k.play(s);
+  assert_true(k.tools.state().stamp == 3);
+  assert_true(k.stamps.growing());
+  const int before_grow = k.session.canvas().skeleton_size();
+  // Progressive: a budget smaller than the stamp (it takes about 700 sub-steps here, a fifth of
+  // a kiosk frame's budget) leaves it growing.
+  assert_true(k.stamps.grow(200));
+  assert_int_equal(before_grow, k.stamps.first_skeleton_point());
+  assert_true(k.stamps.growing());
+  const int from = k.stamps.first_skeleton_point();
+  vec3 tapped, normal;
+  assert_true(k.session.canvas().pick(fx::ratio(601, 2), fx::ratio(361, 2), tapped, normal));
+  const SkeletonPoint first = k.session.canvas().skeleton()[size_t(from)];
+  const Projected p = k.session.camera().project(first.point), q = k.session.camera().project(tapped);
+  assert_true(std::fabs(double(p.x) - double(q.x)) <= 1 && std::fabs(double(p.y) - double(q.y)) <= 1);
+  assert_true(std::fabs(double(p.x) - 300.5) <= 1 && std::fabs(double(p.y) - 180.5) <= 1);
+
+  const int after_one = k.session.canvas().skeleton_size();
+  assert_true(after_one > from + 10);
+
+  // A stroke (with a brush picked again) finishes it at once, before the stroke is drawn.
+  Script stroke;
+  stroke.tap(k.button(ToolKind::brush, 0));
+  stroke.line(250, 280, 390, 280);
+  k.play(stroke);
+  assert_false(k.stamps.growing());
+  assert_int_equal(k.tools.history().entries(), 2);
+  assert_true(k.session.canvas().skeleton_size() > after_one);
+
+  Script undo;
+  undo.tap(k.button(ToolKind::undo));
+  undo.tap(k.button(ToolKind::undo));
+  k.play(undo);
+  assert_true(k.hash() == blank);
+}
+
+// The stamp is laid again from its skeleton with the same pixels: undo then redo of a later
+// stroke leaves the stamped picture as it was drawn live.
+void stamp_lays_again_exactly(void**) {
+  Kiosk k;
+  Script s;
+  s.tap(k.button(ToolKind::stamp, 1));  // dragon
+  s.tap(320, 200);
+  k.play(s);
+  k.stamps.finish_growing();
+  const uint64_t stamped = k.hash();
+  assert_true(k.tools.history().can_undo());
+  Script undo_redo;
+  undo_redo.tap(k.button(ToolKind::undo));
+  undo_redo.tap(k.button(ToolKind::redo));
+  k.play(undo_redo);
+  assert_true(k.hash() == stamped);
+}
+
+}  // namespace
+
+int main() {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(palette_tap_changes_later_ink), cmocka_unit_test(undo_is_the_replay_that_never_drew),
+      cmocka_unit_test(undo_uploads_only_the_stroke),  cmocka_unit_test(barrel_button_undoes),
+      cmocka_unit_test(clear_asks_for_a_second_tap),   cmocka_unit_test(strip_fits_every_screen),
+      cmocka_unit_test(selection_is_visible),          cmocka_unit_test(stamp_grows_at_the_tap),
+      cmocka_unit_test(stamp_lays_again_exactly),
+  };
+  return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
