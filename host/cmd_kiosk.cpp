@@ -178,6 +178,19 @@ void report(const KioskOptions& o, const KioskInputs& in, Display& display, cons
   std::fflush(stdout);
 }
 
+// The visitor's tools, on a screen where the strip fits (not on a small development canvas).
+std::unique_ptr<VisitorTools> open_tools(Session& session, Size frame, const Display& display, const KioskInputs& in) {
+  ToolsSetup setup;
+  setup.strip.dpi = display.dpi(fallback_dpi);
+  setup.strip.left_handed = in.pen_settings.left_handed.value_or(false);
+  setup.first_brush = in.brush;
+  try {
+    return std::make_unique<VisitorTools>(session.canvas(), frame, setup);
+  } catch (const CommandError&) {
+    return nullptr;
+  }
+}
+
 void run_kiosk(const KioskOptions& o) {
   install_quit_signal_handlers();
   KioskInputs in = gather_inputs(o);
@@ -191,12 +204,17 @@ void run_kiosk(const KioskOptions& o) {
   FeederOptions drawing;
   drawing.brush = brush.brush;
   drawing.spacing = brush.spacing;
+  const std::unique_ptr<VisitorTools> tools = open_tools(session, frame, *display, in);
+  if (tools) drawing.hooks = tools->feeder_hooks();
+  const std::unique_ptr<StampPainter> stamps = tools ? std::make_unique<StampPainter>(session.canvas(), session.model(), *tools) : nullptr;
   PenConnection pen = open_pen(in, display->headless(), frame, drawing);
   KioskLoopOptions options;
   options.threads = o.threads;
   options.exit_when_done = o.exit_when_done;
   // A visitor must not be able to quit a full-screen kiosk; signals always work.
   options.user_may_quit = !display->headless() && in.window.has_value();
+  options.tools = tools.get();
+  options.stamps = stamps.get();
   KioskLoop loop(*display, session, pen, options);
   if (!loop.show_background()) return;
   if (in.motif) loop.start_hatching(*in.motif, in.hatch);

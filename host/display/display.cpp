@@ -187,6 +187,7 @@ bool Display::surface_ready() {
 }
 
 Display::~Display() {
+  if (overlay_texture_) SDL_DestroyTexture(overlay_texture_);
   for (SDL_Texture* t : cursor_texture_)
     if (t) SDL_DestroyTexture(t);
   if (texture_) SDL_DestroyTexture(texture_);
@@ -275,6 +276,55 @@ void Display::copy_to_surface(const uint32_t* first, int pitch, const Rect& r) {
 void Display::blit_to_surface(const Rect& r) {
   if (!frame_ || r.empty()) return;
   copy_to_surface(frame_ + size_t(r.y0) * size_t(frame_w_) + size_t(r.x0), frame_w_, r);
+  overlay_on_surface(r);
+}
+
+void Display::overlay_on_surface(const Rect& r) {
+  const Rect o = rect_intersection(r, overlay_rect_);
+  if (o.empty() || overlay_.empty()) return;
+  const int w = overlay_rect_.x1 - overlay_rect_.x0;
+  copy_to_surface(overlay_.data() + size_t(o.y0 - overlay_rect_.y0) * size_t(w) + size_t(o.x0 - overlay_rect_.x0), w, o);
+}
+
+void Display::set_overlay(const uint32_t* pixels, const Rect& where) {
+  const Rect r = rect_intersection(where, Rect{0, 0, frame_w_, frame_h_});
+  const Rect before = overlay_rect_;
+  overlay_rect_ = r.empty() || !pixels ? Rect{} : where;
+  needs_present_ = true;
+  if (overlay_rect_.empty()) {
+    overlay_.clear();
+    if (path_ == PresentPath::surface) blit_to_surface(before);
+    return;
+  }
+  const int w = where.x1 - where.x0, h = where.y1 - where.y0;
+  if (path_ == PresentPath::surface) {
+    overlay_.assign(pixels, pixels + size_t(w) * size_t(h));
+    if (!(before == overlay_rect_)) blit_to_surface(before);
+    overlay_on_surface(r);
+    return;
+  }
+  if (!renderer_) return;
+  if (!(before == overlay_rect_) && overlay_texture_) {
+    SDL_DestroyTexture(overlay_texture_);
+    overlay_texture_ = nullptr;
+  }
+  if (!overlay_texture_) overlay_texture_ = SDL_CreateTexture(renderer_, SDL_PIXELFORMAT_ARGB8888, SDL_TEXTUREACCESS_STATIC, w, h);
+  if (overlay_texture_) SDL_UpdateTexture(overlay_texture_, nullptr, pixels, w * int(sizeof(uint32_t)));
+}
+
+double Display::dpi(double fallback) const {
+  float ddpi = 0, hdpi = 0, vdpi = 0;
+  const int index = window_ ? SDL_GetWindowDisplayIndex(window_) : -1;
+  if (headless_ || index < 0 || SDL_GetDisplayDPI(index, &ddpi, &hdpi, &vdpi) != 0) return fallback;
+  // Some drivers report nonsense (0, or 96 from a default): keep to what screens are.
+  return hdpi >= 50 && hdpi <= 600 ? double(hdpi) : fallback;
+}
+
+// What the cursor is blended over: the overlay where it lies, else the frame.
+uint32_t Display::under_cursor(int x, int y) const {
+  if (!overlay_.empty() && x >= overlay_rect_.x0 && x < overlay_rect_.x1 && y >= overlay_rect_.y0 && y < overlay_rect_.y1)
+    return overlay_[size_t(y - overlay_rect_.y0) * size_t(overlay_rect_.x1 - overlay_rect_.x0) + size_t(x - overlay_rect_.x0)];
+  return frame_[size_t(y) * size_t(frame_w_) + size_t(x)];
 }
 
 Rect Display::cursor_rect(const PenCursor& c) const {
@@ -303,7 +353,7 @@ void Display::draw_cursor_on_surface() {
   for (int y = r.y0; y < r.y1; ++y)
     for (int x = r.x0; x < r.x1; ++x)
       mixed[size_t(y - r.y0) * size_t(w) + size_t(x - r.x0)] =
-          blend(frame_[size_t(y) * size_t(frame_w_) + size_t(x)], sprite[size_t(y - full.y0) * side + size_t(x - full.x0)]);
+          blend(under_cursor(x, y), sprite[size_t(y - full.y0) * side + size_t(x - full.x0)]);
   copy_to_surface(mixed.data(), w, r);
 }
 
@@ -365,6 +415,10 @@ void Display::present() {
   const int64_t start = now_us();
   if (path_ == PresentPath::texture) {
     draw();
+    if (overlay_texture_) {
+      const SDL_Rect o = sdl_rect(overlay_rect_);
+      SDL_RenderCopy(renderer_, overlay_texture_, nullptr, &o);
+    }
     if (cursor_.visible && cursor_texture_[cursor_.eraser]) {
       const SDL_Rect r = sdl_rect(cursor_rect(cursor_));
       SDL_RenderCopy(renderer_, cursor_texture_[cursor_.eraser], nullptr, &r);

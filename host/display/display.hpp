@@ -21,7 +21,8 @@
 //
 // The pen cursor is an overlay: drawn over the frame on the way to the screen, never into the
 // frame (the canvas's pixels and their hash do not know it), and on the surface path repaired
-// from the frame where it was, through rectangles.
+// from the frame where it was, through rectangles. The tool strip is an overlay too, opaque:
+// laid again wherever the frame is copied under it.
 #pragma once
 
 #include <cstdint>
@@ -116,6 +117,12 @@ class Display {
 
   // The pen cursor drawn over the frame from the next present on.
   void set_cursor(const PenCursor& cursor);
+  // An opaque image (`where`'s width x height, 0xAARRGGBB) laid over the frame at `where` from
+  // the next present on, like the cursor never part of the frame (the tool strip); called again
+  // when it changes. An empty `where` removes it.
+  void set_overlay(const uint32_t* pixels, const Rect& where);
+  // The screen's density in dots per inch (SDL_GetDisplayDPI), or `fallback` where unknown.
+  double dpi(double fallback) const;
   // True when something changed: an upload, the cursor, or the window needs a repaint.
   bool needs_present() const { return needs_present_; }
   // Microseconds until the next present may go (0: now); presents keep to the refresh rate.
@@ -155,12 +162,17 @@ class Display {
   void copy_to_surface(const uint32_t* first, int pitch, const Rect& r);
   void blit_to_surface(const Rect& r);
   void draw_cursor_on_surface();
+  void overlay_on_surface(const Rect& r);
+  uint32_t under_cursor(int x, int y) const;
   bool surface_ready();
 
   SDL_Window* window_ = nullptr;
   SDL_Renderer* renderer_ = nullptr;
   SDL_Texture* texture_ = nullptr;
   SDL_Texture* cursor_texture_[2] = {nullptr, nullptr};  // pen, eraser
+  SDL_Texture* overlay_texture_ = nullptr;
+  std::vector<uint32_t> overlay_;  // surface path: what lies over the frame at overlay_rect_
+  Rect overlay_rect_{};
   PresentPath path_ = PresentPath::texture;
   const uint32_t* frame_ = nullptr;  // the last frame uploaded (the surface path repairs from it)
   std::vector<Rect> pending_;        // surface path: rectangles to send at the next present

@@ -98,6 +98,8 @@ bool KioskLoop::paint_hatching() {
   return true;
 }
 
+bool KioskLoop::grow_stamp() { return options_.stamps && options_.stamps->grow(); }
+
 // The pen's cursor where it hovers (hidden while it draws, and out of range).
 PenCursor KioskLoop::cursor() const {
   PenCursor c;
@@ -116,7 +118,15 @@ void KioskLoop::present() {
   if (options_.observer) options_.observer->presented(slot, monotonic_us());
 }
 
+// The strip painted again when its look changed (a pick, undo's availability).
+void KioskLoop::show_tools() {
+  if (!options_.tools || !options_.tools->take_strip_changed()) return;
+  options_.tools->strip().paint(options_.tools->state(), strip_pixels_);
+  display_.set_overlay(strip_pixels_.data(), options_.tools->strip().area());
+}
+
 void KioskLoop::show_changes() {
+  show_tools();
   display_.upload(canvas_.framebuffer(), canvas_.dirty());
   display_.set_cursor(cursor());
   if (display_.presenting() && display_.present_due(monotonic_us())) present();
@@ -155,10 +165,14 @@ void KioskLoop::run() {
     if (!headless_ || (turns_++ & 63) == 0) {
       if (display_.poll_events(options_.user_may_quit) == DisplayEvent::quit) break;
     }
-    if (display_.take_reset()) display_.upload_all(canvas_.framebuffer());
+    if (display_.take_reset()) {
+      display_.upload_all(canvas_.framebuffer());
+      if (options_.tools) options_.tools->changed();
+    }
     const bool samples = pump_pen(now_us());
-    const bool painted = paint_hatching();
-    const bool painting = painter_ && !painter_->finished();
+    const bool hatched = paint_hatching();
+    const bool painted = grow_stamp() || hatched;
+    const bool painting = (painter_ && !painter_->finished()) || (options_.stamps && options_.stamps->growing());
     show_changes();
     if (options_.observer && samples && !display_.needs_present()) options_.observer->nothing_to_show();
     if (done(painting) || (options_.observer && options_.observer->enough())) break;

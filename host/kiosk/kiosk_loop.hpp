@@ -6,11 +6,14 @@
 
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "device/hatch/hatch.hpp"
 #include "host/display/display.hpp"
 #include "host/motif_file.hpp"
 #include "host/kiosk/pen_connection.hpp"
+#include "host/kiosk/stamps.hpp"
+#include "host/kiosk/tools.hpp"
 #include "host/session.hpp"
 
 namespace furrow::host {
@@ -41,6 +44,8 @@ struct KioskLoopOptions {
   // keeps the real clock (a benchmark of the loop with a display that presents).
   bool real_time = false;
   LoopObserver* observer = nullptr;
+  VisitorTools* tools = nullptr;  // the tool strip shown over the frame; none: no strip
+  StampPainter* stamps = nullptr;  // grown a frame's budget per turn
 };
 
 class KioskLoop {
@@ -67,7 +72,9 @@ class KioskLoop {
   int64_t now_us();
   bool pump_pen(int64_t now);        // true when samples came
   bool paint_hatching();             // true when an increment was painted
+  bool grow_stamp();                 // the same for a stamp
   void show_changes();
+  void show_tools();
   void present();
   PenCursor cursor() const;
   bool done(bool painting) const;
@@ -87,6 +94,7 @@ class KioskLoop {
   int64_t simulated_now_ = 0, simulated_step_ = 0;
   uint64_t turns_ = 0;
   DisplayStats before_drawing_{};
+  std::vector<uint32_t> strip_pixels_;
 };
 
 }  // namespace furrow::host
