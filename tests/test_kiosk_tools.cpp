@@ -378,6 +378,43 @@ void stamp_lays_again_exactly(void**) {
   assert_true(k.hash() == stamped);
 }
 
+// With the turn tool picked, drags turn the object and draw nothing; picked again, pen draws.
+struct RecordedTurn final : TurnTarget {
+  int begins = 0, drags = 0, ends = 0, last_x = 0;
+  void turn_begin(int, int) override { ++begins; }
+  void turn_drag(int x, int) override {
+    ++drags;
+    last_x = x;
+  }
+  void turn_end(int, int) override { ++ends; }
+};
+
+void turn_tool_drags_turn(void**) {
+  Kiosk k;
+  const uint64_t blank = k.hash();
+  RecordedTurn turn;
+  k.tools.set_turn_target(&turn);
+  Script s;
+  s.tap(k.button(ToolKind::turn));
+  first_stroke(s);
+  k.play(s);
+  assert_true(k.tools.turning());
+  assert_int_equal(turn.begins, 1);
+  assert_int_equal(turn.ends, 1);
+  assert_true(turn.drags > 20);
+  assert_true(std::abs(turn.last_x - 410) <= 2);
+  assert_true(k.hash() == blank);
+  assert_int_equal(k.tools.history().entries(), 0);
+
+  Script back;
+  back.tap(k.button(ToolKind::turn));
+  first_stroke(back);
+  k.play(back);
+  assert_false(k.tools.turning());
+  assert_int_equal(turn.begins, 1);
+  assert_int_equal(k.tools.history().in_force().size(), 1);
+}
+
 }  // namespace
 
 int main() {
@@ -386,7 +423,7 @@ int main() {
       cmocka_unit_test(undo_uploads_only_the_stroke),  cmocka_unit_test(barrel_button_undoes),
       cmocka_unit_test(clear_asks_for_a_second_tap),   cmocka_unit_test(strip_fits_every_screen),
       cmocka_unit_test(selection_is_visible),          cmocka_unit_test(stamp_grows_at_the_tap),
-      cmocka_unit_test(stamp_lays_again_exactly),
+      cmocka_unit_test(stamp_lays_again_exactly),       cmocka_unit_test(turn_tool_drags_turn),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -78,14 +78,20 @@ Rect History::reach(const Canvas& canvas, const Entry& e) const {
   return rect_intersection(Rect{x0 - pad, y0 - pad, x1 + pad, y1 + pad}, Rect{0, 0, canvas.width(), canvas.height()});
 }
 
+std::vector<const Stroke*> History::in_force() const {
+  size_t from = 0;
+  for (size_t i = 0; i < done_; ++i)
+    if (entries_[i].clears) from = i + 1;
+  std::vector<const Stroke*> out;
+  for (size_t i = from; i < done_; ++i) out.push_back(&entries_[i].stroke);
+  return out;
+}
+
 // The ink laid again from the last clear in force; only the changed entry's pixels go to the
 // display (the rest came out as they were).
 void History::redraw(Canvas& canvas, const Entry& changed) {
   canvas.clear_ink();
-  size_t from = 0;
-  for (size_t i = 0; i < done_; ++i)
-    if (entries_[i].clears) from = i + 1;
-  for (size_t i = from; i < done_; ++i) draw_stroke(canvas, entries_[i].stroke);
+  for (const Stroke* s : in_force()) draw_stroke(canvas, *s);
   canvas.dirty().clear();
   canvas.dirty().add(reach(canvas, changed));
 }

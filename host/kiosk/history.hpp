@@ -36,6 +36,10 @@ class History {
   // Forgets everything (a new visitor); the canvas is left as it is.
   void reset();
 
+  // The strokes and stamps on the canvas now, in order (from the last clear in force): what a
+  // turned view lays again.
+  std::vector<const Stroke*> in_force() const;
+
   size_t bytes() const { return bytes_; }
   size_t entries() const { return entries_.size(); }
   size_t undoable() const { return done_ - floor_; }

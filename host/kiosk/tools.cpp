@@ -63,7 +63,7 @@ bool VisitorTools::claims(const gesture::GestureEvent& ev) {
       changed();
     }
   }
-  if (touch_ == Touch::turn && turn_) turn_->turn_begin(ev.at.x, ev.at.y);
+  if (touch_ == Touch::turn && turn_) turn_->turn_begin(ev.at.x.to_int_floor(), ev.at.y.to_int_floor());
   return touch_ != Touch::none;
 }
 
@@ -85,10 +85,10 @@ void VisitorTools::gesture(const gesture::GestureEvent& ev) {
   using gesture::GestureType;
   switch (ev.type) {
     case GestureType::stroke_point:
-      if (touch_ == Touch::turn && turn_) turn_->turn_to(ev.at.x, ev.at.y);
+      if (touch_ == Touch::turn && turn_) turn_->turn_drag(ev.at.x.to_int_floor(), ev.at.y.to_int_floor());
       break;
     case GestureType::stroke_end:
-      if (touch_ == Touch::turn && turn_) turn_->turn_end();
+      if (touch_ == Touch::turn && turn_) turn_->turn_end(ev.at.x.to_int_floor(), ev.at.y.to_int_floor());
       break;
     case GestureType::tap:
       if (touch_ == Touch::strip) {

@@ -19,13 +19,14 @@ namespace furrow::host {
 enum class BarrelAction : uint8_t { undo, turn };
 
 // Where the object's turning goes: drags on the object while the turn tool is picked (or the
-// barrel button is held, when it turns). Screen pixels.
+// barrel button is held, when it turns). Screen pixels; the same calls as the kiosk loop's
+// turning (orbit.hpp's Turner).
 class TurnTarget {
  public:
   virtual ~TurnTarget() = default;
-  virtual void turn_begin(fx x, fx y) = 0;
-  virtual void turn_to(fx x, fx y) = 0;
-  virtual void turn_end() = 0;
+  virtual void turn_begin(int x, int y) = 0;
+  virtual void turn_drag(int x, int y) = 0;
+  virtual void turn_end(int x, int y) = 0;
 };
 
 // Where a stamp goes: a tap on the object with a stamp picked (its motif, the tapped surface
