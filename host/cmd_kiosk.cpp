@@ -60,6 +60,7 @@ struct KioskOptions {
 struct KioskInputs {
   std::string config;  // the settings file read, or ""
   hal::settings::PenSettings pen_settings;
+  hal::settings::KioskSettings kiosk_settings;
   std::optional<Size> size, window;
   std::optional<ViewAngles> view;
   std::optional<Model> model;
@@ -75,7 +76,7 @@ struct KioskInputs {
 void read_pen_settings(const KioskOptions& o, KioskInputs& in) {
   std::string error;
   in.config = o.config.empty() ? hal::settings::default_config_file() : o.config;
-  if (!in.config.empty() && !hal::settings::load_file(in.config, in.pen_settings, error)) throw CommandError(error);
+  if (!in.config.empty() && !hal::settings::load_file(in.config, in.pen_settings, in.kiosk_settings, error)) throw CommandError(error);
   hal::settings::PenSettings given;
   if (!hal::settings::from_options(o.pen_settings, given, error)) throw CommandError(error, 2);  // a malformed option value
   in.pen_settings.merge(given);
@@ -183,6 +184,13 @@ std::unique_ptr<VisitorTools> open_tools(Session& session, Size frame, const Dis
   ToolsSetup setup;
   setup.strip.dpi = display.dpi(fallback_dpi);
   setup.strip.left_handed = in.pen_settings.left_handed.value_or(false);
+  const hal::settings::KioskSettings& k = in.kiosk_settings;
+  if (k.palette) setup.strip.palette = *k.palette;
+  const std::string side = k.tool_strip_side.value_or("auto");
+  setup.strip.side = side == "left" ? StripSide::left : side == "right" ? StripSide::right : side == "top" ? StripSide::top
+                     : side == "bottom"                                               ? StripSide::bottom
+                                                                                      : StripSide::automatic;
+  setup.barrel = k.barrel_button.value_or("undo") == "turn" ? BarrelAction::turn : BarrelAction::undo;
   setup.first_brush = in.brush;
   try {
     return std::make_unique<VisitorTools>(session.canvas(), frame, setup);

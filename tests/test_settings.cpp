@@ -88,6 +88,28 @@ static void config_good(void** state) {
 }
 
 // Each bad file gives one line naming the file, the line and the problem.
+// The [kiosk] section beside [pen]; a key of one section is not the other's.
+static void kiosk_section(void** state) {
+  (void)state;
+  settings::PenSettings pen;
+  settings::KioskSettings kiosk;
+  std::string e;
+  assert_true(settings::parse_text("[pen]\nrotate = 90\n[kiosk]\npalette = 101010, A0b0C0\ntool-strip-side = left\n"
+                                   "barrel-button = turn\n",
+                                   "furrow.conf", pen, kiosk, e));
+  assert_int_equal(int(*pen.rotation), int(calib::Rotation::cw90));
+  assert_int_equal(kiosk.palette->size(), 2);
+  assert_int_equal((*kiosk.palette)[0], 0xff101010u);
+  assert_int_equal((*kiosk.palette)[1], 0xffa0b0c0u);
+  assert_string_equal(kiosk.tool_strip_side->c_str(), "left");
+  assert_string_equal(kiosk.barrel_button->c_str(), "turn");
+  settings::KioskSettings none;
+  assert_true(settings::parse_text("[kiosk]\n", "k.conf", pen, none, e));
+  assert_false(none.palette || none.tool_strip_side || none.barrel_button);
+  assert_false(settings::parse_text("[kiosk]\nrotate = 90\n", "k.conf", pen, none, e));
+  assert_non_null(std::strstr(e.c_str(), "k.conf:2: rotate: unknown key in [kiosk]"));
+}
+
 static void config_bad(void** state) {
   (void)state;
   struct Case {
@@ -114,6 +136,13 @@ static void config_bad(void** state) {
       {"[pen]\nstuck-tip-timeout-ms = -5\n", "bad.conf:2:", "stuck-tip-timeout-ms: expected whole milliseconds"},
       {"[pen]\nproximity-timeout-ms = 0.5\n", "bad.conf:2:", "proximity-timeout-ms: expected whole milliseconds"},
       {"[pen]\nrotate =\n", "bad.conf:2:", "rotate: no value"},
+      {"[kiosk]\npalette = 2b2f3a,blue\n", "bad.conf:2:", "palette: expected colours RRGGBB"},
+      {"[kiosk]\npalette = 1,2\n", "bad.conf:2:", "palette: expected colours RRGGBB"},
+      {"[kiosk]\npalette = 000000,111111,222222,333333,444444,555555,666666,777777,888888\n", "bad.conf:2:", "palette: at most 8 colours"},
+      {"[pen]\nrotate = 90\n[kiosk]\ntool-strip-side = middle\n", "bad.conf:4:", "tool-strip-side: expected one of auto, left, right, top, bottom"},
+      {"[kiosk]\nbarrel-button = erase\n", "bad.conf:2:", "barrel-button: expected one of undo, turn"},
+      {"[kiosk]\nidle = 5\n", "bad.conf:2:", "idle: unknown key in [kiosk]"},
+      {"[kiosk]\nbarrel-button = undo\nbarrel-button = turn\n", "bad.conf:3:", "given twice"},
       // The first problem is the one reported, whichever kind it is.
       {"[pen]\nbroken\nrotate = 45\n", "bad.conf:2:", "expected [section]"},
       {"[pen]\nrotate = 45\nbroken\n", "bad.conf:2:", "rotate: expected"},
@@ -416,6 +445,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(config_good),
       cmocka_unit_test(config_bad),
+      cmocka_unit_test(kiosk_section),
       cmocka_unit_test(config_files),
       cmocka_unit_test(command_line_over_file),
       cmocka_unit_test(nothing_given_changes_nothing),

@@ -72,8 +72,42 @@ std::string after_label(const std::string& e) {
   return at == std::string::npos ? e : e.substr(at + 3);
 }
 
+// RRGGBB,RRGGBB,...: each six hex digits.
+bool parse_palette(std::string_view s, std::vector<uint32_t>& out, std::string& error) {
+  out.clear();
+  size_t start = 0;
+  for (;;) {
+    const size_t comma = s.find(',', start);
+    std::string_view c = s.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+    while (!c.empty() && c.front() == ' ') c.remove_prefix(1);
+    while (!c.empty() && c.back() == ' ') c.remove_suffix(1);
+    uint32_t v = 0;
+    bool ok = c.size() == 6;
+    for (char ch : c) {
+      const int d = ch >= '0' && ch <= '9' ? ch - '0' : ch >= 'a' && ch <= 'f' ? ch - 'a' + 10 : ch >= 'A' && ch <= 'F' ? ch - 'A' + 10 : -1;
+      ok = ok && d >= 0;
+      v = v * 16 + uint32_t(d < 0 ? 0 : d);
+    }
+    if (!ok) return error = "expected colours RRGGBB,RRGGBB,... (six hex digits each), not '" + shown(c) + "'", false;
+    out.push_back(0xff000000u | v);
+    if (out.size() > max_palette) return error = "at most " + std::to_string(max_palette) + " colours", false;
+    if (comma == std::string_view::npos) return true;
+    start = comma + 1;
+  }
+}
+
+template <size_t N>
+bool one_of(const std::array<std::string_view, N>& names, std::string_view s, std::optional<std::string>& out, std::string& error) {
+  for (std::string_view n : names)
+    if (n == s) return out = std::string(s), true;
+  std::string list;
+  for (std::string_view n : names) list += (list.empty() ? "" : ", ") + std::string(n);
+  return error = "expected one of " + list + ", not '" + shown(s) + "'", false;
+}
+
 struct ParseState {
   PenSettings settings;
+  KioskSettings kiosk;
   int line = 0;  // the line the reader handed over last
   int error_line = 0;
   std::string error;
@@ -104,11 +138,12 @@ int on_key(void* user, const char* section, const char* name, const char* value)
   };
   const std::string sec = section;
   if (sec.empty()) return fail(std::string(name) + ": a key before any section (expected [pen] first)");
-  if (sec != "pen") return fail("unknown section [" + shown(sec) + "] (expected [pen])");
-  if (!st->seen.insert(name).second)
+  if (sec != "pen" && sec != "kiosk") return fail("unknown section [" + shown(sec) + "] (expected [pen] or [kiosk])");
+  if (!st->seen.insert(sec + "." + name).second)
     return fail(std::string(name) + ": given twice (an indented line continues the key above it)");
   std::string e;
-  if (!set(st->settings, name, value, e)) return fail(shown(name) + ": " + e);
+  const bool ok = sec == "pen" ? set(st->settings, name, value, e) : set(st->kiosk, name, value, e);
+  if (!ok) return fail(shown(name) + ": " + e);
   return 1;
 }
 
@@ -190,7 +225,26 @@ bool from_options(const std::map<std::string, std::string>& values, PenSettings&
   return true;
 }
 
+bool set(KioskSettings& k, std::string_view key, std::string_view value, std::string& error) {
+  if (key == "palette") {
+    std::vector<uint32_t> colours;
+    if (!parse_palette(value, colours, error)) return false;
+    k.palette = std::move(colours);
+    return true;
+  }
+  if (key == "tool-strip-side") return one_of(tool_strip_sides, value, k.tool_strip_side, error);
+  if (key == "barrel-button") return one_of(barrel_buttons, value, k.barrel_button, error);
+  std::string list;
+  for (std::string_view n : kiosk_keys) list += (list.empty() ? "" : ", ") + std::string(n);
+  return error = "unknown key in [kiosk] (expected " + list + ")", false;
+}
+
 bool parse_text(std::string_view text, const std::string& name, PenSettings& out, std::string& error) {
+  KioskSettings unused;
+  return parse_text(text, name, out, unused, error);
+}
+
+bool parse_text(std::string_view text, const std::string& name, PenSettings& out, KioskSettings& kiosk, std::string& error) {
   // inih reads at most INI_MAX_LINE - 1 characters a line and takes the rest as another line;
   // a NUL would end the text early. Both are refused here with the right line number.
   int line = 1;
@@ -215,14 +269,20 @@ bool parse_text(std::string_view text, const std::string& name, PenSettings& out
     return error = name + ":" + std::to_string(bad) + ": expected [section], key = value or a comment", false;
   if (st.error_line) return error = name + ":" + std::to_string(st.error_line) + ": " + st.error, false;
   out = st.settings;
+  kiosk = st.kiosk;
   return true;
 }
 
 bool load_file(const std::string& path, PenSettings& out, std::string& error) {
+  KioskSettings unused;
+  return load_file(path, out, unused, error);
+}
+
+bool load_file(const std::string& path, PenSettings& out, KioskSettings& kiosk, std::string& error) {
   constexpr uint64_t max_bytes = 1 << 20;  // far more than any configuration file
   std::string text;
   if (!files::read_file(path, max_bytes, text, error)) return false;
-  return parse_text(text, path, out, error);
+  return parse_text(text, path, out, kiosk, error);
 }
 
 std::string default_config_file() {

@@ -13,6 +13,13 @@
 //   proximity-timeout-ms  end proximity after this long without a sample (0: off)
 //   pen-filter            off | MIN_CUTOFF,BETA[,D_CUTOFF]: the 1€ smoothing of the position
 //   pressure-filter       off | MIN_CUTOFF,BETA[,D_CUTOFF]: the same for the pressure
+//
+// Section [kiosk], what a visitor sees and touches (README's "The visitor's tools"):
+//   palette               the tool strip's ink colours, RRGGBB,RRGGBB,... (1 to 8; default
+//                         2b2f3a,9a4a2c,2c4f7c,4f6b3a,b8892e)
+//   tool-strip-side       auto | left | right | top | bottom (auto: the pen hand's side in
+//                         landscape, the bottom in portrait)
+//   barrel-button         undo | turn (turn: the object turns while the button is held)
 // The two filters are not sample processing: gesture/ runs them on whatever source is drawn
 // (a tablet, its recording, the demo), over the tablets file's choice.
 #pragma once
@@ -24,6 +31,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "calib/calib.hpp"
 #include "hal/hal.hpp"
@@ -48,6 +56,19 @@ struct PenSettings {
   // Whether anything that changes samples was given (input aside).
   bool changes_processing() const;
 };
+
+// The [kiosk] section; every field is optional.
+struct KioskSettings {
+  std::optional<std::vector<uint32_t>> palette;  // 0xffRRGGBB
+  std::optional<std::string> tool_strip_side;   // one of tool_strip_sides
+  std::optional<std::string> barrel_button;     // one of barrel_buttons
+};
+inline constexpr std::array<std::string_view, 3> kiosk_keys = {"palette", "tool-strip-side", "barrel-button"};
+inline constexpr std::array<std::string_view, 5> tool_strip_sides = {"auto", "left", "right", "top", "bottom"};
+inline constexpr std::array<std::string_view, 2> barrel_buttons = {"undo", "turn"};
+inline constexpr size_t max_palette = 8;
+// Sets one [kiosk] key from its text; false with `error` naming the problem.
+bool set(KioskSettings& settings, std::string_view key, std::string_view value, std::string& error);
 
 inline constexpr std::array<std::string_view, 10> keys = {
     "input", "pressure-curve", "tip-threshold", "area", "rotate", "left-handed", "stuck-tip-timeout-ms",
@@ -85,6 +106,9 @@ bool from_options(const std::map<std::string, std::string>& values, PenSettings&
 bool load_file(const std::string& path, PenSettings& out, std::string& error);
 // The same from text (`name` is what errors call it).
 bool parse_text(std::string_view text, const std::string& name, PenSettings& out, std::string& error);
+// Both sections, [pen] and [kiosk].
+bool load_file(const std::string& path, PenSettings& pen, KioskSettings& kiosk, std::string& error);
+bool parse_text(std::string_view text, const std::string& name, PenSettings& pen, KioskSettings& kiosk, std::string& error);
 
 // The configuration file the kiosk reads: $XDG_CONFIG_HOME/furrow/furrow.conf (XDG_CONFIG_HOME
 // defaulting to ~/.config), else /etc/furrow/furrow.conf; "" when neither exists.
