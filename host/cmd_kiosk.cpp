@@ -179,6 +179,26 @@ void report(const KioskOptions& o, const KioskInputs& in, Display& display, cons
   std::fflush(stdout);
 }
 
+// The visitor's tools, on a screen where the strip fits (not on a small development canvas).
+std::unique_ptr<VisitorTools> open_tools(Session& session, Size frame, const Display& display, const KioskInputs& in) {
+  ToolsSetup setup;
+  setup.strip.dpi = display.dpi(fallback_dpi);
+  setup.strip.left_handed = in.pen_settings.left_handed.value_or(false);
+  const hal::settings::KioskSettings& k = in.kiosk_settings;
+  if (k.palette) setup.strip.palette = *k.palette;
+  const std::string side = k.tool_strip_side.value_or("auto");
+  setup.strip.side = side == "left" ? StripSide::left : side == "right" ? StripSide::right : side == "top" ? StripSide::top
+                     : side == "bottom"                                               ? StripSide::bottom
+                                                                                      : StripSide::automatic;
+  setup.barrel = k.barrel_button.value_or("undo") == "turn" ? BarrelAction::turn : BarrelAction::undo;
+  setup.first_brush = in.brush;
+  try {
+    return std::make_unique<VisitorTools>(session.canvas(), frame, setup);
+  } catch (const CommandError&) {
+    return nullptr;
+  }
+}
+
 void run_kiosk(const KioskOptions& o) {
   install_quit_signal_handlers();
   KioskInputs in = gather_inputs(o);
@@ -192,6 +212,9 @@ void run_kiosk(const KioskOptions& o) {
   FeederOptions drawing;
   drawing.brush = brush.brush;
   drawing.spacing = brush.spacing;
+  const std::unique_ptr<VisitorTools> tools = open_tools(session, frame, *display, in);
+  if (tools) drawing.hooks = tools->feeder_hooks();
+  const std::unique_ptr<StampPainter> stamps = tools ? std::make_unique<StampPainter>(session.canvas(), session.model(), *tools) : nullptr;
   PenConnection pen = open_pen(in, display->headless(), frame, drawing);
   KioskLoopOptions options;
   options.threads = o.threads;
@@ -199,6 +222,8 @@ void run_kiosk(const KioskOptions& o) {
   if (in.kiosk_settings.idle_timeout_us) options.idle_timeout_us = *in.kiosk_settings.idle_timeout_us;
   // A visitor must not be able to quit a full-screen kiosk; signals always work.
   options.user_may_quit = !display->headless() && in.window.has_value();
+  options.tools = tools.get();
+  options.stamps = stamps.get();
   KioskLoop loop(*display, session, pen, options);
   if (!loop.show_background()) return;
   if (in.motif) loop.start_hatching(*in.motif, in.hatch);

@@ -92,6 +92,8 @@ furrow_test(test_drawing furrow_host)
 add_dependencies(test_drawing furrow)
 # The kiosk between and during visits: turning the object by a drag, the idle watch.
 furrow_test(test_kiosk_visitor furrow_host)
+# The visitor's tools: the strip, picking, undo, redo, clear, driven by scripted recordings.
+furrow_test(test_kiosk_tools furrow_host)
 furrow_test(test_cli furrow_volume)
 add_dependencies(test_cli furrow)
 furrow_test(test_cli_input furrow_hal_import)

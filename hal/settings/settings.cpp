@@ -72,6 +72,39 @@ std::string after_label(const std::string& e) {
   return at == std::string::npos ? e : e.substr(at + 3);
 }
 
+// RRGGBB,RRGGBB,...: each six hex digits.
+bool parse_palette(std::string_view s, std::vector<uint32_t>& out, std::string& error) {
+  out.clear();
+  size_t start = 0;
+  for (;;) {
+    const size_t comma = s.find(',', start);
+    std::string_view c = s.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+    while (!c.empty() && c.front() == ' ') c.remove_prefix(1);
+    while (!c.empty() && c.back() == ' ') c.remove_suffix(1);
+    uint32_t v = 0;
+    bool ok = c.size() == 6;
+    for (char ch : c) {
+      const int d = ch >= '0' && ch <= '9' ? ch - '0' : ch >= 'a' && ch <= 'f' ? ch - 'a' + 10 : ch >= 'A' && ch <= 'F' ? ch - 'A' + 10 : -1;
+      ok = ok && d >= 0;
+      v = v * 16 + uint32_t(d < 0 ? 0 : d);
+    }
+    if (!ok) return error = "expected colours RRGGBB,RRGGBB,... (six hex digits each), not '" + shown(c) + "'", false;
+    out.push_back(0xff000000u | v);
+    if (out.size() > max_palette) return error = "at most " + std::to_string(max_palette) + " colours", false;
+    if (comma == std::string_view::npos) return true;
+    start = comma + 1;
+  }
+}
+
+template <size_t N>
+bool one_of(const std::array<std::string_view, N>& names, std::string_view s, std::optional<std::string>& out, std::string& error) {
+  for (std::string_view n : names)
+    if (n == s) return out = std::string(s), true;
+  std::string list;
+  for (std::string_view n : names) list += (list.empty() ? "" : ", ") + std::string(n);
+  return error = "expected one of " + list + ", not '" + shown(s) + "'", false;
+}
+
 struct ParseState {
   PenSettings settings;
   KioskSettings kiosk;
@@ -183,25 +216,6 @@ bool set(PenSettings& s, std::string_view key, std::string_view raw, std::string
   return true;
 }
 
-bool set(KioskSettings& s, std::string_view key, std::string_view raw, std::string& error) {
-  const std::string_view value = trim(raw);
-  if (std::find(kiosk_keys.begin(), kiosk_keys.end(), key) == kiosk_keys.end()) {
-    error = "unknown key in [kiosk] (expected one of";
-    for (std::string_view k : kiosk_keys) {
-      error += ' ';
-      error += k;
-    }
-    error += ")";
-    return false;
-  }
-  int64_t seconds = -1;
-  const auto r = std::from_chars(value.data(), value.data() + value.size(), seconds);
-  if (value.empty() || r.ec != std::errc() || r.ptr != value.data() + value.size() || seconds < 1 || seconds > 86400)
-    return error = "expected whole seconds in 1..86400, not '" + shown(value) + "'", false;
-  s.idle_timeout_us = seconds * 1'000'000;
-  return true;
-}
-
 bool from_options(const std::map<std::string, std::string>& values, PenSettings& out, std::string& error) {
   for (const auto& [key, value] : values) {
     if (value.empty()) continue;
@@ -211,18 +225,39 @@ bool from_options(const std::map<std::string, std::string>& values, PenSettings&
   return true;
 }
 
+namespace {
+bool parse_idle_timeout(std::string_view raw, std::optional<int64_t>& out, std::string& error) {
+  const std::string_view value = trim(raw);
+  int64_t seconds = -1;
+  const auto r = std::from_chars(value.data(), value.data() + value.size(), seconds);
+  if (value.empty() || r.ec != std::errc() || r.ptr != value.data() + value.size() || seconds < 1 || seconds > 86400)
+    return error = "expected whole seconds in 1..86400, not '" + shown(value) + "'", false;
+  out = seconds * 1'000'000;
+  return true;
+}
+}  // namespace
+
+bool set(KioskSettings& k, std::string_view key, std::string_view value, std::string& error) {
+  if (key == "palette") {
+    std::vector<uint32_t> colours;
+    if (!parse_palette(value, colours, error)) return false;
+    k.palette = std::move(colours);
+    return true;
+  }
+  if (key == "tool-strip-side") return one_of(tool_strip_sides, value, k.tool_strip_side, error);
+  if (key == "barrel-button") return one_of(barrel_buttons, value, k.barrel_button, error);
+  if (key == "idle-timeout") return parse_idle_timeout(value, k.idle_timeout_us, error);
+  std::string list;
+  for (std::string_view n : kiosk_keys) list += (list.empty() ? "" : ", ") + std::string(n);
+  return error = "unknown key in [kiosk] (expected " + list + ")", false;
+}
+
 bool parse_text(std::string_view text, const std::string& name, PenSettings& out, std::string& error) {
-  KioskSettings ignored;
-  return parse_text(text, name, out, ignored, error);
+  KioskSettings unused;
+  return parse_text(text, name, out, unused, error);
 }
 
-bool load_file(const std::string& path, PenSettings& out, std::string& error) {
-  KioskSettings ignored;
-  return load_file(path, out, ignored, error);
-}
-
-bool parse_text(std::string_view text, const std::string& name, PenSettings& out, KioskSettings& kiosk,
-                std::string& error) {
+bool parse_text(std::string_view text, const std::string& name, PenSettings& out, KioskSettings& kiosk, std::string& error) {
   // inih reads at most INI_MAX_LINE - 1 characters a line and takes the rest as another line;
   // a NUL would end the text early. Both are refused here with the right line number.
   int line = 1;
@@ -249,6 +284,11 @@ bool parse_text(std::string_view text, const std::string& name, PenSettings& out
   out = st.settings;
   kiosk = st.kiosk;
   return true;
+}
+
+bool load_file(const std::string& path, PenSettings& out, std::string& error) {
+  KioskSettings unused;
+  return load_file(path, out, unused, error);
 }
 
 bool load_file(const std::string& path, PenSettings& out, KioskSettings& kiosk, std::string& error) {

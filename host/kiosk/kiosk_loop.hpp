@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "device/hatch/hatch.hpp"
 #include "host/display/display.hpp"
@@ -13,6 +14,8 @@
 #include "host/kiosk/idle.hpp"
 #include "host/kiosk/orbit.hpp"
 #include "host/kiosk/pen_connection.hpp"
+#include "host/kiosk/stamps.hpp"
+#include "host/kiosk/tools.hpp"
 #include "host/session.hpp"
 
 namespace furrow::host {
@@ -46,6 +49,8 @@ struct KioskLoopOptions {
   // Without the pen near for this long the visitor has left: the kiosk resets (idle.hpp).
   int64_t idle_timeout_us = int64_t(default_idle_timeout_s) * 1'000'000;
   IdleListener* idle_listener = nullptr;
+  VisitorTools* tools = nullptr;  // the tool strip shown over the frame; none: no strip
+  StampPainter* stamps = nullptr;  // grown a frame's budget per turn
 };
 
 class KioskLoop {
@@ -79,7 +84,9 @@ class KioskLoop {
   bool pump_pen(int64_t now);        // true when samples came
   bool paint_hatching();             // true when an increment was painted
   void watch_idle(int64_t now);
+  bool grow_stamp();                 // the same for a stamp
   void show_changes();
+  void show_tools();
   void present();
   PenCursor cursor() const;
   bool done(bool painting) const;
@@ -101,6 +108,7 @@ class KioskLoop {
   DisplayStats before_drawing_{};
   std::unique_ptr<KioskTurn> turn_;
   IdleWatch idle_;
+  std::vector<uint32_t> strip_pixels_;
 };
 
 }  // namespace furrow::host
