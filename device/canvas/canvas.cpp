@@ -125,6 +125,15 @@ Rect Canvas::apply(const InkStep& step) {
   return ink_.draw_segment(a, b, surface_.depth.data(), tolerance);
 }
 
+void Canvas::set_camera(const Camera& camera) {
+  if (camera.width() != width() || camera.height() != height()) return;
+  camera_ = camera;
+  ink_.clear();
+  skeleton_.clear();
+  in_stroke_ = false;
+  have_last_ = false;
+}
+
 void Canvas::stroke_begin(const PenStyle& style) {
   style_ = style;
   in_stroke_ = true;

@@ -38,7 +38,8 @@ KioskLoop::KioskLoop(Display& display, Session& session, PenConnection& pen, Kio
       headless_(display.headless()),
       simulated_clock_(display.headless() && pen.is_replay() && !options.real_time),
       frame_us_(1000000 / display.refresh_hz()),
-      simulated_step_(frame_us_) {}
+      simulated_step_(frame_us_),
+      idle_(options.idle_timeout_us) {}
 
 bool KioskLoop::quit_asked() { return quit_requested() || display_.poll_events(options_.user_may_quit) == DisplayEvent::quit; }
 
@@ -98,6 +99,8 @@ bool KioskLoop::paint_hatching() {
   return true;
 }
 
+bool KioskLoop::grow_stamp() { return options_.stamps && options_.stamps->grow(); }
+
 // The pen's cursor where it hovers (hidden while it draws, and out of range).
 PenCursor KioskLoop::cursor() const {
   PenCursor c;
@@ -116,7 +119,15 @@ void KioskLoop::present() {
   if (options_.observer) options_.observer->presented(slot, monotonic_us());
 }
 
+// The strip painted again when its look changed (a pick, undo's availability).
+void KioskLoop::show_tools() {
+  if (!options_.tools || !options_.tools->take_strip_changed()) return;
+  options_.tools->strip().paint(options_.tools->state(), strip_pixels_);
+  display_.set_overlay(strip_pixels_.data(), options_.tools->strip().area());
+}
+
 void KioskLoop::show_changes() {
+  show_tools();
   display_.upload(canvas_.framebuffer(), canvas_.dirty());
   display_.set_cursor(cursor());
   if (display_.presenting() && display_.present_due(monotonic_us())) present();
@@ -155,10 +166,18 @@ void KioskLoop::run() {
     if (!headless_ || (turns_++ & 63) == 0) {
       if (display_.poll_events(options_.user_may_quit) == DisplayEvent::quit) break;
     }
-    if (display_.take_reset()) display_.upload_all(canvas_.framebuffer());
-    const bool samples = pump_pen(now_us());
-    const bool painted = paint_hatching();
-    const bool painting = painter_ && !painter_->finished();
+    if (display_.take_reset()) {
+      display_.upload_all(canvas_.framebuffer());
+      if (options_.tools) options_.tools->changed();
+    }
+    // The idle watch looks before the pen is read: a replay's quiet stretch is skipped in one
+    // step, and the time it spans has passed before the next sample comes.
+    const int64_t now = now_us();
+    watch_idle(now);
+    const bool samples = pump_pen(now);
+    const bool hatched = paint_hatching();
+    const bool painted = grow_stamp() || hatched;
+    const bool painting = (painter_ && !painter_->finished()) || (options_.stamps && options_.stamps->growing());
     show_changes();
     if (options_.observer && samples && !display_.needs_present()) options_.observer->nothing_to_show();
     if (done(painting) || (options_.observer && options_.observer->enough())) break;
@@ -172,6 +191,43 @@ void KioskLoop::finish() {
   display_.upload(canvas_.framebuffer(), canvas_.dirty());
   display_.set_cursor(PenCursor{});
   if (display_.presenting()) present();
+}
+
+Turner& KioskLoop::turner() {
+  if (!turn_) {
+    // The history's strokes when there are tools (an undone stroke stays hidden on every
+    // view), else every finished one.
+    auto strokes = [this]() {
+      if (options_.tools) return options_.tools->history().in_force();
+      StrokeList all;
+      if (const StrokeFeeder* f = pen_.feeder())
+        for (const Stroke& s : f->finished_strokes()) all.push_back(&s);
+      return all;
+    };
+    turn_ = std::make_unique<KioskTurn>(canvas_, session_.view(), strokes, display_, options_.threads);
+  }
+  return *turn_;
+}
+
+void KioskLoop::reset_visit() {
+  if (painter_) painter_->cancel();
+  pen_.finish(canvas_);
+  if (StrokeFeeder* f = pen_.feeder()) f->forget_strokes();
+  if (turn_ && !(turn_->view() == session_.view())) turn_->reset(session_.view());
+  if (options_.tools) options_.tools->reset();
+  if (options_.stamps) options_.stamps->reset();
+  canvas_.clear_ink();
+}
+
+// The visitor left: a clean object and view, then the listeners hear of it.
+void KioskLoop::watch_idle(int64_t now) {
+  const IdleEvent e = idle_.update(now, pen_.pen_in_range());
+  if (e == IdleEvent::idle_reset) {
+    reset_visit();
+    if (options_.idle_listener) options_.idle_listener->idle_reset();
+  } else if (e == IdleEvent::visitor_arrived && options_.idle_listener) {
+    options_.idle_listener->visitor_arrived();
+  }
 }
 
 DisplayStats KioskLoop::drawing_stats() const { return minus(display_.stats(), before_drawing_); }
