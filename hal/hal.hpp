@@ -43,6 +43,18 @@ struct PenDeviceInfo {
   friend bool operator==(const PenDeviceInfo&, const PenDeviceInfo&) = default;
 };
 
+// A tablet's own controls (the frame around the drawing area), decoded beside the pen: buttons,
+// dials, touch strips, and the keys of frames that send keyboard shortcuts.
+enum class PadControl : uint8_t { button, key, dial, strip };
+
+struct PadEvent {
+  int64_t t_us = 0;  // on the clock of the pen samples
+  PadControl control = PadControl::button;
+  uint32_t number = 0;  // button, dial, strip: from 1; key: the HID usage (page << 16 | id)
+  int32_t value = 0;    // button, key: 1 pressed, 0 released; dial: steps; strip: position (0 released)
+  friend bool operator==(const PadEvent&, const PadEvent&) = default;
+};
+
 enum class SourceState : uint8_t {
   active,        // samples may come
   disconnected,  // the device went away; the source is waiting for it to come back
@@ -62,6 +74,9 @@ class PenSource {
   // A descriptor to poll() for readability, or -1 when the source has none (replay).
   virtual int poll_fd() const { return -1; }
   virtual const std::string& error() const = 0;
+  // Appends the pad events that came with the samples of the reads so far (sources of tablets
+  // with frame controls; others have none).
+  virtual void read_pad(std::vector<PadEvent>& out) { (void)out; }
 };
 
 enum class ReplayPace : uint8_t {

@@ -84,7 +84,9 @@ static std::string dump_pen(const PenReportLayout& l) {
 }
 
 // "NAME parse DIGEST" and "NAME pen LAYOUT" lines for every descriptor, in file-name order.
-static std::vector<std::string> corpus_lines() {
+// Pen lines of pointer-collection pens (found since the reference was written) also go to
+// `pointer_lines` when it is given.
+static std::vector<std::string> corpus_lines(std::set<std::string>* pointer_lines = nullptr) {
   std::vector<std::string> out;
   for (const std::string& path : hal_test::files_with_suffix(hid_dir, ".hid.bin")) {
     const std::string name = path.substr(path.rfind('/') + 1);
@@ -96,7 +98,10 @@ static std::vector<std::string> corpus_lines() {
     out.push_back(name + " parse " + digest);
     std::vector<PenReportLayout> pens;
     if (!find_pen_reports(d, pens, error)) out.push_back(name + " pen error " + error);
-    for (const PenReportLayout& l : pens) out.push_back(name + " pen " + dump_pen(l));
+    for (const PenReportLayout& l : pens) {
+      out.push_back(name + " pen " + dump_pen(l));
+      if (pointer_lines && l.pointer) pointer_lines->insert(out.back());
+    }
   }
   return out;
 }
@@ -108,17 +113,29 @@ static void matches_reference(void** state) {
   std::vector<std::string> reference;
   for (std::string line; std::getline(f, line);)
     if (!line.empty() && line[0] != '#') reference.push_back(line);
-  const std::vector<std::string> now = corpus_lines();
+  std::set<std::string> pointer_lines;
+  const std::vector<std::string> now = corpus_lines(&pointer_lines);
   assert_true(reference.size() >= 400);
   const std::set<std::string> now_set(now.begin(), now.end()), ref_set(reference.begin(), reference.end());
-  int missing = 0, added = 0;
+  int missing = 0, added = 0, pointer_pens = 0;
   for (const std::string& r : reference)
     if (!now_set.count(r)) print_message("no longer: %s\n", r.c_str()), ++missing;
-  for (const std::string& n : now)
-    if (!ref_set.count(n)) print_message("new: %s\n", n.c_str()), ++added;
+  for (const std::string& n : now) {
+    if (ref_set.count(n)) continue;
+    if (pointer_lines.count(n)) {
+      ++pointer_pens;
+      continue;
+    }
+    print_message("new: %s\n", n.c_str());
+    ++added;
+  }
+  // Every parse and every pen report of the reference is still there, unchanged; the only
+  // additions are the pens that report through a pointer collection (XP-Pen tablets' mouse
+  // mode interfaces: absolute X/Y, buttons and Tip Pressure in a Mouse collection).
   assert_int_equal(missing, 0);
   assert_int_equal(added, 0);
-  assert_int_equal(now.size(), reference.size());
+  assert_int_equal(pointer_pens, 11);
+  assert_int_equal(now.size(), reference.size() + size_t(pointer_pens));
 }
 
 int main(int argc, char** argv) {

@@ -1,4 +1,4 @@
 # HID report descriptors and reports: pure code, always built.
-add_library(furrow_hal_hid STATIC hid.cpp reconnect.cpp)
+add_library(furrow_hal_hid STATIC hid.cpp pad.cpp rules.cpp reconnect.cpp)
 target_include_directories(furrow_hal_hid PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(furrow_hal_hid PRIVATE furrow_warnings)

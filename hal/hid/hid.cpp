@@ -319,12 +319,15 @@ class Parser {
   std::vector<int> collection_stack_;
 };
 
-// The pen class of the innermost Digitizer-page collection around a field.
-enum class DigitizerKind { none, pen, other };
+// The pen class of the innermost Digitizer-page collection around a field, or, with none, of
+// the innermost Generic Desktop Pointer or Mouse collection (a pen that reports as a mouse).
+enum class DigitizerKind { none, pen, pointer, other };
 
 DigitizerKind digitizer_kind(const ReportDescriptor& d, int collection, int& pen_collection) {
+  int pointer = -1;
   for (int c = collection; c >= 0 && c < int(d.collections.size()); c = d.collections[size_t(c)].parent) {
     const uint32_t u = d.collections[size_t(c)].usage;
+    if (pointer < 0 && (u == usage_pointer || u == usage_mouse)) pointer = c;
     if ((u >> 16) != page_digitizer) continue;
     if (u == usage_digitizer || u == usage_pen || u == usage_light_pen || u == usage_stylus) {
       pen_collection = c;
@@ -332,22 +335,16 @@ DigitizerKind digitizer_kind(const ReportDescriptor& d, int collection, int& pen
     }
     return DigitizerKind::other;  // finger, puck, touch screen, touch pad, ...
   }
-  return DigitizerKind::none;
+  pen_collection = pointer;
+  return pointer >= 0 ? DigitizerKind::pointer : DigitizerKind::none;
 }
 
-PenField pen_field(const Field& f, uint32_t element) {
-  PenField p;
-  p.present = true;
-  p.bit_offset = f.bit_offset + element * f.bit_size;
-  p.bit_size = f.bit_size;
-  p.is_signed = f.is_signed();
-  p.logical_min = f.logical_min;
-  p.logical_max = f.logical_max;
-  p.physical_min = f.physical_min;
-  p.physical_max = f.physical_max;
-  p.unit = f.unit;
-  p.unit_exponent = f.unit_exponent;
-  return p;
+// In a pointer collection the mouse buttons are the pen's: 1 the tip, 2 and 3 the barrel.
+uint32_t pointer_button_as_pen(uint32_t u) {
+  if (u == usage(page_button, 1)) return usage_tip_switch;
+  if (u == usage(page_button, 2)) return usage_barrel_switch;
+  if (u == usage(page_button, 3)) return usage_secondary_barrel_switch;
+  return u;
 }
 
 const char* pen_usage_name(uint32_t u) {
@@ -382,12 +379,6 @@ PenField* slot_for(PenReportLayout& l, uint32_t u) {
     case usage_invert: return &l.invert;
     default: return nullptr;
   }
-}
-
-int32_t read_field(const PenField& f, std::span<const uint8_t> data) {
-  if (!f.present || f.bit_size == 0) return 0;
-  return f.is_signed ? extract_signed_bits(data, f.bit_offset, f.bit_size)
-                     : int32_t(extract_bits(data, f.bit_offset, f.bit_size));
 }
 
 int32_t clamp32(int64_t v) {
@@ -460,17 +451,43 @@ int32_t extract_signed_bits(std::span<const uint8_t> data, uint32_t bit_offset, 
   return int32_t(v ^ sign) - int32_t(sign);
 }
 
+PenField field_element(const Field& f, uint32_t element) {
+  PenField p;
+  p.present = true;
+  p.bit_offset = f.bit_offset + element * f.bit_size;
+  p.bit_size = f.bit_size;
+  p.is_signed = f.is_signed();
+  p.logical_min = f.logical_min;
+  p.logical_max = f.logical_max;
+  p.physical_min = f.physical_min;
+  p.physical_max = f.physical_max;
+  p.unit = f.unit;
+  p.unit_exponent = f.unit_exponent;
+  return p;
+}
+
+int32_t read_field_value(const PenField& f, std::span<const uint8_t> data) {
+  if (!f.present || f.bit_size == 0) return 0;
+  return f.is_signed ? extract_signed_bits(data, f.bit_offset, f.bit_size)
+                     : int32_t(extract_bits(data, f.bit_offset, f.bit_size));
+}
+
 bool find_pen_reports(const ReportDescriptor& d, std::vector<PenReportLayout>& out, std::string& error) {
   out.clear();
+  // Pointer-collection reports that carry a Digitizer usage (pressure, in range, tip switch).
+  std::vector<bool> digitizer_usage;
   for (const Field& f : d.fields) {
     if (f.kind != MainKind::input || f.is_constant() || !f.is_variable()) continue;
+    int pen_collection = -1;
+    const DigitizerKind kind = digitizer_kind(d, f.collection, pen_collection);
+    if (kind != DigitizerKind::pen && kind != DigitizerKind::pointer) continue;
     for (uint32_t i = 0; i < f.count && i < f.usages.size(); ++i) {
-      const uint32_t u = f.usages[i];
+      const uint32_t u = kind == DigitizerKind::pointer ? pointer_button_as_pen(f.usages[i]) : f.usages[i];
       PenReportLayout probe;
       if (!slot_for(probe, u)) continue;
       if ((u == usage_x || u == usage_y) && f.is_relative()) continue;
-      int pen_collection = -1;
-      if (digitizer_kind(d, f.collection, pen_collection) != DigitizerKind::pen) continue;
+      // A mouse with a field no pen could have is not a pen: skipped, not an error.
+      if (kind == DigitizerKind::pointer && (f.bit_size == 0 || f.bit_size > max_pen_field_bits)) continue;
       if (f.bit_size == 0 || f.bit_size > max_pen_field_bits)
         return error = "offset " + std::to_string(f.descriptor_offset) + ": pen field " + pen_usage_name(u) +
                        " in report " + std::to_string(f.report_id) + " is " + std::to_string(f.bit_size) +
@@ -485,17 +502,28 @@ bool find_pen_reports(const ReportDescriptor& d, std::vector<PenReportLayout>& o
         l.has_report_id = d.uses_report_ids;
         l.report_bytes = d.report_bytes(MainKind::input, f.report_id);
         l.collection = pen_collection;
+        l.pointer = kind == DigitizerKind::pointer;
         out.push_back(l);
+        digitizer_usage.push_back(false);
         it = out.end() - 1;
       }
+      if ((f.usages[i] >> 16) == page_digitizer) digitizer_usage[size_t(it - out.begin())] = true;
       PenField* slot = slot_for(*it, u);
-      if (!slot->present) *slot = pen_field(f, i);  // the first of duplicates wins
+      if (!slot->present) *slot = field_element(f, i);  // the first of duplicates wins
     }
   }
-  // A report is a pen report only with both axes and something that tells contact or range.
-  std::erase_if(out, [](const PenReportLayout& l) {
-    return !(l.x.present && l.y.present && (l.tip_switch.present || l.in_range.present || l.pressure.present));
-  });
+  // A report is a pen report only with both axes and something that tells contact or range; a
+  // pointer's buttons alone do not make it a pen (that is a mouse with absolute axes).
+  std::vector<PenReportLayout> pens;
+  for (size_t i = 0; i < out.size(); ++i) {
+    const PenReportLayout& l = out[i];
+    if (l.x.present && l.y.present && (l.tip_switch.present || l.in_range.present || l.pressure.present) &&
+        (!l.pointer || digitizer_usage[i]))
+      pens.push_back(l);
+  }
+  out = std::move(pens);
+  // Digitizer pens first: their ranges describe the device (a pointer report is its mouse mode).
+  std::stable_partition(out.begin(), out.end(), [](const PenReportLayout& l) { return !l.pointer; });
   // Two pen collections in one report (rare) would decode the same bytes twice: keep the first.
   for (size_t i = 0; i < out.size(); ++i)
     for (size_t j = out.size(); j-- > i + 1;)
@@ -515,17 +543,17 @@ const PenReportLayout* match_pen_report(std::span<const PenReportLayout> layouts
 PenReport decode_pen_report(const PenReportLayout& layout, std::span<const uint8_t> report) {
   const std::span<const uint8_t> data = layout.has_report_id && !report.empty() ? report.subspan(1) : report;
   PenReport r;
-  r.x = read_field(layout.x, data);
-  r.y = read_field(layout.y, data);
-  r.pressure = read_field(layout.pressure, data);
-  r.tilt_x = read_field(layout.tilt_x, data);
-  r.tilt_y = read_field(layout.tilt_y, data);
-  r.tip_switch = read_field(layout.tip_switch, data) != 0;
-  r.in_range = read_field(layout.in_range, data) != 0;
-  r.barrel = read_field(layout.barrel, data) != 0;
-  r.secondary_barrel = read_field(layout.secondary_barrel, data) != 0;
-  r.eraser = read_field(layout.eraser, data) != 0;
-  r.invert = read_field(layout.invert, data) != 0;
+  r.x = read_field_value(layout.x, data);
+  r.y = read_field_value(layout.y, data);
+  r.pressure = read_field_value(layout.pressure, data);
+  r.tilt_x = read_field_value(layout.tilt_x, data);
+  r.tilt_y = read_field_value(layout.tilt_y, data);
+  r.tip_switch = read_field_value(layout.tip_switch, data) != 0;
+  r.in_range = read_field_value(layout.in_range, data) != 0;
+  r.barrel = read_field_value(layout.barrel, data) != 0;
+  r.secondary_barrel = read_field_value(layout.secondary_barrel, data) != 0;
+  r.eraser = read_field_value(layout.eraser, data) != 0;
+  r.invert = read_field_value(layout.invert, data) != 0;
   return r;
 }
 
@@ -561,24 +589,68 @@ PenSample pen_sample(const PenReportLayout& layout, const PenReport& r, int64_t 
 }
 
 bool PenDecoder::init(std::span<const uint8_t> descriptor, const std::string& name, std::string& error) {
-  ReportDescriptor d;
-  if (!parse_descriptor(descriptor, d, error)) return false;
-  if (!find_pen_reports(d, layouts_, error)) return false;
-  if (layouts_.empty()) return error = "the report descriptor has no pen field", false;
-  info_ = pen_device_info(layouts_.front(), name);
+  TabletReports r;
+  if (!read_tablet_reports(descriptor, {}, {}, r, error)) return false;
+  if (r.pens.empty()) return error = "the report descriptor has no pen field", false;
+  return init(std::move(r), name, error);
+}
+
+bool PenDecoder::init(TabletReports reports, const std::string& name, std::string& error) {
+  if (reports.pens.empty() && reports.pads.empty())
+    return error = "the report descriptor has no pen field and no tablet controls", false;
+  layouts_ = std::move(reports.pens);
+  pads_ = std::move(reports.pads);
+  rules_ = std::move(reports.rules);
+  pad_values_.assign(pads_.size(), {});
+  for (size_t i = 0; i < pads_.size(); ++i)
+    for (const PadField& c : pads_[i].controls) pad_values_[i].resize(pad_values_[i].size() + std::max<uint32_t>(c.count, 1));
+  pad_events_.clear();
+  info_ = layouts_.empty() ? PenDeviceInfo{} : pen_device_info(layouts_.front(), name);
+  info_.name = name;
   last_ = PenSample{};
   return true;
 }
 
+std::span<const uint8_t> PenDecoder::declared(std::span<const uint8_t> report) {
+  if (rules_.empty() || report.empty()) return report;
+  if (std::none_of(rules_.begin(), rules_.end(), [&](const ReportRule& r) { return r.report_id == report[0]; })) return report;
+  scratch_.assign(report.begin(), report.end());
+  apply_report_rules(rules_, scratch_);
+  return scratch_;
+}
+
 bool PenDecoder::decode(std::span<const uint8_t> report, int64_t t_us, PenSample& out) {
-  const PenReportLayout* l = match_pen_report(layouts_, report);
-  if (!l) return false;
-  out = pen_sample(*l, decode_pen_report(*l, report), std::max(t_us, last_.t_us));
-  last_ = out;
-  return true;
+  const std::span<const uint8_t> r = declared(report);
+  if (const PenReportLayout* l = match_pen_report(layouts_, r)) {
+    out = pen_sample(*l, decode_pen_report(*l, r), std::max(t_us, last_.t_us));
+    last_ = out;
+    return true;
+  }
+  for (size_t i = 0; i < pads_.size() && !r.empty(); ++i)
+    if (!pads_[i].has_report_id || pads_[i].report_id == r[0]) {
+      decode_pad(pads_[i], i, r, std::max(t_us, last_.t_us));
+      break;
+    }
+  return false;
+}
+
+const PenReportLayout* PenDecoder::ranges_from(std::span<const uint8_t> report) {
+  const PenReportLayout* l = match_pen_report(layouts_, declared(report));
+  if (l) info_ = pen_device_info(*l, info_.name);
+  return l;
+}
+
+void PenDecoder::take_pad_events(std::vector<PadEvent>& out) {
+  out.insert(out.end(), pad_events_.begin(), pad_events_.end());
+  pad_events_.clear();
 }
 
 bool PenDecoder::lost(int64_t t_us, PenSample& out) {
+  // Pad controls held down are let go: a button must not stay pressed across an unplug.
+  for (size_t i = 0; i < pads_.size(); ++i) {
+    const PadReportLayout released{pads_[i].report_id, false, pads_[i].controls};
+    decode_pad(released, i, {}, std::max(t_us, last_.t_us));
+  }
   if (!last_.in_proximity) return false;
   out = last_;
   out.t_us = std::max(t_us, last_.t_us);

@@ -22,11 +22,26 @@ namespace furrow::hal::hid {
 constexpr uint32_t usage(uint16_t page, uint16_t id) { return uint32_t(page) << 16 | id; }
 
 inline constexpr uint16_t page_generic_desktop = 0x01;
+inline constexpr uint16_t page_keyboard = 0x07;
 inline constexpr uint16_t page_button = 0x09;
+inline constexpr uint16_t page_consumer = 0x0c;
 inline constexpr uint16_t page_digitizer = 0x0d;
 
+inline constexpr uint32_t usage_pointer = usage(page_generic_desktop, 0x01);
+inline constexpr uint32_t usage_mouse = usage(page_generic_desktop, 0x02);
+inline constexpr uint32_t usage_keyboard = usage(page_generic_desktop, 0x06);
+inline constexpr uint32_t usage_keypad = usage(page_generic_desktop, 0x07);
 inline constexpr uint32_t usage_x = usage(page_generic_desktop, 0x30);
 inline constexpr uint32_t usage_y = usage(page_generic_desktop, 0x31);
+inline constexpr uint32_t usage_z = usage(page_generic_desktop, 0x32);
+inline constexpr uint32_t usage_rx = usage(page_generic_desktop, 0x33);
+inline constexpr uint32_t usage_ry = usage(page_generic_desktop, 0x34);
+inline constexpr uint32_t usage_rz = usage(page_generic_desktop, 0x35);
+inline constexpr uint32_t usage_slider = usage(page_generic_desktop, 0x36);
+inline constexpr uint32_t usage_dial = usage(page_generic_desktop, 0x37);
+inline constexpr uint32_t usage_wheel = usage(page_generic_desktop, 0x38);
+inline constexpr uint32_t usage_consumer_control = usage(page_consumer, 0x01);
+inline constexpr uint32_t usage_tablet_function_keys = usage(page_digitizer, 0x39);
 inline constexpr uint32_t usage_digitizer = usage(page_digitizer, 0x01);
 inline constexpr uint32_t usage_pen = usage(page_digitizer, 0x02);
 inline constexpr uint32_t usage_light_pen = usage(page_digitizer, 0x03);
@@ -128,19 +143,28 @@ struct PenField {
   int32_t unit_exponent = 0;
 };
 
+// Element `element` of a main item, as a value's place in a report.
+PenField field_element(const Field& f, uint32_t element);
+// The value at `f` in report data (after the ID byte); 0 when absent.
+int32_t read_field_value(const PenField& f, std::span<const uint8_t> data);
+
 // The pen values of one input report.
 struct PenReportLayout {
   uint8_t report_id = 0;
   bool has_report_id = false;
   uint32_t report_bytes = 0;  // on the wire, the ID byte included
   int collection = -1;        // the pen (or stylus) collection the fields were found in
+  bool pointer = false;       // a Pointer or Mouse collection: a pen that reports as a mouse
   PenField x, y, pressure, tilt_x, tilt_y;
   PenField tip_switch, in_range, barrel, secondary_barrel, eraser, invert;
 };
 
 // Finds every input report that carries a pen: absolute X and Y inside a Digitizer-page
 // Digitizer, Pen, Light Pen or Stylus collection (not Finger, Puck or Touch Screen), with a tip
-// switch, in-range bit or tip pressure beside them. Sets `error` and returns false when a pen
+// switch, in-range bit or tip pressure beside them. A Generic Desktop Pointer or Mouse collection
+// (with no Digitizer collection around it) is a pen too when it has absolute X and Y and a
+// Digitizer Tip Pressure, In Range or Tip Switch; its buttons 1, 2 and 3 are the tip and the two
+// barrel switches. Digitizer-collection pens come first. Sets `error` and returns false when a pen
 // field cannot be decoded (wider than 32 bits, or zero bits). An empty result with true means
 // the descriptor has no pen.
 bool find_pen_reports(const ReportDescriptor& d, std::vector<PenReportLayout>& out, std::string& error);
@@ -169,21 +193,107 @@ PenDeviceInfo pen_device_info(const PenReportLayout& layout, const std::string& 
 // contact (Eraser while inverted) counts as tip down.
 PenSample pen_sample(const PenReportLayout& layout, const PenReport& r, int64_t t_us);
 
+// --- Tablet (pad) controls ---------------------------------------------------------------
+//
+// The frame of a tablet: buttons, dials and touch strips, and the keys of frames that act as a
+// keyboard (their buttons send shortcuts). Found in input reports outside any pen, touch or mouse
+// collection:
+//   Generic Desktop Keypad or Digitizer Tablet Function Keys collections: Button-page usages are
+//     buttons (the usage's number), Wheel and Dial are dials (relative steps, or an absolute
+//     value whose changes are steps), Z, Rx, Ry, Rz and Slider are strips (position, 0 released);
+//   Keyboard collections: keyboard-page usages are keys (modifier bits and key arrays);
+//   Consumer Control collections: one-bit variables are buttons numbered by their place among
+//     the collection's one-bit variables, array fields are keys (consumer usages).
+
+struct PadField {
+  PadControl control = PadControl::button;
+  uint32_t number = 0;  // button or dial/strip number from 1; key: the usage (arrays: unused)
+  PenField field;       // where the (first) value sits
+  bool relative = false;  // a dial that reports steps, not a position
+  // An array field: `count` elements of field.bit_size bits, each the index (from
+  // field.logical_min) of a usage held down in `usages`.
+  uint32_t count = 0;
+  std::vector<uint32_t> usages;
+};
+
+struct PadReportLayout {
+  uint8_t report_id = 0;
+  bool has_report_id = false;
+  std::vector<PadField> controls;
+};
+
+// Every input report with pad controls (see above). Reports that carry a pen are not pad reports.
+void find_pad_reports(const ReportDescriptor& d, std::span<const PenReportLayout> pens, std::vector<PadReportLayout>& out);
+
+// --- Report rules --------------------------------------------------------------------------
+//
+// Vendor modes send reports that no descriptor of the device declares; a report-descriptor
+// template declares them after these rewrites of the raw report (byte 0 is the report ID), applied
+// in order, each to the reports whose first byte is `report_id` when it comes:
+//   subreport: when byte `byte` is `value`, the report is report `to` (byte 0 becomes `to`);
+//   bytes:     declared byte i is raw byte order[i] (split fields joined; missing bytes read 0);
+//   xor:       byte `byte` ^= `value` (a bit sent inverted);
+//   negate:    byte `byte` = -byte (a signed axis sent the other way);
+//   map:       byte `byte` becomes `to` when it is `value` (a code that is not a number).
+struct ReportRule {
+  enum class Op : uint8_t { subreport, bytes, xor_mask, negate, map_value };
+  Op op = Op::subreport;
+  uint8_t report_id = 0;
+  uint8_t byte = 0, value = 0, to = 0;
+  std::vector<uint8_t> order;
+  friend bool operator==(const ReportRule&, const ReportRule&) = default;
+};
+
+// Rewrites `report` by the rules; false (report unchanged) when no rule applies to it.
+bool apply_report_rules(std::span<const ReportRule> rules, std::vector<uint8_t>& report);
+
+// What one tablet interface sends: the pens and pads of its own descriptor and, in a vendor mode,
+// of the switched descriptor (a filled template), which wins for the report IDs it declares.
+struct TabletReports {
+  std::vector<PenReportLayout> pens;  // the switched descriptor's first
+  std::vector<PadReportLayout> pads;
+  std::vector<ReportRule> rules;
+  bool switched = false;
+};
+
+// `switched` empty: the descriptor alone. False with `error` when a descriptor is malformed.
+bool read_tablet_reports(std::span<const uint8_t> descriptor, std::span<const uint8_t> switched,
+                         std::vector<ReportRule> rules, TabletReports& out, std::string& error);
+
 // A HID pen as the device backends see it: the descriptor's pen reports, raw reports in,
-// samples out, and the pen-up that ends a stroke when the device goes away.
+// samples out, and the pen-up that ends a stroke when the device goes away. Pad reports give
+// pad events, collected until take_pad_events().
 class PenDecoder {
  public:
   // False with `error` when the descriptor is malformed or has no pen.
   bool init(std::span<const uint8_t> descriptor, const std::string& name, std::string& error);
-  // True when `report` is a pen report; `out` is its sample.
+  // False with `error` when there is neither a pen nor a pad; info() is the first pen's.
+  bool init(TabletReports reports, const std::string& name, std::string& error);
+  // True when `report` is a pen report; `out` is its sample. A pad report queues its events.
   bool decode(std::span<const uint8_t> report, int64_t t_us, PenSample& out);
+  // The pen-up (and the release of pad controls held down) when the device goes away.
   bool lost(int64_t t_us, PenSample& out);
+  void take_pad_events(std::vector<PadEvent>& out);
+  // The axis ranges become those of the pen report `report` is (a recording of a tablet in the
+  // mode its first report shows); its layout, or nullptr when it is not a pen report.
+  const PenReportLayout* ranges_from(std::span<const uint8_t> report);
   const PenDeviceInfo& info() const { return info_; }
+  bool has_pen() const { return !layouts_.empty(); }
+  bool has_pad() const { return !pads_.empty(); }
   // False when the pen report has no In Range bit: proximity must end on silence.
   bool reports_proximity() const { return !layouts_.empty() && layouts_.front().in_range.present; }
 
  private:
+  // The report as its layout declares it: itself, or rewritten into scratch_ by the rules.
+  std::span<const uint8_t> declared(std::span<const uint8_t> report);
+  void decode_pad(const PadReportLayout& pad, size_t index, std::span<const uint8_t> report, int64_t t_us);
+
   std::vector<PenReportLayout> layouts_;
+  std::vector<PadReportLayout> pads_;
+  std::vector<ReportRule> rules_;
+  std::vector<uint8_t> scratch_;
+  std::vector<std::vector<int32_t>> pad_values_;  // per pad report, per control (arrays: usages held)
+  std::vector<PadEvent> pad_events_;
   PenDeviceInfo info_;
   PenSample last_;
 };

@@ -22,6 +22,8 @@ inline constexpr int64_t recording_max_file_bytes = int64_t(256) << 20;
 struct Recording {
   PenDeviceInfo info;
   std::vector<PenSample> samples;
+  // A tablet's frame controls, from imported recordings (not part of the .fpen format).
+  std::vector<PadEvent> pad_events;
 };
 
 // Parses a whole recording. On error returns false, leaves `out` unchanged and sets `error` to
