@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "hal/import/import.hpp"
 #include "hal/input/input.hpp"
@@ -18,6 +19,7 @@ namespace {
 struct DecodeOptions {
   std::string input;
   std::string description;
+  std::string strings, facts;
 };
 
 // P in proximity, T tip down, E eraser, 1 2 3 barrel buttons; "-" for none of them.
@@ -32,6 +34,14 @@ std::string flags_of(const hal::PenSample& s) {
   return f.empty() ? "-" : f;
 }
 
+// "pad T button 3 1": a frame control's event; keys as their HID usage in hex.
+std::string pad_line(const hal::PadEvent& e) {
+  static const char* const names[] = {"button", "key", "dial", "strip"};
+  char number[16];
+  std::snprintf(number, sizeof number, e.control == hal::PadControl::key ? "0x%06x" : "%u", e.number);
+  return "pad " + std::to_string(e.t_us) + " " + names[int(e.control)] + " " + number + " " + std::to_string(e.value);
+}
+
 std::string range(const char* name, const hal::AxisRange& r, const char* per) {
   std::string s = std::string(name) + " " + std::to_string(r.min) + ".." + std::to_string(r.max);
   if (r.resolution) s += " (" + std::to_string(r.resolution) + per + ")";
@@ -41,6 +51,8 @@ std::string range(const char* name, const hal::AxisRange& r, const char* per) {
 void run_decode(const DecodeOptions& o) {
   hal::import::ImportOptions io;
   io.description_path = o.description;
+  io.strings_path = o.strings;
+  io.facts_path = o.facts;
   io.tablets = &hal::input::known_tablets();
   hal::import::Imported im;
   std::string error;
@@ -62,10 +74,17 @@ void run_decode(const DecodeOptions& o) {
   for (const std::string& n : im.notes) std::printf("# note: %s\n", n.c_str());
   std::printf("# flags: P in proximity, T tip down, E eraser, 1 2 3 barrel buttons, - none\n");
   std::printf("# t_us x y pressure tilt_x tilt_y flags\n");
-  for (const hal::PenSample& s : im.recording.samples)
+  const std::vector<hal::PadEvent>& pad = im.recording.pad_events;
+  if (!pad.empty()) std::printf("# pad t_us button|key|dial|strip number value (1 pressed, 0 released; steps; position)\n");
+  size_t next_pad = 0;
+  for (const hal::PenSample& s : im.recording.samples) {
+    for (; next_pad < pad.size() && pad[next_pad].t_us <= s.t_us; ++next_pad) std::printf("%s\n", pad_line(pad[next_pad]).c_str());
     std::printf("%lld %d %d %d %d %d %s\n", static_cast<long long>(s.t_us), s.x, s.y, s.pressure, s.tilt_x, s.tilt_y,
                 flags_of(s).c_str());
+  }
+  for (; next_pad < pad.size(); ++next_pad) std::printf("%s\n", pad_line(pad[next_pad]).c_str());
   std::printf("# %zu samples from %lld frames", im.recording.samples.size(), static_cast<long long>(im.frames));
+  if (!pad.empty()) std::printf(", %zu pad events", pad.size());
   if (im.dropped_frames) std::printf(", %lld cut by SYN_DROPPED", static_cast<long long>(im.dropped_frames));
   std::printf("\n");
   if (std::fflush(stdout) != 0) throw CommandError("decode: cannot write the output");
@@ -85,9 +104,18 @@ void add_decode_command(CLI::App& app) {
   cmd->add_option("--desc", options->description,
                   "evemu device description for an events file without one (default: the one .desc beside it)")
       ->type_name("FILE");
+  cmd->add_option("--strings", options->strings,
+                  "hid-recorder: the tablet's string descriptors, \"S INDEX BYTES\" lines in hex, for its vendor mode "
+                  "(default: the probe.txt beside it)")
+      ->type_name("FILE");
+  cmd->add_option("--facts", options->facts,
+                  "hid-recorder: the tablet's facts (DIGImend tablet.yml) when there are no string descriptors "
+                  "(default: the tablet.yml beside it)")
+      ->type_name("FILE");
   cmd->footer(
       "flags: P in proximity, T tip down, E eraser, 1 2 3 barrel buttons, '-' none. A hid-recorder file whose\n"
-      "descriptor has a pen but no reports prints no samples and exits 0; one without any pen field is an error.");
+      "descriptor has a pen but no reports prints no samples and exits 0; one without any pen field or tablet\n"
+      "control is an error. A tablet's frame controls print as 'pad T_US button|key|dial|strip NUMBER VALUE'.");
   cmd->callback([options] { run_decode(*options); });
 }
 

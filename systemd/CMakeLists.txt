@@ -4,7 +4,7 @@
 file(GLOB furrow_tablet_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/data/tablets/*.tablet)
 set(furrow_vendors "")
 foreach(f IN LISTS furrow_tablet_files)
-  file(STRINGS ${f} matches REGEX "^MatchUSB=[0-9a-fA-F]+:[0-9a-fA-F]+")
+  file(STRINGS ${f} matches REGEX "^MatchUSB=[0-9a-fA-F]+:([0-9a-fA-F]+|\\*)")
   foreach(m IN LISTS matches)
     string(REGEX REPLACE "^MatchUSB=([0-9a-fA-F]+):.*" "\\1" vid "${m}")
     string(TOLOWER "${vid}" vid)

@@ -197,21 +197,34 @@ static void tablets_files(void** state) {
   const tablets::Tablet* h = db.find(0x256c, 0x006d);
   assert_non_null(h);
   assert_string_equal(h->name.c_str(), "Huion H1161");
-  assert_int_equal(h->mode_switch.string_descriptor, 200);
-  // The mode switch's parameters, read from a string descriptor carrying the H1161's values,
-  // fill the template into exactly the pen part of the H1161's real report descriptor.
+  const tablets::ModeSwitch& v2 = db.modes(*h).front();
+  assert_int_equal(v2.string_descriptor, 200);
+  // The mode's parameters, read from a string descriptor carrying the H1161's values, fill the
+  // template into a pen with exactly the axes of the H1161's real (kernel-made) descriptor.
   const std::vector<uint8_t> string_descriptor{18, 3, 0x48, 0xda, 0x00, 0x6d, 0x88, 0x00, 0xff, 0x1f, 0xd8, 0x13,
                                                0, 0, 0, 0, 0, 0};
-  std::map<std::string, int64_t> params;
-  assert_true(tablets::read_mode_switch_params(h->mode_switch, string_descriptor, params, e));
-  assert_int_equal(params["x_max"], 55880);
-  assert_int_equal(params["resolution"], 5080);
-  std::vector<uint8_t> rdesc;
-  assert_true(tablets::fill_report_descriptor(h->mode_switch.report_descriptor_template, params, rdesc, e));
+  tablets::ReadyMode ready;
+  const tablets::StringReader answer = [&](int index, std::vector<uint8_t>& out) {
+    if (index != 200) return false;
+    out = string_descriptor;
+    return true;
+  };
+  assert_true(tablets::prepare_mode(v2, answer, nullptr, ready, e));
+  assert_int_equal(ready.params["x_max"], 55880);
+  assert_int_equal(ready.params["resolution"], 5080);
+  hid::TabletReports mine, kernel;
+  assert_true(hid::read_tablet_reports(ready.descriptor, {}, {}, mine, e));
   const auto real = hal_test::read_bytes(std::string(FURROW_SHARED_DATA) + "/hid/Huion_H1161__0003:256C:006D.0008.hid.bin");
-  assert_true(rdesc.size() > 100 && rdesc.size() < real.size());
-  assert_memory_equal(rdesc.data(), real.data(), rdesc.size());
-  assert_false(tablets::read_mode_switch_params(h->mode_switch, std::vector<uint8_t>{4, 3, 1, 0}, params, e));
+  assert_true(hid::read_tablet_reports(real, {}, {}, kernel, e));
+  assert_true(hid::pen_device_info(mine.pens.front(), "H1161") == hid::pen_device_info(kernel.pens.front(), "H1161"));
+  assert_int_equal(mine.pens.front().report_id, kernel.pens.front().report_id);
+  // Not this mode's answer: too short, or text (a model name in every unknown descriptor).
+  std::map<std::string, int64_t> params;
+  assert_false(tablets::read_mode_switch_params(v2, std::vector<uint8_t>{4, 3, 1, 0}, params, e));
+  std::vector<uint8_t> text{24, 3};
+  for (char c : std::string("HUION_T153_1")) text.insert(text.end(), {uint8_t(c), 0});
+  assert_false(tablets::read_mode_switch_params(v2, text, params, e));
+  std::vector<uint8_t> rdesc;
   // Malformed files: a clear error naming the file and line.
   tablets::Database bad;
   assert_false(bad.parse("[X]\nMatchUSB=zz:01\n", "x.tablet", e));
@@ -219,6 +232,8 @@ static void tablets_files(void** state) {
   assert_false(bad.parse("MatchUSB=056a:0001\n", "y.tablet", e));
   assert_false(bad.parse("[X]\nFrobnicate=1\n", "z.tablet", e));
   assert_false(bad.parse("[X]\nName=x\n", "w.tablet", e));
+  assert_false(bad.parse("[X]\nMatchUSB=256c:*\nMode=no-such.mode\n", "m.tablet", e, tablets_dir));
+  assert_non_null(strstr(e.c_str(), "m.tablet:3:"));
   assert_false(tablets::fill_report_descriptor("05 {nope:2}", params, rdesc, e));
   assert_false(tablets::fill_report_descriptor("05 0", params, rdesc, e));
   assert_false(tablets::fill_report_descriptor("{x_max/0:2}", params, rdesc, e));

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "hal/evdev/evdev.hpp"
+#include "hal/hid/hid.hpp"
 #include "hal/tablets/tablets.hpp"
 
 namespace furrow::hal::import::text {
@@ -110,10 +111,18 @@ inline bool parse_time_us(std::string_view s, int64_t& out) {
 
 namespace furrow::hal::import {
 struct Imported;
+struct ImportOptions;
 namespace detail {
 // Runs evdev events through the tablet state machine (the same one the live backend uses).
 // Quirks come from `tablets` when it knows the device.
 bool run_evdev_frames(const evdev::DeviceDescription& d, std::span<const evdev::InputEvent> events, Imported& out,
                       std::string& error, const tablets::Database* tablets);
+// The reports a recorded HID device sent: its descriptor's, through the first of a known tablet's
+// modes that can be made ready (from the recorded string descriptors, else the tablet's facts)
+// and whose reports the recording holds (`ids_seen`: first bytes of its reports). `note` says
+// which mode, if any. False with `error` ("report descriptor: ...") when a descriptor is broken.
+bool recorded_tablet_reports(std::span<const uint8_t> descriptor, uint16_t vendor, uint16_t product,
+                             const std::vector<bool>& ids_seen, const ImportOptions& options, hid::TabletReports& out,
+                             std::string& note, std::string& error);
 }  // namespace detail
 }  // namespace furrow::hal::import

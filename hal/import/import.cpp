@@ -340,7 +340,7 @@ bool import_evemu(std::string_view text, std::string_view description, Imported&
   return detail::run_evdev_frames(d, c.events, out, error, options.tablets);
 }
 
-bool import_hid_recorder(std::string_view text, Imported& out, std::string& error) {
+bool import_hid_recorder(std::string_view text, Imported& out, std::string& error, const ImportOptions& options) {
   out = Imported{};
   out.format = Format::hid_recorder;
   std::vector<HidDevice> devices;
@@ -412,40 +412,60 @@ bool import_hid_recorder(std::string_view text, Imported& out, std::string& erro
   }
   if (devices.empty() || std::none_of(devices.begin(), devices.end(), [](const HidDevice& d) { return d.has_descriptor; }))
     return error = "no report descriptor (R: line)", false;
-  // The first device whose descriptor has a pen; hid-recorder can record several at once.
+  // The first device whose descriptor has a pen (else the first with tablet controls);
+  // hid-recorder can record several at once.
+  const HidDevice* chosen = nullptr;
+  hid::TabletReports reports;
+  std::string mode_note;
   for (const HidDevice& d : devices) {
     if (!d.has_descriptor) continue;
-    hid::ReportDescriptor rd;
-    std::string e;
-    if (!hid::parse_descriptor(d.descriptor, rd, e))
-      return error = at_line(d.descriptor_line, "report descriptor: " + e), false;
-    std::vector<hid::PenReportLayout> layouts;
-    if (!hid::find_pen_reports(rd, layouts, e)) return error = at_line(d.descriptor_line, "report descriptor: " + e), false;
-    if (layouts.empty()) continue;
-    std::string name = d.name;
-    if (name.empty()) {
-      char id[16];
-      std::snprintf(id, sizeof id, "%04x:%04x", d.vendor, d.product);
-      name = std::string("HID ") + id;
-    }
-    out.recording.info = hid::pen_device_info(layouts.front(), name);
-    const int64_t t0 = d.reports.empty() ? 0 : d.reports.front().t_us;
-    int64_t last_t = 0;
-    for (const HidDevice::Report& r : d.reports) {
-      const hid::PenReportLayout* l = hid::match_pen_report(layouts, r.bytes);
-      if (!l) continue;
-      ++out.frames;
-      last_t = std::max(last_t, r.t_us - t0);
-      out.recording.samples.push_back(hid::pen_sample(*l, hid::decode_pen_report(*l, r.bytes), last_t));
-    }
-    if (layouts.size() > 1)
-      out.notes.push_back("the descriptor has " + std::to_string(layouts.size()) +
-                          " pen reports; axis ranges are those of report " + std::to_string(layouts.front().report_id));
-    if (devices.size() > 1) out.notes.push_back("read device " + std::to_string(d.index) + " of the recording");
-    return true;
+    std::vector<bool> ids(256, false);
+    for (const HidDevice::Report& r : d.reports)
+      if (!r.bytes.empty()) ids[r.bytes[0]] = true;
+    hid::TabletReports rd;
+    std::string e, note;
+    if (!detail::recorded_tablet_reports(d.descriptor, d.vendor, d.product, ids, options, rd, note, e))
+      return error = at_line(d.descriptor_line, e), false;
+    if (rd.pens.empty() && (rd.pads.empty() || chosen)) continue;
+    chosen = &d;
+    reports = std::move(rd);
+    mode_note = note;
+    if (!reports.pens.empty()) break;
   }
-  error = "the report descriptor has no pen field (no X and Y in a pen or stylus collection)";
-  return false;
+  if (!chosen)
+    return error = "the report descriptor has no pen field (no X and Y in a pen or stylus collection) and no tablet controls",
+           false;
+  const HidDevice& d = *chosen;
+  std::string name = d.name;
+  if (name.empty()) {
+    char id[16];
+    std::snprintf(id, sizeof id, "%04x:%04x", d.vendor, d.product);
+    name = std::string("HID ") + id;
+  }
+  const size_t pen_reports = reports.pens.size();
+  hid::PenDecoder decoder;
+  std::string e;
+  if (!decoder.init(std::move(reports), name, e)) return error = at_line(d.descriptor_line, e), false;
+  const int64_t t0 = d.reports.empty() ? 0 : d.reports.front().t_us;
+  int report_with_ranges = -1;
+  for (const HidDevice::Report& r : d.reports) {
+    PenSample s;
+    if (decoder.decode(r.bytes, r.t_us - t0, s)) {
+      // The axis ranges are those of the report the tablet sends (the mode it was recorded in).
+      if (report_with_ranges < 0)
+        if (const hid::PenReportLayout* l = decoder.ranges_from(r.bytes)) report_with_ranges = l->report_id;
+      ++out.frames;
+      out.recording.samples.push_back(s);
+    }
+    decoder.take_pad_events(out.recording.pad_events);
+  }
+  out.recording.info = decoder.info();
+  if (!mode_note.empty()) out.notes.push_back(mode_note);
+  if (pen_reports > 1 && report_with_ranges >= 0)
+    out.notes.push_back("the descriptor has " + std::to_string(pen_reports) + " pen reports; axis ranges are those of report " +
+                        std::to_string(report_with_ranges));
+  if (devices.size() > 1) out.notes.push_back("read device " + std::to_string(d.index) + " of the recording");
+  return true;
 }
 
 bool import_text(std::string_view text, std::string_view description, Imported& out, std::string& error,
@@ -455,7 +475,7 @@ bool import_text(std::string_view text, std::string_view description, Imported& 
     case Format::evemu_description:
       return import_evemu(text, description, out, error, options);
     case Format::hid_recorder:
-      return import_hid_recorder(text, out, error);
+      return import_hid_recorder(text, out, error, options);
     case Format::libinput_record:
       return import_libinput_record(text, out, error, options);
     default:
@@ -503,13 +523,41 @@ std::string find_description(const std::string& path) {
   return matches == 1 ? found : std::string{};
 }
 
+// A tablet's string descriptors and facts for a hid-recorder file: the files options name, else
+// DIGImend's probe.txt and tablet.yml beside the recording, when there.
+bool load_tablet_files(const std::string& path, ImportOptions& o, std::vector<std::string>& notes, std::string& error) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(path).parent_path();
+  std::error_code ec;
+  std::string strings = o.strings_path, facts = o.facts_path;
+  if (strings.empty() && !o.string_descriptors && fs::exists(dir / "probe.txt", ec)) strings = (dir / "probe.txt").string();
+  if (facts.empty() && !o.facts && fs::exists(dir / "tablet.yml", ec)) facts = (dir / "tablet.yml").string();
+  std::string text;
+  if (!strings.empty()) {
+    if (!read_whole(strings, text, error)) return false;
+    o.string_descriptors = tablets::parse_string_descriptors(text);
+    notes.push_back("string descriptors read from " + strings);
+  }
+  if (!facts.empty()) {
+    std::map<std::string, int64_t> f;
+    if (!read_whole(facts, text, error)) return false;
+    if (!parse_tablet_facts(text, f, error)) return error = facts + ":" + error, false;
+    o.facts = std::move(f);
+    notes.push_back("tablet facts read from " + facts);
+  }
+  return true;
+}
+
 }  // namespace
 
-bool import_file(const std::string& path, const ImportOptions& options, Imported& out, std::string& error) {
+bool import_file(const std::string& path, const ImportOptions& given, Imported& out, std::string& error) {
   std::string text;
   if (!read_whole(path, text, error)) return false;
   const Format f = detect_format(text);
   if (f == Format::unknown) return error = path + ": not an evemu, hid-recorder or libinput record file", false;
+  ImportOptions options = given;
+  std::vector<std::string> file_notes;
+  if (f == Format::hid_recorder && options.tablets && !load_tablet_files(path, options, file_notes, error)) return false;
   std::string description;
   std::string description_path = options.description_path;
   if (f == Format::evemu && description_path.empty()) {
@@ -528,6 +576,7 @@ bool import_file(const std::string& path, const ImportOptions& options, Imported
     return false;
   }
   if (!description.empty()) out.notes.insert(out.notes.begin(), "device description read from " + description_path);
+  out.notes.insert(out.notes.begin(), file_notes.begin(), file_notes.end());
   return true;
 }
 

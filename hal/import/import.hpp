@@ -10,6 +10,8 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -48,16 +50,28 @@ struct ImportOptions {
   // An evemu device description for an event file that has none; when empty, a single .desc
   // file beside the input whose name shares the input's stem (before the first '.') is used.
   std::string description_path;
-  // Known tablets: their quirks apply to the recorded device (matched by USB VID:PID).
+  // Known tablets: their quirks apply to the recorded device (matched by USB VID:PID), and a
+  // hid-recorder file of a tablet in a vendor mode is read through that mode's template.
   const tablets::Database* tablets = nullptr;
+  // What gives a vendor mode its parameters: the tablet's string descriptors (DIGImend's
+  // probe.txt, "S INDEX BYTES" lines) or, without them, its facts (DIGImend's tablet.yml).
+  // import_file reads the files named here, or the probe.txt and tablet.yml beside the recording.
+  std::string strings_path, facts_path;
+  std::optional<std::map<int, std::vector<uint8_t>>> string_descriptors;
+  std::optional<std::map<std::string, int64_t>> facts;
 };
+
+// DIGImend tablet facts (tablet.yml): x_max and y_max (working area times resolution),
+// pressure_max (pressure levels - 1) and resolution (lines per inch), those the file gives.
+bool parse_tablet_facts(std::string_view text, std::map<std::string, int64_t>& out, std::string& error);
 
 // `description` may be empty when `text` carries the description itself.
 bool import_evemu(std::string_view text, std::string_view description, Imported& out, std::string& error,
                   const ImportOptions& options = {});
 bool parse_evemu_description(std::string_view text, evdev::DeviceDescription& out, std::string& error);
-// A descriptor with no pen field is an error; a pen descriptor without reports is zero samples.
-bool import_hid_recorder(std::string_view text, Imported& out, std::string& error);
+// A descriptor with no pen field and no tablet controls is an error; a pen descriptor without
+// reports is zero samples. The frame's controls go to recording.pad_events.
+bool import_hid_recorder(std::string_view text, Imported& out, std::string& error, const ImportOptions& options = {});
 bool import_libinput_record(std::string_view text, Imported& out, std::string& error,
                             const ImportOptions& options = {});
 // By detected format.

@@ -6,6 +6,7 @@
 #include <sys/time.h>
 
 #include <cerrno>
+#include <algorithm>
 #include <deque>
 #include <map>
 
@@ -113,9 +114,18 @@ class LibusbSource final : public hid::ReconnectingSource {
       return error = "libusb " + usb_id(dd.idVendor, dd.idProduct) + ": cannot open (" + libusb_error_name(rc) + ")", false;
     }
     const tablets::Tablet* known = options_.tablets ? options_.tablets->find(dd.idVendor, dd.idProduct) : nullptr;
+    const std::string name = known ? known->name : "USB tablet " + usb_id(dd.idVendor, dd.idProduct);
+    const tablets::ReadyMode mode = switch_mode(h, known);
+    // The mode's interface first: its reports are the ones the template describes.
+    std::vector<int> order;
+    for (int i = 0; i < cfg->bNumInterfaces; ++i) order.push_back(i);
+    if (mode.mode && mode.mode->interface >= 0)
+      std::stable_partition(order.begin(), order.end(), [&](int i) {
+        return cfg->interface[i].num_altsetting > 0 && cfg->interface[i].altsetting[0].bInterfaceNumber == mode.mode->interface;
+      });
     bool ok = false;
-    for (int i = 0; i < cfg->bNumInterfaces && !ok; ++i) {
-      if (cfg->interface[i].num_altsetting < 1) continue;
+    for (int i : order) {
+      if (ok || cfg->interface[i].num_altsetting < 1) continue;
       const libusb_interface_descriptor& alt = cfg->interface[i].altsetting[0];
       if (alt.bInterfaceClass != LIBUSB_CLASS_HID) continue;
       const libusb_endpoint_descriptor* in = nullptr;
@@ -123,17 +133,36 @@ class LibusbSource final : public hid::ReconnectingSource {
         const libusb_endpoint_descriptor& ep = alt.endpoint[e];
         if ((ep.bEndpointAddress & LIBUSB_ENDPOINT_IN) && (ep.bmAttributes & 3) == LIBUSB_TRANSFER_TYPE_INTERRUPT) in = &ep;
       }
-      if (!in) continue;
-      ok = try_interface(h, dd, alt, *in, known, decoder, error);
+      const bool mode_here = mode.mode && (mode.mode->interface < 0 || mode.mode->interface == alt.bInterfaceNumber);
+      if (in) ok = try_interface(h, dd, alt, *in, mode_here ? &mode : nullptr, name, decoder, error);
     }
     libusb_free_config_descriptor(cfg);
     if (!ok) libusb_close(h);
     return ok;
   }
 
+  // The first of the tablet's modes it answers to (reading its string descriptor is the switch);
+  // none (mode.mode null) when it answers to none or is not known.
+  tablets::ReadyMode switch_mode(libusb_device_handle* h, const tablets::Tablet* known) {
+    tablets::ReadyMode ready;
+    if (!known) return ready;
+    const tablets::StringReader read = [h](int index, std::vector<uint8_t>& out) {
+      unsigned char sd[256];
+      const int n = libusb_get_string_descriptor(h, uint8_t(index), 0x0409, sd, sizeof sd);
+      if (n <= 0) return false;
+      out.assign(sd, sd + n);
+      return true;
+    };
+    for (const tablets::ModeSwitch& m : options_.tablets->modes(*known)) {
+      std::string e;
+      if (tablets::prepare_mode(m, read, nullptr, ready, e)) return ready;
+    }
+    return tablets::ReadyMode{};
+  }
+
   bool try_interface(libusb_device_handle* h, const libusb_device_descriptor& dd, const libusb_interface_descriptor& alt,
-                     const libusb_endpoint_descriptor& in, const tablets::Tablet* known, hid::PenDecoder& dec,
-                     std::string& error) {
+                     const libusb_endpoint_descriptor& in, const tablets::ReadyMode* mode, const std::string& name,
+                     hid::PenDecoder& dec, std::string& error) {
     const int iface = alt.bInterfaceNumber;
     bool detached = false;
     if (libusb_kernel_driver_active(h, iface) == 1) {
@@ -163,20 +192,13 @@ class LibusbSource final : public hid::ReconnectingSource {
       return error = "libusb: GET_DESCRIPTOR (report) failed", false;
     }
     rdesc.resize(size_t(got));
-    std::string name = known ? known->name : "USB tablet " + usb_id(dd.idVendor, dd.idProduct);
-    if (known && known->mode_switch.string_descriptor > 0) {
-      // The vendor mode switch: reading this string descriptor turns the full-resolution reports
-      // on; its bytes carry the parameters of the descriptor those reports follow.
-      unsigned char sd[256];
-      const int n = libusb_get_string_descriptor(h, uint8_t(known->mode_switch.string_descriptor), 0x0409, sd, sizeof sd);
-      std::map<std::string, int64_t> params;
-      std::vector<uint8_t> switched;
-      if (n > 0 && tablets::read_mode_switch_params(known->mode_switch, std::span<const uint8_t>(sd, size_t(n)), params, error) &&
-          !known->mode_switch.report_descriptor_template.empty() &&
-          tablets::fill_report_descriptor(known->mode_switch.report_descriptor_template, params, switched, error))
-        rdesc = switched;
-    }
-    if (!dec.init(rdesc, name, error)) {
+    // In a vendor mode the template describes the reports the interface's own descriptor does not.
+    hid::TabletReports reports;
+    const std::span<const uint8_t> switched = mode ? std::span<const uint8_t>(mode->descriptor) : std::span<const uint8_t>{};
+    const bool decodes = hid::read_tablet_reports(rdesc, switched, mode ? mode->rules : std::vector<hid::ReportRule>{}, reports, error) &&
+                         (!reports.pens.empty() || (error = "the report descriptor has no pen field", false)) &&
+                         dec.init(std::move(reports), name, error);
+    if (!decodes) {
       libusb_release_interface(h, iface);
       undo();
       return false;

@@ -2,4 +2,4 @@
 add_library(furrow_hal_tablets STATIC tablets.cpp)
 target_include_directories(furrow_hal_tablets PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(furrow_hal_tablets PRIVATE FURROW_TABLETS_DIR_DEFAULT="${PROJECT_SOURCE_DIR}/data/tablets")
-target_link_libraries(furrow_hal_tablets PRIVATE furrow_warnings)
+target_link_libraries(furrow_hal_tablets PUBLIC furrow_hal_hid PRIVATE furrow_warnings)

@@ -1,27 +1,42 @@
 // Known tablets, as data files (data/tablets/*.tablet) read at start-up: a name for a USB
-// VID:PID, a vendor mode switch, and quirks. Nothing about a particular tablet is code.
+// VID:PID, the vendor modes the tablet can be switched into, and quirks. Nothing about a
+// particular tablet is code.
 //
-//   # Huion H1161: UC-Logic firmware, full resolution after reading string descriptor 200
-//   [Huion H1161]
-//   MatchUSB=256c:006d
-//   ModeSwitch=string-descriptor:200
-//   ModeSwitchParams=x_max:le24@2 y_max:le24@5 pressure_max:le16@8 resolution:le16@10
-//   ModeSwitchReportDescriptor=uclogic-v2-pen.rdesc
+//   # Huion New 1060 Plus: UC-Logic firmware, protocol v2 or else v1
+//   [Huion New 1060 Plus]
+//   MatchUSB=256c:006e                     (256c:* for the vendor's other tablets)
+//   Mode=uclogic-v2.mode uclogic-v1.mode   (tried in order; or the ModeSwitch* keys inline)
 //   TiltReportedRange=0:127        (the device reports this range where it declares another)
 //   StuckTipTimeoutMs=250          (no tip-up after a fast lift)
 //   ProximityTimeoutMs=500         (no proximity reporting)
 //
+// A mode (a .mode file, or the same keys inline in a tablet's section):
+//   ModeSwitch=string-descriptor:200   reading it switches the tablet and returns its parameters
+//                                      (no ModeSwitch: the template applies as it is)
+//   ModeSwitchParams=x_max:le24@2 ...  NAME:leBITS@OFFSET values in the answer's raw bytes
+//   ModeSwitchMinLength=18             a shorter answer is not this mode's
+//   ModeSwitchRejectText=yes           an answer that is only UTF-16 text is not this mode's
+//   ModeSwitchAlsoRead=123             string descriptors read after the switch (frame buttons on)
+//   ModeSwitchInterface=0              the USB interface the mode's reports come on (default any)
+//   ModeSwitchReportDescriptor=FILE    the template the switched reports follow
+//
 // A report-descriptor template is hex bytes with {EXPR:N} placeholders: EXPR is a parameter
 // name, an integer, or NAME*K/NAME..., evaluated left to right; N is the little-endian width.
+// Lines starting with '@' are report rules (hid::ReportRule), numbers decimal or 0x hex:
+//   @subreport ID BYTE VALUE NEWID   @bytes ID B0 B1 ...   @xor ID BYTE MASK
+//   @negate ID BYTE                  @map ID BYTE FROM TO
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "hal/hid/hid.hpp"
 
 namespace furrow::hal::tablets {
 
@@ -32,7 +47,12 @@ struct ModeSwitchParam {
 };
 
 struct ModeSwitch {
-  int string_descriptor = 0;  // 0: none
+  std::string name;           // the .mode file's stem, or "inline"
+  int string_descriptor = 0;  // 0: none, the template applies as it is
+  uint32_t min_length = 0;    // bytes, bLength included
+  bool reject_text = false;
+  std::vector<int> also_read;
+  int interface = -1;         // -1: any
   std::vector<ModeSwitchParam> params;
   std::string report_descriptor_template;  // the template's text, empty when none
 };
@@ -47,7 +67,8 @@ struct Tablet {
   std::string file;  // where it was read from, for messages
   std::string name;
   uint16_t vendor = 0, product = 0;
-  ModeSwitch mode_switch;
+  bool any_product = false;       // MatchUSB=VVVV:*, the vendor's other tablets
+  std::vector<ModeSwitch> modes;  // tried in order
   Quirks quirks;
 };
 
@@ -59,7 +80,10 @@ class Database {
   // `read_template` loads a ModeSwitchReportDescriptor file named relative to the tablet file.
   bool parse(std::string_view text, const std::string& file, std::string& error,
              const std::string& template_dir = {});
+  // The tablet with this VID:PID, else the vendor's entry for its other tablets (VVVV:*).
   const Tablet* find(uint16_t vendor, uint16_t product) const;
+  // A tablet's modes: its own, else those of its vendor's VVVV:* entry (the family's firmware).
+  const std::vector<ModeSwitch>& modes(const Tablet& t) const;
   const std::vector<Tablet>& tablets() const { return tablets_; }
 
  private:
@@ -69,12 +93,36 @@ class Database {
 // FURROW_TABLETS_DIR when set, else the data/tablets folder the program was built with.
 std::string default_directory();
 
-// The parameters a mode switch reads from the string descriptor's raw bytes.
+// The parameters a mode switch reads from the string descriptor's raw bytes; false with `error`
+// when the answer is not this mode's (too short, only text).
 bool read_mode_switch_params(const ModeSwitch& m, std::span<const uint8_t> string_descriptor,
                              std::map<std::string, int64_t>& out, std::string& error);
-// A report descriptor from a template and parameter values.
+// A report descriptor from a template and parameter values ('@' rule lines are skipped).
 bool fill_report_descriptor(std::string_view tmpl, const std::map<std::string, int64_t>& values,
                             std::vector<uint8_t>& out, std::string& error);
+// The '@' report rules of a template; errors are "line N: problem".
+bool parse_report_rules(std::string_view tmpl, std::vector<hid::ReportRule>& out, std::string& error);
+
+// A mode made ready for a decoder: the filled template, its rules, the parameters used.
+struct ReadyMode {
+  const ModeSwitch* mode = nullptr;
+  std::map<std::string, int64_t> params;
+  std::vector<uint8_t> descriptor;
+  std::vector<hid::ReportRule> rules;
+};
+// Reads string descriptor INDEX's raw bytes (bLength first); false when there is none.
+using StringReader = std::function<bool(int index, std::vector<uint8_t>& out)>;
+// Switches into `m` through `read_string` (a device, or recorded string descriptors) or, with no
+// reader, takes its parameters from `facts` (x_max, y_max, pressure_max, resolution). False with
+// `error` when the tablet does not answer as this mode.
+bool prepare_mode(const ModeSwitch& m, const StringReader& read_string, const std::map<std::string, int64_t>* facts,
+                  ReadyMode& out, std::string& error);
+// "uclogic-v2 (string descriptor 200), then uclogic-v1 (string descriptor 100)", or "none".
+std::string describe_modes(const Tablet& t);
+
+// String descriptors as DIGImend's probe lists them: "S INDEX BYTES..." lines in hex; other lines
+// are ignored.
+std::map<int, std::vector<uint8_t>> parse_string_descriptors(std::string_view text);
 
 // Maps a tilt value from the range the device really reports into the one it declares.
 int32_t remap_tilt(int32_t v, std::pair<int32_t, int32_t> reported, int32_t declared_min, int32_t declared_max);

@@ -1,0 +1,84 @@
+// hid-recorder files of tablets in a vendor mode: which mode the recording shows, its parameters
+// from the recorded string descriptors or the tablet's facts.
+#include <cmath>
+
+#include "hal/import/detail.hpp"
+#include "hal/import/import.hpp"
+#include "hal/import/yaml.hpp"
+
+namespace furrow::hal::import {
+namespace {
+
+// Whether the recording holds reports of the mode: raw report IDs its rules take, or IDs its
+// descriptor declares.
+bool mode_in_recording(const tablets::ReadyMode& m, const std::vector<bool>& ids_seen) {
+  for (const hid::ReportRule& r : m.rules)
+    if (ids_seen[r.report_id]) return true;
+  hid::ReportDescriptor d;
+  std::string e;
+  if (!hid::parse_descriptor(m.descriptor, d, e)) return false;
+  for (const hid::ReportInfo& r : d.reports)
+    if (r.kind == hid::MainKind::input && ids_seen[r.id]) return true;
+  return false;
+}
+
+const yaml::Node* at(const yaml::Node& root, std::string_view a, std::string_view b) {
+  const yaml::Node* n = root.get(a);
+  return n && n->is_mapping() ? n->get(b) : nullptr;
+}
+
+bool number_of(const yaml::Node* n, double& out) {
+  if (!n || !n->is_scalar() || n->scalar.empty()) return false;
+  char* end = nullptr;
+  out = std::strtod(n->scalar.c_str(), &end);
+  return end && *end == '\0' && std::isfinite(out) && out > 0 && out < 1e7;
+}
+
+}  // namespace
+
+bool parse_tablet_facts(std::string_view text, std::map<std::string, int64_t>& out, std::string& error) {
+  yaml::Node root;
+  if (!yaml::parse(text, root, error)) return false;
+  if (!root.is_mapping()) return error = "not a mapping of tablet facts", false;
+  double width = 0, height = 0, resolution = 0, levels = 0;
+  const bool area = number_of(at(root, "working_area", "resolution"), resolution);
+  if (area && number_of(at(root, "working_area", "width"), width)) out["x_max"] = std::llround(width * resolution);
+  if (area && number_of(at(root, "working_area", "height"), height)) out["y_max"] = std::llround(height * resolution);
+  if (area) out["resolution"] = std::llround(resolution);
+  if (number_of(at(root, "pen", "pressure_levels"), levels)) out["pressure_max"] = std::llround(levels) - 1;
+  return true;
+}
+
+namespace detail {
+
+bool recorded_tablet_reports(std::span<const uint8_t> descriptor, uint16_t vendor, uint16_t product,
+                             const std::vector<bool>& ids_seen, const ImportOptions& options, hid::TabletReports& out,
+                             std::string& note, std::string& error) {
+  const tablets::Tablet* t = options.tablets ? options.tablets->find(vendor, product) : nullptr;
+  // Recorded string descriptors are what the tablet said; facts stand in only without them.
+  tablets::StringReader read;
+  if (options.string_descriptors)
+    read = [&](int index, std::vector<uint8_t>& bytes) {
+      const auto it = options.string_descriptors->find(index);
+      if (it == options.string_descriptors->end()) return false;
+      bytes = it->second;
+      return true;
+    };
+  const std::map<std::string, int64_t>* facts = options.string_descriptors ? nullptr : options.facts ? &*options.facts : nullptr;
+  for (const tablets::ModeSwitch& m : t ? options.tablets->modes(*t) : std::vector<tablets::ModeSwitch>{}) {
+    tablets::ReadyMode ready;
+    std::string e;
+    if (!tablets::prepare_mode(m, read, facts, ready, e) || !mode_in_recording(ready, ids_seen)) continue;
+    if (!hid::read_tablet_reports(descriptor, ready.descriptor, ready.rules, out, e)) return error = "report descriptor: " + e, false;
+    note = t->name + ": vendor mode " + m.name + ", parameters from " +
+           (m.string_descriptor == 0 ? std::string("the template itself")
+            : read ? "string descriptor " + std::to_string(m.string_descriptor)
+                   : std::string("the tablet's facts"));
+    return true;
+  }
+  if (!hid::read_tablet_reports(descriptor, {}, {}, out, error)) return error = "report descriptor: " + error, false;
+  return true;
+}
+
+}  // namespace detail
+}  // namespace furrow::hal::import
