@@ -12,6 +12,7 @@
 #include "hal/hidapi/hidapi.hpp"
 #include "hal/input/input.hpp"
 #include "hal/libusb/libusb.hpp"
+#include "hal/tablets/tablets.hpp"
 #include "host/commands.hpp"
 
 namespace furrow::host {
@@ -20,9 +21,30 @@ namespace {
 
 struct DevicesOptions {
   std::string input;
+  bool known = false;
 };
 
+std::string usb_id(uint16_t vendor, uint16_t product, bool any) {
+  char b[16];
+  std::snprintf(b, sizeof b, "%04x:%04x", vendor, product);
+  return any ? std::string(b, 5) + "*" : std::string(b);
+}
+
+// The tablets files' tablets, and how each backend would read them.
+void list_known() {
+  const hal::tablets::Database& db = hal::input::known_tablets();
+  std::printf("known tablets (%s):\n", hal::tablets::default_directory().c_str());
+  for (const hal::tablets::Tablet& t : db.tablets()) {
+    std::printf("  %-9s %s\n", usb_id(t.vendor, t.product, t.any_product).c_str(), t.name.c_str());
+    if (!db.modes(t).empty()) std::printf("            modes: %s\n", hal::tablets::describe_modes(db, t).c_str());
+  }
+  std::printf("libusb switches a tablet into the first mode it answers to. hidapi reads it as its kernel driver\n"
+              "presents it (hid-uclogic switches UC-Logic tablets itself); under hid-generic it switches through\n"
+              "hid_get_indexed_string, which hidapi's hidraw build does not have. evdev reads what the kernel presents.\n");
+}
+
 void run_devices(const DevicesOptions& o) {
+  if (o.known) return list_known();
   if (!o.input.empty()) {
     std::string error;
     auto source = hal::input::is_device_spec(o.input) ? hal::input::open_device(o.input, hal::input::DeviceOptions{}, error)
@@ -45,6 +67,7 @@ void run_devices(const DevicesOptions& o) {
   for (const auto& d : devices) {
     std::printf("%s %-7s %-32s %s  [%s]\n", first ? "*" : " ", d.backend.c_str(), d.spec.c_str(), d.name.c_str(),
                 d.detail.c_str());
+    if (!d.mode.empty()) std::printf("          mode: %s\n", d.mode.c_str());
     first = false;
   }
   if (!devices.empty()) std::printf("(* the one --input auto reads)\n");
@@ -59,6 +82,9 @@ void add_devices_command(CLI::App& app) {
       "devices", "List the pen tablets the evdev, hidapi and libusb backends can see, with the --input spec for each.");
   cmd->add_option("--input", options->input, std::string("Open this source and describe it instead: ") + hal::pen_source_spec_help)
       ->type_name("SPEC");
+  cmd->add_flag("--known", options->known,
+                "List the tablets the tablets files know instead (data/tablets), and the vendor mode each backend "
+                "would switch them into");
   cmd->callback([options] { run_devices(*options); });
 }
 

@@ -308,6 +308,7 @@ class ReconnectingSource : public PenSource {
   const PenDeviceInfo& info() const override { return info_; }
   const std::string& error() const override { return error_; }
   SourceState read(std::vector<PenSample>& out, int64_t now_us) final;
+  void read_pad(std::vector<PadEvent>& out) final;
   // Looks for the device and opens it; false with `error` when none could be.
   bool connect(std::string& error);
 
@@ -326,6 +327,7 @@ class ReconnectingSource : public PenSource {
  private:
   PenDecoder decoder_;
   PenDeviceInfo info_;
+  std::vector<PadEvent> pad_;
   SourceState state_ = SourceState::failed;
   std::string error_;
   int64_t next_retry_us_ = 0;

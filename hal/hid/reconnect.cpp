@@ -33,15 +33,22 @@ SourceState ReconnectingSource::read(std::vector<PenSample>& out, int64_t now_us
     PenSample s;
     if (decoder_.decode(report, t_us, s)) out.push_back(s);
   });
+  decoder_.take_pad_events(pad_);
   if (!alive) {
     PenSample s;
     if (decoder_.lost(monotonic_us(), s)) out.push_back(s);
+    decoder_.take_pad_events(pad_);
     close_device();
     state_ = SourceState::disconnected;
     error_ = device_name() + ": tablet unplugged; waiting for it to come back";
     next_retry_us_ = now_us + retry_us;
   }
   return state_;
+}
+
+void ReconnectingSource::read_pad(std::vector<PadEvent>& out) {
+  out.insert(out.end(), pad_.begin(), pad_.end());
+  pad_.clear();
 }
 
 }  // namespace furrow::hal::hid

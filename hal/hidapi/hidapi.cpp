@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <cwchar>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 
@@ -40,15 +41,62 @@ bool library_ready(std::string& error) {
 struct Found {
   Candidate c;
   std::vector<uint8_t> descriptor;
+  hid::TabletReports reports;
 };
 
-std::vector<Found> scan(uint16_t vendor, uint16_t product, std::string& error) {
+// The kernel driver bound to a hidraw node's HID device ("hid-generic", "uclogic", ...).
+std::string driver_of(const std::string& hidraw_path) {
+  const std::string descriptor = sysfs_descriptor_path(hidraw_path);
+  std::error_code ec;
+  const auto target = std::filesystem::read_symlink(descriptor.substr(0, descriptor.rfind('/')) + "/driver", ec);
+  return ec ? std::string() : target.filename().string();
+}
+
+// A string descriptor's raw bytes again from hidapi's wide string (its UTF-16 code units).
+bool indexed_string(const std::string& path, int index, std::vector<uint8_t>& out) {
+  hid_device* dev = hid_open_path(path.c_str());
+  if (!dev) return false;
+  wchar_t w[128] = {};
+  const bool ok = hid_get_indexed_string(dev, index, w, 127) == 0;
+  hid_close(dev);
+  if (!ok) return false;
+  const size_t n = std::wcslen(w);
+  out.assign({uint8_t(2 + 2 * n), 3});
+  for (size_t i = 0; i < n; ++i) out.insert(out.end(), {uint8_t(uint32_t(w[i]) & 0xff), uint8_t((uint32_t(w[i]) >> 8) & 0xff)});
+  return n > 0;
+}
+
+// The interface's reports: under the generic HID driver, through the first vendor mode the
+// tablet answers (or a fixed template); under a vendor driver, as that driver shows them. Only
+// `switching` tries the modes (reading their string descriptors switches the tablet).
+bool tablet_reports(Found& f, const Options& options, bool switching, std::string& error) {
+  const tablets::Tablet* known = options.tablets ? options.tablets->find(f.c.vendor, f.c.product) : nullptr;
+  const bool generic = f.c.driver.empty() || f.c.driver == "hid-generic";
+  f.c.mode = !generic                     ? "as the kernel driver " + f.c.driver + " presents it"
+             : known && switching         ? "the tablet's own (no mode answered)"
+             : known                      ? "modes " + tablets::describe_modes(*options.tablets, *known)
+                                          : "the tablet's own";
+  if (known && generic && switching) {
+    const tablets::StringReader read = [&](int index, std::vector<uint8_t>& out) { return indexed_string(f.c.path, index, out); };
+    for (const tablets::ModeSwitch& m : options.tablets->modes(*known)) {
+      tablets::ReadyMode ready;
+      std::string e;
+      if (!tablets::prepare_mode(m, read, nullptr, ready, e)) continue;
+      f.c.mode = "vendor mode " + m.name;
+      return hid::read_tablet_reports(f.descriptor, ready.descriptor, ready.rules, f.reports, error);
+    }
+  }
+  return hid::read_tablet_reports(f.descriptor, {}, {}, f.reports, error);
+}
+
+std::vector<Found> scan(uint16_t vendor, uint16_t product, const Options& options, bool switching, std::string& error) {
   std::vector<Found> out;
   if (!library_ready(error)) return out;
   hid_device_info* list = hid_enumerate(vendor, product);
   for (hid_device_info* d = list; d; d = d->next) {
-    // Without an id to look for, only digitizers (usage page 0x0D) are candidates.
-    if (vendor == 0 && product == 0 && d->usage_page != hid::page_digitizer) continue;
+    // Without an id to look for, only digitizers (usage page 0x0D) and known tablets are candidates.
+    const bool known = options.tablets && options.tablets->find(d->vendor_id, d->product_id);
+    if (vendor == 0 && product == 0 && d->usage_page != hid::page_digitizer && !known) continue;
     Found f;
     f.c.path = d->path ? d->path : "";
     f.c.vendor = d->vendor_id;
@@ -56,10 +104,12 @@ std::vector<Found> scan(uint16_t vendor, uint16_t product, std::string& error) {
     f.c.name = narrow(d->manufacturer_string);
     const std::string product_name = narrow(d->product_string);
     f.c.name += (f.c.name.empty() ? "" : " ") + product_name;
-    if (!read_descriptor(f.c.path, f.descriptor)) continue;
-    hid::PenDecoder probe;
+    f.c.driver = driver_of(f.c.path);
     std::string e;
-    if (!probe.init(f.descriptor, f.c.name, e)) continue;
+    if (!read_descriptor(f.c.path, f.descriptor) || !tablet_reports(f, options, switching, e)) continue;
+    // Listed without a pen of its own too when a mode would give it one.
+    const bool modes = known && !options.tablets->modes(*options.tablets->find(f.c.vendor, f.c.product)).empty();
+    if (f.reports.pens.empty() && (switching || !modes)) continue;
     out.push_back(std::move(f));
   }
   hid_free_enumeration(list);
@@ -71,20 +121,20 @@ std::vector<Found> scan(uint16_t vendor, uint16_t product, std::string& error) {
 // poll() and the display loop should sleep until the pen has something.
 class HidapiSource final : public hid::ReconnectingSource {
  public:
-  HidapiSource(uint16_t vendor, uint16_t product) : vendor_(vendor), product_(product) {}
+  HidapiSource(uint16_t vendor, uint16_t product, const Options& o) : vendor_(vendor), product_(product), options_(o) {}
   ~HidapiSource() override { close_device(); }
   int poll_fd() const override { return fd_; }
 
  protected:
   bool open_device(hid::PenDecoder& decoder, std::string& error) override {
-    for (Found& f : scan(vendor_, product_, error)) {
+    for (Found& f : scan(vendor_, product_, options_, true, error)) {
       const int fd = ::open(f.c.path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
       if (fd < 0) {
         error = f.c.path + ": cannot open (" + std::strerror(errno) +
                 "; a udev rule for the tablet gives the kiosk user access)";
         continue;
       }
-      if (!decoder.init(f.descriptor, f.c.name, error)) {
+      if (!decoder.init(std::move(f.reports), f.c.name, error)) {
         ::close(fd);
         continue;
       }
@@ -117,6 +167,7 @@ class HidapiSource final : public hid::ReconnectingSource {
 
  private:
   uint16_t vendor_, product_;
+  Options options_;
   int fd_ = -1;
   std::string path_;
 };
@@ -130,14 +181,14 @@ std::string sysfs_descriptor_path(const std::string& hidraw_path) {
   return "/sys/class/hidraw/" + hidraw_path.substr(slash == std::string::npos ? 0 : slash + 1) + "/device/report_descriptor";
 }
 
-std::vector<Candidate> find_tablets(uint16_t vendor, uint16_t product, std::string& error) {
+std::vector<Candidate> find_tablets(uint16_t vendor, uint16_t product, const Options& options, std::string& error) {
   std::vector<Candidate> out;
-  for (Found& f : scan(vendor, product, error)) out.push_back(f.c);
+  for (Found& f : scan(vendor, product, options, false, error)) out.push_back(f.c);
   return out;
 }
 
-std::unique_ptr<PenSource> open_source(uint16_t vendor, uint16_t product, std::string& error) {
-  auto s = std::make_unique<HidapiSource>(vendor, product);
+std::unique_ptr<PenSource> open_source(uint16_t vendor, uint16_t product, const Options& options, std::string& error) {
+  auto s = std::make_unique<HidapiSource>(vendor, product, options);
   if (!s->connect(error)) return nullptr;
   return s;
 }

@@ -5,12 +5,12 @@ namespace furrow::hal::hidapi {
 
 bool available() { return false; }
 
-std::vector<Candidate> find_tablets(uint16_t, uint16_t, std::string& error) {
+std::vector<Candidate> find_tablets(uint16_t, uint16_t, const Options&, std::string& error) {
   error = "the hidapi backend was not built (hidapi-hidraw not found at configure time)";
   return {};
 }
 
-std::unique_ptr<PenSource> open_source(uint16_t, uint16_t, std::string& error) {
+std::unique_ptr<PenSource> open_source(uint16_t, uint16_t, const Options&, std::string& error) {
   error = "hidapi: the backend was not built (hidapi-hidraw not found at configure time)";
   return nullptr;
 }

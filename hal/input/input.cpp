@@ -74,7 +74,7 @@ std::unique_ptr<PenSource> open_evdev(const std::string& path, const DeviceOptio
 }
 
 std::unique_ptr<PenSource> open_hidapi(uint16_t v, uint16_t p, const DeviceOptions& o, std::string& error) {
-  auto s = hidapi::open_source(v, p, error);
+  auto s = hidapi::open_source(v, p, hidapi::Options{&known_tablets()}, error);
   if (!s) return nullptr;
   return process::make_processed_source(std::move(s), with_quirks(o, v, p, true));
 }
@@ -106,6 +106,9 @@ class AutoSource final : public PenSource {
   const PenDeviceInfo& info() const override { return inner_ ? inner_->info() : info_; }
   const std::string& error() const override { return inner_ ? inner_->error() : error_; }
   int poll_fd() const override { return inner_ ? inner_->poll_fd() : -1; }
+  void read_pad(std::vector<PadEvent>& out) override {
+    if (inner_) inner_->read_pad(out);
+  }
   SourceState read(std::vector<PenSample>& out, int64_t now_us) override {
     if (inner_) return inner_->read(out, now_us);
     if (now_us < next_try_us_) return SourceState::disconnected;
@@ -178,19 +181,24 @@ std::vector<Device> list_devices(std::vector<std::string>& problems) {
     const PenDeviceInfo i = evdev::pen_device_info(c.description);
     out.push_back({"evdev", "evdev:" + c.path, c.description.name,
                    c.path + " " + usb_id(c.description.vendor, c.description.product) + " x 0.." + std::to_string(i.x.max) +
-                       " y 0.." + std::to_string(i.y.max) + " pressure 0.." + std::to_string(i.pressure.max)});
+                       " y 0.." + std::to_string(i.y.max) + " pressure 0.." + std::to_string(i.pressure.max),
+                   "as the kernel presents it"});
   }
   if (!e.empty()) problems.push_back("evdev: " + e);
   e.clear();
-  for (const auto& c : hidapi::find_tablets(0, 0, e))
-    out.push_back({"hidapi", "hidapi:" + usb_id(c.vendor, c.product), c.name, c.path + " " + usb_id(c.vendor, c.product)});
+  for (const auto& c : hidapi::find_tablets(0, 0, hidapi::Options{&known_tablets()}, e)) {
+    const tablets::Tablet* t = known_tablets().find(c.vendor, c.product);
+    out.push_back({"hidapi", "hidapi:" + usb_id(c.vendor, c.product), t ? t->name + " (" + c.name + ")" : c.name,
+                   c.path + " " + usb_id(c.vendor, c.product), c.mode});
+  }
   if (!e.empty()) problems.push_back("hidapi: " + e);
   e.clear();
   libusb::Options lo;
   lo.tablets = &known_tablets();
   for (const auto& c : libusb::find_tablets(0, 0, lo, e))
     out.push_back({"libusb", "libusb:" + usb_id(c.vendor, c.product), c.name,
-                   "bus " + std::to_string(c.bus) + " device " + std::to_string(c.address) + " " + usb_id(c.vendor, c.product)});
+                   "bus " + std::to_string(c.bus) + " device " + std::to_string(c.address) + " " + usb_id(c.vendor, c.product),
+                   c.mode});
   if (!e.empty()) problems.push_back("libusb: " + e);
   return out;
 }

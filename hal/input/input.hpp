@@ -38,6 +38,7 @@ struct Device {
   std::string spec;     // what --input takes to read it
   std::string name;
   std::string detail;   // node, VID:PID, axis ranges
+  std::string mode;     // how the reports are read: the kernel's view, a vendor mode, the device's own
 };
 // Every pen tablet the backends can see; `problems` collects why a backend saw nothing.
 std::vector<Device> list_devices(std::vector<std::string>& problems);

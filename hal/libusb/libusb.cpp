@@ -306,6 +306,7 @@ std::vector<Candidate> find_tablets(uint16_t vendor, uint16_t product, const Opt
     c.bus = libusb_get_bus_number(list[i]);
     c.address = libusb_get_device_address(list[i]);
     if (known) c.name = known->name;
+    c.mode = known ? "modes " + tablets::describe_modes(*options.tablets, *known) : "its own descriptor";
     out.push_back(c);
   }
   libusb_free_device_list(list, 1);

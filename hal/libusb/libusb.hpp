@@ -24,6 +24,7 @@ struct Candidate {
   uint16_t vendor = 0, product = 0;
   uint8_t bus = 0, address = 0;
   std::string name;  // from the tablets files, else empty
+  std::string mode;  // the vendor modes it would be switched into, tried in order
 };
 
 // Whether the backend was built (libusb-1.0 found at configure time).

@@ -50,6 +50,7 @@ class ProcessedSource final : public PenSource {
   const PenDeviceInfo& info() const override { return area_.info(); }
   const std::string& error() const override { return inner_->error(); }
   int poll_fd() const override { return inner_->poll_fd(); }
+  void read_pad(std::vector<PadEvent>& out) override { inner_->read_pad(out); }
   SourceState read(std::vector<PenSample>& out, int64_t now_us) override {
     raw_.clear();
     const SourceState st = inner_->read(raw_, now_us);

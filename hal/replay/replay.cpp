@@ -590,11 +590,13 @@ class ReplaySource final : public PenSource {
 
   SourceState read(std::vector<PenSample>& out, int64_t now_us) override {
     const size_t total = rec_.samples.size();
-    if (next_ == total) return SourceState::finished;
+    const std::vector<PadEvent>& pad = rec_.pad_events;
+    if (next_ == total && next_pad_ == pad.size()) return SourceState::finished;
     if (!started_) {
       started_ = true;
       start_now_us_ = now_us;
-      origin_t_us_ = rec_.samples.front().t_us;
+      origin_t_us_ = total ? rec_.samples.front().t_us : pad.front().t_us;
+      if (!pad.empty()) origin_t_us_ = std::min(origin_t_us_, pad.front().t_us);
     }
     const int64_t elapsed = saturating_sub(now_us, start_now_us_);
     const size_t limit = next_ + std::min(chunk_, total - next_);
@@ -606,14 +608,24 @@ class ReplaySource final : public PenSource {
     }
     out.insert(out.end(), rec_.samples.begin() + ptrdiff_t(next_), rec_.samples.begin() + ptrdiff_t(end));
     next_ = end;
-    return next_ == total ? SourceState::finished : SourceState::active;
+    // Pad events are due by the same clock as the samples.
+    while (next_pad_ < pad.size() &&
+           (pace_ == ReplayPace::fast || saturating_sub(pad[next_pad_].t_us, origin_t_us_) <= elapsed))
+      pad_due_.push_back(pad[next_pad_++]);
+    return next_ == total && next_pad_ == pad.size() ? SourceState::finished : SourceState::active;
+  }
+
+  void read_pad(std::vector<PadEvent>& out) override {
+    out.insert(out.end(), pad_due_.begin(), pad_due_.end());
+    pad_due_.clear();
   }
 
  private:
   Recording rec_;
   ReplayPace pace_;
   size_t chunk_;
-  size_t next_ = 0;
+  size_t next_ = 0, next_pad_ = 0;
+  std::vector<PadEvent> pad_due_;
   bool started_ = false;
   int64_t start_now_us_ = 0, origin_t_us_ = 0;
   std::string error_;

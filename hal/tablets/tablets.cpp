@@ -281,6 +281,8 @@ bool Database::parse(std::string_view text, const std::string& file, std::string
     } else if (key == "Name") {
       t.name = std::string(value);
     } else if (key == "Mode") {
+      t.own_modes = true;
+      if (value == "none") return std::string();
       for (std::string_view w : words_of(value)) {
         ModeSwitch m;
         std::string e;
@@ -289,6 +291,7 @@ bool Database::parse(std::string_view text, const std::string& file, std::string
       }
       inline_mode = nullptr;
     } else if (key.substr(0, 10) == "ModeSwitch") {
+      t.own_modes = true;
       if (!inline_mode) {
         t.modes.push_back(ModeSwitch{});
         t.modes.back().name = "inline";
@@ -334,7 +337,7 @@ const Tablet* Database::find(uint16_t vendor, uint16_t product) const {
 }
 
 const std::vector<ModeSwitch>& Database::modes(const Tablet& t) const {
-  if (!t.modes.empty() || t.any_product) return t.modes;
+  if (t.own_modes || t.any_product) return t.modes;
   for (const Tablet& f : tablets_)
     if (f.any_product && f.vendor == t.vendor) return f.modes;
   return t.modes;
@@ -436,12 +439,14 @@ bool prepare_mode(const ModeSwitch& m, const StringReader& read_string, const st
   return true;
 }
 
-std::string describe_modes(const Tablet& t) {
+std::string describe_modes(const Database& db, const Tablet& t) {
   std::string s;
-  for (const ModeSwitch& m : t.modes) {
+  for (const ModeSwitch& m : db.modes(t)) {
     if (!s.empty()) s += ", then ";
-    s += m.name == "inline" ? t.name + "'s own" : m.name;
-    s += m.string_descriptor > 0 ? " (string descriptor " + std::to_string(m.string_descriptor) + ")" : " (fixed descriptor)";
+    if (m.string_descriptor > 0)
+      s += (m.name == "inline" ? "its own mode" : m.name) + " (string descriptor " + std::to_string(m.string_descriptor) + ")";
+    else
+      s += "its report-descriptor template (no switch)";
   }
   return s.empty() ? "none" : s;
 }

@@ -5,7 +5,8 @@
 //   # Huion New 1060 Plus: UC-Logic firmware, protocol v2 or else v1
 //   [Huion New 1060 Plus]
 //   MatchUSB=256c:006e                     (256c:* for the vendor's other tablets)
-//   Mode=uclogic-v2.mode uclogic-v1.mode   (tried in order; or the ModeSwitch* keys inline)
+//   Mode=uclogic-v2.mode uclogic-v1.mode   (tried in order; or the ModeSwitch* keys inline;
+//                                           Mode=none: no mode, not even the vendor's)
 //   TiltReportedRange=0:127        (the device reports this range where it declares another)
 //   StuckTipTimeoutMs=250          (no tip-up after a fast lift)
 //   ProximityTimeoutMs=500         (no proximity reporting)
@@ -69,6 +70,7 @@ struct Tablet {
   uint16_t vendor = 0, product = 0;
   bool any_product = false;       // MatchUSB=VVVV:*, the vendor's other tablets
   std::vector<ModeSwitch> modes;  // tried in order
+  bool own_modes = false;         // a Mode or ModeSwitch key (Mode=none: no modes, none inherited)
   Quirks quirks;
 };
 
@@ -118,7 +120,7 @@ using StringReader = std::function<bool(int index, std::vector<uint8_t>& out)>;
 bool prepare_mode(const ModeSwitch& m, const StringReader& read_string, const std::map<std::string, int64_t>* facts,
                   ReadyMode& out, std::string& error);
 // "uclogic-v2 (string descriptor 200), then uclogic-v1 (string descriptor 100)", or "none".
-std::string describe_modes(const Tablet& t);
+std::string describe_modes(const Database& db, const Tablet& t);
 
 // String descriptors as DIGImend's probe lists them: "S INDEX BYTES..." lines in hex; other lines
 // are ignored.
