@@ -147,6 +147,7 @@ std::string mode_key(std::string_view key, std::string_view value, ModeSwitch& m
     bool ok = false;
     m.report_descriptor_template = read_file(path, ok);
     if (!ok) return "cannot read " + path;
+    if (m.name == "inline") m.name = std::filesystem::path(path).stem().string();
   } else {
     return "-";
   }
@@ -295,6 +296,7 @@ bool Database::parse(std::string_view text, const std::string& file, std::string
       if (!inline_mode) {
         t.modes.push_back(ModeSwitch{});
         t.modes.back().name = "inline";
+        t.modes.back().inline_keys = true;
         inline_mode = &t.modes.back();
       }
       const std::string r = mode_key(key, value, *inline_mode, template_dir);
@@ -319,7 +321,7 @@ bool Database::parse(std::string_view text, const std::string& file, std::string
   for (const Tablet& t : found) {
     if (t.vendor == 0 && t.product == 0 && !t.any_product) return error = file + ": [" + t.name + "] has no MatchUSB", false;
     for (const ModeSwitch& m : t.modes)
-      if (const std::string e = m.name == "inline" ? check_mode(m) : ""; !e.empty())
+      if (const std::string e = m.inline_keys ? check_mode(m) : ""; !e.empty())
         return error = file + ": [" + t.name + "] " + e, false;
   }
   tablets_.insert(tablets_.end(), found.begin(), found.end());
@@ -443,10 +445,8 @@ std::string describe_modes(const Database& db, const Tablet& t) {
   std::string s;
   for (const ModeSwitch& m : db.modes(t)) {
     if (!s.empty()) s += ", then ";
-    if (m.string_descriptor > 0)
-      s += (m.name == "inline" ? "its own mode" : m.name) + " (string descriptor " + std::to_string(m.string_descriptor) + ")";
-    else
-      s += "its report-descriptor template (no switch)";
+    s += m.name + (m.string_descriptor > 0 ? " (string descriptor " + std::to_string(m.string_descriptor) + ")"
+                                           : std::string(" (a fixed template, no switch)"));
   }
   return s.empty() ? "none" : s;
 }

@@ -48,7 +48,8 @@ struct ModeSwitchParam {
 };
 
 struct ModeSwitch {
-  std::string name;           // the .mode file's stem, or "inline"
+  std::string name;           // the .mode file's stem, or the inline mode's template file's
+  bool inline_keys = false;   // from ModeSwitch* keys in a tablet's own section
   int string_descriptor = 0;  // 0: none, the template applies as it is
   uint32_t min_length = 0;    // bytes, bLength included
   bool reject_text = false;
