@@ -7,6 +7,9 @@
 //   frames/s    evdev frames of the five real evemu recordings through the tablet state machine.
 //   latency     per sample, the HAL's own work between "bytes read" and "sample handed over":
 //               HID decode + pen processing, and evdev state machine + pen processing (µs).
+//   vendor mode the Huion New 1060 Plus's real raw reports (UC-Logic v2, DIGImend recording)
+//               through PenDecoder with the uclogic-v2 template and its report rules, beside the
+//               same reports rewritten beforehand through the template without rules.
 // Each measurement is repeated; medians are printed, with the naive/fast ratio per repetition.
 //
 // Usage: bench_hal [repetitions]   (default 9)
@@ -15,6 +18,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -23,6 +27,7 @@
 #include "hal/hid/hid.hpp"
 #include "hal/import/import.hpp"
 #include "hal/process/process.hpp"
+#include "hal/tablets/tablets.hpp"
 
 using namespace furrow::hal;
 using clock_type = std::chrono::steady_clock;
@@ -202,12 +207,59 @@ int main(int argc, char** argv) {
     hid_latency.push_back(seconds_since(t0) * 1e6 / double(samples));
   }
 
+  // Vendor mode: the cost of the report rules on the decoder's path.
+  std::vector<std::vector<uint8_t>> raw, rewritten;
+  hid::TabletReports with_rules, without_rules;
+  {
+    tablets::Database db;
+    if (!db.load_directory(tablets::default_directory(), e)) std::fprintf(stderr, "bench_hal: %s\n", e.c_str());
+    const tablets::Tablet* t = db.find(0x256c, 0x006e);
+    std::map<std::string, int64_t> facts{{"x_max", 50800}, {"y_max", 31750}, {"pressure_max", 8191}, {"resolution", 5080}};
+    tablets::ReadyMode ready;
+    if (!t || !tablets::prepare_mode(db.modes(*t).front(), nullptr, &facts, ready, e) ||
+        !hid::read_tablet_reports({}, ready.descriptor, ready.rules, with_rules, e) ||
+        !hid::read_tablet_reports(ready.descriptor, {}, {}, without_rules, e)) {
+      std::fprintf(stderr, "bench_hal: uclogic-v2: %s\n", e.c_str());
+      return 1;
+    }
+    std::istringstream in(read(data + "/digimend/Huion_New_1060_Plus/pen_coords.hidrec"));
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("E: ", 0) != 0) continue;
+      std::istringstream w(line.substr(3));
+      std::string t_s, n, b;
+      w >> t_s >> n;
+      std::vector<uint8_t> r;
+      while (w >> b) r.push_back(uint8_t(std::strtoul(b.c_str(), nullptr, 16)));
+      raw.push_back(r);
+      hid::apply_report_rules(ready.rules, r);
+      rewritten.push_back(r);
+    }
+  }
+  std::vector<double> rules_rate, plain_rate, rules_ratio;
+  for (int rep = 0; rep < reps; ++rep) {
+    auto rate = [&](hid::TabletReports layout, const std::vector<std::vector<uint8_t>>& in) {
+      hid::PenDecoder dec;
+      dec.init(std::move(layout), "1060", e);
+      PenSample ps;
+      int64_t n = 0;
+      const auto t0 = clock_type::now();
+      for (int p = 0; p < 200; ++p)
+        for (const auto& r : in) n += dec.decode(r, n, ps), sink += ps.x;
+      return double(n) / seconds_since(t0);
+    };
+    rules_rate.push_back(rate(with_rules, raw));
+    plain_rate.push_back(rate(without_rules, rewritten));
+    rules_ratio.push_back(plain_rate.back() / rules_rate.back());
+  }
+
   std::printf("bench_hal: %d repetitions (medians)\n", reps);
   std::printf("HID pen reports decoded:  %.1f M/s   naive field walk: %.2f M/s   ratio %.1fx\n", median(fast_rate) / 1e6,
               median(naive_rate) / 1e6, median(ratio));
   std::printf("evdev frames decoded:     %.1f M/s (%zu recordings, state machine)\n", median(frame_rate) / 1e6, streams.size());
   std::printf("HAL work per sample:      HID decode + processing %.3f us, evdev frame + processing %.3f us\n",
               median(hid_latency), median(evdev_latency));
+  std::printf("vendor mode (UC-Logic v2): %.1f M reports/s with the rules, %.1f M/s rewritten beforehand, ratio %.2fx\n",
+              median(rules_rate) / 1e6, median(plain_rate) / 1e6, median(rules_ratio));
   std::printf("(sink %lld)\n", static_cast<long long>(sink % 10));
   return 0;
 }

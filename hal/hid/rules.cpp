@@ -9,7 +9,7 @@ namespace furrow::hal::hid {
 namespace {
 
 void reorder(const std::vector<uint8_t>& order, std::vector<uint8_t>& r) {
-  std::array<uint8_t, 256> small{};
+  std::array<uint8_t, 256> small;  // no zeroing: only r.size() bytes are read
   std::vector<uint8_t> large;
   uint8_t* raw = small.data();
   if (r.size() > small.size()) {
