@@ -474,12 +474,16 @@ static void tablets_forms(void** state) {
   fails("[T]\nMatchUSB=1:2\nModeSwitchParams=x:le24@2\n", "", "", "[T] mode 'inline' has no ModeSwitchReportDescriptor");
   fails("[T]\nMatchUSB=1:2\nModeSwitchReportDescriptor=t.rdesc\n", "", "05 {x_max/0:2}", "division by zero");
   fails("[T]\nMatchUSB=1:?\n", "", "", "x.tablet:2: MatchUSB needs");
+  // A product too large for 64 bits is refused, not computed.
+  std::string e;
+  std::vector<uint8_t> bytes;
+  assert_false(tablets::fill_report_descriptor("{16727141*10008888888888:4}", {}, bytes, e));
+  assert_non_null(strstr(e.c_str(), "out of range"));
   // String descriptors as probe.txt lists them, and tablet facts.
   const auto sd = tablets::parse_string_descriptors("M 55 00\nS 64  12 03 00 7D\nS C8 zz\nS 1FF 01\nnoise\n");
   assert_int_equal(sd.size(), 1);
   assert_true((sd.at(0x64) == std::vector<uint8_t>{0x12, 3, 0, 0x7d}));
   std::map<std::string, int64_t> facts;
-  std::string e;
   assert_true(import::parse_tablet_facts("working_area:\n    width: 8.541\n    height: 5.338\n    resolution: 5080\n"
                                          "pen:\n    pressure_levels: 2048\n",
                                          facts, e));

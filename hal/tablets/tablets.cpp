@@ -64,11 +64,14 @@ bool eval(std::string_view expr, const std::map<std::string, int64_t>& values, i
       if (it == values.end()) return error = "unknown parameter '" + std::string(term) + "'", false;
       v = it->second;
     }
+    // acc stays within +-2^40 between terms, so only the product can overflow.
+    bool overflow = false;
     if (op == 0) acc = v;
-    else if (op == '*') acc *= v;
+    else if (op == '*') overflow = __builtin_mul_overflow(acc, v, &acc);
     else if (v == 0) return error = "division by zero in '" + std::string(expr) + "'", false;
     else acc /= v;
-    if (acc > (int64_t(1) << 40) || acc < -(int64_t(1) << 40)) return error = "value out of range in '" + std::string(expr) + "'", false;
+    if (overflow || acc > (int64_t(1) << 40) || acc < -(int64_t(1) << 40))
+      return error = "value out of range in '" + std::string(expr) + "'", false;
     if (j >= expr.size()) break;
     op = expr[j];
     i = j + 1;
