@@ -28,6 +28,7 @@
 #include "hal/import/import.hpp"
 #include "hal/process/process.hpp"
 #include "hal/tablets/tablets.hpp"
+#include "tests/hal_input_testutil.hpp"
 
 using namespace furrow::hal;
 using clock_type = std::chrono::steady_clock;
@@ -222,15 +223,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "bench_hal: uclogic-v2: %s\n", e.c_str());
       return 1;
     }
-    std::istringstream in(read(data + "/digimend/Huion_New_1060_Plus/pen_coords.hidrec"));
-    for (std::string line; std::getline(in, line);) {
-      if (line.rfind("E: ", 0) != 0) continue;
-      std::istringstream w(line.substr(3));
-      std::string t_s, n, b;
-      w >> t_s >> n;
-      std::vector<uint8_t> r;
-      while (w >> b) r.push_back(uint8_t(std::strtoul(b.c_str(), nullptr, 16)));
-      raw.push_back(r);
+    raw = hal_test::hid_recorder_reports(read(data + "/digimend/Huion_New_1060_Plus/pen_coords.hidrec"));
+    for (std::vector<uint8_t> r : raw) {
       hid::apply_report_rules(ready.rules, r);
       rewritten.push_back(r);
     }

@@ -59,6 +59,22 @@ inline std::vector<uint8_t> read_bytes(const std::string& path) {
   return std::vector<uint8_t>(s.begin(), s.end());
 }
 
+// The report bytes of a hid-recorder text's "E: TIME LENGTH BYTES..." lines, in order.
+inline std::vector<std::vector<uint8_t>> hid_recorder_reports(const std::string& text) {
+  std::vector<std::vector<uint8_t>> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("E: ", 0) != 0) continue;
+    std::istringstream w(line.substr(3));
+    std::string t, n, b;
+    w >> t >> n;
+    std::vector<uint8_t> r;
+    while (w >> b) r.push_back(uint8_t(std::stoul(b, nullptr, 16)));
+    out.push_back(r);
+  }
+  return out;
+}
+
 inline std::vector<std::string> files_with_suffix(const std::string& dir, const std::string& suffix) {
   std::vector<std::string> out;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {

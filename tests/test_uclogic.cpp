@@ -58,21 +58,25 @@ struct Raw {
 static int32_t le16(const std::vector<uint8_t>& r, size_t i) { return i + 1 < r.size() ? r[i] | r[i + 1] << 8 : 0; }
 static int32_t s8(const std::vector<uint8_t>& r, size_t i) { return i < r.size() ? int8_t(r[i]) : 0; }
 
-// Byte 1's tip, barrel and second-barrel bits, as every layout here has them.
-static void buttons(Raw& p, uint8_t b) {
-  p.tip = b & 1;
-  p.barrel = b & 2;
-  p.barrel2 = b & 4;
+// Report `id` with the tip, barrel and second-barrel bits in byte 1 and X, Y and pressure as
+// 16-bit values at bytes 2, 4 and 6: the shape of every layout here but the ViewSonic's.
+static Raw buttons_xyp(const std::vector<uint8_t>& r, uint8_t id) {
+  Raw p;
+  if (r.size() < 8 || r[0] != id) return p;
+  p.pen = true;
+  p.tip = r[1] & 1;
+  p.barrel = r[1] & 2;
+  p.barrel2 = r[1] & 4;
+  p.x = le16(r, 2), p.y = le16(r, 4), p.pressure = le16(r, 6);
+  return p;
 }
 
-// UC-Logic v1 (report 7): in range sent inverted in bit 6; XP-Pen adds tilt in bytes 8 and 9.
+// UC-Logic v1 (report 7): in range sent inverted in bit 6; XP-Pen adds tilt in bytes 8 and 9;
+// byte 1 at 0xe0 is the frame.
 static Raw v1(const std::vector<uint8_t>& r) {
-  Raw p;
-  if (r.size() < 8 || r[0] != 7 || r[1] == 0xe0) return p;
-  p.pen = true;
-  buttons(p, r[1]);
+  Raw p = buttons_xyp(r, 7);
+  if (!p.pen || r[1] == 0xe0) return Raw{};
   p.in_range = !(r[1] & 0x40);
-  p.x = le16(r, 2), p.y = le16(r, 4), p.pressure = le16(r, 6);
   p.tilt_x = s8(r, 8), p.tilt_y = s8(r, 9);
   return p;
 }
@@ -80,36 +84,27 @@ static Raw v1(const std::vector<uint8_t>& r) {
 // UC-Logic v2 (report 8): in range bit 7; X and Y high bytes at 8 and 9; tilts at 10 and 11,
 // Y the other way; byte 1 at 0xe0, 0xf0, 0xf1 is the frame.
 static Raw v2(const std::vector<uint8_t>& r) {
-  Raw p;
-  if (r.size() < 12 || r[0] != 8 || r[1] == 0xe0 || r[1] == 0xf0 || r[1] == 0xf1) return p;
-  p.pen = true;
-  buttons(p, r[1]);
+  Raw p = buttons_xyp(r, 8);
+  if (!p.pen || r.size() < 12 || r[1] == 0xe0 || r[1] == 0xf0 || r[1] == 0xf1) return Raw{};
   p.in_range = r[1] & 0x80;
-  p.x = le16(r, 2) | r[8] << 16, p.y = le16(r, 4) | r[9] << 16, p.pressure = le16(r, 6);
+  p.x |= r[8] << 16, p.y |= r[9] << 16;
   p.tilt_x = s8(r, 10), p.tilt_y = -s8(r, 11);
   return p;
 }
 
-// A pen as a mouse (report 9): buttons in byte 1, X, Y, pressure; `in_range_bit` when it has one.
+// A pen as a mouse (report 9), with an in-range bit when `in_range_bit` is not 0.
 static Raw pointer(const std::vector<uint8_t>& r, uint8_t in_range_bit) {
-  Raw p;
-  if (r.size() < 8 || r[0] != 9) return p;
-  p.pen = true;
-  buttons(p, r[1]);
-  p.in_range = in_range_bit ? (r[1] & in_range_bit) != 0 : true;
-  p.x = le16(r, 2), p.y = le16(r, 4), p.pressure = le16(r, 6);
+  Raw p = buttons_xyp(r, 9);
+  if (p.pen && in_range_bit) p.in_range = r[1] & in_range_bit;
   return p;
 }
 
-// 10moons (report 5, a standard digitizer): in range bit 6.
+// 10moons (report 5, a standard digitizer): in range bit 6; bit 2 is the eraser there.
 static Raw tenmoons(const std::vector<uint8_t>& r) {
-  Raw p;
-  if (r.size() < 8 || r[0] != 5) return p;
-  p.pen = true;
-  buttons(p, r[1]);
-  p.barrel2 = false;  // bit 2 is the eraser there
+  Raw p = buttons_xyp(r, 5);
+  if (!p.pen) return p;
+  p.barrel2 = false;
   p.in_range = r[1] & 0x40;
-  p.x = le16(r, 2), p.y = le16(r, 4), p.pressure = le16(r, 6);
   return p;
 }
 
@@ -125,21 +120,6 @@ static Raw viewsonic(const std::vector<uint8_t>& r) {
 }
 
 using Layout = std::function<Raw(const std::vector<uint8_t>&)>;
-
-static std::vector<std::vector<uint8_t>> raw_reports(const std::string& path) {
-  std::vector<std::vector<uint8_t>> out;
-  std::istringstream in(hal_test::read_text(path));
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("E: ", 0) != 0) continue;
-    std::istringstream w(line.substr(3));
-    std::string t, n, b;
-    w >> t >> n;
-    std::vector<uint8_t> r;
-    while (w >> b) r.push_back(uint8_t(std::stoul(b, nullptr, 16)));
-    out.push_back(r);
-  }
-  return out;
-}
 
 // --- The streams ---------------------------------------------------------------------------
 
@@ -209,7 +189,7 @@ static void check_stream(const Expect& x) {
   const PenDeviceInfo& info = im.recording.info;
   // Sample by sample against the raw reports read with the protocol's layout.
   size_t i = 0;
-  for (const auto& report : raw_reports(digimend + "/" + x.file)) {
+  for (const auto& report : hal_test::hid_recorder_reports(hal_test::read_text(digimend + "/" + x.file))) {
     const Raw r = x.layout(report);
     if (!r.pen) continue;
     assert_true(i < s.size());

@@ -78,11 +78,9 @@ bool tablet_reports(Found& f, const Options& options, bool switching, std::strin
                                           : "the tablet's own";
   if (known && generic && switching) {
     const tablets::StringReader read = [&](int index, std::vector<uint8_t>& out) { return indexed_string(f.c.path, index, out); };
-    for (const tablets::ModeSwitch& m : options.tablets->modes(*known)) {
-      tablets::ReadyMode ready;
-      std::string e;
-      if (!tablets::prepare_mode(m, read, nullptr, ready, e)) continue;
-      f.c.mode = "vendor mode " + m.name;
+    tablets::ReadyMode ready;
+    if (tablets::first_ready_mode(*options.tablets, *known, read, nullptr, ready)) {
+      f.c.mode = "vendor mode " + ready.mode->name;
       return hid::read_tablet_reports(f.descriptor, ready.descriptor, ready.rules, f.reports, error);
     }
   }

@@ -65,11 +65,12 @@ bool recorded_tablet_reports(std::span<const uint8_t> descriptor, uint16_t vendo
       return true;
     };
   const std::map<std::string, int64_t>* facts = options.string_descriptors ? nullptr : options.facts ? &*options.facts : nullptr;
-  for (const tablets::ModeSwitch& m : t ? options.tablets->modes(*t) : std::vector<tablets::ModeSwitch>{}) {
-    tablets::ReadyMode ready;
+  tablets::ReadyMode ready;
+  if (t && tablets::first_ready_mode(*options.tablets, *t, read, facts, ready,
+                                     [&](const tablets::ReadyMode& m) { return mode_in_recording(m, ids_seen); })) {
     std::string e;
-    if (!tablets::prepare_mode(m, read, facts, ready, e) || !mode_in_recording(ready, ids_seen)) continue;
     if (!hid::read_tablet_reports(descriptor, ready.descriptor, ready.rules, out, e)) return error = "report descriptor: " + e, false;
+    const tablets::ModeSwitch& m = *ready.mode;
     note = t->name + ": vendor mode " + m.name + ", parameters from " +
            (m.string_descriptor == 0 ? std::string("the template itself")
             : read ? "string descriptor " + std::to_string(m.string_descriptor)

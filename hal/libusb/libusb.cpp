@@ -153,11 +153,8 @@ class LibusbSource final : public hid::ReconnectingSource {
       out.assign(sd, sd + n);
       return true;
     };
-    for (const tablets::ModeSwitch& m : options_.tablets->modes(*known)) {
-      std::string e;
-      if (tablets::prepare_mode(m, read, nullptr, ready, e)) return ready;
-    }
-    return tablets::ReadyMode{};
+    tablets::first_ready_mode(*options_.tablets, *known, read, nullptr, ready);
+    return ready;
   }
 
   bool try_interface(libusb_device_handle* h, const libusb_device_descriptor& dd, const libusb_interface_descriptor& alt,

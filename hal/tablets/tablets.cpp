@@ -444,6 +444,17 @@ bool prepare_mode(const ModeSwitch& m, const StringReader& read_string, const st
   return true;
 }
 
+bool first_ready_mode(const Database& db, const Tablet& t, const StringReader& read_string,
+                      const std::map<std::string, int64_t>* facts, ReadyMode& out,
+                      const std::function<bool(const ReadyMode&)>& accept) {
+  for (const ModeSwitch& m : db.modes(t)) {
+    std::string e;
+    if (prepare_mode(m, read_string, facts, out, e) && (!accept || accept(out))) return true;
+  }
+  out = ReadyMode{};
+  return false;
+}
+
 std::string describe_modes(const Database& db, const Tablet& t) {
   std::string s;
   for (const ModeSwitch& m : db.modes(t)) {

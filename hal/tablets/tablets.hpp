@@ -120,6 +120,11 @@ using StringReader = std::function<bool(int index, std::vector<uint8_t>& out)>;
 // `error` when the tablet does not answer as this mode.
 bool prepare_mode(const ModeSwitch& m, const StringReader& read_string, const std::map<std::string, int64_t>* facts,
                   ReadyMode& out, std::string& error);
+// The first of a tablet's modes (its own or its family's) that prepare_mode makes ready and
+// `accept` (when given) takes; false when none.
+bool first_ready_mode(const Database& db, const Tablet& t, const StringReader& read_string,
+                      const std::map<std::string, int64_t>* facts, ReadyMode& out,
+                      const std::function<bool(const ReadyMode&)>& accept = {});
 // "uclogic-v2 (string descriptor 200), then uclogic-v1 (string descriptor 100)", or "none".
 std::string describe_modes(const Database& db, const Tablet& t);
 
