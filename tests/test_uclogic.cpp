@@ -419,6 +419,56 @@ static void strip_dial_and_unplug(void** state) {
   assert_true(pad == expected);
 }
 
+// The UGEE v2 protocol (no recording of it here): its switch report goes out before string
+// descriptor 100 is read, and a recording of report 2 reads through its template.
+static void ugee_v2(void** state) {
+  (void)state;
+  const tablets::Tablet* deco_l = database().find(0x28bd, 0x0935);
+  assert_non_null(deco_l);
+  const tablets::ModeSwitch& m = database().modes(*deco_l).front();
+  assert_string_equal(m.name.c_str(), "ugee-v2");
+  const std::vector<uint8_t> params{0x0c, 3, 0x38, 0x63, 0x03, 0x3e, 8, 0, 0xff, 0x1f, 0xec, 0x09};
+  std::vector<std::string> calls;
+  const tablets::StringReader read = [&](int index, std::vector<uint8_t>& out) {
+    calls.push_back("read " + std::to_string(index));
+    out = params;
+    return true;
+  };
+  bool writes = true;
+  const tablets::OutputWriter write = [&](int endpoint, std::span<const uint8_t> report) {
+    calls.push_back("write " + std::to_string(endpoint) + " " + std::to_string(report.size()) + " " + std::to_string(report[1]));
+    return writes;
+  };
+  tablets::ReadyMode ready;
+  std::string e;
+  assert_true(tablets::prepare_mode(m, read, nullptr, ready, e, write));
+  assert_true((calls == std::vector<std::string>{"write 3 10 176", "read 100"}));
+  assert_int_equal(ready.params["buttons"], 8);
+  writes = false;
+  assert_false(tablets::prepare_mode(m, read, nullptr, ready, e, write));
+  assert_non_null(strstr(e.c_str(), "switch report"));
+  // A recording: the Deco 01 v2's pen interface descriptor, a pen report and a frame report.
+  const std::string own = hal_test::read_text(digimend + "/XP-Pen_Deco_01_v2_revb/pen_coords.hidrec");
+  const std::string r_line = own.substr(own.find("\nR: ") + 1, own.find('\n', own.find("\nR: ") + 1) - own.find("\nR: "));
+  const std::string text = r_line + "I: 3 28bd 0935\n"
+                           "E: 0.000000 10 02 a1 79 3b 65 3c ff 1f 22 f4\n"  // tip, X 15225, Y 15461, pressure 8191
+                           "E: 0.004000 10 02 f0 05 00 00 00 00 00 00 00\n"  // frame buttons 1 and 3
+                           "E: 0.008000 10 02 c0 79 3b 65 3c 00 00 00 00\n";
+  import::ImportOptions o;
+  o.tablets = &database();
+  o.string_descriptors = std::map<int, std::vector<uint8_t>>{{100, params}};
+  import::Imported im;
+  assert_true(import::import_hid_recorder(text, im, e, o));
+  assert_int_equal(im.recording.samples.size(), 2);
+  const PenSample& s = im.recording.samples[0];
+  assert_true(s.x == 15225 && s.y == 15461 && s.pressure == 8191 && s.tilt_x == 34 && s.tilt_y == -12);
+  assert_true(s.tip_down && s.in_proximity);
+  assert_false(im.recording.samples[1].in_proximity);
+  assert_int_equal(im.recording.info.x.max, 25400);
+  const std::vector<PadEvent> frame{{4000, PadControl::button, 1, 1}, {4000, PadControl::button, 3, 1}};
+  assert_true(im.recording.pad_events == frame);
+}
+
 static void tablets_forms(void** state) {
   (void)state;
   const tablets::Database& db = database();
@@ -454,6 +504,7 @@ static void tablets_forms(void** state) {
   fails("[T]\nMatchUSB=1:2\nModeSwitchParams=x:le24@2\n", "", "", "[T] mode 'inline' has no ModeSwitchReportDescriptor");
   fails("[T]\nMatchUSB=1:2\nModeSwitchReportDescriptor=t.rdesc\n", "", "05 {x_max/0:2}", "division by zero");
   fails("[T]\nMatchUSB=1:?\n", "", "", "x.tablet:2: MatchUSB needs");
+  fails("[T]\nMatchUSB=1:*\nMode=t.mode\n", "ModeSwitchOutput=16 02\n", "", "t.mode:1: ModeSwitchOutput needs");
   // A product too large for 64 bits is refused, not computed.
   std::string e;
   std::vector<uint8_t> bytes;
@@ -502,7 +553,8 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(every_pen_stream),   cmocka_unit_test(modes_and_ranges),
       cmocka_unit_test(frame_buttons),      cmocka_unit_test(report_rules),
-      cmocka_unit_test(strip_dial_and_unplug), cmocka_unit_test(tablets_forms),
+      cmocka_unit_test(strip_dial_and_unplug), cmocka_unit_test(ugee_v2),
+      cmocka_unit_test(tablets_forms),
       cmocka_unit_test(command_line),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);

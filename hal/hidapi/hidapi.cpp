@@ -40,6 +40,7 @@ bool library_ready(std::string& error) {
 
 struct Found {
   Candidate c;
+  int interface = -1;  // the USB interface number hidapi gives
   std::vector<uint8_t> descriptor;
   hid::TabletReports reports;
 };
@@ -77,9 +78,18 @@ bool tablet_reports(Found& f, const Options& options, bool switching, std::strin
              : known                      ? "modes " + tablets::describe_modes(*options.tablets, *known)
                                           : "the tablet's own";
   if (known && generic && switching) {
-    const tablets::StringReader read = [&](int index, std::vector<uint8_t>& out) { return indexed_string(f.c.path, index, out); };
+    tablets::ModeSearch how;
+    how.read_string = [&](int index, std::vector<uint8_t>& out) { return indexed_string(f.c.path, index, out); };
+    // Only the modes of this interface: a switch report goes out through it.
+    how.interface = f.interface;
+    how.write = [&](int, std::span<const uint8_t> report) {
+      hid_device* dev = hid_open_path(f.c.path.c_str());
+      const bool ok = dev && hid_write(dev, report.data(), report.size()) == int(report.size());
+      if (dev) hid_close(dev);
+      return ok;
+    };
     tablets::ReadyMode ready;
-    if (tablets::first_ready_mode(*options.tablets, *known, read, nullptr, ready)) {
+    if (tablets::first_ready_mode(*options.tablets, *known, how, ready)) {
       f.c.mode = "vendor mode " + ready.mode->name;
       return hid::read_tablet_reports(f.descriptor, ready.descriptor, ready.rules, f.reports, error);
     }
@@ -103,6 +113,7 @@ std::vector<Found> scan(uint16_t vendor, uint16_t product, const Options& option
     const std::string product_name = narrow(d->product_string);
     f.c.name += (f.c.name.empty() ? "" : " ") + product_name;
     f.c.driver = driver_of(f.c.path);
+    f.interface = d->interface_number;
     std::string e;
     if (!read_descriptor(f.c.path, f.descriptor) || !tablet_reports(f, options, switching, e)) continue;
     // Listed without a pen of its own too when a mode would give it one.

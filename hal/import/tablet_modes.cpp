@@ -56,7 +56,8 @@ bool recorded_tablet_reports(std::span<const uint8_t> descriptor, uint16_t vendo
                              std::string& note, std::string& error) {
   const tablets::Tablet* t = options.tablets ? options.tablets->find(vendor, product) : nullptr;
   // Recorded string descriptors are what the tablet said; facts stand in only without them.
-  tablets::StringReader read;
+  tablets::ModeSearch how;
+  tablets::StringReader& read = how.read_string;
   if (options.string_descriptors)
     read = [&](int index, std::vector<uint8_t>& bytes) {
       const auto it = options.string_descriptors->find(index);
@@ -64,10 +65,10 @@ bool recorded_tablet_reports(std::span<const uint8_t> descriptor, uint16_t vendo
       bytes = it->second;
       return true;
     };
-  const std::map<std::string, int64_t>* facts = options.string_descriptors ? nullptr : options.facts ? &*options.facts : nullptr;
+  how.facts = options.string_descriptors ? nullptr : options.facts ? &*options.facts : nullptr;
+  how.accept = [&](const tablets::ReadyMode& m) { return mode_in_recording(m, ids_seen); };
   tablets::ReadyMode ready;
-  if (t && tablets::first_ready_mode(*options.tablets, *t, read, facts, ready,
-                                     [&](const tablets::ReadyMode& m) { return mode_in_recording(m, ids_seen); })) {
+  if (t && tablets::first_ready_mode(*options.tablets, *t, how, ready)) {
     std::string e;
     if (!hid::read_tablet_reports(descriptor, ready.descriptor, ready.rules, out, e)) return error = "report descriptor: " + e, false;
     const tablets::ModeSwitch& m = *ready.mode;

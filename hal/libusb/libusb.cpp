@@ -153,8 +153,36 @@ class LibusbSource final : public hid::ReconnectingSource {
       out.assign(sd, sd + n);
       return true;
     };
-    tablets::first_ready_mode(*options_.tablets, *known, read, nullptr, ready);
+    tablets::ModeSearch how;
+    how.read_string = read;
+    how.write = [&](int endpoint, std::span<const uint8_t> report) { return send(h, endpoint, report); };
+    tablets::first_ready_mode(*options_.tablets, *known, how, ready);
     return ready;
+  }
+
+  // A mode's switch report to interrupt OUT `endpoint`, through the interface that has it (claimed
+  // for the transfer, taken from a kernel driver only when allowed).
+  bool send(libusb_device_handle* h, int endpoint, std::span<const uint8_t> report) {
+    libusb_config_descriptor* cfg = nullptr;
+    if (libusb_get_active_config_descriptor(libusb_get_device(h), &cfg) != 0) return false;
+    int iface = -1;
+    for (int i = 0; i < cfg->bNumInterfaces && iface < 0; ++i)
+      for (int a = 0; a < cfg->interface[i].num_altsetting && iface < 0; ++a)
+        for (int e = 0; e < cfg->interface[i].altsetting[a].bNumEndpoints; ++e)
+          if (cfg->interface[i].altsetting[a].endpoint[e].bEndpointAddress == endpoint)
+            iface = cfg->interface[i].altsetting[a].bInterfaceNumber;
+    libusb_free_config_descriptor(cfg);
+    if (iface < 0) return false;
+    const bool driver = libusb_kernel_driver_active(h, iface) == 1;
+    if (driver && (!options_.detach_kernel_driver || libusb_detach_kernel_driver(h, iface) != 0)) return false;
+    std::vector<uint8_t> data(report.begin(), report.end());
+    int sent = 0;
+    const bool ok = libusb_claim_interface(h, iface) == 0 &&
+                    libusb_interrupt_transfer(h, uint8_t(endpoint), data.data(), int(data.size()), &sent, control_timeout_ms) == 0 &&
+                    sent == int(data.size());
+    libusb_release_interface(h, iface);
+    if (driver) libusb_attach_kernel_driver(h, iface);
+    return ok;
   }
 
   bool try_interface(libusb_device_handle* h, const libusb_device_descriptor& dd, const libusb_interface_descriptor& alt,

@@ -118,6 +118,14 @@ std::vector<std::string_view> words_of(std::string_view value) {
   return out;
 }
 
+// Number in decimal or 0x hex.
+bool rule_number(std::string_view w, uint8_t& out) {
+  unsigned v = 0;
+  const bool ok = w.substr(0, 2) == "0x" ? number(w.substr(2), v, 16) : number(w, v);
+  out = uint8_t(v);
+  return ok && v <= 255;
+}
+
 // A ModeSwitch* key into `m`: "" when done, "-" when `key` is not a mode key, else the problem.
 std::string mode_key(std::string_view key, std::string_view value, ModeSwitch& m, const std::string& template_dir) {
   if (key == "ModeSwitch") {
@@ -142,6 +150,17 @@ std::string mode_key(std::string_view key, std::string_view value, ModeSwitch& m
       int i = 0;
       if (!number(w, i) || i <= 0 || i > 255) return "ModeSwitchAlsoRead needs string descriptor indexes (1..255)";
       m.also_read.push_back(i);
+    }
+  } else if (key == "ModeSwitchOutput") {
+    const std::vector<std::string_view> w = words_of(value);
+    uint8_t ep = 0;
+    m.output.clear();
+    if (w.size() < 2 || !rule_number(w[0], ep) || ep == 0 || ep > 15) return "ModeSwitchOutput needs ENDPOINT (1..15) and hex bytes";
+    m.output_endpoint = ep;
+    for (size_t i = 1; i < w.size(); ++i) {
+      uint8_t b = 0;
+      if (w[i].size() != 2 || !number(w[i], b, 16)) return "ModeSwitchOutput needs ENDPOINT (1..15) and hex bytes";
+      m.output.push_back(b);
     }
   } else if (key == "ModeSwitchInterface") {
     if (!number(value, m.interface) || m.interface < 0 || m.interface > 255) return "ModeSwitchInterface needs 0..255";
@@ -188,14 +207,6 @@ bool load_mode(const std::string& dir, std::string_view name, ModeSwitch& m, std
         return r == "-" ? "unknown key '" + std::string(key) + "'" : r;
       },
       error) && (error = check_mode(m), error.empty() || (error = path + ": " + error, false));
-}
-
-// Number in decimal or 0x hex.
-bool rule_number(std::string_view w, uint8_t& out) {
-  unsigned v = 0;
-  const bool ok = w.substr(0, 2) == "0x" ? number(w.substr(2), v, 16) : number(w, v);
-  out = uint8_t(v);
-  return ok && v <= 255;
 }
 
 std::string parse_rule(std::string_view line, hid::ReportRule& r) {
@@ -424,10 +435,12 @@ bool parse_report_rules(std::string_view t, std::vector<hid::ReportRule>& out, s
 }
 
 bool prepare_mode(const ModeSwitch& m, const StringReader& read_string, const std::map<std::string, int64_t>* facts,
-                  ReadyMode& out, std::string& error) {
+                  ReadyMode& out, std::string& error, const OutputWriter& write) {
   out = ReadyMode{};
   out.mode = &m;
   if (m.string_descriptor > 0 && read_string) {
+    if (!m.output.empty() && write && !write(m.output_endpoint, m.output))
+      return error = "cannot send mode '" + m.name + "' its switch report", false;
     std::vector<uint8_t> answer;
     if (!read_string(m.string_descriptor, answer))
       return error = "no string descriptor " + std::to_string(m.string_descriptor) + " (mode '" + m.name + "')", false;
@@ -444,12 +457,11 @@ bool prepare_mode(const ModeSwitch& m, const StringReader& read_string, const st
   return true;
 }
 
-bool first_ready_mode(const Database& db, const Tablet& t, const StringReader& read_string,
-                      const std::map<std::string, int64_t>* facts, ReadyMode& out,
-                      const std::function<bool(const ReadyMode&)>& accept) {
+bool first_ready_mode(const Database& db, const Tablet& t, const ModeSearch& how, ReadyMode& out) {
   for (const ModeSwitch& m : db.modes(t)) {
+    if (how.interface >= 0 && m.interface >= 0 && m.interface != how.interface) continue;
     std::string e;
-    if (prepare_mode(m, read_string, facts, out, e) && (!accept || accept(out))) return true;
+    if (prepare_mode(m, how.read_string, how.facts, out, e, how.write) && (!how.accept || how.accept(out))) return true;
   }
   out = ReadyMode{};
   return false;
@@ -459,8 +471,10 @@ std::string describe_modes(const Database& db, const Tablet& t) {
   std::string s;
   for (const ModeSwitch& m : db.modes(t)) {
     if (!s.empty()) s += ", then ";
-    s += m.name + (m.string_descriptor > 0 ? " (string descriptor " + std::to_string(m.string_descriptor) + ")"
-                                           : std::string(" (a fixed template, no switch)"));
+    const std::string index = std::to_string(m.string_descriptor);
+    s += m.name + (m.string_descriptor == 0 ? std::string(" (a fixed template, no switch)")
+                   : m.output.empty()       ? " (string descriptor " + index + ")"
+                                            : " (a vendor report, then string descriptor " + index + ")");
   }
   return s.empty() ? "none" : s;
 }

@@ -19,6 +19,7 @@
 //   ModeSwitchRejectText=yes           an answer that is only UTF-16 text is not this mode's
 //   ModeSwitchAlsoRead=123             string descriptors read after the switch (frame buttons on)
 //   ModeSwitchInterface=0              the USB interface the mode's reports come on (default any)
+//   ModeSwitchOutput=3 02 b0 04 ...    a report sent to this interrupt OUT endpoint first
 //   ModeSwitchReportDescriptor=FILE    the template the switched reports follow
 //
 // A report-descriptor template is hex bytes with {EXPR:N} placeholders: EXPR is a parameter
@@ -55,6 +56,10 @@ struct ModeSwitch {
   bool reject_text = false;
   std::vector<int> also_read;
   int interface = -1;         // -1: any
+  // A report sent before the string descriptor is read (UGEE v2's magic), to this interrupt OUT
+  // endpoint; none when empty.
+  int output_endpoint = 0;
+  std::vector<uint8_t> output;
   std::vector<ModeSwitchParam> params;
   std::string report_descriptor_template;  // the template's text, empty when none
 };
@@ -115,16 +120,26 @@ struct ReadyMode {
 };
 // Reads string descriptor INDEX's raw bytes (bLength first); false when there is none.
 using StringReader = std::function<bool(int index, std::vector<uint8_t>& out)>;
+// Sends a mode's output report to the device's interrupt OUT endpoint; false when it cannot.
+using OutputWriter = std::function<bool(int endpoint, std::span<const uint8_t> report)>;
 // Switches into `m` through `read_string` (a device, or recorded string descriptors) or, with no
-// reader, takes its parameters from `facts` (x_max, y_max, pressure_max, resolution). False with
-// `error` when the tablet does not answer as this mode.
+// reader, takes its parameters from `facts` (x_max, y_max, pressure_max, resolution). A live
+// device also gets the mode's output report through `write` first (recorded answers need none).
+// False with `error` when the tablet does not answer as this mode.
 bool prepare_mode(const ModeSwitch& m, const StringReader& read_string, const std::map<std::string, int64_t>* facts,
-                  ReadyMode& out, std::string& error);
-// The first of a tablet's modes (its own or its family's) that prepare_mode makes ready and
-// `accept` (when given) takes; false when none.
-bool first_ready_mode(const Database& db, const Tablet& t, const StringReader& read_string,
-                      const std::map<std::string, int64_t>* facts, ReadyMode& out,
-                      const std::function<bool(const ReadyMode&)>& accept = {});
+                  ReadyMode& out, std::string& error, const OutputWriter& write = {});
+// How first_ready_mode looks: prepare_mode's reader, facts and writer; only the modes of this USB
+// interface (-1: any); and a test a ready mode must pass (none: every ready mode does).
+struct ModeSearch {
+  StringReader read_string;
+  const std::map<std::string, int64_t>* facts = nullptr;
+  OutputWriter write;
+  int interface = -1;
+  std::function<bool(const ReadyMode&)> accept;
+};
+// The first of a tablet's modes (its own or its family's) that is made ready the way `how` says;
+// false when none.
+bool first_ready_mode(const Database& db, const Tablet& t, const ModeSearch& how, ReadyMode& out);
 // "uclogic-v2 (string descriptor 200), then uclogic-v1 (string descriptor 100)", or "none".
 std::string describe_modes(const Database& db, const Tablet& t);
 
