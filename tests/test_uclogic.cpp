@@ -376,13 +376,19 @@ static void report_rules(void** state) {
   assert_false(tablets::parse_report_rules("@bytes 8\n", parsed, e));
 }
 
+// The first mode the tablets files give a VID:PID, which must be `name`.
+static const tablets::ModeSwitch& first_mode(uint16_t vendor, uint16_t product, const char* name) {
+  const tablets::Tablet* t = database().find(vendor, product);
+  assert_non_null(t);
+  const tablets::ModeSwitch& m = database().modes(*t).front();
+  assert_string_equal(m.name.c_str(), name);
+  return m;
+}
+
 // The v2 frame's touch strip and dial, and a pad button held when the tablet goes away.
 static void strip_dial_and_unplug(void** state) {
   (void)state;
-  const tablets::Tablet* t = database().find(0x256c, 0x006e);
-  assert_non_null(t);
-  const tablets::ModeSwitch& v2 = database().modes(*t).front();
-  assert_string_equal(v2.name.c_str(), "uclogic-v2");
+  const tablets::ModeSwitch& v2 = first_mode(0x256c, 0x006e, "uclogic-v2");
   const std::map<std::string, int64_t> facts{{"x_max", 50800}, {"y_max", 31750}, {"pressure_max", 8191}, {"resolution", 5080}};
   tablets::ReadyMode ready;
   std::string e;
@@ -423,10 +429,7 @@ static void strip_dial_and_unplug(void** state) {
 // descriptor 100 is read, and a recording of report 2 reads through its template.
 static void ugee_v2(void** state) {
   (void)state;
-  const tablets::Tablet* deco_l = database().find(0x28bd, 0x0935);
-  assert_non_null(deco_l);
-  const tablets::ModeSwitch& m = database().modes(*deco_l).front();
-  assert_string_equal(m.name.c_str(), "ugee-v2");
+  const tablets::ModeSwitch& m = first_mode(0x28bd, 0x0935, "ugee-v2");
   const std::vector<uint8_t> params{0x0c, 3, 0x38, 0x63, 0x03, 0x3e, 8, 0, 0xff, 0x1f, 0xec, 0x09};
   std::vector<std::string> calls;
   const tablets::StringReader read = [&](int index, std::vector<uint8_t>& out) {
