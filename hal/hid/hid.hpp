@@ -199,8 +199,8 @@ PenSample pen_sample(const PenReportLayout& layout, const PenReport& r, int64_t 
 // keyboard (their buttons send shortcuts). Found in input reports outside any pen, touch or mouse
 // collection:
 //   Generic Desktop Keypad or Digitizer Tablet Function Keys collections: Button-page usages are
-//     buttons (the usage's number), Wheel and Dial are dials (relative steps, or an absolute
-//     value whose changes are steps), Z, Rx, Ry, Rz and Slider are strips (position, 0 released);
+//     buttons (the usage's number), a relative Wheel or Dial is a dial (steps), Z, Rx, Ry, Rz,
+//     Slider and an absolute Wheel or Dial are strips (position, 0 released);
 //   Keyboard collections: keyboard-page usages are keys (modifier bits and key arrays);
 //   Consumer Control collections: one-bit variables are buttons numbered by their place among
 //     the collection's one-bit variables, array fields are keys (consumer usages).
@@ -253,7 +253,6 @@ struct TabletReports {
   std::vector<PenReportLayout> pens;  // the switched descriptor's first
   std::vector<PadReportLayout> pads;
   std::vector<ReportRule> rules;
-  bool switched = false;
 };
 
 // `switched` empty: the descriptor alone. False with `error` when a descriptor is malformed.

@@ -85,7 +85,6 @@ bool read_tablet_reports(std::span<const uint8_t> descriptor, std::span<const ui
   for (const PadReportLayout& l : out.pads)
     if (!redeclared(l.report_id)) s.pads.push_back(l);
   s.rules = std::move(rules);
-  s.switched = true;
   out = std::move(s);
   return true;
 }
