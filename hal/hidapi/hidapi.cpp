@@ -73,11 +73,12 @@ bool indexed_string(const std::string& path, int index, std::vector<uint8_t>& ou
 bool tablet_reports(Found& f, const Options& options, bool switching, std::string& error) {
   const tablets::Tablet* known = options.tablets ? options.tablets->find(f.c.vendor, f.c.product) : nullptr;
   const bool generic = f.c.driver.empty() || f.c.driver == "hid-generic";
-  f.c.mode = !generic                     ? "as the kernel driver " + f.c.driver + " presents it"
-             : known && switching         ? "the tablet's own (no mode answered)"
-             : known                      ? "modes " + tablets::describe_modes(*options.tablets, *known)
-                                          : "the tablet's own";
-  if (known && generic && switching) {
+  const bool modes = known && !options.tablets->modes(*known).empty();
+  f.c.mode = !generic          ? "as the kernel driver " + f.c.driver + " presents it"
+             : !modes          ? "the tablet's own"
+             : switching       ? "the tablet's own (no mode answered)"
+                               : "modes " + tablets::describe_modes(*options.tablets, *known);
+  if (modes && generic && switching) {
     tablets::ModeSearch how;
     how.read_string = [&](int index, std::vector<uint8_t>& out) { return indexed_string(f.c.path, index, out); };
     // Only the modes of this interface: a switch report goes out through it.
