@@ -5,7 +5,7 @@
 // repetitions, the medians of the per-repetition ratios, and the fastest repetition of each.
 //
 // The core is compiled without vector registers, so the loops here are kept scalar too
-// (bench/fixed.cmake turns off auto-vectorisation): fx, float and double are compared as the
+// (bench/CMakeLists.txt turns off auto-vectorisation): fx, float and double are compared as the
 // scalar code the renderer runs, not as SIMD kernels.
 //
 // Usage: bench_fixed [repetitions]   (default 15)
@@ -18,27 +18,20 @@
 #include <vector>
 
 #include "device/fixed/fixed.hpp"
+#include "tests/support/fixed_double.hpp"
+#include "tests/support/splitmix64.hpp"
 
 using furrow::fx;
 using furrow::vec3;
+using furrow_test::to_fx;
 
 namespace {
 
 constexpr int kN = 4096;
 
-struct Rng {
-  uint64_t s;
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double uniform(double lo, double hi) { return lo + (hi - lo) * double(next() >> 11) / 9007199254740992.0; }
-  double log_uniform(double lo, double hi) { return std::exp(uniform(std::log(lo), std::log(hi))); }
-};
+using furrow_test::SplitMix64;
+double log_uniform(SplitMix64& rng, double lo, double hi) { return std::exp(rng.uniform(std::log(lo), std::log(hi))); }
 
-fx to_fx(double v) { return fx::from_raw(int32_t(std::lround(v * 65536))); }
 
 // One input set, held in the three representations so every variant sees the same numbers.
 struct Inputs {
@@ -228,12 +221,12 @@ void vector_ops(const Inputs& in, int reps) {
 int main(int argc, char** argv) {
   const int reps = argc > 1 ? std::max(1, std::atoi(argv[1])) : 15;
   constexpr double pi = std::numbers::pi;
-  Rng rng{2024};
+  SplitMix64 rng{2024};
 
   const Inputs pairs = make_inputs([&](double* v) {
-    for (int k = 0; k < 6; ++k) v[k] = (rng.next() & 1 ? 1 : -1) * rng.log_uniform(1.0 / 256, 128);
+    for (int k = 0; k < 6; ++k) v[k] = (rng.next() & 1 ? 1 : -1) * log_uniform(rng, 1.0 / 256, 128);
   });
-  const Inputs positive = make_inputs([&](double* v) { for (int k = 0; k < 6; ++k) v[k] = rng.log_uniform(1.0 / 4096, 16384); });
+  const Inputs positive = make_inputs([&](double* v) { for (int k = 0; k < 6; ++k) v[k] = log_uniform(rng, 1.0 / 4096, 16384); });
   const Inputs angles = make_inputs([&](double* v) { for (int k = 0; k < 6; ++k) v[k] = rng.uniform(-2 * pi, 2 * pi); });
   const Inputs exps = make_inputs([&](double* v) { for (int k = 0; k < 6; ++k) v[k] = rng.uniform(-11, 10); });
   const Inputs coords = make_inputs([&](double* v) { for (int k = 0; k < 6; ++k) v[k] = rng.uniform(-4, 4); });

@@ -11,6 +11,7 @@
 #include "hal/input/input.hpp"
 #include "hal/replay/replay.hpp"
 #include "host/commands.hpp"
+#include "host/recordings.hpp"
 
 namespace furrow::host {
 
@@ -18,8 +19,7 @@ namespace {
 
 struct DecodeOptions {
   std::string input;
-  std::string description;
-  std::string strings, facts;
+  ImportFiles files;
 };
 
 // P in proximity, T tip down, E eraser, 1 2 3 barrel buttons; "-" for none of them.
@@ -49,16 +49,11 @@ std::string range(const char* name, const hal::AxisRange& r, const char* per) {
 }
 
 void run_decode(const DecodeOptions& o) {
-  hal::import::ImportOptions io;
-  io.description_path = o.description;
-  io.strings_path = o.strings;
-  io.facts_path = o.facts;
-  io.tablets = &hal::input::known_tablets();
   hal::import::Imported im;
   std::string error;
   const bool foreign = hal::input::is_foreign_recording(o.input);
   if (foreign) {
-    if (!hal::import::import_file(o.input, io, im, error)) throw CommandError(error);
+    im = import_recording(o.input, o.files);
   } else {
     if (!hal::load_recording(o.input, im.recording, error))
       throw CommandError(o.input + ": not an evemu, hid-recorder, libinput record or .fpen recording (" + error + ")");
@@ -101,17 +96,7 @@ void add_decode_command(CLI::App& app) {
                   "evemu-record, hid-recorder, libinput record (YAML v1) or .fpen file; the format is read from the content")
       ->type_name("IN")
       ->required();
-  cmd->add_option("--desc", options->description,
-                  "evemu device description for an events file without one (default: the one .desc beside it)")
-      ->type_name("FILE");
-  cmd->add_option("--strings", options->strings,
-                  "hid-recorder: the tablet's string descriptors, \"S INDEX BYTES\" lines in hex, for its vendor mode "
-                  "(default: the probe.txt beside it)")
-      ->type_name("FILE");
-  cmd->add_option("--facts", options->facts,
-                  "hid-recorder: the tablet's facts (DIGImend tablet.yml) when there are no string descriptors "
-                  "(default: the tablet.yml beside it)")
-      ->type_name("FILE");
+  add_import_file_options(cmd, options->files);
   cmd->footer(
       "flags: P in proximity, T tip down, E eraser, 1 2 3 barrel buttons, '-' none. A hid-recorder file whose\n"
       "descriptor has a pen but no reports prints no samples and exits 0; one without any pen field or tablet\n"

@@ -14,59 +14,13 @@
 
 #include "device/volume/volume.hpp"
 #include "host/commands.hpp"
-#include "host/png.hpp"
+#include "host/progress_bar.hpp"
+#include "files/files.hpp"
 #include "scan/scan.hpp"
 
 namespace furrow::host {
 
 namespace {
-
-double fx_to_double(fx v) { return double(v.raw) / fx::one_raw; }
-
-// A one-line bar on stderr, redrawn at most ten times a second; nothing when stderr is not a
-// terminal (logs and pipes get only the final summary).
-class ProgressBar {
- public:
-  ProgressBar(std::string label, bool enabled) : label_(std::move(label)), enabled_(enabled && isatty(STDERR_FILENO)) {}
-  ~ProgressBar() { finish(); }
-
-  // Stages in pipeline order with their share of the whole bar.
-  void update(double fraction, const char* stage) {
-    if (!enabled_) return;
-    struct Share {
-      const char* stage;
-      double start, width;
-    };
-    static constexpr Share shares[] = {
-        {"normals", 0.00, 0.05}, {"fitting", 0.05, 0.45}, {"sampling", 0.50, 0.40}, {"distance", 0.90, 0.10}};
-    double overall = fraction;
-    for (const Share& s : shares)
-      if (std::string(stage) == s.stage) overall = s.start + s.width * std::clamp(fraction, 0.0, 1.0);
-    const auto now = std::chrono::steady_clock::now();
-    if (drawn_ && now - last_draw_ < std::chrono::milliseconds(100)) return;
-    last_draw_ = now;
-    const int percent = std::clamp(int(overall * 100), 0, 100);
-    constexpr int width = 30;
-    const int filled = std::clamp(int(overall * width + 0.5), 0, width);
-    std::fprintf(stderr, "\r%s [%s%s] %3d%% %-8s", label_.c_str(), std::string(size_t(filled), '#').c_str(),
-                 std::string(size_t(width - filled), ' ').c_str(), percent, stage);
-    std::fflush(stderr);
-    drawn_ = true;
-  }
-  void finish() {
-    if (enabled_ && drawn_) {
-      std::fprintf(stderr, "\r\033[K");
-      std::fflush(stderr);
-    }
-    drawn_ = false;
-  }
-
- private:
-  std::string label_;
-  bool enabled_;
-  bool drawn_ = false;
-  std::chrono::steady_clock::time_point last_draw_{};
-};
 
 std::string base_name(const std::string& path) {
   const size_t slash = path.find_last_of('/');
@@ -83,6 +37,7 @@ struct BuildArgs {
   int threads = 0;
   bool quiet = false;
   bool measure = false;
+  bool close_holes = false, open_holes = false;
 };
 
 void run_build(const BuildArgs& a) {
@@ -95,13 +50,15 @@ void run_build(const BuildArgs& a) {
   options.support = a.support;
   options.levels = a.levels;
   options.threads = a.threads;
+  options.holes = a.close_holes ? scan::BuildOptions::Holes::close
+                  : a.open_holes  ? scan::BuildOptions::Holes::open
+                                  : scan::BuildOptions::Holes::automatic;
   std::string problem;
   if (!scan::check_options(options, problem)) throw CommandError(a.input + ": " + problem);
   if (scan::point_format_of(a.input) == scan::PointFormat::unknown)
     throw CommandError(a.input + ": unknown extension (expected .off, .obj, .xyz, .pwn or .ply)");
   std::string error;
-  if (!check_output_path(a.output, error)) throw CommandError(error);
-  if (a.output == a.input) throw CommandError(a.output + ": the output would overwrite the input scan");
+  if (!files::check_outputs({a.input}, {a.output}, error)) throw CommandError(error);
 
   const auto t0 = std::chrono::steady_clock::now();
   ProgressBar bar(base_name(a.input), !a.quiet);
@@ -117,11 +74,11 @@ void run_build(const BuildArgs& a) {
   if (report.duplicates_merged > 0)
     std::fprintf(stderr, "furrow: %s: warning: %zu duplicate points merged\n", a.input.c_str(), report.duplicates_merged);
   if (a.quiet && !a.measure) return;
-  std::printf("%s: %ux%ux%u samples from %zu points (normals %s), %zu levels, %.2f s\n", a.output.c_str(), grid.nx(),
-              grid.ny(), grid.nz(), report.points_used,
-              report.normals_from_file ? (report.normals_flipped ? "from the file, flipped outward" : "from the file")
-                                       : "estimated",
-              report.levels.size(), seconds);
+  const std::string thinned =
+      report.points_fitted < report.points_used ? ", thinned to " + std::to_string(report.points_fitted) + " for the grid" : "";
+  std::printf("%s: %ux%ux%u samples from %zu points (%s%s), %zu levels, %s, %.2f s\n", a.output.c_str(), grid.nx(),
+              grid.ny(), grid.nz(), report.points_used, scan::describe_normals(report).c_str(), thinned.c_str(),
+              report.levels.size(), scan::describe_holes(report, options).c_str(), seconds);
   if (a.measure) {
     scan::PointCloud cloud;
     if (!scan::read_point_file(a.input, cloud, error)) throw CommandError(error);
@@ -162,12 +119,12 @@ void run_from_function(const FunctionArgs& a) {
     throw CommandError(a.name + ": --res " + std::to_string(a.resolution) + " is out of range (2.." +
                        std::to_string(scan::max_resolution) + ")");
   std::string error;
-  if (!check_output_path(a.output, error)) throw CommandError(error);
+  if (!files::check_output_path(a.output, error)) throw CommandError(error);
 
   // The object's box plus a few cells, so the surface never touches the grid's faces.
   const Box b = field->bounds();
-  scan::Bounds box{{fx_to_double(b.lo.x), fx_to_double(b.lo.y), fx_to_double(b.lo.z)},
-                   {fx_to_double(b.hi.x), fx_to_double(b.hi.y), fx_to_double(b.hi.z)}};
+  scan::Bounds box{{double(b.lo.x), double(b.lo.y), double(b.lo.z)},
+                   {double(b.hi.x), double(b.hi.y), double(b.hi.z)}};
   const scan::Point3 e = box.extent();
   const double longest = std::max({e.x, e.y, e.z});
   const double pad = std::max(0.05 * longest, 3 * longest / double(a.resolution));
@@ -194,7 +151,7 @@ void run_from_function(const FunctionArgs& a) {
   grid.update_lipschitz();
   if (!scan::save_fvol(grid, a.output, error)) throw CommandError(error);
   std::printf("%s: %ux%ux%u samples of builtin:%s, Lipschitz bound %.3f\n", a.output.c_str(), grid.nx(), grid.ny(),
-              grid.nz(), name.c_str(), fx_to_double(grid.lipschitz()));
+              grid.nz(), name.c_str(), double(grid.lipschitz()));
   std::fflush(stdout);
 }
 
@@ -207,25 +164,30 @@ uint32_t le32(const uint8_t* p) {
 void run_info(const std::string& path) {
   std::vector<uint8_t> bytes;
   std::string error;
-  if (!scan::read_file(path, bytes, error)) throw CommandError(error);
+  if (!scan::read_scan_file(path, bytes, error)) throw CommandError(error);
   VoxelGrid grid;
   const FvolError e = VoxelGrid::parse(bytes.data(), bytes.size(), grid);
   if (e == FvolError::ok) {
     const Box b = grid.bounds();
-    int32_t lo = INT32_MAX, hi = INT32_MIN;
+    fx lo = fx::max(), hi = fx::min();
     size_t inside = 0;
-    for (const fx s : grid.samples()) {
-      lo = std::min(lo, s.raw);
-      hi = std::max(hi, s.raw);
-      inside += s.raw < 0;
-    }
+    // The field's values at the nodes (an open scan's band included).
+    for (uint32_t k = 0; k < grid.nz(); ++k)
+      for (uint32_t j = 0; j < grid.ny(); ++j)
+        for (uint32_t i = 0; i < grid.nx(); ++i) {
+          const fx s = grid.node_value(i, j, k);
+          lo = fmin(lo, s);
+          hi = fmax(hi, s);
+          inside += s < fx{};
+        }
     std::printf("%s: %u x %u x %u samples, cell %.5f\n", path.c_str(), grid.nx(), grid.ny(), grid.nz(),
-                fx_to_double(grid.cell()));
-    std::printf("  bounds (%.4f, %.4f, %.4f) .. (%.4f, %.4f, %.4f)\n", fx_to_double(b.lo.x), fx_to_double(b.lo.y),
-                fx_to_double(b.lo.z), fx_to_double(b.hi.x), fx_to_double(b.hi.y), fx_to_double(b.hi.z));
+                double(grid.cell()));
+    std::printf("  bounds (%.4f, %.4f, %.4f) .. (%.4f, %.4f, %.4f)\n", double(b.lo.x), double(b.lo.y),
+                double(b.lo.z), double(b.hi.x), double(b.hi.y), double(b.hi.z));
     std::printf("  size %zu bytes; values %.4f .. %.4f, %.1f%% of samples inside; Lipschitz bound %.3f\n",
-                bytes.size(), lo / 65536.0, hi / 65536.0, 100.0 * double(inside) / double(grid.samples().size()),
-                fx_to_double(grid.lipschitz()));
+                bytes.size(), double(lo), double(hi), 100.0 * double(inside) / double(grid.samples().size()),
+                double(grid.lipschitz()));
+    if (grid.has_band()) std::printf("  \"no surface\" band: yes (an open scan: no surface beyond the band)\n");
     std::printf("  checksums: header ok, payload ok\n");
     std::fflush(stdout);
     return;
@@ -258,7 +220,7 @@ void add_volume_command(CLI::App& app) {
   auto b = std::make_shared<BuildArgs>();
   CLI::App* build = volume->add_subcommand(
       "build", "Fit a scan (.off, .obj vertices, .xyz, .pwn, .ply) with Wendland RBFs and write its signed-distance grid.");
-  build->add_option("INPUT", b->input, "Point file; faces and colours are ignored, normals used when present")
+  build->add_option("INPUT", b->input, "Point file; its normals, else its faces' normals, are used when present")
       ->type_name("FILE")
       ->required();
   build->add_option("-o,--output", b->output, ".fvol file to write (replaced atomically)")->type_name("FILE")->required();
@@ -276,6 +238,12 @@ void add_volume_command(CLI::App& app) {
       ->type_name("N")
       ->check(CLI::Range(0, 256).description(""))
       ->capture_default_str();
+  CLI::Option* close = build->add_flag(
+      "--close-holes", b->close_holes,
+      "Close the scan's openings with the fit's smooth caps (default: an open scan, one whose closed fit puts more "
+      "than 1% of its surface beyond a few point spacings from the points, stays open where the points end)");
+  build->add_flag("--open-holes", b->open_holes, "Leave the surface only near the points, even on a closed scan")
+      ->excludes(close);
   build->add_flag("-q,--quiet", b->quiet, "No progress bar and no summary");
   build->add_flag("--measure", b->measure,
                   "Also print the residual (points to the grid's zero set) and the zero crossings' distance to the data");

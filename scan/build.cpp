@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "files/files.hpp"
 #include "scan/parallel.hpp"
 #include "scan/scan.hpp"
 
@@ -20,7 +21,7 @@ namespace {
 constexpr int max_grid_growths = 2;
 // Bumped whenever a change to the method changes the grids it makes, so cached grids of an
 // older build are not reused.
-constexpr const char* cache_format = "scan-v2";
+constexpr const char* cache_format = "scan-v3";
 // Point files larger than this are refused rather than read (no real scan is this big).
 constexpr uint64_t max_input_bytes = uint64_t(4) << 30;
 
@@ -36,91 +37,19 @@ std::string hex64(uint64_t v) {
 
 }  // namespace
 
-bool read_file(const std::string& path, std::vector<uint8_t>& bytes, std::string& error) {
-  bytes.clear();
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) {
-    error = path + ": cannot open: " + std::strerror(errno);
-    return false;
-  }
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
-    error = path + ": not a regular file";
-    return false;
-  }
-  if (uint64_t(st.st_size) > max_input_bytes) {
-    ::close(fd);
-    error = path + ": too large (" + std::to_string(st.st_size) + " bytes)";
-    return false;
-  }
-  bytes.resize(size_t(st.st_size));
-  size_t got = 0;
-  while (got < bytes.size()) {
-    const ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      ::close(fd);
-      error = path + ": read error" + (n < 0 ? std::string(": ") + std::strerror(errno) : std::string(" (file shrank)"));
-      bytes.clear();
-      return false;
-    }
-    got += size_t(n);
-  }
-  ::close(fd);
-  return true;
-}
-
-bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& bytes, std::string& error) {
-  std::string tmp = path + ".tmp-XXXXXX";
-  const int fd = ::mkstemp(tmp.data());
-  if (fd < 0) {
-    error = path + ": cannot write: " + std::strerror(errno);
-    return false;
-  }
-  auto fail = [&](const char* what) {
-    const int e = errno;
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    error = path + ": " + what + ": " + std::strerror(e);
-    return false;
-  };
-  size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return fail("cannot write");
-    done += size_t(n);
-  }
-  // Other users may read the result (a shared model folder); mkstemp made it private.
-  const mode_t mask = ::umask(0);
-  ::umask(mask);
-  if (::fchmod(fd, 0666 & ~mask) != 0) return fail("cannot set permissions");
-  if (::fsync(fd) != 0) return fail("cannot flush");
-  if (::close(fd) != 0) {
-    const int e = errno;
-    ::unlink(tmp.c_str());
-    error = path + ": cannot write: " + std::strerror(e);
-    return false;
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    ::unlink(tmp.c_str());
-    error = path + ": cannot rename into place: " + std::strerror(e);
-    return false;
-  }
-  return true;
+bool read_scan_file(const std::string& path, std::vector<uint8_t>& bytes, std::string& error) {
+  return files::read_file(path, max_input_bytes, bytes, error);
 }
 
 bool save_fvol(const VoxelGrid& grid, const std::string& path, std::string& error) {
   std::vector<uint8_t> bytes;
   grid.serialize(bytes);
-  return write_file_atomic(path, bytes, error);
+  return files::write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), error);
 }
 
 bool load_fvol(const std::string& path, VoxelGrid& grid, std::string& error) {
   std::vector<uint8_t> bytes;
-  if (!read_file(path, bytes, error)) return false;
+  if (!read_scan_file(path, bytes, error)) return false;
   const FvolError e = VoxelGrid::parse(bytes.data(), bytes.size(), grid);
   if (e != FvolError::ok) {
     error = path + ": not a usable .fvol volume: " + fvol_error_text(e);
@@ -182,12 +111,35 @@ bool build_volume(PointCloud cloud, const BuildOptions& options, VoxelGrid& out,
   std::vector<Point3> normals = std::move(cloud.normals);
   Octree tree;
   tree.build(points);
+  std::vector<uint8_t> known;
   if (!normals.empty()) {
     r.normals_from_file = true;
     r.normals_flipped = make_normals_outward(points, normals);
-  } else {
-    estimate_normals(points, tree, normal_neighbours, normals, options.threads);
-    orient_normals(points, tree, orientation_neighbours, normals, options.threads);
+  } else if (!cloud.faces.empty()) {
+    // Faces say which way the surface faces; points on no face are estimated around them.
+    r.normals_from_faces = true;
+    mesh_normals(points, cloud.faces, normals, known, r.mesh);
+    if (r.mesh.points_without_faces == 0) known.clear();
+  }
+  r.points_fitted = points.size();
+  std::vector<double> all_spacing = local_spacing(points, tree, options.threads);
+  std::nth_element(all_spacing.begin(), all_spacing.begin() + long(all_spacing.size() / 2), all_spacing.end());
+  if (all_spacing[all_spacing.size() / 2] < thin_below_cells * shape.cell_model()) {
+    std::vector<Point3> kept, kept_normals;
+    // Points on no face are estimated on the thinned set like a point set's.
+    thin_points(points, known.empty() ? normals : std::vector<Point3>{}, thin_cell_cells * shape.cell_model(), kept,
+                kept_normals);
+    points = std::move(kept);
+    normals = std::move(kept_normals);
+    known.clear();
+    cloud.faces.clear();  // they number the points before thinning
+    tree.build(points);
+    r.points_fitted = points.size();
+  }
+  if (normals.empty()) {
+    r.normals_disagreeing = estimate_oriented_normals(points, tree, normals, options.threads);
+  } else if (!known.empty()) {
+    r.normals_disagreeing = estimate_oriented_normals(points, tree, normals, options.threads, &known);
   }
   r.seconds_normals = seconds_since(t1);
 
@@ -201,11 +153,34 @@ bool build_volume(PointCloud cloud, const BuildOptions& options, VoxelGrid& out,
 
   auto t3 = std::chrono::steady_clock::now();
   // Closing a large hole can bulge past the margin; the box then grows on that side (the fit
-  // does not depend on the grid) so the closure is not cut flat.
+  // does not depend on the grid) so the closure is not cut flat. An open scan's band ends its
+  // surface well inside the margin, so its box never needs to grow.
+  const std::vector<double> spacing = options.holes == BuildOptions::Holes::close
+                                          ? std::vector<double>{}
+                                          : local_spacing(points, tree, options.threads);
   for (int attempt = 0;; ++attempt) {
     VoxelizeReport vr;
     if (!voxelize(field, shape, points, options.threads, out, &vr, progress, problem)) return false;
     r.components_flipped = vr.components_flipped;
+    if (attempt == 0 && options.holes != BuildOptions::Holes::close) {
+      const double least = band_cells * shape.cell_model();
+      std::vector<Point3> centres = points;
+      std::vector<double> radius(spacing.size());
+      for (size_t i = 0; i < radius.size(); ++i) radius[i] = std::max(band_spacings * spacing[i], least);
+      for (const Face& f : cloud.faces) {
+        const Point3 c = (points[f.v[0]] + points[f.v[1]] + points[f.v[2]]) * (1.0 / 3);
+        centres.push_back(c);
+        radius.push_back(std::max({norm(points[f.v[0]] - c), norm(points[f.v[1]] - c), norm(points[f.v[2]] - c), least}));
+      }
+      const std::vector<float> distances = band_distances(out, centres, radius, options.threads);
+      r.surface_beyond_band = surface_beyond_band(out, distances);
+      const bool has_rim = r.normals_from_faces ? r.mesh.boundary_edges > 0 : r.surface_beyond_band > open_scan_fraction;
+      r.open = options.holes == BuildOptions::Holes::open || has_rim;
+      if (r.open) {
+        add_band(out, distances);
+        break;
+      }
+    }
     bool grew = false;
     if (attempt < max_grid_growths)
       for (int side = 0; side < 6; ++side) {
@@ -222,6 +197,32 @@ bool build_volume(PointCloud cloud, const BuildOptions& options, VoxelGrid& out,
   r.seconds_grid = seconds_since(t3);
   r.seconds_read = std::chrono::duration<double>(t1 - t0).count();
   return true;
+}
+
+std::string describe_normals(const BuildReport& r) {
+  auto count = [](size_t n, const char* one, const char* many) {
+    return std::to_string(n) + " " + (n == 1 ? one : many);
+  };
+  if (r.normals_from_file) return r.normals_flipped ? "normals from the file, flipped outward" : "normals from the file";
+  if (!r.normals_from_faces) return "normals estimated";
+  std::string s = "normals from the faces";
+  if (r.mesh.faces_turned > 0) s += ", " + count(r.mesh.faces_turned, "face", "faces") + " turned to agree";
+  if (r.mesh.pieces_turned > 0) s += ", " + count(r.mesh.pieces_turned, "piece", "pieces") + " turned outward";
+  if (r.mesh.points_without_faces > 0)
+    s += ", " + count(r.mesh.points_without_faces, "point", "points") + " on no face estimated";
+  return s;
+}
+
+std::string describe_holes(const BuildReport& r, const BuildOptions& o) {
+  if (o.holes == BuildOptions::Holes::close) return "holes closed";
+  char text[96];
+  if (r.normals_from_faces && o.holes == BuildOptions::Holes::automatic)
+    std::snprintf(text, sizeof text, "%s: %zu edges on one face, %.1f%% of the closed fit beyond the faces",
+                  r.open ? "open" : "closed", r.mesh.boundary_edges, 100 * r.surface_beyond_band);
+  else
+    std::snprintf(text, sizeof text, "%s: %.1f%% of the closed fit beyond the points", r.open ? "open" : "closed",
+                  100 * r.surface_beyond_band);
+  return text;
 }
 
 bool build_volume_from_file(const std::string& path, const BuildOptions& options, VoxelGrid& out,
@@ -251,7 +252,7 @@ bool load_or_build_cached(const std::string& path, const BuildOptions& options, 
     return false;
   }
   std::vector<uint8_t> bytes;
-  if (!read_file(path, bytes, error)) return false;
+  if (!read_scan_file(path, bytes, error)) return false;
   return load_or_build_cached(path, bytes, format, options, out, error, progress);
 }
 

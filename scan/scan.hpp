@@ -51,15 +51,20 @@ struct Bounds {
 Bounds bounds_of(const std::vector<Point3>& points);
 
 // ---------------------------------------------------------------------------------------------
-// Point files. Faces, colours and anything else beyond positions and normals are ignored.
+// Point files: positions, normals where the file has them, and faces (OFF, OBJ and PLY meshes),
+// which give the points oriented normals. Colours and other properties are skipped.
 
 enum class PointFormat { unknown, off, obj, xyz, pwn, ply };
 // By extension, case-insensitive: .off .obj .xyz .pwn .ply.
 PointFormat point_format_of(const std::string& path);
 
+struct Face {
+  uint32_t v[3];  // indices into PointCloud::points; polygons are split into fans of triangles
+};
 struct PointCloud {
   std::vector<Point3> points;
   std::vector<Point3> normals;  // empty, or one per point as given by the file
+  std::vector<Face> faces;      // empty for point sets
 };
 
 // Parses a file image. On failure returns false and `problem` says what is wrong (without the
@@ -72,9 +77,12 @@ bool read_point_file(const std::string& path, PointCloud& out, std::string& erro
 // one line are errors; exact duplicates are merged (first one kept); normals that are zero or
 // not finite make the whole set count as unoriented (they are estimated instead).
 inline constexpr size_t min_points = 10;
+// Faces follow the merge (a duplicate's faces go to the copy that stays); faces left with a
+// repeated corner are dropped.
 struct CleanReport {
   size_t duplicates_merged = 0;
   bool normals_dropped = false;  // the file had normals but some were unusable
+  size_t degenerate_faces = 0;   // faces dropped because two of their corners are one point
 };
 bool clean_points(PointCloud& cloud, CleanReport& report, std::string& problem);
 
@@ -166,23 +174,56 @@ void Octree::for_each_in_radius(const Point3& q, double radius, Visit&& visit) c
 }
 
 // ---------------------------------------------------------------------------------------------
-// Normals for unoriented scans: PCA of the k nearest neighbours gives each point's tangent
-// plane; orientation is propagated over the symmetric k-neighbour graph along a minimum spanning
-// tree of the weights 1 - |n_i . n_j| (Hoppe et al. 1992) plus how far the edge leaves the
-// tangent planes (so it does not cut through thin parts), starting in every connected piece from
-// its point farthest from the centre, whose normal is turned outward; then the few points that
-// disagree with their neighbours along the surface follow them.
-// The neighbourhoods the builder uses: PCA over enough points to average out scanner noise, a
-// sparser graph for the orientation (fewer edges through thin parts).
-inline constexpr int normal_neighbours = 24;
+// Normals for unoriented scans: PCA of the nearest neighbours gives each point's tangent plane
+// (24 of them, or where those are far from flat the flattest of 12, 16, 24 and 32: the
+// neighbourhood follows the local density); orientation is propagated over the symmetric
+// k-neighbour graph along a minimum spanning tree of the weights 1 - |n_i . n_j| (Hoppe et al.
+// 1992) plus how far the edge leaves the tangent planes (so it does not cut through thin parts).
+// Each connected piece is grown from known normals where it has some, else from one point and
+// then turned as a whole so that its outermost points along 64 directions face those directions.
+// The consistency check: points that disagree with most of their neighbours along the surface
+// follow them (four rounds); orient_normals returns how many still disagree after that.
+// The neighbourhoods the builder uses: up to 32 points for the planes, a sparser graph for the
+// orientation (fewer edges through thin parts).
+inline constexpr int normal_neighbours = 32;
 inline constexpr int orientation_neighbours = 12;
 void estimate_normals(const std::vector<Point3>& points, const Octree& tree, int k, std::vector<Point3>& normals,
                       int threads = 0);
-void orient_normals(const std::vector<Point3>& points, const Octree& tree, int k, std::vector<Point3>& normals,
-                    int threads = 0);
+size_t orient_normals(const std::vector<Point3>& points, const Octree& tree, int k, std::vector<Point3>& normals,
+                      int threads = 0, const std::vector<uint8_t>* known = nullptr);
+// What the builder does for points without normals: estimate, then orient. Points marked in
+// `known` (when given) keep their normals and orient their neighbours.
+// Returns orient_normals' count of points that still disagree with their neighbours.
+size_t estimate_oriented_normals(const std::vector<Point3>& points, const Octree& tree, std::vector<Point3>& normals,
+                                 int threads = 0, const std::vector<uint8_t>* known = nullptr);
+// How far estimated normals are from reference ones (unit vectors, one per point).
+struct NormalAgreement {
+  size_t points = 0;
+  size_t within_30_degrees = 0;
+  size_t flipped = 0;  // more than 90 degrees off
+};
+NormalAgreement compare_normals(const std::vector<Point3>& reference, const std::vector<Point3>& estimated);
 // Given normals may all point inward; flips them all when the extreme points say so.
 // Returns true when it flipped.
 bool make_normals_outward(const std::vector<Point3>& points, std::vector<Point3>& normals);
+
+// Normals from a mesh's faces. Faces are walked across the edges that exactly two of them share
+// and their corner orders made to agree (the file's majority order wins in each edge-connected
+// piece), a piece whose faces enclose negative volume is turned, and each point gets the sum of
+// its faces' area vectors, made unit length. Points on no face (or whose faces cancel) get
+// has_normal 0 and a zero normal. `faces` is rewritten in the agreeing order.
+struct MeshReport {
+  size_t faces = 0;
+  size_t faces_turned = 0;        // corner orders reversed to agree with their neighbours
+  size_t pieces = 0;              // edge-connected pieces
+  size_t pieces_turned = 0;       // turned as a whole to face outward
+  size_t non_manifold_edges = 0;  // shared by three or more faces: orientation does not cross them
+  size_t boundary_edges = 0;      // on one face only: the mesh is open there
+  size_t conflicting_edges = 0;   // where no order agrees (a Moebius-like piece)
+  size_t points_without_faces = 0;
+};
+void mesh_normals(const std::vector<Point3>& points, std::vector<Face>& faces, std::vector<Point3>& normals,
+                  std::vector<uint8_t>& has_normal, MeshReport& report);
 
 // ---------------------------------------------------------------------------------------------
 // Building a volume.
@@ -192,8 +233,29 @@ struct BuildOptions {
   double support = 0;         // finest level's support radius, fraction of the bbox diagonal; 0 = auto
   int levels = 0;             // number of levels, 0 = auto (coarsest support 1/4 to 1/2 of the diagonal)
   int threads = 0;            // 0 = all cores
+  // What to do with the scan's openings: keep the fit's smooth closure, or end the surface where
+  // the points end (the "no surface" band). Automatic: a mesh is open when it has edges on one
+  // face only (its faces say where the data ends); a point set when more than
+  // open_scan_fraction of the closed fit's surface lies beyond the band.
+  enum class Holes : uint8_t { automatic, close, open } holes = Holes::automatic;
 };
+inline constexpr double open_scan_fraction = 0.01;
+// A scan whose median spacing is below thin_below_cells grid cells holds more detail than the
+// grid can store: it is thinned to one point per cell of thin_cell_cells grid cells (the cell of
+// its finest level's representatives) after its normals from the file or the faces are taken,
+// before normals are estimated and fitted.
+inline constexpr double thin_below_cells = 0.5;
+inline constexpr double thin_cell_cells = 0.75;
 inline constexpr uint32_t max_resolution = 1024;
+// The band an open scan's surface is kept in: within band_spacings of its point's spacing (the
+// mean distance to its six nearest neighbours) of some point, and at least band_cells cells
+// (so the grid resolves it); a mesh's band also holds every face (a ball around its centroid
+// through its farthest corner), so sparse faces are never cut. Beyond it the band's samples rise to band_cap_cells cells. The
+// solid is a shell band_shell_cells thick under the surface, so an opening shows the inside.
+inline constexpr double band_spacings = 2.0;
+inline constexpr double band_cells = 1.5;
+inline constexpr double band_cap_cells = 2.0;
+inline constexpr double band_shell_cells = 2.0;
 // "resolution 0 is out of range (2..1024)" and the like.
 bool check_options(const BuildOptions& options, std::string& problem);
 // A short stable text of the options that change the result (for cache keys).
@@ -225,12 +287,18 @@ struct LevelReport {
 struct BuildReport {
   size_t points_read = 0;
   size_t points_used = 0;
+  size_t points_fitted = 0;  // after thinning a scan far denser than the grid (thin_below_cells)
   size_t duplicates_merged = 0;
-  bool normals_from_file = false;
-  bool normals_flipped = false;
+  bool normals_from_file = false;   // the file's own normals
+  bool normals_from_faces = false;  // the file's faces (mesh_normals); points on no face estimated
+  bool normals_flipped = false;     // the file's normals all pointed inward and were turned
+  MeshReport mesh;                  // when normals_from_faces
+  size_t normals_disagreeing = 0;   // estimated normals still at odds with their neighbours
   Normalization normalization;
   std::vector<LevelReport> levels;
   size_t components_flipped = 0;  // unsupported blobs removed from the sign grid
+  bool open = false;              // the grid has the "no surface" band
+  double surface_beyond_band = 0; // of the closed fit's surface (zero-crossing cells); 0 if not asked
   int grid_growths = 0;           // times the box grew because the surface ran out of it
   double seconds_read = 0, seconds_normals = 0, seconds_fit = 0, seconds_grid = 0;
 };
@@ -292,10 +360,32 @@ struct VoxelizeReport {
 bool voxelize(const RbfField& field, const GridShape& shape, const std::vector<Point3>& model_points,
               int threads, VoxelGrid& out, VoxelizeReport* report, const Progress& progress,
               std::string& problem, bool exact_everywhere = false);
+// One representative per occupied cell of edge `cell`: the point nearest the cell's centroid,
+// with the cell's mean normal (or its own if the cell's normals disagree, as across a thin
+// sheet). `normals` may be empty (then rep_normals is too). Output in the points' own order.
+void thin_points(const std::vector<Point3>& points, const std::vector<Point3>& normals, double cell,
+                 std::vector<Point3>& rep_points, std::vector<Point3>& rep_normals);
+// Each point's spacing: the mean distance to its six nearest neighbours (model units).
+std::vector<double> local_spacing(const std::vector<Point3>& points, const Octree& tree, int threads);
+// The "no surface" band of an open scan (VoxelGrid::band), in three steps. The distances at the
+// grid's nodes: min(cap, min over points p of |x - p| - radius[p]), cap band_cap_cells cells, so
+// negative within the union of the balls of those radii around the points.
+std::vector<float> band_distances(const VoxelGrid& grid, const std::vector<Point3>& points,
+                                  const std::vector<double>& radius, int threads);
+// The fraction of the zero-crossing cells of the grid's field that lie wholly beyond the band.
+double surface_beyond_band(const VoxelGrid& grid, const std::vector<float>& distances);
+// The band itself, max(distance, -f - shell) with shell band_shell_cells cells: the surface is
+// kept within the balls, and the solid ends `shell` under it. Recomputes the Lipschitz bound.
+void add_band(VoxelGrid& grid, const std::vector<float>& distances);
 
 // The whole pipeline on a cloud read from a file (file units). `problem` has no file name.
 bool build_volume(PointCloud cloud, const BuildOptions& options, VoxelGrid& out, BuildReport* report,
                   const Progress& progress, std::string& problem);
+// Where the normals came from, for the build's summary line: "normals from the faces, 3 faces
+// turned to agree", "normals estimated", and the like.
+std::string describe_normals(const BuildReport& report);
+// Whether the result is open, for the same line: "open: 6.2% of the closed fit beyond the points".
+std::string describe_holes(const BuildReport& report, const BuildOptions& options);
 // Reads, builds; `error` is one line naming the file.
 bool build_volume_from_file(const std::string& path, const BuildOptions& options, VoxelGrid& out,
                             BuildReport* report, const Progress& progress, std::string& error);
@@ -307,7 +397,8 @@ struct Triangle {
   Point3 a, b, c;
 };
 // The zero level set of the grid's trilinear field, cut into triangles (each cell split into six
-// tetrahedra, linear along every edge). Model units.
+// tetrahedra, linear along every edge), from the nodes' values (VoxelGrid::node_value: an open
+// scan's band included). Model units.
 void extract_zero_set(const VoxelGrid& grid, std::vector<Triangle>& out);
 
 // Exact point-to-triangle-soup distance with a uniform bucket grid.
@@ -348,9 +439,9 @@ CrossingReport crossing_report(const VoxelGrid& grid, const std::vector<Point3>&
 // ---------------------------------------------------------------------------------------------
 // Files and the cache.
 
-// Writes to PATH.tmp-XXXXXX beside the target and renames over it: no half-written file.
-bool write_file_atomic(const std::string& path, const std::vector<uint8_t>& bytes, std::string& error);
-bool read_file(const std::string& path, std::vector<uint8_t>& bytes, std::string& error);
+// A scan or volume file, whole (files::read_file with the scan module's size limit, 4 GiB).
+bool read_scan_file(const std::string& path, std::vector<uint8_t>& bytes, std::string& error);
+// Written through a temporary file and a rename (files::AtomicFile): never half-written.
 bool save_fvol(const VoxelGrid& grid, const std::string& path, std::string& error);
 bool load_fvol(const std::string& path, VoxelGrid& grid, std::string& error);
 

@@ -11,7 +11,10 @@
 #include <fstream>
 #include <string>
 
+#include "host/frame_hash.hpp"
+#include "host/recordings.hpp"
 #include "host/session.hpp"
+#include "host/stroke_feeder.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>
@@ -41,7 +44,7 @@ Run run_demo(ViewAngles view, int threads) {
   Run r;
   const Canvas& c = session.canvas();
   r.background_hash = frame_hash(c.framebuffer(), c.width(), c.height());
-  StrokeFeeder feeder(open_embedded_demo(hal::ReplayPace::fast), golden_size);
+  StrokeFeeder feeder(open_embedded_demo(hal::ReplayOptions{hal::ReplayPace::fast}), golden_size);
   feeder.play_to_end(session.canvas());
   r.hash = frame_hash(c.framebuffer(), c.width(), c.height());
   r.strokes = feeder.strokes();

@@ -13,11 +13,12 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "hal/hid/hid.hpp"
-#include "hal_input_testutil.hpp"
+#include "tests/support/files.hpp"
 
 #include <stdarg.h>
 #include <stddef.h>
@@ -88,11 +89,11 @@ static std::string dump_pen(const PenReportLayout& l) {
 // `pointer_lines` when it is given.
 static std::vector<std::string> corpus_lines(std::set<std::string>* pointer_lines = nullptr) {
   std::vector<std::string> out;
-  for (const std::string& path : hal_test::files_with_suffix(hid_dir, ".hid.bin")) {
+  for (const std::string& path : furrow_test::files_with_suffix(hid_dir, ".hid.bin")) {
     const std::string name = path.substr(path.rfind('/') + 1);
     ReportDescriptor d;
     std::string error;
-    std::string parse = parse_descriptor(hal_test::read_bytes(path), d, error) ? dump_parse(d) : "error " + error;
+    std::string parse = parse_descriptor(furrow_test::read_bytes(path), d, error) ? dump_parse(d) : "error " + error;
     char digest[32];
     std::snprintf(digest, sizeof digest, "%016" PRIx64, fnv1a(parse));
     out.push_back(name + " parse " + digest);
@@ -108,8 +109,9 @@ static std::vector<std::string> corpus_lines(std::set<std::string>* pointer_line
 
 static void matches_reference(void** state) {
   (void)state;
-  std::ifstream f(reference_path);
-  assert_true(bool(f));
+  std::string text;
+  assert_true(furrow_test::read_file(reference_path, text));
+  std::istringstream f(text);
   std::vector<std::string> reference;
   for (std::string line; std::getline(f, line);)
     if (!line.empty() && line[0] != '#') reference.push_back(line);

@@ -2,11 +2,12 @@
 // from the real data: real descriptors with reports packed from the text's layout, and the real
 // evemu event streams in libinput record's YAML; then read back through the importers.
 #include <cstring>
+#include <filesystem>
 #include <string>
 #include <vector>
 
 #include "hal/import/import.hpp"
-#include "hal_input_testutil.hpp"
+#include "tests/support/hal_input.hpp"
 
 #include <stdarg.h>
 #include <stddef.h>
@@ -54,7 +55,7 @@ static HidRecording make_hid_recording(const std::string& bin, const std::vector
     if (e.in_stylus && e.report_id == id && !el.count(e.usage)) el[e.usage] = &e;
   HidRecording r;
   r.text = "# made from " + bin + "\nD: 0\n";
-  const auto desc = hal_test::read_bytes(bin);
+  const auto desc = furrow_test::read_bytes(bin);
   r.text += "R: " + std::to_string(desc.size()) + hex_line(desc) + "\nN: test pen\nP: usb-test\nI: 3 256c 006d\n";
   int64_t t_us = 1500000;
   for (const PenSample& s : motion) {
@@ -131,7 +132,7 @@ static void hid_recorder_errors(void** state) {
   Imported im;
   std::string e;
   // A descriptor with no pen field (a vendor-only interface of a Huion tablet).
-  const auto vendor = hal_test::read_bytes(hid_dir + "/Huion_H580X__0003:256C:0064.0004.hid.bin");
+  const auto vendor = furrow_test::read_bytes(hid_dir + "/Huion_H580X__0003:256C:0064.0004.hid.bin");
   const std::string no_pen = "R: " + std::to_string(vendor.size()) + hex_line(vendor) + "\nN: vendor\nE: 0.000000 3 08 01 02\n";
   assert_false(import_hid_recorder(no_pen, im, e));
   assert_non_null(strstr(e.c_str(), "no pen field"));
@@ -189,28 +190,21 @@ static std::string as_libinput_record(const std::string& events_text, const std:
          std::to_string(v[2]) + ", " + std::to_string(v[3]) + ", " + std::to_string(v[4]) + "]\n";
   y += "    properties: [0]\n  hid: [\n    0x05, 0x0d, 0x09, 0x02,\n    0xa1, 0x01\n  ]\n  udev:\n    properties:\n";
   y += "    - ID_INPUT=1\n    - ID_INPUT_TABLET=1\n  quirks:\n  events:\n  # Current time is 12:00:00\n";
-  std::istringstream e(events_text);
+  std::vector<evdev::InputEvent> events;
+  std::string error;
+  assert_true(parse_evemu_events(events_text, events, error));
   bool open = false;
-  long long t0 = -1;
-  while (std::getline(e, line)) {
-    if (line.rfind("E:", 0) != 0) continue;
-    std::istringstream w(line.substr(2));
-    std::string t, type, code;
-    long long value = 0;
-    w >> t >> type >> code >> value;
-    const size_t dot = t.find('.');
-    long long us = std::atoll(t.substr(0, dot).c_str()) * 1000000 + std::atoll(t.substr(dot + 1).c_str());
-    if (t0 < 0) t0 = us;
-    us -= t0;
+  for (const auto& ev : events) {
+    const long long us = ev.t_us - events.front().t_us;
     if (!open) {
       y += "  - evdev:\n";
       open = true;
     }
-    const long ty = std::strtol(type.c_str(), nullptr, 16), co = std::strtol(code.c_str(), nullptr, 16);
     char buf[128];
-    std::snprintf(buf, sizeof buf, "    - [%3lld, %6lld, %3ld, %3ld, %7lld] # event\n", us / 1000000, us % 1000000, ty, co, value);
+    std::snprintf(buf, sizeof buf, "    - [%3lld, %6lld, %3d, %3d, %7d] # event\n", us / 1000000, us % 1000000, int(ev.type),
+                  int(ev.code), int(ev.value));
     y += buf;
-    if (ty == 0 && co == 0) {
+    if (ev.type == 0 && ev.code == 0) {
       open = false;
       if (us % 3 == 0) y += "  - libinput:\n    - {time: 0.1, type: TABLET_TOOL_AXIS, point: [1.0, 2.0]}\n";
     }
@@ -218,12 +212,28 @@ static std::string as_libinput_record(const std::string& events_text, const std:
   return y;
 }
 
+// Two readings of one recording agree sample by sample: time, position, pressure and contact,
+// and with `and_tool` also proximity and tool.
+static void assert_same_pen_path(const std::vector<PenSample>& a, const std::vector<PenSample>& b, bool and_tool) {
+  assert_int_equal(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    assert_int_equal(a[i].t_us, b[i].t_us);
+    assert_int_equal(a[i].x, b[i].x);
+    assert_int_equal(a[i].y, b[i].y);
+    assert_int_equal(a[i].pressure, b[i].pressure);
+    assert_int_equal(a[i].tip_down, b[i].tip_down);
+    if (!and_tool) continue;
+    assert_int_equal(a[i].in_proximity, b[i].in_proximity);
+    assert_int_equal(int(a[i].tool), int(b[i].tool));
+  }
+}
+
 static void libinput_record_files(void** state) {
   (void)state;
-  const std::string desc = hal_test::read_text(evemu_dir + "/Wacom_Intuos4_6x9_Pen.desc");
+  const std::string desc = furrow_test::read_file(evemu_dir + "/Wacom_Intuos4_6x9_Pen.desc");
   for (const char* name : {"Wacom_Intuos4_6x9.stylus-drag.events", "Wacom_Intuos4_6x9.stylus-tap.events",
                            "Wacom_Cintiq_12WX.events", "UC-LOGIC_Tablet_WP5540U_Pen.events"}) {
-    const std::string events = hal_test::read_text(evemu_dir + "/" + name);
+    const std::string events = furrow_test::read_file(evemu_dir + "/" + name);
     const bool separate = std::string(name).find("Intuos4") != std::string::npos;
     const std::string yaml = as_libinput_record(events, separate ? desc : std::string{});
     assert_int_equal(int(detect_format(yaml)), int(Format::libinput_record));
@@ -233,17 +243,9 @@ static void libinput_record_files(void** state) {
     if (!ok) print_message("%s: %s\n", name, e.c_str());
     assert_true(ok);
     const Imported ev = evemu_import(name);
-    assert_int_equal(li.recording.samples.size(), ev.recording.samples.size());
     // The same frames through the same state machine; only the key set may differ (the YAML
     // declares BTN_TOOL_PEN for every device), so compare positions and contact.
-    for (size_t i = 0; i < ev.recording.samples.size(); ++i) {
-      const PenSample &a = li.recording.samples[i], &b = ev.recording.samples[i];
-      assert_int_equal(a.x, b.x);
-      assert_int_equal(a.y, b.y);
-      assert_int_equal(a.pressure, b.pressure);
-      assert_int_equal(a.tip_down, b.tip_down);
-      assert_int_equal(a.t_us, b.t_us);
-    }
+    assert_same_pen_path(li.recording.samples, ev.recording.samples, false);
     assert_true(li.recording.info.x == ev.recording.info.x);
   }
 }
@@ -262,8 +264,8 @@ static void libinput_record_errors(void** state) {
   assert_false(import_libinput_record("version: 1\ndevices: &anchor\n", im, e));
   assert_false(import_libinput_record("version: 1\ndevices:\n- node: x\n    deeper: 1\n", im, e));
   // An event that is not five numbers.
-  const std::string events = hal_test::read_text(evemu_dir + "/Wacom_Intuos4_6x9.stylus-tap.events");
-  const std::string desc = hal_test::read_text(evemu_dir + "/Wacom_Intuos4_6x9_Pen.desc");
+  const std::string events = furrow_test::read_file(evemu_dir + "/Wacom_Intuos4_6x9.stylus-tap.events");
+  const std::string desc = furrow_test::read_file(evemu_dir + "/Wacom_Intuos4_6x9_Pen.desc");
   std::string yaml = as_libinput_record(events, desc);
   assert_true(import_libinput_record(yaml, im, e));
   std::string bad = yaml;
@@ -279,19 +281,16 @@ static void libinput_record_errors(void** state) {
 
 static void formats_detected_from_content(void** state) {
   (void)state;
-  assert_int_equal(int(detect_format(hal_test::read_text(evemu_dir + "/Wacom_Cintiq_12WX.events"))), int(Format::evemu));
-  assert_int_equal(int(detect_format(hal_test::read_text(evemu_dir + "/Wacom_Intuos4_6x9.stylus-move.events"))),
+  assert_int_equal(int(detect_format(furrow_test::read_file(evemu_dir + "/Wacom_Cintiq_12WX.events"))), int(Format::evemu));
+  assert_int_equal(int(detect_format(furrow_test::read_file(evemu_dir + "/Wacom_Intuos4_6x9.stylus-move.events"))),
                    int(Format::evemu));
-  assert_int_equal(int(detect_format(hal_test::read_text(evemu_dir + "/Wacom_Intuos4_6x9_Pen.desc"))),
+  assert_int_equal(int(detect_format(furrow_test::read_file(evemu_dir + "/Wacom_Intuos4_6x9_Pen.desc"))),
                    int(Format::evemu));
   assert_int_equal(int(detect_format("N: x\nB: 01 00\nA: 00 0 10 0 0\n")), int(Format::evemu_description));
   assert_int_equal(int(detect_format("just some text\n")), int(Format::unknown));
   // Whatever the file is called: a copy of an evemu file under a misleading name.
   const std::string copy = std::string(FURROW_BINARY_DIR) + "/hal_input_misnamed.yaml";
-  {
-    std::ofstream f(copy);
-    f << hal_test::read_text(evemu_dir + "/UC-LOGIC_Tablet_WP5540U_Pen.events");
-  }
+  furrow_test::write_text(copy, furrow_test::read_file(evemu_dir + "/UC-LOGIC_Tablet_WP5540U_Pen.events"));
   Imported im;
   std::string e;
   assert_true(import_file(copy, ImportOptions{}, im, e));
@@ -310,17 +309,7 @@ static void evemu_round_trip(void** state) {
     Imported b;
     std::string e;
     assert_true(import_evemu(text, "", b, e));
-    assert_int_equal(b.recording.samples.size(), a.recording.samples.size());
-    for (size_t i = 0; i < a.recording.samples.size(); ++i) {
-      const PenSample &x = a.recording.samples[i], &y = b.recording.samples[i];
-      assert_int_equal(x.x, y.x);
-      assert_int_equal(x.y, y.y);
-      assert_int_equal(x.pressure, y.pressure);
-      assert_int_equal(x.tip_down, y.tip_down);
-      assert_int_equal(x.in_proximity, y.in_proximity);
-      assert_int_equal(int(x.tool), int(y.tool));
-      assert_int_equal(x.t_us, y.t_us);
-    }
+    assert_same_pen_path(b.recording.samples, a.recording.samples, true);
   }
 }
 

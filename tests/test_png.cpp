@@ -8,12 +8,12 @@
 
 #include <cstdint>
 #include <cstring>
-#include <fstream>
 #include <string>
 #include <vector>
 
+#include "files/files.hpp"
 #include "host/png.hpp"
-#include "test_files.hpp"
+#include "tests/support/files.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>
@@ -27,13 +27,6 @@ using namespace furrow::host;
 
 namespace {
 
-std::string temp_dir() {
-  const std::string d = furrow_test::make_temp_dir("test-png");
-  assert_false(d.empty());
-  return d;
-}
-std::vector<std::string> entries(const std::string& dir) { return furrow_test::dir_entries(dir); }
-void remove_dir(const std::string& dir) { furrow_test::remove_tree(dir); }
 
 struct Decoded {
   int width = 0, height = 0;
@@ -69,86 +62,75 @@ std::vector<uint32_t> pattern(int w, int h, bool opaque) {
   return p;
 }
 
-void opaque_round_trip(void**) {
-  const std::string dir = temp_dir();
+// A w x h picture written and read back: the same pixels, an alpha channel only when some
+// pixel is translucent, and only the picture left in the folder (the temporary file is gone).
+void expect_round_trip(int w, int h, bool opaque) {
+  const std::string dir = furrow_test::make_temp_dir("test-png");
   const std::string path = dir + "/frame.png";
-  const std::vector<uint32_t> px = pattern(7, 5, true);
+  const std::vector<uint32_t> px = pattern(w, h, opaque);
   std::string error;
-  assert_true(write_png(path, px.data(), 7, 5, error));
+  assert_true(write_png(path, px.data(), w, h, error));
   const Decoded d = read_png(path);
-  assert_int_equal(d.width, 7);
-  assert_int_equal(d.height, 5);
-  assert_false(d.has_alpha);
+  assert_int_equal(d.width, w);
+  assert_int_equal(d.height, h);
+  assert_int_equal(d.has_alpha, !opaque);
   assert_memory_equal(d.argb.data(), px.data(), px.size() * 4);
-  // Only the picture: the temporary file is gone.
-  assert_int_equal(entries(dir).size(), 1);
-  remove_dir(dir);
+  assert_int_equal(furrow_test::dir_entries(dir).size(), 1);
+  furrow_test::remove_tree(dir);
 }
 
-void translucent_round_trip(void**) {
-  const std::string dir = temp_dir();
-  const std::string path = dir + "/frame.png";
-  const std::vector<uint32_t> px = pattern(9, 4, false);
-  std::string error;
-  assert_true(write_png(path, px.data(), 9, 4, error));
-  const Decoded d = read_png(path);
-  assert_true(d.has_alpha);
-  assert_memory_equal(d.argb.data(), px.data(), px.size() * 4);
-  remove_dir(dir);
-}
+void opaque_round_trip(void**) { expect_round_trip(7, 5, true); }
+void translucent_round_trip(void**) { expect_round_trip(9, 4, false); }
 
 void replaces_existing_file(void**) {
-  const std::string dir = temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-png");
   const std::string path = dir + "/frame.png";
-  {
-    std::ofstream f(path);
-    f << "old";
-  }
+  furrow_test::write_text(path, "old");
   const std::vector<uint32_t> px = pattern(3, 3, true);
   std::string error;
   assert_true(write_png(path, px.data(), 3, 3, error));
   assert_memory_equal(read_png(path).argb.data(), px.data(), px.size() * 4);
-  assert_int_equal(entries(dir).size(), 1);
-  remove_dir(dir);
+  assert_int_equal(furrow_test::dir_entries(dir).size(), 1);
+  furrow_test::remove_tree(dir);
 }
 
 void failures_leave_nothing(void**) {
-  const std::string dir = temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-png");
   const std::vector<uint32_t> px = pattern(3, 3, true);
   std::string error;
   const std::string missing = dir + "/no/such/folder/frame.png";
   assert_false(write_png(missing, px.data(), 3, 3, error));
   assert_int_equal(error.compare(0, missing.size() + 2, missing + ": "), 0);
-  assert_false(check_output_path(missing, error));
+  assert_false(furrow::files::check_output_path(missing, error));
   assert_int_equal(error.compare(0, missing.size() + 2, missing + ": "), 0);
 
   // A folder in the way of the output name.
   const std::string folder = dir + "/taken.png";
   assert_int_equal(mkdir(folder.c_str(), 0755), 0);
-  assert_false(check_output_path(folder, error));
+  assert_false(furrow::files::check_output_path(folder, error));
   assert_false(write_png(folder, px.data(), 3, 3, error));
   // An empty picture is refused before anything is created.
   assert_false(write_png(dir + "/empty.png", px.data(), 0, 3, error));
-  assert_int_equal(entries(dir).size(), 1);  // only the folder made above
+  assert_int_equal(furrow_test::dir_entries(dir).size(), 1);  // only the folder made above
   rmdir(folder.c_str());
 
-  assert_true(check_output_path(dir + "/fine.png", error));
-  assert_false(check_output_path("", error));
-  remove_dir(dir);
+  assert_true(furrow::files::check_output_path(dir + "/fine.png", error));
+  assert_false(furrow::files::check_output_path("", error));
+  furrow_test::remove_tree(dir);
 }
 
 void writes_into_current_folder(void**) {
-  const std::string dir = temp_dir();
+  const std::string dir = furrow_test::make_temp_dir("test-png");
   char old[4096];
   assert_non_null(getcwd(old, sizeof old));
   assert_int_equal(chdir(dir.c_str()), 0);
   const std::vector<uint32_t> px = pattern(4, 4, true);
   std::string error;
-  assert_true(check_output_path("here.png", error));
+  assert_true(furrow::files::check_output_path("here.png", error));
   assert_true(write_png("here.png", px.data(), 4, 4, error));
   assert_int_equal(chdir(old), 0);
   assert_memory_equal(read_png(dir + "/here.png").argb.data(), px.data(), px.size() * 4);
-  remove_dir(dir);
+  furrow_test::remove_tree(dir);
 }
 
 }  // namespace

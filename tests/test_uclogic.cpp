@@ -4,18 +4,16 @@
 // protocols' byte layouts, and the counts and ranges per file are pinned. Then the report rules,
 // templates and tablets-file forms on their own, and the command line.
 #include <cstring>
-#include <fstream>
 #include <functional>
 #include <map>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "hal/hid/hid.hpp"
 #include "hal/import/import.hpp"
 #include "hal/tablets/tablets.hpp"
-#include "hal_input_testutil.hpp"
-#include "test_files.hpp"
+#include "tests/support/files.hpp"
+#include "tests/support/hal_input.hpp"
 
 #include <stdarg.h>
 #include <stddef.h>
@@ -25,16 +23,12 @@ extern "C" {
 #include <cmocka.h>
 }
 
+#include "tests/support/cli.hpp"
+
 using namespace furrow::hal;
 
 static const std::string digimend = std::string(FURROW_SHARED_DATA) + "/digimend";
 static const std::string tablets_dir = std::string(FURROW_SOURCE_DIR) + "/data/tablets";
-static const std::string furrow_bin = std::string(FURROW_BINARY_DIR) + "/bin/furrow";
-
-static const std::string& furrow_test_dir() {
-  static const std::string dir = furrow_test::make_temp_dir("uclogic");
-  return dir;
-}
 
 static const tablets::Database& database() {
   static tablets::Database db;
@@ -189,7 +183,7 @@ static void check_stream(const Expect& x) {
   const PenDeviceInfo& info = im.recording.info;
   // Sample by sample against the raw reports read with the protocol's layout.
   size_t i = 0;
-  for (const auto& report : hal_test::hid_recorder_reports(hal_test::read_text(digimend + "/" + x.file))) {
+  for (const auto& report : hal_test::hid_recorder_reports(furrow_test::read_file(digimend + "/" + x.file))) {
     const Raw r = x.layout(report);
     if (!r.pen) continue;
     assert_true(i < s.size());
@@ -246,10 +240,10 @@ static void every_pen_stream(void** state) {
   }
   // Every pen stream of the folder is in the table.
   int files = 0;
-  for (const auto& dir : std::filesystem::directory_iterator(digimend))
-    for (const auto& f : std::filesystem::directory_iterator(dir.path())) {
-      const std::string n = f.path().filename().string();
-      files += (n.rfind("pen_", 0) == 0 || n.rfind("proprietary_pen_", 0) == 0) && f.path().extension() == ".hidrec";
+  for (const std::string& dir : furrow_test::dir_entries(digimend))
+    for (const std::string& n : furrow_test::files_with_suffix(digimend + "/" + dir, ".hidrec")) {
+      const std::string name = n.substr(n.rfind('/') + 1);
+      files += name.rfind("pen_", 0) == 0 || name.rfind("proprietary_pen_", 0) == 0;
     }
   assert_int_equal(checked, files);
   assert_int_equal(files, 28);
@@ -286,7 +280,7 @@ static void modes_and_ranges(void** state) {
   }
   // Without string descriptors the tablet's facts give the v2 parameters: 10 x 6 inches at
   // 5080 lines per inch (the tablet says 6.25 inches when asked).
-  const std::string text = hal_test::read_text(digimend + "/Huion_New_1060_Plus/pen_coords.hidrec");
+  const std::string text = furrow_test::read_file(digimend + "/Huion_New_1060_Plus/pen_coords.hidrec");
   import::ImportOptions o;
   o.tablets = &database();
   o.facts = std::map<std::string, int64_t>{{"x_max", 50800}, {"y_max", 30480}, {"pressure_max", 2047}, {"resolution", 5080}};
@@ -393,7 +387,7 @@ static void strip_dial_and_unplug(void** state) {
   tablets::ReadyMode ready;
   std::string e;
   assert_true(tablets::prepare_mode(v2, nullptr, &facts, ready, e));
-  const auto own = hal_test::read_bytes(std::string(FURROW_SHARED_DATA) + "/hid/Huion_H1161__0003:256C:006D.0008.hid.bin");
+  const auto own = furrow_test::read_bytes(std::string(FURROW_SHARED_DATA) + "/hid/Huion_H1161__0003:256C:006D.0008.hid.bin");
   hid::TabletReports reports;
   assert_true(hid::read_tablet_reports(own, ready.descriptor, ready.rules, reports, e));
   hid::PenDecoder d;
@@ -451,7 +445,7 @@ static void ugee_v2(void** state) {
   assert_false(tablets::prepare_mode(m, read, nullptr, ready, e, write));
   assert_non_null(strstr(e.c_str(), "switch report"));
   // A recording: the Deco 01 v2's pen interface descriptor, a pen report and a frame report.
-  const std::string own = hal_test::read_text(digimend + "/XP-Pen_Deco_01_v2_revb/pen_coords.hidrec");
+  const std::string own = furrow_test::read_file(digimend + "/XP-Pen_Deco_01_v2_revb/pen_coords.hidrec");
   const std::string r_line = own.substr(own.find("\nR: ") + 1, own.find('\n', own.find("\nR: ") + 1) - own.find("\nR: "));
   const std::string text = r_line + "I: 3 28bd 0935\n"
                            "E: 0.000000 10 02 a1 79 3b 65 3c ff 1f 22 f4\n"  // tip, X 15225, Y 15461, pressure 8191
@@ -488,10 +482,10 @@ static void tablets_forms(void** state) {
   assert_string_equal(tablets::describe_modes(db, *db.find(0x256c, 0x006e)).c_str(),
                       "uclogic-v2 (string descriptor 200), then uclogic-v1 (string descriptor 100)");
   // Broken files: one line naming the file and the problem.
-  const std::string dir = furrow_test_dir();
+  const std::string dir = furrow_test::group_dir();
   auto fails = [&](const char* tablet, const char* mode, const char* rdesc, const char* expect) {
-    std::ofstream(dir + "/t.mode") << mode;
-    std::ofstream(dir + "/t.rdesc") << rdesc;
+    furrow_test::write_text(dir + "/t.mode", mode);
+    furrow_test::write_text(dir + "/t.rdesc", rdesc);
     tablets::Database bad;
     std::string e;
     assert_false(bad.parse(tablet, dir + "/x.tablet", e, dir));
@@ -531,18 +525,17 @@ static void tablets_forms(void** state) {
 // furrow decode prints the pad events; furrow devices --known names the tablets and their modes.
 static void command_line(void** state) {
   (void)state;
-  const std::string err = furrow_test_dir() + "/err.txt";
-  hal_test::CommandResult r = hal_test::run_command(furrow_bin + " decode " + digimend + "/Huion_New_1060_Plus/frame_buttons.hidrec", err);
+  using furrow_test::run_furrow;
+  furrow_test::RunResult r = run_furrow({"decode", digimend + "/Huion_New_1060_Plus/frame_buttons.hidrec"});
   assert_int_equal(r.status, 0);
   assert_non_null(strstr(r.out.c_str(), "\npad 0 button 1 1\n"));
   assert_non_null(strstr(r.out.c_str(), "vendor mode uclogic-v2"));
   assert_non_null(strstr(r.out.c_str(), "# 0 samples from 0 frames, 24 pad events\n"));
-  r = hal_test::run_command(furrow_bin + " decode " + digimend + "/XP-Pen_Deco_01_v2_revb/frame_buttons.hidrec", err);
+  r = run_furrow({"decode", digimend + "/XP-Pen_Deco_01_v2_revb/frame_buttons.hidrec"});
   assert_non_null(strstr(r.out.c_str(), "\npad 6768045 key 0x07001d 1\n"));
-  r = hal_test::run_command(furrow_bin + " decode --strings /nonexistent " + digimend + "/Huion_580/pen_coords.hidrec", err);
-  assert_int_not_equal(r.status, 0);
-  assert_non_null(strstr(r.err.c_str(), "/nonexistent"));
-  r = hal_test::run_command(furrow_bin + " devices --known", err);
+  r = run_furrow({"decode", "--strings", "/nonexistent", digimend + "/Huion_580/pen_coords.hidrec"});
+  furrow_test::expect_one_line_error(r, "/nonexistent");
+  r = run_furrow({"devices", "--known"});
   assert_int_equal(r.status, 0);
   for (const char* line : {"256c:006e Huion/Gaomon tablet (UC-Logic 256c:006e)\n            modes: uclogic-v2 (string descriptor 200), "
                            "then uclogic-v1 (string descriptor 100)",
@@ -560,5 +553,5 @@ int main(void) {
       cmocka_unit_test(tablets_forms),
       cmocka_unit_test(command_line),
   };
-  return cmocka_run_group_tests(tests, nullptr, nullptr);
+  return cmocka_run_group_tests(tests, furrow_test::make_group_dir, furrow_test::remove_group_dir);
 }

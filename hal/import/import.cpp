@@ -1,10 +1,11 @@
 #include "hal/import/import.hpp"
 
+#include "files/files.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "hal/hid/hid.hpp"
@@ -322,6 +323,13 @@ bool parse_evemu_description(std::string_view text, evdev::DeviceDescription& ou
   return true;
 }
 
+bool parse_evemu_events(std::string_view text, std::vector<evdev::InputEvent>& out, std::string& error) {
+  EvemuContent c;
+  if (!parse_evemu(text, c, error)) return false;
+  out = std::move(c.events);
+  return true;
+}
+
 bool import_evemu(std::string_view text, std::string_view description, Imported& out, std::string& error,
                   const ImportOptions& options) {
   out = Imported{};
@@ -486,18 +494,10 @@ bool import_text(std::string_view text, std::string_view description, Imported& 
 
 namespace {
 
-bool read_whole(const std::string& path, std::string& out, std::string& error) {
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  if (!ec && size > max_import_bytes) return error = path + ": file too large", false;
-  std::ifstream f(path, std::ios::binary);
-  if (!f) return error = path + ": cannot open", false;
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  if (f.bad()) return error = path + ": read error", false;
-  out = std::move(ss).str();
-  if (out.size() > max_import_bytes) return error = path + ": file too large", false;
-  if (out.find('\0') != std::string::npos) return error = path + ": binary data, not a text recording", false;
+// Every file an import names (the recording, its --desc) goes through the one checked reader.
+bool read_whole(const std::string& path, size_t limit, std::string& out, std::string& error) {
+  if (!files::read_file(path, limit, out, error)) return false;
+  if (out.find('\0') != std::string::npos) return error = files::printable(path) + ": binary data, not a text recording", false;
   return true;
 }
 
@@ -534,13 +534,13 @@ bool load_tablet_files(const std::string& path, ImportOptions& o, std::vector<st
   if (facts.empty() && !o.facts && fs::exists(dir / "tablet.yml", ec)) facts = (dir / "tablet.yml").string();
   std::string text;
   if (!strings.empty()) {
-    if (!read_whole(strings, text, error)) return false;
+    if (!read_whole(strings, max_tablet_file_bytes, text, error)) return false;
     o.string_descriptors = tablets::parse_string_descriptors(text);
     notes.push_back("string descriptors read from " + strings);
   }
   if (!facts.empty()) {
     std::map<std::string, int64_t> f;
-    if (!read_whole(facts, text, error)) return false;
+    if (!read_whole(facts, max_tablet_file_bytes, text, error)) return false;
     if (!parse_tablet_facts(text, f, error)) return error = facts + ":" + error, false;
     o.facts = std::move(f);
     notes.push_back("tablet facts read from " + facts);
@@ -551,10 +551,18 @@ bool load_tablet_files(const std::string& path, ImportOptions& o, std::vector<st
 }  // namespace
 
 bool import_file(const std::string& path, const ImportOptions& given, Imported& out, std::string& error) {
-  std::string text;
-  if (!read_whole(path, text, error)) return false;
-  const Format f = detect_format(text);
+  // What the file is decides how much of it may be read: known before anything is allocated.
+  std::string head;
+  if (!files::read_head(path, 64 * 1024, head, error)) return false;
+  const Format f = detect_format(head);
   if (f == Format::unknown) return error = path + ": not an evemu, hid-recorder or libinput record file", false;
+  std::string text;
+  const size_t limit = f == Format::libinput_record ? max_libinput_record_bytes : max_import_bytes;
+  if (!read_whole(path, limit, text, error)) {
+    if (f == Format::libinput_record && error.find("too large") != std::string::npos)
+      error += ": a libinput record is read whole, about 30 bytes of memory per byte; record shorter sessions";
+    return false;
+  }
   ImportOptions options = given;
   std::vector<std::string> file_notes;
   if (f == Format::hid_recorder && options.tablets && !load_tablet_files(path, options, file_notes, error)) return false;
@@ -567,7 +575,7 @@ bool import_file(const std::string& path, const ImportOptions& given, Imported& 
     if (parse_evemu(text, c, e) && !evemu_description(c, d)) description_path = find_description(path);
   }
   if (!description_path.empty() && (f == Format::evemu || f == Format::evemu_description)) {
-    if (!read_whole(description_path, description, error)) return false;
+    if (!read_whole(description_path, max_import_bytes, description, error)) return false;
   }
   std::string e;
   if (!import_text(text, description, out, e, options)) {

@@ -51,6 +51,7 @@ class ProcessedSource final : public PenSource {
   const std::string& error() const override { return inner_->error(); }
   int poll_fd() const override { return inner_->poll_fd(); }
   void read_pad(std::vector<PadEvent>& out) override { inner_->read_pad(out); }
+  int64_t next_due_us() const override { return inner_->next_due_us(); }
   SourceState read(std::vector<PenSample>& out, int64_t now_us) override {
     raw_.clear();
     const SourceState st = inner_->read(raw_, now_us);

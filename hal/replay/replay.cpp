@@ -1,6 +1,8 @@
 // The .fpen recording: strict parser, crash-safe writer and the replay source.
 #include "hal/replay/replay.hpp"
 
+#include "files/files.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -42,13 +44,7 @@ std::string quote(std::string_view s) {
 
 std::string num(int64_t v) { return std::to_string(v); }
 
-// A file name for a one-line message.
-std::string printable(const std::string& path) {
-  std::string out = path;
-  for (char& c : out)
-    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
-  return out;
-}
+using files::printable;
 
 bool is_blank(char c) { return c == ' ' || c == '\t'; }
 
@@ -97,83 +93,74 @@ AxisRange* axis_of(PenDeviceInfo& info, int f) {
   }
 }
 
-class Parser {
+}  // namespace
+
+// The .fpen grammar, a line at a time: the whole-text parser and the file reader both feed it,
+// so there is one parser of the format.
+class RecordingParser {
  public:
-  explicit Parser(std::string_view text) : rest_(text) {}
+  enum class Line : uint8_t { skipped, sample, failed };
 
-  bool run(Recording& out, std::string& error) {
+  // One line, without its ending. A sample line gives its sample in `s`.
+  Line feed(std::string_view line, PenSample& s, std::string& error) {
+    ++line_;
     // A UTF-8 byte order mark from an editor is not content.
-    if (rest_.substr(0, 3) == "\xEF\xBB\xBF") rest_.remove_prefix(3);
-    if (rest_.empty()) return fail(1, "empty file (expected the version line 'furrow-pen 1')", error);
-
-    enum class Stage { version, header, samples } stage = Stage::version;
-    size_t seen[field_count] = {};  // line of each header field, 0 while missing
-    std::string_view line;
-    while (next_line(line)) {
-      if (line.size() > recording_max_line_length)
-        return fail(line_, "line too long (" + num(int64_t(line.size())) + " characters; at most " +
-                               num(int64_t(recording_max_line_length)) + ")", error);
-      const std::string_view content = trim(line);
-      if (content.empty() || content.front() == '#') continue;
-
-      std::string_view f[sample_field_count + 1];
-      const int n = split(content, f, sample_field_count + 1);
-      switch (stage) {
-        case Stage::version:
-          if (!parse_version(f, n, error)) return false;
-          stage = Stage::header;
-          break;
-        case Stage::header:
-          if (f[0] == "samples") {
-            if (n != 1) return fail(line_, "'samples' takes no values", error);
-            for (int k = 0; k < field_count; ++k)
-              if (seen[k] == 0)
-                return fail(line_, std::string("missing header field '") + field_names[k] + "' before 'samples'", error);
-            stage = Stage::samples;
-            // A rough guess (a sample line is 30 to 60 bytes) saves most reallocations.
-            out.samples.reserve(rest_.size() / 40);
-          } else if (!parse_header_field(content, f, n, seen, out.info, error)) {
-            return false;
-          }
-          break;
-        case Stage::samples: {
-          PenSample s;
-          if (!parse_sample(f, n, out.info, s, error)) return false;
-          if (!out.samples.empty() && s.t_us < out.samples.back().t_us)
-            return fail(line_, "t_us: " + num(s.t_us) + " is earlier than the previous sample's " +
-                                   num(out.samples.back().t_us) + " (timestamps must not go backwards)", error);
-          out.samples.push_back(s);
-          break;
-        }
-      }
+    if (line_ == 1 && line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.size() > recording_max_line_length) {
+      fail(line_, "line too long (" + num(int64_t(line.size())) + " characters; at most " +
+                      num(int64_t(recording_max_line_length)) + ")", error);
+      return Line::failed;
     }
-    if (stage == Stage::version)
-      return fail(std::max<size_t>(line_, 1), "no version line (expected 'furrow-pen 1'): only comments and blank lines", error);
-    if (stage == Stage::header)
-      return fail(line_, "the file ends inside the header (no 'samples' line)", error);
+    const std::string_view content = trim(line);
+    if (content.empty() || content.front() == '#') return Line::skipped;
+    std::string_view f[sample_field_count + 1];
+    const int n = split(content, f, sample_field_count + 1);
+    switch (stage_) {
+      case Stage::version:
+        if (!parse_version(f, n, error)) return Line::failed;
+        stage_ = Stage::header;
+        return Line::skipped;
+      case Stage::header:
+        if (f[0] != "samples") return parse_header_field(content, f, n, seen_, info_, error) ? Line::skipped : Line::failed;
+        if (n != 1) return fail(line_, "'samples' takes no values", error), Line::failed;
+        for (int k = 0; k < field_count; ++k)
+          if (seen_[k] == 0)
+            return fail(line_, std::string("missing header field '") + field_names[k] + "' before 'samples'", error),
+                   Line::failed;
+        stage_ = Stage::samples;
+        return Line::skipped;
+      case Stage::samples:
+        s = PenSample{};
+        if (!parse_sample(f, n, info_, s, error)) return Line::failed;
+        if (samples_ > 0 && s.t_us < last_t_us_)
+          return fail(line_, "t_us: " + num(s.t_us) + " is earlier than the previous sample's " + num(last_t_us_) +
+                                 " (timestamps must not go backwards)", error),
+                 Line::failed;
+        last_t_us_ = s.t_us;
+        ++samples_;
+        return Line::sample;
+    }
+    return Line::failed;
+  }
+
+  // After the last line: whether the recording was complete.
+  bool finish(std::string& error) {
+    if (line_ == 0) return fail(1, "empty file (expected the version line 'furrow-pen 1')", error);
+    if (stage_ == Stage::version)
+      return fail(line_, "no version line (expected 'furrow-pen 1'): only comments and blank lines", error);
+    if (stage_ == Stage::header) return fail(line_, "the file ends inside the header (no 'samples' line)", error);
     return true;
   }
+
+  bool in_samples() const { return stage_ == Stage::samples; }
+  const PenDeviceInfo& info() const { return info_; }
+  size_t line() const { return line_; }
 
  private:
   bool fail(size_t line, const std::string& problem, std::string& error) {
     error = num(int64_t(line)) + ": " + problem;
     return false;
-  }
-
-  // Lines end in "\n" or "\r\n"; the last one may have no ending.
-  bool next_line(std::string_view& line) {
-    if (rest_.empty()) return false;
-    const size_t nl = rest_.find('\n');
-    if (nl == std::string_view::npos) {
-      line = rest_;
-      rest_ = {};
-    } else {
-      line = rest_.substr(0, nl);
-      rest_.remove_prefix(nl + 1);
-    }
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    ++line_;
-    return true;
   }
 
   bool parse_version(const std::string_view* f, int n, std::string& error) {
@@ -282,9 +269,24 @@ class Parser {
     return true;
   }
 
-  std::string_view rest_;
+  enum class Stage : uint8_t { version, header, samples } stage_ = Stage::version;
+  size_t seen_[field_count] = {};  // line of each header field, 0 while missing
+  PenDeviceInfo info_;
   size_t line_ = 0;
+  uint64_t samples_ = 0;
+  int64_t last_t_us_ = 0;
 };
+
+namespace {
+
+// Lines end in "\n" or "\r\n"; the last one may have no ending.
+bool next_line(std::string_view& rest, std::string_view& line) {
+  if (rest.empty()) return false;
+  const size_t nl = rest.find('\n');
+  line = rest.substr(0, nl);
+  rest.remove_prefix(nl == std::string_view::npos ? rest.size() : nl + 1);
+  return true;
+}
 
 // Text for a device name or comment line: no control characters, no surrounding blanks and
 // short enough that the line stays far below recording_max_line_length.
@@ -324,73 +326,160 @@ bool write_all(int fd, const char* data, size_t size) {
   return true;
 }
 
-std::string dir_of(const std::string& path) {
-  const size_t slash = path.rfind('/');
-  if (slash == std::string::npos) return ".";
-  return slash == 0 ? "/" : path.substr(0, slash);
-}
 
 }  // namespace
 
 bool parse_recording(std::string_view text, Recording& out, std::string& error) {
   // Into a fresh recording, so a failed parse leaves `out` as it was.
   Recording parsed;
-  Parser p(text);
-  if (!p.run(parsed, error)) return false;
+  RecordingParser p;
+  std::string_view line;
+  PenSample s;
+  bool reserved = false;
+  while (next_line(text, line)) {
+    const RecordingParser::Line r = p.feed(line, s, error);
+    if (r == RecordingParser::Line::failed) return false;
+    if (r != RecordingParser::Line::sample) continue;
+    if (!reserved) {
+      // A rough guess (a sample line is 30 to 60 bytes) saves most reallocations.
+      parsed.samples.reserve(text.size() / 40 + 1);
+      reserved = true;
+    }
+    parsed.samples.push_back(s);
+  }
+  if (!p.finish(error)) return false;
+  parsed.info = p.info();
   out = std::move(parsed);
   return true;
 }
 
-bool load_recording(const std::string& path, Recording& out, std::string& error) {
-  // O_NONBLOCK: a FIFO or device given by mistake must not hang the kiosk.
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
-  const int open_errno = errno;
-  const std::string name = printable(path);
-  if (fd < 0) {
-    error = name + ": cannot open: " + std::strerror(open_errno);
-    return false;
-  }
+// ---------------------------------------------------------------------------------------------
+// Reading a file a chunk at a time
+
+RecordingReader::RecordingReader() = default;
+
+RecordingReader::~RecordingReader() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+bool RecordingReader::stop(std::string& error, const std::string& problem) {
+  error = printable(path_) + ":" + problem;
+  error_ = error;
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  return false;
+}
+
+bool RecordingReader::open(const std::string& path, std::string& error) {
+  path_ = path;
+  // Opened without blocking and looked at first: a FIFO or device is refused, not waited on.
+  fd_ = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd_ < 0) return error = error_ = files::error_text(path, "cannot open", errno), false;
   struct stat st {};
-  if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    error = name + (S_ISDIR(st.st_mode) ? ": is a directory, not a recording" : ": not a regular file");
-    ::close(fd);
-    return false;
+  if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+    const bool dir = S_ISDIR(st.st_mode);
+    ::close(fd_);
+    fd_ = -1;
+    return error = error_ = printable(path) + (dir ? ": is a directory, not a regular file" : ": not a regular file"), false;
   }
-  if (st.st_size > recording_max_file_bytes) {
-    error = name + ": too large for a recording (" + num(int64_t(st.st_size)) + " bytes; at most " +
-            num(recording_max_file_bytes) + ")";
-    ::close(fd);
-    return false;
+  parser_ = std::make_unique<RecordingParser>();
+  // The header, up to its 'samples' line; the first sample is read ahead.
+  while (!parser_->in_samples()) {
+    std::string_view line;
+    if (!next_file_line(line, error)) return false;
+    if (at_end_) {
+      std::string problem;
+      parser_->finish(problem);
+      return stop(error, problem);
+    }
+    PenSample ignored;
+    std::string problem;
+    if (parser_->feed(line, ignored, problem) == RecordingParser::Line::failed) return stop(error, problem);
   }
-  // The file may still be growing (a recording in progress): read to its end, within the limit.
-  std::string text;
-  text.resize(size_t(st.st_size) + 1);
-  size_t used = 0;
+  info_ = parser_->info();
+  return read_ahead(error);
+}
+
+// The next line of the file (without its '\n'), or at_end_ at the end. A line longer than the
+// format allows is refused as soon as it is, without holding more of it.
+bool RecordingReader::next_file_line(std::string_view& line, std::string& error) {
   for (;;) {
-    if (used == text.size()) {
-      if (int64_t(text.size()) > recording_max_file_bytes) {
-        error = name + ": too large for a recording (more than " + num(recording_max_file_bytes) + " bytes)";
-        ::close(fd);
-        return false;
-      }
-      text.resize(text.size() * 2);
+    const size_t nl = buffer_.find('\n', used_);
+    if (nl != std::string::npos) {
+      line = std::string_view(buffer_).substr(used_, nl - used_);
+      used_ = nl + 1;
+      return true;
     }
-    const ssize_t r = ::read(fd, text.data() + used, text.size() - used);
-    if (r < 0) {
+    if (buffer_.size() - used_ > recording_max_line_length + 1) {
+      return stop(error, num(int64_t(parser_->line() + 1)) + ": line too long (more than " +
+                             num(int64_t(recording_max_line_length)) + " characters)");
+    }
+    if (eof_) {
+      at_end_ = used_ == buffer_.size();
+      line = std::string_view(buffer_).substr(used_);
+      used_ = buffer_.size();
+      return true;
+    }
+    buffer_.erase(0, used_);
+    used_ = 0;
+    const size_t had = buffer_.size();
+    buffer_.resize(had + read_chunk);
+    ssize_t n;
+    do n = ::read(fd_, buffer_.data() + had, read_chunk);
+    while (n < 0 && errno == EINTR);
+    if (n < 0) {
       const int err = errno;
-      if (err == EINTR) continue;
-      error = name + ": cannot read: " + std::strerror(err);
-      ::close(fd);
-      return false;
+      return stop(error, std::string(" read error: ") + std::strerror(err));
     }
-    if (r == 0) break;
-    used += size_t(r);
+    buffer_.resize(had + size_t(n));
+    if (n == 0) eof_ = true;
   }
-  ::close(fd);
-  text.resize(used);
+}
+
+bool RecordingReader::read_ahead(std::string& error) {
+  has_next_ = false;
+  while (!at_end_) {
+    std::string_view line;
+    if (!next_file_line(line, error)) return false;
+    if (at_end_) break;
+    std::string problem;
+    const RecordingParser::Line r = parser_->feed(line, next_, problem);
+    if (r == RecordingParser::Line::failed) return stop(error, problem);
+    if (r == RecordingParser::Line::sample) {
+      has_next_ = true;
+      return true;
+    }
+  }
+  ::close(fd_);
+  fd_ = -1;
+  return true;
+}
+
+bool RecordingReader::next(PenSample& out) {
+  if (!has_next_) return false;
+  out = next_;
+  std::string ignored;  // kept in error()
+  if (!read_ahead(ignored)) has_next_ = false;
+  return true;
+}
+
+bool validate_recording_file(const std::string& path, PenDeviceInfo& info, uint64_t& samples, std::string& error) {
+  RecordingReader reader;
+  if (!reader.open(path, error)) return false;
+  info = reader.info();
+  samples = 0;
+  PenSample s;
+  while (reader.next(s)) ++samples;
+  if (!reader.error().empty()) return error = reader.error(), false;
+  return true;
+}
+
+bool load_recording(const std::string& path, Recording& out, std::string& error) {
+  std::string text;
+  if (!files::read_file(path, uint64_t(recording_max_file_bytes), text, error)) return false;
   std::string problem;
   if (!parse_recording(text, out, problem)) {
-    error = name + ":" + problem;
+    error = printable(path) + ":" + problem;
     return false;
   }
   return true;
@@ -433,9 +522,9 @@ std::string format_sample(const PenSample& s) {
   return std::string(buf, p);
 }
 
-bool RecordingWriter::open(const std::string& path, const PenDeviceInfo& info, std::string& error) {
-  if (fd_ >= 0) {
-    error = printable(path) + ": cannot record: this writer is still recording " + printable(path_);
+bool RecordingWriter::open(const std::string& path, const PenDeviceInfo& info, std::string& error, OnFailure on_failure) {
+  if (file_.is_open()) {
+    error = printable(path) + ": cannot record: this writer is still recording " + printable(file_.path());
     return false;
   }
   if (path.empty()) {
@@ -452,25 +541,15 @@ bool RecordingWriter::open(const std::string& path, const PenDeviceInfo& info, s
     }
 
   // The temporary name is unique, so an interrupted recording left behind is never overwritten.
-  std::string tmpl = path + ".XXXXXX.partial";
-  const int fd = mkostemps(tmpl.data(), 8, O_CLOEXEC);
-  if (fd < 0) {
-    const int err = errno;
-    error = printable(path) + ": cannot create a temporary file beside it: " + std::strerror(err);
-    return false;
-  }
-  fchmod(fd, 0644);  // mkstemp makes it private; a recording is an ordinary file
+  on_failure_ = on_failure;
+  if (!file_.open(path, error, on_failure == OnFailure::keep_written ? ".partial" : "")) return false;
+  if (on_failure == OnFailure::keep_written) file_.keep_on_failure();
   const std::string header = format_recording_header(info);
-  if (!write_all(fd, header.data(), header.size())) {
-    const int err = errno;
-    error = printable(tmpl) + ": cannot write: " + std::strerror(err);
-    ::close(fd);
-    ::unlink(tmpl.c_str());
+  if (!file_.write(header)) {
+    error = file_.error();
+    file_.discard();
     return false;
   }
-  fd_ = fd;
-  path_ = path;
-  tmp_path_ = tmpl;
   info_ = info;
   error_.clear();
   last_t_us_ = 0;
@@ -481,12 +560,14 @@ bool RecordingWriter::open(const std::string& path, const PenDeviceInfo& info, s
 }
 
 bool RecordingWriter::append_line(const std::string& line) {
-  if (!write_all(fd_, line.data(), line.size())) {
+  if (!write_all(file_.fd(), line.data(), line.size())) {
     const int err = errno;
     failed_ = true;
-    error_ = printable(tmp_path_) + ": write failed after " + num(samples_) + " samples: " + std::strerror(err);
+    // A live recording names the file that keeps its samples; a conversion, its output.
+    const std::string& where = on_failure_ == OnFailure::keep_written ? file_.temp_path() : file_.path();
+    error_ = printable(where) + ": write failed after " + num(samples_) + " samples: " + std::strerror(err);
     // Cut a partly written line so the file stays a valid recording of what came before.
-    if (ftruncate(fd_, off_t(good_bytes_)) != 0 || lseek(fd_, 0, SEEK_END) < 0)
+    if (ftruncate(file_.fd(), off_t(good_bytes_)) != 0 || lseek(file_.fd(), 0, SEEK_END) < 0)
       error_ += " (and the last line could not be cut off)";
     return false;
   }
@@ -495,7 +576,7 @@ bool RecordingWriter::append_line(const std::string& line) {
 }
 
 bool RecordingWriter::write_comment(std::string_view text) {
-  if (fd_ < 0 || failed_) return false;
+  if (!file_.is_open() || failed_) return false;
   std::string line = "# ";
   line += clean_line(std::string(text));
   line += '\n';
@@ -503,18 +584,17 @@ bool RecordingWriter::write_comment(std::string_view text) {
 }
 
 bool RecordingWriter::sync() {
-  if (fd_ < 0 || failed_) return false;
-  if (fdatasync(fd_) != 0) {
-    const int err = errno;
+  if (!file_.is_open() || failed_) return false;
+  if (!file_.sync()) {
     failed_ = true;
-    error_ = printable(tmp_path_) + ": cannot sync: " + std::strerror(err);
+    error_ = file_.error();
     return false;
   }
   return true;
 }
 
 bool RecordingWriter::write(const PenSample& s) {
-  if (fd_ < 0 || failed_) return false;
+  if (!file_.is_open() || failed_) return false;
   PenSample c = s;
   c.x = clamp_to(c.x, info_.x);
   c.y = clamp_to(c.y, info_.y);
@@ -529,44 +609,31 @@ bool RecordingWriter::write(const PenSample& s) {
 }
 
 bool RecordingWriter::close(std::string& error) {
-  if (fd_ < 0) {
+  if (!file_.is_open()) {
     error = "no recording is open";
     return false;
   }
-  bool ok = !failed_;
-  std::string problem = error_;
-  if (fsync(fd_) != 0 && ok) {
-    const int err = errno;
-    ok = false;
-    problem = printable(tmp_path_) + ": cannot sync: " + std::strerror(err);
-  }
-  if (::close(fd_) != 0 && ok) {
-    const int err = errno;
-    ok = false;
-    problem = printable(tmp_path_) + ": cannot close: " + std::strerror(err);
-  }
-  fd_ = -1;
-  if (std::rename(tmp_path_.c_str(), path_.c_str()) != 0) {
-    const int err = errno;
-    error = printable(path_) + ": cannot move the recording into place: " + std::strerror(err) + "; its samples are in " +
-            printable(tmp_path_);
+  const std::string temp = file_.temp_path(), path = file_.path();
+  std::string problem;
+  if (failed_ && on_failure_ == OnFailure::write_nothing) {
+    file_.discard();
+    error = error_;
     return false;
   }
-  // Make the rename itself durable.
-  const int dir = ::open(dir_of(path_).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir >= 0) {
-    fsync(dir);
-    ::close(dir);
+  // What was written is kept whatever happens: a failed move leaves it in the temporary file.
+  if (!file_.commit(problem)) {
+    error = problem + "; its samples are in " + printable(temp);
+    return false;
   }
-  if (!ok) {
-    error = problem + "; the " + num(samples_) + " samples before it are kept in " + printable(path_);
+  if (failed_) {
+    error = error_ + "; the " + num(samples_) + " samples before it are kept in " + printable(path);
     return false;
   }
   return true;
 }
 
 RecordingWriter::~RecordingWriter() {
-  if (fd_ >= 0) {
+  if (file_.is_open()) {
     std::string ignored;
     close(ignored);
   }
@@ -580,39 +647,84 @@ int64_t saturating_sub(int64_t a, int64_t b) {
   return r;
 }
 
+int64_t saturating_add(int64_t a, int64_t b) {
+  int64_t r;
+  if (__builtin_add_overflow(a, b, &r)) return b > 0 ? INT64_MAX : INT64_MIN;
+  return r;
+}
+
+// Where a replay's samples come from: a recording in memory, or a file read as it plays.
+class SampleFeed {
+ public:
+  virtual ~SampleFeed() = default;
+  virtual bool next(PenSample& out) = 0;  // false at the end
+  virtual const std::string& error() const = 0;  // set when the end was a failure
+};
+
+class RecordingFeed final : public SampleFeed {
+ public:
+  explicit RecordingFeed(std::vector<PenSample> samples) : samples_(std::move(samples)) {}
+  bool next(PenSample& out) override {
+    if (next_ == samples_.size()) return false;
+    out = samples_[next_++];
+    return true;
+  }
+  const std::string& error() const override { return error_; }
+
+ private:
+  std::vector<PenSample> samples_;
+  size_t next_ = 0;
+  std::string error_;
+};
+
+class FileFeed final : public SampleFeed {
+ public:
+  explicit FileFeed(std::unique_ptr<RecordingReader> reader) : reader_(std::move(reader)) {}
+  bool next(PenSample& out) override { return reader_->next(out); }
+  const std::string& error() const override { return reader_->error(); }
+
+ private:
+  std::unique_ptr<RecordingReader> reader_;
+};
+
+// Samples and pad events play on one clock: each is due at its offset from the first of them,
+// with every pause longer than max_pause_us cut to it.
 class ReplaySource final : public PenSource {
  public:
-  ReplaySource(Recording recording, ReplayPace pace, int max_per_read)
-      : rec_(std::move(recording)), pace_(pace), chunk_(max_per_read < 1 ? 1 : size_t(max_per_read)) {}
+  ReplaySource(PenDeviceInfo info, std::unique_ptr<SampleFeed> feed, std::vector<PadEvent> pad, const ReplayOptions& o)
+      : info_(std::move(info)),
+        feed_(std::move(feed)),
+        pad_(std::move(pad)),
+        pace_(o.pace),
+        chunk_(o.max_samples_per_read < 1 ? 1 : size_t(o.max_samples_per_read)),
+        max_pause_us_(o.max_pause_us) {
+    std::stable_sort(pad_.begin(), pad_.end(), [](const PadEvent& a, const PadEvent& b) { return a.t_us < b.t_us; });
+    has_sample_ = feed_->next(next_);
+    if (has_next()) prev_t_us_ = next_t_us();
+  }
 
-  const PenDeviceInfo& info() const override { return rec_.info; }
+  const PenDeviceInfo& info() const override { return info_; }
   const std::string& error() const override { return error_; }
 
   SourceState read(std::vector<PenSample>& out, int64_t now_us) override {
-    const size_t total = rec_.samples.size();
-    const std::vector<PadEvent>& pad = rec_.pad_events;
-    if (next_ == total && next_pad_ == pad.size()) return SourceState::finished;
+    if (!has_next()) return end_state();
     if (!started_) {
       started_ = true;
       start_now_us_ = now_us;
-      origin_t_us_ = total ? rec_.samples.front().t_us : pad.front().t_us;
-      if (!pad.empty()) origin_t_us_ = std::min(origin_t_us_, pad.front().t_us);
     }
     const int64_t elapsed = saturating_sub(now_us, start_now_us_);
-    const size_t limit = next_ + std::min(chunk_, total - next_);
-    size_t end = next_;
-    if (pace_ == ReplayPace::fast) {
-      end = limit;
-    } else {
-      while (end < limit && saturating_sub(rec_.samples[end].t_us, origin_t_us_) <= elapsed) ++end;
+    size_t n = 0;
+    while (n < chunk_ && has_next() && (pace_ == ReplayPace::fast || next_offset_ <= elapsed)) {
+      if (next_is_pad()) {
+        pad_due_.push_back(pad_[next_pad_++]);
+      } else {
+        out.push_back(next_);
+        has_sample_ = feed_->next(next_);
+        ++n;
+      }
+      advance();
     }
-    out.insert(out.end(), rec_.samples.begin() + ptrdiff_t(next_), rec_.samples.begin() + ptrdiff_t(end));
-    next_ = end;
-    // Pad events are due by the same clock as the samples.
-    while (next_pad_ < pad.size() &&
-           (pace_ == ReplayPace::fast || saturating_sub(pad[next_pad_].t_us, origin_t_us_) <= elapsed))
-      pad_due_.push_back(pad[next_pad_++]);
-    return next_ == total && next_pad_ == pad.size() ? SourceState::finished : SourceState::active;
+    return has_next() ? SourceState::active : end_state();
   }
 
   void read_pad(std::vector<PadEvent>& out) override {
@@ -620,21 +732,78 @@ class ReplaySource final : public PenSource {
     pad_due_.clear();
   }
 
+  int64_t next_due_us() const override {
+    if (!has_next()) return -1;
+    if (!started_ || pace_ == ReplayPace::fast) return 0;  // due at the first read, or at once
+    return saturating_add(start_now_us_, next_offset_);
+  }
+
  private:
-  Recording rec_;
+  bool has_next() const { return has_sample_ || next_pad_ < pad_.size(); }
+  bool next_is_pad() const { return next_pad_ < pad_.size() && (!has_sample_ || pad_[next_pad_].t_us < next_.t_us); }
+  int64_t next_t_us() const { return next_is_pad() ? pad_[next_pad_].t_us : next_.t_us; }
+
+  // A file that turned out bad after it was checked (it changed meanwhile) fails the replay.
+  SourceState end_state() {
+    if (feed_->error().empty()) return SourceState::finished;
+    error_ = feed_->error();
+    return SourceState::failed;
+  }
+
+  // Finds when the next sample or pad event is due, after one has been handed over.
+  void advance() {
+    if (!has_next()) return;
+    const int64_t t = next_t_us();
+    int64_t pause = saturating_sub(t, prev_t_us_);
+    prev_t_us_ = t;
+    if (max_pause_us_ > 0 && pause > max_pause_us_) pause = max_pause_us_;
+    // Far enough for any recording (70,000 years), near enough that a caller's clock can reach it.
+    constexpr int64_t max_offset = INT64_MAX / 4;
+    next_offset_ = std::min(saturating_add(next_offset_, pause), max_offset);
+  }
+
+  PenDeviceInfo info_;
+  std::unique_ptr<SampleFeed> feed_;
+  std::vector<PadEvent> pad_;
   ReplayPace pace_;
   size_t chunk_;
-  size_t next_ = 0, next_pad_ = 0;
+  int64_t max_pause_us_;
+  PenSample next_{};
+  bool has_sample_ = false;
+  size_t next_pad_ = 0;
   std::vector<PadEvent> pad_due_;
+  int64_t prev_t_us_ = 0;    // of the sample or pad event before the next one
+  int64_t next_offset_ = 0;  // of the next one, from the first
   bool started_ = false;
-  int64_t start_now_us_ = 0, origin_t_us_ = 0;
+  int64_t start_now_us_ = 0;
   std::string error_;
 };
 
 }  // namespace
 
+std::unique_ptr<PenSource> make_replay_source(Recording recording, const ReplayOptions& options) {
+  return std::make_unique<ReplaySource>(std::move(recording.info),
+                                        std::make_unique<RecordingFeed>(std::move(recording.samples)),
+                                        std::move(recording.pad_events), options);
+}
+
+std::unique_ptr<PenSource> open_replay_file(const std::string& path, const ReplayOptions& options, std::string& error,
+                                            bool checked) {
+  PenDeviceInfo info;
+  uint64_t samples = 0;
+  if (!checked && !validate_recording_file(path, info, samples, error)) return nullptr;
+  auto reader = std::make_unique<RecordingReader>();
+  if (!reader->open(path, error)) return nullptr;
+  info = reader->info();
+  return std::make_unique<ReplaySource>(std::move(info), std::make_unique<FileFeed>(std::move(reader)),
+                                        std::vector<PadEvent>{}, options);
+}
+
 std::unique_ptr<PenSource> make_replay_source(Recording recording, ReplayPace pace, int max_samples_per_read) {
-  return std::make_unique<ReplaySource>(std::move(recording), pace, max_samples_per_read);
+  ReplayOptions o;
+  o.pace = pace;
+  o.max_samples_per_read = max_samples_per_read;
+  return make_replay_source(std::move(recording), o);
 }
 
 }  // namespace furrow::hal

@@ -1,12 +1,12 @@
 #include "hal/tablets/tablets.hpp"
 
+#include "files/files.hpp"
+
 #include <algorithm>
 #include <charconv>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <functional>
-#include <sstream>
 
 #ifndef FURROW_TABLETS_DIR_DEFAULT
 #define FURROW_TABLETS_DIR_DEFAULT "/usr/share/furrow/tablets"
@@ -29,13 +29,8 @@ bool number(std::string_view s, T& out, int base = 10) {
   return r.ec == std::errc() && r.ptr == s.data() + s.size();
 }
 
-std::string read_file(const std::string& path, bool& ok) {
-  std::ifstream f(path, std::ios::binary);
-  ok = bool(f);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+// Tablets files and descriptor templates are small; anything bigger is not one.
+constexpr uint64_t max_tablet_file_bytes = 1 << 20;
 
 // NAME:leBITS@OFFSET, e.g. x_max:le24@2
 bool parse_param(std::string_view w, ModeSwitchParam& p) {
@@ -166,9 +161,8 @@ std::string mode_key(std::string_view key, std::string_view value, ModeSwitch& m
     if (!number(value, m.interface) || m.interface < 0 || m.interface > 255) return "ModeSwitchInterface needs 0..255";
   } else if (key == "ModeSwitchReportDescriptor") {
     const std::string path = (std::filesystem::path(template_dir.empty() ? "." : template_dir) / std::string(value)).string();
-    bool ok = false;
-    m.report_descriptor_template = read_file(path, ok);
-    if (!ok) return "cannot read " + path;
+    std::string problem;
+    if (!files::read_file(path, max_tablet_file_bytes, m.report_descriptor_template, problem)) return problem;
     if (m.name == "inline") m.name = std::filesystem::path(path).stem().string();
   } else {
     return "-";
@@ -195,9 +189,8 @@ std::string check_mode(const ModeSwitch& m) {
 
 bool load_mode(const std::string& dir, std::string_view name, ModeSwitch& m, std::string& error) {
   const std::string path = (std::filesystem::path(dir.empty() ? "." : dir) / std::string(name)).string();
-  bool ok = false;
-  const std::string text = read_file(path, ok);
-  if (!ok) return error = "cannot read " + path, false;
+  std::string text;
+  if (!files::read_file(path, max_tablet_file_bytes, text, error)) return false;
   m = ModeSwitch{};
   m.name = std::filesystem::path(path).stem().string();
   return each_line(
@@ -263,11 +256,8 @@ bool Database::load_directory(const std::string& dir, std::string& error) {
   // One broken file does not lose the others; the first problem is reported.
   bool all = true;
   for (const std::string& f : files) {
-    bool ok = false;
-    const std::string text = read_file(f, ok);
-    std::string e;
-    if (!ok) e = f + ": cannot read";
-    else if (parse(text, f, e, dir)) continue;
+    std::string text, e;
+    if (files::read_file(f, max_tablet_file_bytes, text, e) && parse(text, f, e, dir)) continue;
     if (all) error = e;
     all = false;
   }
