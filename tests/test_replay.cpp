@@ -647,6 +647,54 @@ void empty_replay_is_finished_at_once(void**) {
   assert_true(out.empty());
 }
 
+// A tablet's frame controls play on the samples' clock, long pauses cut alike; a recording of
+// frame controls only (no pen samples) plays them all before it finishes.
+void pad_events_replay_on_the_samples_clock(void**) {
+  Recording r = timed_recording({1000, 6000, 9000000});
+  r.pad_events = {{3000, PadControl::button, 1, 1}, {4000, PadControl::button, 1, 0}, {8000000, PadControl::dial, 1, -2}};
+  ReplayOptions o;
+  o.pace = ReplayPace::realtime;
+  o.max_pause_us = 1000000;
+  auto src = make_replay_source(r, o);
+  std::vector<PenSample> out;
+  std::vector<PadEvent> pad;
+  assert_true(src->read(out, 0) == SourceState::active);
+  src->read_pad(pad);
+  assert_int_equal(out.size(), 1);
+  assert_true(pad.empty());
+  assert_int_equal(src->next_due_us(), 2000);
+  assert_true(src->read(out, 3000) == SourceState::active);
+  src->read_pad(pad);
+  assert_int_equal(pad.size(), 2);
+  assert_true(pad[1] == r.pad_events[1]);
+  assert_int_equal(out.size(), 1);
+  assert_true(src->read(out, 5000) == SourceState::active);
+  assert_int_equal(out.size(), 2);
+  // 6000 -> 8000000 is cut to a second, and 8000000 -> 9000000 is one: the dial at 1.005 s.
+  assert_int_equal(src->next_due_us(), 1005000);
+  assert_true(src->read(out, 1004999) == SourceState::active);
+  src->read_pad(pad);
+  assert_int_equal(pad.size(), 2);
+  assert_true(src->read(out, 1005000) == SourceState::active);
+  src->read_pad(pad);
+  assert_int_equal(pad.size(), 3);
+  assert_true(src->read(out, 2005000) == SourceState::finished);
+  assert_int_equal(out.size(), 3);
+  pad.clear();
+  src->read_pad(pad);
+  assert_true(pad.empty());  // each event once
+
+  Recording frame_only;
+  frame_only.info = test_info();
+  frame_only.pad_events = {{500, PadControl::button, 2, 1}, {900, PadControl::button, 2, 0}};
+  auto buttons = make_replay_source(frame_only, ReplayPace::realtime);
+  assert_true(buttons->read(out, 0) == SourceState::active);
+  assert_true(buttons->read(out, 400) == SourceState::finished);
+  buttons->read_pad(pad);
+  assert_int_equal(pad.size(), 2);
+  assert_int_equal(out.size(), 3);
+}
+
 // ------------------------------------------------------------------------------------------
 // Source specs (hal/input): one parser, then the backend it names
 
@@ -840,6 +888,7 @@ int main() {
       cmocka_unit_test(fast_replay_delivers_everything_in_chunks),
       cmocka_unit_test(realtime_replay_is_bounded_after_a_stall),
       cmocka_unit_test(empty_replay_is_finished_at_once),
+      cmocka_unit_test(pad_events_replay_on_the_samples_clock),
       cmocka_unit_test(opens_replay_specs),
       cmocka_unit_test(rejects_bad_specs_with_one_line),
       cmocka_unit_test(parses_specs_into_their_parts),
