@@ -1,11 +1,15 @@
 // Gestures: pen samples in, strokes out.
 //
 // The segmenter watches tip-down/tip-up and proximity and emits stroke begin / point / end
-// events with screen positions and normalised pressure. Later gestures (taps to pick a motif,
-// the eraser, turtle polylines from strokes) grow here.
+// events with screen positions and normalised pressure. A tablet's frame controls (pad events)
+// become the actions an installation binds them to. Later gestures (taps to pick a motif, the
+// eraser, turtle polylines from strokes) grow here.
 #pragma once
 
 #include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
 
 #include "calib/calib.hpp"
 #include "device/fixed/fixed.hpp"
@@ -63,6 +67,30 @@ class StrokeSegmenter {
   calib::PenToScreen mapping_;
   bool down_ = false;
   StrokeEvent last_{};
+};
+
+// What a frame control does. clear: the visitor's ink goes, the object stays.
+enum class PadAction : uint8_t { none, clear };
+
+// Frame controls bound to actions: "CONTROL=ACTION[,CONTROL=ACTION...]" with CONTROL one of
+// button:N, key:0xUSAGE (a HID usage, page << 16 | id, for frames that send shortcuts),
+// dial:N+ or dial:N- (turned up or down), strip:N (touched); ACTION clear or none. A control acts
+// when it is pressed, turned or touched, never when released; unbound controls do nothing.
+class PadActions {
+ public:
+  // False with `error` naming the binding and the problem.
+  static bool parse(std::string_view text, PadActions& out, std::string& error);
+  PadAction action_for(const hal::PadEvent& e) const;
+  bool empty() const { return bindings_.empty(); }
+
+ private:
+  struct Binding {
+    hal::PadControl control;
+    uint32_t number;
+    int direction;  // dials: +1 up, -1 down; 0 otherwise
+    PadAction action;
+  };
+  std::vector<Binding> bindings_;
 };
 
 }  // namespace furrow::gesture

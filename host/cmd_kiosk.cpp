@@ -13,6 +13,7 @@
 #include <string>
 
 #include "files/files.hpp"
+#include "gesture/gesture.hpp"
 #include "hal/input/input.hpp"
 #include "hal/settings/settings.hpp"
 #include "host/commands.hpp"
@@ -43,6 +44,7 @@ struct KioskOptions {
   std::string pen;
   std::string config;
   std::map<std::string, std::string> pen_settings;  // --pressure-curve and the rest, by key
+  std::string pad_actions;
   bool demo = false;
   // Motif hatching painted over the object after it appears, a frame's budget at a time.
   HatchOptionText hatch{HatchOptionNames::kiosk, ""};
@@ -65,6 +67,7 @@ struct KioskInputs {
   std::string replay;  // a recording file to replay,
   bool demo = false;   // or the bundled demo; otherwise the pen source below
   hal::input::SourceSpec pen;
+  gesture::PadActions pad_actions;
 };
 
 // Pen settings: the configuration file, then the command line over it.
@@ -105,6 +108,7 @@ KioskInputs gather_inputs(const KioskOptions& o) {
   if (!o.snapshot.empty() && !files::check_outputs({o.model, o.replay, o.config}, {o.snapshot}, error))
     throw CommandError(error);
   read_pen_settings(o, in);
+  if (!gesture::PadActions::parse(o.pad_actions, in.pad_actions, error)) throw CommandError("--pad-actions: " + error, 2);
   if (!o.size.empty()) in.size = parse_size(o.size);
   if (!o.windowed.empty()) in.window = parse_size(o.windowed, "--windowed");
   if (!o.view.empty()) in.view = parse_view(o.view);
@@ -179,6 +183,7 @@ void run_kiosk(const KioskOptions& o) {
   std::string error;
   if (!display->create_frame(frame.width, frame.height, error)) throw CommandError(error);
   PenConnection pen = open_pen(in, display->headless(), frame);
+  pen.set_pad_actions(in.pad_actions);
   KioskLoopOptions options;
   options.threads = o.threads;
   options.exit_when_done = o.exit_when_done;
@@ -214,6 +219,10 @@ void add_kiosk_command(CLI::App& app) {
                   "docs/INPUT.md)")
       ->type_name("FILE");
   add_pen_setting_options(cmd, options->pen_settings);
+  cmd->add_option("--pad-actions", options->pad_actions,
+                  "What the tablet's frame controls do: CONTROL=ACTION,... with CONTROL button:N, key:0xUSAGE, "
+                  "dial:N+, dial:N- or strip:N and ACTION clear (the ink goes) or none (docs/INPUT.md)")
+      ->type_name("BINDINGS");
   add_hatch_options(cmd, options->hatch);
   cmd->add_flag("--exit-when-done", options->exit_when_done,
                 "Quit when the recording has played (with no input given: plays the bundled demo)");

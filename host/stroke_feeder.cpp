@@ -36,10 +36,32 @@ void StrokeFeeder::on_event(Canvas& canvas, const gesture::StrokeEvent& ev) {
 
 hal::SourceState StrokeFeeder::pump(Canvas& canvas, int64_t now_us) {
   buffer_.clear();
+  pad_buffer_.clear();
   const hal::SourceState state = source_->read(buffer_, now_us);
+  source_->read_pad(pad_buffer_);
   samples_ += buffer_.size();
-  for (const hal::PenSample& s : buffer_) segmenter_.feed(s, [&](const gesture::StrokeEvent& ev) { on_event(canvas, ev); });
+  pad_events_ += pad_buffer_.size();
+  // Samples and frame controls in the order they happened (one clock), however many came at once.
+  size_t next_pad = 0;
+  for (const hal::PenSample& s : buffer_) {
+    for (; next_pad < pad_buffer_.size() && pad_buffer_[next_pad].t_us < s.t_us; ++next_pad) on_pad(canvas, pad_buffer_[next_pad]);
+    segmenter_.feed(s, [&](const gesture::StrokeEvent& ev) { on_event(canvas, ev); });
+  }
+  for (; next_pad < pad_buffer_.size(); ++next_pad) on_pad(canvas, pad_buffer_[next_pad]);
   return state;
+}
+
+void StrokeFeeder::on_pad(Canvas& canvas, const hal::PadEvent& e) {
+  switch (pad_actions_.action_for(e)) {
+    case gesture::PadAction::none:
+      return;
+    case gesture::PadAction::clear:
+      // A stroke in progress ends first; a pen still down starts a new one at its next sample.
+      segmenter_.finish([&](const gesture::StrokeEvent& ev) { on_event(canvas, ev); });
+      canvas.clear_ink();
+      break;
+  }
+  ++pad_actions_done_;
 }
 
 void StrokeFeeder::finish(Canvas& canvas) {

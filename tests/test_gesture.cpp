@@ -379,6 +379,56 @@ void real_tablet_streams(void**) {
   furrow_test::remove_tree(tmp);
 }
 
+
+// Frame controls bound to actions: forms and one-line errors, then the Huion New 1060 Plus's
+// real frame buttons (each pressed once, in order) played through the replay.
+void pad_actions_bind_frame_controls(void**) {
+  PadActions a;
+  std::string e;
+  assert_true(PadActions::parse("", a, e));
+  assert_true(a.empty());
+  assert_true(PadActions::parse("button:3=clear,key:0x07001d=clear,dial:1-=clear,strip:2=clear,button:4=none", a, e));
+  assert_false(a.empty());
+  assert_true(a.action_for({0, PadControl::button, 3, 1}) == PadAction::clear);
+  assert_true(a.action_for({0, PadControl::button, 3, 0}) == PadAction::none);  // released
+  assert_true(a.action_for({0, PadControl::button, 4, 1}) == PadAction::none);
+  assert_true(a.action_for({0, PadControl::button, 2, 1}) == PadAction::none);
+  assert_true(a.action_for({0, PadControl::key, 0x07001d, 1}) == PadAction::clear);
+  assert_true(a.action_for({0, PadControl::dial, 1, -2}) == PadAction::clear);
+  assert_true(a.action_for({0, PadControl::dial, 1, 1}) == PadAction::none);  // the other way
+  assert_true(a.action_for({0, PadControl::strip, 2, 17}) == PadAction::clear);
+  assert_true(a.action_for({0, PadControl::strip, 2, 0}) == PadAction::none);  // let go
+  for (const char* bad : {"button:3", "button:0=clear", "button:x=clear", "dial:1=clear", "key:7001d=clear",
+                          "wheel:1=clear", "button:3=undo!", "button:3=clear,", ",button:3=clear"}) {
+    PadActions kept = a;
+    if (PadActions::parse(bad, kept, e)) fail_msg("'%s' was accepted", bad);
+    assert_true(e.find('\n') == std::string::npos && e.front() == '\'');
+    assert_true(kept.action_for({0, PadControl::button, 3, 1}) == PadAction::clear);  // unchanged
+  }
+
+  tablets::Database db;
+  assert_true(db.load_directory(std::string(FURROW_SOURCE_DIR) + "/data/tablets", e));
+  import::ImportOptions o;
+  o.tablets = &db;
+  import::Imported im;
+  assert_true(import::import_file(std::string(FURROW_SHARED_DATA) + "/digimend/Huion_New_1060_Plus/frame_buttons.hidrec", o,
+                                  im, e));
+  auto source = make_replay_source(std::move(im.recording), ReplayPace::fast);
+  std::vector<PenSample> samples;
+  std::vector<PadEvent> pad;
+  while (source->read(samples, 0) == SourceState::active) {
+  }
+  source->read_pad(pad);
+  assert_int_equal(pad.size(), 24);
+  assert_true(PadActions::parse("button:3=clear,button:12=clear", a, e));
+  std::vector<uint32_t> acted;
+  for (const PadEvent& p : pad)
+    if (a.action_for(p) == PadAction::clear) acted.push_back(p.number);
+  assert_int_equal(acted.size(), 2);
+  assert_int_equal(acted[0], 3);
+  assert_int_equal(acted[1], 12);
+}
+
 }  // namespace
 
 int main() {
@@ -391,6 +441,7 @@ int main() {
       cmocka_unit_test(positions_go_through_the_mapping),
       cmocka_unit_test(demo_strokes_match_its_tip_down_runs),
       cmocka_unit_test(real_tablet_streams),
+      cmocka_unit_test(pad_actions_bind_frame_controls),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -386,6 +386,50 @@ void strokes_reach_the_canvas(void**) {
   assert_memory_equal(frame_of(stepped).data(), ink.data(), ink.size() * 4);
 }
 
+// A frame button bound to clear takes the ink away, the object stays; pressed in the middle of
+// a stroke it ends the stroke and the pen, still down, draws on in a new one. Unbound, nothing.
+void frame_button_clears_the_ink(void**) {
+  const auto drawn_with = [](const std::vector<hal::PadEvent>& pad, const char* bindings, uint64_t& strokes,
+                             uint64_t& actions) {
+    Session s(Model::load("builtin:sphere"), {96, 64}, default_view);
+    s.render_background();
+    hal::Recording rec = stroke_recording(true);
+    rec.pad_events = pad;
+    StrokeFeeder feeder(hal::make_replay_source(rec, hal::ReplayPace::fast), {96, 64});
+    gesture::PadActions a;
+    std::string e;
+    assert_true(gesture::PadActions::parse(bindings, a, e));
+    feeder.set_pad_actions(a);
+    feeder.play_to_end(s.canvas());
+    assert_int_equal(feeder.pad_events(), pad.size());
+    strokes = feeder.strokes();
+    actions = feeder.pad_actions_done();
+    return frame_of(s);
+  };
+  Session plain(Model::load("builtin:sphere"), {96, 64}, default_view);
+  plain.render_background();
+  const std::vector<uint32_t> background = frame_of(plain);
+  const std::vector<hal::PadEvent> after{{300000, hal::PadControl::button, 1, 1}, {320000, hal::PadControl::button, 1, 0}};
+  const std::vector<hal::PadEvent> during{{100000, hal::PadControl::button, 1, 1}, {120000, hal::PadControl::button, 1, 0}};
+  uint64_t strokes = 0, actions = 0;
+  const std::vector<uint32_t> full = drawn_with(after, "", strokes, actions);
+  assert_int_equal(actions, 0);
+  assert_true(full != background);
+  assert_true(drawn_with(after, "button:1=clear", strokes, actions) == background);
+  assert_int_equal(strokes, 1);
+  assert_int_equal(actions, 1);
+  assert_true(drawn_with(after, "button:2=clear", strokes, actions) == full);
+  const std::vector<uint32_t> half = drawn_with(during, "button:1=clear", strokes, actions);
+  assert_int_equal(strokes, 2);
+  assert_int_equal(actions, 1);
+  size_t from_full = 0, from_background = 0;
+  for (size_t i = 0; i < half.size(); ++i) {
+    from_full += half[i] != full[i];
+    from_background += half[i] != background[i];
+  }
+  assert_true(from_full > 10 && from_background > 10);
+}
+
 void embedded_demo_is_the_data_file(void**) {
   std::string file;
   assert_true(furrow_test::read_file(std::string(FURROW_SOURCE_DIR) + "/data/demo.fpen", file));
@@ -421,6 +465,7 @@ int main() {
       cmocka_unit_test(background_independent_of_threads),
       cmocka_unit_test(background_job_reports_every_row_once),
       cmocka_unit_test(strokes_reach_the_canvas),
+      cmocka_unit_test(frame_button_clears_the_ink),
       cmocka_unit_test(embedded_demo_is_the_data_file),
       cmocka_unit_test(recording_errors_name_the_file),
   };

@@ -41,6 +41,8 @@ void print_kiosk_stats(const Display& display, const DisplayStats& drawing, cons
               u(drawing.frames_with_upload), u(drawing.bytes_uploaded), batches ? double(drawing.bytes_uploaded) / batches : 0.0,
               u(drawing.full_frame_bytes), batches ? double(drawing.full_frame_bytes) / batches : 0.0, ratio);
   if (feeder) std::printf("stats: pen samples %llu, strokes %llu\n", u(feeder->samples_read()), u(feeder->strokes()));
+  if (feeder && feeder->pad_events())
+    std::printf("stats: pad events %llu, actions %llu\n", u(feeder->pad_events()), u(feeder->pad_actions_done()));
 }
 
 void print_hatching_stats(const HatchPainter& painter, int hatch_count, const std::string& motif) {

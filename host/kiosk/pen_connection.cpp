@@ -14,6 +14,11 @@ PenConnection::PenConnection(std::unique_ptr<hal::PenSource> recording, Size scr
 PenConnection::PenConnection(hal::input::SourceSpec spec, hal::settings::PenSettings settings, Size screen)
     : screen_(screen), spec_(std::move(spec)), settings_(std::move(settings)) {}
 
+void PenConnection::set_pad_actions(gesture::PadActions actions) {
+  pad_actions_ = std::move(actions);
+  if (feeder_) feeder_->set_pad_actions(pad_actions_);
+}
+
 void PenConnection::try_open(int64_t now_us) {
   next_attempt_us_ = now_us + reopen_interval_us;
   std::string error;
@@ -26,6 +31,7 @@ void PenConnection::try_open(int64_t now_us) {
   }
   last_error_.clear();
   feeder_ = std::make_unique<StrokeFeeder>(std::move(source), screen_);
+  feeder_->set_pad_actions(pad_actions_);
 }
 
 // One line in the journal each time the tablet goes away or comes (back).

@@ -25,6 +25,9 @@ class PenConnection {
 
   static constexpr int64_t reopen_interval_us = 2'000'000;
 
+  // What the tablet's frame controls do, from now on and after every reopening.
+  void set_pad_actions(gesture::PadActions actions);
+
   // Reads and draws what is due by now_us. Returns true when samples came. Throws CommandError
   // when a recording fails.
   bool pump(Canvas& canvas, int64_t now_us);
@@ -56,6 +59,7 @@ class PenConnection {
   bool finished_ = false;
   hal::input::SourceSpec spec_;
   hal::settings::PenSettings settings_;
+  gesture::PadActions pad_actions_;
   int64_t next_attempt_us_ = 0;
   std::string last_error_;
   bool waiting_ = false;  // the tablet went away; the source waits for it
