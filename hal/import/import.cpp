@@ -534,13 +534,13 @@ bool load_tablet_files(const std::string& path, ImportOptions& o, std::vector<st
   if (facts.empty() && !o.facts && fs::exists(dir / "tablet.yml", ec)) facts = (dir / "tablet.yml").string();
   std::string text;
   if (!strings.empty()) {
-    if (!read_whole(strings, max_tablet_file_bytes, text, error)) return false;
+    if (!read_whole(strings, max_tablet_facts_bytes, text, error)) return false;
     o.string_descriptors = tablets::parse_string_descriptors(text);
     notes.push_back("string descriptors read from " + strings);
   }
   if (!facts.empty()) {
     std::map<std::string, int64_t> f;
-    if (!read_whole(facts, max_tablet_file_bytes, text, error)) return false;
+    if (!read_whole(facts, max_tablet_facts_bytes, text, error)) return false;
     if (!parse_tablet_facts(text, f, error)) return error = facts + ":" + error, false;
     o.facts = std::move(f);
     notes.push_back("tablet facts read from " + facts);

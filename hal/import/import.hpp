@@ -36,7 +36,7 @@ const char* format_name(Format f);
 inline constexpr size_t max_import_bytes = size_t(512) << 20;
 inline constexpr size_t max_libinput_record_bytes = size_t(64) << 20;
 // A tablet's string descriptors and facts (probe.txt, tablet.yml) are a few kilobytes.
-inline constexpr size_t max_tablet_file_bytes = size_t(1) << 20;
+inline constexpr size_t max_tablet_facts_bytes = size_t(1) << 20;
 // Longer lines are refused (the longest real line, a hid-recorder R: line, is under 50 KB).
 inline constexpr size_t max_import_line = 1 << 20;
 
