@@ -35,6 +35,9 @@ void run_import(const ImportCommandOptions& o) {
   std::printf("%s: %zu samples from %lld frames (%s) written to %s\n", o.input.c_str(), im.recording.samples.size(),
               static_cast<long long>(im.frames), hal::import::format_name(im.format), o.output.c_str());
   for (const std::string& n : im.notes) std::printf("note: %s\n", n.c_str());
+  if (!im.recording.pad_events.empty())
+    std::printf("note: %zu pad events (the tablet's frame controls) not written: a pen recording holds pen samples only\n",
+                im.recording.pad_events.size());
 }
 
 }  // namespace

@@ -522,7 +522,8 @@ static void tablets_forms(void** state) {
   assert_false(import::parse_tablet_facts("- a list\n", facts, e));
 }
 
-// furrow decode prints the pad events; furrow devices --known names the tablets and their modes.
+// furrow decode prints the pad events, furrow import says it leaves them out; furrow devices
+// --known names the tablets and their modes.
 static void command_line(void** state) {
   (void)state;
   using furrow_test::run_furrow;
@@ -535,6 +536,14 @@ static void command_line(void** state) {
   assert_non_null(strstr(r.out.c_str(), "\npad 6768045 key 0x07001d 1\n"));
   r = run_furrow({"decode", "--strings", "/nonexistent", digimend + "/Huion_580/pen_coords.hidrec"});
   furrow_test::expect_one_line_error(r, "/nonexistent");
+  const std::string fpen = furrow_test::group_dir() + "/frame.fpen";
+  r = run_furrow({"import", digimend + "/Huion_New_1060_Plus/frame_buttons.hidrec", "-o", fpen});
+  assert_int_equal(r.status, 0);
+  assert_non_null(strstr(r.out.c_str(), "note: 24 pad events (the tablet's frame controls) not written"));
+  Recording written;
+  std::string e;
+  assert_true(load_recording(fpen, written, e));
+  assert_true(written.samples.empty());
   r = run_furrow({"devices", "--known"});
   assert_int_equal(r.status, 0);
   for (const char* line : {"256c:006e Huion/Gaomon tablet (UC-Logic 256c:006e)\n            modes: uclogic-v2 (string descriptor 200), "
