@@ -16,6 +16,7 @@
 #include "gesture/gesture.hpp"
 #include "hal/input/input.hpp"
 #include "hal/settings/settings.hpp"
+#include "host/brushes.hpp"
 #include "host/commands.hpp"
 #include "host/display/display.hpp"
 #include "host/hatch_options.hpp"
@@ -46,12 +47,14 @@ struct KioskOptions {
   std::map<std::string, std::string> pen_settings;  // --pressure-curve and the rest, by key
   std::string pad_actions;
   bool demo = false;
+  std::string brush = "plain";
   // Motif hatching painted over the object after it appears, a frame's budget at a time.
   HatchOptionText hatch{HatchOptionNames::kiosk, ""};
   bool exit_when_done = false;
   std::string snapshot;
   bool stats = false;
   bool full_frame_upload = false;
+  std::string present = "auto";
   int threads = 0;
 };
 
@@ -68,6 +71,7 @@ struct KioskInputs {
   bool demo = false;   // or the bundled demo; otherwise the pen source below
   hal::input::SourceSpec pen;
   gesture::PadActions pad_actions;
+  BrushKind brush = BrushKind::plain;
 };
 
 // Pen settings: the configuration file, then the command line over it.
@@ -112,11 +116,12 @@ KioskInputs gather_inputs(const KioskOptions& o) {
   if (!o.size.empty()) in.size = parse_size(o.size);
   if (!o.windowed.empty()) in.window = parse_size(o.windowed, "--windowed");
   if (!o.view.empty()) in.view = parse_view(o.view);
+  in.brush = parse_brush(o.brush);
   in.model = Model::load(o.model);
   if (!o.hatch.motif.empty()) {
     try {
       in.motif = load_motif(o.hatch.motif, false);
-      check_motif_order(*in.motif, o.hatch.order);
+      check_motif_order(*in.motif, with_motif_look(o.hatch).order);
     } catch (const CommandError& e) {
       throw CommandError(std::string("--hatch: ") + e.what(), e.code);
     }
@@ -133,6 +138,7 @@ std::unique_ptr<Display> open_display(const KioskOptions& o, const KioskInputs& 
   d.window_width = window.width;
   d.window_height = window.height;
   d.full_frame_upload = o.full_frame_upload;
+  d.present = o.present == "texture" ? PresentPath::texture : o.present == "surface" ? PresentPath::surface : PresentPath::automatic;
   std::string error;
   std::unique_ptr<Display> display = Display::open(d, error);
   if (!display) throw CommandError(error);
@@ -151,14 +157,17 @@ Size frame_size(const Display& display, const KioskInputs& in) {
 
 // A recording plays at its recorded pace (on a live display with pauses cut short); a tablet is
 // opened by the loop, and waited for while it is missing.
-PenConnection open_pen(const KioskInputs& in, bool headless, Size frame) {
+// A recording is smoothed with the pen settings' filters, as a tablet is.
+PenConnection open_pen(const KioskInputs& in, bool headless, Size frame, FeederOptions drawing) {
   if (!in.replay.empty() || in.demo) {
     hal::ReplayOptions options;
     options.pace = hal::ReplayPace::realtime;
     options.max_pause_us = headless ? 0 : live_replay_max_pause_us;
-    return PenConnection(in.demo ? open_embedded_demo(options) : open_recording(in.replay, options, true), frame);
+    drawing.filters = hal::settings::filters(in.pen_settings);
+    return PenConnection(in.demo ? open_embedded_demo(options) : open_recording(in.replay, options, true), frame,
+                         std::move(drawing));
   }
-  return PenConnection(in.pen, in.pen_settings, frame);
+  return PenConnection(in.pen, in.pen_settings, frame, std::move(drawing));
 }
 
 void report(const KioskOptions& o, const KioskInputs& in, Display& display, const KioskLoop& loop,
@@ -168,7 +177,7 @@ void report(const KioskOptions& o, const KioskInputs& in, Display& display, cons
   if (o.stats) {
     print_kiosk_stats(display, loop.drawing_stats(), pen.feeder());
     print_display_check(display, canvas);
-    if (loop.painter()) print_hatching_stats(*loop.painter(), o.hatch.count, in.motif->name);
+    if (loop.painter()) print_hatching_stats(*loop.painter(), in.hatch.count, in.motif->name);
   }
   std::fflush(stdout);
 }
@@ -182,8 +191,12 @@ void run_kiosk(const KioskOptions& o) {
   Session session(std::move(*in.model), frame, view);
   std::string error;
   if (!display->create_frame(frame.width, frame.height, error)) throw CommandError(error);
-  PenConnection pen = open_pen(in, display->headless(), frame);
-  pen.set_pad_actions(in.pad_actions);
+  const BrushSetup brush = make_brush(in.brush, session.model().field(), session.camera());
+  FeederOptions drawing;
+  drawing.brush = brush.brush;
+  drawing.spacing = brush.spacing;
+  drawing.pad_actions = in.pad_actions;
+  PenConnection pen = open_pen(in, display->headless(), frame, drawing);
   KioskLoopOptions options;
   options.threads = o.threads;
   options.exit_when_done = o.exit_when_done;
@@ -218,11 +231,14 @@ void add_kiosk_command(CLI::App& app) {
                   "Pen settings file (default: $XDG_CONFIG_HOME/furrow/furrow.conf, else /etc/furrow/furrow.conf; "
                   "docs/INPUT.md)")
       ->type_name("FILE");
-  add_pen_setting_options(cmd, options->pen_settings);
+  add_pen_setting_options(cmd, options->pen_settings, true);
   cmd->add_option("--pad-actions", options->pad_actions,
                   "What the tablet's frame controls do: CONTROL=ACTION,... with CONTROL button:N, key:0xUSAGE, "
                   "dial:N+, dial:N- or strip:N and ACTION clear (the ink goes) or none (docs/INPUT.md)")
       ->type_name("BINDINGS");
+  cmd->add_option("--brush", options->brush, "What strokes are drawn with: " + brush_list())
+      ->type_name("NAME")
+      ->capture_default_str();
   add_hatch_options(cmd, options->hatch);
   cmd->add_flag("--exit-when-done", options->exit_when_done,
                 "Quit when the recording has played (with no input given: plays the bundled demo)");
@@ -233,6 +249,12 @@ void add_kiosk_command(CLI::App& app) {
   cmd->add_flag("--stats", options->stats, "Print upload and frame counters at exit");
   cmd->add_flag("--full-frame-upload", options->full_frame_upload,
                 "Upload the whole frame whenever anything changed (for comparison with dirty rectangles)");
+  cmd->add_option("--present", options->present,
+                  "How frames reach the screen: auto (the window's surface on a software renderer, else a texture), "
+                  "texture, surface")
+      ->type_name("MODE")
+      ->check(CLI::IsMember({"auto", "texture", "surface"}))
+      ->capture_default_str();
   add_threads_option(cmd, options->threads);
   cmd->footer(
       "The video driver is SDL's (SDL_VIDEODRIVER). On the offscreen or dummy driver, or with no DISPLAY or\n"

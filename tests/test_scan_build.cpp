@@ -333,6 +333,81 @@ void test_open_scan_lets_rays_through(void**) {
   assert_true(inside > hits / 5);
 }
 
+// A sparse body with a fine part (a unit sphere of 600 or 3,000 points, a tube of radius 0.06
+// sampled every 0.02 or 0.03): whichever sets the median spacing, the body stays a closed sphere
+// without warts or holes, and the tube a tube, with no fin or blob around it.
+void test_sparse_body_and_fine_part_both_kept(void**) {
+  struct Case {
+    size_t body;
+    double tube_spacing;
+  };
+  const double tube_radius = 0.06;
+  for (const Case& k : {Case{600, 0.02}, Case{3000, 0.03}})
+    for (BuildOptions::Holes holes : {BuildOptions::Holes::automatic, BuildOptions::Holes::close}) {
+      PointCloud cloud;
+      scan_test::sphere_with_tube(k.body, tube_radius, k.tube_spacing, cloud.points);
+      BuildReport report;
+      const VoxelGrid grid = build_ok(cloud, options_at(128, holes), &report);
+      const Normalization& n = report.normalization;
+      const CrossingReport c = crossing_report(grid, to_model(cloud, n));
+      std::vector<Triangle> surface;
+      extract_zero_set(grid, surface);
+      double body_error = 0;
+      for (const Triangle& t : surface) {
+        const Point3 p = n.to_file(t.a);
+        if (p.x < 0.8) body_error = std::max(body_error, std::fabs(norm(p) - 1));
+      }
+      // Rays down onto the tube and up from below it: they meet its surface, not a fin.
+      double tube_error = 0;
+      for (double x : {1.1, 1.3, 1.5, 1.7, 1.8})
+        for (double side : {1.0, -1.0}) {
+          const Point3 from = n.to_model({x, 3 * side, 0});
+          const Ray r{{to_fx(from.x), to_fx(from.y), to_fx(from.z)}, {fx{}, to_fx(-side), fx{}}};
+          const Hit h = march(grid, r, fx{}, fx::from_int(4), fx::ratio(1, 256), fx::ratio(1, 4096));
+          const double y = h.hit ? n.to_file({to_d(h.point.x), to_d(h.point.y), to_d(h.point.z)}).y : 10;
+          tube_error = std::max(tube_error, std::fabs(y - side * tube_radius));
+        }
+      std::printf("sphere of %zu and tube every %.2f, %s: %zu levels, farthest crossing %.2f%%, body radius error "
+                  "%.2f%%, tube surface off by %.3f (radius %.2f)\n",
+                  k.body, k.tube_spacing, report.open ? "open" : "closed", report.levels.size(), 100 * c.farthest,
+                  100 * body_error, tube_error, tube_radius);
+      assert_false(report.open);  // a closed scan: its sparse body is covered
+      assert_true(c.far_cells.empty());
+      assert_true(body_error < 0.02);
+      assert_true(tube_error < 0.3 * tube_radius);
+    }
+}
+
+// The build reports its stages in order, each from 0 towards 1 and never backwards, the long
+// ones (normals, fitting: one step per level) in several steps.
+void test_progress_in_stages(void**) {
+  PointCloud cloud;
+  scan_test::fibonacci_sphere(2000, {0, 0, 0}, 1, cloud.points);
+  struct Step {
+    std::string stage;
+    double fraction;
+  };
+  std::vector<Step> steps;
+  VoxelGrid grid;
+  BuildReport report;
+  std::string problem;
+  assert_true(build_volume(cloud, options_at(48, BuildOptions::Holes::automatic), grid, &report,
+                           [&](double f, const char* stage) { steps.push_back({stage, f}); }, problem));
+  const std::vector<std::string> order{"normals", "fitting", "sampling", "distance"};
+  size_t stage = 0, normals = 0, fitting = 0;
+  for (size_t i = 0; i < steps.size(); ++i) {
+    while (stage < order.size() && steps[i].stage != order[stage]) ++stage;
+    assert_true(stage < order.size());
+    assert_true(steps[i].fraction >= 0 && steps[i].fraction <= 1);
+    if (i > 0 && steps[i - 1].stage == steps[i].stage) assert_true(steps[i].fraction >= steps[i - 1].fraction);
+    normals += steps[i].stage == "normals";
+    fitting += steps[i].stage == "fitting";
+  }
+  assert_int_equal(stage, order.size() - 1);
+  assert_true(normals >= 3);
+  assert_int_equal(fitting, report.levels.size() + 1);
+}
+
 // The sampler evaluates the field exactly only in blocks the surface may cross and fills the
 // rest from a coarse lattice: the grid must be the one exact evaluation everywhere gives, and
 // every sample must have the sign of the exact field.
@@ -422,6 +497,29 @@ void test_options_refused(void**) {
   assert_true(std::fabs(report.levels[0].support - 0.2 * diagonal) < 1e-12);
 }
 
+// --res N is N samples along the box's longest side, for any box and N (the cell is rounded to
+// fixed point, which must not add or lose a sample).
+void test_resolution_is_the_longest_side(void**) {
+  const Bounds boxes[] = {{{-1, -1, -1}, {1, 1, 1}}, {{-1.2, -0.7, -1.1}, {1.2, 1.3, 0.9}}, {{0.3, -3, 2}, {0.9, 2.9, 2.5}}};
+  for (const Bounds& box : boxes)
+    for (uint32_t res = min_resolution; res <= max_resolution; ++res) {
+      GridShape shape;
+      std::string problem;
+      if (!grid_shape(box, res, shape, problem)) {
+        assert_true(problem.find("more than the .fvol limit") != std::string::npos);
+        continue;
+      }
+      const uint32_t longest = std::max({shape.n[0], shape.n[1], shape.n[2]});
+      if (longest != res) std::fprintf(stderr, "resolution %u gives %u\n", res, longest);
+      assert_int_equal(longest, res);
+      // The grid still covers the box to within the rounding of the cell.
+      for (int a = 0; a < 3; ++a) {
+        const double lo = shape.origin_model()[a], hi = lo + (shape.n[a] - 1) * shape.cell_model();
+        assert_true(lo <= box.lo[a] + res * 1e-5 && hi >= box.hi[a] - res * 1e-5);
+      }
+    }
+}
+
 void test_cache(void**) {
   const std::string cache = g_dir + "/cache";
   setenv("XDG_CACHE_HOME", cache.c_str(), 1);
@@ -493,11 +591,14 @@ int main() {
       cmocka_unit_test(test_dense_scan_thinned_to_the_grid),
       cmocka_unit_test(test_head_closed_and_through_points),
       cmocka_unit_test(test_torus_keeps_its_hole),
+      cmocka_unit_test(test_sparse_body_and_fine_part_both_kept),
+      cmocka_unit_test(test_progress_in_stages),
       cmocka_unit_test(test_fvol_loads_and_marches),
       cmocka_unit_test(test_open_scan_lets_rays_through),
       cmocka_unit_test(test_sampling_skips_only_what_does_not_matter),
       cmocka_unit_test(test_same_result_on_any_thread_count),
       cmocka_unit_test(test_options_refused),
+      cmocka_unit_test(test_resolution_is_the_longest_side),
       cmocka_unit_test(test_cache),
   };
   return cmocka_run_group_tests(tests, setup, furrow_test::remove_group_dir);

@@ -145,6 +145,14 @@ std::vector<uint8_t> bytes_of(const std::string& text) { return {text.begin(), t
 
 bool exists(const std::string& path) { return ::access(path.c_str(), F_OK) == 0; }
 
+// The cache is keyed by the parsed points, as the model loader parses them.
+scan::PointCloud parsed(const std::string& path) {
+  scan::PointCloud cloud;
+  std::string error;
+  assert_true(scan::read_point_file(path, cloud, error));
+  return cloud;
+}
+
 // A point file given as a model is fitted into a volume once, then read back from
 // $XDG_CACHE_HOME/furrow, keyed by the file's content; a damaged cache entry is rebuilt.
 void point_file_models(void**) {
@@ -153,7 +161,7 @@ void point_file_models(void**) {
   const std::string path = dir + "/ball.xyz";
   const std::vector<uint8_t> bytes = bytes_of(sphere_points_xyz(500));
   furrow_test::write_bytes(path, bytes);
-  const std::string cached = scan::cache_path_for(bytes, scan::BuildOptions{});
+  const std::string cached = scan::cache_path_for(parsed(path), scan::BuildOptions{});
   assert_true(starts_with(cached, dir + "/cache/furrow/"));
   assert_false(exists(cached));
 
@@ -188,8 +196,9 @@ void point_file_models(void**) {
   assert_true(scan::load_fvol(cached, reread, error));
 
   // Other content, other entry.
-  const std::vector<uint8_t> turned = bytes_of(sphere_points_xyz(500, 0.3));
-  assert_true(scan::cache_path_for(turned, scan::BuildOptions{}) != cached);
+  const std::string turned = dir + "/turned.xyz";
+  furrow_test::write_bytes(turned, bytes_of(sphere_points_xyz(500, 0.3)));
+  assert_true(scan::cache_path_for(parsed(turned), scan::BuildOptions{}) != cached);
 
   // A point file that does not parse names itself and the line.
   const std::string bad = dir + "/bad.xyz";
@@ -386,24 +395,26 @@ void strokes_reach_the_canvas(void**) {
   assert_memory_equal(frame_of(stepped).data(), ink.data(), ink.size() * 4);
 }
 
-// A frame button bound to clear takes the ink away, the object stays; pressed in the middle of
-// a stroke it ends the stroke and the pen, still down, draws on in a new one. Unbound, nothing.
+// A frame button bound to clear takes the ink (and the kept skeletons) away, the object stays;
+// pressed in the middle of a stroke it ends the stroke and the pen, still down, draws on in a new
+// one. Unbound, nothing.
 void frame_button_clears_the_ink(void**) {
-  const auto drawn_with = [](const std::vector<hal::PadEvent>& pad, const char* bindings, uint64_t& strokes,
-                             uint64_t& actions) {
+  size_t kept = 0;  // the skeletons the feeder keeps at the end
+  const auto drawn_with = [&kept](const std::vector<hal::PadEvent>& pad, const char* bindings, uint64_t& strokes,
+                                  uint64_t& actions) {
     Session s(Model::load("builtin:sphere"), {96, 64}, default_view);
     s.render_background();
     hal::Recording rec = stroke_recording(true);
     rec.pad_events = pad;
-    StrokeFeeder feeder(hal::make_replay_source(rec, hal::ReplayPace::fast), {96, 64});
-    gesture::PadActions a;
+    FeederOptions o;
     std::string e;
-    assert_true(gesture::PadActions::parse(bindings, a, e));
-    feeder.set_pad_actions(a);
+    assert_true(gesture::PadActions::parse(bindings, o.pad_actions, e));
+    StrokeFeeder feeder(hal::make_replay_source(rec, hal::ReplayPace::fast), {96, 64}, o);
     feeder.play_to_end(s.canvas());
-    assert_int_equal(feeder.pad_events(), pad.size());
+    assert_int_equal(feeder.counts().pad_events, pad.size());
     strokes = feeder.strokes();
-    actions = feeder.pad_actions_done();
+    actions = feeder.counts().pad_actions;
+    kept = feeder.finished_strokes().size();
     return frame_of(s);
   };
   Session plain(Model::load("builtin:sphere"), {96, 64}, default_view);
@@ -415,13 +426,16 @@ void frame_button_clears_the_ink(void**) {
   const std::vector<uint32_t> full = drawn_with(after, "", strokes, actions);
   assert_int_equal(actions, 0);
   assert_true(full != background);
+  assert_int_equal(kept, 1);
   assert_true(drawn_with(after, "button:1=clear", strokes, actions) == background);
   assert_int_equal(strokes, 1);
   assert_int_equal(actions, 1);
+  assert_int_equal(kept, 0);  // the skeletons went with the ink
   assert_true(drawn_with(after, "button:2=clear", strokes, actions) == full);
   const std::vector<uint32_t> half = drawn_with(during, "button:1=clear", strokes, actions);
   assert_int_equal(strokes, 2);
   assert_int_equal(actions, 1);
+  assert_int_equal(kept, 1);  // the stroke drawn on after the clear
   size_t from_full = 0, from_background = 0;
   for (size_t i = 0; i < half.size(); ++i) {
     from_full += half[i] != full[i];

@@ -1,6 +1,7 @@
 #include "hal/tablets/tablets.hpp"
 
 #include "files/files.hpp"
+#include "hal/process/process.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -316,6 +317,11 @@ bool Database::parse(std::string_view text, const std::string& file, std::string
       int64_t ms = 0;
       if (!number(value, ms) || ms < 0 || ms > 60000) return std::string(key) + " needs milliseconds (0..60000)";
       (key == "StuckTipTimeoutMs" ? t.quirks.stuck_tip_timeout_us : t.quirks.proximity_timeout_us) = ms * 1000;
+    } else if (key == "PenFilter" || key == "PressureFilter") {
+      OneEuroSetting f;
+      std::string problem;
+      if (!process::parse_one_euro(value, f, problem)) return std::string(key) + ": " + problem;
+      (key == "PenFilter" ? t.quirks.filters.position : t.quirks.filters.pressure) = f;
     } else {
       return "unknown key '" + std::string(key) + "'";
     }

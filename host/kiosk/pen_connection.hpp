@@ -19,14 +19,12 @@ namespace furrow::host {
 class PenConnection {
  public:
   // A recording (a replay source), played from the first pump.
-  PenConnection(std::unique_ptr<hal::PenSource> recording, Size screen);
+  PenConnection(std::unique_ptr<hal::PenSource> recording, Size screen, FeederOptions options = {});
   // A tablet, opened at the first pump and reopened every reopen_interval_us while it fails.
-  PenConnection(hal::input::SourceSpec spec, hal::settings::PenSettings settings, Size screen);
+  // The settings' filters go over the tablet's own.
+  PenConnection(hal::input::SourceSpec spec, hal::settings::PenSettings settings, Size screen, FeederOptions options = {});
 
   static constexpr int64_t reopen_interval_us = 2'000'000;
-
-  // What the tablet's frame controls do, from now on and after every reopening.
-  void set_pad_actions(gesture::PadActions actions);
 
   // Reads and draws what is due by now_us. Returns true when samples came. Throws CommandError
   // when a recording fails.
@@ -47,7 +45,9 @@ class PenConnection {
   // When a recording's next sample is due on the caller's clock; -1 for a tablet or at the end.
   int64_t next_due_us() const { return feeder_ && !finished_ ? feeder_->source().next_due_us() : -1; }
   bool connected() const { return feeder_ != nullptr; }
+  bool pen_in_range() const { return feeder_ && feeder_->pen_in_range(); }
   const StrokeFeeder* feeder() const { return feeder_.get(); }
+  StrokeFeeder* feeder() { return feeder_.get(); }
 
  private:
   void try_open(int64_t now_us);
@@ -55,11 +55,11 @@ class PenConnection {
 
   std::unique_ptr<StrokeFeeder> feeder_;
   Size screen_;
+  FeederOptions options_;
   bool replaying_ = false;
   bool finished_ = false;
   hal::input::SourceSpec spec_;
   hal::settings::PenSettings settings_;
-  gesture::PadActions pad_actions_;
   int64_t next_attempt_us_ = 0;
   std::string last_error_;
   bool waiting_ = false;  // the tablet went away; the source waits for it
