@@ -9,8 +9,8 @@ using namespace render_detail;
 bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin,
                            int row_end, RenderStats* stats) {
   if (!buffers_fit(camera, out)) return false;
-  if (row_begin < 0) row_begin = 0;
-  if (row_end > out.height) row_end = out.height;
+  if (row_begin < out.row0) row_begin = out.row0;
+  if (row_end > out.row0 + out.rows) row_end = out.row0 + out.rows;
   const View v = make_view(field, camera);
   RenderStats s;
   for (int y = row_begin; y < row_end; ++y) {
