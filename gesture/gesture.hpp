@@ -10,9 +10,14 @@
 //
 // StrokeSegmenter is the strokes alone, unfiltered: begin / point / end, for callers that only
 // cut a recording into strokes.
+//
+// PadActions binds a tablet's frame controls (pad events) to the actions an installation chooses.
 #pragma once
 
 #include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
 
 #include "calib/calib.hpp"
 #include "device/fixed/fixed.hpp"
@@ -85,8 +90,8 @@ enum class GestureType : uint8_t {
   hover,          // in range, tip up, moved (or first seen)
   stroke_begin,   // the tip touched: the stroke's first point, to be drawn at once
   stroke_point,   // a further point (one equal to the last in position and pressure is dropped)
-  stroke_end,     // the tip lifted, the pen left range or turned: the last point again, at the
-                  // time of the sample that ended it
+  stroke_end,     // the tip lifted, the pen left range or turned, or the stroke was cut: the
+                  // last point again, at the time of the sample (or cut) that ended it
   tap,            // after a stroke_end whose touch was short and small: at the touch's first point
   long_press,     // the tip held still: once per touch, while it is down, at its first point
   button_down,    // `button` was pressed
@@ -147,6 +152,14 @@ class PenGestures {
     for (int i = 0; i < n; ++i) sink(ev[i]);
   }
 
+  // The stroke in progress, if any, ends at t_us (the ink it drew is being cleared): a stroke_end
+  // and no tap; a tip still down begins a new stroke at its next sample.
+  template <typename Sink>
+  void cut(int64_t t_us, Sink&& sink) {
+    GestureEvent ev;
+    if (cut_stroke(t_us, ev)) sink(ev);
+  }
+
   bool in_proximity() const { return in_range_; }
   bool in_stroke() const { return down_; }
   hal::PenTool tool() const { return tool_; }
@@ -158,6 +171,7 @@ class PenGestures {
   int step(const hal::PenSample& s, GestureEvent* out);
   int leave(int64_t t_us, GestureEvent* out);
   int lift(int64_t t_us, GestureEvent* out);
+  bool cut_stroke(int64_t t_us, GestureEvent& out);
   int buttons_to(uint32_t buttons, GestureEvent* out);
   PenPoint locate(const hal::PenSample& s);
   GestureEvent event(GestureType type, const PenPoint& at) const;
@@ -221,6 +235,30 @@ class StrokeSegmenter {
   }
   static bool as_stroke_event(const GestureEvent& e, StrokeEvent& out);
   PenGestures gestures_;
+};
+
+// What a frame control does. clear: the visitor's ink goes, the object stays.
+enum class PadAction : uint8_t { none, clear };
+
+// Frame controls bound to actions: "CONTROL=ACTION[,CONTROL=ACTION...]" with CONTROL one of
+// button:N, key:0xUSAGE (a HID usage, page << 16 | id, for frames that send shortcuts),
+// dial:N+ or dial:N- (turned up or down), strip:N (touched); ACTION clear or none. A control acts
+// when it is pressed, turned or touched, never when released; unbound controls do nothing.
+class PadActions {
+ public:
+  // False with `error` naming the binding and the problem.
+  static bool parse(std::string_view text, PadActions& out, std::string& error);
+  PadAction action_for(const hal::PadEvent& e) const;
+  bool empty() const { return bindings_.empty(); }
+
+ private:
+  struct Binding {
+    hal::PadControl control;
+    uint32_t number;
+    int direction;  // dials: +1 up, -1 down; 0 otherwise
+    PadAction action;
+  };
+  std::vector<Binding> bindings_;
 };
 
 }  // namespace furrow::gesture

@@ -19,7 +19,7 @@ namespace {
 
 struct DecodeOptions {
   std::string input;
-  std::string description;
+  ImportFiles files;
 };
 
 // P in proximity, T tip down, E eraser, 1 2 3 barrel buttons; "-" for none of them.
@@ -32,6 +32,14 @@ std::string flags_of(const hal::PenSample& s) {
   if (s.buttons & hal::button_stylus2) f += '2';
   if (s.buttons & hal::button_stylus3) f += '3';
   return f.empty() ? "-" : f;
+}
+
+// "pad T button 3 1": a frame control's event; keys as their HID usage in hex.
+std::string pad_line(const hal::PadEvent& e) {
+  static const char* const names[] = {"button", "key", "dial", "strip"};
+  char number[16];
+  std::snprintf(number, sizeof number, e.control == hal::PadControl::key ? "0x%06x" : "%u", e.number);
+  return "pad " + std::to_string(e.t_us) + " " + names[int(e.control)] + " " + number + " " + std::to_string(e.value);
 }
 
 std::string range(const char* name, const hal::AxisRange& r, const char* per) {
@@ -76,17 +84,27 @@ void decode_own_recording(const std::string& input) {
               static_cast<unsigned long long>(samples));
 }
 
-void run_decode(const DecodeOptions& o) {
-  if (!hal::input::is_foreign_recording(o.input)) {
-    decode_own_recording(o.input);
-  } else {
-    const hal::import::Imported im = import_recording(o.input, o.description);
-    print_header(o.input, hal::import::format_name(im.format), im.recording.info, im.notes);
-    for (const hal::PenSample& s : im.recording.samples) print_sample(s);
-    std::printf("# %zu samples from %lld frames", im.recording.samples.size(), static_cast<long long>(im.frames));
-    if (im.dropped_frames) std::printf(", %lld cut by SYN_DROPPED", static_cast<long long>(im.dropped_frames));
-    std::printf("\n");
+// Samples and the frame controls' events in the order they happened.
+void decode_foreign_recording(const DecodeOptions& o) {
+  const hal::import::Imported im = import_recording(o.input, o.files);
+  print_header(o.input, hal::import::format_name(im.format), im.recording.info, im.notes);
+  const std::vector<hal::PadEvent>& pad = im.recording.pad_events;
+  if (!pad.empty()) std::printf("# pad t_us button|key|dial|strip number value (1 pressed, 0 released; steps; position)\n");
+  size_t next_pad = 0;
+  for (const hal::PenSample& s : im.recording.samples) {
+    for (; next_pad < pad.size() && pad[next_pad].t_us <= s.t_us; ++next_pad) std::printf("%s\n", pad_line(pad[next_pad]).c_str());
+    print_sample(s);
   }
+  for (; next_pad < pad.size(); ++next_pad) std::printf("%s\n", pad_line(pad[next_pad]).c_str());
+  std::printf("# %zu samples from %lld frames", im.recording.samples.size(), static_cast<long long>(im.frames));
+  if (!pad.empty()) std::printf(", %zu pad events", pad.size());
+  if (im.dropped_frames) std::printf(", %lld cut by SYN_DROPPED", static_cast<long long>(im.dropped_frames));
+  std::printf("\n");
+}
+
+void run_decode(const DecodeOptions& o) {
+  if (hal::input::is_foreign_recording(o.input)) decode_foreign_recording(o);
+  else decode_own_recording(o.input);
   if (std::fflush(stdout) != 0) throw CommandError("decode: cannot write the output");
 }
 
@@ -101,12 +119,11 @@ void add_decode_command(CLI::App& app) {
                   "evemu-record, hid-recorder, libinput record (YAML v1) or .fpen file; the format is read from the content")
       ->type_name("IN")
       ->required();
-  cmd->add_option("--desc", options->description,
-                  "evemu device description for an events file without one (default: the one .desc beside it)")
-      ->type_name("FILE");
+  add_import_file_options(cmd, options->files);
   cmd->footer(
       "flags: P in proximity, T tip down, E eraser, 1 2 3 barrel buttons, '-' none. A hid-recorder file whose\n"
-      "descriptor has a pen but no reports prints no samples and exits 0; one without any pen field is an error.");
+      "descriptor has a pen but no reports prints no samples and exits 0; one without any pen field or tablet\n"
+      "control is an error. A tablet's frame controls print as 'pad T_US button|key|dial|strip NUMBER VALUE'.");
   cmd->callback([options] { run_decode(*options); });
 }
 

@@ -18,7 +18,8 @@ namespace furrow::host {
 namespace {
 
 struct ImportCommandOptions {
-  std::string input, output, description;
+  std::string input, output;
+  ImportFiles files;
   std::string format = "fpen";
 };
 
@@ -28,12 +29,15 @@ namespace {
 
 void run_import(const ImportCommandOptions& o) {
   std::string error;
-  if (!files::check_outputs({o.input, o.description}, {o.output}, error)) throw CommandError(error);
-  const hal::import::Imported im = import_recording(o.input, o.description);
+  if (!files::check_outputs({o.input, o.files.description, o.files.strings, o.files.facts}, {o.output}, error)) throw CommandError(error);
+  const hal::import::Imported im = import_recording(o.input, o.files);
   write_recording(im.recording, o.output, o.format);
   std::printf("%s: %zu samples from %lld frames (%s) written to %s\n", o.input.c_str(), im.recording.samples.size(),
               static_cast<long long>(im.frames), hal::import::format_name(im.format), o.output.c_str());
   for (const std::string& n : im.notes) std::printf("note: %s\n", n.c_str());
+  if (!im.recording.pad_events.empty())
+    std::printf("note: %zu pad events (the tablet's frame controls) not written: a pen recording holds pen samples only\n",
+                im.recording.pad_events.size());
 }
 
 }  // namespace
@@ -47,7 +51,7 @@ void add_import_command(CLI::App& app) {
   cmd->add_option("--format", options->format, "fpen (default) or evemu")
       ->check(CLI::IsMember({"fpen", "evemu"}))
       ->capture_default_str();
-  cmd->add_option("--desc", options->description, "evemu device description for an events file without one")->type_name("FILE");
+  add_import_file_options(cmd, options->files);
   cmd->callback([options] { run_import(*options); });
 }
 

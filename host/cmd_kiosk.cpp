@@ -13,6 +13,7 @@
 #include <string>
 
 #include "files/files.hpp"
+#include "gesture/gesture.hpp"
 #include "hal/input/input.hpp"
 #include "hal/settings/settings.hpp"
 #include "host/brushes.hpp"
@@ -44,6 +45,7 @@ struct KioskOptions {
   std::string pen;
   std::string config;
   std::map<std::string, std::string> pen_settings;  // --pressure-curve and the rest, by key
+  std::string pad_actions;
   bool demo = false;
   std::string brush = "plain";
   // Motif hatching painted over the object after it appears, a frame's budget at a time.
@@ -69,6 +71,7 @@ struct KioskInputs {
   std::string replay;  // a recording file to replay,
   bool demo = false;   // or the bundled demo; otherwise the pen source below
   hal::input::SourceSpec pen;
+  gesture::PadActions pad_actions;
   BrushKind brush = BrushKind::plain;
 };
 
@@ -110,6 +113,7 @@ KioskInputs gather_inputs(const KioskOptions& o) {
   if (!o.snapshot.empty() && !files::check_outputs({o.model, o.replay, o.config}, {o.snapshot}, error))
     throw CommandError(error);
   read_pen_settings(o, in);
+  if (!gesture::PadActions::parse(o.pad_actions, in.pad_actions, error)) throw CommandError("--pad-actions: " + error, 2);
   if (!o.size.empty()) in.size = parse_size(o.size);
   if (!o.windowed.empty()) in.window = parse_size(o.windowed, "--windowed");
   if (!o.view.empty()) in.view = parse_view(o.view);
@@ -215,6 +219,7 @@ void run_kiosk(const KioskOptions& o) {
   const std::unique_ptr<VisitorTools> tools = open_tools(session, frame, *display, in);
   if (tools) drawing.hooks = tools->feeder_hooks();
   const std::unique_ptr<StampPainter> stamps = tools ? std::make_unique<StampPainter>(session.canvas(), session.model(), *tools) : nullptr;
+  drawing.pad_actions = in.pad_actions;
   PenConnection pen = open_pen(in, display->headless(), frame, drawing);
   KioskLoopOptions options;
   options.threads = o.threads;
@@ -255,6 +260,10 @@ void add_kiosk_command(CLI::App& app) {
                   "docs/INPUT.md)")
       ->type_name("FILE");
   add_pen_setting_options(cmd, options->pen_settings, true);
+  cmd->add_option("--pad-actions", options->pad_actions,
+                  "What the tablet's frame controls do: CONTROL=ACTION,... with CONTROL button:N, key:0xUSAGE, "
+                  "dial:N+, dial:N- or strip:N and ACTION clear (the ink goes) or none (docs/INPUT.md)")
+      ->type_name("BINDINGS");
   cmd->add_option("--brush", options->brush, "What strokes are drawn with: " + brush_list())
       ->type_name("NAME")
       ->capture_default_str();

@@ -1,5 +1,7 @@
 #include "host/recordings.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include "files/files.hpp"
 #include "hal/import/import.hpp"
 #include "hal/input/input.hpp"
@@ -43,9 +45,25 @@ std::unique_ptr<hal::PenSource> open_recording(const std::string& path, const ha
   return source;
 }
 
-hal::import::Imported import_recording(const std::string& path, const std::string& description) {
+void add_import_file_options(CLI::App* cmd, ImportFiles& files) {
+  cmd->add_option("--desc", files.description,
+                  "evemu device description for an events file without one (default: the one .desc beside it)")
+      ->type_name("FILE");
+  cmd->add_option("--strings", files.strings,
+                  "hid-recorder: the tablet's string descriptors, \"S INDEX BYTES\" lines in hex, for its vendor mode "
+                  "(default: the probe.txt beside it)")
+      ->type_name("FILE");
+  cmd->add_option("--facts", files.facts,
+                  "hid-recorder: the tablet's facts (DIGImend tablet.yml) when there are no string descriptors "
+                  "(default: the tablet.yml beside it)")
+      ->type_name("FILE");
+}
+
+hal::import::Imported import_recording(const std::string& path, const ImportFiles& files) {
   hal::import::ImportOptions options;
-  options.description_path = description;
+  options.description_path = files.description;
+  options.strings_path = files.strings;
+  options.facts_path = files.facts;
   options.tablets = &hal::input::known_tablets();
   hal::import::Imported imported;
   std::string error;

@@ -11,6 +11,8 @@
 #include "hal/import/import.hpp"
 #include "hal/replay/replay.hpp"
 
+namespace CLI { class App; }
+
 namespace furrow::host {
 
 // The recording bundled into the program (data/demo.fpen); empty when the build had none.
@@ -25,9 +27,16 @@ std::unique_ptr<hal::PenSource> open_recording(const std::string& path, const ha
 // Checks a .fpen file whole, as open_recording does (then give it checked = true).
 void check_recording_file(const std::string& path);
 
-// An evemu, hid-recorder or libinput record file (with an evemu description file, or "" to
-// look for one beside it), imported with the known tablets' facts.
-hal::import::Imported import_recording(const std::string& path, const std::string& description);
+// The files that go with a recording to import, each "" for the one beside it (if any): an
+// evemu description, and a hid-recorder tablet's string descriptors and facts for its vendor mode.
+struct ImportFiles {
+  std::string description, strings, facts;
+};
+// --desc, --strings and --facts, defined once for the subcommands that import.
+void add_import_file_options(CLI::App* cmd, ImportFiles& files);
+
+// An evemu, hid-recorder or libinput record file, imported with the known tablets' facts.
+hal::import::Imported import_recording(const std::string& path, const ImportFiles& files);
 
 // format "fpen" (the project's, through RecordingWriter) or "evemu"; never half-written.
 void write_recording(const hal::Recording& r, const std::string& path, const std::string& format);

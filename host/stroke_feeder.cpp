@@ -84,11 +84,35 @@ void StrokeFeeder::on_event(Canvas& canvas, const gesture::GestureEvent& ev) {
 
 hal::SourceState StrokeFeeder::pump(Canvas& canvas, int64_t now_us) {
   buffer_.clear();
+  pad_buffer_.clear();
   const hal::SourceState state = source_->read(buffer_, now_us);
+  source_->read_pad(pad_buffer_);
   samples_ += buffer_.size();
+  counts_.pad_events += pad_buffer_.size();
   follow_source_info();
-  for (const hal::PenSample& s : buffer_) gestures_->feed(s, [&](const gesture::GestureEvent& ev) { on_event(canvas, ev); });
+  // Samples and frame controls in the order they happened (one clock), however many came at once.
+  size_t next_pad = 0;
+  for (const hal::PenSample& s : buffer_) {
+    for (; next_pad < pad_buffer_.size() && pad_buffer_[next_pad].t_us < s.t_us; ++next_pad) on_pad(canvas, pad_buffer_[next_pad]);
+    gestures_->feed(s, [&](const gesture::GestureEvent& ev) { on_event(canvas, ev); });
+  }
+  for (; next_pad < pad_buffer_.size(); ++next_pad) on_pad(canvas, pad_buffer_[next_pad]);
   return state;
+}
+
+void StrokeFeeder::on_pad(Canvas& canvas, const hal::PadEvent& e) {
+  switch (options_.pad_actions.action_for(e)) {
+    case gesture::PadAction::none:
+      return;
+    case gesture::PadAction::clear:
+      // A stroke in progress ends first; a pen still down starts a new one at its next sample.
+      // The skeletons go with the ink: what is kept is what the screen shows.
+      gestures_->cut(e.t_us, [&](const gesture::GestureEvent& ev) { on_event(canvas, ev); });
+      canvas.clear_ink();
+      finished_.clear();
+      break;
+  }
+  ++counts_.pad_actions;
 }
 
 void StrokeFeeder::finish(Canvas& canvas) {

@@ -1,7 +1,8 @@
 // The stroke pipeline: pen samples from a source are mapped to the screen and read as gestures
 // (gesture/: 1€-filtered, strokes, taps, buttons, the eraser, hover) and each stroke is walked
 // over the object by the turtle with the current brush (device/stroke), live, sample by sample.
-// Every finished stroke's skeleton is kept: the drawing's truth.
+// Every finished stroke's skeleton is kept: the drawing's truth. The tablet's frame controls
+// (pad events) do what the installation bound them to, in time order with the samples.
 #pragma once
 
 #include <cstdint>
@@ -43,6 +44,7 @@ struct FeederOptions {
   fx spacing{};                     // arc length between a stroke's points (0: the walker's)
   std::optional<StrokeParams> walk;  // the turtle's sub-steps; unset: fitted to the canvas's view
   FeederHooks hooks;
+  gesture::PadActions pad_actions;  // what the tablet's frame controls do (none bound: nothing)
 };
 
 // Where the pen hovers, for the on-screen cursor (screen pixels).
@@ -52,9 +54,11 @@ struct HoverState {
   bool eraser = false;
 };
 
-// What the pen did, counted (a visitor's tools give taps and buttons their meaning).
+// What the pen did, counted (a visitor's tools give taps and buttons their meaning), and what
+// the tablet's frame controls did.
 struct GestureCounts {
   uint64_t strokes = 0, taps = 0, long_presses = 0, button_presses = 0, tool_changes = 0, proximity_ins = 0;
+  uint64_t pad_events = 0, pad_actions = 0;  // frame controls read, and the actions they did
 };
 
 class StrokeFeeder {
@@ -75,7 +79,7 @@ class StrokeFeeder {
   const HoverState& hover() const { return hover_; }
   // The pen is in range (hovering or drawing).
   bool pen_in_range() const { return gestures_ && gestures_->in_proximity(); }
-  // Every stroke finished so far, in order.
+  // Every stroke finished since the ink was last cleared, in order.
   const std::vector<Stroke>& finished_strokes() const { return finished_; }
   // Lets the visitor's strokes go (a reset; the canvas clears the ink).
   void forget_strokes() { finished_.clear(); }
@@ -92,6 +96,7 @@ class StrokeFeeder {
  private:
   void follow_source_info();
   void on_event(Canvas& canvas, const gesture::GestureEvent& ev);
+  void on_pad(Canvas& canvas, const hal::PadEvent& e);
   void end_stroke();
   StrokeWalker& walker(Canvas& canvas);
 
@@ -104,6 +109,7 @@ class StrokeFeeder {
   std::optional<StrokeWalker> walker_;
   const Canvas* walker_canvas_ = nullptr;
   std::vector<hal::PenSample> buffer_;
+  std::vector<hal::PadEvent> pad_buffer_;
   std::vector<Stroke> finished_;
   std::function<void(const gesture::GestureEvent&)> listener_;
   bool claimed_ = false;  // the touch under way draws nothing

@@ -57,6 +57,12 @@ furrow_test(test_import furrow_hal_import)
 furrow_test(test_process furrow_hal_process furrow_hal_import)
 furrow_test(test_tablets furrow_hal_tablets furrow_hal_import)
 furrow_test(test_settings furrow_hal_replay furrow_hal_settings furrow_calib furrow_gesture)
+# UC-Logic class tablets (Huion, XP-Pen, UGEE...): the HID parser's regression reference on every
+# shared/data/hid descriptor, and the vendor modes and pad controls on the real DIGImend streams
+# (with `furrow decode` and `furrow devices` run on them).
+furrow_test(test_hid_corpus furrow_hal_hid)
+furrow_test(test_uclogic furrow_hal_import furrow_hal_tablets)
+add_dependencies(test_uclogic furrow)
 # The pen's smoothing as data: tablets files, pen settings, sources handing it on.
 furrow_test(test_pen_filters furrow_hal_settings furrow_hal_input furrow_hal_replay furrow_hal_tablets furrow_hal_process)
 

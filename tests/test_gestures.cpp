@@ -268,6 +268,41 @@ void buttons_tools_and_proximity_by_hand(void**) {
   assert_int_equal(ev.back().at.t_us, 25000);
 }
 
+// A stroke cut short (the ink cleared under it) ends where it had got to, at the time of the cut,
+// and is no tap however short; the tip still down begins a new stroke at its next sample, where
+// the pen is, and the pen stays in range throughout.
+void a_cut_ends_the_stroke_and_the_tip_draws_on(void**) {
+  const hal::PenDeviceInfo info = tablet(100);
+  const calib::PenToScreen map(full_area(info), 1920, 1080);
+  PenGestures g(info, map, GestureFilters::none());
+  std::vector<GestureEvent> ev;
+  const auto sink = [&](const GestureEvent& e) { ev.push_back(e); };
+  g.cut(1000, sink);  // nothing to cut yet
+  assert_true(ev.empty());
+  for (const hal::PenSample& s : {at(0, 100, 100, false), at(5, 110, 100, true), at(10, 120, 100, true)}) g.feed(s, sink);
+  const size_t before = ev.size();
+  g.cut(12000, sink);
+  assert_int_equal(ev.size(), before + 1);
+  assert_int_equal(int(ev.back().type), int(GestureType::stroke_end));
+  assert_int_equal(ev.back().at.t_us, 12000);
+  assert_true(ev.back().at.x == ev[before - 1].at.x);
+  assert_false(g.in_stroke());
+  assert_true(g.in_proximity());
+  g.cut(13000, sink);  // cut twice: once
+  assert_int_equal(ev.size(), before + 1);
+  for (const hal::PenSample& s : {at(15, 300, 100, true), at(20, 310, 100, true), at(25, 320, 100, false)}) g.feed(s, sink);
+  g.finish(sink);
+  std::string kinds;
+  for (const GestureEvent& e : ev) kinds += char('a' + int(e.type));
+  // proximity_in hover stroke_begin stroke_point | cut: stroke_end | stroke_begin stroke_point
+  // stroke_end tap (the new touch: 10 ms, 0.1 mm) hover | finish: proximity_out.
+  assert_string_equal(kinds.c_str(), "abcdecdefbk");
+  fx x300, y;
+  map.map(300, 100, x300, y);
+  assert_true(ev[5].at.x == x300);
+  assert_int_equal(count(ev, GestureType::proximity_in), 1);
+}
+
 // ------------------------------------------------------------------- the real recordings
 
 // BTN_TOOL_RUBBER presses in an evemu file, read here from its lines.
@@ -439,6 +474,7 @@ int main() {
       cmocka_unit_test(replays_are_bit_identical),
       cmocka_unit_test(taps_and_long_presses_in_millimetres),
       cmocka_unit_test(buttons_tools_and_proximity_by_hand),
+      cmocka_unit_test(a_cut_ends_the_stroke_and_the_tip_draws_on),
       cmocka_unit_test(real_recordings_classify),
       cmocka_unit_test(real_barrel_buttons),
       cmocka_unit_test(smoothing_meets_its_goal),

@@ -10,6 +10,8 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -33,6 +35,8 @@ const char* format_name(Format f);
 // the limit); a libinput record's YAML tree about 30, so its limit is lower (about 2 GB there).
 inline constexpr size_t max_import_bytes = size_t(512) << 20;
 inline constexpr size_t max_libinput_record_bytes = size_t(64) << 20;
+// A tablet's string descriptors and facts (probe.txt, tablet.yml) are a few kilobytes.
+inline constexpr size_t max_tablet_facts_bytes = size_t(1) << 20;
 // Longer lines are refused (the longest real line, a hid-recorder R: line, is under 50 KB).
 inline constexpr size_t max_import_line = 1 << 20;
 
@@ -51,9 +55,20 @@ struct ImportOptions {
   // An evemu device description for an event file that has none; when empty, a single .desc
   // file beside the input whose name shares the input's stem (before the first '.') is used.
   std::string description_path;
-  // Known tablets: their quirks apply to the recorded device (matched by USB VID:PID).
+  // Known tablets: their quirks apply to the recorded device (matched by USB VID:PID), and a
+  // hid-recorder file of a tablet in a vendor mode is read through that mode's template.
   const tablets::Database* tablets = nullptr;
+  // What gives a vendor mode its parameters: the tablet's string descriptors (DIGImend's
+  // probe.txt, "S INDEX BYTES" lines) or, without them, its facts (DIGImend's tablet.yml).
+  // import_file reads the files named here, or the probe.txt and tablet.yml beside the recording.
+  std::string strings_path, facts_path;
+  std::optional<std::map<int, std::vector<uint8_t>>> string_descriptors;
+  std::optional<std::map<std::string, int64_t>> facts;
 };
+
+// DIGImend tablet facts (tablet.yml): x_max and y_max (working area times resolution),
+// pressure_max (pressure levels - 1) and resolution (lines per inch), those the file gives.
+bool parse_tablet_facts(std::string_view text, std::map<std::string, int64_t>& out, std::string& error);
 
 // `description` may be empty when `text` carries the description itself.
 bool import_evemu(std::string_view text, std::string_view description, Imported& out, std::string& error,
@@ -62,8 +77,9 @@ bool parse_evemu_description(std::string_view text, evdev::DeviceDescription& ou
 // The events of an evemu file's E: lines in file order, times as recorded (not from zero); every
 // other line is checked as import_evemu checks it.
 bool parse_evemu_events(std::string_view text, std::vector<evdev::InputEvent>& out, std::string& error);
-// A descriptor with no pen field is an error; a pen descriptor without reports is zero samples.
-bool import_hid_recorder(std::string_view text, Imported& out, std::string& error);
+// A descriptor with no pen field and no tablet controls is an error; a pen descriptor without
+// reports is zero samples. The frame's controls go to recording.pad_events.
+bool import_hid_recorder(std::string_view text, Imported& out, std::string& error, const ImportOptions& options = {});
 bool import_libinput_record(std::string_view text, Imported& out, std::string& error,
                             const ImportOptions& options = {});
 // By detected format.

@@ -70,6 +70,7 @@ class ProcessedSource final : public PenSource {
   const PenDeviceInfo& info() const override { return area_.info(); }
   const std::string& error() const override { return inner_->error(); }
   int poll_fd() const override { return inner_->poll_fd(); }
+  void read_pad(std::vector<PadEvent>& out) override { inner_->read_pad(out); }
   int64_t next_due_us() const override { return inner_->next_due_us(); }
   PenFilters filters() const override {
     PenFilters f = inner_->filters();

@@ -692,41 +692,62 @@ class FileFeed final : public SampleFeed {
   std::unique_ptr<RecordingReader> reader_;
 };
 
+// Samples and pad events play on one clock: each is due at its offset from the first of them,
+// with every pause longer than max_pause_us cut to it.
 class ReplaySource final : public PenSource {
  public:
-  ReplaySource(PenDeviceInfo info, std::unique_ptr<SampleFeed> feed, const ReplayOptions& o)
+  ReplaySource(PenDeviceInfo info, std::unique_ptr<SampleFeed> feed, std::vector<PadEvent> pad, const ReplayOptions& o)
       : info_(std::move(info)),
         feed_(std::move(feed)),
+        pad_(std::move(pad)),
         pace_(o.pace),
         chunk_(o.max_samples_per_read < 1 ? 1 : size_t(o.max_samples_per_read)),
         max_pause_us_(o.max_pause_us) {
-    has_next_ = feed_->next(next_);
+    std::stable_sort(pad_.begin(), pad_.end(), [](const PadEvent& a, const PadEvent& b) { return a.t_us < b.t_us; });
+    has_sample_ = feed_->next(next_);
+    if (has_next()) prev_t_us_ = next_t_us();
   }
 
   const PenDeviceInfo& info() const override { return info_; }
   const std::string& error() const override { return error_; }
 
   SourceState read(std::vector<PenSample>& out, int64_t now_us) override {
-    if (!has_next_) return end_state();
+    if (!has_next()) return end_state();
     if (!started_) {
       started_ = true;
       start_now_us_ = now_us;
     }
     const int64_t elapsed = saturating_sub(now_us, start_now_us_);
-    for (size_t n = 0; n < chunk_ && has_next_ && (pace_ == ReplayPace::fast || next_offset_ <= elapsed); ++n) {
-      out.push_back(next_);
+    size_t n = 0;
+    while (n < chunk_ && has_next() && (pace_ == ReplayPace::fast || next_offset_ <= elapsed)) {
+      if (next_is_pad()) {
+        pad_due_.push_back(pad_[next_pad_++]);
+      } else {
+        out.push_back(next_);
+        has_sample_ = feed_->next(next_);
+        ++n;
+      }
       advance();
     }
-    return has_next_ ? SourceState::active : end_state();
+    return has_next() ? SourceState::active : end_state();
+  }
+
+  void read_pad(std::vector<PadEvent>& out) override {
+    out.insert(out.end(), pad_due_.begin(), pad_due_.end());
+    pad_due_.clear();
   }
 
   int64_t next_due_us() const override {
-    if (!has_next_) return -1;
+    if (!has_next()) return -1;
     if (!started_ || pace_ == ReplayPace::fast) return 0;  // due at the first read, or at once
     return saturating_add(start_now_us_, next_offset_);
   }
 
  private:
+  bool has_next() const { return has_sample_ || next_pad_ < pad_.size(); }
+  bool next_is_pad() const { return next_pad_ < pad_.size() && (!has_sample_ || pad_[next_pad_].t_us < next_.t_us); }
+  int64_t next_t_us() const { return next_is_pad() ? pad_[next_pad_].t_us : next_.t_us; }
+
   // A file that turned out bad after it was checked (it changed meanwhile) fails the replay.
   SourceState end_state() {
     if (feed_->error().empty()) return SourceState::finished;
@@ -734,13 +755,12 @@ class ReplaySource final : public PenSource {
     return SourceState::failed;
   }
 
-  // Moves past one sample and finds when the next is due: its offset from the first sample,
-  // with every pause longer than max_pause_us cut to it.
+  // Finds when the next sample or pad event is due, after one has been handed over.
   void advance() {
-    const int64_t t = next_.t_us;
-    has_next_ = feed_->next(next_);
-    if (!has_next_) return;
-    int64_t pause = saturating_sub(next_.t_us, t);
+    if (!has_next()) return;
+    const int64_t t = next_t_us();
+    int64_t pause = saturating_sub(t, prev_t_us_);
+    prev_t_us_ = t;
     if (max_pause_us_ > 0 && pause > max_pause_us_) pause = max_pause_us_;
     // Far enough for any recording (70,000 years), near enough that a caller's clock can reach it.
     constexpr int64_t max_offset = INT64_MAX / 4;
@@ -749,12 +769,16 @@ class ReplaySource final : public PenSource {
 
   PenDeviceInfo info_;
   std::unique_ptr<SampleFeed> feed_;
+  std::vector<PadEvent> pad_;
   ReplayPace pace_;
   size_t chunk_;
   int64_t max_pause_us_;
   PenSample next_{};
-  bool has_next_ = false;
-  int64_t next_offset_ = 0;  // of next_, from the first sample
+  bool has_sample_ = false;
+  size_t next_pad_ = 0;
+  std::vector<PadEvent> pad_due_;
+  int64_t prev_t_us_ = 0;    // of the sample or pad event before the next one
+  int64_t next_offset_ = 0;  // of the next one, from the first
   bool started_ = false;
   int64_t start_now_us_ = 0;
   std::string error_;
@@ -764,7 +788,8 @@ class ReplaySource final : public PenSource {
 
 std::unique_ptr<PenSource> make_replay_source(Recording recording, const ReplayOptions& options) {
   return std::make_unique<ReplaySource>(std::move(recording.info),
-                                        std::make_unique<RecordingFeed>(std::move(recording.samples)), options);
+                                        std::make_unique<RecordingFeed>(std::move(recording.samples)),
+                                        std::move(recording.pad_events), options);
 }
 
 std::unique_ptr<PenSource> open_replay_file(const std::string& path, const ReplayOptions& options, std::string& error,
@@ -775,7 +800,8 @@ std::unique_ptr<PenSource> open_replay_file(const std::string& path, const Repla
   auto reader = std::make_unique<RecordingReader>();
   if (!reader->open(path, error)) return nullptr;
   info = reader->info();
-  return std::make_unique<ReplaySource>(std::move(info), std::make_unique<FileFeed>(std::move(reader)), options);
+  return std::make_unique<ReplaySource>(std::move(info), std::make_unique<FileFeed>(std::move(reader)),
+                                        std::vector<PadEvent>{}, options);
 }
 
 std::unique_ptr<PenSource> make_replay_source(Recording recording, ReplayPace pace, int max_samples_per_read) {

@@ -38,6 +38,8 @@ struct ReplayOptions {
 struct Recording {
   PenDeviceInfo info;
   std::vector<PenSample> samples;
+  // A tablet's frame controls, from imported recordings (not part of the .fpen format).
+  std::vector<PadEvent> pad_events;
 };
 
 // Parses a whole recording. On error returns false, leaves `out` unchanged and sets `error` to

@@ -49,6 +49,7 @@ void print_kiosk_stats(const Display& display, const DisplayStats& drawing, cons
               "arrivals in range %llu\n",
               u(feeder->samples_read()), u(g.strokes), u(g.taps), u(g.long_presses), u(g.button_presses), u(g.tool_changes),
               u(g.proximity_ins));
+  if (g.pad_events) std::printf("stats: pad events %llu, actions %llu\n", u(g.pad_events), u(g.pad_actions));
 }
 
 void print_hatching_stats(const HatchPainter& painter, int hatch_count, const std::string& motif) {

@@ -28,6 +28,22 @@ int pen_downs(const std::vector<Sample>& samples) {
   return n;
 }
 
+// The report bytes of a hid-recorder text's "E: TIME LENGTH BYTES..." lines, in order.
+inline std::vector<std::vector<uint8_t>> hid_recorder_reports(const std::string& text) {
+  std::vector<std::vector<uint8_t>> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("E: ", 0) != 0) continue;
+    std::istringstream w(line.substr(3));
+    std::string t, n, b;
+    w >> t >> n;
+    std::vector<uint8_t> r;
+    while (w >> b) r.push_back(uint8_t(std::stoul(b, nullptr, 16)));
+    out.push_back(r);
+  }
+  return out;
+}
+
 inline std::string trim(std::string s) {
   while (!s.empty() && (s.back() == ' ' || s.back() == ',' || s.back() == '\r' || s.back() == '\t')) s.pop_back();
   size_t i = 0;
