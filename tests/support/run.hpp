@@ -1,6 +1,7 @@
 // Running a program as a user would, for the command-line tests: standard input from /dev/null,
 // standard output and error captured, environment changes on top of the test's own, and a hang
-// ended after a time limit (two minutes unless given) instead of holding up the run.
+// ended after a time limit (two minutes unless given) instead of holding up the run; or started
+// in the background, to be signalled and waited for.
 #pragma once
 
 #include <fcntl.h>
@@ -56,11 +57,19 @@ inline std::vector<std::string> environment_with(const EnvChanges& env) {
   return out;
 }
 
-// Runs argv[0] (a path) with the arguments after it.
-inline RunResult run_program(std::vector<std::string> argv, const EnvChanges& env = {}, int timeout_s = 120) {
-  RunResult r;
-  const std::string dir = make_temp_dir("run");
-  const std::string out_path = dir + "/stdout", err_path = dir + "/stderr";
+// A program started and not yet waited for: its output goes to files in `dir`.
+struct StartedProgram {
+  pid_t pid = -1;
+  std::string dir, name;
+  std::string start_error;  // when it could not be started
+};
+
+// Starts argv[0] (a path) with the arguments after it, in the background.
+inline StartedProgram start_program(std::vector<std::string> argv, const EnvChanges& env = {}) {
+  StartedProgram p;
+  p.name = argv[0];
+  p.dir = make_temp_dir("run");
+  const std::string out_path = p.dir + "/stdout", err_path = p.dir + "/stderr";
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
@@ -73,32 +82,51 @@ inline RunResult run_program(std::vector<std::string> argv, const EnvChanges& en
   std::vector<char*> envp;
   for (std::string& e : env_s) envp.push_back(e.data());
   envp.push_back(nullptr);
-
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), envp.data());
+  const int rc = posix_spawn(&p.pid, args[0], &actions, nullptr, args.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) {
-    r.err = "cannot start " + argv[0] + ": " + std::strerror(rc);
-    remove_tree(dir);
+    p.pid = -1;
+    p.start_error = "cannot start " + argv[0] + ": " + std::strerror(rc);
+  }
+  return p;
+}
+
+// What a started program wrote so far to its standard output.
+inline std::string output_so_far(const StartedProgram& p) { return read_file(p.dir + "/stdout"); }
+
+// Sends `signal` (0: none) and waits for the program to end, killing it after `timeout_s`.
+inline RunResult finish_program(StartedProgram& p, int signal = 0, int timeout_s = 120) {
+  RunResult r;
+  if (p.pid < 0) {
+    r.err = p.start_error;
+    remove_tree(p.dir);
     return r;
   }
+  if (signal) kill(p.pid, signal);
   int wstatus = 0;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(timeout_s);
-  while (waitpid(pid, &wstatus, WNOHANG) != pid) {
+  while (waitpid(p.pid, &wstatus, WNOHANG) != p.pid) {
     if (std::chrono::steady_clock::now() > deadline) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &wstatus, 0);
+      kill(p.pid, SIGKILL);
+      waitpid(p.pid, &wstatus, 0);
       r.timed_out = true;
       break;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
+  p.pid = -1;
   r.status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128 + WTERMSIG(wstatus);
-  r.out = read_file(out_path);
-  r.err = read_file(err_path);
-  if (r.timed_out) r.err += argv[0] + ": did not finish in " + std::to_string(timeout_s) + " s\n";
-  remove_tree(dir);
+  r.out = read_file(p.dir + "/stdout");
+  r.err = read_file(p.dir + "/stderr");
+  if (r.timed_out) r.err += p.name + ": did not finish in " + std::to_string(timeout_s) + " s\n";
+  remove_tree(p.dir);
   return r;
+}
+
+// Runs argv[0] (a path) with the arguments after it.
+inline RunResult run_program(std::vector<std::string> argv, const EnvChanges& env = {}, int timeout_s = 120) {
+  StartedProgram p = start_program(std::move(argv), env);
+  return finish_program(p, 0, timeout_s);
 }
 
 }  // namespace furrow_test
