@@ -52,6 +52,8 @@ foreach(dep HIDAPI LIBUSB LIBEVDEV)
 endforeach()
 
 pkg_check_modules(SDL2 REQUIRED IMPORTED_TARGET sdl2)
+# sd_notify: the kiosk tells systemd it is up and still turning (host/kiosk/watchdog.hpp).
+pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 find_package(PNG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Eigen3 3.3 NO_MODULE)

@@ -59,13 +59,14 @@ add_library(furrow_host STATIC
   kiosk/pen_connection.cpp
   kiosk/kiosk_loop.cpp
   kiosk/kiosk_report.cpp
+  kiosk/watchdog.cpp
   ${furrow_demo_cpp}
   ${furrow_head_cpp})
 target_include_directories(furrow_host PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(furrow_host
   PUBLIC furrow_device furrow_files furrow_hal_replay furrow_hal_input furrow_hal_settings furrow_calib furrow_gesture
          furrow_display CLI11::CLI11 Threads::Threads
-  PRIVATE furrow_hal_import furrow_scan PNG::PNG furrow_warnings)
+  PRIVATE furrow_hal_import furrow_scan PNG::PNG PkgConfig::LIBSYSTEMD furrow_warnings)
 
 # The SDL2 display.
 add_library(furrow_display STATIC display/display.cpp)

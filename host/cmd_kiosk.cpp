@@ -51,6 +51,7 @@ struct KioskOptions {
   bool stats = false;
   bool full_frame_upload = false;
   int threads = 0;
+  uint64_t stall_after_turns = 0;
 };
 
 // What the kiosk runs on, read and checked before anything opens on screen.
@@ -182,6 +183,7 @@ void run_kiosk(const KioskOptions& o) {
   KioskLoopOptions options;
   options.threads = o.threads;
   options.exit_when_done = o.exit_when_done;
+  options.stall_after_turns = o.stall_after_turns;
   // A visitor must not be able to quit a full-screen kiosk; signals always work.
   options.user_may_quit = !display->headless() && in.window.has_value();
   KioskLoop loop(*display, session, pen, options);
@@ -225,6 +227,10 @@ void add_kiosk_command(CLI::App& app) {
   cmd->add_flag("--full-frame-upload", options->full_frame_upload,
                 "Upload the whole frame whenever anything changed (for comparison with dirty rectangles)");
   add_threads_option(cmd, options->threads);
+  // Not in --help: the watchdog's test makes the loop hang as a stuck one would.
+  cmd->add_option("--stall-after-turns", options->stall_after_turns, "Hang the main loop after N turns (tests)")
+      ->type_name("N")
+      ->group("");
   cmd->footer(
       "The video driver is SDL's (SDL_VIDEODRIVER). On the offscreen or dummy driver, or with no DISPLAY or\n"
       "WAYLAND_DISPLAY, the kiosk runs headless: recordings replay as fast as possible and the final frame is\n"

@@ -89,6 +89,9 @@ furrow_test(test_cli_input_settings)
 add_dependencies(test_cli_input_settings furrow)
 furrow_test(test_cli_files)
 add_dependencies(test_cli_files furrow)
+# The kiosk under systemd: sd_notify's READY, watchdog pings and status on a socket of the test's.
+furrow_test(test_watchdog)
+add_dependencies(test_watchdog furrow)
 
 # The include rules of docs/ARCHITECTURE.md, checked on the sources.
 furrow_test(test_layering)

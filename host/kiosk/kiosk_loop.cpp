@@ -36,7 +36,8 @@ KioskLoop::KioskLoop(Display& display, Session& session, PenConnection& pen, Kio
       headless_(display.headless()),
       simulated_clock_(display.headless() && pen.is_replay()),
       frame_us_(1000000 / display.refresh_hz()),
-      simulated_step_(frame_us_) {}
+      simulated_step_(frame_us_),
+      watchdog_(options.stall_after_turns) {}
 
 bool KioskLoop::quit_asked() { return quit_requested() || display_.poll_events(options_.user_may_quit) == DisplayEvent::quit; }
 
@@ -64,6 +65,7 @@ bool KioskLoop::show_background() {
   display_.upload(canvas_.framebuffer(), canvas_.dirty());
   if (!headless_) display_.present();
   before_drawing_ = display_.stats();
+  watchdog_.ready();
   return true;
 }
 
@@ -119,6 +121,8 @@ void KioskLoop::wait(bool painting, bool idle) {
     display_.wait(reading ? 4 : 50, pen_.poll_fd());
   } else if (headless_ && !simulated_clock_) {
     sleep_ms(pen_.connected() ? 4 : 50);
+  } else if (simulated_clock_ && pen_.finished()) {
+    sleep_ms(50);  // the recording has played: nothing will come, so do not spin
   }
 }
 
@@ -134,6 +138,7 @@ void KioskLoop::run() {
     const bool painting = painter_ && !painter_->finished();
     show_changes();
     if (done(painting)) break;
+    watchdog_.turn(pen_.feeder() ? pen_.feeder()->strokes() : 0);
     wait(painting, !samples && !painted);
   }
 }

@@ -11,6 +11,7 @@
 #include "host/display/display.hpp"
 #include "host/motif_file.hpp"
 #include "host/kiosk/pen_connection.hpp"
+#include "host/kiosk/watchdog.hpp"
 #include "host/session.hpp"
 
 namespace furrow::host {
@@ -23,6 +24,7 @@ struct KioskLoopOptions {
   int threads = 0;               // background render threads; 0: one per core
   bool exit_when_done = false;   // quit once the recording has played and the hatching is painted
   bool user_may_quit = false;    // Esc and the close button quit (windowed development only)
+  uint64_t stall_after_turns = 0;  // tests the watchdog: the loop hangs after this many turns
 };
 
 class KioskLoop {
@@ -67,6 +69,7 @@ class KioskLoop {
   int64_t simulated_now_ = 0, simulated_step_ = 0;
   uint64_t turns_ = 0;
   DisplayStats before_drawing_{};
+  Watchdog watchdog_;
 };
 
 }  // namespace furrow::host
