@@ -26,3 +26,6 @@ furrow_bench(bench_hal furrow_hal_import furrow_hal_process)
 # Scan to volume: time, peak memory and residual per model and resolution, and the residual of
 # an external mesh (CGAL's Poisson output) on the same metric. Driven by bench/scan_bench.sh.
 furrow_bench(bench_scan furrow_scan)
+# The kiosk's journal: what a finished stroke costs the drawing thread, and the fdatasync it waits
+# for on its own thread, beside drawing the stroke.
+furrow_bench(bench_journal furrow_host)

@@ -99,4 +99,20 @@ std::string folder_of(const std::string& path) {
   return path.substr(0, slash);
 }
 
+bool make_folders(const std::string& path, unsigned mode, std::string& error) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0) {
+    if (S_ISDIR(st.st_mode)) return true;
+    error = printable(path) + ": not a folder";
+    return false;
+  }
+  const std::string parent = folder_of(path);
+  if (parent != path && parent != "." && parent != "/" && !make_folders(parent, mode, error)) return false;
+  if (::mkdir(path.c_str(), mode_t(mode)) != 0 && errno != EEXIST) {
+    error = with_reason(path, "cannot make the folder", errno);
+    return false;
+  }
+  return true;
+}
+
 }  // namespace furrow::files

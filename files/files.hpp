@@ -101,6 +101,10 @@ bool commit_together(std::initializer_list<AtomicFile*> outputs, std::string& er
 // The whole of `bytes` as the new content of `path`, through an AtomicFile.
 bool write_file_atomically(const std::string& path, std::string_view bytes, std::string& error);
 
+// Makes the folder `path` and any missing folders above it, new ones with `mode` (a state or
+// cache folder of the program's own). True when it is (or already was) a folder.
+bool make_folders(const std::string& path, unsigned mode, std::string& error);
+
 // Removes the temporaries of the open AtomicFiles when SIGINT, SIGTERM, SIGHUP or SIGQUIT ends
 // the process, then ends it as the signal would have. A command that handles those signals
 // itself (stopping cleanly, so destructors remove its temporaries) installs its handlers after.

@@ -60,6 +60,7 @@ add_library(furrow_host STATIC
   kiosk/kiosk_loop.cpp
   kiosk/kiosk_report.cpp
   kiosk/watchdog.cpp
+  kiosk/journal.cpp
   ${furrow_demo_cpp}
   ${furrow_head_cpp})
 target_include_directories(furrow_host PUBLIC ${PROJECT_SOURCE_DIR})

@@ -18,6 +18,7 @@
 #include "host/commands.hpp"
 #include "host/display/display.hpp"
 #include "host/hatch_options.hpp"
+#include "host/kiosk/journal.hpp"
 #include "host/kiosk/kiosk_loop.hpp"
 #include "host/kiosk/kiosk_report.hpp"
 #include "host/kiosk/pen_connection.hpp"
@@ -51,6 +52,8 @@ struct KioskOptions {
   bool stats = false;
   bool full_frame_upload = false;
   int threads = 0;
+  std::string journal;  // empty: the default (a tablet's kiosk keeps one); "none": none
+  bool log_journal = false;
   uint64_t stall_after_turns = 0;
 };
 
@@ -66,6 +69,8 @@ struct KioskInputs {
   std::string replay;  // a recording file to replay,
   bool demo = false;   // or the bundled demo; otherwise the pen source below
   hal::input::SourceSpec pen;
+  std::string journal;          // the journal to restore and append to, or ""
+  bool journal_given = false;   // named on the command line: failing to keep it is an error
 };
 
 // Pen settings: the configuration file, then the command line over it.
@@ -100,10 +105,22 @@ void choose_pen_input(const KioskOptions& o, KioskInputs& in) {
     throw CommandError(where + error);
 }
 
+// The journal: the one asked for, or the state folder's for a tablet's kiosk on a screen (the
+// installation). A recording replays the same picture anyway, and a headless kiosk is a test or
+// a benchmark: by default they keep none.
+void choose_journal(const KioskOptions& o, KioskInputs& in) {
+  if (o.journal == "none") return;
+  in.journal_given = !o.journal.empty();
+  in.journal = in.journal_given ? o.journal : in.replay.empty() && !in.demo && in.pen.is_device() ? default_journal_path() : "";
+  std::string error;
+  if (in.journal_given && !files::check_outputs({o.model, o.replay, o.config}, {in.journal}, error))
+    throw CommandError("--journal: " + error);
+}
+
 KioskInputs gather_inputs(const KioskOptions& o) {
   KioskInputs in;
   std::string error;
-  if (!o.snapshot.empty() && !files::check_outputs({o.model, o.replay, o.config}, {o.snapshot}, error))
+  if (!o.snapshot.empty() && !files::check_outputs({o.model, o.replay, o.config, o.journal}, {o.snapshot}, error))
     throw CommandError(error);
   read_pen_settings(o, in);
   if (!o.size.empty()) in.size = parse_size(o.size);
@@ -120,6 +137,7 @@ KioskInputs gather_inputs(const KioskOptions& o) {
     in.hatch = resolve_hatch_params(o.hatch, *in.model);
   }
   choose_pen_input(o, in);
+  choose_journal(o, in);
   return in;
 }
 
@@ -158,6 +176,24 @@ PenConnection open_pen(const KioskInputs& in, bool headless, Size frame) {
   return PenConnection(in.pen, in.pen_settings, frame);
 }
 
+// The journal of this scene, or none: a journal named on the command line must open; the
+// default one is kept when it can be (the kiosk draws on without, saying so once).
+std::unique_ptr<Journal> open_journal(const KioskOptions& o, const KioskInputs& in, const Display& display, Size frame,
+                                      ViewAngles view) {
+  if (in.journal.empty() || (!in.journal_given && display.headless())) return nullptr;
+  std::string error;
+  if (!in.journal_given && !files::make_folders(files::folder_of(in.journal), 0700, error)) {
+    std::fprintf(stderr, "furrow: journal: %s (drawing without one)\n", error.c_str());
+    return nullptr;
+  }
+  const JournalScene scene{o.model, frame, view};
+  std::unique_ptr<Journal> journal = Journal::open(in.journal, scene, error);
+  if (!journal && in.journal_given) throw CommandError("--journal: " + error);
+  if (!journal) std::fprintf(stderr, "furrow: journal: %s (drawing without one)\n", error.c_str());
+  if (journal && o.log_journal) journal->log_commits();
+  return journal;
+}
+
 void report(const KioskOptions& o, const KioskInputs& in, Display& display, const KioskLoop& loop,
             const PenConnection& pen, const Canvas& canvas) {
   if (display.headless() || !o.snapshot.empty())
@@ -186,12 +222,17 @@ void run_kiosk(const KioskOptions& o) {
   options.stall_after_turns = o.stall_after_turns;
   // A visitor must not be able to quit a full-screen kiosk; signals always work.
   options.user_may_quit = !display->headless() && in.window.has_value();
+  std::unique_ptr<Journal> journal = open_journal(o, in, *display, frame, view);
+  if (journal) pen.on_stroke_end([&journal](const CommittedStroke& s) { journal->append_stroke(s); });
   KioskLoop loop(*display, session, pen, options);
   if (!loop.show_background()) return;
+  if (journal) restore_journal(*journal, session.canvas());
   if (in.motif) loop.start_hatching(*in.motif, in.hatch);
   loop.run();
   loop.finish();
+  if (journal) journal->flush();
   report(o, in, *display, loop, pen, session.canvas());
+  if (journal && o.stats) print_journal_stats(*journal);
 }
 
 }  // namespace
@@ -227,6 +268,13 @@ void add_kiosk_command(CLI::App& app) {
   cmd->add_flag("--full-frame-upload", options->full_frame_upload,
                 "Upload the whole frame whenever anything changed (for comparison with dirty rectangles)");
   add_threads_option(cmd, options->threads);
+  cmd->add_option("--journal", options->journal,
+                  "Keep the visitors' finished strokes here and restore them on start, or 'none' (default with a "
+                  "tablet on a screen: $XDG_STATE_HOME/furrow/journal, else ~/.local/state/furrow/journal; with a "
+                  "recording or headless: none)")
+      ->type_name("FILE");
+  // Not in --help: for the tests that kill the kiosk, what it had committed.
+  cmd->add_flag("--log-journal", options->log_journal, "Print 'journal: N' after each action is written")->group("");
   // Not in --help: the watchdog's test makes the loop hang as a stuck one would.
   cmd->add_option("--stall-after-turns", options->stall_after_turns, "Hang the main loop after N turns (tests)")
       ->type_name("N")

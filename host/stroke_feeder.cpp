@@ -15,21 +15,34 @@ StrokeFeeder::StrokeFeeder(std::unique_ptr<hal::PenSource> source, Size screen, 
   buffer_.reserve(1024);
 }
 
+void StrokeFeeder::stroke_to(Canvas& canvas, const gesture::StrokeEvent& ev) {
+  canvas.stroke_to(ev.x, ev.y, ev.pressure);
+  if (sink_) stroke_.points.push_back({ev.x, ev.y, ev.pressure});
+}
+
+void StrokeFeeder::end_stroke(Canvas& canvas) {
+  if (!canvas.in_stroke()) return;
+  canvas.stroke_end();
+  if (sink_) sink_(stroke_);
+}
+
 void StrokeFeeder::on_event(Canvas& canvas, const gesture::StrokeEvent& ev) {
   switch (ev.type) {
     case gesture::StrokeEventType::begin: {
       PenStyle style = style_;
       style.eraser = ev.eraser;
       canvas.stroke_begin(style);
-      canvas.stroke_to(ev.x, ev.y, ev.pressure);
+      stroke_.style = style;
+      stroke_.points.clear();
+      stroke_to(canvas, ev);
       ++strokes_;
       break;
     }
     case gesture::StrokeEventType::point:
-      if (canvas.in_stroke()) canvas.stroke_to(ev.x, ev.y, ev.pressure);
+      if (canvas.in_stroke()) stroke_to(canvas, ev);
       break;
     case gesture::StrokeEventType::end:
-      if (canvas.in_stroke()) canvas.stroke_end();
+      end_stroke(canvas);
       break;
   }
 }
@@ -44,7 +57,7 @@ hal::SourceState StrokeFeeder::pump(Canvas& canvas, int64_t now_us) {
 
 void StrokeFeeder::finish(Canvas& canvas) {
   segmenter_.finish([&](const gesture::StrokeEvent& ev) { on_event(canvas, ev); });
-  if (canvas.in_stroke()) canvas.stroke_end();
+  end_stroke(canvas);
 }
 
 void StrokeFeeder::play_to_end(Canvas& canvas) {

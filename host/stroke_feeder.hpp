@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -13,6 +14,17 @@
 #include "host/values.hpp"
 
 namespace furrow::host {
+
+// A finished stroke as the canvas was given it: the style and the points (pixels, pressure).
+struct StrokePoint {
+  fx x, y, pressure;
+};
+struct CommittedStroke {
+  PenStyle style;
+  std::vector<StrokePoint> points;
+};
+// Told of each stroke once it has ended (the kiosk's journal).
+using StrokeSink = std::function<void(const CommittedStroke&)>;
 
 // The whole tablet area on a screen of this size.
 calib::PenToScreen screen_mapping(const hal::PenDeviceInfo& info, Size screen);
@@ -28,16 +40,22 @@ class StrokeFeeder {
   // Pumps until the source has nothing more (for fast replays); throws if the source fails.
   void play_to_end(Canvas& canvas);
 
+  void on_stroke_end(StrokeSink sink) { sink_ = std::move(sink); }
+
   hal::PenSource& source() { return *source_; }
   uint64_t samples_read() const { return samples_; }
   uint64_t strokes() const { return strokes_; }
 
  private:
   void on_event(Canvas& canvas, const gesture::StrokeEvent& ev);
+  void stroke_to(Canvas& canvas, const gesture::StrokeEvent& ev);
+  void end_stroke(Canvas& canvas);
   std::unique_ptr<hal::PenSource> source_;
   gesture::StrokeSegmenter segmenter_;
   PenStyle style_;
   std::vector<hal::PenSample> buffer_;
+  StrokeSink sink_;
+  CommittedStroke stroke_;  // the points so far, kept only for a sink
   uint64_t samples_ = 0, strokes_ = 0;
 };
 

@@ -89,6 +89,11 @@ furrow_test(test_cli_input_settings)
 add_dependencies(test_cli_input_settings furrow)
 furrow_test(test_cli_files)
 add_dependencies(test_cli_files furrow)
+# The kiosk's journal: written, replayed to the same hash, damaged every way, set aside.
+furrow_test(test_journal furrow_host)
+# ... and the kiosk killed at 50 random moments, restarted on it each time.
+furrow_test(test_kiosk_crash furrow_host)
+add_dependencies(test_kiosk_crash furrow)
 # The kiosk under systemd: sd_notify's READY, watchdog pings and status on a socket of the test's.
 furrow_test(test_watchdog)
 add_dependencies(test_watchdog furrow)

@@ -26,6 +26,12 @@ void PenConnection::try_open(int64_t now_us) {
   }
   last_error_.clear();
   feeder_ = std::make_unique<StrokeFeeder>(std::move(source), screen_);
+  feeder_->on_stroke_end(sink_);
+}
+
+void PenConnection::on_stroke_end(StrokeSink sink) {
+  sink_ = std::move(sink);
+  if (feeder_) feeder_->on_stroke_end(sink_);
 }
 
 // One line in the journal each time the tablet goes away or comes (back).

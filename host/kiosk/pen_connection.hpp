@@ -30,6 +30,8 @@ class PenConnection {
   bool pump(Canvas& canvas, int64_t now_us);
   // Ends a stroke left open.
   void finish(Canvas& canvas);
+  // Told of each stroke once it has ended, whatever source it came from.
+  void on_stroke_end(StrokeSink sink);
 
   // Given a recording (the kiosk's --replay or the demo), not a spec.
   bool is_replay() const { return replaying_; }
@@ -58,6 +60,7 @@ class PenConnection {
   hal::settings::PenSettings settings_;
   int64_t next_attempt_us_ = 0;
   std::string last_error_;
+  StrokeSink sink_;
   bool waiting_ = false;  // the tablet went away; the source waits for it
 };
 

@@ -1,0 +1,131 @@
+// The journal: every action a visitor commits (today a finished stroke, a cleared picture) is
+// appended to a file in the state folder before the kiosk goes on, so a restart after a crash,
+// a kill or a power cut shows the same picture. A stroke still being drawn may be lost; a
+// finished one never.
+//
+// Format (little-endian): the header "FURROWJ\n" and a u32 version, then records, each
+//   u32 length (of what follows the CRC), u32 CRC-32 (of the same bytes), u8 type, payload.
+// The first record is the scene (model, size, view) the actions were drawn on. A record type
+// per action: the on-screen tools add theirs (undo, stamp, turn) with a type of their own.
+// write() happens on the drawing thread (a copy into the page cache: no crash of the process
+// loses it); fdatasync, which waits for the disk, happens on a thread of its own.
+//
+// On open, a torn or corrupt tail (a record cut short by a power cut, a bad CRC) is cut off with
+// one log line; a journal of another version or another scene, or not a journal at all, is
+// renamed aside (PATH.old-SECONDS) and a new one started: never trusted, never destroyed.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "device/canvas/canvas.hpp"
+#include "host/stroke_feeder.hpp"
+#include "host/values.hpp"
+
+namespace furrow::host {
+
+inline constexpr uint32_t journal_version = 1;
+// A journal is compacted at each idle reset; one larger than this is not read, but set aside.
+inline constexpr uint64_t journal_max_bytes = 256ull << 20;
+
+// What the actions were drawn on: a journal of another scene does not belong on this canvas.
+struct JournalScene {
+  std::string model;
+  Size size;
+  ViewAngles view;
+  friend bool operator==(const JournalScene&, const JournalScene&) = default;
+};
+
+enum class JournalRecord : uint8_t { scene = 1, stroke = 2, clear = 3 };
+
+// One action as read back: a stroke, or a clear.
+struct JournalAction {
+  JournalRecord type;
+  CommittedStroke stroke;  // for a stroke
+};
+
+// The bytes of a record, and the reading of a whole journal's text, for the Journal below and
+// for tests that make damaged journals.
+std::string journal_header();
+std::string encode_record(uint8_t type, const std::string& payload);
+std::string encode_scene(const JournalScene& scene);
+std::string encode_stroke(const CommittedStroke& stroke);
+std::string encode_clear();
+
+struct JournalContents {
+  enum class Verdict { ok, empty, not_a_journal, other_version } verdict = Verdict::ok;
+  uint32_t version = 0;
+  std::vector<JournalScene> scenes;    // in order; the last one is the canvas's
+  std::vector<JournalAction> actions;  // after the last scene
+  uint64_t good_bytes = 0;             // the header and the records that read whole
+  std::string tail_problem;            // why reading stopped before the end, or ""
+};
+JournalContents read_journal_text(const std::string& text);
+
+struct JournalStats {
+  uint64_t records = 0, durable = 0, syncs = 0;  // records written this run, on the disk, fdatasync calls
+  int64_t write_us_median = 0, sync_us_median = 0, sync_us_max = 0;
+};
+
+class Journal {
+ public:
+  // The journal at `path` for this scene: read (its actions kept for replay()), repaired or set
+  // aside as the header says, and opened for appending; missing, it is created. False with a
+  // one-line `error` when it can be neither read nor written (the kiosk then runs without).
+  static std::unique_ptr<Journal> open(const std::string& path, const JournalScene& scene, std::string& error);
+  ~Journal();
+  Journal(const Journal&) = delete;
+  Journal& operator=(const Journal&) = delete;
+
+  // Draws the actions read by open() on the canvas (whose background is rendered).
+  size_t replay(Canvas& canvas);
+  size_t actions_read() const { return restored_.size(); }
+
+  // Appends, then hands the fdatasync to the syncing thread. A failed write is logged once (a
+  // full disk never stops the kiosk) and tried again with the next action.
+  void append_stroke(const CommittedStroke& stroke);
+  void append_clear();
+  // Prints "journal: N" on standard output after each action is written (for tests that kill
+  // the kiosk: what it had committed).
+  void log_commits() { log_commits_ = true; }
+
+  // Waits for the syncing thread to catch up (at exit).
+  void flush();
+  JournalStats stats() const;
+  const std::string& path() const { return path_; }
+
+ private:
+  Journal(std::string path, int fd);
+  void append(const std::string& record);
+  void sync_loop();
+
+  std::string path_;
+  int fd_ = -1;
+  uint64_t size_ = 0;     // of the file: a failed write is cut back to it
+  uint64_t actions_ = 0;  // in the journal: replayed and appended
+  std::vector<JournalAction> restored_;
+  bool log_commits_ = false;
+  bool write_failed_ = false;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_, synced_;
+  uint64_t written_ = 0, durable_ = 0, syncs_ = 0;
+  bool stopping_ = false;
+  std::vector<int64_t> write_us_, sync_us_;
+  int64_t sync_us_max_ = 0;
+  std::thread syncer_;
+};
+
+// Replays the journal onto the canvas, saying how many actions came back.
+void restore_journal(Journal& journal, Canvas& canvas);
+// The journal's line of --stats: records written and what writing and syncing them cost.
+void print_journal_stats(const Journal& journal);
+
+// $XDG_STATE_HOME/furrow/journal, else ~/.local/state/furrow/journal ("" when neither is set).
+std::string default_journal_path();
+
+}  // namespace furrow::host
