@@ -1,5 +1,6 @@
-# The kiosk on boot: its unit, its user, its udev rules, its configuration example, installed by
-# `cmake --install`. The udev rules are made from data/tablets/*.tablet (MatchUSB=VID:PID), so
+# The kiosk on boot: its unit, its user, its state folders, its udev rules, its configuration,
+# installed by `cmake --install` (prefix /usr/local: into /etc, the administrator's places) or
+# packaged by `cpack -G DEB` (prefix /usr: into the distribution's places under /lib and /usr/lib). The udev rules are made from data/tablets/*.tablet (MatchUSB=VID:PID), so
 # the tablets the program knows are the tablets the kiosk may open.
 file(GLOB furrow_tablet_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/data/tablets/*.tablet)
 set(furrow_vendors "")
@@ -23,7 +24,26 @@ endforeach()
 set(furrow_rules_file ${CMAKE_CURRENT_BINARY_DIR}/70-furrow-tablets.rules)
 file(CONFIGURE OUTPUT ${furrow_rules_file} CONTENT "${furrow_rules}")
 
-install(FILES furrow-kiosk.service DESTINATION /etc/systemd/system)
+include(GNUInstallDirs)
+if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+  set(furrow_unit_dir /lib/systemd/system)
+  set(furrow_udev_dir /lib/udev/rules.d)
+else()
+  set(furrow_unit_dir /etc/systemd/system)
+  set(furrow_udev_dir /etc/udev/rules.d)
+endif()
+set(furrow_bin_dir ${CMAKE_INSTALL_FULL_BINDIR})
+set(furrow_doc_dir ${CMAKE_INSTALL_FULL_DATAROOTDIR}/doc/furrow)
+set(furrow_unit_file ${CMAKE_CURRENT_BINARY_DIR}/furrow-kiosk.service)
+configure_file(furrow-kiosk.service.in ${furrow_unit_file} @ONLY)
+
+install(FILES ${furrow_unit_file} DESTINATION ${furrow_unit_dir})
 install(FILES furrow.sysusers DESTINATION /usr/lib/sysusers.d RENAME furrow.conf)
-install(FILES ${furrow_rules_file} DESTINATION /etc/udev/rules.d)
-install(FILES furrow.conf.example DESTINATION ${CMAKE_INSTALL_PREFIX}/share/doc/furrow)
+install(FILES furrow.tmpfiles DESTINATION /usr/lib/tmpfiles.d RENAME furrow.conf)
+install(FILES ${furrow_rules_file} DESTINATION ${furrow_udev_dir})
+install(FILES furrow.conf.example DESTINATION ${furrow_doc_dir})
+# The package's conffile (dpkg keeps the administrator's edits); `cmake --install` into
+# /usr/local never overwrites an /etc/furrow/furrow.conf.
+if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+  install(FILES furrow.conf.example DESTINATION /etc/furrow RENAME furrow.conf)
+endif()
