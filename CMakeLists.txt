@@ -67,6 +67,7 @@ add_subdirectory(scan)
 add_subdirectory(host)
 add_subdirectory(tools)
 add_subdirectory(systemd)
+add_subdirectory(packaging)
 
 if(FURROW_BUILD_TESTS)
   enable_testing()
