@@ -52,7 +52,7 @@ struct KioskOptions {
   bool stats = false;
   bool full_frame_upload = false;
   int threads = 0;
-  std::string journal;  // empty: the default (a tablet's kiosk keeps one); "none": none
+  std::string journal;  // empty: the default (choose_journal); "none": none
   bool log_journal = false;
   uint64_t stall_after_turns = 0;
 };
