@@ -17,7 +17,7 @@ furrow_bench(bench_fixed furrow_fixed)
 target_compile_options(bench_fixed PRIVATE -fno-tree-vectorize -fno-tree-slp-vectorize)
 furrow_bench(bench_volume furrow_volume PNG::PNG)
 target_compile_options(bench_volume PRIVATE -fno-tree-vectorize -fno-tree-slp-vectorize)
-furrow_bench(bench_render furrow_render PNG::PNG Threads::Threads)
+furrow_bench(bench_render furrow_render furrow_host Threads::Threads)
 furrow_bench(bench_canvas furrow_device furrow_hal_replay furrow_gesture PkgConfig::SDL2 Threads::Threads)
 furrow_bench(bench_ink furrow_ink furrow_hal_import)
 furrow_bench(bench_turtle furrow_turtle)
@@ -29,3 +29,9 @@ furrow_bench(bench_scan furrow_scan)
 # The kiosk's journal: what a finished stroke costs the drawing thread, and the fdatasync it waits
 # for on its own thread, beside drawing the stroke.
 furrow_bench(bench_journal furrow_host)
+# The 1€ filter on the real recordings: jitter and lag against no filter and an exponential one.
+furrow_bench(bench_gesture furrow_gesture furrow_hal_input furrow_hal_tablets furrow_hal_process)
+# Pen sample to screen through the whole kiosk loop, on each present path and size.
+furrow_bench(bench_kiosk furrow_host)
+# Writing frames as PNG: furrow's encoder against libpng's simplified API and other settings.
+furrow_bench(bench_png furrow_host PNG::PNG)

@@ -39,19 +39,17 @@ double median(std::vector<double> v) {
 const Size size{1280, 800};
 
 // The demo drawn live: its strokes and each stroke's drawing time (begin to end).
-std::vector<CommittedStroke> draw_demo(Session& session, std::vector<double>& draw_us) {
-  std::vector<CommittedStroke> strokes;
+std::vector<Stroke> draw_demo(Session& session, std::vector<double>& draw_us) {
+  std::vector<Stroke> strokes;
   hal::ReplayOptions fast;
   fast.pace = hal::ReplayPace::fast;
   StrokeFeeder feeder(open_embedded_demo(fast), size);
-  feeder.on_stroke_end([&](const CommittedStroke& c) { strokes.push_back(c); });
+  feeder.on_stroke_end([&](const Stroke& c) { strokes.push_back(c); });
   feeder.play_to_end(session.canvas());
   // Timed again stroke by stroke on the same canvas, as the journal's replay draws them.
-  for (const CommittedStroke& c : strokes) {
+  for (const Stroke& c : strokes) {
     const Clock::time_point t0 = Clock::now();
-    session.canvas().stroke_begin(c.style);
-    for (const StrokePoint& p : c.points) session.canvas().stroke_to(p.x, p.y, p.pressure);
-    session.canvas().stroke_end();
+    draw_stroke(session.canvas(), c);
     draw_us.push_back(us_since(t0));
   }
   return strokes;
@@ -67,7 +65,7 @@ int main(int argc, char** argv) {
   Session session(std::move(model), size, view);
   session.render_background();
   std::vector<double> draw_us;
-  const std::vector<CommittedStroke> strokes = draw_demo(session, draw_us);
+  const std::vector<Stroke> strokes = draw_demo(session, draw_us);
 
   // As the kiosk does it.
   const std::string path = folder + "/bench-journal";
@@ -82,7 +80,7 @@ int main(int argc, char** argv) {
       return 1;
     }
     for (int r = 0; r < rounds; ++r)
-      for (const CommittedStroke& c : strokes) {
+      for (const Stroke& c : strokes) {
         const Clock::time_point t0 = Clock::now();
         journal->append_stroke(c);
         append_us.push_back(us_since(t0));
@@ -97,7 +95,7 @@ int main(int argc, char** argv) {
   std::vector<double> inline_us;
   const int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0600);
   for (int r = 0; r < rounds && fd >= 0; ++r)
-    for (const CommittedStroke& c : strokes) {
+    for (const Stroke& c : strokes) {
       const std::string record = encode_stroke(c);
       const Clock::time_point t0 = Clock::now();
       if (write(fd, record.data(), record.size()) != ssize_t(record.size()) || fdatasync(fd) != 0) return 1;
@@ -107,7 +105,7 @@ int main(int argc, char** argv) {
   std::remove(path.c_str());
 
   size_t points = 0, bytes = 0;
-  for (const CommittedStroke& c : strokes) {
+  for (const Stroke& c : strokes) {
     points += c.points.size();
     bytes += encode_stroke(c).size();
   }

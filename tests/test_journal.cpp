@@ -76,7 +76,7 @@ void appended_strokes_replay_to_the_same_hash(void**) {
     std::unique_ptr<Journal> j = Journal::open(path, scene_of(*s), error);
     if (!j) fail_msg("%s", error.c_str());
     assert_int_equal(j->actions_read(), 0);
-    for (const CommittedStroke& c : d.strokes) j->append_stroke(c);
+    for (const Stroke& c : d.strokes) j->append_stroke(c);
     j->flush();
     const JournalStats st = j->stats();
     assert_int_equal(st.records, d.strokes.size());
@@ -174,7 +174,7 @@ void expect_set_aside(const std::string& name, const std::string& bytes) {
 
 void other_versions_scenes_and_files_are_set_aside(void**) {
   std::string other_version = journal_text(2);
-  other_version[8] = 2;
+  other_version[8] = char(journal_version + 1);
   expect_set_aside("version", other_version);
   expect_set_aside("not-a-journal", "\x89PNG\r\n\x1a\n and so on, not a journal at all");
   JournalScene other = scene_of(*fresh_session());
@@ -183,10 +183,11 @@ void other_versions_scenes_and_files_are_set_aside(void**) {
 }
 
 void malformed_records_with_good_crcs_are_cut(void**) {
-  // A record with a sound CRC but a stroke of no points, and one of an unknown type.
-  CommittedStroke empty;
+  // Records with sound CRCs: a stroke one byte short of its points, and one of an unknown type.
+  const std::string whole = encode_stroke(demo_drawn().strokes[0]);
+  const std::string short_stroke = encode_record(whole[8], whole.substr(9, whole.size() - 10));
   const std::string base = journal_text(1);
-  for (const std::string& bad : {encode_stroke(empty), encode_record(0x63, "")}) {
+  for (const std::string& bad : {short_stroke, encode_record(0x63, "")}) {
     const JournalContents c = read_journal_text(base + bad + encode_stroke(demo_drawn().strokes[1]));
     assert_int_equal(c.actions.size(), 1);
     assert_int_equal(c.good_bytes, base.size());

@@ -204,7 +204,7 @@ void damaged_journals_are_said_once_and_the_kiosk_comes_up(void**) {
   other[8] = 9;
   write_journal(other);
   assert_string_equal(restarted_hash(&r).c_str(), after(demo, 0).c_str());
-  expect_one_damage_line(r, "version 9, not 1: set aside as " + journal_path() + ".old-");
+  expect_one_damage_line(r, "version 9, not " + std::to_string(furrow::host::journal_version) + ": set aside as " + journal_path() + ".old-");
   // A damaged journal once cut is whole again: the next restart says nothing of it.
   write_journal(five.substr(0, three.size() + 10));
   restarted_hash();

@@ -23,13 +23,19 @@ constexpr char magic[8] = {'F', 'U', 'R', 'R', 'O', 'W', 'J', '\n'};
 constexpr size_t header_bytes = 12;
 constexpr size_t record_head_bytes = 8;  // length and CRC
 constexpr uint32_t max_record_bytes = 64u << 20;
-constexpr size_t stroke_point_bytes = 12;
+// A skeleton point: position and normal (6 fixed), pressure, time (i64), flags (pen down, starts).
+constexpr size_t stroke_point_bytes = 7 * 4 + 8 + 1;
 constexpr size_t timing_samples = 4096;  // the last this many writes and syncs, for the medians
 
 void put_u32(std::string& s, uint32_t v) {
   for (int i = 0; i < 4; ++i) s.push_back(char((v >> (8 * i)) & 0xff));
 }
 void put_i32(std::string& s, int32_t v) { put_u32(s, uint32_t(v)); }
+void put_vec3(std::string& s, const vec3& v) {
+  put_i32(s, v.x.raw);
+  put_i32(s, v.y.raw);
+  put_i32(s, v.z.raw);
+}
 
 uint32_t get_u32(const char* p) {
   const auto* b = reinterpret_cast<const unsigned char*>(p);
@@ -79,16 +85,42 @@ bool decode_scene(PayloadReader r, JournalScene& s) {
   return r.whole() && s.size.width > 0 && s.size.height > 0;
 }
 
-bool decode_stroke(PayloadReader r, CommittedStroke& s) {
-  s.style.color = r.u32();
-  s.style.min_width = r.fixed();
-  s.style.max_width = r.fixed();
+vec3 read_vec3(PayloadReader& r) {
+  const fx x = r.fixed(), y = r.fixed(), z = r.fixed();
+  return {x, y, z};
+}
+
+bool decode_stroke(PayloadReader r, Stroke& s) {
+  Brush& b = s.brush;
+  b.style.color = r.u32();
+  b.style.min_width = r.fixed();
+  b.style.max_width = r.fixed();
   const uint8_t eraser = r.u8();
+  b.step_noise = r.fixed();
+  b.heading_noise = r.fixed();
+  b.dash = r.fixed();
+  b.gap = r.fixed();
+  const uint8_t tone = r.u8(), tone_source = r.u8();
+  s.seed = r.u32();
   const uint32_t n = r.u32();
-  if (!r.ok || eraser > 1 || n == 0 || n > r.left / stroke_point_bytes) return false;
-  s.style.eraser = eraser == 1;
+  if (!r.ok || eraser > 1 || tone > uint8_t(ToneMode::threshold) || tone_source > uint8_t(ToneSource::light) ||
+      n > r.left / stroke_point_bytes)
+    return false;
+  b.style.eraser = eraser == 1;
+  b.tone = ToneMode(tone);
+  b.tone_source = ToneSource(tone_source);
   s.points.resize(n);
-  for (StrokePoint& p : s.points) p = {r.fixed(), r.fixed(), r.fixed()};
+  for (StrokePoint& p : s.points) {
+    p.point = read_vec3(r);
+    p.normal = read_vec3(r);
+    p.pressure = r.fixed();
+    const uint64_t low = r.u32(), high = r.u32();
+    p.t_us = int64_t(low | high << 32);
+    const uint8_t flags = r.u8();
+    if (flags > 3) return false;
+    p.pen_down = flags & 1;
+    p.starts = flags & 2;
+  }
   return r.whole();
 }
 
@@ -186,18 +218,29 @@ std::string encode_scene(const JournalScene& s) {
   return record(JournalRecord::scene, p);
 }
 
-std::string encode_stroke(const CommittedStroke& s) {
+std::string encode_stroke(const Stroke& s) {
+  const Brush& b = s.brush;
   std::string p;
-  p.reserve(17 + stroke_point_bytes * s.points.size());
-  put_u32(p, s.style.color);
-  put_i32(p, s.style.min_width.raw);
-  put_i32(p, s.style.max_width.raw);
-  p.push_back(s.style.eraser ? 1 : 0);
+  p.reserve(40 + stroke_point_bytes * s.points.size());
+  put_u32(p, b.style.color);
+  put_i32(p, b.style.min_width.raw);
+  put_i32(p, b.style.max_width.raw);
+  p.push_back(b.style.eraser ? 1 : 0);
+  put_i32(p, b.step_noise.raw);
+  put_i32(p, b.heading_noise.raw);
+  put_i32(p, b.dash.raw);
+  put_i32(p, b.gap.raw);
+  p.push_back(char(b.tone));
+  p.push_back(char(b.tone_source));
+  put_u32(p, s.seed);
   put_u32(p, uint32_t(s.points.size()));
   for (const StrokePoint& pt : s.points) {
-    put_i32(p, pt.x.raw);
-    put_i32(p, pt.y.raw);
+    put_vec3(p, pt.point);
+    put_vec3(p, pt.normal);
     put_i32(p, pt.pressure.raw);
+    put_u32(p, uint32_t(uint64_t(pt.t_us)));
+    put_u32(p, uint32_t(uint64_t(pt.t_us) >> 32));
+    p.push_back(char((pt.pen_down ? 1 : 0) | (pt.starts ? 2 : 0)));
   }
   return record(JournalRecord::stroke, p);
 }
@@ -306,9 +349,7 @@ size_t Journal::replay(Canvas& canvas) {
       canvas.clear_ink();
       continue;
     }
-    canvas.stroke_begin(a.stroke.style);
-    for (const StrokePoint& p : a.stroke.points) canvas.stroke_to(p.x, p.y, p.pressure);
-    canvas.stroke_end();
+    draw_stroke(canvas, a.stroke);
   }
   actions_ = restored_.size();
   const size_t n = restored_.size();
@@ -316,7 +357,7 @@ size_t Journal::replay(Canvas& canvas) {
   return n;
 }
 
-void Journal::append_stroke(const CommittedStroke& stroke) { append(encode_stroke(stroke)); }
+void Journal::append_stroke(const Stroke& stroke) { append(encode_stroke(stroke)); }
 void Journal::append_clear() { append(encode_clear()); }
 
 void Journal::append(const std::string& bytes) {

@@ -24,12 +24,14 @@
 #include <vector>
 
 #include "device/canvas/canvas.hpp"
+#include "device/stroke/stroke.hpp"
 #include "host/stroke_feeder.hpp"
 #include "host/values.hpp"
 
 namespace furrow::host {
 
-inline constexpr uint32_t journal_version = 1;
+// 2: a stroke is its brush, noise seed and skeleton (the turtle's walk), drawn again as walked.
+inline constexpr uint32_t journal_version = 2;
 // A journal is compacted at each idle reset; one larger than this is not read, but set aside.
 inline constexpr uint64_t journal_max_bytes = 256ull << 20;
 
@@ -46,7 +48,7 @@ enum class JournalRecord : uint8_t { scene = 1, stroke = 2, clear = 3 };
 // One action as read back: a stroke, or a clear.
 struct JournalAction {
   JournalRecord type;
-  CommittedStroke stroke;  // for a stroke
+  Stroke stroke;  // for a stroke
 };
 
 // The bytes of a record, and the reading of a whole journal's text, for the Journal below and
@@ -54,7 +56,7 @@ struct JournalAction {
 std::string journal_header();
 std::string encode_record(uint8_t type, const std::string& payload);
 std::string encode_scene(const JournalScene& scene);
-std::string encode_stroke(const CommittedStroke& stroke);
+std::string encode_stroke(const Stroke& stroke);
 std::string encode_clear();
 
 struct JournalContents {
@@ -88,7 +90,7 @@ class Journal {
 
   // Appends, then hands the fdatasync to the syncing thread. A failed write is logged once (a
   // full disk never stops the kiosk) and tried again with the next action.
-  void append_stroke(const CommittedStroke& stroke);
+  void append_stroke(const Stroke& stroke);
   void append_clear();
   // Prints "journal: N" on standard output after each action is written (for tests that kill
   // the kiosk: what it had committed).

@@ -6,13 +6,17 @@
 
 namespace furrow::host {
 
-PenConnection::PenConnection(std::unique_ptr<hal::PenSource> recording, Size screen)
-    : feeder_(std::make_unique<StrokeFeeder>(std::move(recording), screen)),
+PenConnection::PenConnection(std::unique_ptr<hal::PenSource> recording, Size screen, FeederOptions options)
+    : feeder_(std::make_unique<StrokeFeeder>(std::move(recording), screen, options)),
       screen_(screen),
+      options_(std::move(options)),
       replaying_(true) {}
 
-PenConnection::PenConnection(hal::input::SourceSpec spec, hal::settings::PenSettings settings, Size screen)
-    : screen_(screen), spec_(std::move(spec)), settings_(std::move(settings)) {}
+PenConnection::PenConnection(hal::input::SourceSpec spec, hal::settings::PenSettings settings, Size screen,
+                             FeederOptions options)
+    : screen_(screen), options_(std::move(options)), spec_(std::move(spec)), settings_(std::move(settings)) {
+  options_.filters.merge(hal::settings::filters(settings_));
+}
 
 void PenConnection::try_open(int64_t now_us) {
   next_attempt_us_ = now_us + reopen_interval_us;
@@ -25,7 +29,7 @@ void PenConnection::try_open(int64_t now_us) {
     return;
   }
   last_error_.clear();
-  feeder_ = std::make_unique<StrokeFeeder>(std::move(source), screen_);
+  feeder_ = std::make_unique<StrokeFeeder>(std::move(source), screen_, options_);
   feeder_->on_stroke_end(sink_);
 }
 

@@ -19,9 +19,10 @@ namespace furrow::host {
 class PenConnection {
  public:
   // A recording (a replay source), played from the first pump.
-  PenConnection(std::unique_ptr<hal::PenSource> recording, Size screen);
+  PenConnection(std::unique_ptr<hal::PenSource> recording, Size screen, FeederOptions options = {});
   // A tablet, opened at the first pump and reopened every reopen_interval_us while it fails.
-  PenConnection(hal::input::SourceSpec spec, hal::settings::PenSettings settings, Size screen);
+  // The settings' filters go over the tablet's own.
+  PenConnection(hal::input::SourceSpec spec, hal::settings::PenSettings settings, Size screen, FeederOptions options = {});
 
   static constexpr int64_t reopen_interval_us = 2'000'000;
 
@@ -46,7 +47,9 @@ class PenConnection {
   // When a recording's next sample is due on the caller's clock; -1 for a tablet or at the end.
   int64_t next_due_us() const { return feeder_ && !finished_ ? feeder_->source().next_due_us() : -1; }
   bool connected() const { return feeder_ != nullptr; }
+  bool pen_in_range() const { return feeder_ && feeder_->pen_in_range(); }
   const StrokeFeeder* feeder() const { return feeder_.get(); }
+  StrokeFeeder* feeder() { return feeder_.get(); }
 
  private:
   void try_open(int64_t now_us);
@@ -54,6 +57,7 @@ class PenConnection {
 
   std::unique_ptr<StrokeFeeder> feeder_;
   Size screen_;
+  FeederOptions options_;
   bool replaying_ = false;
   bool finished_ = false;
   hal::input::SourceSpec spec_;

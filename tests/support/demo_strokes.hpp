@@ -43,7 +43,7 @@ inline uint64_t hash_of(const furrow::host::Session& s) {
 
 // The demo's finished strokes and the hash after each one (hashes[0]: before any).
 struct DemoDrawn {
-  std::vector<furrow::host::CommittedStroke> strokes;
+  std::vector<furrow::Stroke> strokes;
   std::vector<uint64_t> hashes;
 };
 
@@ -57,7 +57,7 @@ inline DemoDrawn drawn_from(const std::string& recording) {
   furrow::host::StrokeFeeder feeder(recording.empty() ? furrow::host::open_embedded_demo(fast)
                                                       : furrow::host::open_recording(recording, fast),
                                     demo_size);
-  feeder.on_stroke_end([&](const furrow::host::CommittedStroke& c) {
+  feeder.on_stroke_end([&](const furrow::Stroke& c) {
     out.strokes.push_back(c);
     out.hashes.push_back(hash_of(*s));
   });
