@@ -4,6 +4,8 @@
 namespace furrow::calib {
 namespace {
 
+__extension__ typedef __int128 int128;  // integer registers only: no floats in calib/
+
 constexpr int max_screen_side = 32767;
 
 int clamp_side(int v) { return v < 1 ? 1 : (v > max_screen_side ? max_screen_side : v); }
@@ -20,6 +22,18 @@ int64_t scale_to_raw(int64_t q, int64_t den) {
   const int64_t raw = whole > (int64_t(1) << 17) ? (int64_t(1) << 40)
                                                   : whole * fx::one_raw + (rem * 2 * fx::one_raw + den) / (2 * den);
   return negative ? -raw : raw;
+}
+
+// (a*dx/sx + b*dy/sy + c) * side, in fx raw, rounded: formed over the common denominator
+// sx*sy in 128 bits (a coefficient below 2^31, offsets and spans below 2^32, a side below 2^15).
+int64_t matrix_row_raw(const int32_t* row, int64_t dx, int64_t dy, int64_t sx, int64_t sy, int side) {
+  const int128 num = (int128(row[0]) * dx * sy + int128(row[1]) * dy * sx + int128(row[2]) * sx * sy) *
+                       side * fx::one_raw;
+  const int128 den = int128(sx) * sy * Matrix::one;
+  const int128 half = den / 2;
+  const int128 q = num >= 0 ? (num + half) / den : -((-num + half) / den);
+  const int128 limit = int128(1) << 40;  // saturated by fx::saturate
+  return int64_t(q > limit ? limit : (q < -limit ? -limit : q));
 }
 
 }  // namespace
@@ -63,7 +77,25 @@ PenToScreen::PenToScreen(const Area& tablet, int screen_width, int screen_height
   off_y_ = int64_t(screen_h_) * (fx::one_raw / 2);
 }
 
+void PenToScreen::calibrate(const Matrix& m) {
+  matrix_ = m;
+  calibrated_ = true;
+}
+
+void PenToScreen::map_calibrated(int32_t x, int32_t y, fx& px, fx& py) const {
+  const int64_t sx = int64_t(area_.x_max) - area_.x_min, sy = int64_t(area_.y_max) - area_.y_min;
+  if (sx == 0 || sy == 0) {
+    px = fx::saturate(off_x_);
+    py = fx::saturate(off_y_);
+    return;
+  }
+  const int64_t dx = int64_t(x) - area_.x_min, dy = int64_t(y) - area_.y_min;
+  px = fx::saturate(matrix_row_raw(matrix_.raw, dx, dy, sx, sy, screen_w_));
+  py = fx::saturate(matrix_row_raw(matrix_.raw + 3, dx, dy, sx, sy, screen_h_));
+}
+
 void PenToScreen::map(int32_t x, int32_t y, fx& px, fx& py) const {
+  if (calibrated_) return map_calibrated(x, y, px, py);
   const int64_t a = 2 * int64_t(x) - sum_x_;  // doubled offsets from the area's centre
   const int64_t b = 2 * int64_t(y) - sum_y_;
   int64_t u = a, v = b;

@@ -27,6 +27,19 @@ struct Area {
   int32_t x_min = 0, y_min = 0, x_max = 0, y_max = 0;  // inclusive device units
 };
 
+// A pen display's calibration in libinput's LIBINPUT_CALIBRATION_MATRIX convention: the first
+// two rows [a b c; d e f] of a matrix taking the device position, normalised to 0..1 over the
+// tablet's area, to the screen position normalised to 0..1 over its width and height (screen
+// edges, not pixel centres). The identity is 1 0 0 0 1 0. Coefficients in units of 2^-24, so
+// the same numbers map the same pen to the same pixels everywhere.
+struct Matrix {
+  static constexpr int frac_bits = 24;
+  static constexpr int64_t one = int64_t(1) << frac_bits;
+  int32_t raw[6] = {int32_t(one), 0, 0, 0, int32_t(one), 0};
+  bool identity() const { return *this == Matrix{}; }
+  friend bool operator==(const Matrix&, const Matrix&) = default;
+};
+
 class PenToScreen {
  public:
   // The identity: one pixel per device unit, no offset.
@@ -35,11 +48,16 @@ class PenToScreen {
   // to 1..32767 (the pixel range of fx). An area of zero width and height maps everything to
   // the screen's centre.
   PenToScreen(const Area& tablet, int screen_width, int screen_height, Rotation rotation = Rotation::none);
+  // A pen display: the whole area onto the whole screen through `m` (the aspect fit and the
+  // rotation give way to the matrix, which holds both).
+  void calibrate(const Matrix& m);
   // Device units to pixels (fx). Points outside the mapped area may land off-screen; results
   // beyond the fx range saturate. Any int32 input is safe.
   void map(int32_t x, int32_t y, furrow::fx& px, furrow::fx& py) const;
 
   const Area& area() const { return area_; }
+  const Matrix& matrix() const { return matrix_; }
+  bool calibrated() const { return calibrated_; }
   Rotation rotation() const { return rotation_; }
   int screen_width() const { return screen_w_; }
   int screen_height() const { return screen_h_; }
@@ -53,6 +71,9 @@ class PenToScreen {
   int64_t sum_x_ = 0, sum_y_ = 0;  // x_min + x_max, y_min + y_max
   int64_t off_x_ = 0, off_y_ = 0;  // fx raw position of the area's centre on screen
   int screen_w_ = 0, screen_h_ = 0;
+  Matrix matrix_{};
+  bool calibrated_ = false;
+  void map_calibrated(int32_t x, int32_t y, furrow::fx& px, furrow::fx& py) const;
 };
 
 }  // namespace furrow::calib

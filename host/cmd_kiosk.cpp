@@ -228,6 +228,7 @@ void run_kiosk(const KioskOptions& o) {
   FeederOptions drawing;
   drawing.brush = brush.brush;
   drawing.spacing = brush.spacing;
+  drawing.calibration = in.pen_settings.calibration;
   PenConnection pen = open_pen(in, display->headless(), frame, drawing);
   KioskLoopOptions options;
   options.threads = o.threads;

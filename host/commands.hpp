@@ -28,5 +28,6 @@ void add_devices_command(CLI::App& app);
 void add_volume_command(CLI::App& app);
 void add_hatch_command(CLI::App& app);
 void add_motif_command(CLI::App& app);
+void add_calibrate_command(CLI::App& app);
 
 }  // namespace furrow::host

@@ -68,6 +68,7 @@ int main(int argc, char** argv) {
   furrow::host::add_volume_command(app);
   furrow::host::add_hatch_command(app);
   furrow::host::add_motif_command(app);
+  furrow::host::add_calibrate_command(app);
 
   try {
     app.parse(argc, argv);

@@ -24,7 +24,9 @@ void StrokeFeeder::follow_source_info() {
   hal::PenFilters chosen = source_->filters();
   chosen.merge(options_.filters);
   filters_ = gesture::GestureFilters::resolve(chosen);
-  gestures_.emplace(info_, screen_mapping(info_, screen_), filters_, options_.gestures);
+  calib::PenToScreen mapping = screen_mapping(info_, screen_);
+  if (options_.calibration) mapping.calibrate(*options_.calibration);
+  gestures_.emplace(info_, mapping, filters_, options_.gestures);
 }
 
 StrokeWalker& StrokeFeeder::walker(Canvas& canvas) {

@@ -28,6 +28,7 @@ struct FeederOptions {
   Brush brush{};                    // what strokes are drawn with (the eraser end erases with its widths)
   fx spacing{};                     // arc length between a stroke's points (0: the walker's)
   std::optional<StrokeParams> walk;  // the turtle's sub-steps; unset: fitted to the canvas's view
+  std::optional<calib::Matrix> calibration;  // a pen display's (settings' calibration-matrix)
 };
 
 // Where the pen hovers, for the on-screen cursor (screen pixels).

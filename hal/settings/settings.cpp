@@ -11,7 +11,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <set>
+#include <sstream>
 
 #include <ini.h>
 
@@ -94,6 +96,28 @@ char* next_line(char* buffer, int size, void* stream) {
   return buffer;
 }
 
+bool parse_matrix(std::string_view value, std::optional<calib::Matrix>& out, std::string& error) {
+  std::array<double, 6> m{};
+  std::string text(value);
+  for (char& c : text)
+    if (c == ',') c = ' ';
+  std::istringstream in(text);
+  std::string rest;
+  for (double& v : m)
+    if (!(in >> v)) return error = "expected six numbers A B C D E F, not '" + shown(value) + "'", false;
+  calib::Matrix fixed;
+  if ((in >> rest) || !matrix_from(m, fixed))
+    return error = "expected six numbers A B C D E F within +-100, not '" + shown(value) + "'", false;
+  out = fixed;
+  return true;
+}
+
+// The line's key when it is a `key = value` line.
+std::string_view key_of(std::string_view line) {
+  const size_t eq = line.find_first_of("=:");
+  return eq == std::string_view::npos ? std::string_view() : trim(line.substr(0, eq));
+}
+
 int on_key(void* user, const char* section, const char* name, const char* value) {
   auto* st = static_cast<ParseState*>(user);
   if (st->error_line) return 1;  // report the first problem only
@@ -126,6 +150,7 @@ void PenSettings::merge(const PenSettings& o) {
   if (o.proximity_timeout_us) proximity_timeout_us = o.proximity_timeout_us;
   if (o.pen_filter) pen_filter = o.pen_filter;
   if (o.pressure_filter) pressure_filter = o.pressure_filter;
+  if (o.calibration) calibration = o.calibration;
 }
 
 bool PenSettings::changes_processing() const {
@@ -173,12 +198,52 @@ bool set(PenSettings& s, std::string_view key, std::string_view raw, std::string
     OneEuroSetting f;
     if (!process::parse_one_euro(value, f, e)) return error = after_label(e) + ", not '" + shown(value) + "'", false;
     (key == "pen-filter" ? s.pen_filter : s.pressure_filter) = f;
+  } else if (key == "calibration-matrix") {
+    if (!parse_matrix(value, s.calibration, error)) return false;
   } else {
     int64_t us = 0;
     if (!parse_milliseconds(value, us, error)) return false;
     (key == "stuck-tip-timeout-ms" ? s.stuck_tip_timeout_us : s.proximity_timeout_us) = us;
   }
   return true;
+}
+
+bool matrix_from(const std::array<double, 6>& m, calib::Matrix& out) {
+  for (size_t i = 0; i < 6; ++i) {
+    if (!std::isfinite(m[i]) || std::fabs(m[i]) > 100) return false;
+    out.raw[i] = int32_t(std::lround(m[i] * double(calib::Matrix::one)));
+  }
+  return true;
+}
+
+bool write_key(const std::string& path, std::string_view key, const std::string& value, std::string& error) {
+  std::string text;
+  struct stat st {};
+  if (stat(path.c_str(), &st) == 0 && !files::read_file(path, 1 << 20, text, error)) return false;
+  PenSettings check;
+  if (!text.empty() && !parse_text(text, files::printable(path), check, error)) return false;
+  std::string line(key);
+  line.append(" = ").append(value).push_back('\n');
+  std::istringstream in(text);
+  std::string out, l, section;
+  bool done = false;
+  while (std::getline(in, l)) {
+    const std::string_view t = trim(l);
+    const bool in_pen = section == "pen";
+    if (!t.empty() && t.front() == '[') {
+      if (in_pen && !done) out.append(line), done = true;
+      section = std::string(trim(t.substr(1, t.find(']') - 1)));
+    } else if (in_pen && key_of(t) == key) {
+      if (!done) out.append(line);  // the key's first line replaced, any later ones dropped
+      done = true;
+      continue;
+    }
+    out.append(l).push_back('\n');
+  }
+  if (!done && section != "pen") out.append(out.empty() ? "[pen]\n" : "\n[pen]\n");
+  if (!done) out.append(line);
+  if (!parse_text(out, files::printable(path), check, error)) return false;
+  return files::write_file_atomically(path, out, error);
 }
 
 bool from_options(const std::map<std::string, std::string>& values, PenSettings& out, std::string& error) {

@@ -13,6 +13,8 @@
 //   proximity-timeout-ms  end proximity after this long without a sample (0: off)
 //   pen-filter            off | MIN_CUTOFF,BETA[,D_CUTOFF]: the 1€ smoothing of the position
 //   pressure-filter       off | MIN_CUTOFF,BETA[,D_CUTOFF]: the same for the pressure
+//   calibration-matrix    A B C D E F: a pen display's, as libinput's LIBINPUT_CALIBRATION_MATRIX
+//                         (furrow calibrate writes it; calib::Matrix)
 // The two filters are not sample processing: gesture/ runs them on whatever source is drawn
 // (a tablet, its recording, the demo), over the tablets file's choice.
 #pragma once
@@ -42,6 +44,7 @@ struct PenSettings {
   std::optional<bool> left_handed;
   std::optional<int64_t> stuck_tip_timeout_us, proximity_timeout_us;
   std::optional<OneEuroSetting> pen_filter, pressure_filter;
+  std::optional<calib::Matrix> calibration;
 
   // The fields given in `over` replace these.
   void merge(const PenSettings& over);
@@ -49,15 +52,16 @@ struct PenSettings {
   bool changes_processing() const;
 };
 
-inline constexpr std::array<std::string_view, 10> keys = {
+inline constexpr std::array<std::string_view, 11> keys = {
     "input", "pressure-curve", "tip-threshold", "area", "rotate", "left-handed", "stuck-tip-timeout-ms",
-    "proximity-timeout-ms", "pen-filter", "pressure-filter"};
+    "proximity-timeout-ms", "pen-filter", "pressure-filter", "calibration-matrix"};
 
 // Sets one key from its text; false with `error` naming the problem (the caller says where:
 // "FILE:LINE: KEY: ..." or "--KEY: ...").
 bool set(PenSettings& settings, std::string_view key, std::string_view value, std::string& error);
 
-// The command-line options, one per key but `input` (each command has its own --input):
+// The command-line options, one per key but `input` (each command has its own --input) and
+// `calibration-matrix` (a display's, measured by furrow calibrate, not typed):
 // --pressure-curve CURVE, ..., and --left-handed (with --right-handed to undo the file's),
 // flags that give "true" / "false". `drawing` marks the settings of what is drawn (the filters)
 // rather than of the samples: a command that only records samples leaves them out.
@@ -85,6 +89,12 @@ bool from_options(const std::map<std::string, std::string>& values, PenSettings&
 bool load_file(const std::string& path, PenSettings& out, std::string& error);
 // The same from text (`name` is what errors call it).
 bool parse_text(std::string_view text, const std::string& name, PenSettings& out, std::string& error);
+// Sets `key` in the [pen] section of the configuration file at `path` (made when missing), the
+// rest of the file as it was, written atomically. A file that does not read is left alone.
+bool write_key(const std::string& path, std::string_view key, const std::string& value, std::string& error);
+// LIBINPUT_CALIBRATION_MATRIX's six numbers in calib's fixed point; false when one is not a
+// number or beyond +-100.
+bool matrix_from(const std::array<double, 6>& m, calib::Matrix& out);
 
 // The configuration file the kiosk reads: $XDG_CONFIG_HOME/furrow/furrow.conf (XDG_CONFIG_HOME
 // defaulting to ~/.config), else /etc/furrow/furrow.conf; "" when neither exists.
