@@ -13,6 +13,9 @@ option(FURROW_WERROR "Treat warnings as errors" OFF)
 option(FURROW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FURROW_BUILD_TESTS "Build the CMocka tests" ON)
 option(FURROW_BUILD_BENCH "Build the benchmarks" ON)
+# Cross builds for other CPUs (cmake/toolchains/) need none of the host's libraries.
+option(FURROW_PORTABLE_ONLY "Build only the portable core, its file readers and the programs that check them"
+       ${CMAKE_CROSSCOMPILING})
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -26,18 +29,57 @@ if(FURROW_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-find_package(PkgConfig REQUIRED)
-find_package(Threads REQUIRED)
-
 # The portable core may not touch floating point: -mgeneral-regs-only turns any float into a
-# compile error (GCC and clang on x86-64 and aarch64).
-include(CheckCXXCompilerFlag)
-check_cxx_compiler_flag(-mgeneral-regs-only FURROW_HAVE_GENERAL_REGS_ONLY)
+# compile error (GCC on x86-64, aarch64, 32-bit ARM and the Cortex-M, clang on x86-64 and
+# aarch64). It is probed with the standard headers the core includes: on the 32-bit ARM
+# hard-float ABI a header with inline float functions (<algorithm>, <cstdlib>) cannot be built
+# with it, so the core leaves those out (tests/test_layering.cpp). Where the flag is missing
+# (s390x), -msoft-float, when a program still links with it, keeps the FPU registers unused.
+# Either way the float-free check (portable/) disassembles every device/ object.
+include(CheckCXXSourceCompiles)
+set(furrow_headers_probe
+    "#include <compare>\n#include <cstddef>\n#include <cstdint>\n#include <cstring>\n#include <vector>\nint main() { return 0; }\n")
+set(CMAKE_REQUIRED_FLAGS -mgeneral-regs-only)
+check_cxx_source_compiles("${furrow_headers_probe}" FURROW_HAVE_GENERAL_REGS_ONLY)
+set(CMAKE_REQUIRED_FLAGS -msoft-float)
+check_cxx_source_compiles("${furrow_headers_probe}" FURROW_HAVE_SOFT_FLOAT)
+unset(CMAKE_REQUIRED_FLAGS)
 if(FURROW_HAVE_GENERAL_REGS_ONLY)
   set(FURROW_DEVICE_FLAGS -mgeneral-regs-only)
+elseif(FURROW_HAVE_SOFT_FLOAT)
+  set(FURROW_DEVICE_FLAGS -msoft-float)
 else()
-  message(WARNING "compiler lacks -mgeneral-regs-only: device/ is built without the float ban")
+  message(STATUS "furrow: no compile-time float ban for device/ here; the float-free check covers it")
 endif()
+# Gestures take the ban too, but they include hal/'s types (<memory>, <string>), which the
+# 32-bit ARM hard-float headers cannot build with it: there they are built without it.
+set(furrow_hal_headers_probe
+    "#include <cstdint>\n#include <memory>\n#include <optional>\n#include <string>\n#include <vector>\nint main() { return 0; }\n")
+set(CMAKE_REQUIRED_FLAGS ${FURROW_DEVICE_FLAGS})
+check_cxx_source_compiles("${furrow_hal_headers_probe}" FURROW_HAL_HEADERS_TAKE_FLOAT_BAN)
+unset(CMAKE_REQUIRED_FLAGS)
+set(FURROW_GESTURE_FLAGS)
+if(FURROW_HAL_HEADERS_TAKE_FLOAT_BAN)
+  set(FURROW_GESTURE_FLAGS ${FURROW_DEVICE_FLAGS})
+endif()
+
+if(FURROW_PORTABLE_ONLY)
+  enable_testing()
+  add_subdirectory(device)
+  add_subdirectory(firmware)
+  if(NOT CMAKE_SYSTEM_NAME STREQUAL "Generic")  # bare metal has no files to read
+    add_subdirectory(files)
+    add_subdirectory(hal)
+    add_subdirectory(calib)
+    add_subdirectory(gesture)
+    add_subdirectory(host)
+  endif()
+  add_subdirectory(portable)
+  return()
+endif()
+
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
 
 # Optional pen-input libraries: a backend whose library is missing is left out, not a failed build.
 pkg_check_modules(HIDAPI IMPORTED_TARGET hidapi-hidraw)
@@ -61,6 +103,8 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(Eigen3 3.3 NO_MODULE)
 
 add_subdirectory(device)
+add_subdirectory(firmware)
+add_subdirectory(portable)
 add_subdirectory(files)
 add_subdirectory(hal)
 add_subdirectory(calib)

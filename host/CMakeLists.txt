@@ -1,6 +1,21 @@
 # The Linux program: build/bin/furrow, the library its subcommands share (furrow_host) and the
 # SDL2 display (furrow_display).
 
+# The one reader of motif files and the decimal values it parses need no host library: builds
+# for other CPUs (FURROW_PORTABLE_ONLY, portable/) read motif files with the same code.
+add_library(furrow_motif_files STATIC motif_file.cpp values.cpp)
+target_include_directories(furrow_motif_files PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(furrow_motif_files PUBLIC furrow_hatch furrow_files PRIVATE furrow_warnings)
+# The stroke pipeline (pen source -> gestures -> strokes walked by the turtle) and the brushes,
+# likewise: the other CPUs replay recordings through the same code as the program.
+add_library(furrow_stroke_feeder STATIC stroke_feeder.cpp brushes.cpp)
+target_include_directories(furrow_stroke_feeder PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(furrow_stroke_feeder
+  PUBLIC furrow_stroke furrow_motif_files furrow_gesture furrow_calib furrow_hal PRIVATE furrow_warnings)
+if(FURROW_PORTABLE_ONLY)
+  return()
+endif()
+
 # Data compiled into the program, so `furrow kiosk` finds its demo and its default model from
 # any folder: furrow_embed(FILE SYMBOL OUT_CPP) defines SYMBOL_bytes[] and SYMBOL_size.
 function(furrow_embed file symbol out_cpp)
@@ -38,18 +53,14 @@ furrow_embed(${PROJECT_SOURCE_DIR}/data/demo.fpen embedded_demo ${furrow_demo_cp
 set(furrow_head_cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_head.cpp)
 furrow_embed(${PROJECT_SOURCE_DIR}/data/models/head.off embedded_head ${furrow_head_cpp})
 
-# What the subcommands share, one job per file: values given as text, models, the session, the
-# background job, the stroke pipeline, recordings, motifs and hatching options, pictures (PNG,
-# SVG, the frame hash), the platform pieces, and the kiosk's loop.
+# What else the subcommands share, one job per file: models, the session, the background job,
+# recordings, hatching options, pictures (PNG, SVG, the frame hash), the
+# platform pieces, and the kiosk's loop.
 add_library(furrow_host STATIC
-  values.cpp
   model.cpp
   session.cpp
   background_job.cpp
-  stroke_feeder.cpp
-  brushes.cpp
   recordings.cpp
-  motif_file.cpp
   hatch_options.cpp
   png.cpp
   svg.cpp
@@ -67,7 +78,7 @@ add_library(furrow_host STATIC
   ${furrow_head_cpp})
 target_include_directories(furrow_host PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(furrow_host
-  PUBLIC furrow_device furrow_files furrow_hal_replay furrow_hal_input furrow_hal_settings furrow_calib furrow_gesture
+  PUBLIC furrow_device furrow_motif_files furrow_stroke_feeder furrow_files furrow_hal_replay furrow_hal_input furrow_hal_settings furrow_calib furrow_gesture
          furrow_display CLI11::CLI11 Threads::Threads
   PRIVATE furrow_hal_import furrow_scan PkgConfig::LIBDEFLATE PkgConfig::LIBSYSTEMD Eigen3::Eigen furrow_warnings)
 

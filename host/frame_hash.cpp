@@ -2,19 +2,14 @@
 
 #include <cstdio>
 
+#include "device/canvas/canvas.hpp"
+
 namespace furrow::host {
 
 uint64_t frame_hash(const uint32_t* pixels, int width, int height) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  const size_t n = size_t(width) * size_t(height);
-  for (size_t i = 0; i < n; ++i) {
-    const uint32_t p = pixels[i];
-    for (int b = 0; b < 4; ++b) {
-      h ^= (p >> (8 * b)) & 0xffu;
-      h *= 0x100000001b3ull;
-    }
-  }
-  return h;
+  FrameHash h;
+  h.add(pixels, size_t(width) * size_t(height));
+  return h.value();
 }
 
 std::string hash_hex(uint64_t hash) {

@@ -110,3 +110,9 @@ add_dependencies(test_watchdog furrow)
 
 # The include rules of docs/ARCHITECTURE.md, checked on the sources.
 furrow_test(test_layering)
+
+# firmware/ and portable/: band-by-band drawing (the firmware's memory bound) against the
+# whole-frame path; no floating-point instruction in device/; the reference scenes drawn by the
+# portable core alone match the committed pictures (cross builds run the same checks).
+furrow_test(test_bands furrow_firmware_scene)
+furrow_portable_tests()

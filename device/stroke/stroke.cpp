@@ -46,10 +46,8 @@ fx BrushPen::darkness(const Canvas& canvas, const vec3& point, const vec3& norma
   if (brush_.tone_source == ToneSource::light) {
     const Projected pr = cam.project(point);
     const int x = pr.x.to_int_floor(), y = pr.y.to_int_floor();
-    if (x >= 0 && y >= 0 && x < canvas.width() && y < canvas.height()) {
-      const int shade = canvas.surface().shade[size_t(y) * canvas.width() + x];
-      return fx::ratio(255 - shade, 255);
-    }
+    if (x >= 0 && y >= 0 && x < canvas.width() && y < canvas.height())
+      return fx::ratio(255 - canvas.surface_shade(x, y), 255);
   }
   const vec3 to_eye = cam.projection() == Projection::perspective ? normalize(cam.eye() - point) : -cam.forward();
   return fx::from_int(1) - clamp(dot(normal, to_eye), fx{}, fx::from_int(1));
