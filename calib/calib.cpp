@@ -4,7 +4,6 @@
 namespace furrow::calib {
 namespace {
 
-__extension__ typedef __int128 int128;  // integer registers only: no floats in calib/
 
 constexpr int max_screen_side = 32767;
 
@@ -24,16 +23,22 @@ int64_t scale_to_raw(int64_t q, int64_t den) {
   return negative ? -raw : raw;
 }
 
-// (a*dx/sx + b*dy/sy + c) * side, in fx raw, rounded: formed over the common denominator
-// sx*sy in 128 bits (a coefficient below 2^31, offsets and spans below 2^32, a side below 2^15).
-int64_t matrix_row_raw(const int32_t* row, int64_t dx, int64_t dy, int64_t sx, int64_t sy, int side) {
-  const int128 num = (int128(row[0]) * dx * sy + int128(row[1]) * dy * sx + int128(row[2]) * sx * sy) *
-                       side * fx::one_raw;
-  const int128 den = int128(sx) * sy * Matrix::one;
-  const int128 half = den / 2;
-  const int128 q = num >= 0 ? (num + half) / den : -((-num + half) / den);
-  const int128 limit = int128(1) << 40;  // saturated by fx::saturate
-  return int64_t(q > limit ? limit : (q < -limit ? -limit : q));
+// round(num / den), half away from zero, for den > 0.
+int64_t round_div(int64_t num, int64_t den) { return num >= 0 ? (num + den / 2) / den : -((-num + den / 2) / den); }
+
+// A position along the area in units of 2^-24 of its span (Matrix's), kept within 64 spans of
+// it so the products below stay in 64 bits on every CPU (no 128-bit integers on 32-bit ones).
+int64_t normalised(int64_t d, int64_t span) {
+  const int64_t limit = int64_t(64) << Matrix::frac_bits;
+  const int64_t n = round_div(d * Matrix::one, span);  // |d| < 2^33, so below 2^57
+  return n > limit ? limit : (n < -limit ? -limit : n);
+}
+
+// (a*u + b*v + c) * side in fx raw, u and v normalised: coefficients below 2^31 times positions
+// within 2^30 stay below 2^62; the sum, within 2^39 units of 2^-24, times a side below 2^15 too.
+int64_t matrix_row_raw(const int32_t* row, int64_t u, int64_t v, int side) {
+  const int64_t s = round_div(int64_t(row[0]) * u + int64_t(row[1]) * v, Matrix::one) + row[2];
+  return round_div(s * side, Matrix::one / fx::one_raw);
 }
 
 }  // namespace
@@ -89,9 +94,9 @@ void PenToScreen::map_calibrated(int32_t x, int32_t y, fx& px, fx& py) const {
     py = fx::saturate(off_y_);
     return;
   }
-  const int64_t dx = int64_t(x) - area_.x_min, dy = int64_t(y) - area_.y_min;
-  px = fx::saturate(matrix_row_raw(matrix_.raw, dx, dy, sx, sy, screen_w_));
-  py = fx::saturate(matrix_row_raw(matrix_.raw + 3, dx, dy, sx, sy, screen_h_));
+  const int64_t u = normalised(int64_t(x) - area_.x_min, sx), v = normalised(int64_t(y) - area_.y_min, sy);
+  px = fx::saturate(matrix_row_raw(matrix_.raw, u, v, screen_w_));
+  py = fx::saturate(matrix_row_raw(matrix_.raw + 3, u, v, screen_h_));
 }
 
 void PenToScreen::map(int32_t x, int32_t y, fx& px, fx& py) const {
