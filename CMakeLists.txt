@@ -94,6 +94,8 @@ foreach(dep HIDAPI LIBUSB LIBEVDEV)
 endforeach()
 
 pkg_check_modules(SDL2 REQUIRED IMPORTED_TARGET sdl2)
+# sd_notify: the kiosk tells systemd it is up and still turning (host/kiosk/watchdog.hpp).
+pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 find_package(PNG REQUIRED)
 # PNG output compresses with libdeflate (fast at a given size); libpng reads pictures back (tests, tools).
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
@@ -111,6 +113,7 @@ add_subdirectory(scan)
 add_subdirectory(host)
 add_subdirectory(tools)
 add_subdirectory(systemd)
+add_subdirectory(packaging)
 
 if(FURROW_BUILD_TESTS)
   enable_testing()

@@ -4,6 +4,7 @@
 namespace furrow::calib {
 namespace {
 
+
 constexpr int max_screen_side = 32767;
 
 int clamp_side(int v) { return v < 1 ? 1 : (v > max_screen_side ? max_screen_side : v); }
@@ -20,6 +21,24 @@ int64_t scale_to_raw(int64_t q, int64_t den) {
   const int64_t raw = whole > (int64_t(1) << 17) ? (int64_t(1) << 40)
                                                   : whole * fx::one_raw + (rem * 2 * fx::one_raw + den) / (2 * den);
   return negative ? -raw : raw;
+}
+
+// round(num / den), half away from zero, for den > 0.
+int64_t round_div(int64_t num, int64_t den) { return num >= 0 ? (num + den / 2) / den : -((-num + den / 2) / den); }
+
+// A position along the area in units of 2^-24 of its span (Matrix's), kept within 64 spans of
+// it so the products below stay in 64 bits on every CPU (no 128-bit integers on 32-bit ones).
+int64_t normalised(int64_t d, int64_t span) {
+  const int64_t limit = int64_t(64) << Matrix::frac_bits;
+  const int64_t n = round_div(d * Matrix::one, span);  // |d| < 2^33, so below 2^57
+  return n > limit ? limit : (n < -limit ? -limit : n);
+}
+
+// (a*u + b*v + c) * side in fx raw, u and v normalised: coefficients below 2^31 times positions
+// within 2^30 stay below 2^62; the sum, within 2^39 units of 2^-24, times a side below 2^15 too.
+int64_t matrix_row_raw(const int32_t* row, int64_t u, int64_t v, int side) {
+  const int64_t s = round_div(int64_t(row[0]) * u + int64_t(row[1]) * v, Matrix::one) + row[2];
+  return round_div(s * side, Matrix::one / fx::one_raw);
 }
 
 }  // namespace
@@ -63,7 +82,25 @@ PenToScreen::PenToScreen(const Area& tablet, int screen_width, int screen_height
   off_y_ = int64_t(screen_h_) * (fx::one_raw / 2);
 }
 
+void PenToScreen::calibrate(const Matrix& m) {
+  matrix_ = m;
+  calibrated_ = true;
+}
+
+void PenToScreen::map_calibrated(int32_t x, int32_t y, fx& px, fx& py) const {
+  const int64_t sx = int64_t(area_.x_max) - area_.x_min, sy = int64_t(area_.y_max) - area_.y_min;
+  if (sx == 0 || sy == 0) {
+    px = fx::saturate(off_x_);
+    py = fx::saturate(off_y_);
+    return;
+  }
+  const int64_t u = normalised(int64_t(x) - area_.x_min, sx), v = normalised(int64_t(y) - area_.y_min, sy);
+  px = fx::saturate(matrix_row_raw(matrix_.raw, u, v, screen_w_));
+  py = fx::saturate(matrix_row_raw(matrix_.raw + 3, u, v, screen_h_));
+}
+
 void PenToScreen::map(int32_t x, int32_t y, fx& px, fx& py) const {
+  if (calibrated_) return map_calibrated(x, y, px, py);
   const int64_t a = 2 * int64_t(x) - sum_x_;  // doubled offsets from the area's centre
   const int64_t b = 2 * int64_t(y) - sum_y_;
   int64_t u = a, v = b;

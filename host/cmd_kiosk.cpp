@@ -20,6 +20,7 @@
 #include "host/commands.hpp"
 #include "host/display/display.hpp"
 #include "host/hatch_options.hpp"
+#include "host/kiosk/journal.hpp"
 #include "host/kiosk/kiosk_loop.hpp"
 #include "host/kiosk/kiosk_report.hpp"
 #include "host/kiosk/pen_connection.hpp"
@@ -56,6 +57,9 @@ struct KioskOptions {
   bool full_frame_upload = false;
   std::string present = "auto";
   int threads = 0;
+  std::string journal;  // empty: the default (choose_journal); "none": none
+  bool log_journal = false;
+  uint64_t stall_after_turns = 0;
 };
 
 // What the kiosk runs on, read and checked before anything opens on screen.
@@ -72,6 +76,8 @@ struct KioskInputs {
   bool demo = false;   // or the bundled demo; otherwise the pen source below
   hal::input::SourceSpec pen;
   gesture::PadActions pad_actions;
+  std::string journal;          // the journal to restore and append to, or ""
+  bool journal_given = false;   // named on the command line: failing to keep it is an error
   BrushKind brush = BrushKind::plain;
 };
 
@@ -107,10 +113,22 @@ void choose_pen_input(const KioskOptions& o, KioskInputs& in) {
     throw CommandError(where + error);
 }
 
+// The journal: the one asked for, or the state folder's for a tablet's kiosk on a screen (the
+// installation). A recording replays the same picture anyway, and a headless kiosk is a test or
+// a benchmark: by default they keep none.
+void choose_journal(const KioskOptions& o, KioskInputs& in) {
+  if (o.journal == "none") return;
+  in.journal_given = !o.journal.empty();
+  in.journal = in.journal_given ? o.journal : in.replay.empty() && !in.demo && in.pen.is_device() ? default_journal_path() : "";
+  std::string error;
+  if (in.journal_given && !files::check_outputs({o.model, o.replay, o.config}, {in.journal}, error))
+    throw CommandError("--journal: " + error);
+}
+
 KioskInputs gather_inputs(const KioskOptions& o) {
   KioskInputs in;
   std::string error;
-  if (!o.snapshot.empty() && !files::check_outputs({o.model, o.replay, o.config}, {o.snapshot}, error))
+  if (!o.snapshot.empty() && !files::check_outputs({o.model, o.replay, o.config, o.journal}, {o.snapshot}, error))
     throw CommandError(error);
   read_pen_settings(o, in);
   if (!gesture::PadActions::parse(o.pad_actions, in.pad_actions, error)) throw CommandError("--pad-actions: " + error, 2);
@@ -129,6 +147,7 @@ KioskInputs gather_inputs(const KioskOptions& o) {
     in.hatch = resolve_hatch_params(o.hatch, *in.model);
   }
   choose_pen_input(o, in);
+  choose_journal(o, in);
   return in;
 }
 
@@ -169,6 +188,24 @@ PenConnection open_pen(const KioskInputs& in, bool headless, Size frame, FeederO
                          std::move(drawing));
   }
   return PenConnection(in.pen, in.pen_settings, frame, std::move(drawing));
+}
+
+// The journal of this scene, or none: a journal named on the command line must open; the
+// default one is kept when it can be (the kiosk draws on without, saying so once).
+std::unique_ptr<Journal> open_journal(const KioskOptions& o, const KioskInputs& in, const Display& display, Size frame,
+                                      ViewAngles view) {
+  if (in.journal.empty() || (!in.journal_given && display.headless())) return nullptr;
+  std::string error;
+  if (!in.journal_given && !files::make_folders(files::folder_of(in.journal), 0700, error)) {
+    std::fprintf(stderr, "furrow: journal: %s (drawing without one)\n", error.c_str());
+    return nullptr;
+  }
+  const JournalScene scene{o.model, frame, view};
+  std::unique_ptr<Journal> journal = Journal::open(in.journal, scene, error);
+  if (!journal && in.journal_given) throw CommandError("--journal: " + error);
+  if (!journal) std::fprintf(stderr, "furrow: journal: %s (drawing without one)\n", error.c_str());
+  if (journal && o.log_journal) journal->log_commits();
+  return journal;
 }
 
 void report(const KioskOptions& o, const KioskInputs& in, Display& display, const KioskLoop& loop,
@@ -220,6 +257,7 @@ void run_kiosk(const KioskOptions& o) {
   if (tools) drawing.hooks = tools->feeder_hooks();
   const std::unique_ptr<StampPainter> stamps = tools ? std::make_unique<StampPainter>(session.canvas(), session.model(), *tools) : nullptr;
   drawing.pad_actions = in.pad_actions;
+  drawing.calibration = in.pen_settings.calibration;
   PenConnection pen = open_pen(in, display->headless(), frame, drawing);
   KioskLoopOptions options;
   options.threads = o.threads;
@@ -229,13 +267,19 @@ void run_kiosk(const KioskOptions& o) {
   options.user_may_quit = !display->headless() && in.window.has_value();
   options.tools = tools.get();
   options.stamps = stamps.get();
+  options.stall_after_turns = o.stall_after_turns;
+  std::unique_ptr<Journal> journal = open_journal(o, in, *display, frame, view);
+  if (journal) pen.on_stroke_end([&journal](const Stroke& s) { journal->append_stroke(s); });
   KioskLoop loop(*display, session, pen, options);
   if (tools) tools->set_turn_target(&loop.turner());
   if (!loop.show_background()) return;
+  if (journal) restore_journal(*journal, session.canvas());
   if (in.motif) loop.start_hatching(*in.motif, in.hatch);
   loop.run();
   loop.finish();
+  if (journal) journal->flush();
   report(o, in, *display, loop, pen, session.canvas());
+  if (journal && o.stats) print_journal_stats(*journal);
 }
 
 }  // namespace
@@ -284,6 +328,17 @@ void add_kiosk_command(CLI::App& app) {
       ->check(CLI::IsMember({"auto", "texture", "surface"}))
       ->capture_default_str();
   add_threads_option(cmd, options->threads);
+  cmd->add_option("--journal", options->journal,
+                  "Keep the visitors' finished strokes here and restore them on start, or 'none' (default with a "
+                  "tablet on a screen: $XDG_STATE_HOME/furrow/journal, else ~/.local/state/furrow/journal; with a "
+                  "recording or headless: none)")
+      ->type_name("FILE");
+  // Not in --help: for the tests that kill the kiosk, what it had committed.
+  cmd->add_flag("--log-journal", options->log_journal, "Print 'journal: N' after each action is written")->group("");
+  // Not in --help: the watchdog's test makes the loop hang as a stuck one would.
+  cmd->add_option("--stall-after-turns", options->stall_after_turns, "Hang the main loop after N turns (tests)")
+      ->type_name("N")
+      ->group("");
   cmd->footer(
       "The video driver is SDL's (SDL_VIDEODRIVER). On the offscreen or dummy driver, or with no DISPLAY or\n"
       "WAYLAND_DISPLAY, the kiosk runs headless: recordings replay as fast as possible and the final frame is\n"

@@ -24,7 +24,9 @@ void StrokeFeeder::follow_source_info() {
   hal::PenFilters chosen = source_->filters();
   chosen.merge(options_.filters);
   filters_ = gesture::GestureFilters::resolve(chosen);
-  gestures_.emplace(info_, screen_mapping(info_, screen_), filters_, options_.gestures);
+  calib::PenToScreen mapping = screen_mapping(info_, screen_);
+  if (options_.calibration) mapping.calibrate(*options_.calibration);
+  gestures_.emplace(info_, mapping, filters_, options_.gestures);
 }
 
 StrokeWalker& StrokeFeeder::walker(Canvas& canvas) {
@@ -43,6 +45,7 @@ void StrokeFeeder::end_stroke() {
   walker_->end();
   finished_.push_back(Stroke{walker_->brush(), walker_->seed(), walker_->points()});
   if (options_.hooks.stroke_done) options_.hooks.stroke_done(finished_.back());
+  if (sink_) sink_(finished_.back());
 }
 
 void StrokeFeeder::on_event(Canvas& canvas, const gesture::GestureEvent& ev) {

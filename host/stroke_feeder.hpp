@@ -45,6 +45,7 @@ struct FeederOptions {
   std::optional<StrokeParams> walk;  // the turtle's sub-steps; unset: fitted to the canvas's view
   FeederHooks hooks;
   gesture::PadActions pad_actions;  // what the tablet's frame controls do (none bound: nothing)
+  std::optional<calib::Matrix> calibration;  // a pen display's (settings' calibration-matrix)
 };
 
 // Where the pen hovers, for the on-screen cursor (screen pixels).
@@ -53,6 +54,9 @@ struct HoverState {
   fx x, y;
   bool eraser = false;
 };
+
+// Told of each stroke as it ends, after it is drawn and kept (the journal makes it durable).
+using StrokeSink = std::function<void(const Stroke&)>;
 
 // What the pen did, counted (a visitor's tools give taps and buttons their meaning), and what
 // the tablet's frame controls did.
@@ -83,6 +87,7 @@ class StrokeFeeder {
   const std::vector<Stroke>& finished_strokes() const { return finished_; }
   // Lets the visitor's strokes go (a reset; the canvas clears the ink).
   void forget_strokes() { finished_.clear(); }
+  void on_stroke_end(StrokeSink sink) { sink_ = std::move(sink); }
   // Called with every gesture, after the feeder has drawn it.
   void on_gesture(std::function<void(const gesture::GestureEvent&)> f) { listener_ = std::move(f); }
   // The brush of strokes begun from now on.
@@ -113,6 +118,7 @@ class StrokeFeeder {
   std::vector<Stroke> finished_;
   std::function<void(const gesture::GestureEvent&)> listener_;
   bool claimed_ = false;  // the touch under way draws nothing
+  StrokeSink sink_;
   HoverState hover_;
   GestureCounts counts_;
   uint64_t samples_ = 0;

@@ -13,6 +13,8 @@
 //   proximity-timeout-ms  end proximity after this long without a sample (0: off)
 //   pen-filter            off | MIN_CUTOFF,BETA[,D_CUTOFF]: the 1€ smoothing of the position
 //   pressure-filter       off | MIN_CUTOFF,BETA[,D_CUTOFF]: the same for the pressure
+//   calibration-matrix    A B C D E F: a pen display's, as libinput's LIBINPUT_CALIBRATION_MATRIX
+//                         (furrow calibrate writes it; calib::Matrix)
 //
 // Section [kiosk], what a visitor sees and touches (README's "The visitor's tools"):
 //   palette               the tool strip's ink colours, RRGGBB,RRGGBB,... (1 to 8; default
@@ -52,6 +54,7 @@ struct PenSettings {
   std::optional<bool> left_handed;
   std::optional<int64_t> stuck_tip_timeout_us, proximity_timeout_us;
   std::optional<OneEuroSetting> pen_filter, pressure_filter;
+  std::optional<calib::Matrix> calibration;
 
   // The fields given in `over` replace these.
   void merge(const PenSettings& over);
@@ -74,15 +77,16 @@ inline constexpr size_t max_palette = 8;
 // Sets one [kiosk] key from its text; false with `error` naming the problem.
 bool set(KioskSettings& settings, std::string_view key, std::string_view value, std::string& error);
 
-inline constexpr std::array<std::string_view, 10> keys = {
+inline constexpr std::array<std::string_view, 11> keys = {
     "input", "pressure-curve", "tip-threshold", "area", "rotate", "left-handed", "stuck-tip-timeout-ms",
-    "proximity-timeout-ms", "pen-filter", "pressure-filter"};
+    "proximity-timeout-ms", "pen-filter", "pressure-filter", "calibration-matrix"};
 
 // Sets one key from its text; false with `error` naming the problem (the caller says where:
 // "FILE:LINE: KEY: ..." or "--KEY: ...").
 bool set(PenSettings& settings, std::string_view key, std::string_view value, std::string& error);
 
-// The command-line options, one per key but `input` (each command has its own --input):
+// The command-line options, one per key but `input` (each command has its own --input) and
+// `calibration-matrix` (a display's, measured by furrow calibrate, not typed):
 // --pressure-curve CURVE, ..., and --left-handed (with --right-handed to undo the file's),
 // flags that give "true" / "false". `drawing` marks the settings of what is drawn (the filters)
 // rather than of the samples: a command that only records samples leaves them out.
@@ -114,6 +118,12 @@ bool parse_text(std::string_view text, const std::string& name, PenSettings& out
 // Both sections, [pen] and [kiosk].
 bool load_file(const std::string& path, PenSettings& pen, KioskSettings& kiosk, std::string& error);
 bool parse_text(std::string_view text, const std::string& name, PenSettings& pen, KioskSettings& kiosk, std::string& error);
+// Sets `key` in the [pen] section of the configuration file at `path` (made when missing), the
+// rest of the file as it was, written atomically. A file that does not read is left alone.
+bool write_key(const std::string& path, std::string_view key, const std::string& value, std::string& error);
+// LIBINPUT_CALIBRATION_MATRIX's six numbers in calib's fixed point; false when one is not a
+// number or beyond +-100.
+bool matrix_from(const std::array<double, 6>& m, calib::Matrix& out);
 
 // The configuration file the kiosk reads: $XDG_CONFIG_HOME/furrow/furrow.conf (XDG_CONFIG_HOME
 // defaulting to ~/.config), else /etc/furrow/furrow.conf; "" when neither exists.

@@ -39,7 +39,8 @@ KioskLoop::KioskLoop(Display& display, Session& session, PenConnection& pen, Kio
       simulated_clock_(display.headless() && pen.is_replay() && !options.real_time),
       frame_us_(1000000 / display.refresh_hz()),
       simulated_step_(frame_us_),
-      idle_(options.idle_timeout_us) {}
+      idle_(options.idle_timeout_us),
+      watchdog_(options.stall_after_turns) {}
 
 bool KioskLoop::quit_asked() { return quit_requested() || display_.poll_events(options_.user_may_quit) == DisplayEvent::quit; }
 
@@ -67,6 +68,7 @@ bool KioskLoop::show_background() {
   display_.upload(canvas_.framebuffer(), canvas_.dirty());
   if (display_.presenting()) present();
   before_drawing_ = display_.stats();
+  watchdog_.ready();
   return true;
 }
 
@@ -157,6 +159,8 @@ void KioskLoop::wait(bool painting, bool idle) {
     display_.wait(int((until + 999) / 1000), pen_.poll_fd());
   } else if (!simulated_clock_) {
     sleep_ms(pen_.connected() ? 4 : 50);
+  } else if (simulated_clock_ && pen_.finished()) {
+    sleep_ms(50);  // the recording has played: nothing will come, so do not spin
   }
 }
 
@@ -181,6 +185,7 @@ void KioskLoop::run() {
     show_changes();
     if (options_.observer && samples && !display_.needs_present()) options_.observer->nothing_to_show();
     if (done(painting) || (options_.observer && options_.observer->enough())) break;
+    watchdog_.turn(pen_.feeder() ? pen_.feeder()->strokes() : 0);
     wait(painting, !samples && !painted);
   }
 }

@@ -16,6 +16,7 @@
 #include "host/kiosk/pen_connection.hpp"
 #include "host/kiosk/stamps.hpp"
 #include "host/kiosk/tools.hpp"
+#include "host/kiosk/watchdog.hpp"
 #include "host/session.hpp"
 
 namespace furrow::host {
@@ -42,6 +43,7 @@ struct KioskLoopOptions {
   int threads = 0;               // background render threads; 0: one per core
   bool exit_when_done = false;   // quit once the recording has played and the hatching is painted
   bool user_may_quit = false;    // Esc and the close button quit (windowed development only)
+  uint64_t stall_after_turns = 0;  // tests the watchdog: the loop hangs after this many turns
   // Headless, a recording is replayed on a simulated clock as fast as the machine goes; this
   // keeps the real clock (a benchmark of the loop with a display that presents).
   bool real_time = false;
@@ -109,6 +111,7 @@ class KioskLoop {
   std::unique_ptr<KioskTurn> turn_;
   IdleWatch idle_;
   std::vector<uint32_t> strip_pixels_;
+  Watchdog watchdog_;
 };
 
 }  // namespace furrow::host
