@@ -27,6 +27,7 @@ extern "C" {
 }
 
 #include "tests/support/cli.hpp"
+#include "tests/support/sanitizer.hpp"
 
 namespace {
 
@@ -230,7 +231,7 @@ void a_long_recording_decodes_in_little_memory(void**) {
   assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   const long peak_mb = usage.ru_maxrss / 1024;
   print_message("decode of %zu MB: peak %ld MB\n", file_mb, peak_mb);
-  assert_true(peak_mb < 24);
+  if (!furrow_test::under_address_sanitizer) assert_true(peak_mb < 24);
   unlink(path.c_str());
 }
 

@@ -242,7 +242,8 @@ void default_looks_leave_the_object_readable(void**) {
     text.motif = name;
     HatchParams params = host::resolve_hatch_params(text, session.model());
     host::fit_hatch_to_view(params, session.model(), session.camera());
-    HatchPainter p(session.canvas(), motif(name), params);
+    const LSystem l = motif(name);  // the painter keeps a reference to it
+    HatchPainter p(session.canvas(), l, params);
     while (!p.finished()) p.run(4000);
     const SurfaceBuffers& surface = session.canvas().surface();
     const uint32_t* after = session.canvas().framebuffer();

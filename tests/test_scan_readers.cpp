@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "scan/scan.hpp"
+#include "tests/support/sanitizer.hpp"
 #include "tests/support/files.hpp"
 #include "tests/support/scan_points.hpp"
 #include "tests/support/splitmix64.hpp"
@@ -344,7 +345,7 @@ void test_huge_files_fail_at_once(void**) {
   std::printf("%s\n", error.c_str());
   assert_true(contains(error, ": more than 40000000 points (the most one build holds in memory)"));
   std::printf("peak memory after reading four 2 GB files: %ld MB\n", peak_rss_mb());
-  assert_true(peak_rss_mb() < 200);
+  if (!furrow_test::under_address_sanitizer) assert_true(peak_rss_mb() < 200);
   // The same reader in memory gives the same answers.
   const std::string text = "1 2 3\nthis is not a point\n" + std::string(1000, '\0');
   assert_true(problem_of(text, PointFormat::xyz) == "line 2: expected 3 or 6 numbers, found 5");

@@ -69,6 +69,8 @@ class HatchPainter final : private TurtleSink {
 
   // The L-system is walked at params.order; `lsys` must outlive the painter.
   HatchPainter(Canvas& canvas, const LSystem& lsys, const HatchParams& params);
+  // The painter keeps a reference to its L-system: a temporary would be gone by the first run().
+  HatchPainter(Canvas& canvas, const LSystem&& lsys, const HatchParams& params) = delete;
   // A hand-drawn motif instead; `steps` must outlive the painter.
   HatchPainter(Canvas& canvas, const PolylineStep* steps, int count, const HatchParams& params);
 
