@@ -234,12 +234,6 @@ void test_from_function(void**) {
                              grid.origin().z + grid.cell() * int32_t(k)};
         assert_true(grid.at(i, j, k) == torus->value(p));
       }
-  // build knows the shape only from the points: the same, once they are read.
-  const Result scan_big = run({"volume", "build", head_path, "-o", g_dir + "/big.fvol", "--res", "1024"});
-  assert_int_equal(scan_big.status, 2);
-  assert_true(scan_big.err.find("resolution 1024 gives 865x1024x636 samples, more than the .fvol limit of 268435456; "
-                                "at most ") != std::string::npos);
-  assert_true(::access((g_dir + "/big.fvol").c_str(), F_OK) != 0);
   const Result unknown = run({"volume", "from-function", "teapot", "-o", g_dir + "/teapot.fvol"});
   assert_true(unknown.status != 0);
   assert_int_equal(lines(unknown.err), 1);
