@@ -84,12 +84,14 @@ static std::string hex_line(const std::vector<uint8_t>& b) {
 
 static void decode_hid_recorder(void** state) {
   (void)state;
-  // A stylus descriptor with no reports: zero samples, exit 0.
+  // A stylus descriptor with no reports: zero samples, exit 0. (The H1161's descriptor as the
+  // kernel rewrote it, under a product no tablets file names: read as it declares. Under its
+  // own ids the recording would be taken as the raw tablet's, in UC-Logic's v2 layout.)
   const auto pen = furrow_test::read_bytes(hid_dir + "/Huion_H1161__0003:256C:006D.0008.hid.bin");
   const std::string empty = scratch + "/pen-no-reports.hid";
   {
     std::ofstream f(empty);
-    f << "# recorded with nothing drawn\nD: 0\nR: " << pen.size() << hex_line(pen) << "\nN: Huion H1161\nI: 3 256c 006d\n";
+    f << "# recorded with nothing drawn\nD: 0\nR: " << pen.size() << hex_line(pen) << "\nN: a pen\nI: 3 1234 5678\n";
   }
   Run r = run("decode " + empty);
   assert_int_equal(r.status, 0);

@@ -249,6 +249,52 @@ static void every_pen_stream(void** state) {
   assert_int_equal(files, 28);
 }
 
+// A stream with no probe or facts beside it, as recorded and as if from a product of the same
+// maker nobody has listed: the vendor's family entry's modes read it, with the modes' assumed
+// parameters where the tablet's answer is missing. The samples are the same as with the probe,
+// and every one lies within the ranges declared. The ViewSonic's fixed template is its
+// product's alone: another ViewSonic product is not known to share it. The G430's mouse mode
+// declares pressure 0..1023 and sends 0..2047: only its own entry knows, so as another product
+// its presses go beyond the declared range (but decode the same).
+static void streams_without_probe_or_known_product(void** state) {
+  (void)state;
+  for (const Expect& x : streams) {
+    const std::string text = furrow_test::read_file(digimend + "/" + x.file);
+    const std::vector<PenSample> probed = import_stream(x.file).recording.samples;
+    const bool own_product_only = std::string(x.file).rfind("ViewSonic", 0) == 0;
+    const bool own_pressure_range = std::string(x.file).rfind("XP-Pen_G430", 0) == 0;
+    for (const bool unlisted : {false, true}) {
+      if (unlisted && own_product_only) continue;
+      std::string t = text;
+      const size_t i = t.find("\nI: 3 ");
+      assert_true(i != std::string::npos);
+      if (unlisted) t.replace(i + 10, 5, " fff0");  // "\nI: 3 VVVV PPPP": the product
+      import::ImportOptions o;
+      o.tablets = &database();
+      import::Imported im;
+      std::string e;
+      if (!import::import_hid_recorder(t, im, e, o)) print_message("%s%s: %s\n", x.file, unlisted ? " (unlisted)" : "", e.c_str()), fail();
+      const std::vector<PenSample>& s = im.recording.samples;
+      const PenDeviceInfo& info = im.recording.info;
+      assert_int_equal(s.size(), probed.size());
+      int outside = 0;
+      for (size_t k = 0; k < s.size(); ++k) {
+        assert_int_equal(s[k].x, probed[k].x);
+        assert_int_equal(s[k].y, probed[k].y);
+        assert_int_equal(s[k].pressure, probed[k].pressure);
+        assert_int_equal(s[k].tip_down, probed[k].tip_down);
+        assert_int_equal(s[k].buttons, probed[k].buttons);
+        assert_int_equal(s[k].tilt_x, probed[k].tilt_x);
+        if (s[k].in_proximity && (!within(s[k].x, info.x) || !within(s[k].y, info.y) || !within(s[k].pressure, info.pressure)))
+          ++outside;
+      }
+      if (outside != x.outside) print_message("%s%s: %d samples outside the ranges\n", x.file, unlisted ? " (unlisted)" : "", outside);
+      if (!(unlisted && own_pressure_range)) assert_int_equal(outside, x.outside);
+      assert_int_equal(im.recording.pad_events.size(), x.pad_events);
+    }
+  }
+}
+
 // What each stream is read as: the vendor mode, the axis ranges of the mode's parameters.
 static void modes_and_ranges(void** state) {
   (void)state;
@@ -559,7 +605,7 @@ int main(void) {
       cmocka_unit_test(every_pen_stream),   cmocka_unit_test(modes_and_ranges),
       cmocka_unit_test(frame_buttons),      cmocka_unit_test(report_rules),
       cmocka_unit_test(strip_dial_and_unplug), cmocka_unit_test(ugee_v2),
-      cmocka_unit_test(tablets_forms),
+      cmocka_unit_test(tablets_forms),      cmocka_unit_test(streams_without_probe_or_known_product),
       cmocka_unit_test(command_line),
   };
   return cmocka_run_group_tests(tests, furrow_test::make_group_dir, furrow_test::remove_group_dir);

@@ -122,7 +122,7 @@ bool run_evdev_frames(const evdev::DeviceDescription& d, std::span<const evdev::
 // and whose reports the recording holds (`ids_seen`: first bytes of its reports). `note` says
 // which mode, if any. False with `error` ("report descriptor: ...") when a descriptor is broken.
 bool recorded_tablet_reports(std::span<const uint8_t> descriptor, uint16_t vendor, uint16_t product,
-                             const std::vector<bool>& ids_seen, const ImportOptions& options, hid::TabletReports& out,
+                             const std::vector<uint32_t>& ids_seen, const ImportOptions& options, hid::TabletReports& out,
                              std::string& note, std::string& error);
 }  // namespace detail
 }  // namespace furrow::hal::import

@@ -428,9 +428,9 @@ bool import_hid_recorder(std::string_view text, Imported& out, std::string& erro
   std::string mode_note;
   for (const HidDevice& d : devices) {
     if (!d.has_descriptor) continue;
-    std::vector<bool> ids(256, false);
+    std::vector<uint32_t> ids(256, 0);
     for (const HidDevice::Report& r : d.reports)
-      if (!r.bytes.empty()) ids[r.bytes[0]] = true;
+      if (!r.bytes.empty()) ++ids[r.bytes[0]];
     hid::TabletReports rd;
     std::string e, note;
     if (!detail::recorded_tablet_reports(d.descriptor, d.vendor, d.product, ids, options, rd, note, e))

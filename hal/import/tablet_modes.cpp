@@ -9,17 +9,24 @@
 namespace furrow::hal::import {
 namespace {
 
-// Whether the recording holds reports of the mode: raw report IDs its rules take, or IDs its
-// descriptor declares.
-bool mode_in_recording(const tablets::ReadyMode& m, const std::vector<bool>& ids_seen) {
-  for (const hid::ReportRule& r : m.rules)
-    if (ids_seen[r.report_id]) return true;
+// Whether the recording holds reports of the mode (`ids_seen`: how many reports of each report
+// ID): raw report IDs its rules take, or IDs its descriptor declares. A mode whose parameters are
+// only assumed must carry at least half the reports: one stray report of a mode's ID in a
+// tablet's own stream (the H850S has one) must not turn the whole stream into that mode.
+bool mode_in_recording(const tablets::ReadyMode& m, const std::vector<uint32_t>& ids_seen) {
+  std::vector<bool> ids(256, false);
+  for (const hid::ReportRule& r : m.rules) ids[r.report_id] = true;
   hid::ReportDescriptor d;
   std::string e;
   if (!hid::parse_descriptor(m.descriptor, d, e)) return false;
   for (const hid::ReportInfo& r : d.reports)
-    if (r.kind == hid::MainKind::input && ids_seen[r.id]) return true;
-  return false;
+    if (r.kind == hid::MainKind::input) ids[r.id] = true;
+  uint64_t mine = 0, all = 0;
+  for (size_t id = 0; id < ids_seen.size(); ++id) {
+    all += ids_seen[id];
+    if (ids[id]) mine += ids_seen[id];
+  }
+  return m.assumed ? mine > 0 && 2 * mine >= all : mine > 0;
 }
 
 const yaml::Node* at(const yaml::Node& root, std::string_view a, std::string_view b) {
@@ -52,7 +59,7 @@ bool parse_tablet_facts(std::string_view text, std::map<std::string, int64_t>& o
 namespace detail {
 
 bool recorded_tablet_reports(std::span<const uint8_t> descriptor, uint16_t vendor, uint16_t product,
-                             const std::vector<bool>& ids_seen, const ImportOptions& options, hid::TabletReports& out,
+                             const std::vector<uint32_t>& ids_seen, const ImportOptions& options, hid::TabletReports& out,
                              std::string& note, std::string& error) {
   const tablets::Tablet* t = options.tablets ? options.tablets->find(vendor, product) : nullptr;
   // Recorded string descriptors are what the tablet said; facts stand in only without them.
@@ -74,8 +81,10 @@ bool recorded_tablet_reports(std::span<const uint8_t> descriptor, uint16_t vendo
     const tablets::ModeSwitch& m = *ready.mode;
     note = t->name + ": vendor mode " + m.name + ", parameters from " +
            (m.string_descriptor == 0 ? std::string("the template itself")
-            : read ? "string descriptor " + std::to_string(m.string_descriptor)
-                   : std::string("the tablet's facts"));
+            : read                   ? "string descriptor " + std::to_string(m.string_descriptor)
+            : ready.assumed ? std::string("the mode's defaults (neither string descriptors nor facts recorded: positions "
+                                          "keep their scale, not the tablet's size)")
+                            : std::string("the tablet's facts"));
     return true;
   }
   if (!hid::read_tablet_reports(descriptor, {}, {}, out, error)) return error = "report descriptor: " + error, false;

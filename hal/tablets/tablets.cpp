@@ -135,6 +135,15 @@ std::string mode_key(std::string_view key, std::string_view value, ModeSwitch& m
       if (!parse_param(w, p)) return "ModeSwitchParams entries are NAME:leBITS@OFFSET";
       m.params.push_back(p);
     }
+  } else if (key == "ModeSwitchUnanswered") {
+    m.unanswered.clear();
+    for (std::string_view w : words_of(value)) {
+      const size_t colon = w.find(':');
+      int64_t v = 0;
+      if (colon == std::string_view::npos || colon == 0 || !number(w.substr(colon + 1), v) || v <= 0 || v > (int64_t(1) << 32))
+        return "ModeSwitchUnanswered entries are NAME:VALUE (1..2^32)";
+      m.unanswered[std::string(w.substr(0, colon))] = v;
+    }
   } else if (key == "ModeSwitchMinLength") {
     if (!number(value, m.min_length) || m.min_length > 255) return "ModeSwitchMinLength needs bytes (0..255)";
   } else if (key == "ModeSwitchRejectText") {
@@ -185,6 +194,9 @@ std::string check_mode(const ModeSwitch& m) {
   if (!fill_report_descriptor(m.report_descriptor_template, ones, ready.descriptor, e) ||
       !parse_report_rules(m.report_descriptor_template, ready.rules, e) || !hid::parse_descriptor(ready.descriptor, d, e))
     return "mode '" + m.name + "': template: " + e;
+  if (!m.unanswered.empty() && (!fill_report_descriptor(m.report_descriptor_template, m.unanswered, ready.descriptor, e) ||
+                                !hid::parse_descriptor(ready.descriptor, d, e)))
+    return "mode '" + m.name + "': ModeSwitchUnanswered: " + e;
   return "";
 }
 
@@ -443,7 +455,9 @@ bool prepare_mode(const ModeSwitch& m, const StringReader& read_string, const st
     if (!read_mode_switch_params(m, answer, out.params, error)) return false;
     for (int i : m.also_read) read_string(i, answer);  // answers not needed: reading is the switch
   } else if (m.string_descriptor > 0 && !facts) {
-    return error = "no string descriptors and no tablet facts for mode '" + m.name + "'", false;
+    if (m.unanswered.empty()) return error = "no string descriptors and no tablet facts for mode '" + m.name + "'", false;
+    out.params = m.unanswered;
+    out.assumed = true;
   } else if (facts) {
     out.params = *facts;
   }

@@ -64,6 +64,10 @@ struct ModeSwitch {
   int output_endpoint = 0;
   std::vector<uint8_t> output;
   std::vector<ModeSwitchParam> params;
+  // The parameters a recording is read with when it holds neither the tablet's answer nor its
+  // facts (a live tablet always answers): wide enough that no position is clipped, with the
+  // protocol's usual pressure range and resolution. Empty: such a recording is not read in this mode.
+  std::map<std::string, int64_t> unanswered;
   std::string report_descriptor_template;  // the template's text, empty when none
 };
 
@@ -121,13 +125,15 @@ struct ReadyMode {
   std::map<std::string, int64_t> params;
   std::vector<uint8_t> descriptor;
   std::vector<hid::ReportRule> rules;
+  bool assumed = false;  // the parameters are the mode's ModeSwitchUnanswered ones
 };
 // Reads string descriptor INDEX's raw bytes (bLength first); false when there is none.
 using StringReader = std::function<bool(int index, std::vector<uint8_t>& out)>;
 // Sends a mode's output report to the device's interrupt OUT endpoint; false when it cannot.
 using OutputWriter = std::function<bool(int endpoint, std::span<const uint8_t> report)>;
 // Switches into `m` through `read_string` (a device, or recorded string descriptors) or, with no
-// reader, takes its parameters from `facts` (x_max, y_max, pressure_max, resolution). A live
+// reader, takes its parameters from `facts` (x_max, y_max, pressure_max, resolution), with
+// neither, from the mode's ModeSwitchUnanswered values (a recording of a tablet nobody probed). A live
 // device also gets the mode's output report through `write` first (recorded answers need none).
 // False with `error` when the tablet does not answer as this mode.
 bool prepare_mode(const ModeSwitch& m, const StringReader& read_string, const std::map<std::string, int64_t>* facts,
