@@ -4,6 +4,7 @@
 // in the instant before the kill): 0 committed strokes lost.
 // And the kiosk comes up, with one line saying what was wrong, on a journal that is cut short,
 // has a flipped bit, is empty or is another version's.
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -136,13 +137,17 @@ void killed_fifty_times_it_loses_no_committed_stroke(void**) {
   assert_string_equal(restarted_hash().c_str(), after(drawn, total).c_str());
 
   // Each kill falls at a random moment from the first stroke written to a little after the
-  // last (the startup before it, where nothing is drawn yet, needs no 50 tries).
+  // last (the startup before it, where nothing is drawn yet, needs no 50 tries): after a random
+  // number of strokes written, then up to two strokes' time more, so the moments spread over the
+  // drawing however fast the machine is at the time.
   furrow_test::SplitMix64 random{14};
+  const double stroke_ms = drawing_ms / double(total);
   int mid_drawing = 0;
   for (int i = 0; i < kills; ++i) {
     furrow_test::StartedProgram p = start_drawing();
-    if (!wait_for_committed(p, 1)) fail_msg("kill %d: the kiosk wrote no stroke", i);
-    std::this_thread::sleep_for(std::chrono::microseconds(int64_t(random.uniform(0, drawing_ms * 1100.0))));
+    const size_t before_kill = 1 + size_t(random.uniform(0, double(total)));
+    if (!wait_for_committed(p, std::min(before_kill, total))) fail_msg("kill %d: the kiosk wrote too few strokes", i);
+    std::this_thread::sleep_for(std::chrono::microseconds(int64_t(random.uniform(0, stroke_ms * 2000.0))));
     const RunResult killed = furrow_test::finish_program(p, SIGKILL, 30);
     const size_t committed = last_committed(killed.out);
     const std::string restored = restarted_hash();
