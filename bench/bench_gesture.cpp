@@ -7,7 +7,8 @@
 // Recordings: shared/data/evemu/*.events and shared/data/digimend/*/pen_coords.hidrec. Each
 // recording's filter is its tablet's (data/tablets, by the USB ids in the file), else the
 // default; --filter replaces both. --grid prints, for a grid of parameters, the worst jitter
-// reduction and the worst lag over all recordings (how the defaults were chosen).
+// reduction and the worst lag over all recordings (how the defaults were chosen). A figure needs
+// at least min_measured_samples samples of its kind; with fewer it is printed as "-".
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -27,6 +28,10 @@ using namespace furrow;
 namespace fs = std::filesystem;
 
 namespace {
+
+// Fewer samples of a kind than this (slow ones for jitter, fast ones for lag) measure nothing:
+// the figure is printed as "-" and left out of the grid's worst cases.
+constexpr int min_measured_samples = 20;
 
 struct Input {
   std::string name;
@@ -98,10 +103,19 @@ void print_table(const std::vector<Input>& inputs, const hal::OneEuroSetting* fo
     const pen_metrics::Figures one = pen_metrics::compare(raw, pen_metrics::trace(in.recording, position_only(filters.position)));
     const gesture::OneEuroParams e = pen_metrics::same_reduction_exponential(in.recording, raw, one.reduction());
     const pen_metrics::Figures ex = pen_metrics::compare(raw, pen_metrics::trace(in.recording, position_only(e)));
-    std::printf("%-34s %5.1fms %6d %6d | %7.4fmm | %7.4fmm %5.1fx %7.2f | %7.2fHz %7.2f %4.2g,%.3g,%.3g%s\n", in.name.c_str(),
-                one.period_ms, one.slow_samples, one.drawing_samples, one.jitter_raw, one.jitter, one.reduction(), one.lag_ms,
-                double(e.min_cutoff), ex.lag_ms, double(filters.position.min_cutoff), double(filters.position.beta),
-                double(filters.position.d_cutoff), in.tablet.position && !forced ? " (tablets file)" : "");
+    const bool jitter_measured = one.slow_samples >= min_measured_samples;
+    const bool lag_measured = one.drawing_samples >= min_measured_samples;
+    char jitter[64] = "         -          -      -", lag[16] = "      -", exp_lag[16] = "      -";
+    if (jitter_measured) std::snprintf(jitter, sizeof jitter, "%7.4fmm | %7.4fmm %5.1fx", one.jitter_raw, one.jitter, one.reduction());
+    else std::snprintf(jitter, sizeof jitter, "%7.4fmm | %9s %6s", one.jitter_raw, "-", "-");
+    char exp_cut[16] = "        -";  // the exponential filter is matched to a measured reduction only
+    if (jitter_measured) std::snprintf(exp_cut, sizeof exp_cut, "%7.2fHz", double(e.min_cutoff));
+    if (lag_measured) std::snprintf(lag, sizeof lag, "%7.2f", one.lag_ms);
+    if (lag_measured && jitter_measured) std::snprintf(exp_lag, sizeof exp_lag, "%7.2f", ex.lag_ms);
+    std::printf("%-34s %5.1fms %6d %6d | %s %s | %s %s %4.2g,%.3g,%.3g%s\n", in.name.c_str(), one.period_ms,
+                one.slow_samples, one.drawing_samples, jitter, lag, exp_cut, exp_lag,
+                double(filters.position.min_cutoff), double(filters.position.beta), double(filters.position.d_cutoff),
+                in.tablet.position && !forced ? " (tablets file)" : "");
   }
 }
 
@@ -116,8 +130,8 @@ void print_grid(const std::vector<Input>& inputs) {
         double worst_reduction = 1e9, worst_lag = 0;
         for (size_t i = 0; i < inputs.size(); ++i) {
           const pen_metrics::Figures f = pen_metrics::compare(raws[i], pen_metrics::trace(inputs[i].recording, position_only(p)));
-          if (f.slow_samples > 20) worst_reduction = std::min(worst_reduction, f.reduction());
-          if (f.drawing_samples > 20 && f.period_ms > 0) worst_lag = std::max(worst_lag, f.lag_ms / f.period_ms);
+          if (f.slow_samples >= min_measured_samples) worst_reduction = std::min(worst_reduction, f.reduction());
+          if (f.drawing_samples >= min_measured_samples && f.period_ms > 0) worst_lag = std::max(worst_lag, f.lag_ms / f.period_ms);
         }
         std::printf("%6.2f %6.2f %6.1f | %12.2fx | %16.2f\n", min_cut, beta, dcut, worst_reduction, worst_lag);
       }
