@@ -80,6 +80,7 @@ add_library(furrow_host STATIC
   kiosk/watchdog.cpp
   kiosk/journal.cpp
   calibration.cpp
+  calibration_screen.cpp
   ${furrow_demo_cpp}
   ${furrow_head_cpp})
 target_include_directories(furrow_host PUBLIC ${PROJECT_SOURCE_DIR})

@@ -111,6 +111,7 @@ add_dependencies(test_cli_files furrow)
 # The kiosk's journal: written, replayed to the same hash, damaged every way, set aside.
 furrow_test(test_journal furrow_host)
 furrow_test(test_calibration furrow_host)
+add_dependencies(test_calibration furrow)
 # ... and the kiosk killed at 50 random moments, restarted on it each time.
 furrow_test(test_kiosk_crash furrow_host)
 add_dependencies(test_kiosk_crash furrow)

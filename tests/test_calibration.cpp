@@ -1,16 +1,19 @@
 // Pen-display calibration: taps made through a known transform with pen noise give the
 // transform back within half a pixel; a mis-tap is rejected and asked again; the matrix is
 // applied in fixed point by calib/ to the same pixels; a recorded tap session replays to the
-// same matrix, and a damaged one is refused with its line.
+// same matrix, and a damaged one is refused with its line; `furrow calibrate` shows the targets
+// on a (headless) screen and reads the pen's taps on them from the pen source.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
 #include "calib/calib.hpp"
+#include "hal/replay/replay.hpp"
 #include "hal/settings/settings.hpp"
 #include "host/calibration.hpp"
 #include "tests/support/files.hpp"
@@ -23,6 +26,8 @@
 extern "C" {
 #include <cmocka.h>
 }
+
+#include "tests/support/cli.hpp"
 
 namespace {
 
@@ -222,6 +227,68 @@ void the_matrix_goes_into_the_settings_file(void**) {
   assert_false(settings::parse_text("[pen]\ncalibration-matrix = 1 0 0 0 1 1e9\n", "c.conf", read, error));
 }
 
+// A pen recording of taps on the targets of a WxH screen through `truth`: the pen hovers in,
+// lands, slides a little as it lifts, and goes up; `tapped` targets of them.
+std::string tap_recording(int width, int height, int targets, int tapped) {
+  CalibrationScreen s = display();
+  s.width = width, s.height = height;
+  furrow::hal::PenDeviceInfo info;
+  info.name = "pen display";
+  info.x = {0, 95440, 100};
+  info.y = {0, 53860, 100};
+  info.pressure = {0, 2047, 0};
+  std::string text = furrow::hal::format_recording_header(info);
+  const std::vector<ScreenPoint> spots = calibration_targets(targets, width, height);
+  furrow_test::SplitMix64 rng{7};
+  int64_t t = 0;
+  for (int i = 0; i < tapped; ++i) {
+    const PenTap p = tap_at(s, spots[size_t(i)], i, 0, rng);
+    furrow::hal::PenSample hover{t, p.x + 900, p.y - 700, 0, 0, 0, furrow::hal::PenTool::pen, 0, true, false};
+    text += furrow::hal::format_sample(hover);
+    for (int k = 0; k < 5; ++k) {
+      furrow::hal::PenSample down{t += 5000, p.x + (k == 4 ? 40 : 0), p.y, 900, 0, 0, furrow::hal::PenTool::pen, 0, true, true};
+      text += furrow::hal::format_sample(down);
+    }
+    furrow::hal::PenSample up{t += 5000, p.x + 60, p.y, 0, 0, 0, furrow::hal::PenTool::pen, 0, true, false};
+    text += furrow::hal::format_sample(up);
+    t += 400'000;
+  }
+  return text;
+}
+
+void the_pen_taps_the_targets_on_the_screen(void**) {
+  const std::string dir = furrow_test::group_dir();
+  const std::string recording = dir + "/taps.fpen", kept = dir + "/live.taps", conf = dir + "/live.conf";
+  std::ofstream(recording) << tap_recording(1280, 800, 5, 5);
+  std::ofstream(conf) << "[pen]\ntip-threshold = 3,1\n";
+  furrow_test::RunResult r = furrow_test::run_furrow(
+      {"calibrate", "--input", recording, "--windowed", "1280x800", "--record-taps", kept, "--config", conf});
+  if (r.status != 0) fail_msg("calibrate: %s", r.err.c_str());
+  assert_non_null(strstr(r.out.c_str(), "5 targets on 1280x800"));
+  // The matrix written is the truth, and the kept session replays to it.
+  furrow::hal::settings::PenSettings written;
+  std::string error;
+  if (!furrow::hal::settings::load_file(conf, written, error)) fail_msg("%s", error.c_str());
+  assert_true(written.calibration.has_value());
+  TapSession session;
+  if (!read_tap_session(furrow_test::read_file(kept), "live.taps", session, error)) fail_msg("%s", error.c_str());
+  assert_int_equal(session.taps.size(), 5);
+  assert_int_equal(session.screen.width, 1280);
+  CalibrationFit fit;
+  assert_true(replay_tap_session(session, "live.taps", fit, error));
+  const double worst = worst_error_px(session.screen, fit.matrix);
+  print_message("live session: worst %.3f px from the true transform\n", worst);
+  assert_true(worst < 0.5);
+  assert_non_null(strstr(furrow_test::read_file(conf).c_str(), ("calibration-matrix = " + matrix_text(fit.matrix)).c_str()));
+  // A recording that ends before every target is tapped: one line naming it, nothing written.
+  std::ofstream(recording) << tap_recording(1280, 800, 5, 3);
+  r = furrow_test::run_furrow({"calibrate", "--input", recording, "--windowed", "1280x800", "--record-taps", dir + "/none.taps"});
+  furrow_test::expect_one_line_error(r, "taps.fpen: the recording ended before every target was tapped");
+  assert_false(std::filesystem::exists(dir + "/none.taps"));
+  r = furrow_test::run_furrow({"calibrate", "--input", recording, "--targets", "12"});
+  assert_int_equal(r.status, 2);
+}
+
 }  // namespace
 
 int main() {
@@ -231,6 +298,7 @@ int main() {
       cmocka_unit_test(calib_applies_the_matrix_in_fixed_point),
       cmocka_unit_test(a_recorded_session_replays_to_the_same_matrix),
       cmocka_unit_test(the_matrix_goes_into_the_settings_file),
+      cmocka_unit_test(the_pen_taps_the_targets_on_the_screen),
   };
   return cmocka_run_group_tests(tests, furrow_test::make_group_dir, furrow_test::remove_group_dir);
 }
