@@ -73,6 +73,12 @@ static void config_good(void** state) {
   assert_true(settings::parse_text("[pen]\n", "p.conf", pen, untouched, e));
   assert_false(untouched.idle_timeout_us.has_value());
   assert_true(settings::parse_text("[kiosk]\nidle-timeout = 45\n", "k.conf", pen, e));
+  settings::KioskSettings gallery;
+  assert_true(settings::parse_text("[kiosk]\ngallery = /srv/gallery\ngallery-keep-sessions = 20\ngallery-max-mb = 512\n",
+                                   "g.conf", pen, gallery, e));
+  assert_string_equal(gallery.gallery->c_str(), "/srv/gallery");
+  assert_int_equal(*gallery.gallery_keep_sessions, 20);
+  assert_int_equal(*gallery.gallery_max_mb, 512);
 
   // An empty file and one with only a [pen] header set nothing.
   settings::PenSettings none;
@@ -163,6 +169,10 @@ static void config_bad(void** state) {
       {"[kiosk]\nidle-timeout = 90000\n", "bad.conf:2:", "idle-timeout: expected whole seconds"},
       {"[kiosk]\nidle-timeout = 60\nidle-timeout = 30\n", "bad.conf:3:", "given twice"},
       {"[kiosk]\nrotate = 90\n", "bad.conf:2:", "rotate: unknown key in [kiosk]"},
+      {"[kiosk]\ngallery-keep-sessions = 0\n", "bad.conf:2:", "gallery-keep-sessions: expected a whole number in 1..1000000, not '0'"},
+      {"[kiosk]\nidle-timeout = 5\ngallery-max-mb = 2G\n", "bad.conf:3:", "gallery-max-mb: expected a whole number"},
+      {"[kiosk]\ngallery-max-mb = 1000001\n", "bad.conf:2:", "gallery-max-mb: expected a whole number"},
+      {"[kiosk]\ngallery =\n", "bad.conf:2:", "gallery: expected a folder or none"},
   };
   for (const Case& c : cases) {
     settings::PenSettings s;

@@ -300,6 +300,23 @@ bool parse_idle_timeout(std::string_view raw, std::optional<int64_t>& out, std::
   out = seconds * 1'000'000;
   return true;
 }
+
+bool parse_count(std::string_view raw, int64_t max, std::optional<int64_t>& out, std::string& error) {
+  const std::string_view value = trim(raw);
+  int64_t n = -1;
+  const auto r = std::from_chars(value.data(), value.data() + value.size(), n);
+  if (value.empty() || r.ec != std::errc() || r.ptr != value.data() + value.size() || n < 1 || n > max)
+    return error = "expected a whole number in 1.." + std::to_string(max) + ", not '" + shown(value) + "'", false;
+  out = n;
+  return true;
+}
+
+bool parse_folder(std::string_view raw, std::optional<std::string>& out, std::string& error) {
+  const std::string_view value = trim(raw);
+  if (value.empty()) return error = "expected a folder or none", false;
+  out = std::string(value);
+  return true;
+}
 }  // namespace
 
 bool set(KioskSettings& k, std::string_view key, std::string_view value, std::string& error) {
@@ -312,6 +329,9 @@ bool set(KioskSettings& k, std::string_view key, std::string_view value, std::st
   if (key == "tool-strip-side") return one_of(tool_strip_sides, value, k.tool_strip_side, error);
   if (key == "barrel-button") return one_of(barrel_buttons, value, k.barrel_button, error);
   if (key == "idle-timeout") return parse_idle_timeout(value, k.idle_timeout_us, error);
+  if (key == "gallery") return parse_folder(value, k.gallery, error);
+  if (key == "gallery-keep-sessions") return parse_count(value, max_gallery_count, k.gallery_keep_sessions, error);
+  if (key == "gallery-max-mb") return parse_count(value, max_gallery_count, k.gallery_max_mb, error);
   std::string list;
   for (std::string_view n : kiosk_keys) list += (list.empty() ? "" : ", ") + std::string(n);
   return error = "unknown key in [kiosk] (expected " + list + ")", false;

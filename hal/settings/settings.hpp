@@ -24,6 +24,10 @@
 //   barrel-button         undo | turn (turn: the object turns while the button is held)
 //   idle-timeout          SECONDS without the pen near after which the visitor has left and the
 //                         kiosk resets (1..86400; default 90)
+//   gallery               FOLDER where each visitor's work is saved at the idle reset, or none
+//                         (default: the state folder's gallery/, next to the journal)
+//   gallery-keep-sessions N: the newest N sessions are kept (1..1000000; default 1000)
+//   gallery-max-mb        M: the newest sessions that fit in M megabytes (1..1000000; default 2048)
 // The two filters are not sample processing: gesture/ runs them on whatever source is drawn
 // (a tablet, its recording, the demo), over the tablets file's choice.
 #pragma once
@@ -68,9 +72,13 @@ struct KioskSettings {
   std::optional<std::string> tool_strip_side;   // one of tool_strip_sides
   std::optional<std::string> barrel_button;     // one of barrel_buttons
   std::optional<int64_t> idle_timeout_us;
+  std::optional<std::string> gallery;  // a folder, or "none"
+  std::optional<int64_t> gallery_keep_sessions, gallery_max_mb;
 };
-inline constexpr std::array<std::string_view, 4> kiosk_keys = {"palette", "tool-strip-side", "barrel-button",
-                                                               "idle-timeout"};
+inline constexpr std::array<std::string_view, 7> kiosk_keys = {"palette", "tool-strip-side", "barrel-button",
+                                                               "idle-timeout", "gallery", "gallery-keep-sessions",
+                                                               "gallery-max-mb"};
+inline constexpr int64_t max_gallery_count = 1'000'000;  // the largest gallery-keep-sessions and gallery-max-mb
 inline constexpr std::array<std::string_view, 5> tool_strip_sides = {"auto", "left", "right", "top", "bottom"};
 inline constexpr std::array<std::string_view, 2> barrel_buttons = {"undo", "turn"};
 inline constexpr size_t max_palette = 8;
