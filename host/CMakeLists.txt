@@ -79,6 +79,8 @@ add_library(furrow_host STATIC
   kiosk/tools.cpp
   kiosk/watchdog.cpp
   kiosk/journal.cpp
+  kiosk/gallery.cpp
+  kiosk/visit_archive.cpp
   calibration.cpp
   ${furrow_demo_cpp}
   ${furrow_head_cpp})
@@ -86,7 +88,7 @@ target_include_directories(furrow_host PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(furrow_host
   PUBLIC furrow_device furrow_motif_files furrow_stroke_feeder furrow_files furrow_hal_replay furrow_hal_input furrow_hal_settings furrow_calib furrow_gesture
          furrow_display CLI11::CLI11 Threads::Threads
-  PRIVATE furrow_hal_import furrow_scan PkgConfig::LIBDEFLATE PkgConfig::LIBSYSTEMD Eigen3::Eigen furrow_warnings)
+  PRIVATE furrow_hal_import furrow_scan PkgConfig::LIBDEFLATE PNG::PNG PkgConfig::LIBSYSTEMD Eigen3::Eigen furrow_warnings)
 
 # The SDL2 display.
 add_library(furrow_display STATIC display/display.cpp)
@@ -105,7 +107,8 @@ add_executable(furrow
   cmd_volume.cpp
   cmd_hatch.cpp
   cmd_motif.cpp
-  cmd_calibrate.cpp)
+  cmd_calibrate.cpp
+  cmd_gallery.cpp)
 target_compile_definitions(furrow PRIVATE FURROW_VERSION="${PROJECT_VERSION}")
 target_link_libraries(furrow PRIVATE furrow_host furrow_scan furrow_hal_import furrow_warnings)
 

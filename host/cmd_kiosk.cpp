@@ -20,10 +20,12 @@
 #include "host/commands.hpp"
 #include "host/display/display.hpp"
 #include "host/hatch_options.hpp"
+#include "host/kiosk/gallery.hpp"
 #include "host/kiosk/journal.hpp"
 #include "host/kiosk/kiosk_loop.hpp"
 #include "host/kiosk/kiosk_report.hpp"
 #include "host/kiosk/pen_connection.hpp"
+#include "host/kiosk/visit_archive.hpp"
 #include "host/model.hpp"
 #include "host/motif_file.hpp"
 #include "host/pen_options.hpp"
@@ -59,6 +61,8 @@ struct KioskOptions {
   int threads = 0;
   std::string journal;  // empty: the default (choose_journal); "none": none
   bool log_journal = false;
+  std::string gallery;          // empty: the settings', else the default (choose_gallery); "none": none
+  std::string record_sessions;  // a folder for each visitor's input, or ""
   uint64_t stall_after_turns = 0;
 };
 
@@ -78,6 +82,9 @@ struct KioskInputs {
   gesture::PadActions pad_actions;
   std::string journal;          // the journal to restore and append to, or ""
   bool journal_given = false;   // named on the command line: failing to keep it is an error
+  std::string gallery;          // the visitors' gallery, or ""
+  bool gallery_default = false; // the state folder's: kept only for a tablet on a screen
+  GalleryQuota quota;
   BrushKind brush = BrushKind::plain;
 };
 
@@ -125,6 +132,21 @@ void choose_journal(const KioskOptions& o, KioskInputs& in) {
     throw CommandError("--journal: " + error);
 }
 
+// The gallery: --gallery, else the settings' gallery key, else the state folder's for a tablet's
+// kiosk (kept when it is on a screen, as the journal is). "none" keeps none.
+void choose_gallery(const KioskOptions& o, KioskInputs& in) {
+  const hal::settings::KioskSettings& k = in.kiosk_settings;
+  const std::string asked = !o.gallery.empty() ? o.gallery : k.gallery.value_or("");
+  if (k.gallery_keep_sessions) in.quota.keep_sessions = *k.gallery_keep_sessions;
+  if (k.gallery_max_mb) in.quota.max_bytes = *k.gallery_max_mb << 20;
+  if (asked == "none") return;
+  in.gallery_default = asked.empty();
+  in.gallery = !asked.empty() ? asked : in.replay.empty() && !in.demo && in.pen.is_device() ? default_gallery_folder() : "";
+  std::string error;
+  if (!o.record_sessions.empty() && !files::make_folders(o.record_sessions, 0755, error))
+    throw CommandError("--record-sessions: " + error);
+}
+
 KioskInputs gather_inputs(const KioskOptions& o) {
   KioskInputs in;
   std::string error;
@@ -148,6 +170,7 @@ KioskInputs gather_inputs(const KioskOptions& o) {
   }
   choose_pen_input(o, in);
   choose_journal(o, in);
+  choose_gallery(o, in);
   return in;
 }
 
@@ -240,6 +263,18 @@ std::unique_ptr<VisitorTools> open_tools(Session& session, Size frame, const Dis
   }
 }
 
+// What is kept of each visitor, heard at each idle reset.
+VisitArchiveSetup archive_setup(const KioskOptions& o, const KioskInputs& in, const Display& display,
+                                std::unique_ptr<Gallery>& gallery, Journal* journal) {
+  VisitArchiveSetup a;
+  if (!in.gallery.empty() && !(in.gallery_default && display.headless())) gallery = std::make_unique<Gallery>(in.gallery, in.quota);
+  a.gallery = gallery.get();
+  a.record_folder = o.record_sessions;
+  a.journal = journal;
+  a.dpi = display.dpi(fallback_dpi);
+  return a;
+}
+
 void run_kiosk(const KioskOptions& o) {
   install_quit_signal_handlers();
   KioskInputs in = gather_inputs(o);
@@ -258,6 +293,12 @@ void run_kiosk(const KioskOptions& o) {
   const std::unique_ptr<StampPainter> stamps = tools ? std::make_unique<StampPainter>(session.canvas(), session.model(), *tools) : nullptr;
   drawing.pad_actions = in.pad_actions;
   drawing.calibration = in.pen_settings.calibration;
+  std::unique_ptr<Journal> journal = open_journal(o, in, *display, frame, view);
+  std::unique_ptr<Gallery> gallery;
+  const KioskLoop* running = nullptr;
+  VisitArchive archive(session.canvas(), [&running] { return running ? running->strokes() : StrokeList{}; },
+                       archive_setup(o, in, *display, gallery, journal.get()));
+  drawing.sample_read = archive.sample_tap();
   PenConnection pen = open_pen(in, display->headless(), frame, drawing);
   KioskLoopOptions options;
   options.threads = o.threads;
@@ -268,15 +309,17 @@ void run_kiosk(const KioskOptions& o) {
   options.tools = tools.get();
   options.stamps = stamps.get();
   options.stall_after_turns = o.stall_after_turns;
-  std::unique_ptr<Journal> journal = open_journal(o, in, *display, frame, view);
+  options.idle_listener = &archive;
   if (journal) pen.on_stroke_end([&journal](const Stroke& s) { journal->append_stroke(s); });
   KioskLoop loop(*display, session, pen, options);
+  running = &loop;
   if (tools) tools->set_turn_target(&loop.turner());
   if (!loop.show_background()) return;
   if (journal) restore_journal(*journal, session.canvas());
   if (in.motif) loop.start_hatching(*in.motif, in.hatch);
   loop.run();
   loop.finish();
+  archive.finish();
   if (journal) journal->flush();
   report(o, in, *display, loop, pen, session.canvas());
   if (journal && o.stats) print_journal_stats(*journal);
@@ -333,6 +376,14 @@ void add_kiosk_command(CLI::App& app) {
                   "tablet on a screen: $XDG_STATE_HOME/furrow/journal, else ~/.local/state/furrow/journal; with a "
                   "recording or headless: none)")
       ->type_name("FILE");
+  cmd->add_option("--gallery", options->gallery,
+                  "Save each visitor's picture, strokes (SVG) and input here at the idle reset, or 'none' (default: "
+                  "the settings' gallery key, else with a tablet on a screen the journal's folder's gallery/; "
+                  "docs/KIOSK.md)")
+      ->type_name("DIR");
+  cmd->add_option("--record-sessions", options->record_sessions,
+                  "Write each visitor's pen input here as an .fpen file (replay a day with --replay)")
+      ->type_name("DIR");
   // Not in --help: for the tests that kill the kiosk, what it had committed.
   cmd->add_flag("--log-journal", options->log_journal, "Print 'journal: N' after each action is written")->group("");
   // Not in --help: the watchdog's test makes the loop hang as a stuck one would.

@@ -29,5 +29,6 @@ void add_volume_command(CLI::App& app);
 void add_hatch_command(CLI::App& app);
 void add_motif_command(CLI::App& app);
 void add_calibrate_command(CLI::App& app);
+void add_gallery_command(CLI::App& app);
 
 }  // namespace furrow::host

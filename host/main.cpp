@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
   furrow::host::add_hatch_command(app);
   furrow::host::add_motif_command(app);
   furrow::host::add_calibrate_command(app);
+  furrow::host::add_gallery_command(app);
 
   try {
     app.parse(argc, argv);

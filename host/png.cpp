@@ -1,5 +1,7 @@
 #include "host/png.hpp"
 
+#include <png.h>
+
 #include <libdeflate.h>
 
 #include <algorithm>
@@ -146,6 +148,27 @@ bool write_png(const std::string& path, const uint32_t* pixels, int width, int h
   return encode_png(pixels, width, height, encoded, path, error) &&
          files::write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(encoded.data()), encoded.size()),
                                       error);
+}
+
+bool read_png(const std::string& path, std::vector<uint32_t>& pixels, int& width, int& height, std::string& error,
+              int64_t max_pixels) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&image, path.c_str()))
+    return error = files::printable(path) + ": not a readable PNG: " + image.message, false;
+  if (int64_t(image.width) * image.height > max_pixels) {
+    png_image_free(&image);
+    return error = files::printable(path) + ": picture too large", false;
+  }
+  image.format = PNG_FORMAT_BGRA;  // the bytes of 0xAARRGGBB on a little-endian machine
+  pixels.assign(size_t(image.width) * image.height, 0);
+  if (!png_image_finish_read(&image, nullptr, pixels.data(), 0, nullptr)) {
+    png_image_free(&image);
+    return error = files::printable(path) + ": not a readable PNG: " + image.message, false;
+  }
+  width = int(image.width);
+  height = int(image.height);
+  return true;
 }
 
 }  // namespace furrow::host

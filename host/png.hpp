@@ -26,4 +26,9 @@ bool write_png(const std::string& path, const uint32_t* pixels, int width, int h
 bool encode_png(const uint32_t* pixels, int width, int height, std::vector<uint8_t>& out, const std::string& name,
                 std::string& error, const PngSettings& settings = {});
 
+// Reads a PNG (any kind libpng reads) as 0xAARRGGBB pixels, refusing pictures larger than
+// `max_pixels`; false with `error` "PATH: problem".
+bool read_png(const std::string& path, std::vector<uint32_t>& pixels, int& width, int& height, std::string& error,
+              int64_t max_pixels = int64_t(8192) * 8192);
+
 }  // namespace furrow::host

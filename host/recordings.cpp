@@ -84,11 +84,15 @@ void write_recording(const hal::Recording& r, const std::string& path, const std
     if (!files::write_file_atomically(path, hal::import::format_evemu(r), error)) throw CommandError(error);
     return;
   }
+  if (!write_fpen(r, path, error)) throw CommandError(error);
+}
+
+bool write_fpen(const hal::Recording& r, const std::string& path, std::string& error) {
   hal::RecordingWriter w;
-  if (!w.open(path, r.info, error, hal::RecordingWriter::OnFailure::write_nothing)) throw CommandError(error);
+  if (!w.open(path, r.info, error, hal::RecordingWriter::OnFailure::write_nothing)) return false;
   for (const hal::PenSample& s : r.samples)
     if (!w.write(s)) break;
-  if (!w.close(error)) throw CommandError(error);
+  return w.close(error);
 }
 
 }  // namespace furrow::host

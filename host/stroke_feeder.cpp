@@ -97,6 +97,7 @@ hal::SourceState StrokeFeeder::pump(Canvas& canvas, int64_t now_us) {
   size_t next_pad = 0;
   for (const hal::PenSample& s : buffer_) {
     for (; next_pad < pad_buffer_.size() && pad_buffer_[next_pad].t_us < s.t_us; ++next_pad) on_pad(canvas, pad_buffer_[next_pad]);
+    if (options_.sample_read) options_.sample_read(info_, s);
     gestures_->feed(s, [&](const gesture::GestureEvent& ev) { on_event(canvas, ev); });
   }
   for (; next_pad < pad_buffer_.size(); ++next_pad) on_pad(canvas, pad_buffer_[next_pad]);

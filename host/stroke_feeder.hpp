@@ -46,6 +46,8 @@ struct FeederOptions {
   FeederHooks hooks;
   gesture::PadActions pad_actions;  // what the tablet's frame controls do (none bound: nothing)
   std::optional<calib::Matrix> calibration;  // a pen display's (settings' calibration-matrix)
+  // Each sample as read, with the device it came from, before it is drawn (a visitor's input kept).
+  std::function<void(const hal::PenDeviceInfo&, const hal::PenSample&)> sample_read;
 };
 
 // Where the pen hovers, for the on-screen cursor (screen pixels).

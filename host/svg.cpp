@@ -1,8 +1,8 @@
 #include "host/svg.hpp"
 
 #include <cstdio>
+#include <map>
 #include <sstream>
-
 
 namespace furrow::host {
 
@@ -19,12 +19,71 @@ bool visible(const Canvas& canvas, const Projected& p) {
   return p.depth <= fx::from_raw(d) + tolerance;
 }
 
+std::string color_text(uint32_t color) {
+  char text[8];
+  std::snprintf(text, sizeof text, "#%06x", color & 0xffffffu);
+  return text;
+}
+
+// One stroke's visible pieces, each a path of two points or more, appended to `out`.
+void stroke_paths(const Canvas& canvas, const Stroke& stroke, double mm_per_px, std::string& out) {
+  char number[64];
+  std::string path;
+  int points = 0;
+  double pressure = 0;
+  const auto end_path = [&] {
+    if (points > 1) {
+      const PenStyle& st = stroke.brush.style;
+      const double width = double(st.min_width) + (double(st.max_width) - double(st.min_width)) * pressure / points;
+      std::snprintf(number, sizeof number, "\" stroke-width=\"%.3f\"/>\n", width * mm_per_px);
+      out += path + number;
+    }
+    path.clear();
+    points = 0;
+    pressure = 0;
+  };
+  for (const StrokePoint& sp : stroke.points) {
+    const Projected p = canvas.camera().project(sp.point);
+    const bool seen = visible(canvas, p);
+    if (!(sp.pen_down && seen && points > 0)) end_path();
+    if (!seen) continue;
+    std::snprintf(number, sizeof number, "%s%.3f %.3f", points == 0 ? "<path d=\"M" : " L", double(p.x) * mm_per_px,
+                  double(p.y) * mm_per_px);
+    path += number;
+    pressure += double(sp.pressure);
+    ++points;
+  }
+  end_path();
+}
+
 }  // namespace
+
+std::string strokes_svg(const Canvas& canvas, const std::vector<const Stroke*>& strokes, double dpi) {
+  const double mm_per_px = 25.4 / dpi;
+  std::vector<uint32_t> colors;  // in the order first drawn
+  std::map<uint32_t, std::string> paths;
+  for (const Stroke* s : strokes) {
+    if (s->brush.style.eraser) continue;
+    const uint32_t c = s->brush.style.color & 0xffffffu;
+    if (!paths.count(c)) colors.push_back(c);
+    stroke_paths(canvas, *s, mm_per_px, paths[c]);
+  }
+  char size[160];
+  std::snprintf(size, sizeof size, "width=\"%.3fmm\" height=\"%.3fmm\" viewBox=\"0 0 %.3f %.3f\"",
+                canvas.width() * mm_per_px, canvas.height() * mm_per_px, canvas.width() * mm_per_px,
+                canvas.height() * mm_per_px);
+  std::string out = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" ";
+  out += std::string(size) + ">\n";
+  for (uint32_t c : colors) {
+    out += "<g fill=\"none\" stroke=\"" + color_text(c) + "\" stroke-linecap=\"round\" stroke-linejoin=\"round\">\n";
+    out += paths[c] + "</g>\n";
+  }
+  return out + "</svg>\n";
+}
 
 std::string skeleton_svg(const Canvas& canvas, const PenStyle& style) {
   std::ostringstream out;
-  char color[8];
-  std::snprintf(color, sizeof color, "#%06x", style.color & 0xffffffu);
+  const std::string color = color_text(style.color);
   out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
       << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << canvas.width() << "\" height=\"" << canvas.height()
       << "\" viewBox=\"0 0 " << canvas.width() << " " << canvas.height() << "\">\n"

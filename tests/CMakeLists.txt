@@ -114,6 +114,9 @@ furrow_test(test_calibration furrow_host)
 # ... and the kiosk killed at 50 random moments, restarted on it each time.
 furrow_test(test_kiosk_crash furrow_host)
 add_dependencies(test_kiosk_crash furrow)
+# The visitors' gallery saved at each idle reset, --record-sessions, and `furrow gallery`.
+furrow_test(test_gallery furrow_host)
+add_dependencies(test_gallery furrow)
 # The kiosk under systemd: sd_notify's READY, watchdog pings and status on a socket of the test's.
 furrow_test(test_watchdog)
 add_dependencies(test_watchdog furrow)

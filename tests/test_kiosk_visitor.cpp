@@ -213,8 +213,9 @@ int inked_in_rows(const Canvas& c, int y0, int y1) {
 }
 
 // The whole kiosk loop on a headless display, the recording replayed on its simulated clock:
-// the pen away for 5 s resets a kiosk with a 3 s timeout once (the first stroke's ink gone
-// before the listener hears of it, the second stroke drawn on the clean object), and a 6 s
+// the pen away for 5 s resets a kiosk with a 3 s timeout once (the listener hears of it while
+// the first stroke's ink is still there, to be saved; then it goes and the second stroke is
+// drawn on the clean object), and a 6 s
 // timeout never fires, both strokes staying.
 void the_loop_resets_after_the_idle_timeout_and_not_before(void**) {
   setenv("SDL_VIDEODRIVER", "dummy", 1);
@@ -251,7 +252,7 @@ void the_loop_resets_after_the_idle_timeout_and_not_before(void**) {
     assert_true(second_stroke > 0);
     if (timeout_s == 3) {
       assert_int_equal(listener.resets, 1);
-      assert_int_equal(listener.ink_at_reset, 0);
+      assert_true(listener.ink_at_reset > 0);
       assert_int_equal(first, 0);
     } else {
       assert_int_equal(listener.resets, 0);

@@ -19,7 +19,8 @@ enum class IdleEvent : uint8_t {
 };
 
 // What hears the kiosk's idle events (the journal compacts and the gallery is saved on
-// idle_reset). Called from the loop's thread, after the reset.
+// idle_reset). Called from the loop's thread; idle_reset before the reset, while the canvas
+// still shows the visitor's work.
 class IdleListener {
  public:
   virtual ~IdleListener() = default;

@@ -322,12 +322,12 @@ std::unique_ptr<Journal> Journal::open(const std::string& path, const JournalSce
     error = files::error_text(path, "cannot open", errno);
     return nullptr;
   }
-  std::unique_ptr<Journal> j(new Journal(path, fd));
+  std::unique_ptr<Journal> j(new Journal(path, fd, scene));
   j->restored_ = std::move(restored);
   return j;
 }
 
-Journal::Journal(std::string path, int fd) : path_(std::move(path)), fd_(fd) {
+Journal::Journal(std::string path, int fd, JournalScene scene) : path_(std::move(path)), scene_(std::move(scene)), fd_(fd) {
   struct stat st {};
   size_ = fstat(fd_, &st) == 0 ? uint64_t(st.st_size) : 0;
   syncer_ = std::thread([this] { sync_loop(); });
@@ -412,6 +412,30 @@ void Journal::sync_loop() {
     durable_ = target;
     synced_.notify_all();
   }
+}
+
+bool Journal::restart() {
+  flush();  // the syncing thread has nothing left to do with the old file
+  std::string error;
+  if (!files::write_file_atomically(path_, journal_header() + encode_scene(scene_), error)) {
+    std::fprintf(stderr, "furrow: journal: %s (not compacted)\n", error.c_str());
+    return false;
+  }
+  const int fd = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+  if (fd < 0) {
+    log_line(path_, std::string("cannot open the compacted journal: ") + std::strerror(errno));
+    return false;
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    close(fd_);
+    fd_ = fd;
+  }
+  struct stat st {};
+  size_ = fstat(fd_, &st) == 0 ? uint64_t(st.st_size) : 0;
+  actions_ = 0;
+  write_failed_ = false;
+  return true;
 }
 
 void Journal::flush() {

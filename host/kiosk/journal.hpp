@@ -96,17 +96,24 @@ class Journal {
   // the kiosk: what it had committed).
   void log_commits() { log_commits_ = true; }
 
+  // Compaction at an idle reset: the journal starts over with only its scene, written beside it
+  // and renamed over it, so a crash leaves the old journal or the new one, never a torn one.
+  // False after one log line when it could not (the old journal is appended to as before).
+  bool restart();
+  size_t actions() const { return actions_; }
+
   // Waits for the syncing thread to catch up (at exit).
   void flush();
   JournalStats stats() const;
   const std::string& path() const { return path_; }
 
  private:
-  Journal(std::string path, int fd);
+  Journal(std::string path, int fd, JournalScene scene);
   void append(const std::string& record);
   void sync_loop();
 
   std::string path_;
+  JournalScene scene_;
   int fd_ = -1;
   uint64_t size_ = 0;     // of the file: a failed write is cut back to it
   uint64_t actions_ = 0;  // in the journal: replayed and appended

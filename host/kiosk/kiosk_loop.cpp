@@ -200,18 +200,19 @@ void KioskLoop::finish() {
 
 Turner& KioskLoop::turner() {
   if (!turn_) {
-    // The history's strokes when there are tools (an undone stroke stays hidden on every
-    // view), else every finished one.
-    auto strokes = [this]() {
-      if (options_.tools) return options_.tools->history().in_force();
-      StrokeList all;
-      if (const StrokeFeeder* f = pen_.feeder())
-        for (const Stroke& s : f->finished_strokes()) all.push_back(&s);
-      return all;
-    };
-    turn_ = std::make_unique<KioskTurn>(canvas_, session_.view(), strokes, display_, options_.threads);
+    turn_ = std::make_unique<KioskTurn>(canvas_, session_.view(), [this] { return strokes(); }, display_, options_.threads);
   }
   return *turn_;
+}
+
+// The history's strokes when there are tools (an undone stroke stays hidden on every view),
+// else every finished one.
+StrokeList KioskLoop::strokes() const {
+  if (options_.tools) return options_.tools->history().in_force();
+  StrokeList all;
+  if (const StrokeFeeder* f = pen_.feeder())
+    for (const Stroke& s : f->finished_strokes()) all.push_back(&s);
+  return all;
 }
 
 void KioskLoop::reset_visit() {
@@ -224,12 +225,14 @@ void KioskLoop::reset_visit() {
   canvas_.clear_ink();
 }
 
-// The visitor left: a clean object and view, then the listeners hear of it.
+// The visitor left: the listeners hear of it while the canvas still shows their work (it is
+// saved), then a clean object and view.
 void KioskLoop::watch_idle(int64_t now) {
   const IdleEvent e = idle_.update(now, pen_.pen_in_range());
   if (e == IdleEvent::idle_reset) {
-    reset_visit();
+    pen_.finish(canvas_);  // a stroke left open is the visitor's too
     if (options_.idle_listener) options_.idle_listener->idle_reset();
+    reset_visit();
   } else if (e == IdleEvent::visitor_arrived && options_.idle_listener) {
     options_.idle_listener->visitor_arrived();
   }

@@ -76,6 +76,8 @@ class KioskLoop {
 
   // Turning the object (the tool strip's turn tool, a drag on the background).
   Turner& turner();
+  // The strokes on the canvas now, in order: what a turned view lays again, what the gallery saves.
+  StrokeList strokes() const;
   // A clean object in the starting view; the visitor's strokes go.
   void reset_visit();
   const IdleWatch& idle_watch() const { return idle_; }

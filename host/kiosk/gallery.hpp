@@ -1,0 +1,80 @@
+// The visitors' gallery: at each idle reset, what the visitor left is saved in a folder of its
+// own (docs/KIOSK.md, "The visitors' gallery"):
+//   GALLERY/2026-12-21_183502/picture.png   the frame as it was before the reset
+//                             strokes.svg   the strokes in millimetres, one group per colour
+//                             input.fpen    the visitor's pen samples (replays to the picture)
+//                             session.txt   when, how many strokes, the frame's size
+// A session folder is written as a temporary folder (.tmp-NAME-XXXXXX) and renamed into place:
+// it appears whole or not at all. A quota (the newest N sessions, the newest that fit in M
+// megabytes) drops the oldest. A folder that cannot be written, or a full disk, costs one log
+// line: the kiosk goes on.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "device/canvas/canvas.hpp"
+#include "hal/replay/replay.hpp"
+#include "host/kiosk/orbit.hpp"
+
+namespace furrow::host {
+
+inline constexpr int64_t default_gallery_keep_sessions = 1000;
+inline constexpr int64_t default_gallery_max_mb = 2048;
+
+inline constexpr const char* session_picture_file = "picture.png";
+inline constexpr const char* session_strokes_file = "strokes.svg";
+inline constexpr const char* session_input_file = "input.fpen";
+inline constexpr const char* session_info_file = "session.txt";
+
+struct GalleryQuota {
+  int64_t keep_sessions = default_gallery_keep_sessions;
+  int64_t max_bytes = default_gallery_max_mb << 20;
+};
+
+// What a visitor leaves: the frame (as the canvas shows it), the strokes in force, the input.
+struct VisitWork {
+  const Canvas& canvas;
+  StrokeList strokes;
+  const hal::Recording& input;
+  double dpi;      // of the screen: the SVG's millimetres
+  int64_t when_s;  // seconds since the epoch
+};
+
+class Gallery {
+ public:
+  Gallery(std::string folder, GalleryQuota quota) : folder_(std::move(folder)), quota_(quota) {}
+  // Saves the session, then drops the oldest past the quota. False after one log line when it
+  // could not be saved (nothing half-written is left).
+  bool save(const VisitWork& work);
+  const std::string& folder() const { return folder_; }
+
+ private:
+  bool write_session(const VisitWork& work, const std::string& temp, std::string& error) const;
+  void keep_to_quota() const;
+
+  std::string folder_;
+  GalleryQuota quota_;
+};
+
+struct GallerySession {
+  std::string name, path;
+  int64_t when_s = 0;
+  int64_t strokes = 0;
+  int width = 0, height = 0;
+  uint64_t bytes = 0;  // of its files
+};
+
+// The sessions in `folder`, oldest first. False with `error` naming the folder, or the first
+// session folder that is not whole (its session.txt missing or malformed, its picture missing).
+bool read_gallery(const std::string& folder, std::vector<GallerySession>& out, std::string& error);
+
+// A file or folder name for something saved at `when_s` (local time, YYYY-MM-DD_HHMMSS) that is
+// not yet taken in `folder` (a -2, -3... suffix when it is), with `extension` ("" or ".fpen").
+std::string unused_name(const std::string& folder, int64_t when_s, const std::string& extension);
+
+// The state folder's gallery/, next to the journal ("" when there is no state folder).
+std::string default_gallery_folder();
+
+}  // namespace furrow::host
