@@ -29,6 +29,13 @@ constexpr const char* info_magic = "furrow-session 1";
 constexpr const char* temp_prefix = ".tmp-";
 constexpr uint64_t max_info_bytes = 4096;
 
+// Beside the wall-clock time: on a busy machine the two differ by the time the thread waited.
+int64_t thread_cpu_us() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return int64_t(t.tv_sec) * 1'000'000 + t.tv_nsec / 1000;
+}
+
 void log_line(const std::string& what) { std::fprintf(stderr, "furrow: gallery: %s\n", what.c_str()); }
 
 std::string info_text(const VisitWork& w) {
@@ -121,18 +128,72 @@ std::string unused_name(const std::string& folder, int64_t when_s, const std::st
   return name;
 }
 
-bool Gallery::write_session(const VisitWork& w, const std::string& temp, std::string& error) const {
-  std::vector<uint8_t> png;
-  const Canvas& c = w.canvas;
-  if (!encode_png(c.framebuffer(), c.width(), c.height(), png, temp + "/" + session_picture_file, error)) return false;
-  return files::write_file_atomically(temp + "/" + session_picture_file,
-                                      std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), error) &&
-         files::write_file_atomically(temp + "/" + session_strokes_file, strokes_svg(c, w.strokes, w.dpi), error) &&
-         write_fpen(w.input, temp + "/" + session_input_file, error) &&
-         files::write_file_atomically(temp + "/" + session_info_file, info_text(w), error);
+Gallery::Gallery(std::string folder, GalleryQuota quota) : folder_(std::move(folder)), quota_(quota) {
+  writer_ = std::thread([this] { write_loop(); });
 }
 
-bool Gallery::save(const VisitWork& w) {
+Gallery::~Gallery() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  wake_.notify_one();
+  writer_.join();
+}
+
+void Gallery::save(VisitWork w) {
+  const int64_t start = monotonic_us(), cpu_start = thread_cpu_us();
+  Session s;
+  const Canvas& c = w.canvas;
+  s.width = c.width();
+  s.height = c.height();
+  s.pixels.assign(c.framebuffer(), c.framebuffer() + size_t(s.width) * s.height);
+  s.svg = strokes_svg(c, w.strokes, w.dpi);
+  s.info = info_text(w);
+  s.input = std::move(w.input);
+  s.when_s = w.when_s;
+  s.strokes = w.strokes.size();
+  s.handover_us = monotonic_us() - start;
+  s.handover_cpu_us = thread_cpu_us() - cpu_start;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    queue_.push_back(std::move(s));
+  }
+  wake_.notify_one();
+}
+
+void Gallery::wait() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  written_.wait(lock, [this] { return queue_.empty() && !busy_; });
+}
+
+void Gallery::write_loop() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    wake_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+    if (queue_.empty()) break;  // stopping, and everything is written
+    const Session s = std::move(queue_.front());
+    queue_.pop_front();
+    busy_ = true;
+    lock.unlock();
+    write(s);
+    lock.lock();
+    busy_ = false;
+    written_.notify_all();
+  }
+}
+
+bool Gallery::write_files(const Session& s, const std::string& temp, std::string& error) const {
+  std::vector<uint8_t> png;
+  const std::string picture = temp + "/" + session_picture_file;
+  return encode_png(s.pixels.data(), s.width, s.height, png, picture, error) &&
+         files::write_file_atomically(picture, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), error) &&
+         files::write_file_atomically(temp + "/" + session_strokes_file, s.svg, error) &&
+         write_fpen(s.input, temp + "/" + session_input_file, error) &&
+         files::write_file_atomically(temp + "/" + session_info_file, s.info, error);
+}
+
+bool Gallery::write(const Session& s) const {
   const int64_t start = monotonic_us();
   std::string error;
   if (!files::make_folders(folder_, 0700, error)) {
@@ -140,14 +201,14 @@ bool Gallery::save(const VisitWork& w) {
     return false;
   }
   remove_temporaries(folder_);
-  const std::string name = unused_name(folder_, w.when_s, "");
+  const std::string name = unused_name(folder_, s.when_s, "");
   std::string temp = folder_ + "/" + temp_prefix + name + "-XXXXXX";
   if (!mkdtemp(temp.data())) {
     log_line(files::error_text(folder_, "cannot make a session folder", errno) + " (the kiosk goes on)");
     return false;
   }
   const std::string final_path = folder_ + "/" + name;
-  bool ok = write_session(w, temp, error);
+  bool ok = write_files(s, temp, error);
   if (ok && std::rename(temp.c_str(), final_path.c_str()) != 0) {
     error = files::error_text(final_path, "cannot rename into place", errno);
     ok = false;
@@ -160,8 +221,10 @@ bool Gallery::save(const VisitWork& w) {
   }
   if (!sync_folder(folder_, error)) log_line(error);
   keep_to_quota();
-  log_line("saved " + files::printable(final_path) + " (" + std::to_string(w.strokes.size()) + " strokes, " +
-           std::to_string(bytes_of(final_path) >> 10) + " KiB, " + std::to_string((monotonic_us() - start) / 1000) + " ms)");
+  log_line("saved " + files::printable(final_path) + " (" + std::to_string(s.strokes) + " strokes, " +
+           std::to_string(bytes_of(final_path) >> 10) + " KiB, " + std::to_string((monotonic_us() - start) / 1000) +
+           " ms on the gallery's thread, " + std::to_string(s.handover_us / 1000) + " ms on the drawing thread, " + std::to_string(s.handover_cpu_us / 1000) +
+           " ms of its CPU time)");
   return true;
 }
 

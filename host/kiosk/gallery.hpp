@@ -7,11 +7,16 @@
 // A session folder is written as a temporary folder (.tmp-NAME-XXXXXX) and renamed into place:
 // it appears whole or not at all. A quota (the newest N sessions, the newest that fit in M
 // megabytes) drops the oldest. A folder that cannot be written, or a full disk, costs one log
-// line: the kiosk goes on.
+// line: the kiosk goes on. The drawing thread only copies the frame and writes the SVG's text;
+// the PNG is encoded and the files written and synced on the gallery's own thread.
 #pragma once
 
+#include <condition_variable>
 #include <cstdint>
+#include <deque>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "device/canvas/canvas.hpp"
@@ -37,25 +42,49 @@ struct GalleryQuota {
 struct VisitWork {
   const Canvas& canvas;
   StrokeList strokes;
-  const hal::Recording& input;
+  hal::Recording input;
   double dpi;      // of the screen: the SVG's millimetres
   int64_t when_s;  // seconds since the epoch
 };
 
 class Gallery {
  public:
-  Gallery(std::string folder, GalleryQuota quota) : folder_(std::move(folder)), quota_(quota) {}
-  // Saves the session, then drops the oldest past the quota. False after one log line when it
-  // could not be saved (nothing half-written is left).
-  bool save(const VisitWork& work);
+  Gallery(std::string folder, GalleryQuota quota);
+  // Writes the saves handed over before it goes.
+  ~Gallery();
+  Gallery(const Gallery&) = delete;
+  Gallery& operator=(const Gallery&) = delete;
+
+  // Takes what the session needs (a copy of the frame, the SVG's text, the input) and hands it
+  // to the gallery's thread, which saves it, then drops the oldest past the quota. A save that
+  // fails costs one log line and leaves nothing half-written.
+  void save(VisitWork work);
+  // Until every save handed over is written (or has failed).
+  void wait();
   const std::string& folder() const { return folder_; }
 
  private:
-  bool write_session(const VisitWork& work, const std::string& temp, std::string& error) const;
+  struct Session {
+    std::vector<uint32_t> pixels;
+    int width = 0, height = 0;
+    std::string svg, info;
+    hal::Recording input;
+    int64_t when_s = 0;
+    size_t strokes = 0;
+    int64_t handover_us = 0, handover_cpu_us = 0;  // what taking it cost the drawing thread
+  };
+  void write_loop();
+  bool write(const Session& s) const;
+  bool write_files(const Session& s, const std::string& temp, std::string& error) const;
   void keep_to_quota() const;
 
   std::string folder_;
   GalleryQuota quota_;
+  std::mutex mutex_;
+  std::condition_variable wake_, written_;
+  std::deque<Session> queue_;
+  bool busy_ = false, stopping_ = false;
+  std::thread writer_;
 };
 
 struct GallerySession {

@@ -36,11 +36,11 @@ void VisitArchive::record(const hal::Recording& input, int64_t when_s) {
 }
 
 void VisitArchive::idle_reset() {
-  const hal::Recording input = recorder_.take();
+  hal::Recording input = recorder_.take();
   const int64_t now = int64_t(std::time(nullptr));
   const StrokeList strokes = strokes_();
-  if (setup_.gallery && !strokes.empty()) setup_.gallery->save(VisitWork{canvas_, strokes, input, setup_.dpi, now});
   record(input, now);
+  if (setup_.gallery && !strokes.empty()) setup_.gallery->save(VisitWork{canvas_, strokes, std::move(input), setup_.dpi, now});
   if (setup_.journal) setup_.journal->restart();
 }
 
