@@ -142,9 +142,6 @@ void choose_gallery(const KioskOptions& o, KioskInputs& in) {
   if (asked == "none") return;
   in.gallery_default = asked.empty();
   in.gallery = !asked.empty() ? asked : in.replay.empty() && !in.demo && in.pen.is_device() ? default_gallery_folder() : "";
-  std::string error;
-  if (!o.record_sessions.empty() && !files::make_folders(o.record_sessions, 0755, error))
-    throw CommandError("--record-sessions: " + error);
 }
 
 KioskInputs gather_inputs(const KioskOptions& o) {
@@ -171,6 +168,9 @@ KioskInputs gather_inputs(const KioskOptions& o) {
   choose_pen_input(o, in);
   choose_journal(o, in);
   choose_gallery(o, in);
+  // Asked for on the command line: a folder that cannot be made is refused before the visitors come.
+  if (!o.record_sessions.empty() && !files::make_folders(o.record_sessions, 0755, error))
+    throw CommandError("--record-sessions: " + error);
   return in;
 }
 

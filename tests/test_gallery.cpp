@@ -5,7 +5,13 @@
 // writes each visitor's input, the journal restarts empty, the quota drops the oldest, an
 // unwritable gallery costs a log line and the kiosk goes on; `furrow gallery list`, `export` and
 // `contact-sheet` on the gallery made, and their bad inputs.
+#include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
 
 #include <algorithm>
 #include <cstdint>
@@ -195,6 +201,54 @@ void an_unwritable_gallery_logs_and_the_kiosk_goes_on(void**) {
   assert_true(contains(r.out, "hash: "));
 }
 
+// The kiosk with files limited to 16 KiB, as on a disk about to fill: the pictures (60 KB) cannot
+// be written. A write past the limit fails as on a full disk (SIGXFSZ ignored, as a full disk
+// sends none).
+RunResult kiosk_with_file_limit(const std::vector<std::string>& args, rlim_t bytes) {
+  const std::string dir = furrow_test::make_temp_dir("fsize");
+  std::vector<std::string> words{furrow_test::furrow_binary, "kiosk", "--exit-when-done"};
+  words.insert(words.end(), scene.begin(), scene.end());
+  words.insert(words.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const rlimit limit{bytes, bytes};
+    setrlimit(RLIMIT_FSIZE, &limit);
+    std::signal(SIGXFSZ, SIG_IGN);
+    setenv("SDL_VIDEODRIVER", "dummy", 1);
+    dup2(open((dir + "/stdout").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), 1);
+    dup2(open((dir + "/stderr").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), 2);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  assert_true(pid > 0 && waitpid(pid, &status, 0) == pid);
+  RunResult r;
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = furrow_test::read_file(dir + "/stdout");
+  r.err = furrow_test::read_file(dir + "/stderr");
+  furrow_test::remove_tree(dir);
+  rmdir(dir.c_str());
+  return r;
+}
+
+// Each reset logs one line and leaves nothing behind; the kiosk plays the recording to its end
+// (where its own snapshot cannot be written either: that is its one error, at exit).
+void a_full_disk_logs_and_the_kiosk_goes_on(void**) {
+  const std::string g = in_group("full");
+  const RunResult r = kiosk_with_file_limit({"--replay", in_group("visits.fpen"), "--config", in_group("k.conf"),
+                                             "--gallery", g, "--snapshot", in_group("full.png")},
+                                            16 << 10);
+  assert_int_equal(count_of(r.err, "furrow: gallery: "), 2);
+  assert_int_equal(count_of(r.err, "(the kiosk goes on)"), 2);
+  assert_int_equal(furrow_test::dir_entries(g).size(), 0);
+  assert_int_equal(r.status, 1);
+  const size_t last_line = r.err.rfind('\n', r.err.size() - 2);
+  assert_true(contains(r.err.substr(last_line + 1), "full.png"));
+}
+
 void gallery_list_and_export(void**) {
   const RunResult list = furrow_test::run_furrow({"gallery", "--gallery", made_gallery(), "list"});
   assert_int_equal(list.status, 0);
@@ -241,6 +295,11 @@ void bad_galleries_are_named(void**) {
   furrow_test::expect_one_line_error(furrow_test::run_furrow({"gallery", "--gallery", g, "list"}), "2020-01-01_000000");
   furrow_test::expect_one_line_error(furrow_test::run_furrow({"gallery", "--gallery", made_gallery(), "list", "--day", "tuesday"}),
                                      "--day", 2);
+  // A --record-sessions folder that cannot be made is refused before anything opens.
+  furrow_test::write_text(in_group("not-a-folder"), "x");
+  furrow_test::expect_one_line_error(
+      furrow_test::run_furrow({"kiosk", "--exit-when-done", "--record-sessions", in_group("not-a-folder") + "/records"}),
+      "--record-sessions: ");
 }
 
 }  // namespace
@@ -253,6 +312,7 @@ int main() {
       cmocka_unit_test(the_journal_holds_no_strokes_after_a_reset),
       cmocka_unit_test(the_quota_drops_the_oldest),
       cmocka_unit_test(an_unwritable_gallery_logs_and_the_kiosk_goes_on),
+      cmocka_unit_test(a_full_disk_logs_and_the_kiosk_goes_on),
       cmocka_unit_test(gallery_list_and_export),
       cmocka_unit_test(a_contact_sheet_of_the_days_pictures),
       cmocka_unit_test(bad_galleries_are_named),
