@@ -2,7 +2,7 @@
 // framebuffer hash as drawing them; a journal cut at any byte or with any byte of a record
 // flipped keeps exactly the whole records before the damage (and the file is cut there); an
 // empty one starts anew; another version, another scene or a file that is no journal is set
-// aside untouched, never trusted.
+// aside untouched, never trusted; a journal compacted at an idle reset holds only what came after.
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -88,6 +88,30 @@ void appended_strokes_replay_to_the_same_hash(void**) {
   assert_int_equal(actions, d.strokes.size());
   // Opened again without new strokes: the same picture (nothing was appended by reading).
   assert_int_equal(restored_hash(path), d.hashes.back());
+}
+
+// Compaction at an idle reset: the journal holds its scene only, appending goes on in the new
+// file, and no temporary is left beside it.
+void a_restarted_journal_holds_only_what_came_after(void**) {
+  const std::string path = path_in_group("restarted");
+  const furrow_test::DemoDrawn& d = demo_drawn();
+  {
+    std::unique_ptr<Session> s = fresh_session();
+    std::string error;
+    std::unique_ptr<Journal> j = Journal::open(path, scene_of(*s), error);
+    if (!j) fail_msg("%s", error.c_str());
+    for (size_t i = 0; i < 3; ++i) j->append_stroke(d.strokes[i]);
+    assert_true(j->restart());
+    assert_int_equal(j->actions(), 0);
+    assert_true(furrow_test::read_file(path) == journal_header() + encode_scene(scene_of(*s)));
+    j->append_stroke(d.strokes[0]);
+    j->flush();
+  }
+  size_t actions = 0;
+  assert_int_equal(restored_hash(path, &actions), d.hashes[1]);
+  assert_int_equal(actions, 1);
+  for (const std::string& name : furrow_test::dir_entries(furrow_test::group_dir()))
+    assert_true(name.rfind("restarted.tmp", 0) != 0);
 }
 
 void a_clear_is_replayed(void**) {
@@ -201,6 +225,7 @@ int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(the_demo_has_many_strokes),
       cmocka_unit_test(appended_strokes_replay_to_the_same_hash),
+      cmocka_unit_test(a_restarted_journal_holds_only_what_came_after),
       cmocka_unit_test(a_clear_is_replayed),
       cmocka_unit_test(a_journal_cut_anywhere_keeps_its_whole_records),
       cmocka_unit_test(a_flipped_bit_is_found_and_cut),
