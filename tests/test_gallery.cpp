@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "host/kiosk/journal.hpp"
+#include "host/png.hpp"
 #include "tests/support/files.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
@@ -280,6 +281,19 @@ void a_contact_sheet_of_the_days_pictures(void**) {
   assert_true(png.size() > 24 && png.compare(1, 3, "PNG") == 0);
   assert_int_equal(big_endian(png, 16), 2 * (320 + 8) + 8);
   assert_int_equal(big_endian(png, 20), 240 + 2 * 8);
+  // Each thumbnail is its picture scaled down: the middle of the first is the picture's middle
+  // (the sphere, averaged over a pixel), the gaps are the sheet's background.
+  std::vector<uint32_t> px, first;
+  int w = 0, h = 0, fw = 0, fh = 0;
+  std::string error;
+  assert_true(furrow::host::read_png(sheet, px, w, h, error));
+  const std::vector<std::string> names = sessions_in(made_gallery());
+  assert_true(furrow::host::read_png(made_gallery() + "/" + names[0] + "/picture.png", first, fw, fh, error));
+  assert_true(fw == 320 && fh == 240);
+  assert_int_equal(px[size_t(4) * w + 4], px[size_t(h - 4) * w + w - 4]);
+  const uint32_t middle = px[size_t(8 + 120) * w + 8 + 160], picture_middle = first[size_t(120) * 320 + 160];
+  assert_true(middle != px[4]);
+  for (int shift : {0, 8, 16}) assert_int_equal((middle >> shift) & 0xff, (picture_middle >> shift) & 0xff);
   furrow_test::expect_one_line_error(
       furrow_test::run_furrow({"gallery", "--gallery", made_gallery(), "contact-sheet", sheet, "--day", "2001-01-01"}),
       "no sessions on 2001-01-01");
