@@ -191,6 +191,20 @@ void the_quota_drops_the_oldest(void**) {
               furrow_test::read_file(made_gallery() + "/" + made[1] + "/picture.png"));
 }
 
+// At 1280x800 a session is about 630 KiB: two do not fit in one megabyte, the newest stays.
+void the_megabyte_quota_drops_the_oldest(void**) {
+  const std::string g = in_group("quota-mb");
+  const RunResult r = furrow_test::run_furrow({"kiosk", "--exit-when-done", "--model", "builtin:sphere", "--size", "1280x800",
+                                               "--replay", in_group("visits.fpen"), "--config",
+                                               write_config("mb.conf", "gallery-max-mb = 1\n"), "--gallery", g});
+  assert_int_equal(r.status, 0);
+  assert_int_equal(count_of(r.err, "furrow: gallery: saved "), 2);
+  const std::vector<std::string> names = sessions_in(g);
+  assert_int_equal(names.size(), 1);
+  assert_true(contains(r.err, "saved " + g + "/" + names[0] + " ("));
+  assert_true(r.err.find("saved " + g + "/" + names[0] + " (") > r.err.find("furrow: gallery: saved "));
+}
+
 // A gallery under a regular file cannot be made, even by root: one line each reset, and the
 // kiosk draws on to the end.
 void an_unwritable_gallery_logs_and_the_kiosk_goes_on(void**) {
@@ -325,6 +339,7 @@ int main() {
       cmocka_unit_test(record_sessions_writes_each_visitors_input),
       cmocka_unit_test(the_journal_holds_no_strokes_after_a_reset),
       cmocka_unit_test(the_quota_drops_the_oldest),
+      cmocka_unit_test(the_megabyte_quota_drops_the_oldest),
       cmocka_unit_test(an_unwritable_gallery_logs_and_the_kiosk_goes_on),
       cmocka_unit_test(a_full_disk_logs_and_the_kiosk_goes_on),
       cmocka_unit_test(gallery_list_and_export),
