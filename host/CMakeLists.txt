@@ -75,6 +75,8 @@ add_library(furrow_host STATIC
   kiosk/kiosk_report.cpp
   kiosk/orbit.cpp
   kiosk/idle.cpp
+  kiosk/attract.cpp
+  kiosk/hint.cpp
   kiosk/tool_strip.cpp
   kiosk/tools.cpp
   kiosk/watchdog.cpp

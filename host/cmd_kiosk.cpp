@@ -20,6 +20,7 @@
 #include "host/commands.hpp"
 #include "host/display/display.hpp"
 #include "host/hatch_options.hpp"
+#include "host/kiosk/attract.hpp"
 #include "host/kiosk/journal.hpp"
 #include "host/kiosk/kiosk_loop.hpp"
 #include "host/kiosk/kiosk_report.hpp"
@@ -79,6 +80,7 @@ struct KioskInputs {
   std::string journal;          // the journal to restore and append to, or ""
   bool journal_given = false;   // named on the command line: failing to keep it is an error
   BrushKind brush = BrushKind::plain;
+  std::vector<std::string> attract_recordings;  // the attract-folder's, checked; none: the demo
 };
 
 // Pen settings: the configuration file, then the command line over it.
@@ -148,6 +150,7 @@ KioskInputs gather_inputs(const KioskOptions& o) {
   }
   choose_pen_input(o, in);
   choose_journal(o, in);
+  in.attract_recordings = checked_attract_recordings(in.kiosk_settings.attract_folder.value_or(""));
   return in;
 }
 
@@ -240,6 +243,19 @@ std::unique_ptr<VisitorTools> open_tools(Session& session, Size frame, const Dis
   }
 }
 
+// Attract mode draws as the visitor's pen would (its brush and filters) and at the pace a
+// recording replays at on this display.
+std::unique_ptr<AttractMode> open_attract(const KioskInputs& in, Session& session, Size frame, FeederOptions drawing,
+                                          bool headless) {
+  const bool hatch = in.motif.has_value();
+  AttractSetup setup = attract_setup(in.attract_recordings, hatch ? &*in.motif : nullptr, hatch ? &in.hatch : nullptr,
+                                     session.model(), session.camera());
+  setup.max_pause_us = headless ? 0 : live_replay_max_pause_us;
+  drawing.filters = hal::settings::filters(in.pen_settings);
+  setup.drawing = std::move(drawing);
+  return std::make_unique<AttractMode>(session.canvas(), frame, std::move(setup));
+}
+
 void run_kiosk(const KioskOptions& o) {
   install_quit_signal_handlers();
   KioskInputs in = gather_inputs(o);
@@ -258,6 +274,7 @@ void run_kiosk(const KioskOptions& o) {
   const std::unique_ptr<StampPainter> stamps = tools ? std::make_unique<StampPainter>(session.canvas(), session.model(), *tools) : nullptr;
   drawing.pad_actions = in.pad_actions;
   drawing.calibration = in.pen_settings.calibration;
+  const std::unique_ptr<AttractMode> attract = open_attract(in, session, frame, drawing, display->headless());
   PenConnection pen = open_pen(in, display->headless(), frame, drawing);
   KioskLoopOptions options;
   options.threads = o.threads;
@@ -267,6 +284,7 @@ void run_kiosk(const KioskOptions& o) {
   options.user_may_quit = !display->headless() && in.window.has_value();
   options.tools = tools.get();
   options.stamps = stamps.get();
+  options.attract = attract.get();
   options.stall_after_turns = o.stall_after_turns;
   std::unique_ptr<Journal> journal = open_journal(o, in, *display, frame, view);
   if (journal) pen.on_stroke_end([&journal](const Stroke& s) { journal->append_stroke(s); });

@@ -108,6 +108,11 @@ furrow_test(test_cli_input_settings)
 add_dependencies(test_cli_input_settings furrow)
 furrow_test(test_cli_files)
 add_dependencies(test_cli_files furrow)
+# The real kiosk window under Xvfb, photographed: the canvas pixel for pixel (skipped without
+# xvfb-run and ImageMagick).
+furrow_test(test_kiosk_xvfb furrow_host PNG::PNG)
+add_dependencies(test_kiosk_xvfb furrow)
+set_tests_properties(test_kiosk_xvfb PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 # The kiosk's journal: written, replayed to the same hash, damaged every way, set aside.
 furrow_test(test_journal furrow_host)
 furrow_test(test_calibration furrow_host)

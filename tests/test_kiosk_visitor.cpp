@@ -14,15 +14,26 @@ extern "C" {
 #include <cmocka.h>
 }
 
+#include <sys/stat.h>
+
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 
 #include "device/stroke/stroke.hpp"
 #include "hal/replay/replay.hpp"
+#include "hal/settings/settings.hpp"
+#include "host/commands.hpp"
+#include "host/frame_hash.hpp"
+#include "host/kiosk/attract.hpp"
 #include "host/kiosk/idle.hpp"
+#include "host/kiosk/journal.hpp"
 #include "host/kiosk/kiosk_loop.hpp"
 #include "host/kiosk/orbit.hpp"
+#include "host/motif_file.hpp"
+#include "host/recordings.hpp"
+#include "tests/support/files.hpp"
 
 using namespace furrow;
 using furrow::host::IdleEvent;
@@ -171,15 +182,17 @@ void the_pen_coming_near_stops_attract_mode_in_one_frame(void**) {
 }
 
 // A recording: a stroke, the pen away for `away_s` seconds, then a second stroke lower down.
-std::string write_visits(int away_s) {
-  const std::string path = std::string(FURROW_BINARY_DIR) + "/test_kiosk_visits_" + std::to_string(away_s) + ".fpen";
+// `touch_at_once`: the second stroke's first sample already touches (no hover before it).
+std::string write_visits(int away_s, bool touch_at_once = false) {
+  const std::string path = std::string(FURROW_BINARY_DIR) + "/test_kiosk_visits_" + std::to_string(away_s) +
+                           (touch_at_once ? "_touch" : "") + ".fpen";
   FILE* f = std::fopen(path.c_str(), "w");
   assert_non_null(f);
   std::fprintf(f, "furrow-pen 1\ndevice test pen\nx 0 1600 100\ny 0 1200 100\npressure 0 1023 0\n"
                   "tilt_x -64 63 1\ntilt_y -64 63 1\nsamples\n");
   int64_t t = 0;
   auto stroke = [&](int y) {
-    std::fprintf(f, "%lld 600 %d 0 0 0 p r\n", (long long)t, y);
+    if (!touch_at_once || y == 560) std::fprintf(f, "%lld 600 %d 0 0 0 p r\n", (long long)t, y);
     for (int i = 0; i <= 40; ++i) std::fprintf(f, "%lld %d %d 700 0 0 p rd\n", (long long)(t += 5000), 600 + 10 * i, y);
     std::fprintf(f, "%lld 1000 %d 0 0 0 p r\n", (long long)(t += 5000), y);
     std::fprintf(f, "%lld 0 0 0 0 0 - -\n", (long long)(t += 5000));
@@ -260,6 +273,211 @@ void the_loop_resets_after_the_idle_timeout_and_not_before(void**) {
   }
 }
 
+// A visit for attract mode: a stroke, the pen away for 5 s, then the pen back hovering for
+// 100 ms (no touch) before a second stroke lower down, and away.
+std::string write_return_visit() {
+  const std::string path = std::string(FURROW_BINARY_DIR) + "/test_kiosk_return_visit.fpen";
+  FILE* f = std::fopen(path.c_str(), "w");
+  assert_non_null(f);
+  std::fprintf(f, "furrow-pen 1\ndevice test pen\nx 0 1600 100\ny 0 1200 100\npressure 0 1023 0\n"
+                  "tilt_x -64 63 1\ntilt_y -64 63 1\nsamples\n");
+  int64_t t = 0;
+  auto stroke = [&](int y) {
+    for (int i = 0; i <= 40; ++i) std::fprintf(f, "%lld %d %d 700 0 0 p rd\n", (long long)(t += 5000), 600 + 10 * i, y);
+    std::fprintf(f, "%lld 1000 %d 0 0 0 p r\n", (long long)(t += 5000), y);
+    std::fprintf(f, "%lld 0 0 0 0 0 - -\n", (long long)(t += 5000));
+  };
+  std::fprintf(f, "0 600 560 0 0 0 p r\n");
+  stroke(560);
+  t += 5 * second;
+  for (int i = 0; i < 20; ++i) std::fprintf(f, "%lld 300 300 0 0 0 p r\n", (long long)(t += 5000));
+  stroke(680);
+  std::fclose(f);
+  return path;
+}
+
+// Looks at the kiosk after every turn of its loop (asked whether it has had enough).
+struct TurnProbe : host::LoopObserver {
+  const host::KioskLoop* loop = nullptr;
+  const host::PenConnection* pen = nullptr;
+  const Canvas* canvas = nullptr;
+  mutable int most_ink_attracting = 0, turns_attracting = 0;
+  mutable bool arrived = false, attracting_at_arrival = true;
+  mutable uint64_t hash_at_arrival = 0;
+  void presented(int64_t, int64_t) override {}
+  bool enough() const override {
+    const int w = canvas->width(), h = canvas->height();
+    if (loop->attracting()) {
+      ++turns_attracting;
+      most_ink_attracting = std::max(most_ink_attracting, inked_in_rows(*canvas, 0, h));
+    }
+    if (pen->pen_in_range() && turns_attracting > 0 && !arrived) {
+      arrived = true;
+      attracting_at_arrival = loop->attracting();
+      hash_at_arrival = host::frame_hash(canvas->framebuffer(), w, h);
+    }
+    return false;
+  }
+};
+
+uint64_t clean_hash(host::Size size) {
+  host::Session clean(host::Model::load("builtin:sphere"), size, host::default_view);
+  clean.render_background(2);
+  return host::frame_hash(clean.canvas().framebuffer(), size.width, size.height);
+}
+
+// The whole loop, headless on the replay's clock, with a 2 s idle timeout: once the visitor's
+// pen has been away that long the bundled demo draws (its ink appears, none of it journalled),
+// and the frame the pen comes near in, attract mode has stopped and the canvas is the clean
+// object's, pixel for pixel; the visitor's second stroke is then the only ink.
+void attract_mode_draws_while_idle_and_the_pen_stops_it(void**) {
+  setenv("SDL_VIDEODRIVER", "dummy", 1);
+  host::DisplayOptions d;
+  d.fullscreen = false;
+  d.window_width = 160;
+  d.window_height = 120;
+  std::string error;
+  auto display = host::Display::open(d, error);
+  assert_non_null(display.get());
+  const host::Size size{160, 120};
+  host::Session session(host::Model::load("builtin:sphere"), size, host::default_view);
+  assert_true(display->create_frame(size.width, size.height, error));
+  hal::ReplayOptions ro;
+  ro.pace = hal::ReplayPace::realtime;
+  auto source = hal::open_replay_file(write_return_visit(), ro, error);
+  assert_non_null(source.get());
+  host::PenConnection pen(std::move(source), size);
+  const std::string journal_path = furrow_test::make_temp_dir("test-attract") + "/journal";
+  const host::JournalScene scene{"builtin:sphere", size, host::default_view};
+  std::unique_ptr<host::Journal> journal = host::Journal::open(journal_path, scene, error);
+  assert_non_null(journal.get());
+  pen.on_stroke_end([&journal](const Stroke& s) { journal->append_stroke(s); });
+  host::AttractMode attract(session.canvas(), size, host::AttractSetup{});
+  TurnProbe probe;
+  probe.pen = &pen;
+  probe.canvas = &session.canvas();
+  host::KioskLoopOptions o;
+  o.exit_when_done = true;
+  o.threads = 2;
+  o.idle_timeout_us = 2 * second;
+  o.attract = &attract;
+  o.observer = &probe;
+  host::KioskLoop loop(*display, session, pen, o);
+  probe.loop = &loop;
+  assert_true(loop.show_background());
+  loop.run();
+  loop.finish();
+  journal->flush();
+
+  print_message("attract: %d turns, %d inked pixels at most, %llu strokes\n", probe.turns_attracting, probe.most_ink_attracting, (unsigned long long)attract.strokes());
+  assert_true(probe.turns_attracting > 60);
+  assert_true(probe.most_ink_attracting > 50);
+  assert_true(attract.strokes() > 0);
+  assert_true(probe.arrived);
+  assert_false(probe.attracting_at_arrival);
+  assert_int_equal(probe.hash_at_arrival, clean_hash(size));
+  const Canvas& c = session.canvas();
+  assert_true(inked_in_rows(c, 63, 80) > 0);
+  assert_int_equal(inked_in_rows(c, 0, 63) + inked_in_rows(c, 80, 120), 0);
+  // The journal holds the visitor's two strokes, none of the demo's.
+  journal.reset();
+  journal = host::Journal::open(journal_path, scene, error);
+  assert_non_null(journal.get());
+  assert_int_equal(journal->actions_read(), 2);
+}
+
+// The final frame's hash of a headless kiosk replaying `path` with a 2 s idle timeout, with
+// attract mode (the bundled demo, then a gosper painted) or without.
+uint64_t final_hash(const std::string& path, bool attracting, uint64_t& attract_strokes) {
+  host::DisplayOptions d;
+  d.fullscreen = false;
+  d.window_width = 160;
+  d.window_height = 120;
+  std::string error;
+  auto display = host::Display::open(d, error);
+  assert_non_null(display.get());
+  const host::Size size{160, 120};
+  host::Session session(host::Model::load("builtin:sphere"), size, host::default_view);
+  assert_true(display->create_frame(size.width, size.height, error));
+  hal::ReplayOptions ro;
+  ro.pace = hal::ReplayPace::realtime;
+  auto source = hal::open_replay_file(path, ro, error);
+  assert_non_null(source.get());
+  host::PenConnection pen(std::move(source), size);
+  const host::Motif gosper = host::load_motif("gosper", false);
+  HatchParams params;
+  params.count = 3;
+  host::AttractMode attract(session.canvas(), size,
+                            host::attract_setup({}, &gosper, &params, session.model(), session.camera()));
+  host::KioskLoopOptions o;
+  o.exit_when_done = true;
+  o.threads = 2;
+  o.idle_timeout_us = 2 * second;
+  if (attracting) o.attract = &attract;
+  host::KioskLoop loop(*display, session, pen, o);
+  assert_true(loop.show_background());
+  loop.run();
+  loop.finish();
+  attract_strokes = attract.strokes();
+  return host::frame_hash(session.canvas().framebuffer(), size.width, size.height);
+}
+
+// The pen comes back touching down at once (its proximity and its first points in one read):
+// attract mode stops before the stroke draws, so the final frame is the one a kiosk without
+// attract mode draws, pixel for pixel (the demo's and the motif's ink gone, the stroke whole).
+void a_stroke_begun_as_the_pen_comes_leaves_no_trace_of_attract_mode(void**) {
+  setenv("SDL_VIDEODRIVER", "dummy", 1);
+  const std::string path = write_visits(5, true);
+  uint64_t strokes = 0;
+  const uint64_t with = final_hash(path, true, strokes);
+  assert_true(strokes > 0);
+  const uint64_t without = final_hash(path, false, strokes);
+  assert_int_equal(with, without);
+}
+
+// The attract folder is named with the file and line when it is relative, missing or holds no
+// recording; a recording in it that is broken is named with its own file and line.
+void a_bad_attract_folder_is_named_with_file_and_line(void**) {
+  namespace settings = hal::settings;
+  const std::string dir = furrow_test::make_temp_dir("test-attract-folder");
+  const std::string empty = dir + "/empty", good = dir + "/good";
+  assert_int_equal(mkdir(empty.c_str(), 0755), 0);
+  assert_int_equal(mkdir(good.c_str(), 0755), 0);
+  const struct {
+    std::string value, expected;
+  } bad[] = {
+      {"attract", "k.conf:3: attract-folder: expected an absolute folder path, not 'attract'"},
+      {dir + "/missing", "k.conf:3: attract-folder: " + dir + "/missing: cannot read the folder: No such file or directory"},
+      {empty, "k.conf:3: attract-folder: " + empty + ": no .fpen recordings in the folder"},
+  };
+  for (const auto& b : bad) {
+    settings::PenSettings pen;
+    settings::KioskSettings kiosk;
+    std::string e;
+    assert_false(settings::parse_text("[kiosk]\n\nattract-folder = " + b.value + "\n", "k.conf", pen, kiosk, e));
+    assert_string_equal(e.c_str(), b.expected.c_str());
+  }
+  furrow_test::write_text(good + "/b.fpen", std::string(host::embedded_demo_text()));
+  furrow_test::write_text(good + "/a.fpen", "furrow-pen 1\ndevice x\nx 0 100 1\ny 0 100 1\npressure 0 1 0\nsamples\n0 1 2\n");
+  furrow_test::write_text(good + "/notes.txt", "not a recording");
+  settings::PenSettings pen;
+  settings::KioskSettings kiosk;
+  std::string e;
+  assert_true(settings::parse_text("[kiosk]\nattract-folder = " + good + "\n", "k.conf", pen, kiosk, e));
+  assert_string_equal(kiosk.attract_folder.value_or("").c_str(), good.c_str());
+  std::vector<std::string> found;
+  assert_true(settings::attract_recordings(good, found, e));
+  assert_int_equal(found.size(), 2);
+  assert_string_equal(found[0].c_str(), (good + "/a.fpen").c_str());
+  try {
+    host::checked_attract_recordings(good);
+    fail_msg("a broken recording was taken");
+  } catch (const host::CommandError& err) {
+    const std::string m = err.what();
+    if (m.rfind(good + "/a.fpen:", 0) != 0) fail_msg("%s", m.c_str());
+  }
+}
+
 }  // namespace
 
 int main() {
@@ -269,6 +487,9 @@ int main() {
       cmocka_unit_test(idle_reset_fires_after_the_timeout_and_not_before),
       cmocka_unit_test(the_pen_coming_near_stops_attract_mode_in_one_frame),
       cmocka_unit_test(the_loop_resets_after_the_idle_timeout_and_not_before),
+      cmocka_unit_test(attract_mode_draws_while_idle_and_the_pen_stops_it),
+      cmocka_unit_test(a_stroke_begun_as_the_pen_comes_leaves_no_trace_of_attract_mode),
+      cmocka_unit_test(a_bad_attract_folder_is_named_with_file_and_line),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

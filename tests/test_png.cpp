@@ -2,7 +2,6 @@
 // otherwise), the file appears only complete (temporary file + rename, nothing left behind on
 // failure), and unusable output paths are refused up front.
 #include <dirent.h>
-#include <png.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -14,6 +13,7 @@
 #include "files/files.hpp"
 #include "host/png.hpp"
 #include "tests/support/files.hpp"
+#include "tests/support/png_read.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>
@@ -28,27 +28,9 @@ using namespace furrow::host;
 namespace {
 
 
-struct Decoded {
-  int width = 0, height = 0;
-  bool has_alpha = false;
-  std::vector<uint32_t> argb;
-};
-
-Decoded read_png(const std::string& path) {
-  png_image image;
-  std::memset(&image, 0, sizeof image);
-  image.version = PNG_IMAGE_VERSION;
-  if (!png_image_begin_read_from_file(&image, path.c_str())) fail_msg("read %s: %s", path.c_str(), image.message);
-  Decoded d;
-  d.width = int(image.width);
-  d.height = int(image.height);
-  d.has_alpha = (image.format & PNG_FORMAT_FLAG_ALPHA) != 0;
-  image.format = PNG_FORMAT_RGBA;
-  std::vector<uint8_t> rgba(PNG_IMAGE_SIZE(image));
-  if (!png_image_finish_read(&image, nullptr, rgba.data(), 0, nullptr)) fail_msg("decode: %s", image.message);
-  for (size_t i = 0; i + 3 < rgba.size(); i += 4) {
-    d.argb.push_back(uint32_t(rgba[i + 3]) << 24 | uint32_t(rgba[i]) << 16 | uint32_t(rgba[i + 1]) << 8 | rgba[i + 2]);
-  }
+furrow_test::DecodedPng read_png(const std::string& path) {
+  furrow_test::DecodedPng d = furrow_test::read_png(path);
+  if (!d.error.empty()) fail_msg("read %s", d.error.c_str());
   return d;
 }
 
@@ -70,7 +52,7 @@ void expect_round_trip(int w, int h, bool opaque) {
   const std::vector<uint32_t> px = pattern(w, h, opaque);
   std::string error;
   assert_true(write_png(path, px.data(), w, h, error));
-  const Decoded d = read_png(path);
+  const furrow_test::DecodedPng d = read_png(path);
   assert_int_equal(d.width, w);
   assert_int_equal(d.height, h);
   assert_int_equal(d.has_alpha, !opaque);

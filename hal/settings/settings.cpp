@@ -3,6 +3,7 @@
 
 #include "files/files.hpp"
 
+#include <dirent.h>
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -300,7 +301,34 @@ bool parse_idle_timeout(std::string_view raw, std::optional<int64_t>& out, std::
   out = seconds * 1'000'000;
   return true;
 }
+
+// A service's working folder is not the operator's, so the path must not depend on it.
+bool parse_attract_folder(std::string_view raw, std::optional<std::string>& out, std::string& error) {
+  const std::string folder(trim(raw));
+  if (folder.empty() || folder[0] != '/') return error = "expected an absolute folder path, not '" + shown(folder) + "'", false;
+  std::vector<std::string> recordings;
+  if (!attract_recordings(folder, recordings, error)) return false;
+  out = folder;
+  return true;
+}
 }  // namespace
+
+bool attract_recordings(const std::string& folder, std::vector<std::string>& out, std::string& error) {
+  out.clear();
+  DIR* dir = opendir(folder.c_str());
+  if (!dir) return error = files::error_text(folder, "cannot read the folder", errno), false;
+  while (const dirent* e = readdir(dir)) {
+    const std::string name = e->d_name;
+    if (name.size() <= 5 || name.compare(name.size() - 5, 5, ".fpen") != 0) continue;
+    const std::string path = folder + (folder.back() == '/' ? "" : "/") + name;
+    struct stat st {};
+    if (stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode)) out.push_back(path);
+  }
+  closedir(dir);
+  std::sort(out.begin(), out.end());
+  if (out.empty()) return error = files::printable(folder) + ": no .fpen recordings in the folder", false;
+  return true;
+}
 
 bool set(KioskSettings& k, std::string_view key, std::string_view value, std::string& error) {
   if (key == "palette") {
@@ -312,6 +340,7 @@ bool set(KioskSettings& k, std::string_view key, std::string_view value, std::st
   if (key == "tool-strip-side") return one_of(tool_strip_sides, value, k.tool_strip_side, error);
   if (key == "barrel-button") return one_of(barrel_buttons, value, k.barrel_button, error);
   if (key == "idle-timeout") return parse_idle_timeout(value, k.idle_timeout_us, error);
+  if (key == "attract-folder") return parse_attract_folder(value, k.attract_folder, error);
   std::string list;
   for (std::string_view n : kiosk_keys) list += (list.empty() ? "" : ", ") + std::string(n);
   return error = "unknown key in [kiosk] (expected " + list + ")", false;

@@ -24,6 +24,8 @@
 //   barrel-button         undo | turn (turn: the object turns while the button is held)
 //   idle-timeout          SECONDS without the pen near after which the visitor has left and the
 //                         kiosk resets (1..86400; default 90)
+//   attract-folder        an absolute path: a folder of .fpen recordings that the idle kiosk
+//                         plays in turn, by name (default: the bundled demo)
 // The two filters are not sample processing: gesture/ runs them on whatever source is drawn
 // (a tablet, its recording, the demo), over the tablets file's choice.
 #pragma once
@@ -68,12 +70,16 @@ struct KioskSettings {
   std::optional<std::string> tool_strip_side;   // one of tool_strip_sides
   std::optional<std::string> barrel_button;     // one of barrel_buttons
   std::optional<int64_t> idle_timeout_us;
+  std::optional<std::string> attract_folder;     // checked to hold at least one recording
 };
-inline constexpr std::array<std::string_view, 4> kiosk_keys = {"palette", "tool-strip-side", "barrel-button",
-                                                               "idle-timeout"};
+inline constexpr std::array<std::string_view, 5> kiosk_keys = {"palette", "tool-strip-side", "barrel-button",
+                                                               "idle-timeout", "attract-folder"};
 inline constexpr std::array<std::string_view, 5> tool_strip_sides = {"auto", "left", "right", "top", "bottom"};
 inline constexpr std::array<std::string_view, 2> barrel_buttons = {"undo", "turn"};
 inline constexpr size_t max_palette = 8;
+// The .fpen files in `folder` (not its subfolders), sorted by name. False with `error` naming
+// the folder when it cannot be read or holds none.
+bool attract_recordings(const std::string& folder, std::vector<std::string>& out, std::string& error);
 // Sets one [kiosk] key from its text; false with `error` naming the problem.
 bool set(KioskSettings& settings, std::string_view key, std::string_view value, std::string& error);
 

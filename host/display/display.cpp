@@ -187,7 +187,8 @@ bool Display::surface_ready() {
 }
 
 Display::~Display() {
-  if (overlay_texture_) SDL_DestroyTexture(overlay_texture_);
+  for (Overlay& o : overlays_)
+    if (o.texture) SDL_DestroyTexture(o.texture);
   for (SDL_Texture* t : cursor_texture_)
     if (t) SDL_DestroyTexture(t);
   if (texture_) SDL_DestroyTexture(texture_);
@@ -280,36 +281,48 @@ void Display::blit_to_surface(const Rect& r) {
 }
 
 void Display::overlay_on_surface(const Rect& r) {
-  const Rect o = rect_intersection(r, overlay_rect_);
-  if (o.empty() || overlay_.empty()) return;
-  const int w = overlay_rect_.x1 - overlay_rect_.x0;
-  copy_to_surface(overlay_.data() + size_t(o.y0 - overlay_rect_.y0) * size_t(w) + size_t(o.x0 - overlay_rect_.x0), w, o);
+  for (const Overlay& layer : overlays_) {
+    const Rect o = rect_intersection(r, layer.rect);
+    if (o.empty() || layer.pixels.empty()) continue;
+    const int w = layer.rect.x1 - layer.rect.x0;
+    copy_to_surface(layer.pixels.data() + size_t(o.y0 - layer.rect.y0) * size_t(w) + size_t(o.x0 - layer.rect.x0), w, o);
+  }
 }
 
-void Display::set_overlay(const uint32_t* pixels, const Rect& where) {
+void Display::set_overlay(const uint32_t* pixels, const Rect& where, OverlayLayer which) {
+  Overlay& layer = overlays_[int(which)];
   const Rect r = rect_intersection(where, Rect{0, 0, frame_w_, frame_h_});
-  const Rect before = overlay_rect_;
-  overlay_rect_ = r.empty() || !pixels ? Rect{} : where;
+  const Rect before = layer.rect;
+  layer.rect = r.empty() || !pixels ? Rect{} : where;
   needs_present_ = true;
-  if (overlay_rect_.empty()) {
-    overlay_.clear();
+  const bool moved = !(before == layer.rect);
+  if (layer.rect.empty()) {
+    layer.pixels.clear();
+    set_overlay_texture(int(which), nullptr, moved);
     if (path_ == PresentPath::surface) blit_to_surface(before);
     return;
   }
   const int w = where.x1 - where.x0, h = where.y1 - where.y0;
   if (path_ == PresentPath::surface) {
-    overlay_.assign(pixels, pixels + size_t(w) * size_t(h));
-    if (!(before == overlay_rect_)) blit_to_surface(before);
+    layer.pixels.assign(pixels, pixels + size_t(w) * size_t(h));
+    if (moved) blit_to_surface(before);
     overlay_on_surface(r);
     return;
   }
-  if (!renderer_) return;
-  if (!(before == overlay_rect_) && overlay_texture_) {
-    SDL_DestroyTexture(overlay_texture_);
-    overlay_texture_ = nullptr;
+  set_overlay_texture(int(which), pixels, moved);
+}
+
+// The texture path's copy of a layer, made again when its place changed; none without pixels.
+void Display::set_overlay_texture(int which, const uint32_t* pixels, bool moved) {
+  Overlay& layer = overlays_[which];
+  if ((moved || !pixels) && layer.texture) {
+    SDL_DestroyTexture(layer.texture);
+    layer.texture = nullptr;
   }
-  if (!overlay_texture_) overlay_texture_ = SDL_CreateTexture(renderer_, SDL_PIXELFORMAT_ARGB8888, SDL_TEXTUREACCESS_STATIC, w, h);
-  if (overlay_texture_) SDL_UpdateTexture(overlay_texture_, nullptr, pixels, w * int(sizeof(uint32_t)));
+  if (!pixels || !renderer_ || path_ != PresentPath::texture) return;
+  const int w = layer.rect.x1 - layer.rect.x0, h = layer.rect.y1 - layer.rect.y0;
+  if (!layer.texture) layer.texture = SDL_CreateTexture(renderer_, SDL_PIXELFORMAT_ARGB8888, SDL_TEXTUREACCESS_STATIC, w, h);
+  if (layer.texture) SDL_UpdateTexture(layer.texture, nullptr, pixels, w * int(sizeof(uint32_t)));
 }
 
 double Display::dpi(double fallback) const {
@@ -322,8 +335,11 @@ double Display::dpi(double fallback) const {
 
 // What the cursor is blended over: the overlay where it lies, else the frame.
 uint32_t Display::under_cursor(int x, int y) const {
-  if (!overlay_.empty() && x >= overlay_rect_.x0 && x < overlay_rect_.x1 && y >= overlay_rect_.y0 && y < overlay_rect_.y1)
-    return overlay_[size_t(y - overlay_rect_.y0) * size_t(overlay_rect_.x1 - overlay_rect_.x0) + size_t(x - overlay_rect_.x0)];
+  for (int i = overlay_layers - 1; i >= 0; --i) {
+    const Overlay& o = overlays_[i];
+    if (!o.pixels.empty() && x >= o.rect.x0 && x < o.rect.x1 && y >= o.rect.y0 && y < o.rect.y1)
+      return o.pixels[size_t(y - o.rect.y0) * size_t(o.rect.x1 - o.rect.x0) + size_t(x - o.rect.x0)];
+  }
   return frame_[size_t(y) * size_t(frame_w_) + size_t(x)];
 }
 
@@ -415,9 +431,10 @@ void Display::present() {
   const int64_t start = now_us();
   if (path_ == PresentPath::texture) {
     draw();
-    if (overlay_texture_) {
-      const SDL_Rect o = sdl_rect(overlay_rect_);
-      SDL_RenderCopy(renderer_, overlay_texture_, nullptr, &o);
+    for (const Overlay& layer : overlays_) {
+      if (!layer.texture) continue;
+      const SDL_Rect o = sdl_rect(layer.rect);
+      SDL_RenderCopy(renderer_, layer.texture, nullptr, &o);
     }
     if (cursor_.visible && cursor_texture_[cursor_.eraser]) {
       const SDL_Rect r = sdl_rect(cursor_rect(cursor_));

@@ -77,6 +77,10 @@ struct DisplayStats {
   uint64_t pixels_sent = 0;           // pixels presents sent to the window system (the texture path: whole windows)
 };
 
+// The images laid over the frame, bottom first.
+enum class OverlayLayer : uint8_t { tools, hint };
+inline constexpr int overlay_layers = 2;
+
 enum class DisplayEvent : uint8_t {
   none,
   quit,       // the user may quit (windowed: Esc or the window's close button)
@@ -118,9 +122,10 @@ class Display {
   // The pen cursor drawn over the frame from the next present on.
   void set_cursor(const PenCursor& cursor);
   // An opaque image (`where`'s width x height, 0xAARRGGBB) laid over the frame at `where` from
-  // the next present on, like the cursor never part of the frame (the tool strip); called again
-  // when it changes. An empty `where` removes it.
-  void set_overlay(const uint32_t* pixels, const Rect& where);
+  // the next present on, like the cursor never part of the frame (the tool strip, the idle
+  // kiosk's hint); called again when it changes. An empty `where` removes it. Each layer holds
+  // one image; a later layer lies over an earlier one.
+  void set_overlay(const uint32_t* pixels, const Rect& where, OverlayLayer layer = OverlayLayer::tools);
   // The screen's density in dots per inch (SDL_GetDisplayDPI), or `fallback` where unknown.
   double dpi(double fallback) const;
   // True when something changed: an upload, the cursor, or the window needs a repaint.
@@ -163,6 +168,7 @@ class Display {
   void blit_to_surface(const Rect& r);
   void draw_cursor_on_surface();
   void overlay_on_surface(const Rect& r);
+  void set_overlay_texture(int layer, const uint32_t* pixels, bool moved);
   uint32_t under_cursor(int x, int y) const;
   bool surface_ready();
 
@@ -170,9 +176,12 @@ class Display {
   SDL_Renderer* renderer_ = nullptr;
   SDL_Texture* texture_ = nullptr;
   SDL_Texture* cursor_texture_[2] = {nullptr, nullptr};  // pen, eraser
-  SDL_Texture* overlay_texture_ = nullptr;
-  std::vector<uint32_t> overlay_;  // surface path: what lies over the frame at overlay_rect_
-  Rect overlay_rect_{};
+  struct Overlay {
+    Rect rect{};
+    std::vector<uint32_t> pixels;     // surface path: what lies over the frame at rect
+    SDL_Texture* texture = nullptr;   // texture path
+  };
+  Overlay overlays_[overlay_layers];
   PresentPath path_ = PresentPath::texture;
   const uint32_t* frame_ = nullptr;  // the last frame uploaded (the surface path repairs from it)
   std::vector<Rect> pending_;        // surface path: rectangles to send at the next present

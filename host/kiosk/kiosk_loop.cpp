@@ -7,6 +7,7 @@
 
 #include "host/background_job.hpp"
 #include "host/hatch_options.hpp"
+#include "host/kiosk/hint.hpp"
 #include "host/platform.hpp"
 
 namespace furrow::host {
@@ -40,7 +41,14 @@ KioskLoop::KioskLoop(Display& display, Session& session, PenConnection& pen, Kio
       frame_us_(1000000 / display.refresh_hz()),
       simulated_step_(frame_us_),
       idle_(options.idle_timeout_us),
-      watchdog_(options.stall_after_turns) {}
+      watchdog_(options.stall_after_turns) {
+  // The pen coming near stops attract mode before anything it does is drawn: a stroke begun in
+  // the same read lands on the clean canvas.
+  if (options_.attract)
+    pen_.on_gesture([this](const gesture::GestureEvent& ev) {
+      if (ev.type == gesture::GestureType::proximity_in) stop_attract();
+    });
+}
 
 bool KioskLoop::quit_asked() { return quit_requested() || display_.poll_events(options_.user_may_quit) == DisplayEvent::quit; }
 
@@ -103,6 +111,35 @@ bool KioskLoop::paint_hatching() {
 
 bool KioskLoop::grow_stamp() { return options_.stamps && options_.stamps->grow(); }
 
+// The hint lies over the clean frame, clear of the tool strip, while attract mode draws.
+void KioskLoop::start_attract(int64_t now) {
+  if (!options_.attract) return;
+  const Rect where = hint_place(session_.size(), options_.tools ? options_.tools->strip().area() : Rect{});
+  paint_hint(where, canvas_.framebuffer(), canvas_.width(), hint_pixels_);
+  display_.set_overlay(hint_pixels_.data(), where, OverlayLayer::hint);
+  options_.attract->start(now);
+}
+
+// A clean canvas for the visitor: what attract mode drew goes with the hint.
+void KioskLoop::stop_attract() {
+  if (!attracting()) return;
+  options_.attract->stop();
+  canvas_.clear_ink();
+  display_.set_overlay(nullptr, Rect{}, OverlayLayer::hint);
+}
+
+// What the simulated clock may skip to: the pen's next sample, attract mode's, or (with attract
+// mode to begin) the idle timeout, whichever comes first.
+int64_t KioskLoop::next_due_us() const {
+  int64_t due = pen_.next_due_us();
+  const auto sooner = [&due](int64_t t) {
+    if (t >= 0 && (due < 0 || t < due)) due = t;
+  };
+  if (attracting()) sooner(options_.attract->next_due_us());
+  if (options_.attract && !idle_.idle()) sooner(idle_.last_near_us() + idle_.timeout_us());
+  return due;
+}
+
 // The pen's cursor where it hovers (hidden while it draws, and out of range).
 PenCursor KioskLoop::cursor() const {
   PenCursor c;
@@ -146,11 +183,11 @@ void KioskLoop::wait(bool painting, bool idle) {
   // Headless, a quiet stretch of a recording is skipped at once: the next turn's clock is when
   // the next sample is due. Frame steps again once samples come.
   if (simulated_clock_) {
-    const int64_t due = pen_.next_due_us();
+    const int64_t due = next_due_us();
     simulated_step_ = idle && due > simulated_now_ ? std::max(frame_us_, due - simulated_now_) : frame_us_;
   }
   if (painting) return;  // the next increment comes with the next frame
-  const bool reading = pen_.connected() && !pen_.finished();
+  const bool reading = (pen_.connected() && !pen_.finished()) || attracting();
   if (display_.presenting()) {
     // A change waits for its refresh slot, the pen heard meanwhile; with nothing to show, the
     // pen wakes the loop (a source without a descriptor is looked at every 4 ms).
@@ -179,9 +216,12 @@ void KioskLoop::run() {
     const int64_t now = now_us();
     watch_idle(now);
     const bool samples = pump_pen(now);
+    if (pen_.pen_in_range()) stop_attract();
+    const bool attracted = attracting() && options_.attract->turn(now);
     const bool hatched = paint_hatching();
-    const bool painted = grow_stamp() || hatched;
-    const bool painting = (painter_ && !painter_->finished()) || (options_.stamps && options_.stamps->growing());
+    const bool painted = grow_stamp() || hatched || attracted;
+    const bool painting = (painter_ && !painter_->finished()) || (options_.stamps && options_.stamps->growing()) ||
+                          (attracting() && options_.attract->painting());
     show_changes();
     if (options_.observer && samples && !display_.needs_present()) options_.observer->nothing_to_show();
     if (done(painting) || (options_.observer && options_.observer->enough())) break;
@@ -215,6 +255,7 @@ Turner& KioskLoop::turner() {
 }
 
 void KioskLoop::reset_visit() {
+  stop_attract();
   if (painter_) painter_->cancel();
   pen_.finish(canvas_);
   if (StrokeFeeder* f = pen_.feeder()) f->forget_strokes();
@@ -224,14 +265,17 @@ void KioskLoop::reset_visit() {
   canvas_.clear_ink();
 }
 
-// The visitor left: a clean object and view, then the listeners hear of it.
+// The visitor left: a clean object and view, then the listeners hear of it, then attract mode
+// begins.
 void KioskLoop::watch_idle(int64_t now) {
   const IdleEvent e = idle_.update(now, pen_.pen_in_range());
   if (e == IdleEvent::idle_reset) {
     reset_visit();
     if (options_.idle_listener) options_.idle_listener->idle_reset();
-  } else if (e == IdleEvent::visitor_arrived && options_.idle_listener) {
-    options_.idle_listener->visitor_arrived();
+    start_attract(now);
+  } else if (e == IdleEvent::visitor_arrived) {
+    stop_attract();
+    if (options_.idle_listener) options_.idle_listener->visitor_arrived();
   }
 }
 

@@ -11,6 +11,7 @@
 #include "device/hatch/hatch.hpp"
 #include "host/display/display.hpp"
 #include "host/motif_file.hpp"
+#include "host/kiosk/attract.hpp"
 #include "host/kiosk/idle.hpp"
 #include "host/kiosk/orbit.hpp"
 #include "host/kiosk/pen_connection.hpp"
@@ -53,6 +54,7 @@ struct KioskLoopOptions {
   IdleListener* idle_listener = nullptr;
   VisitorTools* tools = nullptr;  // the tool strip shown over the frame; none: no strip
   StampPainter* stamps = nullptr;  // grown a frame's budget per turn
+  AttractMode* attract = nullptr;  // drawn while idle, with the hint over it; none: the idle kiosk waits
 };
 
 class KioskLoop {
@@ -79,6 +81,7 @@ class KioskLoop {
   // A clean object in the starting view; the visitor's strokes go.
   void reset_visit();
   const IdleWatch& idle_watch() const { return idle_; }
+  bool attracting() const { return options_.attract && options_.attract->active(); }
 
  private:
   bool quit_asked();
@@ -87,6 +90,9 @@ class KioskLoop {
   bool paint_hatching();             // true when an increment was painted
   void watch_idle(int64_t now);
   bool grow_stamp();                 // the same for a stamp
+  void start_attract(int64_t now);
+  void stop_attract();
+  int64_t next_due_us() const;       // the pen's or attract mode's next sample
   void show_changes();
   void show_tools();
   void present();
@@ -110,7 +116,7 @@ class KioskLoop {
   DisplayStats before_drawing_{};
   std::unique_ptr<KioskTurn> turn_;
   IdleWatch idle_;
-  std::vector<uint32_t> strip_pixels_;
+  std::vector<uint32_t> strip_pixels_, hint_pixels_;
   Watchdog watchdog_;
 };
 

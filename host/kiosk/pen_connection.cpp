@@ -31,6 +31,12 @@ void PenConnection::try_open(int64_t now_us) {
   last_error_.clear();
   feeder_ = std::make_unique<StrokeFeeder>(std::move(source), screen_, options_);
   feeder_->on_stroke_end(sink_);
+  feeder_->on_gesture(gesture_listener_);
+}
+
+void PenConnection::on_gesture(std::function<void(const gesture::GestureEvent&)> listener) {
+  gesture_listener_ = std::move(listener);
+  if (feeder_) feeder_->on_gesture(gesture_listener_);
 }
 
 void PenConnection::on_stroke_end(StrokeSink sink) {

@@ -33,6 +33,8 @@ class PenConnection {
   void finish(Canvas& canvas);
   // Told of each stroke once it has ended, whatever source it came from.
   void on_stroke_end(StrokeSink sink);
+  // Told of every gesture as it happens (a tablet opened again hears the same).
+  void on_gesture(std::function<void(const gesture::GestureEvent&)> listener);
 
   // Given a recording (the kiosk's --replay or the demo), not a spec.
   bool is_replay() const { return replaying_; }
@@ -65,6 +67,7 @@ class PenConnection {
   int64_t next_attempt_us_ = 0;
   std::string last_error_;
   StrokeSink sink_;
+  std::function<void(const gesture::GestureEvent&)> gesture_listener_;
   bool waiting_ = false;  // the tablet went away; the source waits for it
 };
 

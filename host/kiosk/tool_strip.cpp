@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "host/commands.hpp"
+#include "host/kiosk/line_art.hpp"
 
 namespace furrow::host {
 
@@ -11,23 +12,6 @@ namespace {
 
 constexpr Rgba strip_paper = 0xfff3f0ea, strip_edge = 0xffd6d0c4, face = 0xfffbfaf7, face_edge = 0xffdcd6cb;
 constexpr Rgba graphite = 0xff3a3f4b, muted = 0xffb9b4aa, alarm_face = 0xffefd3c8, alarm_ink = 0xff9a3b22;
-
-struct P {
-  double x, y;
-};
-
-double segment_distance(P p, P a, P b) {
-  const double dx = b.x - a.x, dy = b.y - a.y;
-  const double len2 = dx * dx + dy * dy;
-  const double t = len2 > 0 ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / len2, 0.0, 1.0) : 0.0;
-  return std::hypot(p.x - a.x - t * dx, p.y - a.y - t * dy);
-}
-
-double polyline_distance(P p, const std::vector<P>& line) {
-  double d = 1e9;
-  for (size_t i = 1; i < line.size(); ++i) d = std::min(d, segment_distance(p, line[i - 1], line[i]));
-  return d;
-}
 
 // Each motif's stamp shows a first step of its curve, in the icon's unit square.
 std::vector<P> motif_glyph(int motif) {
@@ -62,16 +46,6 @@ struct Icon {
     return d;
   }
 };
-
-Rgba mix(Rgba under, Rgba over, double a) {
-  a = std::clamp(a, 0.0, 1.0) * double((over >> 24) & 0xff) / 255.0;
-  Rgba out = 0xff000000;
-  for (int s = 0; s < 24; s += 8) {
-    const double u = double((under >> s) & 0xff), o = double((over >> s) & 0xff);
-    out |= Rgba(std::lround(u + (o - u) * a)) << s;
-  }
-  return out;
-}
 
 Icon icon_for(const ToolButton& b, const StripSpec& spec, const StripState& st) {
   Icon icon;
