@@ -435,6 +435,79 @@ void a_stroke_begun_as_the_pen_comes_leaves_no_trace_of_attract_mode(void**) {
   assert_int_equal(with, without);
 }
 
+// One stroke at row `y` of a 160x120 screen, 0.2 s long, the pen then leaving.
+void write_one_stroke(const std::string& path, int y) {
+  FILE* f = std::fopen(path.c_str(), "w");
+  assert_non_null(f);
+  std::fprintf(f, "furrow-pen 1\ndevice test pen\nx 0 1600 100\ny 0 1200 100\npressure 0 1023 0\n"
+                  "tilt_x -64 63 1\ntilt_y -64 63 1\nsamples\n");
+  for (int i = 0; i <= 40; ++i) std::fprintf(f, "%d %d %d 700 0 0 p rd\n", i * 5000, 600 + 10 * i, y * 10);
+  std::fprintf(f, "205000 0 0 0 0 0 - -\n");
+  std::fclose(f);
+}
+
+// Attract mode's rounds, on a virtual clock a frame at a time: the folder's recordings in turn by
+// name (the first's stroke at row 56, the second's at row 68), each followed by the motif
+// painted over it, the picture held attract_hold_us, then cleared before the next round.
+void attract_mode_plays_the_folder_in_turn_then_paints_holds_and_clears(void**) {
+  const std::string dir = furrow_test::make_temp_dir("test-attract-rounds");
+  write_one_stroke(dir + "/1-upper.fpen", 56);
+  write_one_stroke(dir + "/2-lower.fpen", 68);
+  const host::Size size{160, 120};
+  host::Session session(host::Model::load("builtin:sphere"), size, host::default_view);
+  session.render_background(2);
+  const Canvas& c = session.canvas();
+  const host::Motif gosper = host::load_motif("gosper", false);
+  HatchParams params;
+  params.count = 2;
+  host::AttractMode attract(session.canvas(), size,
+                            host::attract_setup(host::checked_attract_recordings(dir), &gosper, &params,
+                                                session.model(), session.camera()));
+  const int64_t frame = second / 60;
+  int64_t now = 0;
+  attract.start(now);
+  // Playing, then painting: each turn until the hold begins.
+  int upper = -1, lower = -1, painting_turns = 0, ink_after_playing = -1;
+  for (;;) {
+    if (attract.painting()) {
+      if (ink_after_playing < 0) {
+        ink_after_playing = inked_in_rows(c, 0, size.height);
+        upper = inked_in_rows(c, 50, 62);
+        lower = inked_in_rows(c, 63, 80);
+      }
+      ++painting_turns;
+    } else if (painting_turns > 0) {
+      break;  // holding
+    }
+    attract.turn(now += frame);
+    assert_true(now < 60 * second);
+  }
+  assert_true(upper > 0);
+  assert_int_equal(lower, 0);
+  assert_true(inked_in_rows(c, 0, size.height) > ink_after_playing);  // the motif's ink over the recording's
+  assert_int_equal(attract.rounds(), 1);
+  // Held: nothing changes until attract_hold_us has passed, then the ink goes and round two
+  // plays the second recording.
+  const int held = inked_in_rows(c, 0, size.height);
+  const int64_t hold_end = attract.next_due_us();
+  assert_true(hold_end - now <= host::attract_hold_us);
+  while (now + frame < hold_end) {
+    assert_false(attract.turn(now += frame));
+    assert_int_equal(inked_in_rows(c, 0, size.height), held);
+  }
+  assert_true(attract.turn(now = hold_end));
+  assert_int_equal(attract.rounds(), 2);
+  assert_int_equal(inked_in_rows(c, 0, size.height), 0);
+  for (int i = 0; i < 8; ++i) attract.turn(now += frame);  // the stroke under way, no motif yet
+  assert_false(attract.painting());
+  assert_int_equal(inked_in_rows(c, 50, 62), 0);
+  assert_true(inked_in_rows(c, 63, 80) > 0);
+  assert_int_equal(attract.strokes(), 2);
+  attract.stop();
+  assert_false(attract.active());
+  furrow_test::remove_tree(dir);
+}
+
 // The attract folder is named with the file and line when it is relative, missing or holds no
 // recording; a recording in it that is broken is named with its own file and line.
 void a_bad_attract_folder_is_named_with_file_and_line(void**) {
@@ -489,6 +562,7 @@ int main() {
       cmocka_unit_test(the_loop_resets_after_the_idle_timeout_and_not_before),
       cmocka_unit_test(attract_mode_draws_while_idle_and_the_pen_stops_it),
       cmocka_unit_test(a_stroke_begun_as_the_pen_comes_leaves_no_trace_of_attract_mode),
+      cmocka_unit_test(attract_mode_plays_the_folder_in_turn_then_paints_holds_and_clears),
       cmocka_unit_test(a_bad_attract_folder_is_named_with_file_and_line),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
