@@ -27,6 +27,7 @@ extern "C" {
 #include "host/commands.hpp"
 #include "host/frame_hash.hpp"
 #include "host/kiosk/attract.hpp"
+#include "host/kiosk/hint.hpp"
 #include "host/kiosk/idle.hpp"
 #include "host/kiosk/journal.hpp"
 #include "host/kiosk/kiosk_loop.hpp"
@@ -304,11 +305,28 @@ struct TurnProbe : host::LoopObserver {
   mutable int most_ink_attracting = 0, turns_attracting = 0;
   mutable bool arrived = false, attracting_at_arrival = true;
   mutable uint64_t hash_at_arrival = 0;
+  // What the window showed on the 30th turn attracting, against the canvas: pixels that differ
+  // inside the hint's card and outside it.
+  host::Display* display = nullptr;
+  mutable int card_differs = -1, elsewhere_differs = -1;
   void presented(int64_t, int64_t) override {}
+  void compare_window() const {
+    const int w = canvas->width(), h = canvas->height();
+    std::vector<uint32_t> shown;
+    std::string error;
+    if (!display->read_back(shown, error)) fail_msg("%s", error.c_str());
+    const Rect card = host::hint_place({w, h}, Rect{});
+    card_differs = elsewhere_differs = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const bool differs = shown[size_t(y) * w + x] != canvas->framebuffer()[size_t(y) * w + x];
+        (x >= card.x0 && x < card.x1 && y >= card.y0 && y < card.y1 ? card_differs : elsewhere_differs) += differs;
+      }
+  }
   bool enough() const override {
     const int w = canvas->width(), h = canvas->height();
     if (loop->attracting()) {
-      ++turns_attracting;
+      if (++turns_attracting == 30) compare_window();
       most_ink_attracting = std::max(most_ink_attracting, inked_in_rows(*canvas, 0, h));
     }
     if (pen->pen_in_range() && turns_attracting > 0 && !arrived) {
@@ -327,7 +345,8 @@ uint64_t clean_hash(host::Size size) {
 }
 
 // The whole loop, headless on the replay's clock, with a 2 s idle timeout: once the visitor's
-// pen has been away that long the bundled demo draws (its ink appears, none of it journalled),
+// pen has been away that long the bundled demo draws (its ink appears, none of it journalled;
+// the hint's card shows in the window over the frame and not in it),
 // and the frame the pen comes near in, attract mode has stopped and the canvas is the clean
 // object's, pixel for pixel; the visitor's second stroke is then the only ink.
 void attract_mode_draws_while_idle_and_the_pen_stops_it(void**) {
@@ -336,6 +355,7 @@ void attract_mode_draws_while_idle_and_the_pen_stops_it(void**) {
   d.fullscreen = false;
   d.window_width = 160;
   d.window_height = 120;
+  d.present = host::PresentPath::surface;  // the window's own pixels, overlays and all, read back
   std::string error;
   auto display = host::Display::open(d, error);
   assert_non_null(display.get());
@@ -356,6 +376,7 @@ void attract_mode_draws_while_idle_and_the_pen_stops_it(void**) {
   TurnProbe probe;
   probe.pen = &pen;
   probe.canvas = &session.canvas();
+  probe.display = display.get();
   host::KioskLoopOptions o;
   o.exit_when_done = true;
   o.threads = 2;
@@ -371,6 +392,9 @@ void attract_mode_draws_while_idle_and_the_pen_stops_it(void**) {
 
   print_message("attract: %d turns, %d inked pixels at most, %llu strokes\n", probe.turns_attracting, probe.most_ink_attracting, (unsigned long long)attract.strokes());
   assert_true(probe.turns_attracting > 60);
+  // The card is on the screen over the frame, never in it; the rest of the window is the frame.
+  assert_true(probe.card_differs > 1000);
+  assert_int_equal(probe.elsewhere_differs, 0);
   assert_true(probe.most_ink_attracting > 50);
   assert_true(attract.strokes() > 0);
   assert_true(probe.arrived);

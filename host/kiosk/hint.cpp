@@ -123,6 +123,7 @@ Rect hint_place(Size frame, const Rect& avoid) {
   const int w = std::min(free.x1 - free.x0, int(std::ceil(text_width(attract_hint_text) * x_height + h * 1.4)));
   const int total_h = h + h / 10;
   const int x0 = (free.x0 + free.x1 - w) / 2, y0 = free.y1 - total_h - (free.y1 - free.y0) / 28;
+  if (w < h * 2 || y0 < free.y0) return Rect{};  // no room: no card
   return Rect{x0, y0, x0 + w, y0 + total_h};
 }
 

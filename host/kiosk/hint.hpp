@@ -15,7 +15,8 @@ namespace furrow::host {
 inline constexpr std::string_view attract_hint_text = "Pick up the pen to draw";
 
 // Where the card goes on a frame of `frame` pixels: centred under the object, clear of `avoid`
-// (the tool strip, or an empty rectangle). Its height follows the frame's smaller side.
+// (the tool strip, or an empty rectangle). Its height follows the frame's smaller side; empty
+// when the frame is too small for it.
 Rect hint_place(Size frame, const Rect& avoid);
 
 // The card's image for `where` (its width x height, opaque 0xAARRGGBB). `under` is the frame

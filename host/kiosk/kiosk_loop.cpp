@@ -115,8 +115,10 @@ bool KioskLoop::grow_stamp() { return options_.stamps && options_.stamps->grow()
 void KioskLoop::start_attract(int64_t now) {
   if (!options_.attract) return;
   const Rect where = hint_place(session_.size(), options_.tools ? options_.tools->strip().area() : Rect{});
-  paint_hint(where, canvas_.framebuffer(), canvas_.width(), hint_pixels_);
-  display_.set_overlay(hint_pixels_.data(), where, OverlayLayer::hint);
+  if (!where.empty()) {
+    paint_hint(where, canvas_.framebuffer(), canvas_.width(), hint_pixels_);
+    display_.set_overlay(hint_pixels_.data(), where, OverlayLayer::hint);
+  }
   options_.attract->start(now);
 }
 
