@@ -251,6 +251,7 @@ std::unique_ptr<AttractMode> open_attract(const KioskInputs& in, Session& sessio
   AttractSetup setup = attract_setup(in.attract_recordings, hatch ? &*in.motif : nullptr, hatch ? &in.hatch : nullptr,
                                      session.model(), session.camera());
   setup.max_pause_us = headless ? 0 : live_replay_max_pause_us;
+  setup.rounds_per_start = headless ? 1 : 0;
   drawing.filters = hal::settings::filters(in.pen_settings);
   setup.drawing = std::move(drawing);
   return std::make_unique<AttractMode>(session.canvas(), frame, std::move(setup));

@@ -529,6 +529,23 @@ void attract_mode_plays_the_folder_in_turn_then_paints_holds_and_clears(void**) 
   assert_int_equal(attract.strokes(), 2);
   attract.stop();
   assert_false(attract.active());
+
+  // One round a start (a headless replay's): after its hold it rests, drawing nothing and due
+  // nowhere, so the simulated clock skips to the pen's next sample.
+  host::AttractSetup once = host::attract_setup(host::checked_attract_recordings(dir), nullptr, nullptr, session.model(),
+                                                session.camera());
+  once.motifs.clear();
+  once.hatch.clear();
+  once.rounds_per_start = 1;
+  host::AttractMode one(session.canvas(), size, std::move(once));
+  session.canvas().clear_ink();
+  one.start(now);
+  while (one.next_due_us() >= 0 && now < 120 * second) one.turn(now = std::max(now + frame, one.next_due_us()));
+  assert_true(one.active());
+  assert_int_equal(one.rounds(), 1);
+  assert_int_equal(inked_in_rows(c, 0, size.height), 0);
+  assert_false(one.turn(now += 3600 * second));
+  assert_true(now < 3700 * second);
   furrow_test::remove_tree(dir);
 }
 

@@ -66,6 +66,16 @@ std::unique_ptr<hal::PenSource> AttractMode::open_next() {
 
 void AttractMode::start(int64_t now_us) {
   stop();
+  rounds_this_start_ = 0;
+  next_round(now_us);
+}
+
+void AttractMode::next_round(int64_t now_us) {
+  if (setup_.rounds_per_start > 0 && rounds_this_start_ >= setup_.rounds_per_start) {
+    phase_ = Phase::resting;
+    return;
+  }
+  ++rounds_this_start_;
   ++rounds_;
   std::unique_ptr<hal::PenSource> source = open_next();
   if (!source) {
@@ -123,8 +133,9 @@ bool AttractMode::turn(int64_t now_us) {
     case Phase::holding:
       if (now_us < hold_until_us_) return false;
       canvas_.clear_ink();
-      start(now_us);
+      next_round(now_us);
       return true;
+    case Phase::resting: return false;
   }
   return false;
 }

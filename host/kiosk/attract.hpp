@@ -29,6 +29,9 @@ struct AttractSetup {
   std::vector<Motif> motifs;            // painted in turn after each recording; none: no painting
   std::vector<HatchParams> hatch;       // one for each motif, fitted to the view
   int64_t max_pause_us = 0;             // a recording's pauses cut to this (0: as recorded)
+  // Rounds from one start() to the next (0: no limit). A headless replay plays one, so a long
+  // pause in it is skipped rather than drawn through on the simulated clock.
+  int rounds_per_start = 0;
   FeederOptions drawing;                // the brush and filters; hooks, pad actions unused
 };
 
@@ -61,7 +64,9 @@ class AttractMode {
   uint64_t rounds() const { return rounds_; }
 
  private:
-  enum class Phase : uint8_t { off, playing, painting, holding };
+  // resting: the rounds of this start are done; active, drawing nothing, until stopped.
+  enum class Phase : uint8_t { off, playing, painting, holding, resting };
+  void next_round(int64_t now_us);
   std::unique_ptr<hal::PenSource> open_next();
   void begin_painting(int64_t now_us);
 
@@ -73,6 +78,7 @@ class AttractMode {
   std::unique_ptr<HatchPainter> painter_;
   size_t next_recording_ = 0, next_motif_ = 0;
   uint64_t rounds_ = 0, strokes_done_ = 0;
+  int rounds_this_start_ = 0;
   int64_t hold_until_us_ = 0;
 };
 

@@ -130,15 +130,21 @@ void KioskLoop::stop_attract() {
   display_.set_overlay(nullptr, Rect{}, OverlayLayer::hint);
 }
 
+// Attract mode's turn, unless the pen is near: then it stops and the canvas is clean.
+bool KioskLoop::attract_turn(int64_t now) {
+  if (pen_.pen_in_range()) stop_attract();
+  return attracting() && options_.attract->turn(now);
+}
+
 // What the simulated clock may skip to: the pen's next sample, attract mode's, or (with attract
-// mode to begin) the idle timeout, whichever comes first.
+// mode to begin, the pen away) the idle timeout, whichever comes first.
 int64_t KioskLoop::next_due_us() const {
   int64_t due = pen_.next_due_us();
   const auto sooner = [&due](int64_t t) {
     if (t >= 0 && (due < 0 || t < due)) due = t;
   };
   if (attracting()) sooner(options_.attract->next_due_us());
-  if (options_.attract && !idle_.idle()) sooner(idle_.last_near_us() + idle_.timeout_us());
+  if (options_.attract && !idle_.idle() && !pen_.pen_in_range()) sooner(idle_.last_near_us() + idle_.timeout_us());
   return due;
 }
 
@@ -218,8 +224,7 @@ void KioskLoop::run() {
     const int64_t now = now_us();
     watch_idle(now);
     const bool samples = pump_pen(now);
-    if (pen_.pen_in_range()) stop_attract();
-    const bool attracted = attracting() && options_.attract->turn(now);
+    const bool attracted = attract_turn(now);
     const bool hatched = paint_hatching();
     const bool painted = grow_stamp() || hatched || attracted;
     const bool painting = (painter_ && !painter_->finished()) || (options_.stamps && options_.stamps->growing()) ||

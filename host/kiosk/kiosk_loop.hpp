@@ -54,7 +54,9 @@ struct KioskLoopOptions {
   IdleListener* idle_listener = nullptr;
   VisitorTools* tools = nullptr;  // the tool strip shown over the frame; none: no strip
   StampPainter* stamps = nullptr;  // grown a frame's budget per turn
-  AttractMode* attract = nullptr;  // drawn while idle, with the hint over it; none: the idle kiosk waits
+  // Drawn while idle, with the hint over it (none: the idle kiosk waits). The loop then listens
+  // to the pen's gestures (PenConnection::on_gesture) for its proximity.
+  AttractMode* attract = nullptr;
 };
 
 class KioskLoop {
@@ -92,6 +94,7 @@ class KioskLoop {
   bool grow_stamp();                 // the same for a stamp
   void start_attract(int64_t now);
   void stop_attract();
+  bool attract_turn(int64_t now);    // true when attract mode drew
   int64_t next_due_us() const;       // the pen's or attract mode's next sample
   void show_changes();
   void show_tools();
