@@ -21,6 +21,7 @@
 #include "host/display/display.hpp"
 #include "host/hatch_options.hpp"
 #include "host/kiosk/gallery.hpp"
+#include "host/kiosk/attract.hpp"
 #include "host/kiosk/journal.hpp"
 #include "host/kiosk/kiosk_loop.hpp"
 #include "host/kiosk/kiosk_report.hpp"
@@ -86,6 +87,7 @@ struct KioskInputs {
   bool gallery_default = false; // the state folder's: kept only for a tablet on a screen
   GalleryQuota quota;
   BrushKind brush = BrushKind::plain;
+  std::vector<std::string> attract_recordings;  // the attract-folder's, checked; none: the demo
 };
 
 // Pen settings: the configuration file, then the command line over it.
@@ -171,6 +173,7 @@ KioskInputs gather_inputs(const KioskOptions& o) {
   // Asked for on the command line: a folder that cannot be made is refused before the visitors come.
   if (!o.record_sessions.empty() && !files::make_folders(o.record_sessions, 0755, error))
     throw CommandError("--record-sessions: " + error);
+  in.attract_recordings = checked_attract_recordings(in.kiosk_settings.attract_folder.value_or(""));
   return in;
 }
 
@@ -275,6 +278,20 @@ VisitArchiveSetup archive_setup(const KioskOptions& o, const KioskInputs& in, co
   return a;
 }
 
+// Attract mode draws as the visitor's pen would (its brush and filters) and at the pace a
+// recording replays at on this display.
+std::unique_ptr<AttractMode> open_attract(const KioskInputs& in, Session& session, Size frame, FeederOptions drawing,
+                                          bool headless) {
+  const bool hatch = in.motif.has_value();
+  AttractSetup setup = attract_setup(in.attract_recordings, hatch ? &*in.motif : nullptr, hatch ? &in.hatch : nullptr,
+                                     session.model(), session.camera());
+  setup.max_pause_us = headless ? 0 : live_replay_max_pause_us;
+  setup.rounds_per_start = headless ? 1 : 0;
+  drawing.filters = hal::settings::filters(in.pen_settings);
+  setup.drawing = std::move(drawing);
+  return std::make_unique<AttractMode>(session.canvas(), frame, std::move(setup));
+}
+
 void run_kiosk(const KioskOptions& o) {
   install_quit_signal_handlers();
   KioskInputs in = gather_inputs(o);
@@ -298,6 +315,8 @@ void run_kiosk(const KioskOptions& o) {
   const KioskLoop* running = nullptr;
   VisitArchive archive(session.canvas(), [&running] { return running ? running->strokes() : StrokeList{}; },
                        archive_setup(o, in, *display, gallery, journal.get()));
+  // Attract mode's pen is not a visitor's: it draws as theirs would but is kept by nothing.
+  const std::unique_ptr<AttractMode> attract = open_attract(in, session, frame, drawing, display->headless());
   drawing.sample_read = archive.sample_tap();
   PenConnection pen = open_pen(in, display->headless(), frame, drawing);
   KioskLoopOptions options;
@@ -308,6 +327,7 @@ void run_kiosk(const KioskOptions& o) {
   options.user_may_quit = !display->headless() && in.window.has_value();
   options.tools = tools.get();
   options.stamps = stamps.get();
+  options.attract = attract.get();
   options.stall_after_turns = o.stall_after_turns;
   options.idle_listener = &archive;
   if (journal) pen.on_stroke_end([&journal](const Stroke& s) { journal->append_stroke(s); });

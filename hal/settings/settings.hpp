@@ -28,6 +28,8 @@
 //                         (default: the state folder's gallery/, next to the journal)
 //   gallery-keep-sessions N: the newest N sessions are kept (1..1000000; default 1000)
 //   gallery-max-mb        M: the newest sessions that fit in M megabytes (1..1000000; default 2048)
+//   attract-folder        an absolute path: a folder of .fpen recordings that the idle kiosk
+//                         plays in turn, by name (default: the bundled demo)
 // The two filters are not sample processing: gesture/ runs them on whatever source is drawn
 // (a tablet, its recording, the demo), over the tablets file's choice.
 #pragma once
@@ -74,14 +76,18 @@ struct KioskSettings {
   std::optional<int64_t> idle_timeout_us;
   std::optional<std::string> gallery;  // a folder, or "none"
   std::optional<int64_t> gallery_keep_sessions, gallery_max_mb;
+  std::optional<std::string> attract_folder;     // checked to hold at least one recording
 };
-inline constexpr std::array<std::string_view, 7> kiosk_keys = {"palette", "tool-strip-side", "barrel-button",
+inline constexpr std::array<std::string_view, 8> kiosk_keys = {"palette", "tool-strip-side", "barrel-button",
                                                                "idle-timeout", "gallery", "gallery-keep-sessions",
-                                                               "gallery-max-mb"};
+                                                               "gallery-max-mb", "attract-folder"};
 inline constexpr int64_t max_gallery_count = 1'000'000;  // the largest gallery-keep-sessions and gallery-max-mb
 inline constexpr std::array<std::string_view, 5> tool_strip_sides = {"auto", "left", "right", "top", "bottom"};
 inline constexpr std::array<std::string_view, 2> barrel_buttons = {"undo", "turn"};
 inline constexpr size_t max_palette = 8;
+// The .fpen files in `folder` (not its subfolders), sorted by name. False with `error` naming
+// the folder when it cannot be read or holds none.
+bool attract_recordings(const std::string& folder, std::vector<std::string>& out, std::string& error);
 // Sets one [kiosk] key from its text; false with `error` naming the problem.
 bool set(KioskSettings& settings, std::string_view key, std::string_view value, std::string& error);
 
