@@ -97,6 +97,14 @@ void Canvas::clear_ink() {
   if (!banded()) finish_background();
 }
 
+void Canvas::clear_ink(const Rect& r) {
+  const Rect c = rect_intersection(r, Rect{0, 0, width(), height()});
+  if (banded() || c.empty()) return;
+  ink_.clear_rect(c);
+  composite(surface_.background.data(), ink_, frame_.data(), c);
+  dirty_.add(c);
+}
+
 void Canvas::record(InkOp op, const InkVertex& at) {
   const InkStep step{at, op};
   if (!banded()) {

@@ -135,6 +135,17 @@ class Canvas {
 
   // Removes all ink (the background stays); marks the frame dirty.
   void clear_ink();
+  // A whole-frame canvas: removes the ink inside r only, composites r and marks it dirty.
+  void clear_ink(const Rect& r);
+  // A whole-frame canvas: until unclip_ink(), ink lands only inside r, each pixel there as it
+  // would unclipped (a region laid again after clear_ink(r)).
+  void clip_ink(const Rect& r) { ink_.clip(r); }
+  void unclip_ink() { ink_.unclip(); }
+  // Forgets the skeleton points kept after the first `count` (ink laid again whose own
+  // skeleton is kept elsewhere).
+  void keep_skeleton(int count) {
+    if (count >= 0 && size_t(count) < skeleton_.size()) skeleton_.erase(skeleton_.begin() + count, skeleton_.end());
+  }
   // Turns to another view of the same size (a different size is ignored): the ink and the
   // skeleton go (strokes are laid again from their own skeletons); the background must be
   // rendered again before finish_background.

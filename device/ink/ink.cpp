@@ -226,6 +226,7 @@ struct Target {
   uint32_t* cover;
   int width, height;
   int row0, rows;
+  Rect clip;  // pixels outside are left as they are
   uint32_t mark_serial;  // stroke serial << 8
   const int32_t* depth;  // nullptr: no depth test
   int64_t tolerance;
@@ -276,9 +277,10 @@ Rect raster_piece(const Target& out, const Piece& s) {
   // the part of the axis inside the row's band (a conservative span, so diagonal strokes do
   // not scan their bounding box).
   const int64_t reach = r_max + half_sub + 4;
-  const int64_t row_first = imax<int64_t>(out.row0, ceil_div(imin(s.ay, s.by) - reach - half_sub, sub));
-  const int64_t row_last =
-      imin<int64_t>(out.row0 + out.rows - 1, floor_div(imax(s.ay, s.by) + reach - half_sub, sub));
+  const int64_t row_first =
+      imax<int64_t>(imax(out.row0, out.clip.y0), ceil_div(imin(s.ay, s.by) - reach - half_sub, sub));
+  const int64_t row_last = imin<int64_t>(imin(out.row0 + out.rows, out.clip.y1) - 1,
+                                         floor_div(imax(s.ay, s.by) + reach - half_sub, sub));
   const bool a_is_top = s.ay <= s.by;
   const int64_t top_x = a_is_top ? s.ax : s.bx, top_y = a_is_top ? s.ay : s.by;
   const int64_t bottom_x = a_is_top ? s.bx : s.ax, bottom_y = a_is_top ? s.by : s.ay;
@@ -289,8 +291,8 @@ Rect raster_piece(const Target& out, const Piece& s) {
   // lines of every row of a short piece up front so their misses overlap instead of queueing.
   // (Measured: the first touch of the depth buffer was a third of the raster time.)
   if (row_last - row_first < 48) {
-    const int64_t x_lo = imax<int64_t>(0, floor_div(imin(s.ax, s.bx) - reach, sub));
-    const int64_t x_hi = imin<int64_t>(out.width - 1, floor_div(imax(s.ax, s.bx) + reach, sub));
+    const int64_t x_lo = imax<int64_t>(out.clip.x0, floor_div(imin(s.ax, s.bx) - reach, sub));
+    const int64_t x_hi = imin<int64_t>(out.clip.x1 - 1, floor_div(imax(s.ax, s.bx) + reach, sub));
     for (int64_t y = row_first; y <= row_last && x_lo <= x_hi; ++y) {
       const size_t row = size_t(y - out.row0) * size_t(out.width);
       for (int64_t x = x_lo; x <= x_hi + 15; x += 16) {
@@ -317,8 +319,8 @@ Rect raster_piece(const Target& out, const Piece& s) {
       span_x0 = imin(x_at_lo, x_at_hi) - 1;
       span_x1 = imax(x_at_lo, x_at_hi) + 1;
     }
-    const int64_t col_first = imax<int64_t>(0, ceil_div(span_x0 - reach - half_sub, sub));
-    const int64_t col_last = imin<int64_t>(out.width - 1, floor_div(span_x1 + reach - half_sub, sub));
+    const int64_t col_first = imax<int64_t>(out.clip.x0, ceil_div(span_x0 - reach - half_sub, sub));
+    const int64_t col_last = imin<int64_t>(out.clip.x1 - 1, floor_div(span_x1 + reach - half_sub, sub));
     if (col_first > col_last) continue;
 
     const int64_t py = yc - s.ay;
@@ -427,6 +429,26 @@ void InkLayer::clear() {
   stroke_open_ = false;
 }
 
+Rect InkLayer::clip_or_all() const {
+  const Rect all{0, 0, width_, height_};
+  return clipped_ ? rect_intersection(clip_, all) : all;
+}
+
+void InkLayer::clip(const Rect& r) {
+  clip_ = r;
+  clipped_ = true;
+}
+
+// The cover marks go with the pixels: a stroke laid here next starts from nothing, as on a
+// layer cleared whole.
+void InkLayer::clear_rect(const Rect& r) {
+  const Rect c = rect_intersection(r, Rect{0, row0_, width_, row0_ + rows_});
+  for (int y = c.y0; y < c.y1; ++y) {
+    const size_t row = index(c.x0, y);
+    for (size_t i = row; i < row + size_t(c.x1 - c.x0); ++i) pixels_[i] = stroke_cover_[i] = 0u;
+  }
+}
+
 void InkLayer::continue_or_begin_stroke(const InkVertex& a, const InkVertex& b, bool erase) {
   if (!stroke_open_ || erase != stroke_erases_ || a.x != stroke_end_x_ || a.y != stroke_end_y_) {
     if (++serial_ > 0xffffffu) {
@@ -482,7 +504,7 @@ Rect InkLayer::raster(const InkVertex& va, const InkVertex& vb, const int32_t* s
     if (t0 > 0 || t1 < t_one) s = sub_piece(s, t0, t1);
   }
 
-  const Target out{pixels_.data(), stroke_cover_.data(), width_, height_, row0_, rows_, serial_ << 8,
+  const Target out{pixels_.data(), stroke_cover_.data(), width_, height_, row0_, rows_, clip_or_all(), serial_ << 8,
                    Erase ? nullptr : surface_depth, depth_tolerance.raw};
   // The shape's radius is max(width, 1 px) / 2, which is not linear where the width crosses
   // one pixel: split there. Both halves belong to the same stroke, so the seam is invisible.

@@ -94,6 +94,12 @@ class InkLayer {
   // size grows; clears.
   void resize_rows(int width, int height, int first, int count);
   void clear();
+  // Clears the pixels inside r only.
+  void clear_rect(const Rect& r);
+  // Until unclip(), segments change only pixels inside r; each pixel inside gets exactly the
+  // value it gets unclipped (laying again a region of the picture).
+  void clip(const Rect& r);
+  void unclip() { clipped_ = false; }
   int width() const { return width_; }
   int height() const { return height_; }
   int row0() const { return row0_; }
@@ -119,6 +125,7 @@ class InkLayer {
   template <bool Erase>
   Rect raster(const InkVertex& a, const InkVertex& b, const int32_t* surface_depth, fx depth_tolerance);
   void continue_or_begin_stroke(const InkVertex& a, const InkVertex& b, bool erase);
+  Rect clip_or_all() const;
   int width_ = 0, height_ = 0;
   int row0_ = 0, rows_ = 0;
   std::vector<Rgba> pixels_;
@@ -127,6 +134,8 @@ class InkLayer {
   uint32_t serial_ = 0;  // 24 bits; 0 marks pixels no stroke has touched since the last reset
   bool stroke_open_ = false;
   bool stroke_erases_ = false;
+  bool clipped_ = false;
+  Rect clip_{};
   fx stroke_end_x_{}, stroke_end_y_{};
 };
 
