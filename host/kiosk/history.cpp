@@ -4,6 +4,25 @@
 
 namespace furrow::host {
 
+void keep_skeleton_since(const Canvas& canvas, int from, Stroke& into) {
+  const std::vector<SkeletonPoint>& sk = canvas.skeleton();
+  for (size_t i = size_t(from < 0 ? 0 : from); i < sk.size(); ++i) {
+    StrokePoint p;
+    static_cast<SkeletonPoint&>(p) = sk[i];
+    into.points.push_back(p);
+  }
+}
+
+Brush skeleton_brush(const Brush& drawn) {
+  Brush b;
+  b.style = drawn.style;
+  if (drawn.tone == ToneMode::color) {
+    b.tone = ToneMode::color;
+    b.tone_source = drawn.tone_source;
+  }
+  return b;
+}
+
 void History::add_stroke(const Stroke& stroke) {
   while (entries_.size() > done_) {
     bytes_ -= stroke_bytes(entries_.back().stroke);
@@ -63,37 +82,62 @@ void History::reset() {
   done_ = floor_ = bytes_ = 0;
 }
 
+namespace {
+
 // The pixels a stroke's ink can cover: its projected skeleton, padded by its widest line.
-Rect History::reach(const Canvas& canvas, const Entry& e) const {
-  if (e.clears || e.stroke.points.empty()) return Rect{0, 0, canvas.width(), canvas.height()};
+Rect reach(const Canvas& canvas, const Stroke& stroke) {
+  const Rect frame{0, 0, canvas.width(), canvas.height()};
   int x0 = INT32_MAX, y0 = INT32_MAX, x1 = INT32_MIN, y1 = INT32_MIN;
-  for (const StrokePoint& p : e.stroke.points) {
+  for (const StrokePoint& p : stroke.points) {
     const Projected s = canvas.camera().project(p.point);
     x0 = std::min(x0, s.x.to_int_floor());
     y0 = std::min(y0, s.y.to_int_floor());
     x1 = std::max(x1, s.x.to_int_floor() + 1);
     y1 = std::max(y1, s.y.to_int_floor() + 1);
   }
-  const int pad = e.stroke.brush.style.max_width.to_int_floor() * 3 + 16;  // the eraser end erases wider
-  return rect_intersection(Rect{x0 - pad, y0 - pad, x1 + pad, y1 + pad}, Rect{0, 0, canvas.width(), canvas.height()});
+  if (x1 < x0) return {};
+  const int pad = stroke.brush.style.max_width.to_int_floor() * 3 + 16;  // the eraser end erases wider
+  return rect_intersection(Rect{x0 - pad, y0 - pad, x1 + pad, y1 + pad}, frame);
 }
+
+}  // namespace
 
 std::vector<const Stroke*> History::in_force() const {
   size_t from = 0;
   for (size_t i = 0; i < done_; ++i)
     if (entries_[i].clears) from = i + 1;
   std::vector<const Stroke*> out;
+  if (from == 0 && under_ && !under_->points.empty()) out.push_back(under_);
   for (size_t i = from; i < done_; ++i) out.push_back(&entries_[i].stroke);
   return out;
 }
 
-// The ink laid again from the last clear in force; only the changed entry's pixels go to the
-// display (the rest came out as they were).
+// Only the changed entry's region is laid again (a clear's is the frame: everything is), and
+// only that region goes to the display.
 void History::redraw(Canvas& canvas, const Entry& changed) {
-  canvas.clear_ink();
-  for (const Stroke* s : in_force()) draw_stroke(canvas, *s);
+  const Rect frame{0, 0, canvas.width(), canvas.height()};
+  const Rect region = changed.clears ? frame : reach(canvas, changed.stroke);
+  const std::vector<const Stroke*> strokes = in_force();
+  relaid_ = 0;
+  if (region == frame || canvas.banded()) {
+    canvas.clear_ink();
+    for (const Stroke* s : strokes) draw_stroke(canvas, *s);
+    relaid_ = strokes.size();
+  } else {
+    // The skeletons are the history's: the canvas keeps none of what is laid again.
+    const int kept = canvas.skeleton_size();
+    canvas.clear_ink(region);
+    canvas.clip_ink(region);
+    for (const Stroke* s : strokes) {
+      if (rect_intersection(reach(canvas, *s), region).empty()) continue;
+      draw_stroke(canvas, *s);
+      ++relaid_;
+    }
+    canvas.unclip_ink();
+    canvas.keep_skeleton(kept);
+  }
   canvas.dirty().clear();
-  canvas.dirty().add(reach(canvas, changed));
+  canvas.dirty().add(region);
 }
 
 }  // namespace furrow::host

@@ -1,7 +1,12 @@
 // The drawing's history: the strokes and clears of a visitor, in order, as skeletons (the
-// drawing's truth), with an undo position. Undo and redo lay the ink again from the skeletons
-// (the ink cleared, every entry still in force drawn anew, exactly as when drawn live) and hand
-// the display only the region the entry touched.
+// drawing's truth), with an undo position. Undo and redo lay the ink again from the skeletons,
+// only in the region the entry touched: the ink there is cleared and the strokes in force that
+// reach into it are drawn anew, clipped to it, in order, so every pixel comes out exactly as if
+// the whole drawing had been laid again; the display gets only that region. Undoing a clear
+// lays everything again.
+//
+// Under the entries may lie ink that is not the visitor's to undo (the kiosk's hatching, as its
+// skeleton): laid first whenever the ink is laid again, gone with a clear like the rest.
 //
 // Memory: the entries' skeletons count against a bound (history_budget_bytes); past it, entries
 // that can only be reached by redo go first, then what an old clear hid, then the oldest strokes
@@ -16,6 +21,14 @@
 #include "device/stroke/stroke.hpp"
 
 namespace furrow::host {
+
+// Appends to `into` the skeleton points `canvas` kept from index `from` on, pressures and lifts
+// final (tone and dashes were applied as they were drawn), so laying `into` again on the same
+// view gives the same pixels.
+void keep_skeleton_since(const Canvas& canvas, int from, Stroke& into);
+// The brush such a skeleton is laid again with: the pen of `drawn`; a colour tone is taken
+// anew on each view (a width tone is in the pressures already).
+Brush skeleton_brush(const Brush& drawn);
 
 inline constexpr size_t history_budget_bytes = size_t(8) << 20;
 
@@ -36,9 +49,13 @@ class History {
   // Forgets everything (a new visitor); the canvas is left as it is.
   void reset();
 
-  // The strokes and stamps on the canvas now, in order (from the last clear in force): what a
-  // turned view lays again.
+  // The strokes and stamps on the canvas now, in order (from the last clear in force; the
+  // underlay first when no clear is in force): what a turned view lays again.
   std::vector<const Stroke*> in_force() const;
+  // `under` (or nothing) lies under the entries; it must outlive the history, and may grow.
+  void set_underlay(const Stroke* under) { under_ = under; }
+  // Strokes the last undo or redo laid again (those reaching into its region).
+  size_t relaid() const { return relaid_; }
 
   size_t bytes() const { return bytes_; }
   size_t entries() const { return entries_.size(); }
@@ -52,13 +69,14 @@ class History {
   };
   void redraw(Canvas& canvas, const Entry& changed);
   void keep_to_budget();
-  Rect reach(const Canvas& canvas, const Entry& e) const;
 
   std::vector<Entry> entries_;
   size_t done_ = 0;   // entries_[0, done_) are in force
   size_t floor_ = 0;  // undo stops here
   size_t bytes_ = 0;
   size_t budget_;
+  const Stroke* under_ = nullptr;
+  size_t relaid_ = 0;
 };
 
 }  // namespace furrow::host

@@ -60,12 +60,7 @@ void StampPainter::keep() {
   painter_.reset();
   Stroke s;
   s.brush.style = params_.style;
-  const std::vector<SkeletonPoint>& sk = canvas_.skeleton();
-  for (size_t i = size_t(from_); i < sk.size(); ++i) {
-    StrokePoint p;
-    static_cast<SkeletonPoint&>(p) = sk[i];
-    s.points.push_back(p);
-  }
+  keep_skeleton_since(canvas_, from_, s);
   if (!s.points.empty()) tools_.stamped(s);
 }
 
