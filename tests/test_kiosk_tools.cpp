@@ -3,13 +3,18 @@
 // replayed through the gestures onto a real model: a palette tap changes the colour of later
 // ink; undo gives exactly the picture of a replay that never drew the stroke, redo gives it
 // back, and only the stroke's region is handed to the display; clear asks for a second tap;
-// the strip's targets are at least 8 mm on every screen from 1280x800 to 3840x2160.
+// the strip's targets are at least 8 mm on every screen from 1280x800 to 3840x2160; undo with
+// many strokes lays again only those reaching into its region; a drag that starts on the
+// background turns the object, one that starts on it draws.
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "hal/replay/replay.hpp"
+#include "host/display/display.hpp"
 #include "host/frame_hash.hpp"
 #include "host/kiosk/stamps.hpp"
 #include "host/kiosk/tools.hpp"
@@ -416,6 +421,139 @@ void turn_tool_drags_turn(void**) {
   assert_int_equal(k.tools.history().in_force().size(), 1);
 }
 
+// Twelve short strokes spread over the sphere, then one across the top left whose region holds
+// exactly two of them (crossed by it); the rest lie well beyond its reach.
+void spread_strokes(Script& s) {
+  for (int i = 0; i < 5; ++i) s.line(200 + 60 * i, 270, 225 + 60 * i, 270, 10);
+  for (int i = 0; i < 5; ++i) s.line(200 + 60 * i, 330 - 100, 225 + 60 * i, 330 - 100, 10);
+  s.line(225, 130, 225, 170, 10);  // crossed by the last stroke
+  s.line(275, 130, 275, 170, 10);  // crossed by the last stroke
+}
+void crossing_stroke(Script& s) { s.line(200, 150, 300, 150, 20); }
+
+// Undo with many strokes in force clears the last stroke's region and lays again only the two
+// strokes reaching into it, with exactly the picture of a replay that never drew it; redo lays
+// those and the stroke again and gives back the picture with it.
+void undo_lays_again_only_the_strokes_in_its_region(void**) {
+  Kiosk without;
+  Script a;
+  spread_strokes(a);
+  without.play(a);
+  assert_int_equal(without.tools.history().entries(), 12);
+
+  Kiosk k;
+  Script b;
+  spread_strokes(b);
+  crossing_stroke(b);
+  k.play(b);
+  const uint64_t with_all = k.hash();
+  assert_int_equal(k.tools.history().entries(), 13);
+  assert_true(with_all != without.hash());
+
+  Script undo;
+  undo.tap(k.button(ToolKind::undo));
+  k.play(undo);
+  assert_int_equal(k.tools.history().in_force().size(), 12);
+  assert_int_equal(k.tools.history().relaid(), 2);
+  assert_true(k.hash() == without.hash());
+
+  Script redo;
+  redo.tap(k.button(ToolKind::redo));
+  k.play(redo);
+  assert_int_equal(k.tools.history().relaid(), 3);  // the two and the stroke itself
+  assert_true(k.hash() == with_all);
+}
+
+// The kiosk's turning on a display that shows nothing.
+struct TurningKiosk : Kiosk {
+  std::unique_ptr<Display> display;
+  std::unique_ptr<KioskTurn> turn;
+  TurningKiosk() {
+    setenv("SDL_VIDEODRIVER", "dummy", 1);
+    DisplayOptions d;
+    d.fullscreen = false;
+    d.window_width = size.width;
+    d.window_height = size.height;
+    std::string error;
+    display = Display::open(d, error);
+    assert_non_null(display.get());
+    assert_true(display->create_frame(size.width, size.height, error));
+    turn = std::make_unique<KioskTurn>(session.canvas(), default_view, [this] { return tools.history().in_force(); }, *display, 2);
+    tools.set_turn_target(turn.get());
+  }
+  bool background(int x, int y) const { return session.canvas().surface_depth(x, y).raw == depth_none; }
+};
+
+// Within two pixel sizes of the surface's depth at its pixel, for every point facing the eye
+// by 60 degrees or less; returns how many were.
+int facing_points_on_surface(const Canvas& c, const Stroke& s) {
+  const Camera& cam = c.camera();
+  int facing = 0;
+  for (const StrokePoint& p : s.points) {
+    if (dot(p.normal, normalize(cam.eye() - p.point)) <= fx::ratio(1, 2)) continue;
+    const Projected q = cam.project(p.point);
+    const int x = q.x.to_int_floor(), y = q.y.to_int_floor();
+    assert_true(x >= 0 && x < c.width() && y >= 0 && y < c.height());
+    const fx surface = c.surface_depth(x, y);
+    assert_int_not_equal(surface.raw, depth_none);
+    assert_true(std::abs(q.depth.raw - surface.raw) < 2 * cam.pixel_size_at(q.depth).raw);
+    ++facing;
+  }
+  return facing;
+}
+
+// A drag that starts on the background (above the sphere) turns the object: the yaw follows
+// the pen, nothing is drawn, the stroke already drawn is laid again on the turned view on the
+// surface. A tap on the background changes nothing and renders nothing.
+void a_drag_on_the_background_turns_the_object(void**) {
+  TurningKiosk k;
+  Script s;
+  first_stroke(s);
+  k.play(s);
+  assert_true(k.background(320, 12));
+  const uint64_t before = k.hash();
+
+  Script tap;
+  tap.tap(320, 12);
+  k.play(tap);
+  assert_int_equal(k.turn->full_views(), 0);
+  assert_true(k.turn->view() == default_view);
+
+  Script drag;
+  drag.line(320, 12, 480, 12);
+  k.play(drag);
+  assert_int_equal(k.turn->full_views(), 1);
+  assert_int_equal(k.tools.history().entries(), 1);
+  // A quarter of the screen's width is 45 degrees (within the pen filter's pixel); the pen
+  // moved right, the eye left.
+  assert_true(std::abs(k.turn->view().yaw.raw - (default_view.yaw - fx::from_int(45)).raw) <= fx::from_int(1).raw);
+  assert_int_equal(k.turn->view().pitch.raw, default_view.pitch.raw);
+  assert_true(k.hash() != before);
+  const Canvas& c = k.session.canvas();
+  const Stroke& stroke = *k.tools.history().in_force()[0];
+  assert_true(facing_points_on_surface(c, stroke) > int(stroke.points.size()) / 4);
+  int inked = 0;
+  for (int y = 0; y < c.height(); ++y)
+    for (int x = 0; x < c.width(); ++x) {
+      if (c.ink().at(x, y) == 0) continue;
+      ++inked;
+      assert_int_not_equal(c.surface_depth(x, y).raw, depth_none);  // ink only on the object
+    }
+  assert_true(inked > 100);
+}
+
+// With the turning on, a stroke that starts on the object draws and does not turn.
+void a_drag_on_the_object_draws(void**) {
+  TurningKiosk k;
+  assert_false(k.background(230, 170));
+  Script s;
+  first_stroke(s);
+  k.play(s);
+  assert_int_equal(k.tools.history().entries(), 1);
+  assert_int_equal(k.turn->full_views(), 0);
+  assert_true(k.turn->view() == default_view);
+}
+
 }  // namespace
 
 int main() {
@@ -425,6 +563,9 @@ int main() {
       cmocka_unit_test(clear_asks_for_a_second_tap),   cmocka_unit_test(strip_fits_every_screen),
       cmocka_unit_test(selection_is_visible),          cmocka_unit_test(stamp_grows_at_the_tap),
       cmocka_unit_test(stamp_lays_again_exactly),       cmocka_unit_test(turn_tool_drags_turn),
+      cmocka_unit_test(undo_lays_again_only_the_strokes_in_its_region),
+      cmocka_unit_test(a_drag_on_the_background_turns_the_object),
+      cmocka_unit_test(a_drag_on_the_object_draws),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -2,6 +2,8 @@
 // held so the object cannot be lost), the strokes laid again from their skeletons on the turned
 // view stay on the surface and what now faces away stays hidden; the idle watch resets after
 // the timeout and not before, and the pen coming near stops attract mode in the same frame.
+// The kiosk's turning shows a coarse frame while the pen moves and the full view once it has
+// rested 100 ms (not only on release); motif hatching is laid again on the turned view.
 // The clock is virtual throughout (microseconds given by the test).
 #include <cmath>
 #include <cstdint>
@@ -22,7 +24,9 @@ extern "C" {
 #include "hal/replay/replay.hpp"
 #include "host/kiosk/idle.hpp"
 #include "host/kiosk/kiosk_loop.hpp"
+#include "host/hatch_options.hpp"
 #include "host/kiosk/orbit.hpp"
+#include "host/motif_file.hpp"
 
 using namespace furrow;
 using furrow::host::IdleEvent;
@@ -260,6 +264,108 @@ void the_loop_resets_after_the_idle_timeout_and_not_before(void**) {
   }
 }
 
+// A headless display and a kiosk loop on the sphere, nothing to replay.
+struct HeadlessKiosk {
+  static constexpr host::Size size{320, 240};
+  std::unique_ptr<host::Display> display;
+  host::Session session{host::Model::load("builtin:sphere"), size, host::default_view};
+  std::unique_ptr<host::PenConnection> pen;
+  std::unique_ptr<host::KioskLoop> loop;
+  HeadlessKiosk() {
+    setenv("SDL_VIDEODRIVER", "dummy", 1);
+    host::DisplayOptions d;
+    d.fullscreen = false;
+    d.window_width = size.width;
+    d.window_height = size.height;
+    std::string error;
+    display = host::Display::open(d, error);
+    assert_non_null(display.get());
+    assert_true(display->create_frame(size.width, size.height, error));
+    hal::Recording none;
+    none.info.name = "no pen";
+    none.info.x = {0, 3199, 10};
+    none.info.y = {0, 2399, 10};
+    none.info.pressure = {0, 1000, 0};
+    pen = std::make_unique<host::PenConnection>(hal::make_replay_source(none, hal::ReplayPace::fast), size);
+    host::KioskLoopOptions o;
+    o.threads = 2;
+    o.exit_when_done = true;
+    loop = std::make_unique<host::KioskLoop>(*display, session, *pen, o);
+    assert_true(loop->show_background());
+  }
+};
+
+// A drag moves the view at once but renders only in the loop's turn: a coarse frame while the
+// pen moves, the full view once it has rested 100 ms with the tip down, and nothing more on a
+// release where it rested.
+void a_resting_pen_refines_the_turned_view(void**) {
+  HeadlessKiosk k;
+  auto& turn = static_cast<host::KioskTurn&>(k.loop->turner());
+  const vec3 eye_before = k.session.canvas().camera().eye();
+  const int64_t ms = 1000;
+  turn.turn_begin(100, 10);
+  turn.frame(0);
+  assert_int_equal(turn.full_views(), 0);  // not moved: nothing to show
+  turn.turn_drag(140, 10);
+  turn.frame(10 * ms);  // the coarse frame
+  assert_int_equal(turn.full_views(), 0);
+  turn.turn_drag(160, 10);
+  turn.frame(30 * ms);
+  turn.frame(129 * ms);  // resting 99 ms
+  assert_int_equal(turn.full_views(), 0);
+  turn.frame(130 * ms);  // resting 100 ms: the full view, the tip still down
+  assert_int_equal(turn.full_views(), 1);
+  assert_true(turn.turning());
+  turn.frame(300 * ms);
+  assert_int_equal(turn.full_views(), 1);
+  turn.turn_end(160, 10);
+  assert_int_equal(turn.full_views(), 1);  // rested where it was released: shown already
+  assert_true(turn.view() == OrbitDrag::turned(host::default_view, HeadlessKiosk::size.width, 60, 0));
+  const vec3 eye = k.session.canvas().camera().eye();
+  assert_true(eye.x != eye_before.x || eye.z != eye_before.z);
+}
+
+// Hatching painted over the object is laid again, from its skeleton, on a view turned a
+// quarter round: ink on the visible surface, every facing skeleton point at the surface's depth.
+void hatching_is_laid_again_on_a_turned_view(void**) {
+  HeadlessKiosk k;
+  host::HatchOptionText text;
+  text.motif = "meander";
+  const host::Motif motif = host::load_motif(text.motif, false);
+  HatchParams params = host::resolve_hatch_params(host::with_motif_look(text), k.session.model());
+  params.count = 40;
+  k.loop->start_hatching(motif, params);
+  k.loop->run();  // the recording is empty: until the hatching is painted
+  const Canvas& c = k.session.canvas();
+  const int before = inked_pixels(c);
+  assert_true(before > 500);
+  const Stroke& hatch = k.loop->hatch_skeleton();
+  assert_true(hatch.points.size() > 100);
+
+  host::Turner& turn = k.loop->turner();
+  turn.turn_begin(100, 10);
+  turn.turn_drag(100 - W / 4, 10);
+  turn.turn_end(100 - W / 4, 10);
+  const int after = inked_pixels(c);
+  assert_true(after > before / 4);
+  const Camera& cam = c.camera();
+  int facing = 0;
+  for (const StrokePoint& p : hatch.points) {
+    if (dot(p.normal, normalize(cam.eye() - p.point)) <= fx::ratio(1, 2)) continue;
+    const Projected q = cam.project(p.point);
+    const int x = q.x.to_int_floor(), y = q.y.to_int_floor();
+    if (x < 0 || x >= W || y < 0 || y >= H) continue;
+    const fx surface = c.surface_depth(x, y);
+    assert_int_not_equal(surface.raw, depth_none);
+    assert_true(std::fabs(d(q.depth) - d(surface)) < 2 * d(cam.pixel_size_at(q.depth)));
+    ++facing;
+  }
+  assert_true(facing > 100);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x)
+      if (c.ink().at(x, y) != 0) assert_int_not_equal(c.surface_depth(x, y).raw, depth_none);
+}
+
 }  // namespace
 
 int main() {
@@ -269,6 +375,8 @@ int main() {
       cmocka_unit_test(idle_reset_fires_after_the_timeout_and_not_before),
       cmocka_unit_test(the_pen_coming_near_stops_attract_mode_in_one_frame),
       cmocka_unit_test(the_loop_resets_after_the_idle_timeout_and_not_before),
+      cmocka_unit_test(a_resting_pen_refines_the_turned_view),
+      cmocka_unit_test(hatching_is_laid_again_on_a_turned_view),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -77,6 +77,9 @@ void KioskLoop::start_hatching(const Motif& motif, HatchParams params) {
   painter_ = motif.is_polyline()
                  ? std::make_unique<HatchPainter>(canvas_, motif.polyline.data(), int(motif.polyline.size()), params)
                  : std::make_unique<HatchPainter>(canvas_, motif.lsystem, params);
+  hatch_skeleton_ = Stroke{};
+  hatch_skeleton_.brush = skeleton_brush(params);
+  if (options_.tools) options_.tools->history().set_underlay(&hatch_skeleton_);
 }
 
 int64_t KioskLoop::now_us() {
@@ -92,12 +95,14 @@ bool KioskLoop::pump_pen(int64_t now) { return pen_.pump(canvas_, now); }
 // for the loop (presents still come once a refresh, so the painting goes as fast). A visitor's
 // first stroke on a live tablet stops it.
 bool KioskLoop::paint_hatching() {
-  if (!painter_ || painter_->finished()) return false;
+  if (!painter_ || painter_->finished() || turning()) return false;
   if (!pen_.is_replay() && pen_.has_strokes()) {
     painter_->cancel();
     return false;
   }
+  const int from = canvas_.skeleton_size();
   painter_->run(pen_.pen_in_range() ? HatchPainter::frame_budget / 4 : HatchPainter::frame_budget);
+  keep_skeleton_since(canvas_, from, hatch_skeleton_);
   return true;
 }
 
@@ -181,7 +186,9 @@ void KioskLoop::run() {
     const bool samples = pump_pen(now);
     const bool hatched = paint_hatching();
     const bool painted = grow_stamp() || hatched;
-    const bool painting = (painter_ && !painter_->finished()) || (options_.stamps && options_.stamps->growing());
+    if (turn_) turn_->frame(now);
+    const bool painting =
+        (painter_ && !painter_->finished() && !turning()) || (options_.stamps && options_.stamps->growing());
     show_changes();
     if (options_.observer && samples && !display_.needs_present()) options_.observer->nothing_to_show();
     if (done(painting) || (options_.observer && options_.observer->enough())) break;
@@ -205,6 +212,7 @@ Turner& KioskLoop::turner() {
     auto strokes = [this]() {
       if (options_.tools) return options_.tools->history().in_force();
       StrokeList all;
+      if (!hatch_skeleton_.points.empty()) all.push_back(&hatch_skeleton_);
       if (const StrokeFeeder* f = pen_.feeder())
         for (const Stroke& s : f->finished_strokes()) all.push_back(&s);
       return all;
@@ -214,8 +222,11 @@ Turner& KioskLoop::turner() {
   return *turn_;
 }
 
+bool KioskLoop::turning() const { return turn_ && turn_->turning(); }
+
 void KioskLoop::reset_visit() {
   if (painter_) painter_->cancel();
+  hatch_skeleton_.points.clear();
   pen_.finish(canvas_);
   if (StrokeFeeder* f = pen_.feeder()) f->forget_strokes();
   if (turn_ && !(turn_->view() == session_.view())) turn_->reset(session_.view());

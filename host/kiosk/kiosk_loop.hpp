@@ -63,9 +63,11 @@ class KioskLoop {
   // Renders the background, showing rows as they finish. False when asked to quit meanwhile.
   bool show_background();
   // Paints `motif` over the object, a frame's budget per turn (after show_background: start
-  // points are chosen on the visible surface). `motif` must outlive the loop.
+  // points are chosen on the visible surface), paused while the object turns; its skeleton is
+  // kept and laid again under the visitor's strokes on every view. `motif` must outlive the loop.
   void start_hatching(const Motif& motif, HatchParams params);
   const HatchPainter* painter() const { return painter_.get(); }
+  const Stroke& hatch_skeleton() const { return hatch_skeleton_; }
   // Runs until quit (a signal, the user in a window, or done with exit_when_done).
   void run();
   // Ends a stroke left open and shows the last frame.
@@ -87,6 +89,7 @@ class KioskLoop {
   bool paint_hatching();             // true when an increment was painted
   void watch_idle(int64_t now);
   bool grow_stamp();                 // the same for a stamp
+  bool turning() const;
   void show_changes();
   void show_tools();
   void present();
@@ -99,6 +102,7 @@ class KioskLoop {
   Canvas& canvas_;
   PenConnection& pen_;
   std::unique_ptr<HatchPainter> painter_;
+  Stroke hatch_skeleton_;  // what the painter laid, laid again on a turned view and by undo
   KioskLoopOptions options_;
   bool headless_;
   // Headless, a recording is replayed against a simulated frame clock: as fast as the machine

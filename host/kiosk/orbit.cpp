@@ -123,21 +123,39 @@ void OrbitView::settle(ViewAngles view, const StrokeList& strokes, int threads) 
 }
 
 KioskTurn::KioskTurn(Canvas& canvas, ViewAngles start, Strokes strokes, Display& display, int threads)
-    : canvas_(canvas), strokes_(std::move(strokes)), display_(display), threads_(threads), orbit_(canvas), view_(start) {}
+    : canvas_(canvas),
+      strokes_(std::move(strokes)),
+      display_(display),
+      threads_(threads),
+      orbit_(canvas),
+      view_(start),
+      shown_(start),
+      previewed_(start) {}
 
 void KioskTurn::turn_begin(int x, int y) { drag_.begin(view_, canvas_.width(), x, y); }
 
 void KioskTurn::turn_drag(int x, int y) {
+  if (drag_.active()) drag_.drag(x, y);
+}
+
+void KioskTurn::frame(int64_t now_us) {
   if (!drag_.active()) return;
-  const ViewAngles v = drag_.drag(x, y);
-  display_.upload_all(orbit_.preview(v, strokes_(), threads_));
-  coarse_shown_ = true;
+  const ViewAngles v = drag_.view();
+  const bool moved = coarse_shown_ ? !(v == previewed_) : !(v == shown_);
+  if (moved) {
+    display_.upload_all(orbit_.preview(v, strokes_(), threads_));
+    previewed_ = v;
+    coarse_shown_ = true;
+    moved_us_ = now_us;
+  } else if (coarse_shown_ && now_us - moved_us_ >= rest_us) {
+    refine();
+  }
 }
 
 void KioskTurn::turn_end(int x, int y) {
   if (!drag_.active()) return;
   view_ = drag_.end(x, y);
-  show_full();
+  if (coarse_shown_ || !(view_ == shown_)) show_full();
 }
 
 void KioskTurn::refine() {
@@ -151,9 +169,12 @@ void KioskTurn::reset(ViewAngles view) {
 }
 
 void KioskTurn::show_full() {
-  orbit_.settle(drag_.active() ? drag_.view() : view_, strokes_(), threads_);
+  const ViewAngles v = drag_.active() ? drag_.view() : view_;
+  orbit_.settle(v, strokes_(), threads_);
   display_.upload(canvas_.framebuffer(), canvas_.dirty());
+  shown_ = previewed_ = v;
   coarse_shown_ = false;
+  ++full_views_;
 }
 
 }  // namespace furrow::host

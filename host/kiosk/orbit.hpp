@@ -96,11 +96,13 @@ class OrbitView {
   std::vector<uint32_t> enlarged_;
 };
 
-// The kiosk's turning: a Turner over the canvas, the finished strokes and the display. Each drag
-// shows a coarse frame at once; the release (or refine(), once the pen has rested) renders the
-// full view.
+// The kiosk's turning: a Turner over the canvas, the finished strokes and the display. Drags
+// only move the view; frame() (once a turn of the loop) shows it: a coarse frame while the pen
+// moves, the full view once it has rested rest_us with the tip still down, or at once on
+// release. A touch that does not move the view renders nothing.
 class KioskTurn final : public Turner {
  public:
+  static constexpr int64_t rest_us = 100'000;
   // `strokes` gives the visitor's finished strokes (laid again on every view; asked each time,
   // as the pen's connection may be made anew); `start`: the angles the canvas's camera was made
   // with.
@@ -110,11 +112,15 @@ class KioskTurn final : public Turner {
   void turn_drag(int x, int y) override;
   void turn_end(int x, int y) override;
   bool turning() const override { return drag_.active(); }
+  // The loop's turn at `now_us`: the coarse frame of a moved view, or the full one after a rest.
+  void frame(int64_t now_us);
   // The pen rests mid-drag: the full view now (the next drag goes coarse again).
   void refine();
   ViewAngles view() const { return view_; }
   // Back to `view` at full quality (the idle reset's clean view).
   void reset(ViewAngles view);
+  // Full-quality views rendered (on release, after a rest, on reset): what turning cost.
+  int full_views() const { return full_views_; }
 
  private:
   void show_full();
@@ -125,7 +131,11 @@ class KioskTurn final : public Turner {
   OrbitView orbit_;
   OrbitDrag drag_;
   ViewAngles view_{};
+  ViewAngles shown_{};    // the view the canvas holds at full quality
+  ViewAngles previewed_{};  // the view of the coarse frame on screen
   bool coarse_shown_ = false;
+  int64_t moved_us_ = -1;  // when frame() first saw the view move; -1: not yet seen
+  int full_views_ = 0;
 };
 
 }  // namespace furrow::host

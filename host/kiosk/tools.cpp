@@ -50,10 +50,11 @@ bool VisitorTools::take_strip_changed() {
   return c;
 }
 
-// A touch on the strip is the strip's; on the object it turns, places a stamp or draws.
+// A touch on the strip is the strip's; one on the background turns the object (a tap there
+// does nothing); on the object it turns, places a stamp or draws.
 bool VisitorTools::claims(const gesture::GestureEvent& ev) {
   if (strip_.contains(ev.at.x, ev.at.y)) touch_ = Touch::strip;
-  else if (turning()) touch_ = Touch::turn;
+  else if (turning() || (turn_ && on_background(ev.at.x, ev.at.y))) touch_ = Touch::turn;
   else if (state_.stamp) touch_ = Touch::stamp;
   else touch_ = Touch::none;
   if (touch_ == Touch::none) {
@@ -65,6 +66,12 @@ bool VisitorTools::claims(const gesture::GestureEvent& ev) {
   }
   if (touch_ == Touch::turn && turn_) turn_->turn_begin(ev.at.x.to_int_floor(), ev.at.y.to_int_floor());
   return touch_ != Touch::none;
+}
+
+bool VisitorTools::on_background(fx x, fx y) const {
+  const int ix = x.to_int_floor(), iy = y.to_int_floor();
+  if (ix < 0 || iy < 0 || ix >= canvas_.width() || iy >= canvas_.height()) return true;
+  return canvas_.surface_depth(ix, iy).raw == depth_none;
 }
 
 // The picked brush (sized for the view), in the picked colour and width; the eraser end or the

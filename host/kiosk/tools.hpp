@@ -19,8 +19,9 @@ namespace furrow::host {
 
 enum class BarrelAction : uint8_t { undo, turn };
 
-// Where the object's turning goes: drags on the object while the turn tool is picked (or the
-// barrel button is held, when it turns): the kiosk loop's turning.
+// Where the object's turning goes: drags that start on the background, and drags on the object
+// while the turn tool is picked (or the barrel button is held, when it turns): the kiosk loop's
+// turning.
 using TurnTarget = Turner;
 
 // Where a stamp goes: a tap on the object with a stamp picked (its motif, the tapped surface
@@ -71,6 +72,7 @@ class VisitorTools {
 
  private:
   bool claims(const gesture::GestureEvent& ev);
+  bool on_background(fx x, fx y) const;
   void brush_for(Brush& brush, fx& spacing) const;
   void gesture(const gesture::GestureEvent& ev);
   void act(ToolId id);
