@@ -89,13 +89,15 @@ void draw_grid(Canvas& c, int count, History& history) {
   }
 }
 
-// Undo of the last stroke: its region laid again, against the whole drawing laid again; with
+// Undo of the last stroke: its region laid again, against the whole drawing laid again (as undo
+// did before, composited once); with
 // `under`, the kiosk's hatching lies under the strokes (laid again with them).
-void bench_undo(Canvas& canvas, int count, int rounds, const Stroke* under) {
+void bench_undo(Canvas& canvas, int count, int rounds, const Underlay* under) {
   canvas.clear_ink();
   History history(size_t(1) << 30);
   history.set_underlay(under);
-  if (under) draw_stroke(canvas, *under);
+  if (under)
+    for (const Stroke& piece : *under) draw_stroke(canvas, piece);
   draw_grid(canvas, count, history);
   size_t points = 0;
   for (const Stroke* s : history.in_force()) points += s->points.size();
@@ -110,7 +112,8 @@ void bench_undo(Canvas& canvas, int count, int rounds, const Stroke* under) {
     t0 = Clock::now();
     c0 = cpu_ms();
     canvas.clear_ink();
-    for (const Stroke* s : history.in_force()) draw_stroke(canvas, *s);
+    for (const Stroke* s : history.in_force()) lay_stroke(canvas, *s);
+    canvas.flush();
     whole.push_back(ms_since(t0));
     whole_cpu.push_back(cpu_ms() - c0);
   }
@@ -124,18 +127,19 @@ void bench_undo(Canvas& canvas, int count, int rounds, const Stroke* under) {
 
 // The kiosk's default --hatch (gosper, the motif's look) painted on the view, as the kiosk keeps
 // its skeleton; the canvas is left without ink.
-Stroke paint_hatching(Session& session) {
+Underlay paint_hatching(Session& session) {
   Canvas& canvas = session.canvas();
   HatchOptionText text;
   const Motif motif = load_motif(text.motif, false);
   HatchParams params = resolve_hatch_params(with_motif_look(text), session.model());
   fit_hatch_to_view(params, session.model(), canvas.camera());
-  Stroke hatch;
-  hatch.brush = skeleton_brush(params);
+  Underlay hatch;
   HatchPainter painter(canvas, motif.lsystem, params);
-  const int from = canvas.skeleton_size();
-  while (!painter.finished()) painter.run(HatchPainter::frame_budget);
-  keep_skeleton_since(canvas, from, hatch);
+  while (!painter.finished()) {
+    const int from = canvas.skeleton_size();
+    painter.run(HatchPainter::frame_budget);
+    keep_skeleton_pieces(canvas, from, skeleton_brush(params), hatch);
+  }
   canvas.clear_ink();
   return hatch;
 }
@@ -206,12 +210,14 @@ int main(int argc, char** argv) {
   Canvas& canvas = session.canvas();
   session.render_background(threads);
   std::printf("%s %dx%d, %d threads\n", spec.c_str(), size.width, size.height, threads);
-  const Stroke hatch = paint_hatching(session);
+  const Underlay hatch = paint_hatching(session);
   const std::vector<Stroke> drawn = draw_some(canvas);
   StrokeList strokes;
   for (const Stroke& s : drawn) strokes.push_back(&s);
   bench_turning(canvas, start, strokes, threads, frames);
-  strokes.insert(strokes.begin(), &hatch);
+  StrokeList over_hatch;
+  for (const Stroke& piece : hatch) over_hatch.push_back(&piece);
+  strokes.insert(strokes.begin(), over_hatch.begin(), over_hatch.end());
   bench_turning(canvas, start, strokes, threads, frames);  // over the kiosk's default hatching
   if (undo_strokes > 0) {
     bench_undo(canvas, undo_strokes, frames, nullptr);

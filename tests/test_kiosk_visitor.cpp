@@ -24,7 +24,9 @@ extern "C" {
 #include "hal/replay/replay.hpp"
 #include "host/kiosk/idle.hpp"
 #include "host/kiosk/kiosk_loop.hpp"
+#include "host/frame_hash.hpp"
 #include "host/hatch_options.hpp"
+#include "host/kiosk/history.hpp"
 #include "host/kiosk/orbit.hpp"
 #include "host/motif_file.hpp"
 
@@ -339,8 +341,10 @@ void hatching_is_laid_again_on_a_turned_view(void**) {
   const Canvas& c = k.session.canvas();
   const int before = inked_pixels(c);
   assert_true(before > 500);
-  const Stroke& hatch = k.loop->hatch_skeleton();
-  assert_true(hatch.points.size() > 100);
+  size_t points = 0;
+  for (const Stroke& piece : k.loop->hatch_skeleton()) points += piece.points.size();
+  assert_true(points > 100);
+  assert_true(k.loop->hatch_skeleton().size() > 1);
 
   host::Turner& turn = k.loop->turner();
   turn.turn_begin(100, 10);
@@ -350,20 +354,46 @@ void hatching_is_laid_again_on_a_turned_view(void**) {
   assert_true(after > before / 4);
   const Camera& cam = c.camera();
   int facing = 0;
-  for (const StrokePoint& p : hatch.points) {
-    if (dot(p.normal, normalize(cam.eye() - p.point)) <= fx::ratio(1, 2)) continue;
-    const Projected q = cam.project(p.point);
-    const int x = q.x.to_int_floor(), y = q.y.to_int_floor();
-    if (x < 0 || x >= W || y < 0 || y >= H) continue;
-    const fx surface = c.surface_depth(x, y);
-    assert_int_not_equal(surface.raw, depth_none);
-    assert_true(std::fabs(d(q.depth) - d(surface)) < 2 * d(cam.pixel_size_at(q.depth)));
-    ++facing;
+  for (const Stroke& piece : k.loop->hatch_skeleton()) {
+    for (const StrokePoint& p : piece.points) {
+      if (dot(p.normal, normalize(cam.eye() - p.point)) <= fx::ratio(1, 2)) continue;
+      const Projected q = cam.project(p.point);
+      const int x = q.x.to_int_floor(), y = q.y.to_int_floor();
+      if (x < 0 || x >= W || y < 0 || y >= H) continue;
+      const fx surface = c.surface_depth(x, y);
+      assert_int_not_equal(surface.raw, depth_none);
+      assert_true(std::fabs(d(q.depth) - d(surface)) < 2 * d(cam.pixel_size_at(q.depth)));
+      ++facing;
+    }
   }
   assert_true(facing > 100);
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x)
       if (c.ink().at(x, y) != 0) assert_int_not_equal(c.surface_depth(x, y).raw, depth_none);
+}
+
+// Undo over the hatching: only the hatching's pieces that reach the undone stroke's region are
+// laid again, and the picture is exactly the one before the stroke.
+void undo_over_the_hatching_lays_again_only_its_region(void**) {
+  HeadlessKiosk k;
+  host::HatchOptionText text;
+  text.motif = "meander";
+  const host::Motif motif = host::load_motif(text.motif, false);
+  HatchParams params = host::resolve_hatch_params(host::with_motif_look(text), k.session.model());
+  params.count = 40;
+  k.loop->start_hatching(motif, params);
+  k.loop->run();
+  Canvas& c = k.session.canvas();
+  const uint64_t hatched = host::frame_hash(c.framebuffer(), W, H);
+  host::History history;
+  history.set_underlay(&k.loop->hatch_skeleton());
+  history.add_stroke(front_stroke(c));
+  assert_true(host::frame_hash(c.framebuffer(), W, H) != hatched);
+  assert_true(history.undo(c));
+  assert_true(host::frame_hash(c.framebuffer(), W, H) == hatched);
+  const size_t pieces = k.loop->hatch_skeleton().size();
+  assert_true(history.relaid() > 0);
+  assert_true(history.relaid() < pieces);
 }
 
 }  // namespace
@@ -377,6 +407,7 @@ int main() {
       cmocka_unit_test(the_loop_resets_after_the_idle_timeout_and_not_before),
       cmocka_unit_test(a_resting_pen_refines_the_turned_view),
       cmocka_unit_test(hatching_is_laid_again_on_a_turned_view),
+      cmocka_unit_test(undo_over_the_hatching_lays_again_only_its_region),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -101,8 +101,7 @@ void Canvas::clear_ink(const Rect& r) {
   const Rect c = rect_intersection(r, Rect{0, 0, width(), height()});
   if (banded() || c.empty()) return;
   ink_.clear_rect(c);
-  composite(surface_.background.data(), ink_, frame_.data(), c);
-  dirty_.add(c);
+  pending_ = pending_.empty() ? c : rect_union(pending_, c);
 }
 
 void Canvas::record(InkOp op, const InkVertex& at) {

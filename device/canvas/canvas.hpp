@@ -135,7 +135,8 @@ class Canvas {
 
   // Removes all ink (the background stays); marks the frame dirty.
   void clear_ink();
-  // A whole-frame canvas: removes the ink inside r only, composites r and marks it dirty.
+  // A whole-frame canvas: removes the ink inside r only; the next flush() composites r and
+  // marks it dirty.
   void clear_ink(const Rect& r);
   // A whole-frame canvas: until unclip_ink(), ink lands only inside r, each pixel there as it
   // would unclipped (a region laid again after clear_ink(r)).

@@ -227,10 +227,14 @@ void StrokeWalker::end() {
   on_surface_ = false;
 }
 
-Rect draw_stroke(Canvas& canvas, const Stroke& stroke) {
+void lay_stroke(Canvas& canvas, const Stroke& stroke) {
   BrushPen pen(stroke.brush, stroke.seed);
   canvas.path_begin(stroke.brush.style);
   for (const StrokePoint& p : stroke.points) lay_point(pen, canvas, p);
+}
+
+Rect draw_stroke(Canvas& canvas, const Stroke& stroke) {
+  lay_stroke(canvas, stroke);
   return canvas.flush();
 }
 

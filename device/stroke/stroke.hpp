@@ -154,5 +154,8 @@ class StrokeWalker final : private TurtleSink {
 // Lays a stroke again from its skeleton on `canvas` (its own view or another); returns the
 // pixels it changed (composited and marked dirty).
 Rect draw_stroke(Canvas& canvas, const Stroke& stroke);
+// The same without compositing: the caller's canvas.flush() composites what the strokes laid,
+// once for many strokes.
+void lay_stroke(Canvas& canvas, const Stroke& stroke);
 
 }  // namespace furrow

@@ -4,12 +4,25 @@
 
 namespace furrow::host {
 
+namespace {
+StrokePoint kept(const SkeletonPoint& s) {
+  StrokePoint p;
+  static_cast<SkeletonPoint&>(p) = s;
+  return p;
+}
+}  // namespace
+
 void keep_skeleton_since(const Canvas& canvas, int from, Stroke& into) {
   const std::vector<SkeletonPoint>& sk = canvas.skeleton();
+  for (size_t i = size_t(from < 0 ? 0 : from); i < sk.size(); ++i) into.points.push_back(kept(sk[i]));
+}
+
+void keep_skeleton_pieces(const Canvas& canvas, int from, const Brush& brush, Underlay& pieces) {
+  const std::vector<SkeletonPoint>& sk = canvas.skeleton();
   for (size_t i = size_t(from < 0 ? 0 : from); i < sk.size(); ++i) {
-    StrokePoint p;
-    static_cast<SkeletonPoint&>(p) = sk[i];
-    into.points.push_back(p);
+    if (pieces.empty() || (!sk[i].pen_down && pieces.back().points.size() >= underlay_piece_points))
+      pieces.push_back(Stroke{brush, 0, {}});
+    pieces.back().points.push_back(kept(sk[i]));
   }
 }
 
@@ -107,7 +120,8 @@ std::vector<const Stroke*> History::in_force() const {
   for (size_t i = 0; i < done_; ++i)
     if (entries_[i].clears) from = i + 1;
   std::vector<const Stroke*> out;
-  if (from == 0 && under_ && !under_->points.empty()) out.push_back(under_);
+  if (from == 0 && under_)
+    for (const Stroke& piece : *under_) out.push_back(&piece);
   for (size_t i = from; i < done_; ++i) out.push_back(&entries_[i].stroke);
   return out;
 }
@@ -121,7 +135,7 @@ void History::redraw(Canvas& canvas, const Entry& changed) {
   relaid_ = 0;
   if (region == frame || canvas.banded()) {
     canvas.clear_ink();
-    for (const Stroke* s : strokes) draw_stroke(canvas, *s);
+    for (const Stroke* s : strokes) lay_stroke(canvas, *s);
     relaid_ = strokes.size();
   } else {
     // The skeletons are the history's: the canvas keeps none of what is laid again.
@@ -130,12 +144,13 @@ void History::redraw(Canvas& canvas, const Entry& changed) {
     canvas.clip_ink(region);
     for (const Stroke* s : strokes) {
       if (rect_intersection(reach(canvas, *s), region).empty()) continue;
-      draw_stroke(canvas, *s);
+      lay_stroke(canvas, *s);
       ++relaid_;
     }
     canvas.unclip_ink();
     canvas.keep_skeleton(kept);
   }
+  canvas.flush();
   canvas.dirty().clear();
   canvas.dirty().add(region);
 }

@@ -26,6 +26,13 @@ namespace furrow::host {
 // final (tone and dashes were applied as they were drawn), so laying `into` again on the same
 // view gives the same pixels.
 void keep_skeleton_since(const Canvas& canvas, int from, Stroke& into);
+// Ink kept as skeleton pieces (the kiosk's hatching): each piece starts at a pen lift, once the
+// one before holds underlay_piece_points, so undo lays again only the pieces that reach its
+// region, with the same pixels (a lift ends the ink's stroke anyway).
+using Underlay = std::vector<Stroke>;
+inline constexpr size_t underlay_piece_points = 128;
+// keep_skeleton_since for an underlay laid with `brush`.
+void keep_skeleton_pieces(const Canvas& canvas, int from, const Brush& brush, Underlay& pieces);
 // The brush such a skeleton is laid again with: the pen of `drawn`; a colour tone is taken
 // anew on each view (a width tone is in the pressures already).
 Brush skeleton_brush(const Brush& drawn);
@@ -53,7 +60,7 @@ class History {
   // underlay first when no clear is in force): what a turned view lays again.
   std::vector<const Stroke*> in_force() const;
   // `under` (or nothing) lies under the entries; it must outlive the history, and may grow.
-  void set_underlay(const Stroke* under) { under_ = under; }
+  void set_underlay(const Underlay* under) { under_ = under; }
   // Strokes the last undo or redo laid again (those reaching into its region).
   size_t relaid() const { return relaid_; }
 
@@ -75,7 +82,7 @@ class History {
   size_t floor_ = 0;  // undo stops here
   size_t bytes_ = 0;
   size_t budget_;
-  const Stroke* under_ = nullptr;
+  const Underlay* under_ = nullptr;
   size_t relaid_ = 0;
 };
 

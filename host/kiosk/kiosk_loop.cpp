@@ -77,8 +77,8 @@ void KioskLoop::start_hatching(const Motif& motif, HatchParams params) {
   painter_ = motif.is_polyline()
                  ? std::make_unique<HatchPainter>(canvas_, motif.polyline.data(), int(motif.polyline.size()), params)
                  : std::make_unique<HatchPainter>(canvas_, motif.lsystem, params);
-  hatch_skeleton_ = Stroke{};
-  hatch_skeleton_.brush = skeleton_brush(params);
+  hatch_skeleton_.clear();
+  hatch_brush_ = skeleton_brush(params);
   if (options_.tools) options_.tools->history().set_underlay(&hatch_skeleton_);
 }
 
@@ -102,7 +102,7 @@ bool KioskLoop::paint_hatching() {
   }
   const int from = canvas_.skeleton_size();
   painter_->run(pen_.pen_in_range() ? HatchPainter::frame_budget / 4 : HatchPainter::frame_budget);
-  keep_skeleton_since(canvas_, from, hatch_skeleton_);
+  keep_skeleton_pieces(canvas_, from, hatch_brush_, hatch_skeleton_);
   return true;
 }
 
@@ -212,7 +212,7 @@ Turner& KioskLoop::turner() {
     auto strokes = [this]() {
       if (options_.tools) return options_.tools->history().in_force();
       StrokeList all;
-      if (!hatch_skeleton_.points.empty()) all.push_back(&hatch_skeleton_);
+      for (const Stroke& piece : hatch_skeleton_) all.push_back(&piece);
       if (const StrokeFeeder* f = pen_.feeder())
         for (const Stroke& s : f->finished_strokes()) all.push_back(&s);
       return all;
@@ -226,7 +226,7 @@ bool KioskLoop::turning() const { return turn_ && turn_->turning(); }
 
 void KioskLoop::reset_visit() {
   if (painter_) painter_->cancel();
-  hatch_skeleton_.points.clear();
+  hatch_skeleton_.clear();
   pen_.finish(canvas_);
   if (StrokeFeeder* f = pen_.feeder()) f->forget_strokes();
   if (turn_ && !(turn_->view() == session_.view())) turn_->reset(session_.view());

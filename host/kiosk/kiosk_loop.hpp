@@ -67,7 +67,7 @@ class KioskLoop {
   // kept and laid again under the visitor's strokes on every view. `motif` must outlive the loop.
   void start_hatching(const Motif& motif, HatchParams params);
   const HatchPainter* painter() const { return painter_.get(); }
-  const Stroke& hatch_skeleton() const { return hatch_skeleton_; }
+  const Underlay& hatch_skeleton() const { return hatch_skeleton_; }
   // Runs until quit (a signal, the user in a window, or done with exit_when_done).
   void run();
   // Ends a stroke left open and shows the last frame.
@@ -102,7 +102,9 @@ class KioskLoop {
   Canvas& canvas_;
   PenConnection& pen_;
   std::unique_ptr<HatchPainter> painter_;
-  Stroke hatch_skeleton_;  // what the painter laid, laid again on a turned view and by undo
+  // What the painter laid, laid again on a turned view and by undo.
+  Underlay hatch_skeleton_;
+  Brush hatch_brush_;
   KioskLoopOptions options_;
   bool headless_;
   // Headless, a recording is replayed against a simulated frame clock: as fast as the machine

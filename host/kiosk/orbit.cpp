@@ -69,17 +69,21 @@ namespace {
 // Lays each stroke on `canvas` with its widths scaled by 1/scale (the coarse frame's pixels
 // are larger).
 void lay_strokes(Canvas& canvas, const StrokeList& strokes, int scale) {
+  Stroke scaled;
   for (const Stroke* stroke : strokes) {
     const Stroke& s = *stroke;
     if (scale == 1) {
-      draw_stroke(canvas, s);
+      lay_stroke(canvas, s);
       continue;
     }
-    Stroke scaled = s;
+    scaled.brush = s.brush;
+    scaled.seed = s.seed;
+    scaled.points.assign(s.points.begin(), s.points.end());
     scaled.brush.style.min_width = s.brush.style.min_width / scale;
     scaled.brush.style.max_width = s.brush.style.max_width / scale;
-    draw_stroke(canvas, scaled);
+    lay_stroke(canvas, scaled);
   }
+  canvas.flush();  // once for all the strokes
 }
 
 void render_all(Canvas& canvas, int threads) {

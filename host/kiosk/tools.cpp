@@ -57,12 +57,11 @@ bool VisitorTools::claims(const gesture::GestureEvent& ev) {
   else if (turning() || (turn_ && on_background(ev.at.x, ev.at.y))) touch_ = Touch::turn;
   else if (state_.stamp) touch_ = Touch::stamp;
   else touch_ = Touch::none;
-  if (touch_ == Touch::none) {
-    if (stamp_) stamp_->finish_growing();
-    if (state_.clear_armed) {
-      state_.clear_armed = false;
-      changed();
-    }
+  // A stroke or a turn finishes a stamp still growing (a turn would leave it half on each view).
+  if ((touch_ == Touch::none || touch_ == Touch::turn) && stamp_) stamp_->finish_growing();
+  if (touch_ == Touch::none && state_.clear_armed) {
+    state_.clear_armed = false;
+    changed();
   }
   if (touch_ == Touch::turn && turn_) turn_->turn_begin(ev.at.x.to_int_floor(), ev.at.y.to_int_floor());
   return touch_ != Touch::none;
