@@ -16,6 +16,7 @@
 #include "hal/replay/replay.hpp"
 #include "host/display/display.hpp"
 #include "host/frame_hash.hpp"
+#include "host/kiosk/kiosk_loop.hpp"
 #include "host/kiosk/stamps.hpp"
 #include "host/kiosk/tools.hpp"
 #include "host/session.hpp"
@@ -62,6 +63,8 @@ class Script {
     for (int i = 0; i <= steps; ++i) add(x0 + (x1 - x0) * i / steps, y0 + (y1 - y0) * i / steps, 700, true);
     hover(x1, y1);
   }
+  // The tip down at (x, y), one sample.
+  void press(double x, double y) { add(x, y, 700, true); }
   void barrel() {
     const hal::PenSample last = rec_.samples.back();
     add_raw(last, hal::button_stylus);
@@ -554,6 +557,50 @@ void a_drag_on_the_object_draws(void**) {
   assert_true(k.turn->view() == default_view);
 }
 
+// The whole kiosk loop on a headless display, a recording replayed on its simulated clock: a
+// drag from the background moves, rests 200 ms with the tip down, then moves on and lifts. The
+// loop shows coarse frames (once a frame, not once a pen sample), the full view once during the
+// rest and once after the release; the stroke drawn before stays the only history entry.
+void the_loop_turns_coarse_then_refines_at_rest_and_release(void**) {
+  setenv("SDL_VIDEODRIVER", "dummy", 1);
+  DisplayOptions d;
+  d.fullscreen = false;
+  d.window_width = size.width;
+  d.window_height = size.height;
+  std::string error;
+  auto display = Display::open(d, error);
+  assert_non_null(display.get());
+  assert_true(display->create_frame(size.width, size.height, error));
+  Session session(Model::load("builtin:sphere"), size, default_view);
+  VisitorTools tools(session.canvas(), size, test_setup());
+  Script s;
+  first_stroke(s);
+  s.hover(320, 12);
+  int samples = 0;
+  for (int i = 0; i <= 20; ++i, ++samples) s.press(320 + 4 * i, 12);
+  for (int i = 0; i < 40; ++i, ++samples) s.press(400, 12);
+  for (int i = 1; i <= 20; ++i, ++samples) s.press(400 + 4 * i, 12);
+  s.hover(480, 12);
+  FeederOptions o;
+  o.hooks = tools.feeder_hooks();
+  PenConnection pen(hal::make_replay_source(s.recording(), hal::ReplayPace::realtime), size, o);
+  KioskLoopOptions lo;
+  lo.threads = 2;
+  lo.exit_when_done = true;
+  lo.tools = &tools;
+  KioskLoop loop(*display, session, pen, lo);
+  tools.set_turn_target(&loop.turner());
+  assert_true(loop.show_background());
+  loop.run();
+  loop.finish();
+  const auto& turn = static_cast<const KioskTurn&>(loop.turner());
+  assert_int_equal(turn.full_views(), 2);
+  assert_true(turn.coarse_frames() >= 4);
+  assert_true(turn.coarse_frames() < samples / 2);
+  assert_true(std::abs(turn.view().yaw.raw - (default_view.yaw - fx::from_int(45)).raw) <= fx::from_int(1).raw);
+  assert_int_equal(tools.history().entries(), 1);
+}
+
 }  // namespace
 
 int main() {
@@ -566,6 +613,7 @@ int main() {
       cmocka_unit_test(undo_lays_again_only_the_strokes_in_its_region),
       cmocka_unit_test(a_drag_on_the_background_turns_the_object),
       cmocka_unit_test(a_drag_on_the_object_draws),
+      cmocka_unit_test(the_loop_turns_coarse_then_refines_at_rest_and_release),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -150,6 +150,7 @@ void KioskTurn::frame(int64_t now_us) {
     display_.upload_all(orbit_.preview(v, strokes_(), threads_));
     previewed_ = v;
     coarse_shown_ = true;
+    ++coarse_frames_;
     moved_us_ = now_us;
   } else if (coarse_shown_ && now_us - moved_us_ >= rest_us) {
     refine();

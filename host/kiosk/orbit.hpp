@@ -119,8 +119,10 @@ class KioskTurn final : public Turner {
   ViewAngles view() const { return view_; }
   // Back to `view` at full quality (the idle reset's clean view).
   void reset(ViewAngles view);
-  // Full-quality views rendered (on release, after a rest, on reset): what turning cost.
+  // Full-quality views rendered (on release, after a rest, on reset) and coarse frames shown:
+  // what turning cost.
   int full_views() const { return full_views_; }
+  int coarse_frames() const { return coarse_frames_; }
 
  private:
   void show_full();
@@ -134,8 +136,8 @@ class KioskTurn final : public Turner {
   ViewAngles shown_{};    // the view the canvas holds at full quality
   ViewAngles previewed_{};  // the view of the coarse frame on screen
   bool coarse_shown_ = false;
-  int64_t moved_us_ = -1;  // when frame() first saw the view move; -1: not yet seen
-  int full_views_ = 0;
+  int64_t moved_us_ = 0;  // when frame() last showed a moved view
+  int full_views_ = 0, coarse_frames_ = 0;
 };
 
 }  // namespace furrow::host
