@@ -67,9 +67,11 @@ class KioskLoop {
   // Renders the background, showing rows as they finish. False when asked to quit meanwhile.
   bool show_background();
   // Paints `motif` over the object, a frame's budget per turn (after show_background: start
-  // points are chosen on the visible surface). `motif` must outlive the loop.
+  // points are chosen on the visible surface), paused while the object turns; its skeleton is
+  // kept and laid again under the visitor's strokes on every view. `motif` must outlive the loop.
   void start_hatching(const Motif& motif, HatchParams params);
   const HatchPainter* painter() const { return painter_.get(); }
+  const Underlay& hatch_skeleton() const { return hatch_skeleton_; }
   // Runs until quit (a signal, the user in a window, or done with exit_when_done).
   void run();
   // Ends a stroke left open and shows the last frame.
@@ -98,6 +100,7 @@ class KioskLoop {
   void stop_attract();
   bool attract_turn(int64_t now);    // true when attract mode drew
   int64_t next_due_us() const;       // the pen's or attract mode's next sample
+  bool turning() const;
   void show_changes();
   void show_tools();
   void present();
@@ -110,6 +113,9 @@ class KioskLoop {
   Canvas& canvas_;
   PenConnection& pen_;
   std::unique_ptr<HatchPainter> painter_;
+  // What the painter laid, laid again on a turned view and by undo.
+  Underlay hatch_skeleton_;
+  Brush hatch_brush_;
   KioskLoopOptions options_;
   bool headless_;
   // Headless, a recording is replayed against a simulated frame clock: as fast as the machine

@@ -69,17 +69,21 @@ namespace {
 // Lays each stroke on `canvas` with its widths scaled by 1/scale (the coarse frame's pixels
 // are larger).
 void lay_strokes(Canvas& canvas, const StrokeList& strokes, int scale) {
+  Stroke scaled;
   for (const Stroke* stroke : strokes) {
     const Stroke& s = *stroke;
     if (scale == 1) {
-      draw_stroke(canvas, s);
+      lay_stroke(canvas, s);
       continue;
     }
-    Stroke scaled = s;
+    scaled.brush = s.brush;
+    scaled.seed = s.seed;
+    scaled.points.assign(s.points.begin(), s.points.end());
     scaled.brush.style.min_width = s.brush.style.min_width / scale;
     scaled.brush.style.max_width = s.brush.style.max_width / scale;
-    draw_stroke(canvas, scaled);
+    lay_stroke(canvas, scaled);
   }
+  canvas.flush();  // once for all the strokes
 }
 
 void render_all(Canvas& canvas, int threads) {
@@ -123,21 +127,40 @@ void OrbitView::settle(ViewAngles view, const StrokeList& strokes, int threads) 
 }
 
 KioskTurn::KioskTurn(Canvas& canvas, ViewAngles start, Strokes strokes, Display& display, int threads)
-    : canvas_(canvas), strokes_(std::move(strokes)), display_(display), threads_(threads), orbit_(canvas), view_(start) {}
+    : canvas_(canvas),
+      strokes_(std::move(strokes)),
+      display_(display),
+      threads_(threads),
+      orbit_(canvas),
+      view_(start),
+      shown_(start),
+      previewed_(start) {}
 
 void KioskTurn::turn_begin(int x, int y) { drag_.begin(view_, canvas_.width(), x, y); }
 
 void KioskTurn::turn_drag(int x, int y) {
+  if (drag_.active()) drag_.drag(x, y);
+}
+
+void KioskTurn::frame(int64_t now_us) {
   if (!drag_.active()) return;
-  const ViewAngles v = drag_.drag(x, y);
-  display_.upload_all(orbit_.preview(v, strokes_(), threads_));
-  coarse_shown_ = true;
+  const ViewAngles v = drag_.view();
+  const bool moved = coarse_shown_ ? !(v == previewed_) : !(v == shown_);
+  if (moved) {
+    display_.upload_all(orbit_.preview(v, strokes_(), threads_));
+    previewed_ = v;
+    coarse_shown_ = true;
+    ++coarse_frames_;
+    moved_us_ = now_us;
+  } else if (coarse_shown_ && now_us - moved_us_ >= rest_us) {
+    refine();
+  }
 }
 
 void KioskTurn::turn_end(int x, int y) {
   if (!drag_.active()) return;
   view_ = drag_.end(x, y);
-  show_full();
+  if (coarse_shown_ || !(view_ == shown_)) show_full();
 }
 
 void KioskTurn::refine() {
@@ -151,9 +174,12 @@ void KioskTurn::reset(ViewAngles view) {
 }
 
 void KioskTurn::show_full() {
-  orbit_.settle(drag_.active() ? drag_.view() : view_, strokes_(), threads_);
+  const ViewAngles v = drag_.active() ? drag_.view() : view_;
+  orbit_.settle(v, strokes_(), threads_);
   display_.upload(canvas_.framebuffer(), canvas_.dirty());
+  shown_ = previewed_ = v;
   coarse_shown_ = false;
+  ++full_views_;
 }
 
 }  // namespace furrow::host
