@@ -250,8 +250,10 @@ bool PadActions::parse(std::string_view text, PadActions& out, std::string& erro
     }
     const std::string_view action = binding.substr(eq + 1);
     if (action == "clear") b.action = PadAction::clear;
+    else if (action == "undo") b.action = PadAction::undo;
+    else if (action == "redo") b.action = PadAction::redo;
     else if (action == "none") b.action = PadAction::none;
-    else return error = binding_error(binding, "unknown action (clear or none)"), false;
+    else return error = binding_error(binding, "unknown action (clear, undo, redo or none)"), false;
     parsed.bindings_.push_back(b);
   }
   out = std::move(parsed);

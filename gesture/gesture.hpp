@@ -237,13 +237,15 @@ class StrokeSegmenter {
   PenGestures gestures_;
 };
 
-// What a frame control does. clear: the visitor's ink goes, the object stays.
-enum class PadAction : uint8_t { none, clear };
+// What a frame control does. clear: the visitor's ink goes, the object stays; undo and redo:
+// as the tool strip's (a kiosk without the strip does nothing for them).
+enum class PadAction : uint8_t { none, clear, undo, redo };
 
 // Frame controls bound to actions: "CONTROL=ACTION[,CONTROL=ACTION...]" with CONTROL one of
 // button:N, key:0xUSAGE (a HID usage, page << 16 | id, for frames that send shortcuts),
-// dial:N+ or dial:N- (turned up or down), strip:N (touched); ACTION clear or none. A control acts
-// when it is pressed, turned or touched, never when released; unbound controls do nothing.
+// dial:N+ or dial:N- (turned up or down), strip:N (touched); ACTION clear, undo, redo or none.
+// A control acts when it is pressed, turned or touched, never when released; unbound controls
+// do nothing.
 class PadActions {
  public:
   // False with `error` naming the binding and the problem.

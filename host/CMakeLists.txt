@@ -71,6 +71,8 @@ add_library(furrow_host STATIC
   kiosk/pen_connection.cpp
   kiosk/stamps.cpp
   kiosk/history.cpp
+  kiosk/visit.cpp
+  kiosk/model_thumbnail.cpp
   kiosk/kiosk_loop.cpp
   kiosk/kiosk_report.cpp
   kiosk/orbit.cpp

@@ -23,6 +23,7 @@
 #include "host/kiosk/journal.hpp"
 #include "host/kiosk/kiosk_loop.hpp"
 #include "host/kiosk/kiosk_report.hpp"
+#include "host/kiosk/model_thumbnail.hpp"
 #include "host/kiosk/pen_connection.hpp"
 #include "host/model.hpp"
 #include "host/motif_file.hpp"
@@ -39,6 +40,7 @@ namespace {
 
 struct KioskOptions {
   std::string model = default_model_spec;
+  bool model_given = false;  // --model over the settings' models
   std::string view;  // empty: the model's preferred view
   std::string size;
   std::string windowed;
@@ -69,7 +71,9 @@ struct KioskInputs {
   hal::settings::KioskSettings kiosk_settings;
   std::optional<Size> size, window;
   std::optional<ViewAngles> view;
-  std::optional<Model> model;
+  std::optional<Model> model;      // the first model,
+  std::vector<Model> more_models;  // and the others the settings list
+  std::vector<std::string> model_specs;
   std::optional<Motif> motif;  // hatching, when asked
   HatchParams hatch;
   std::string replay;  // a recording file to replay,
@@ -125,6 +129,28 @@ void choose_journal(const KioskOptions& o, KioskInputs& in) {
     throw CommandError("--journal: " + error);
 }
 
+// The models: --model, else the settings' list (a model that does not load is named and left
+// out; none loading is an error), else the default.
+void choose_models(const KioskOptions& o, KioskInputs& in) {
+  const std::optional<std::vector<std::string>>& listed = in.kiosk_settings.models;
+  if (o.model_given || !listed) {
+    in.model = Model::load(o.model);
+    in.model_specs = {o.model};
+    return;
+  }
+  for (const std::string& spec : *listed) {
+    try {
+      Model m = Model::load(spec);
+      if (in.model) in.more_models.push_back(std::move(m));
+      else in.model = std::move(m);
+      in.model_specs.push_back(spec);
+    } catch (const CommandError& e) {
+      std::fprintf(stderr, "furrow: %s: models: %s (left out)\n", files::printable(in.config).c_str(), e.what());
+    }
+  }
+  if (!in.model) throw CommandError(files::printable(in.config) + ": models: none of the listed models loads");
+}
+
 KioskInputs gather_inputs(const KioskOptions& o) {
   KioskInputs in;
   std::string error;
@@ -136,7 +162,7 @@ KioskInputs gather_inputs(const KioskOptions& o) {
   if (!o.windowed.empty()) in.window = parse_size(o.windowed, "--windowed");
   if (!o.view.empty()) in.view = parse_view(o.view);
   in.brush = parse_brush(o.brush);
-  in.model = Model::load(o.model);
+  choose_models(o, in);
   if (!o.hatch.motif.empty()) {
     try {
       in.motif = load_motif(o.hatch.motif, false);
@@ -200,7 +226,9 @@ std::unique_ptr<Journal> open_journal(const KioskOptions& o, const KioskInputs& 
     std::fprintf(stderr, "furrow: journal: %s (drawing without one)\n", error.c_str());
     return nullptr;
   }
-  const JournalScene scene{o.model, frame, view};
+  std::string models;
+  for (const std::string& spec : in.model_specs) models += (models.empty() ? "" : ",") + spec;
+  const JournalScene scene{models, frame, view};
   std::unique_ptr<Journal> journal = Journal::open(in.journal, scene, error);
   if (!journal && in.journal_given) throw CommandError("--journal: " + error);
   if (!journal) std::fprintf(stderr, "furrow: journal: %s (drawing without one)\n", error.c_str());
@@ -233,11 +261,35 @@ std::unique_ptr<VisitorTools> open_tools(Session& session, Size frame, const Dis
                                                                                       : StripSide::automatic;
   setup.barrel = k.barrel_button.value_or("undo") == "turn" ? BarrelAction::turn : BarrelAction::undo;
   setup.first_brush = in.brush;
+  setup.strip.models = int(session.models());
+  std::unique_ptr<VisitorTools> tools;
   try {
-    return std::make_unique<VisitorTools>(session.canvas(), frame, setup);
+    tools = std::make_unique<VisitorTools>(session.canvas(), frame, setup);
   } catch (const CommandError&) {
     return nullptr;
   }
+  if (session.models() > 1)
+    for (size_t i = 0; i < session.models(); ++i)
+      tools->set_model_picture(int(i), model_thumbnail(session.model(i), session.view_of(i), tools->strip().target_px()));
+  return tools;
+}
+
+// The journal's drawing back: with the tools, every model's history rebuilt and the model and
+// view it ended on shown again; without, the strokes laid on the canvas.
+void restore_drawing(Journal& journal, KioskLoop& loop, VisitorTools* tools, Canvas& canvas) {
+  if (!tools) {
+    Visit visit;
+    restore_journal(journal, visit);
+    visit.history().lay_ink(canvas);
+    return;
+  }
+  restore_journal(journal, tools->visit());
+  const Visit& visit = tools->visit();
+  const bool switched = visit.model() != 0;
+  if (switched && !loop.switch_model(visit.model())) return;
+  if (visit.view()) loop.show_view(*visit.view());
+  else if (!switched) tools->history().lay_ink(canvas);
+  tools->changed();
 }
 
 void run_kiosk(const KioskOptions& o) {
@@ -247,6 +299,10 @@ void run_kiosk(const KioskOptions& o) {
   const Size frame = frame_size(*display, in);
   const ViewAngles view = in.view ? *in.view : in.model->preferred_view();
   Session session(std::move(*in.model), frame, view);
+  for (Model& m : in.more_models) {
+    const ViewAngles v = in.view ? *in.view : m.preferred_view();
+    session.add_model(std::move(m), v);
+  }
   std::string error;
   if (!display->create_frame(frame.width, frame.height, error)) throw CommandError(error);
   const BrushSetup brush = make_brush(in.brush, session.model().field(), session.camera());
@@ -269,11 +325,15 @@ void run_kiosk(const KioskOptions& o) {
   options.stamps = stamps.get();
   options.stall_after_turns = o.stall_after_turns;
   std::unique_ptr<Journal> journal = open_journal(o, in, *display, frame, view);
-  if (journal) pen.on_stroke_end([&journal](const Stroke& s) { journal->append_stroke(s); });
+  if (journal && tools) tools->set_action_sink([&journal](const VisitAction& a) { journal->append_action(a); });
+  else if (journal) pen.on_stroke_end([&journal](const Stroke& s) { journal->append_stroke(s); });
   KioskLoop loop(*display, session, pen, options);
-  if (tools) tools->set_turn_target(&loop.turner());
+  if (tools) {
+    tools->set_turn_target(&loop.turner());
+    tools->set_model_target(&loop);
+  }
   if (!loop.show_background()) return;
-  if (journal) restore_journal(*journal, session.canvas());
+  if (journal) restore_drawing(*journal, loop, tools.get(), session.canvas());
   if (in.motif) loop.start_hatching(*in.motif, in.hatch);
   loop.run();
   loop.finish();
@@ -288,7 +348,7 @@ void add_kiosk_command(CLI::App& app) {
   auto options = std::make_shared<KioskOptions>();
   CLI::App* cmd = app.add_subcommand(
       "kiosk", "Run the installation: the object full screen, painted with the pen (or a recording).");
-  add_model_option(cmd, options->model)->capture_default_str();
+  CLI::Option* model = add_model_option(cmd, options->model)->capture_default_str();
   add_view_option(cmd, options->view);
   add_size_option(cmd, options->size, "Canvas size (default: the screen's; headless: " + format_size(default_size) + ")");
   cmd->add_option("--windowed", options->windowed, "Open a window this size instead of full screen (Esc quits)")
@@ -344,7 +404,10 @@ void add_kiosk_command(CLI::App& app) {
       "WAYLAND_DISPLAY, the kiosk runs headless: recordings replay as fast as possible and the final frame is\n"
       "saved as PNG; its path and hash are printed. Full screen ignores Esc and the close button; SIGINT and\n"
       "SIGTERM quit cleanly.");
-  cmd->callback([options] { run_kiosk(*options); });
+  cmd->callback([options, model] {
+    options->model_given = model->count() > 0;
+    run_kiosk(*options);
+  });
 }
 
 }  // namespace furrow::host

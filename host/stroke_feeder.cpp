@@ -104,16 +104,18 @@ hal::SourceState StrokeFeeder::pump(Canvas& canvas, int64_t now_us) {
 }
 
 void StrokeFeeder::on_pad(Canvas& canvas, const hal::PadEvent& e) {
-  switch (options_.pad_actions.action_for(e)) {
-    case gesture::PadAction::none:
-      return;
-    case gesture::PadAction::clear:
-      // A stroke in progress ends first; a pen still down starts a new one at its next sample.
-      // The skeletons go with the ink: what is kept is what the screen shows.
-      gestures_->cut(e.t_us, [&](const gesture::GestureEvent& ev) { on_event(canvas, ev); });
-      canvas.clear_ink();
-      finished_.clear();
-      break;
+  const gesture::PadAction action = options_.pad_actions.action_for(e);
+  if (action == gesture::PadAction::none) return;
+  const bool tools = bool(options_.hooks.pad_action);
+  if (!tools && action != gesture::PadAction::clear) return;
+  // A stroke in progress ends first; a pen still down starts a new one at its next sample.
+  gestures_->cut(e.t_us, [&](const gesture::GestureEvent& ev) { on_event(canvas, ev); });
+  if (tools) {
+    options_.hooks.pad_action(action);
+  } else {
+    // The skeletons go with the ink: what is kept is what the screen shows.
+    canvas.clear_ink();
+    finished_.clear();
   }
   ++counts_.pad_actions;
 }

@@ -35,6 +35,9 @@ struct FeederHooks {
   std::function<void(const Stroke&)> stroke_done;
   // Every gesture, after the feeder has drawn it.
   std::function<void(const gesture::GestureEvent&)> gesture;
+  // A frame control's clear, undo or redo (a stroke under way ended first): done through the
+  // tools' history. Without it a clear clears the ink and undo and redo do nothing.
+  std::function<void(gesture::PadAction)> pad_action;
 };
 
 struct FeederOptions {

@@ -398,6 +398,11 @@ void pad_actions_bind_frame_controls(void**) {
   assert_true(a.action_for({0, PadControl::dial, 1, 1}) == PadAction::none);  // the other way
   assert_true(a.action_for({0, PadControl::strip, 2, 17}) == PadAction::clear);
   assert_true(a.action_for({0, PadControl::strip, 2, 0}) == PadAction::none);  // let go
+  PadActions history;
+  assert_true(PadActions::parse("button:1=undo,button:2=redo,dial:1+=undo", history, e));
+  assert_true(history.action_for({0, PadControl::button, 1, 1}) == PadAction::undo);
+  assert_true(history.action_for({0, PadControl::button, 2, 1}) == PadAction::redo);
+  assert_true(history.action_for({0, PadControl::dial, 1, 3}) == PadAction::undo);
   for (const char* bad : {"button:3", "button:0=clear", "button:x=clear", "dial:1=clear", "key:7001d=clear",
                           "wheel:1=clear", "button:3=undo!", "button:3=clear,", ",button:3=clear"}) {
     PadActions kept = a;

@@ -386,7 +386,10 @@ struct RecordedTurn final : TurnTarget {
     ++drags;
     last_x = x;
   }
-  void turn_end(int, int) override { ++ends; }
+  ViewAngles turn_end(int, int) override {
+    ++ends;
+    return default_view;
+  }
   bool turning() const override { return begins > ends; }
 };
 

@@ -15,7 +15,7 @@ void FrameHash::add(const uint32_t* pixels, size_t count) {
 }
 
 Canvas::Canvas(const Field& field, const Camera& camera, const CanvasLimits& limits)
-    : field_(field), camera_(camera), limits_(limits),
+    : field_(&field), camera_(camera), limits_(limits),
       band_rows_(limits.band_rows > 0 && limits.band_rows < camera.height() ? limits.band_rows : 0) {
   const int rows = band_rows();
   surface_.resize_rows(camera.width(), camera.height(), 0, rows);
@@ -26,7 +26,7 @@ Canvas::Canvas(const Field& field, const Camera& camera, const CanvasLimits& lim
 }
 
 void Canvas::render_background_rows(int row_begin, int row_end, RenderStats* stats) {
-  render_rows(field_, camera_, surface_, row_begin, row_end, stats);
+  render_rows(*field_, camera_, surface_, row_begin, row_end, stats);
 }
 
 void Canvas::finish_background() {
@@ -40,7 +40,7 @@ void Canvas::hold_row(int y, RenderStats* stats) const {
   // Bands sit on multiples of band_rows(); the last one is moved up to stay whole.
   const int first = (y / band_rows_) * band_rows_;
   surface_.resize_rows(width(), height(), first, band_rows_);
-  render_rows(field_, camera_, surface_, surface_.row0, surface_.row0 + surface_.rows, stats);
+  render_rows(*field_, camera_, surface_, surface_.row0, surface_.row0 + surface_.rows, stats);
   surface_rendered_ = true;
   ++bands_rendered_;
 }
@@ -134,6 +134,12 @@ void Canvas::set_camera(const Camera& camera) {
   have_last_ = false;
 }
 
+void Canvas::set_scene(const Field& field, const Camera& camera) {
+  if (camera.width() != width() || camera.height() != height()) return;
+  field_ = &field;
+  set_camera(camera);
+}
+
 void Canvas::stroke_begin(const PenStyle& style) {
   style_ = style;
   in_stroke_ = true;
@@ -157,15 +163,15 @@ bool Canvas::cast(fx px, fx py, Sample& out) const {
   const fx along = dot(ray.dir, camera_.forward());
   if (along.raw <= 0) return false;
   fx t_near, t_far;
-  if (!ray_box(ray, field_.bounds(), t_near, t_far)) return false;
+  if (!ray_box(ray, field_->bounds(), t_near, t_far)) return false;
   const fx pixel = camera_.pixel_size_at(depth);
   const fx t_guess = depth / along;
   const fx t_start = fmax(t_near, t_guess - pixel * 4);
-  const Hit hit = march(field_, ray, t_start, t_far, pixel / 4, fx::from_raw(16));
+  const Hit hit = march(*field_, ray, t_start, t_far, pixel / 4, fx::from_raw(16));
   if (!hit.hit) return false;
   out.on_surface = true;
   out.point = hit.point;
-  out.normal = normalize(field_.gradient(hit.point));
+  out.normal = normalize(field_->gradient(hit.point));
   out.screen = camera_.project(hit.point);
   return out.screen.in_front;
 }
@@ -201,7 +207,7 @@ void Canvas::join(const Sample& a, const Sample& b, int depth) {
     return;
   }
   const vec3 mid = (a.point + b.point) * fx::ratio(1, 2);
-  const Located m = locate(field_, mid);
+  const Located m = locate(*field_, mid);
   Sample ms;
   if (m.ok) {
     ms.on_surface = true;

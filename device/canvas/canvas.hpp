@@ -80,7 +80,7 @@ class Canvas {
  public:
   Canvas(const Field& field, const Camera& camera, const CanvasLimits& limits = {});
 
-  const Field& field() const { return field_; }
+  const Field& field() const { return *field_; }
   const Camera& camera() const { return camera_; }
   int width() const { return camera_.width(); }
   int height() const { return camera_.height(); }
@@ -139,6 +139,9 @@ class Canvas {
   // skeleton go (strokes are laid again from their own skeletons); the background must be
   // rendered again before finish_background.
   void set_camera(const Camera& camera);
+  // Another object seen through `camera` (of the same size): as set_camera, and the background
+  // must be rendered again. `field` must outlive the canvas.
+  void set_scene(const Field& field, const Camera& camera);
 
   // The frame: a whole-frame canvas holds all of it, a banded one the band last rendered.
   const uint32_t* framebuffer() const { return frame_.data(); }
@@ -171,7 +174,7 @@ class Canvas {
   // A banded canvas: the band holding row y is rendered and held.
   void hold_row(int y, RenderStats* stats = nullptr) const;
 
-  const Field& field_;
+  const Field* field_;
   Camera camera_;
   CanvasLimits limits_;
   int band_rows_ = 0;

@@ -300,6 +300,23 @@ bool parse_idle_timeout(std::string_view raw, std::optional<int64_t>& out, std::
   out = seconds * 1'000'000;
   return true;
 }
+// Model specs separated by commas, each named once.
+bool parse_models(std::string_view value, std::optional<std::vector<std::string>>& out, std::string& error) {
+  std::vector<std::string> specs;
+  size_t i = 0;
+  while (i <= value.size()) {
+    const size_t comma = std::min(value.find(',', i), value.size());
+    const std::string spec(trim(value.substr(i, comma - i)));
+    i = comma + 1;
+    if (spec.empty()) return error = "expected model specs separated by commas, not '" + shown(value) + "'", false;
+    if (std::find(specs.begin(), specs.end(), spec) != specs.end()) return error = "'" + shown(spec) + "' listed twice", false;
+    specs.push_back(spec);
+  }
+  if (specs.size() > max_models)
+    return error = "at most " + std::to_string(max_models) + " models, not " + std::to_string(specs.size()), false;
+  out = std::move(specs);
+  return true;
+}
 }  // namespace
 
 bool set(KioskSettings& k, std::string_view key, std::string_view value, std::string& error) {
@@ -312,6 +329,7 @@ bool set(KioskSettings& k, std::string_view key, std::string_view value, std::st
   if (key == "tool-strip-side") return one_of(tool_strip_sides, value, k.tool_strip_side, error);
   if (key == "barrel-button") return one_of(barrel_buttons, value, k.barrel_button, error);
   if (key == "idle-timeout") return parse_idle_timeout(value, k.idle_timeout_us, error);
+  if (key == "models") return parse_models(value, k.models, error);
   std::string list;
   for (std::string_view n : kiosk_keys) list += (list.empty() ? "" : ", ") + std::string(n);
   return error = "unknown key in [kiosk] (expected " + list + ")", false;

@@ -68,12 +68,14 @@ struct KioskSettings {
   std::optional<std::string> tool_strip_side;   // one of tool_strip_sides
   std::optional<std::string> barrel_button;     // one of barrel_buttons
   std::optional<int64_t> idle_timeout_us;
+  std::optional<std::vector<std::string>> models;  // model specs, as --model takes them
 };
-inline constexpr std::array<std::string_view, 4> kiosk_keys = {"palette", "tool-strip-side", "barrel-button",
-                                                               "idle-timeout"};
+inline constexpr std::array<std::string_view, 5> kiosk_keys = {"palette", "tool-strip-side", "barrel-button",
+                                                               "idle-timeout", "models"};
 inline constexpr std::array<std::string_view, 5> tool_strip_sides = {"auto", "left", "right", "top", "bottom"};
 inline constexpr std::array<std::string_view, 2> barrel_buttons = {"undo", "turn"};
 inline constexpr size_t max_palette = 8;
+inline constexpr size_t max_models = 8;
 // Sets one [kiosk] key from its text; false with `error` naming the problem.
 bool set(KioskSettings& settings, std::string_view key, std::string_view value, std::string& error);
 

@@ -16,6 +16,11 @@ void History::add_stroke(const Stroke& stroke) {
 }
 
 void History::clear(Canvas& canvas) {
+  clear();
+  canvas.clear_ink();
+}
+
+void History::clear() {
   while (entries_.size() > done_) {
     bytes_ -= stroke_bytes(entries_.back().stroke);
     entries_.pop_back();
@@ -23,7 +28,6 @@ void History::clear(Canvas& canvas) {
   entries_.push_back(Entry{true, {}});
   bytes_ += stroke_bytes(entries_.back().stroke);
   ++done_;
-  canvas.clear_ink();
   keep_to_budget();
 }
 
@@ -44,16 +48,26 @@ void History::keep_to_budget() {
   while (floor_ < done_ && kept > budget_) kept -= stroke_bytes(entries_[floor_++].stroke);
 }
 
-bool History::undo(Canvas& canvas) {
+bool History::undo() {
   if (!can_undo()) return false;
   --done_;
+  return true;
+}
+
+bool History::redo() {
+  if (!can_redo()) return false;
+  ++done_;
+  return true;
+}
+
+bool History::undo(Canvas& canvas) {
+  if (!undo()) return false;
   redraw(canvas, entries_[done_]);
   return true;
 }
 
 bool History::redo(Canvas& canvas) {
-  if (!can_redo()) return false;
-  ++done_;
+  if (!redo()) return false;
   redraw(canvas, entries_[done_ - 1]);
   return true;
 }
@@ -87,11 +101,15 @@ std::vector<const Stroke*> History::in_force() const {
   return out;
 }
 
+void History::lay_ink(Canvas& canvas) const {
+  canvas.clear_ink();
+  for (const Stroke* s : in_force()) draw_stroke(canvas, *s);
+}
+
 // The ink laid again from the last clear in force; only the changed entry's pixels go to the
 // display (the rest came out as they were).
 void History::redraw(Canvas& canvas, const Entry& changed) {
-  canvas.clear_ink();
-  for (const Stroke* s : in_force()) draw_stroke(canvas, *s);
+  lay_ink(canvas);
   canvas.dirty().clear();
   canvas.dirty().add(reach(canvas, changed));
 }

@@ -33,6 +33,12 @@ class History {
   // Each lays the ink again; false when there is nothing to undo (redo).
   bool undo(Canvas& canvas);
   bool redo(Canvas& canvas);
+  // The same bookkeeping without the ink (a drawing rebuilt from the journal, laid once after).
+  void clear();
+  bool undo();
+  bool redo();
+  // The ink cleared and every entry in force drawn anew, as undo does.
+  void lay_ink(Canvas& canvas) const;
   // Forgets everything (a new visitor); the canvas is left as it is.
   void reset();
 

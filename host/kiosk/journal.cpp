@@ -73,7 +73,10 @@ struct PayloadReader {
 // The project's one CRC-32 (the .fvol files' too).
 uint32_t crc_of(const char* data, size_t n) { return crc32(reinterpret_cast<const uint8_t*>(data), n); }
 
-std::string record(JournalRecord type, const std::string& payload) { return encode_record(uint8_t(type), payload); }
+constexpr uint8_t scene_record = 1;  // the actions' records are typed by their kind (visit.hpp)
+using Kind = VisitAction::Kind;
+
+std::string record(Kind kind, const std::string& payload) { return encode_record(uint8_t(kind), payload); }
 
 bool decode_scene(PayloadReader r, JournalScene& s) {
   s.size.width = int(r.u32());
@@ -124,6 +127,23 @@ bool decode_stroke(PayloadReader r, Stroke& s) {
   return r.whole();
 }
 
+bool decode_action(PayloadReader r, JournalAction& a) {
+  switch (a.kind) {
+    case Kind::stroke:
+    case Kind::stamp: return decode_stroke(r, a.stroke);
+    case Kind::model: a.model = r.u32(); break;
+    case Kind::view:
+      a.view.yaw = r.fixed();
+      a.view.pitch = r.fixed();
+      break;
+    case Kind::clear:
+    case Kind::undo:
+    case Kind::redo:
+    case Kind::idle_reset: break;
+  }
+  return r.whole();
+}
+
 // Reads one record at the front of `rest` into `c`; false with c.tail_problem set when it is
 // not whole and sound.
 bool read_record(const char* rest, size_t size, JournalContents& c, size_t& used) {
@@ -136,7 +156,7 @@ bool read_record(const char* rest, size_t size, JournalContents& c, size_t& used
   const PayloadReader payload{body + 1, length - 1};
   const uint8_t type = uint8_t(body[0]);
   bool sound = false;
-  if (type == uint8_t(JournalRecord::scene)) {
+  if (type == scene_record) {
     JournalScene scene;
     sound = decode_scene(payload, scene);
     if (sound) {
@@ -145,15 +165,13 @@ bool read_record(const char* rest, size_t size, JournalContents& c, size_t& used
     }
   } else if (c.scenes.empty()) {
     return c.tail_problem = "an action before the scene", false;
-  } else if (type == uint8_t(JournalRecord::stroke)) {
-    JournalAction a{JournalRecord::stroke, {}};
-    sound = decode_stroke(payload, a.stroke);
-    if (sound) c.actions.push_back(std::move(a));
-  } else if (type == uint8_t(JournalRecord::clear)) {
-    sound = payload.whole();
-    if (sound) c.actions.push_back({JournalRecord::clear, {}});
-  } else {
+  } else if (type < uint8_t(Kind::stroke) || type > uint8_t(Kind::idle_reset)) {
     return c.tail_problem = "a record of unknown type " + std::to_string(type), false;
+  } else {
+    JournalAction a;
+    a.kind = Kind(type);
+    sound = decode_action(payload, a);
+    if (sound) c.actions.push_back(std::move(a));
   }
   if (!sound) return c.tail_problem = "a malformed record of type " + std::to_string(type), false;
   used = record_head_bytes + length;
@@ -215,10 +233,11 @@ std::string encode_scene(const JournalScene& s) {
   put_i32(p, s.view.pitch.raw);
   put_u32(p, uint32_t(s.model.size()));
   p += s.model;
-  return record(JournalRecord::scene, p);
+  return encode_record(scene_record, p);
 }
 
-std::string encode_stroke(const Stroke& s) {
+namespace {
+std::string stroke_payload(const Stroke& s) {
   const Brush& b = s.brush;
   std::string p;
   p.reserve(40 + stroke_point_bytes * s.points.size());
@@ -242,10 +261,31 @@ std::string encode_stroke(const Stroke& s) {
     put_u32(p, uint32_t(uint64_t(pt.t_us) >> 32));
     p.push_back(char((pt.pen_down ? 1 : 0) | (pt.starts ? 2 : 0)));
   }
-  return record(JournalRecord::stroke, p);
+  return p;
 }
+}  // namespace
 
-std::string encode_clear() { return record(JournalRecord::clear, ""); }
+std::string encode_stroke(const Stroke& s) { return record(Kind::stroke, stroke_payload(s)); }
+
+std::string encode_clear() { return record(Kind::clear, ""); }
+
+std::string encode_action(const VisitAction& a) {
+  std::string p;
+  switch (a.kind) {
+    case Kind::stroke:
+    case Kind::stamp: p = stroke_payload(a.stroke); break;
+    case Kind::model: put_u32(p, a.model); break;
+    case Kind::view:
+      put_i32(p, a.view.yaw.raw);
+      put_i32(p, a.view.pitch.raw);
+      break;
+    case Kind::clear:
+    case Kind::undo:
+    case Kind::redo:
+    case Kind::idle_reset: break;
+  }
+  return record(a.kind, p);
+}
 
 JournalContents read_journal_text(const std::string& text) {
   JournalContents c;
@@ -343,22 +383,24 @@ Journal::~Journal() {
   close(fd_);
 }
 
-size_t Journal::replay(Canvas& canvas) {
-  for (const JournalAction& a : restored_) {
-    if (a.type == JournalRecord::clear) {
-      canvas.clear_ink();
-      continue;
-    }
-    draw_stroke(canvas, a.stroke);
-  }
+size_t Journal::replay(Visit& visit) {
+  for (const JournalAction& a : restored_) visit.apply(a);
   actions_ = restored_.size();
   const size_t n = restored_.size();
   restored_ = {};
   return n;
 }
 
+size_t Journal::replay(Canvas& canvas) {
+  Visit visit;
+  const size_t n = replay(visit);
+  visit.history().lay_ink(canvas);
+  return n;
+}
+
 void Journal::append_stroke(const Stroke& stroke) { append(encode_stroke(stroke)); }
 void Journal::append_clear() { append(encode_clear()); }
+void Journal::append_action(const VisitAction& action) { append(encode_action(action)); }
 
 void Journal::append(const std::string& bytes) {
   const int64_t start = monotonic_us();
@@ -431,8 +473,8 @@ JournalStats Journal::stats() const {
   return s;
 }
 
-void restore_journal(Journal& journal, Canvas& canvas) {
-  const size_t n = journal.replay(canvas);
+void restore_journal(Journal& journal, Visit& visit) {
+  const size_t n = journal.replay(visit);
   if (n > 0) log_line(journal.path(), std::to_string(n) + (n == 1 ? " action" : " actions") + " restored");
 }
 

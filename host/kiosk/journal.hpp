@@ -1,12 +1,13 @@
-// The journal: every action a visitor commits (today a finished stroke, a cleared picture) is
-// appended to a file in the state folder before the kiosk goes on, so a restart after a crash,
+// The journal: every action a visitor commits (a finished stroke or stamp, undo, redo, clear,
+// another model, a turn released, the idle reset; host/kiosk/visit.hpp) is appended to a file in the state folder before the kiosk goes on, so a restart after a crash,
 // a kill or a power cut shows the same picture. A stroke still being drawn may be lost; a
 // finished one never.
 //
 // Format (little-endian): the header "FURROWJ\n" and a u32 version, then records, each
 //   u32 length (of what follows the CRC), u32 CRC-32 (of the same bytes), u8 type, payload.
-// The first record is the scene (model, size, view) the actions were drawn on. A record type
-// per action: the on-screen tools add theirs (undo, stamp, turn) with a type of their own.
+// The first record is the scene (the models listed, size, view) the actions were drawn on, then
+// one record per action, its type the action's kind. A restart applies them in order to the
+// visitor's histories, so undo and redo go on as before the crash.
 // write() happens on the drawing thread (a copy into the page cache: no crash of the process
 // loses it); fdatasync, which waits for the disk, happens on a thread of its own.
 //
@@ -25,13 +26,15 @@
 
 #include "device/canvas/canvas.hpp"
 #include "device/stroke/stroke.hpp"
+#include "host/kiosk/visit.hpp"
 #include "host/stroke_feeder.hpp"
 #include "host/values.hpp"
 
 namespace furrow::host {
 
 // 2: a stroke is its brush, noise seed and skeleton (the turtle's walk), drawn again as walked.
-inline constexpr uint32_t journal_version = 2;
+// 3: every committed action: stamps (their skeletons), undo, redo, model, view, idle reset.
+inline constexpr uint32_t journal_version = 3;
 // A journal is compacted at each idle reset; one larger than this is not read, but set aside.
 inline constexpr uint64_t journal_max_bytes = 256ull << 20;
 
@@ -43,13 +46,8 @@ struct JournalScene {
   friend bool operator==(const JournalScene&, const JournalScene&) = default;
 };
 
-enum class JournalRecord : uint8_t { scene = 1, stroke = 2, clear = 3 };
-
-// One action as read back: a stroke, or a clear.
-struct JournalAction {
-  JournalRecord type;
-  Stroke stroke;  // for a stroke
-};
+// One action as read back.
+using JournalAction = VisitAction;
 
 // The bytes of a record, and the reading of a whole journal's text, for the Journal below and
 // for tests that make damaged journals.
@@ -58,6 +56,7 @@ std::string encode_record(uint8_t type, const std::string& payload);
 std::string encode_scene(const JournalScene& scene);
 std::string encode_stroke(const Stroke& stroke);
 std::string encode_clear();
+std::string encode_action(const VisitAction& action);
 
 struct JournalContents {
   enum class Verdict { ok, empty, not_a_journal, other_version } verdict = Verdict::ok;
@@ -84,7 +83,9 @@ class Journal {
   Journal(const Journal&) = delete;
   Journal& operator=(const Journal&) = delete;
 
-  // Draws the actions read by open() on the canvas (whose background is rendered).
+  // Applies the actions read by open() to the visit (bookkeeping only: the caller lays the ink).
+  size_t replay(Visit& visit);
+  // The same for a single model's drawing, laid on the canvas (whose background is rendered).
   size_t replay(Canvas& canvas);
   size_t actions_read() const { return restored_.size(); }
 
@@ -92,6 +93,7 @@ class Journal {
   // full disk never stops the kiosk) and tried again with the next action.
   void append_stroke(const Stroke& stroke);
   void append_clear();
+  void append_action(const VisitAction& action);
   // Prints "journal: N" on standard output after each action is written (for tests that kill
   // the kiosk: what it had committed).
   void log_commits() { log_commits_ = true; }
@@ -122,8 +124,8 @@ class Journal {
   std::thread syncer_;
 };
 
-// Replays the journal onto the canvas, saying how many actions came back.
-void restore_journal(Journal& journal, Canvas& canvas);
+// Replays the journal into the visit, saying how many actions came back.
+void restore_journal(Journal& journal, Visit& visit);
 // The journal's line of --stats: records written and what writing and syncing them cost.
 void print_journal_stats(const Journal& journal);
 

@@ -44,7 +44,7 @@ KioskLoop::KioskLoop(Display& display, Session& session, PenConnection& pen, Kio
 
 bool KioskLoop::quit_asked() { return quit_requested() || display_.poll_events(options_.user_may_quit) == DisplayEvent::quit; }
 
-bool KioskLoop::show_background() {
+bool KioskLoop::render_background() {
   {
     BackgroundJob job(canvas_, options_.threads);
     std::vector<Rect> rows;
@@ -67,8 +67,29 @@ bool KioskLoop::show_background() {
   }
   display_.upload(canvas_.framebuffer(), canvas_.dirty());
   if (display_.presenting()) present();
+  return true;
+}
+
+bool KioskLoop::show_background() {
+  if (!render_background()) return false;
   before_drawing_ = display_.stats();
   watchdog_.ready();
+  return true;
+}
+
+// The hatching belonged to the model before; a stamp growing was finished by the tools.
+bool KioskLoop::switch_model(size_t model) {
+  pending_model_.reset();
+  if (model == session_.shown() || !session_.show_model(model)) return true;
+  if (painter_) painter_->cancel();
+  if (options_.stamps) options_.stamps->set_model(session_.model());
+  if (turn_) turn_->restart(session_.view());
+  if (!render_background()) return false;
+  if (options_.tools) {
+    options_.tools->history().lay_ink(canvas_);
+    options_.tools->changed();
+  }
+  display_.upload(canvas_.framebuffer(), canvas_.dirty());
   return true;
 }
 
@@ -179,6 +200,7 @@ void KioskLoop::run() {
     const int64_t now = now_us();
     watch_idle(now);
     const bool samples = pump_pen(now);
+    if (pending_model_ && !switch_model(*pending_model_)) break;
     const bool hatched = paint_hatching();
     const bool painted = grow_stamp() || hatched;
     const bool painting = (painter_ && !painter_->finished()) || (options_.stamps && options_.stamps->growing());
@@ -214,13 +236,21 @@ Turner& KioskLoop::turner() {
   return *turn_;
 }
 
+void KioskLoop::show_view(ViewAngles view) {
+  turner();
+  turn_->reset(view);
+}
+
 void KioskLoop::reset_visit() {
   if (painter_) painter_->cancel();
   pen_.finish(canvas_);
   if (StrokeFeeder* f = pen_.feeder()) f->forget_strokes();
-  if (turn_ && !(turn_->view() == session_.view())) turn_->reset(session_.view());
-  if (options_.tools) options_.tools->reset();
   if (options_.stamps) options_.stamps->reset();
+  if (options_.tools) options_.tools->reset();
+  // Every model's drawing is gone; the first model comes back.
+  pending_model_.reset();
+  switch_model(0);
+  if (turn_ && !(turn_->view() == session_.view())) turn_->reset(session_.view());
   canvas_.clear_ink();
 }
 

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "device/hatch/hatch.hpp"
@@ -55,13 +56,18 @@ struct KioskLoopOptions {
   StampPainter* stamps = nullptr;  // grown a frame's budget per turn
 };
 
-class KioskLoop {
+class KioskLoop final : public ModelTarget {
  public:
   // Everything given must outlive the loop.
   KioskLoop(Display& display, Session& session, PenConnection& pen, KioskLoopOptions options);
 
   // Renders the background, showing rows as they finish. False when asked to quit meanwhile.
   bool show_background();
+  // The tools' model target: the switch is made once the turn's samples are read.
+  void show_model(size_t model) override { pending_model_ = model; }
+  // Shows another of the session's models now: its background row by row, then its own
+  // drawing laid again from the history. False when asked to quit meanwhile.
+  bool switch_model(size_t model);
   // Paints `motif` over the object, a frame's budget per turn (after show_background: start
   // points are chosen on the visible surface). `motif` must outlive the loop.
   void start_hatching(const Motif& motif, HatchParams params);
@@ -76,12 +82,15 @@ class KioskLoop {
 
   // Turning the object (the tool strip's turn tool, a drag on the background).
   Turner& turner();
+  // The object turned to `view` at full quality, the strokes laid again (a restored journal's).
+  void show_view(ViewAngles view);
   // A clean object in the starting view; the visitor's strokes go.
   void reset_visit();
   const IdleWatch& idle_watch() const { return idle_; }
 
  private:
   bool quit_asked();
+  bool render_background();
   int64_t now_us();
   bool pump_pen(int64_t now);        // true when samples came
   bool paint_hatching();             // true when an increment was painted
@@ -112,6 +121,7 @@ class KioskLoop {
   IdleWatch idle_;
   std::vector<uint32_t> strip_pixels_;
   Watchdog watchdog_;
+  std::optional<size_t> pending_model_;
 };
 
 }  // namespace furrow::host

@@ -91,6 +91,11 @@ void render_all(Canvas& canvas, int threads) {
 
 OrbitView::OrbitView(Canvas& canvas) : canvas_(canvas), framing_(OrbitFraming::of(canvas.camera(), canvas.field().bounds())) {}
 
+void OrbitView::reframe() {
+  coarse_.reset();
+  framing_ = OrbitFraming::of(canvas_.camera(), canvas_.field().bounds());
+}
+
 const uint32_t* OrbitView::preview(ViewAngles view, const StrokeList& strokes, int threads) {
   const int w = canvas_.width(), h = canvas_.height();
   const int cw = (w + preview_factor - 1) / preview_factor, ch = (h + preview_factor - 1) / preview_factor;
@@ -134,10 +139,11 @@ void KioskTurn::turn_drag(int x, int y) {
   coarse_shown_ = true;
 }
 
-void KioskTurn::turn_end(int x, int y) {
-  if (!drag_.active()) return;
+ViewAngles KioskTurn::turn_end(int x, int y) {
+  if (!drag_.active()) return view_;
   view_ = drag_.end(x, y);
   show_full();
+  return view_;
 }
 
 void KioskTurn::refine() {
@@ -148,6 +154,13 @@ void KioskTurn::reset(ViewAngles view) {
   drag_ = OrbitDrag{};
   view_ = view;
   show_full();
+}
+
+void KioskTurn::restart(ViewAngles view) {
+  drag_ = OrbitDrag{};
+  view_ = view;
+  coarse_shown_ = false;
+  orbit_.reframe();
 }
 
 void KioskTurn::show_full() {

@@ -57,7 +57,8 @@ class Turner {
   virtual ~Turner() = default;
   virtual void turn_begin(int x, int y) = 0;
   virtual void turn_drag(int x, int y) = 0;
-  virtual void turn_end(int x, int y) = 0;
+  // Returns the view the turn was released at.
+  virtual ViewAngles turn_end(int x, int y) = 0;
   virtual bool turning() const = 0;
 };
 
@@ -85,6 +86,8 @@ class OrbitView {
   // A coarse frame of `view`, canvas-sized (width * height, 0xFFRRGGBB). Its storage lives
   // until settle.
   const uint32_t* preview(ViewAngles view, const StrokeList& strokes, int threads);
+  // The framing taken again from the canvas (another object shown on it).
+  void reframe();
   // The canvas turned to `view` at full quality: background rendered again, strokes laid again
   // from their skeletons (hidden parts hidden), the whole frame dirty.
   void settle(ViewAngles view, const StrokeList& strokes, int threads);
@@ -108,13 +111,16 @@ class KioskTurn final : public Turner {
   KioskTurn(Canvas& canvas, ViewAngles start, Strokes strokes, Display& display, int threads);
   void turn_begin(int x, int y) override;
   void turn_drag(int x, int y) override;
-  void turn_end(int x, int y) override;
+  ViewAngles turn_end(int x, int y) override;
   bool turning() const override { return drag_.active(); }
   // The pen rests mid-drag: the full view now (the next drag goes coarse again).
   void refine();
   ViewAngles view() const { return view_; }
   // Back to `view` at full quality (the idle reset's clean view).
   void reset(ViewAngles view);
+  // The canvas shows another object, in `view` (its background rendered by the caller): turns
+  // go round it from now on.
+  void restart(ViewAngles view);
 
  private:
   void show_full();

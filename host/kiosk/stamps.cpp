@@ -16,7 +16,7 @@ std::vector<Motif> builtin_stamp_motifs() {
 }
 
 StampPainter::StampPainter(Canvas& canvas, const Model& model, VisitorTools& tools)
-    : canvas_(canvas), model_(model), tools_(tools), motifs_(builtin_stamp_motifs()) {
+    : canvas_(canvas), model_(&model), tools_(tools), motifs_(builtin_stamp_motifs()) {
   tools_.set_stamp_target(this);
 }
 
@@ -27,14 +27,14 @@ void StampPainter::place(int motif, const vec3& point, const vec3& normal, fx wi
   if (motif < 0 || size_t(motif) >= motifs_.size()) return;
   HatchOptionText text;
   text.motif = motifs_[size_t(motif)].name;
-  params_ = resolve_hatch_params(text, model_);
-  fit_hatch_to_view(params_, model_, canvas_.camera());
+  params_ = resolve_hatch_params(text, *model_);
+  fit_hatch_to_view(params_, *model_, canvas_.camera());
   params_.count = 1;
   params_.order += 1;
   params_.placed = true;
   params_.place_point = point;
   params_.place_normal = normal;
-  params_.motif_size = model_.larger_side() * fx::ratio(1, 5) * width_scale;
+  params_.motif_size = model_->larger_side() * fx::ratio(1, 5) * width_scale;
   params_.tone = ToneMode::width;
   params_.style.color = tools_.strip().palette()[size_t(tools_.state().color)];
   from_ = canvas_.skeleton_size();

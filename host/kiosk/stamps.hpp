@@ -33,12 +33,14 @@ class StampPainter final : public StampTarget {
   int first_skeleton_point() const { return from_; }
   // A new visitor: a stamp still growing is dropped.
   void reset() { painter_.reset(); }
+  // Another model shown (a stamp growing was finished on the one before).
+  void set_model(const Model& model) { model_ = &model; }
 
  private:
   void keep();
 
   Canvas& canvas_;
-  const Model& model_;
+  const Model* model_;
   VisitorTools& tools_;
   std::vector<Motif> motifs_;
   std::unique_ptr<HatchPainter> painter_;

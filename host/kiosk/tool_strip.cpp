@@ -97,6 +97,7 @@ Icon icon_for(const ToolButton& b, const StripSpec& spec, const StripState& st) 
     case ToolKind::redo: icon.lines = {{{-.6, 0}, {.6, 0}}, {{.25, -.35}, {.6, 0}, {.25, .35}}}; break;
     case ToolKind::clear: icon.lines = {{{-.45, -.45}, {.45, .45}}, {{-.45, .45}, {.45, -.45}}}; break;
     case ToolKind::turn: icon.ring = 0.5; icon.lines = {{{.28, -.62}, {.5, -.1}, {.75, -.5}}}; break;
+    case ToolKind::model: icon.ring = 0.6; break;
   }
   const bool disabled = (b.id.kind == ToolKind::undo && !st.can_undo) || (b.id.kind == ToolKind::redo && !st.can_redo);
   if (disabled) icon.color = muted;
@@ -112,6 +113,7 @@ bool selected(ToolId id, const StripState& st) {
     case ToolKind::stamp: return st.stamp == id.index;
     case ToolKind::eraser: return st.eraser;
     case ToolKind::turn: return st.turn;
+    case ToolKind::model: return id.index == st.model;
     default: return false;
   }
 }
@@ -134,19 +136,23 @@ StripSide resolve_side(StripSide asked, bool left_handed, Size screen) {
 
 ToolStrip::ToolStrip(Size screen, const StripSpec& spec) : spec_(spec), side_(resolve_side(spec.side, spec.left_handed, screen)) {
   if (spec_.palette.empty()) spec_.palette = default_palette();
-  int groups[] = {int(spec_.palette.size()), spec_.widths, spec_.brushes, spec_.stamps, 5};
-  layout(screen, groups, 5);
+  std::vector<Group> groups;
+  if (spec_.models > 1) groups.push_back({ToolKind::model, spec_.models});
+  groups.insert(groups.end(), {{ToolKind::color, int(spec_.palette.size())}, {ToolKind::width, spec_.widths},
+                               {ToolKind::brush, spec_.brushes}, {ToolKind::stamp, spec_.stamps}, {ToolKind::eraser, 5}});
+  layout(screen, groups);
 }
 
 // Buttons flow along the edge, group by group with a wider gap between groups, in as few lanes
 // as fit: first one lane, shrinking the targets towards min_target_mm, then more lanes.
-void ToolStrip::layout(Size screen, int count_per_group[], int groups) {
+void ToolStrip::layout(Size screen, const std::vector<Group>& groups_in) {
+  const int groups = int(groups_in.size());
   const bool vertical = side_ == StripSide::left || side_ == StripSide::right;
   const int along = vertical ? screen.height : screen.width, across = vertical ? screen.width : screen.height;
   const double px_per_mm = (spec_.dpi > 0 ? spec_.dpi : fallback_dpi) / 25.4;
   const int smallest = int(std::ceil(min_target_mm * px_per_mm));
   int items = 0;
-  for (int g = 0; g < groups; ++g) items += count_per_group[g];
+  for (const Group& g : groups_in) items += g.count;
   const auto length = [&](int t) {
     const int gap = std::max(2, t / 6);
     return items * (t + gap) + (groups - 1) * gap * 2 + gap;
@@ -162,12 +168,11 @@ void ToolStrip::layout(Size screen, int count_per_group[], int groups) {
                        " mm do not fit a " + std::to_string(screen.width) + "x" + std::to_string(screen.height) + " screen");
   buttons_.clear();
   int pos = margin_, lane = 0;
-  const ToolKind kinds[] = {ToolKind::color, ToolKind::width, ToolKind::brush, ToolKind::stamp};
   const ToolKind actions[] = {ToolKind::eraser, ToolKind::undo, ToolKind::redo, ToolKind::clear, ToolKind::turn};
-  for (int g = 0; g < groups; ++g) {
-    for (int i = 0; i < count_per_group[g]; ++i) {
+  for (const Group& g : groups_in) {
+    for (int i = 0; i < g.count; ++i) {
       if (pos + target_ > along - margin_) pos = margin_, ++lane;
-      const ToolId id = g < 4 ? ToolId{kinds[g], i} : ToolId{actions[i], 0};
+      const ToolId id = g.kind == ToolKind::eraser ? ToolId{actions[i], 0} : ToolId{g.kind, i};
       const int a0 = pos, c0 = gap_ + lane * (target_ + gap_);
       Rect r = vertical ? Rect{c0, a0, c0 + target_, a0 + target_} : Rect{a0, c0, a0 + target_, c0 + target_};
       buttons_.push_back({id, r});
@@ -207,6 +212,12 @@ const ToolButton* ToolStrip::find(ToolId id) const {
   return nullptr;
 }
 
+void ToolStrip::set_thumbnail(int model, std::vector<uint32_t> pixels) {
+  if (model < 0 || pixels.size() != size_t(target_) * size_t(target_)) return;
+  if (thumbnails_.size() <= size_t(model)) thumbnails_.resize(size_t(model) + 1);
+  thumbnails_[size_t(model)] = std::move(pixels);
+}
+
 void ToolStrip::paint(const StripState& state, std::vector<uint32_t>& out) const {
   const int w = area_.x1 - area_.x0, h = area_.y1 - area_.y0;
   out.assign(size_t(w) * size_t(h), strip_paper);
@@ -223,6 +234,8 @@ void ToolStrip::paint(const StripState& state, std::vector<uint32_t>& out) const
     const double half = target_ / 2.0, cx = (b.rect.x0 + b.rect.x1) / 2.0, cy = (b.rect.y0 + b.rect.y1) / 2.0;
     const double ring = on ? std::max(2.0, target_ / 16.0) : 1.0;
     const Rgba base = b.id.kind == ToolKind::clear && state.clear_armed ? alarm_face : face;
+    const bool pictured = b.id.kind == ToolKind::model && size_t(b.id.index) < thumbnails_.size() &&
+                          !thumbnails_[size_t(b.id.index)].empty();
     for (int y = b.rect.y0; y < b.rect.y1; ++y)
       for (int x = b.rect.x0; x < b.rect.x1; ++x) {
         const double dx = x + 0.5 - cx, dy = y + 0.5 - cy;
@@ -230,6 +243,12 @@ void ToolStrip::paint(const StripState& state, std::vector<uint32_t>& out) const
         uint32_t& px = out[size_t(y - area_.y0) * size_t(w) + size_t(x - area_.x0)];
         px = mix(px, on ? graphite : face_edge, 0.5 - box);
         px = mix(px, base, 0.5 - (box + ring));
+        if (pictured) {
+          // The object's picture inside the face, clipped a pixel within its edge.
+          const uint32_t t = thumbnails_[size_t(b.id.index)][size_t(y - b.rect.y0) * size_t(target_) + size_t(x - b.rect.x0)];
+          px = mix(px, t, -0.5 - (box + ring));
+          continue;
+        }
         const P u{dx / (half * 0.8), dy / (half * 0.8)};
         double a = 0.5 - icon.distance(u) * half * 0.8;
         if (icon.fade) a *= 0.25 + 0.75 * (1 - (u.x + 1) / 2);

@@ -1,8 +1,9 @@
 // The visitor's tool strip: one row (or column) of pen targets along an edge of the screen,
 // laid out in millimetres from the display's density so each is at least min_target_mm wide,
 // and painted by the program into an image of its own that the display lays over the frame
-// (never into the ink). Groups: ink colours, widths, brushes, one stamp per builtin motif,
-// then eraser, undo, redo, clear and turn.
+// (never into the ink). Groups: the models when more than one is listed (each a small picture
+// of its object), ink colours, widths, brushes, one stamp per builtin motif, then eraser, undo,
+// redo, clear and turn.
 #pragma once
 
 #include <cstdint>
@@ -15,11 +16,11 @@
 
 namespace furrow::host {
 
-enum class ToolKind : uint8_t { color, width, brush, stamp, eraser, undo, redo, clear, turn };
+enum class ToolKind : uint8_t { color, width, brush, stamp, eraser, undo, redo, clear, turn, model };
 
 struct ToolId {
   ToolKind kind = ToolKind::color;
-  int index = 0;  // which colour, width, brush or motif
+  int index = 0;  // which colour, width, brush, motif or model
   friend bool operator==(const ToolId&, const ToolId&) = default;
 };
 
@@ -39,6 +40,7 @@ struct StripSpec {
   int widths = 3;
   int brushes = 5;
   int stamps = 6;
+  int models = 1;  // one target each when more than one
   StripSide side = StripSide::automatic;
   bool left_handed = false;
   double dpi = fallback_dpi;
@@ -55,7 +57,7 @@ struct ToolButton {
 
 // What each button shows: the selected ones marked, clear lit while it waits for its second tap.
 struct StripState {
-  int color = 0, width = 1, brush = 0;
+  int color = 0, width = 1, brush = 0, model = 0;
   std::optional<int> stamp;  // the stamp tool, with its motif
   bool eraser = false;
   bool turn = false;
@@ -77,17 +79,26 @@ class ToolStrip {
   std::optional<ToolId> hit(fx x, fx y) const;
   const ToolButton* find(ToolId id) const;
 
+  // The picture a model's target shows: target_px() square, 0xAARRGGBB (alpha: the object's
+  // coverage); none given: the target shows a plain ring.
+  void set_thumbnail(int model, std::vector<uint32_t> pixels);
+
   // The strip's image (area's width x height, 0xAARRGGBB, opaque) for `state`.
   void paint(const StripState& state, std::vector<uint32_t>& out) const;
 
  private:
-  void layout(Size screen, int count_per_group[], int groups);
+  struct Group {
+    ToolKind kind;  // the action group: eraser, then undo, redo, clear, turn
+    int count;
+  };
+  void layout(Size screen, const std::vector<Group>& groups);
 
   StripSpec spec_;
   StripSide side_;
   int target_ = 0, gap_ = 0, margin_ = 0;
   Rect area_{};
   std::vector<ToolButton> buttons_;
+  std::vector<std::vector<uint32_t>> thumbnails_;  // by model
 };
 
 }  // namespace furrow::host

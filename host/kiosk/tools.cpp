@@ -1,5 +1,7 @@
 #include "host/kiosk/tools.hpp"
 
+#include <algorithm>
+
 namespace furrow::host {
 
 fx width_scale(int width) {
@@ -8,12 +10,22 @@ fx width_scale(int width) {
 }
 
 VisitorTools::VisitorTools(Canvas& canvas, Size screen, const ToolsSetup& setup)
-    : canvas_(canvas), strip_(screen, setup.strip), setup_(setup) {
-  reset();
+    : canvas_(canvas), strip_(screen, setup.strip), setup_(setup), visit_(size_t(std::max(1, setup.strip.models))) {
+  refresh_state();
 }
 
 void VisitorTools::reset() {
-  history_.reset();
+  visit_.reset();
+  commit(VisitAction{VisitAction::Kind::idle_reset, {}, 0, {}});
+  refresh_state();
+}
+
+// Each action is done (the visit's bookkeeping, the ink), then committed.
+void VisitorTools::commit(VisitAction action) {
+  if (sink_) sink_(action);
+}
+
+void VisitorTools::refresh_state() {
   state_ = StripState{};
   state_.brush = int(setup_.first_brush);
   barrel_turn_ = false;
@@ -26,21 +38,25 @@ FeederHooks VisitorTools::feeder_hooks() {
   h.claims = [this](const gesture::GestureEvent& ev) { return claims(ev); };
   h.brush = [this](Brush& b, fx& spacing) { brush_for(b, spacing); };
   h.stroke_done = [this](const Stroke& s) {
-    history_.add_stroke(s);
+    history().add_stroke(s);
+    commit(VisitAction{VisitAction::Kind::stroke, s, 0, {}});
     changed();
   };
   h.gesture = [this](const gesture::GestureEvent& ev) { gesture(ev); };
+  h.pad_action = [this](gesture::PadAction a) { pad(a); };
   return h;
 }
 
 void VisitorTools::stamped(const Stroke& skeleton) {
-  history_.add_stroke(skeleton);
+  history().add_stroke(skeleton);
+  commit(VisitAction{VisitAction::Kind::stamp, skeleton, 0, {}});
   changed();
 }
 
 void VisitorTools::changed() {
-  state_.can_undo = history_.can_undo();
-  state_.can_redo = history_.can_redo();
+  state_.model = int(visit_.model());
+  state_.can_undo = history().can_undo();
+  state_.can_redo = history().can_redo();
   strip_changed_ = true;
 }
 
@@ -88,7 +104,10 @@ void VisitorTools::gesture(const gesture::GestureEvent& ev) {
       if (touch_ == Touch::turn && turn_) turn_->turn_drag(ev.at.x.to_int_floor(), ev.at.y.to_int_floor());
       break;
     case GestureType::stroke_end:
-      if (touch_ == Touch::turn && turn_) turn_->turn_end(ev.at.x.to_int_floor(), ev.at.y.to_int_floor());
+      if (touch_ == Touch::turn && turn_) {
+        visit_.set_view(turn_->turn_end(ev.at.x.to_int_floor(), ev.at.y.to_int_floor()));
+        commit(VisitAction{VisitAction::Kind::view, {}, 0, *visit_.view()});
+      }
       break;
     case GestureType::tap:
       if (touch_ == Touch::strip) {
@@ -127,16 +146,39 @@ void VisitorTools::pick(ToolId id) {
       break;
     case ToolKind::undo:
     case ToolKind::redo: act(id); break;
+    case ToolKind::model: show_model(id.index); break;
   }
   changed();
 }
 
+// Undo and redo that find nothing to do commit nothing.
 void VisitorTools::act(ToolId id) {
   if (stamp_) stamp_->finish_growing();  // the history is laid again from finished entries
-  if (id.kind == ToolKind::undo) history_.undo(canvas_);
-  else if (id.kind == ToolKind::redo) history_.redo(canvas_);
-  else if (id.kind == ToolKind::clear) history_.clear(canvas_);
+  using Kind = VisitAction::Kind;
+  if (id.kind == ToolKind::undo && history().undo(canvas_)) commit(VisitAction{Kind::undo, {}, 0, {}});
+  else if (id.kind == ToolKind::redo && history().redo(canvas_)) commit(VisitAction{Kind::redo, {}, 0, {}});
+  else if (id.kind == ToolKind::clear) {
+    history().clear(canvas_);
+    commit(VisitAction{Kind::clear, {}, 0, {}});
+  }
   changed();
+}
+
+// A frame control's action, as the strip's button would do it (a clear needs no second tap:
+// the installation bound a control to it on purpose).
+void VisitorTools::pad(gesture::PadAction action) {
+  if (action == gesture::PadAction::undo) act(ToolId{ToolKind::undo, 0});
+  else if (action == gesture::PadAction::redo) act(ToolId{ToolKind::redo, 0});
+  else if (action == gesture::PadAction::clear) act(ToolId{ToolKind::clear, 0});
+}
+
+// Another model: a stamp growing finishes on the model it was placed on, then the model goes.
+void VisitorTools::show_model(int model) {
+  if (model < 0 || size_t(model) >= visit_.models() || size_t(model) == visit_.model()) return;
+  if (stamp_) stamp_->finish_growing();
+  visit_.show_model(size_t(model));
+  commit(VisitAction{VisitAction::Kind::model, {}, uint32_t(model), {}});
+  if (model_) model_->show_model(size_t(model));
 }
 
 }  // namespace furrow::host

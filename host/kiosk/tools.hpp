@@ -13,6 +13,7 @@
 #include "host/kiosk/history.hpp"
 #include "host/kiosk/orbit.hpp"
 #include "host/kiosk/tool_strip.hpp"
+#include "host/kiosk/visit.hpp"
 #include "host/stroke_feeder.hpp"
 
 namespace furrow::host {
@@ -31,6 +32,14 @@ class StampTarget {
   virtual void place(int motif, const vec3& point, const vec3& normal, fx width_scale) = 0;
   // A stroke begins: a stamp still growing finishes at once.
   virtual void finish_growing() = 0;
+};
+
+// Where another model goes on screen: a tap on its target (the kiosk loop renders it, in its
+// starting view, and lays its own drawing again).
+class ModelTarget {
+ public:
+  virtual ~ModelTarget() = default;
+  virtual void show_model(size_t model) = 0;
 };
 
 // Widths: thin, the brush's own, wide.
@@ -56,17 +65,31 @@ class VisitorTools {
   const StripState& state() const { return state_; }
   // The strip's look changed since the last call (the display's overlay wants painting).
   bool take_strip_changed();
-  History& history() { return history_; }
-  const History& history() const { return history_; }
+  // The shown model's history.
+  History& history() { return visit_.history(); }
+  const History& history() const { return visit_.history(); }
   bool turning() const { return state_.turn || barrel_turn_; }
 
   void set_turn_target(TurnTarget* t) { turn_ = t; }
   void set_stamp_target(StampTarget* s) { stamp_ = s; }
+  void set_model_target(ModelTarget* m) { model_ = m; }
+  // The picture on a model's target (ToolStrip::set_thumbnail).
+  void set_model_picture(int model, std::vector<uint32_t> pixels) {
+    strip_.set_thumbnail(model, std::move(pixels));
+    changed();
+  }
+  // Told of every committed action (the journal).
+  void set_action_sink(ActionSink sink) { sink_ = std::move(sink); }
+  // The visitor's drawings on every model. A restart applies the journal's actions to it, shows
+  // the model and view they end on, lays the ink and calls changed().
+  Visit& visit() { return visit_; }
+  const Visit& visit() const { return visit_; }
   // A stamp finished growing: it joins the history.
   void stamped(const Stroke& skeleton);
   // The strip is shown anew (the display lost it).
   void changed();
-  // A new visitor: the history forgotten, the first tools picked again (the canvas is the caller's).
+  // A new visitor: every drawing forgotten, the first model and tools picked again (the canvas
+  // is the caller's); committed as the idle reset.
   void reset();
 
  private:
@@ -74,14 +97,20 @@ class VisitorTools {
   void brush_for(Brush& brush, fx& spacing) const;
   void gesture(const gesture::GestureEvent& ev);
   void act(ToolId id);
+  void pad(gesture::PadAction action);
+  void show_model(int model);
+  void commit(VisitAction action);
+  void refresh_state();
 
   Canvas& canvas_;
   ToolStrip strip_;
   ToolsSetup setup_;
   StripState state_;
-  History history_;
+  Visit visit_;
   TurnTarget* turn_ = nullptr;
   StampTarget* stamp_ = nullptr;
+  ModelTarget* model_ = nullptr;
+  ActionSink sink_;
   bool strip_changed_ = true;
   bool barrel_turn_ = false;
   enum class Touch : uint8_t { none, strip, turn, stamp } touch_ = Touch::none;

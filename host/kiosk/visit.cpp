@@ -1,0 +1,33 @@
+#include "host/kiosk/visit.hpp"
+
+namespace furrow::host {
+
+bool Visit::apply(const VisitAction& a) {
+  using Kind = VisitAction::Kind;
+  switch (a.kind) {
+    case Kind::stroke:
+    case Kind::stamp: history().add_stroke(a.stroke); return true;
+    case Kind::clear: history().clear(); return true;
+    case Kind::undo: history().undo(); return true;
+    case Kind::redo: history().redo(); return true;
+    case Kind::model: return show_model(a.model);
+    case Kind::view: set_view(a.view); return true;
+    case Kind::idle_reset: reset(); return true;
+  }
+  return false;
+}
+
+bool Visit::show_model(size_t model) {
+  if (model >= histories_.size()) return false;
+  model_ = model;
+  view_.reset();
+  return true;
+}
+
+void Visit::reset() {
+  for (History& h : histories_) h.reset();
+  model_ = 0;
+  view_.reset();
+}
+
+}  // namespace furrow::host

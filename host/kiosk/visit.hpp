@@ -1,0 +1,55 @@
+// A visitor's drawing across the listed models: one history per model, the model shown and the
+// view it is turned to, changed only by committed actions. The tools apply each action live
+// (and lay the ink); a restart applies the journal's actions in order (bookkeeping only) and
+// then lays the ink once, so undo and redo go on exactly as before.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "device/stroke/stroke.hpp"
+#include "host/kiosk/history.hpp"
+#include "host/values.hpp"
+
+namespace furrow::host {
+
+// One committed action. The kinds' numbers are the journal's record types.
+struct VisitAction {
+  enum class Kind : uint8_t { stroke = 2, clear = 3, stamp = 4, undo = 5, redo = 6, model = 7, view = 8, idle_reset = 9 };
+  Kind kind = Kind::stroke;
+  Stroke stroke;       // stroke, stamp: the skeleton
+  uint32_t model = 0;  // model: its place in the list
+  ViewAngles view{};   // view: where the turn was released
+};
+
+// Told of each action once the kiosk has committed it (the journal makes it durable).
+using ActionSink = std::function<void(const VisitAction&)>;
+
+class Visit {
+ public:
+  explicit Visit(size_t models = 1) : histories_(models < 1 ? 1 : models) {}
+
+  History& history() { return histories_[model_]; }
+  const History& history() const { return histories_[model_]; }
+  size_t model() const { return model_; }
+  size_t models() const { return histories_.size(); }
+  // Where the shown model is turned to; unset: its starting view.
+  const std::optional<ViewAngles>& view() const { return view_; }
+
+  // The bookkeeping of `a` (no ink laid); false for one that names a model not listed.
+  bool apply(const VisitAction& a);
+  // Another model shown, in its starting view, its own drawing kept.
+  bool show_model(size_t model);
+  void set_view(ViewAngles view) { view_ = view; }
+  // A new visitor: every drawing forgotten, the first model in its starting view.
+  void reset();
+
+ private:
+  std::vector<History> histories_;
+  size_t model_ = 0;
+  std::optional<ViewAngles> view_;
+};
+
+}  // namespace furrow::host
