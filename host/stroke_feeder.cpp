@@ -30,12 +30,14 @@ void StrokeFeeder::follow_source_info() {
 }
 
 StrokeWalker& StrokeFeeder::walker(Canvas& canvas) {
-  if (!walker_ || walker_canvas_ != &canvas) {
+  // Fitted to the object: another model shown on the canvas gets a walker of its own.
+  if (!walker_ || walker_canvas_ != &canvas || walker_field_ != &canvas.field()) {
     StrokeParams p;
     if (options_.walk) p = *options_.walk;
     else p.turtle.max_substep = turtle_step_for_view(canvas.field(), canvas.camera());
     walker_.emplace(canvas, p);
     walker_canvas_ = &canvas;
+    walker_field_ = &canvas.field();
   }
   return *walker_;
 }

@@ -116,6 +116,7 @@ class StrokeFeeder {
   std::optional<gesture::PenGestures> gestures_;
   std::optional<StrokeWalker> walker_;
   const Canvas* walker_canvas_ = nullptr;
+  const Field* walker_field_ = nullptr;
   std::vector<hal::PenSample> buffer_;
   std::vector<hal::PadEvent> pad_buffer_;
   std::vector<Stroke> finished_;

@@ -100,6 +100,8 @@ add_dependencies(test_drawing furrow)
 furrow_test(test_kiosk_visitor furrow_host)
 # The visitor's tools: the strip, picking, undo, redo, clear, driven by scripted recordings.
 furrow_test(test_kiosk_tools furrow_host)
+# Every committed action journaled and restored with its undo; several models switched by a tap.
+furrow_test(test_kiosk_models furrow_host)
 furrow_test(test_cli furrow_volume)
 add_dependencies(test_cli furrow)
 furrow_test(test_cli_input furrow_hal_import)

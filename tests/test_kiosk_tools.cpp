@@ -15,6 +15,7 @@
 #include "host/kiosk/tools.hpp"
 #include "host/session.hpp"
 #include "host/stroke_feeder.hpp"
+#include "tests/support/pen_script.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>
@@ -33,66 +34,7 @@ constexpr Size size{640, 400};
 
 uint64_t hash_of(const Canvas& c) { return frame_hash(c.framebuffer(), c.width(), c.height()); }
 
-// A pen on a tablet of ten units a pixel, sampled at 200 Hz.
-class Script {
- public:
-  Script() {
-    rec_.info.name = "scripted pen";
-    rec_.info.x = {0, size.width * 10 - 1, 10};
-    rec_.info.y = {0, size.height * 10 - 1, 10};
-    rec_.info.pressure = {0, 1000, 0};
-  }
-  void hover(double x, double y, int samples = 4) {
-    for (int i = 0; i < samples; ++i) add(x, y, 0, false);
-  }
-  void tap(const Rect& r) { tap((r.x0 + r.x1) / 2.0, (r.y0 + r.y1) / 2.0); }
-  void tap(double x, double y) {
-    hover(x, y);
-    add(x, y, 600, true);
-    add(x, y, 600, true);
-    hover(x, y);
-  }
-  void line(double x0, double y0, double x1, double y1, int steps = 60) {
-    hover(x0, y0);
-    for (int i = 0; i <= steps; ++i) add(x0 + (x1 - x0) * i / steps, y0 + (y1 - y0) * i / steps, 700, true);
-    hover(x1, y1);
-  }
-  void barrel() {
-    const hal::PenSample last = rec_.samples.back();
-    add_raw(last, hal::button_stylus);
-    add_raw(last, 0);
-  }
-  void leave() {
-    hal::PenSample s = rec_.samples.back();
-    s.t_us += 5000;
-    s.in_proximity = false;
-    s.tool = hal::PenTool::none;
-    rec_.samples.push_back(s);
-  }
-  const hal::Recording& recording() const { return rec_; }
-
- private:
-  void add(double x, double y, int32_t pressure, bool tip) {
-    hal::PenSample s;
-    s.t_us = t_;
-    t_ += 5000;
-    s.x = int32_t(std::lround(x * 10));
-    s.y = int32_t(std::lround(y * 10));
-    s.pressure = pressure;
-    s.tip_down = tip;
-    s.in_proximity = true;
-    s.tool = hal::PenTool::pen;
-    rec_.samples.push_back(s);
-  }
-  void add_raw(hal::PenSample s, uint32_t buttons) {
-    s.t_us = t_;
-    t_ += 5000;
-    s.buttons = buttons;
-    rec_.samples.push_back(s);
-  }
-  hal::Recording rec_;
-  int64_t t_ = 0;
-};
+using Script = furrow_test::PenScript;
 
 ToolsSetup test_setup() {
   ToolsSetup s;
