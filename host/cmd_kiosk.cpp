@@ -138,6 +138,7 @@ void choose_models(const KioskOptions& o, KioskInputs& in) {
     in.model_specs = {o.model};
     return;
   }
+  std::vector<std::string> failed;
   for (const std::string& spec : *listed) {
     try {
       Model m = Model::load(spec);
@@ -145,10 +146,12 @@ void choose_models(const KioskOptions& o, KioskInputs& in) {
       else in.model = std::move(m);
       in.model_specs.push_back(spec);
     } catch (const CommandError& e) {
-      std::fprintf(stderr, "furrow: %s: models: %s (left out)\n", files::printable(in.config).c_str(), e.what());
+      failed.push_back(e.what());
     }
   }
-  if (!in.model) throw CommandError(files::printable(in.config) + ": models: none of the listed models loads");
+  const std::string where = files::printable(in.config) + ": models: ";
+  if (!in.model) throw CommandError(where + "none of the listed models loads (" + failed.front() + ")");
+  for (const std::string& f : failed) std::fprintf(stderr, "furrow: %s%s (left out)\n", where.c_str(), f.c_str());
 }
 
 KioskInputs gather_inputs(const KioskOptions& o) {

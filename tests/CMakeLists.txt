@@ -102,6 +102,7 @@ furrow_test(test_kiosk_visitor furrow_host)
 furrow_test(test_kiosk_tools furrow_host)
 # Every committed action journaled and restored with its undo; several models switched by a tap.
 furrow_test(test_kiosk_models furrow_host)
+add_dependencies(test_kiosk_models furrow)
 furrow_test(test_cli furrow_volume)
 add_dependencies(test_cli furrow)
 furrow_test(test_cli_input furrow_hal_import)

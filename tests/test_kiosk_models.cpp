@@ -31,6 +31,8 @@ extern "C" {
 #include <cmocka.h>
 }
 
+#include "tests/support/cli.hpp"
+
 using namespace furrow;
 using namespace furrow::host;
 using furrow_test::PenScript;
@@ -337,6 +339,33 @@ void every_action_reads_back_from_the_journal(void**) {
   assert_true(c.actions[1].stroke.points[1].pressure == fx::ratio(1, 3));
 }
 
+// The settings' list at start: a model that does not load is named and left out, the kiosk
+// draws on with the others; none loading is one line and exit 1; --model overrides the list.
+void listed_models_that_do_not_load_are_named(void**) {
+  const std::string dir = furrow_test::group_dir();
+  const auto config = [&](const char* name, const char* models) {
+    const std::string path = dir + "/" + name;
+    FILE* f = std::fopen(path.c_str(), "w");
+    std::fprintf(f, "[pen]\nrotate = 0\n[kiosk]\nmodels = %s\n", models);
+    std::fclose(f);
+    return path;
+  };
+  const std::vector<std::string> run{"kiosk", "--demo", "--exit-when-done", "--size", "160x120", "--snapshot", dir + "/shot.png"};
+  std::vector<std::string> args = run;
+  args.insert(args.end(), {"--config", config("some.conf", "builtin:sphere, builtin:vase")});
+  const furrow_test::RunResult some = furrow_test::run_furrow(args);
+  assert_int_equal(some.status, 0);
+  assert_true(furrow_test::contains(some.err, "some.conf: models: builtin:vase: unknown builtin model"));
+  assert_true(furrow_test::contains(some.err, "(left out)"));
+  args = run;
+  args.insert(args.end(), {"--config", config("none.conf", "builtin:vase")});
+  furrow_test::expect_one_line_error(furrow_test::run_furrow(args), "none.conf: models: none of the listed models loads", 1);
+  args.insert(args.end(), {"--model", "builtin:sphere"});
+  const furrow_test::RunResult given = furrow_test::run_furrow(args);
+  assert_int_equal(given.status, 0);
+  assert_true(given.err.empty());
+}
+
 }  // namespace
 
 int main() {
@@ -347,6 +376,7 @@ int main() {
       cmocka_unit_test(the_idle_reset_returns_to_the_first_model_clean),
       cmocka_unit_test(a_visit_applies_every_kind_of_action),
       cmocka_unit_test(every_action_reads_back_from_the_journal),
+      cmocka_unit_test(listed_models_that_do_not_load_are_named),
   };
   return cmocka_run_group_tests(tests, furrow_test::make_group_dir, furrow_test::remove_group_dir);
 }

@@ -106,8 +106,11 @@ static void kiosk_section(void** state) {
   settings::KioskSettings kiosk;
   std::string e;
   assert_true(settings::parse_text("[pen]\nrotate = 90\n[kiosk]\npalette = 101010, A0b0C0\ntool-strip-side = left\n"
-                                   "barrel-button = turn\n",
+                                   "barrel-button = turn\nmodels = builtin:head, builtin:seashell ,data/vase.fvol\n",
                                    "furrow.conf", pen, kiosk, e));
+  assert_int_equal(kiosk.models->size(), 3);
+  assert_string_equal((*kiosk.models)[1].c_str(), "builtin:seashell");
+  assert_string_equal((*kiosk.models)[2].c_str(), "data/vase.fvol");
   assert_int_equal(int(*pen.rotation), int(calib::Rotation::cw90));
   assert_int_equal(kiosk.palette->size(), 2);
   assert_int_equal((*kiosk.palette)[0], 0xff101010u);
@@ -116,7 +119,7 @@ static void kiosk_section(void** state) {
   assert_string_equal(kiosk.barrel_button->c_str(), "turn");
   settings::KioskSettings none;
   assert_true(settings::parse_text("[kiosk]\n", "k.conf", pen, none, e));
-  assert_false(none.palette || none.tool_strip_side || none.barrel_button);
+  assert_false(none.palette || none.tool_strip_side || none.barrel_button || none.models);
   assert_false(settings::parse_text("[kiosk]\nrotate = 90\n", "k.conf", pen, none, e));
   assert_non_null(std::strstr(e.c_str(), "k.conf:2: rotate: unknown key in [kiosk]"));
 }
@@ -163,6 +166,10 @@ static void config_bad(void** state) {
       {"[kiosk]\nidle-timeout = 90000\n", "bad.conf:2:", "idle-timeout: expected whole seconds"},
       {"[kiosk]\nidle-timeout = 60\nidle-timeout = 30\n", "bad.conf:3:", "given twice"},
       {"[kiosk]\nrotate = 90\n", "bad.conf:2:", "rotate: unknown key in [kiosk]"},
+      {"[pen]\nrotate = 90\n[kiosk]\nmodels = builtin:head,,builtin:torus\n", "bad.conf:4:", "models: expected model specs separated by commas"},
+      {"[kiosk]\nmodels = \n", "bad.conf:2:", "models: expected model specs"},
+      {"[kiosk]\nmodels = builtin:head, builtin:head\n", "bad.conf:2:", "models: 'builtin:head' listed twice"},
+      {"[kiosk]\nmodels = a,b,c,d,e,f,g,h,i\n", "bad.conf:2:", "models: at most 8 models, not 9"},
   };
   for (const Case& c : cases) {
     settings::PenSettings s;
