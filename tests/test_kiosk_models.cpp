@@ -339,6 +339,39 @@ void every_action_reads_back_from_the_journal(void**) {
   assert_true(c.actions[1].stroke.points[1].pressure == fx::ratio(1, 3));
 }
 
+// The idle reset leaves the journal holding its scene alone; what comes after is kept.
+void the_idle_reset_compacts_the_journal(void**) {
+  const std::string path = furrow_test::group_dir() + "/compacted";
+  const JournalScene scene{first_model, size, default_view};
+  Kiosk k;
+  PenScript s;
+  first_stroke(s);
+  second_stroke(s);
+  std::string error;
+  {
+    std::unique_ptr<Journal> j = Journal::open(path, scene, error);
+    if (!j) fail_msg("%s", error.c_str());
+    k.journal = j.get();
+    k.play(s);
+    assert_true(furrow_test::read_file(path).size() > 1000);
+    k.tools.reset();
+    assert_true(furrow_test::read_file(path) == journal_header() + encode_scene(scene));
+    PenScript after;
+    first_stroke(after);
+    k.session.canvas().clear_ink();
+    k.play(after);
+    j->flush();
+    k.journal = nullptr;
+  }
+  Kiosk restored;
+  std::unique_ptr<Journal> j = Journal::open(path, scene, error);
+  if (!j) fail_msg("%s", error.c_str());
+  assert_int_equal(j->actions_read(), 1);
+  restore_journal(*j, restored.tools.visit());
+  restored.tools.history().lay_ink(restored.session.canvas());
+  assert_true(restored.hash() == k.hash());
+}
+
 // The settings' list at start: a model that does not load is named and left out, the kiosk
 // draws on with the others; none loading is one line and exit 1; --model overrides the list.
 void listed_models_that_do_not_load_are_named(void**) {
@@ -376,6 +409,7 @@ int main() {
       cmocka_unit_test(the_idle_reset_returns_to_the_first_model_clean),
       cmocka_unit_test(a_visit_applies_every_kind_of_action),
       cmocka_unit_test(every_action_reads_back_from_the_journal),
+      cmocka_unit_test(the_idle_reset_compacts_the_journal),
       cmocka_unit_test(listed_models_that_do_not_load_are_named),
   };
   return cmocka_run_group_tests(tests, furrow_test::make_group_dir, furrow_test::remove_group_dir);

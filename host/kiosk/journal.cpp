@@ -364,6 +364,7 @@ std::unique_ptr<Journal> Journal::open(const std::string& path, const JournalSce
   }
   std::unique_ptr<Journal> j(new Journal(path, fd));
   j->restored_ = std::move(restored);
+  j->scene_ = scene;
   return j;
 }
 
@@ -400,7 +401,31 @@ size_t Journal::replay(Canvas& canvas) {
 
 void Journal::append_stroke(const Stroke& stroke) { append(encode_stroke(stroke)); }
 void Journal::append_clear() { append(encode_clear()); }
-void Journal::append_action(const VisitAction& action) { append(encode_action(action)); }
+void Journal::append_action(const VisitAction& action) {
+  if (action.kind == Kind::idle_reset) compact();
+  else append(encode_action(action));
+}
+
+// Everything before an idle reset is gone from the picture: the journal starts again from its
+// scene. Should the new file not be made, the reset is appended as a record instead.
+void Journal::compact() {
+  flush();  // the syncing thread is idle
+  std::string error;
+  const std::string fresh = journal_header() + encode_scene(scene_);
+  const int fd = files::write_file_atomically(path_, fresh, error) ? ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC) : -1;
+  if (fd < 0) {
+    log_line(path_, (error.empty() ? std::string("cannot open again: ") + std::strerror(errno) : error) + " (not compacted)");
+    append(encode_action(VisitAction{Kind::idle_reset, {}, 0, {}}));
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    close(fd_);
+    fd_ = fd;
+  }
+  size_ = fresh.size();
+  counted();
+}
 
 void Journal::append(const std::string& bytes) {
   const int64_t start = monotonic_us();
@@ -422,14 +447,17 @@ void Journal::append(const std::string& bytes) {
   if (write_failed_) log_line(path_, "writing again");
   write_failed_ = false;
   size_ += bytes.size();
-  ++actions_;
-  uint64_t written;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    written = ++written_;
-    keep_sample(write_us_, written, monotonic_us() - start);
+    ++written_;
+    keep_sample(write_us_, written_, monotonic_us() - start);
   }
   wake_.notify_one();
+  counted();
+}
+
+void Journal::counted() {
+  ++actions_;
   if (log_commits_) {
     std::printf("journal: %llu\n", static_cast<unsigned long long>(actions_));
     std::fflush(stdout);
@@ -442,9 +470,10 @@ void Journal::sync_loop() {
     wake_.wait(lock, [this] { return stopping_ || durable_ < written_; });
     if (durable_ >= written_) break;  // stopping, and everything is on the disk
     const uint64_t target = written_;
+    const int fd = fd_;
     lock.unlock();
     const int64_t start = monotonic_us();
-    const bool ok = fdatasync(fd_) == 0;
+    const bool ok = fdatasync(fd) == 0;
     const int err = errno;
     const int64_t took = monotonic_us() - start;
     if (!ok) log_line(path_, std::string("cannot sync: ") + std::strerror(err));

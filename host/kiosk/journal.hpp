@@ -90,7 +90,8 @@ class Journal {
   size_t actions_read() const { return restored_.size(); }
 
   // Appends, then hands the fdatasync to the syncing thread. A failed write is logged once (a
-  // full disk never stops the kiosk) and tried again with the next action.
+  // full disk never stops the kiosk) and tried again with the next action. The idle reset
+  // compacts instead: the journal is replaced (atomically) by its scene alone.
   void append_stroke(const Stroke& stroke);
   void append_clear();
   void append_action(const VisitAction& action);
@@ -106,10 +107,13 @@ class Journal {
  private:
   Journal(std::string path, int fd);
   void append(const std::string& record);
+  void compact();
+  void counted();
   void sync_loop();
 
   std::string path_;
-  int fd_ = -1;
+  JournalScene scene_;
+  int fd_ = -1;  // swapped by compact() under the mutex
   uint64_t size_ = 0;     // of the file: a failed write is cut back to it
   uint64_t actions_ = 0;  // in the journal: replayed and appended
   std::vector<JournalAction> restored_;
