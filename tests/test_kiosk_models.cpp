@@ -5,6 +5,8 @@
 // model's drawing and comes back to the first; a frame button bound to undo undoes, and one
 // bound to clear can be undone. Scripted pens, replayed through the gestures; the kiosk loop on
 // SDL's dummy driver with its simulated clock: no display, no tablet.
+#include <sys/stat.h>
+
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
@@ -18,6 +20,7 @@
 #include "host/kiosk/kiosk_loop.hpp"
 #include "host/kiosk/stamps.hpp"
 #include "host/kiosk/tools.hpp"
+#include "host/recordings.hpp"
 #include "host/session.hpp"
 #include "host/stroke_feeder.hpp"
 #include "tests/support/files.hpp"
@@ -372,6 +375,59 @@ void the_idle_reset_compacts_the_journal(void**) {
   assert_true(restored.hash() == k.hash());
 }
 
+// The whole kiosk, killed by nothing but restarted on its journal: two models, a turned view,
+// strokes on each, an undo; the restart shows the same model, view and picture.
+void the_kiosk_restarts_on_the_model_and_view_it_showed(void**) {
+  const std::string dir = furrow_test::group_dir() + "/restart";
+  mkdir(dir.c_str(), 0700);
+  const std::string conf = dir + "/furrow.conf", journal = dir + "/journal";
+  FILE* f = std::fopen(conf.c_str(), "w");
+  std::fprintf(f, "[kiosk]\nmodels = %s, %s\n", first_model, second_model);
+  std::fclose(f);
+  StripSpec spec;
+  spec.dpi = fallback_dpi;  // what a headless display says
+  spec.models = 2;
+  const ToolStrip strip(size, spec);
+  const auto at = [&](ToolKind kind, int index = 0) { return strip.find(ToolId{kind, index})->rect; };
+  PenScript s;
+  first_stroke(s);
+  s.tap(at(ToolKind::model, 1));
+  second_stroke(s);
+  s.tap(at(ToolKind::undo));
+  s.tap(at(ToolKind::redo));
+  s.tap(at(ToolKind::model, 0));
+  s.tap(at(ToolKind::turn));
+  s.line(300, 200, 360, 210);
+  s.tap(at(ToolKind::turn));
+  third_stroke(s);
+  write_recording(s.recording(), dir + "/visit.fpen", "fpen");
+  write_recording(PenScript().recording(), dir + "/nothing.fpen", "fpen");
+  const auto kiosk = [&](const char* recording) {
+    const furrow_test::RunResult r = furrow_test::run_furrow({"kiosk", "--config", conf, "--journal", journal, "--size", "640x400",
+                                                              "--replay", dir + "/" + recording, "--exit-when-done",
+                                                              "--snapshot", dir + "/shot.png"});
+    if (r.status != 0) fail_msg("kiosk: %s", r.err.c_str());
+    return furrow_test::hash_line(r.out);
+  };
+  const std::string live = kiosk("visit.fpen");
+  const JournalContents c = read_journal_text(furrow_test::read_file(journal));
+  size_t models = 0, views = 0, redos = 0;
+  for (const VisitAction& a : c.actions) {
+    models += a.kind == VisitAction::Kind::model;
+    views += a.kind == VisitAction::Kind::view;
+    redos += a.kind == VisitAction::Kind::redo;
+  }
+  assert_int_equal(models, 2);
+  assert_int_equal(views, 1);
+  assert_int_equal(redos, 1);
+  const std::string restarted = kiosk("nothing.fpen");
+  assert_string_equal(restarted.c_str(), live.c_str());
+  // Not the unturned first model's picture: the turn and the strokes came back.
+  Session plain(Model::load(first_model), size, default_view);
+  plain.render_background(2);
+  assert_true(restarted != hash_hex(hash_of(plain.canvas())));
+}
+
 // The settings' list at start: a model that does not load is named and left out, the kiosk
 // draws on with the others; none loading is one line and exit 1; --model overrides the list.
 void listed_models_that_do_not_load_are_named(void**) {
@@ -411,6 +467,7 @@ int main() {
       cmocka_unit_test(every_action_reads_back_from_the_journal),
       cmocka_unit_test(the_idle_reset_compacts_the_journal),
       cmocka_unit_test(listed_models_that_do_not_load_are_named),
+      cmocka_unit_test(the_kiosk_restarts_on_the_model_and_view_it_showed),
   };
   return cmocka_run_group_tests(tests, furrow_test::make_group_dir, furrow_test::remove_group_dir);
 }
