@@ -79,7 +79,6 @@ bool KioskLoop::show_background() {
 
 // The hatching belonged to the model before; a stamp growing was finished by the tools.
 bool KioskLoop::switch_model(size_t model) {
-  pending_model_.reset();
   if (model == session_.shown() || !session_.show_model(model)) return true;
   if (painter_) painter_->cancel();
   if (options_.stamps) options_.stamps->set_model(session_.model());
@@ -200,7 +199,7 @@ void KioskLoop::run() {
     const int64_t now = now_us();
     watch_idle(now);
     const bool samples = pump_pen(now);
-    if (pending_model_ && !switch_model(*pending_model_)) break;
+    if (quit_) break;
     const bool hatched = paint_hatching();
     const bool painted = grow_stamp() || hatched;
     const bool painting = (painter_ && !painter_->finished()) || (options_.stamps && options_.stamps->growing());
@@ -248,8 +247,7 @@ void KioskLoop::reset_visit() {
   if (options_.stamps) options_.stamps->reset();
   if (options_.tools) options_.tools->reset();
   // Every model's drawing is gone; the first model comes back.
-  pending_model_.reset();
-  switch_model(0);
+  quit_ = !switch_model(0) || quit_;
   if (turn_ && !(turn_->view() == session_.view())) turn_->reset(session_.view());
   canvas_.clear_ink();
 }

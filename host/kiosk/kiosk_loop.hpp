@@ -6,7 +6,6 @@
 
 #include <cstdint>
 #include <memory>
-#include <optional>
 #include <vector>
 
 #include "device/hatch/hatch.hpp"
@@ -63,8 +62,9 @@ class KioskLoop final : public ModelTarget {
 
   // Renders the background, showing rows as they finish. False when asked to quit meanwhile.
   bool show_background();
-  // The tools' model target: the switch is made once the turn's samples are read.
-  void show_model(size_t model) override { pending_model_ = model; }
+  // The tools' model target: the switch is made at once, so the samples after the tap are
+  // drawn on the new model; a quit asked meanwhile ends the loop.
+  void show_model(size_t model) override { quit_ = !switch_model(model) || quit_; }
   // Shows another of the session's models now: its background row by row, then its own
   // drawing laid again from the history. False when asked to quit meanwhile.
   bool switch_model(size_t model);
@@ -121,7 +121,7 @@ class KioskLoop final : public ModelTarget {
   IdleWatch idle_;
   std::vector<uint32_t> strip_pixels_;
   Watchdog watchdog_;
-  std::optional<size_t> pending_model_;
+  bool quit_ = false;
 };
 
 }  // namespace furrow::host
