@@ -369,7 +369,7 @@ void add_kiosk_command(CLI::App& app) {
   add_pen_setting_options(cmd, options->pen_settings, true);
   cmd->add_option("--pad-actions", options->pad_actions,
                   "What the tablet's frame controls do: CONTROL=ACTION,... with CONTROL button:N, key:0xUSAGE, "
-                  "dial:N+, dial:N- or strip:N and ACTION clear (the ink goes) or none (docs/INPUT.md)")
+                  "dial:N+, dial:N- or strip:N and ACTION clear (the ink goes), undo, redo or none (docs/INPUT.md)")
       ->type_name("BINDINGS");
   cmd->add_option("--brush", options->brush, "What strokes are drawn with: " + brush_list())
       ->type_name("NAME")

@@ -61,7 +61,7 @@ static void bad_values(void** state) {
   one_line_error(run("kiosk --tip-threshold 1,5"), "--tip-threshold: expected ON[,OFF]");
   one_line_error(run("kiosk --area 0,0,2,1"), "--area: expected LEFT,TOP,RIGHT,BOTTOM");
   one_line_error(run("kiosk --stuck-tip-timeout-ms soon"), "--stuck-tip-timeout-ms: expected whole milliseconds");
-  one_line_error(run("kiosk --pad-actions button:1=undo"), "--pad-actions: 'button:1=undo': unknown action");
+  one_line_error(run("kiosk --pad-actions button:1=erase"), "--pad-actions: 'button:1=erase': unknown action (clear, undo, redo or none)");
   one_line_error(run("record --input " + tap + " -o " + scratch + "/x.fpen --rotate 91"), "--rotate: expected");
   assert_false(std::filesystem::exists(scratch + "/x.fpen"));
   // A bad configuration file: its name, the line and the problem; nothing opens.
