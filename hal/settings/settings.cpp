@@ -328,6 +328,24 @@ bool parse_attract_folder(std::string_view raw, std::optional<std::string>& out,
   out = folder;
   return true;
 }
+
+// Model specs separated by commas, each named once.
+bool parse_models(std::string_view value, std::optional<std::vector<std::string>>& out, std::string& error) {
+  std::vector<std::string> specs;
+  size_t i = 0;
+  while (i <= value.size()) {
+    const size_t comma = std::min(value.find(',', i), value.size());
+    const std::string spec(trim(value.substr(i, comma - i)));
+    i = comma + 1;
+    if (spec.empty()) return error = "expected model specs separated by commas, not '" + shown(value) + "'", false;
+    if (std::find(specs.begin(), specs.end(), spec) != specs.end()) return error = "'" + shown(spec) + "' listed twice", false;
+    specs.push_back(spec);
+  }
+  if (specs.size() > max_models)
+    return error = "at most " + std::to_string(max_models) + " models, not " + std::to_string(specs.size()), false;
+  out = std::move(specs);
+  return true;
+}
 }  // namespace
 
 bool attract_recordings(const std::string& folder, std::vector<std::string>& out, std::string& error) {
@@ -361,6 +379,7 @@ bool set(KioskSettings& k, std::string_view key, std::string_view value, std::st
   if (key == "gallery-keep-sessions") return parse_count(value, max_gallery_count, k.gallery_keep_sessions, error);
   if (key == "gallery-max-mb") return parse_count(value, max_gallery_count, k.gallery_max_mb, error);
   if (key == "attract-folder") return parse_attract_folder(value, k.attract_folder, error);
+  if (key == "models") return parse_models(value, k.models, error);
   std::string list;
   for (std::string_view n : kiosk_keys) list += (list.empty() ? "" : ", ") + std::string(n);
   return error = "unknown key in [kiosk] (expected " + list + ")", false;

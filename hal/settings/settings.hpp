@@ -77,14 +77,16 @@ struct KioskSettings {
   std::optional<std::string> gallery;  // a folder, or "none"
   std::optional<int64_t> gallery_keep_sessions, gallery_max_mb;
   std::optional<std::string> attract_folder;     // checked to hold at least one recording
+  std::optional<std::vector<std::string>> models;  // model specs, as --model takes them
 };
-inline constexpr std::array<std::string_view, 8> kiosk_keys = {"palette", "tool-strip-side", "barrel-button",
+inline constexpr std::array<std::string_view, 9> kiosk_keys = {"palette", "tool-strip-side", "barrel-button",
                                                                "idle-timeout", "gallery", "gallery-keep-sessions",
-                                                               "gallery-max-mb", "attract-folder"};
+                                                               "gallery-max-mb", "attract-folder", "models"};
 inline constexpr int64_t max_gallery_count = 1'000'000;  // the largest gallery-keep-sessions and gallery-max-mb
 inline constexpr std::array<std::string_view, 5> tool_strip_sides = {"auto", "left", "right", "top", "bottom"};
 inline constexpr std::array<std::string_view, 2> barrel_buttons = {"undo", "turn"};
 inline constexpr size_t max_palette = 8;
+inline constexpr size_t max_models = 8;
 // The .fpen files in `folder` (not its subfolders), sorted by name. False with `error` naming
 // the folder when it cannot be read or holds none.
 bool attract_recordings(const std::string& folder, std::vector<std::string>& out, std::string& error);

@@ -48,6 +48,11 @@ void History::add_stroke(const Stroke& stroke) {
 }
 
 void History::clear(Canvas& canvas) {
+  clear();
+  canvas.clear_ink();
+}
+
+void History::clear() {
   while (entries_.size() > done_) {
     bytes_ -= stroke_bytes(entries_.back().stroke);
     entries_.pop_back();
@@ -55,7 +60,6 @@ void History::clear(Canvas& canvas) {
   entries_.push_back(Entry{true, {}});
   bytes_ += stroke_bytes(entries_.back().stroke);
   ++done_;
-  canvas.clear_ink();
   keep_to_budget();
 }
 
@@ -76,16 +80,26 @@ void History::keep_to_budget() {
   while (floor_ < done_ && kept > budget_) kept -= stroke_bytes(entries_[floor_++].stroke);
 }
 
-bool History::undo(Canvas& canvas) {
+bool History::undo() {
   if (!can_undo()) return false;
   --done_;
+  return true;
+}
+
+bool History::redo() {
+  if (!can_redo()) return false;
+  ++done_;
+  return true;
+}
+
+bool History::undo(Canvas& canvas) {
+  if (!undo()) return false;
   redraw(canvas, entries_[done_]);
   return true;
 }
 
 bool History::redo(Canvas& canvas) {
-  if (!can_redo()) return false;
-  ++done_;
+  if (!redo()) return false;
   redraw(canvas, entries_[done_ - 1]);
   return true;
 }
@@ -124,6 +138,13 @@ std::vector<const Stroke*> History::in_force() const {
     for (const Stroke& piece : *under_) out.push_back(&piece);
   for (size_t i = from; i < done_; ++i) out.push_back(&entries_[i].stroke);
   return out;
+}
+
+// Every stroke in force laid again on clean ink (a restored journal, another model shown).
+void History::lay_ink(Canvas& canvas) const {
+  canvas.clear_ink();
+  for (const Stroke* s : in_force()) lay_stroke(canvas, *s);
+  canvas.flush();
 }
 
 // Only the changed entry's region is laid again (a clear's is the frame: everything is), and

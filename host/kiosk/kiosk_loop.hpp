@@ -59,13 +59,19 @@ struct KioskLoopOptions {
   AttractMode* attract = nullptr;
 };
 
-class KioskLoop {
+class KioskLoop final : public ModelTarget {
  public:
   // Everything given must outlive the loop.
   KioskLoop(Display& display, Session& session, PenConnection& pen, KioskLoopOptions options);
 
   // Renders the background, showing rows as they finish. False when asked to quit meanwhile.
   bool show_background();
+  // The tools' model target: the switch is made at once, so the samples after the tap are
+  // drawn on the new model; a quit asked meanwhile ends the loop.
+  void show_model(size_t model) override { quit_ = !switch_model(model) || quit_; }
+  // Shows another of the session's models now: its background row by row, then its own
+  // drawing laid again from the history. False when asked to quit meanwhile.
+  bool switch_model(size_t model);
   // Paints `motif` over the object, a frame's budget per turn (after show_background: start
   // points are chosen on the visible surface), paused while the object turns; its skeleton is
   // kept and laid again under the visitor's strokes on every view. `motif` must outlive the loop.
@@ -84,6 +90,8 @@ class KioskLoop {
   Turner& turner();
   // The strokes on the canvas now, in order: what a turned view lays again, what the gallery saves.
   StrokeList strokes() const;
+  // The object turned to `view` at full quality, the strokes laid again (a restored journal's).
+  void show_view(ViewAngles view);
   // A clean object in the starting view; the visitor's strokes go.
   void reset_visit();
   const IdleWatch& idle_watch() const { return idle_; }
@@ -91,6 +99,7 @@ class KioskLoop {
 
  private:
   bool quit_asked();
+  bool render_background();
   int64_t now_us();
   bool pump_pen(int64_t now);        // true when samples came
   bool paint_hatching();             // true when an increment was painted
@@ -129,6 +138,7 @@ class KioskLoop {
   IdleWatch idle_;
   std::vector<uint32_t> strip_pixels_, hint_pixels_;
   Watchdog watchdog_;
+  bool quit_ = false;
 };
 
 }  // namespace furrow::host
