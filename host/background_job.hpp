@@ -22,7 +22,7 @@ class BackgroundJob {
   BackgroundJob& operator=(const BackgroundJob&) = delete;
 
   // Appends the row ranges [begin, end) finished since the last call. Their rows of
-  // canvas.surface().background are complete and will not change again.
+  // canvas.surface() are complete and will not change again (Canvas::compose_rows shows them).
   void take_finished(std::vector<Rect>& rows);
   bool done() const { return finished_bands_.load(std::memory_order_acquire) == bands_; }
   // Waits for every band, then composes the frame (Canvas::finish_background). Returns false

@@ -56,7 +56,13 @@ void surface_windows_match_the_whole_frame(void**) {
       expect_rows_equal(whole.normal, win.normal, W, 3, win.row0, win.rows, "normal");
       expect_rows_equal(whole.shade, win.shade, W, 1, win.row0, win.rows, "shade");
       expect_rows_equal(whole.background, win.background, W, 1, win.row0, win.rows, "background");
-      expect_rows_equal(whole.paper, win.paper, W, 1, win.row0, win.rows, "paper");
+      expect_rows_equal(whole.sheen, win.sheen, W, 1, win.row0, win.rows, "sheen");
+      // The shaded picture made again from depth, shade and sheen (as a canvas makes it) is
+      // the one the renderer wrote.
+      std::vector<uint32_t> made(size_t(W) * size_t(win.rows));
+      for (int y = win.row0; y < win.row0 + win.rows; ++y)
+        win.background_row(y, 0, W, made.data() + size_t(y - win.row0) * W);
+      expect_rows_equal(whole.background, made, W, 1, win.row0, win.rows, "background made again");
     }
     // The edge pass needs the neighbouring rows, so it refuses a window.
     SurfaceBuffers win;
@@ -218,7 +224,11 @@ void banded_canvas_matches_the_whole_frame(void**) {
   }
   // The ink really shows: the frame is not the bare background.
   FrameHash background;
-  background.add(whole.surface().background.data(), size_t(W) * H);
+  std::vector<uint32_t> row(W);
+  for (int y = 0; y < H; ++y) {
+    whole.surface().background_row(y, 0, W, row.data());
+    background.add(row.data(), size_t(W));
+  }
   assert_true(background.value() != whole_hash.value());
 }
 

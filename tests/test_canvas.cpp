@@ -81,8 +81,9 @@ void ink_changes_only_dirty_pixels(void**) {
       }
   assert_true(changed > 100);
   // Inside the dirty rectangles the frame is exactly ink over background.
-  std::vector<uint32_t> expect(W * H, 0);
-  composite(c->surface().background.data(), c->ink(), expect.data(), Rect{0, 0, W, H});
+  std::vector<uint32_t> background(W * H, 0), expect(W * H, 0);
+  for (int y = 0; y < H; ++y) c->surface().background_row(y, 0, W, background.data() + size_t(y) * W);
+  composite(background.data(), c->ink(), expect.data(), Rect{0, 0, W, H});
   for (const Rect& r : c->dirty())
     for (int y = r.y0; y < r.y1; ++y)
       for (int x = r.x0; x < r.x1; ++x) assert_int_equal(c->framebuffer()[y * W + x], expect[y * W + x]);

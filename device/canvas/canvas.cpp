@@ -18,9 +18,14 @@ Canvas::Canvas(const Field& field, const Camera& camera, const CanvasLimits& lim
     : field_(field), camera_(camera), limits_(limits),
       band_rows_(limits.band_rows > 0 && limits.band_rows < camera.height() ? limits.band_rows : 0) {
   const int rows = band_rows();
+  // The frame is composed from depth, shade and sheen: the normals and a shaded copy of the
+  // background would be 10 bytes a pixel more (the edge pass, which needs them, is not run).
+  surface_.with_normals = false;
+  surface_.with_background = false;
   surface_.resize_rows(camera.width(), camera.height(), 0, rows);
   ink_.resize_rows(camera.width(), camera.height(), 0, rows);
   frame_.assign(size_t(camera.width()) * size_t(rows), 0xff000000u);
+  background_row_.assign(size_t(camera.width()), 0);
   skeleton_.reserve(size_t(limits.max_skeleton_points));
   if (banded()) steps_.reserve(size_t(limits.max_ink_steps > 0 ? limits.max_ink_steps : 0));
 }
@@ -30,9 +35,18 @@ void Canvas::render_background_rows(int row_begin, int row_end, RenderStats* sta
 }
 
 void Canvas::finish_background() {
-  const Rect all{0, 0, width(), height()};
-  composite(surface_.background.data(), ink_, frame_.data(), all);
+  compose(Rect{0, 0, width(), height()});
   dirty_.add_all(width(), height());
+}
+
+void Canvas::compose_rows(int row_begin, int row_end) { compose(Rect{0, row_begin, width(), row_end}); }
+
+void Canvas::compose(const Rect& r) {
+  const Rect c = rect_intersection(r, Rect{0, surface_.row0, width(), surface_.row0 + surface_.rows});
+  for (int y = c.y0; y < c.y1; ++y) {
+    surface_.background_row(y, c.x0, c.x1, background_row_.data());
+    composite_row(background_row_.data(), ink_, frame_.data() + ink_.index(0, y), y, c.x0, c.x1);
+  }
 }
 
 void Canvas::hold_row(int y, RenderStats* stats) const {
@@ -84,7 +98,7 @@ Rect Canvas::render_band(int band, RenderStats* stats) {
   ink_.resize_rows(width(), height(), surface_.row0, surface_.rows);
   pen_ = InkVertex{};
   for (const InkStep& step : steps_) apply(step);
-  composite(surface_.background.data(), ink_, frame_.data(), rows);
+  compose(rows);
   return rows;
 }
 
@@ -264,7 +278,7 @@ Rect Canvas::flush() {
   const Rect r = rect_intersection(pending_, Rect{0, 0, width(), height()});
   pending_ = Rect{};
   if (!r.empty()) {
-    composite(surface_.background.data(), ink_, frame_.data(), r);
+    compose(r);
     dirty_.add(r);
   }
   return r;

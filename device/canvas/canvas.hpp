@@ -90,6 +90,9 @@ class Canvas {
   void render_background_rows(int row_begin, int row_end, RenderStats* stats = nullptr);
   // After all rows: composes the whole frame and marks it dirty.
   void finish_background();
+  // Composes rows [row_begin, row_end) of the frame from the background rendered there so far
+  // and the ink (a background in progress, shown as its rows finish); marks nothing dirty.
+  void compose_rows(int row_begin, int row_end);
 
   bool banded() const { return band_rows_ > 0; }
   int band_rows() const { return banded() ? band_rows_ : height(); }
@@ -145,7 +148,8 @@ class Canvas {
   // Row y of the frame (held by the canvas: any row of a whole-frame canvas, a row of the band
   // last rendered by a banded one).
   const uint32_t* frame_row(int y) const { return frame_.data() + ink_.index(0, y); }
-  // The background buffers: the whole frame, or the band a banded canvas holds.
+  // The background buffers: the whole frame, or the band a banded canvas holds; without
+  // normals and without the shaded picture (SurfaceBuffers::background_row makes it).
   const SurfaceBuffers& surface() const { return surface_; }
   const InkLayer& ink() const { return ink_; }
   DirtyRects& dirty() { return dirty_; }
@@ -168,6 +172,8 @@ class Canvas {
   void record(InkOp op, const InkVertex& at);
   // Lays one step on the ink layer; returns the pixels it changed.
   Rect apply(const InkStep& step);
+  // frame = ink over the background, inside r (clipped to the rows held).
+  void compose(const Rect& r);
   // A banded canvas: the band holding row y is rendered and held.
   void hold_row(int y, RenderStats* stats = nullptr) const;
 
@@ -183,6 +189,7 @@ class Canvas {
   mutable bool object_box_known_ = false;  // banded: object_box_ was found
   InkLayer ink_;
   std::vector<uint32_t> frame_;
+  std::vector<uint32_t> background_row_;  // one row of the shaded background, for compose()
   DirtyRects dirty_;
   std::vector<SkeletonPoint> skeleton_;
   std::vector<InkStep> steps_;  // banded: everything drawn since the last clear_ink()

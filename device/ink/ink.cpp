@@ -519,12 +519,19 @@ void composite(const uint32_t* background, const InkLayer& ink, uint32_t* frame,
   }
   for (int32_t y = c.y0; y < c.y1; ++y) {
     const size_t row = ink.index(0, y);
-    for (int32_t x = c.x0; x < c.x1; ++x) {
-      const size_t i = row + size_t(x);
-      const Rgba p = layer[i];
-      const uint32_t a = p >> 24;
-      frame[i] = a == 0 ? background[i] : (a == 255 ? p : p + scale255(background[i], 255 - a));
-    }
+    composite_row(background + row, ink, frame + row, y, c.x0, c.x1);
+  }
+}
+
+void composite_row(const uint32_t* background, const InkLayer& ink, uint32_t* frame, int y, int x0, int x1) {
+  if (!(y >= ink.row0() && y < ink.row0() + ink.rows())) return;
+  const Rgba* layer = ink.pixels() + ink.index(0, y);
+  x0 = imax(x0, 0);
+  x1 = imin(x1, ink.width());
+  for (int32_t x = x0; x < x1; ++x) {
+    const Rgba p = layer[x];
+    const uint32_t a = p >> 24;
+    frame[x] = a == 0 ? background[x] : (a == 255 ? p : p + scale255(background[x], 255 - a));
   }
 }
 

@@ -133,5 +133,8 @@ class InkLayer {
 // frame = ink over background, inside r (clipped to the rows the layer holds) only; pixels
 // outside r are not written. background, frame: the rows the layer holds, 0xAARRGGBB.
 void composite(const uint32_t* background, const InkLayer& ink, uint32_t* frame, const Rect& r);
+// The same for pixels [x0, x1) of row y (a row the layer holds): background and frame are that
+// row's pixels, indexed by x.
+void composite_row(const uint32_t* background, const InkLayer& ink, uint32_t* frame, int y, int x0, int x1);
 
 }  // namespace furrow

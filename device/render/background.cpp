@@ -90,14 +90,10 @@ void SurfaceBuffers::resize_rows(int w, int h, int first, int count) {
   row0 = first < 0 ? 0 : (first > height - rows ? height - rows : first);
   const size_t n = size_t(width) * size_t(rows);
   depth.assign(n, depth_none);
-  normal.assign(n * 3, 0);
+  normal.assign(with_normals ? n * 3 : 0, 0);
   shade.assign(n, 0);
-  background.assign(n, 0xff000000u);
-  // The paper depends on the image size alone: made once here, copied for every miss.
-  paper.resize(n);
-  const PaperScale ps(width, height);
-  for (int y = row0; y < row0 + rows; ++y)
-    for (int x = 0; x < width; ++x) paper[index(x, y)] = paper_pixel(ps, x, y);
+  sheen.assign(n, 0);
+  background.assign(with_background ? n : 0, 0xff000000u);
 }
 
 namespace {
@@ -178,19 +174,20 @@ View render_detail::make_view(const Field& field, const Camera& camera) {
   return v;
 }
 
-void render_detail::write_miss(SurfaceBuffers& out, int x, int y) {
+void render_detail::write_miss(const View& v, SurfaceBuffers& out, int x, int y) {
   const size_t i = out.index(x, y);
   out.depth[i] = depth_none;
-  out.normal[3 * i] = out.normal[3 * i + 1] = out.normal[3 * i + 2] = 0;
+  if (out.with_normals) out.normal[3 * i] = out.normal[3 * i + 1] = out.normal[3 * i + 2] = 0;
   out.shade[i] = 0;
-  out.background[i] = out.paper[i];
+  out.sheen[i] = 0;
+  if (out.with_background) out.background[i] = paper_pixel(v.paper, x, y);
 }
 
 namespace {
 
 // Pixels [x0, x1) of row y show no surface.
-void write_miss_run(SurfaceBuffers& out, int x0, int x1, int y) {
-  for (int x = x0; x < x1; ++x) write_miss(out, x, y);
+void write_miss_run(const View& v, SurfaceBuffers& out, int x0, int x1, int y) {
+  for (int x = x0; x < x1; ++x) write_miss(v, out, x, y);
 }
 
 int16_t to_q14(fx c) {
@@ -240,11 +237,13 @@ vec3 surface_normal(const View& v, const SurfaceHit& sh, const vec3& dir, vec3& 
   return n == vec3{} ? -dir : n;
 }
 
+// The highlight in 1/256 levels towards white (0..46), as the sheen buffer keeps it.
+uint8_t sheen_level(fx sheen) { return uint8_t((sheen.raw * 256) >> fx::frac_bits); }
+
 // The object's colour in 1/256 levels (before grain). It sits on the same paper: it takes a
 // little of the paper tone so the two belong together.
-Rgb object_256(const View& v, int x, int y, const Lighting& lit, int32_t level) {
-  const int32_t sheen = (lit.sheen.raw * 256) >> fx::frac_bits;  // 0..256
-  const Rgb p = paper_256(v.paper, x, y);
+Rgb object_256(const PaperScale& ps, int x, int y, int32_t sheen, int32_t level) {
+  const Rgb p = paper_256(ps, x, y);
   auto channel = [&](int32_t lo, int32_t hi, int32_t paper) {
     int32_t c = lo * 256 + (hi - lo) * level;
     c = (c * 7 + paper) / 8;
@@ -266,13 +265,16 @@ void write_surface(const View& v, SurfaceBuffers& out, int x, int y, const Ray& 
   const size_t i = out.index(x, y);
   const fx depth = v.camera->depth_of(r, t);
   out.depth[i] = depth.raw == depth_none ? depth_none - 1 : depth.raw;
-  out.normal[3 * i] = to_q14(n.x);
-  out.normal[3 * i + 1] = to_q14(n.y);
-  out.normal[3 * i + 2] = to_q14(n.z);
+  if (out.with_normals) {
+    out.normal[3 * i] = to_q14(n.x);
+    out.normal[3 * i + 1] = to_q14(n.y);
+    out.normal[3 * i + 2] = to_q14(n.z);
+  }
   const Lighting lit = light_surface(v, n, r.dir);
   const int32_t level = light_level(lit);
   out.shade[i] = uint8_t(level);
-  out.background[i] = pack_256(object_256(v, x, y, lit, level), x, y);
+  out.sheen[i] = sheen_level(lit.sheen);
+  if (out.with_background) out.background[i] = pack_256(object_256(v.paper, x, y, out.sheen[i], level), x, y);
 }
 
 }  // namespace
@@ -289,8 +291,17 @@ bool render_detail::buffers_fit(const Camera& camera, const SurfaceBuffers& out)
   const size_t n = size_t(camera.width()) * size_t(out.rows);
   return out.width == camera.width() && out.height == camera.height() && out.row0 >= 0 && out.rows >= 0 &&
          out.row0 + out.rows <= out.height && out.depth.size() == n &&
-         out.normal.size() == 3 * n && out.shade.size() == n && out.background.size() == n &&
-         out.paper.size() == n;
+         out.normal.size() == (out.with_normals ? 3 * n : 0) && out.shade.size() == n && out.sheen.size() == n &&
+         out.background.size() == (out.with_background ? n : 0);
+}
+
+void SurfaceBuffers::background_row(int y, int x0, int x1, uint32_t* out) const {
+  const PaperScale ps(width, height);
+  const size_t row = index(0, y);
+  for (int x = x0; x < x1; ++x) {
+    const size_t i = row + size_t(x);
+    out[x] = depth[i] == depth_none ? paper_pixel(ps, x, y) : pack_256(object_256(ps, x, y, sheen[i], shade[i]), x, y);
+  }
 }
 
 namespace {
@@ -413,7 +424,7 @@ PixelSample march_pixel(const View& v, SurfaceBuffers& out, int x, int y, const 
                         bool write, RenderStats& s) {
   PixelSample sample;
   if (p.inv_along == 0) {
-    if (write) write_miss(out, x, y);
+    if (write) write_miss(v, out, x, y);
     return sample;
   }
   // Rounded down for the start and up for the end.
@@ -425,7 +436,7 @@ PixelSample march_pixel(const View& v, SurfaceBuffers& out, int x, int y, const 
   s.field_evaluations += uint64_t(h.steps);
   s.refine_evaluations += uint64_t(h.refine_steps);
   if (!h.hit) {
-    if (write) write_miss(out, x, y);
+    if (write) write_miss(v, out, x, y);
     return sample;
   }
   sample.normal = surface_normal(v, sh, p.r.dir, sample.gradient);
@@ -663,7 +674,7 @@ void finish_tile(const View& v, SurfaceBuffers& out, Band& b, int x0, RenderStat
       if (leaf.z == no_surface) {
         // The whole leaf row is paper (its lattice pixels too, which get the same bits again).
         const int end = (x / leaf_tile + 1) * leaf_tile < x1 ? (x / leaf_tile + 1) * leaf_tile : x1;
-        write_miss_run(out, x, end, y);
+        write_miss_run(v, out, x, end, y);
         x = end - 1;
         continue;
       }
@@ -684,7 +695,7 @@ void lattice_pixel(const View& v, SurfaceBuffers& out, Band& b, int x, int y, co
   PixelSample& sample = b.lattice_at(x, y);
   if (leaf.z == no_surface) {
     sample = PixelSample{};
-    if (write) write_miss(out, x, y);
+    if (write) write_miss(v, out, x, y);
     return;
   }
   const PixelRay p = pixel_ray(v, x, y);
@@ -789,8 +800,7 @@ Rgb first_pass_256(const View& v, const SurfaceBuffers& b, int x, int y) {
   const size_t i = size_t(y) * b.width + x;
   if (b.depth[i] == depth_none) return paper_256(v.paper, x, y);
   const vec3 n{raw(b.normal[3 * i] * 4), raw(b.normal[3 * i + 1] * 4), raw(b.normal[3 * i + 2] * 4)};
-  Lighting lit{fx{}, sheen_of(v, n)};
-  return object_256(v, x, y, lit, b.shade[i]);
+  return object_256(v.paper, x, y, sheen_level(sheen_of(v, n)), b.shade[i]);
 }
 
 // A 3x3 tent (1 2 1 / 2 4 2 / 1 2 1) over the first pass's colours: the staircase of a
@@ -816,7 +826,9 @@ uint32_t smooth_edge(const View& v, const SurfaceBuffers& b, int x, int y) {
 }  // namespace
 
 bool antialias_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin, int row_end) {
-  if (!buffers_fit(camera, out) || out.row0 != 0 || out.rows != out.height) return false;
+  if (!buffers_fit(camera, out) || !out.with_normals || !out.with_background || out.row0 != 0 ||
+      out.rows != out.height)
+    return false;
   if (row_begin < 0) row_begin = 0;
   if (row_end > out.height) row_end = out.height;
   const View v = make_view(field, camera);

@@ -18,7 +18,7 @@ bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuff
       const Ray r = camera.ray(pixel_centre(x), pixel_centre(y));
       fx t_near, t_far;
       if (!ray_box(r, v.box, t_near, t_far)) {
-        write_miss(out, x, y);
+        write_miss(v, out, x, y);
         continue;
       }
       ++s.rays;
@@ -29,7 +29,7 @@ bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuff
       if (h.hit) {
         write_hit(v, out, x, y, r, sh, s);
       } else {
-        write_miss(out, x, y);
+        write_miss(v, out, x, y);
       }
     }
   }

@@ -103,22 +103,32 @@ inline constexpr int32_t depth_none = INT32_MAX;
 // Per-pixel results of rendering one view of width x height pixels. Row-major, for the rows held:
 // all of them after resize(), or only rows [row0, row0 + rows) after resize_rows(), so a frame
 // can be drawn band by band in memory bounded by a band. Either way a row holds the same values.
+//
+// depth, shade and sheen are always held, and are all the shaded picture needs (background_row
+// makes it from them and the pixel's position). normal and background are held only when asked
+// for: the edge pass reads normals and writes background; a canvas keeps neither (6 bytes a
+// pixel instead of 19).
 struct SurfaceBuffers {
   int width = 0, height = 0;  // the image
   int row0 = 0, rows = 0;     // the rows held
+  bool with_normals = true;     // set before resize: hold `normal`
+  bool with_background = true;  // set before resize: hold `background`
   std::vector<int32_t> depth;      // fx raw view depth, depth_none where the ray misses
-  std::vector<int16_t> normal;     // 3 per pixel, unit normal in Q1.14
+  std::vector<int16_t> normal;     // 3 per pixel, unit normal in Q1.14 (with_normals)
   std::vector<uint8_t> shade;      // 0..255 light intensity
-  std::vector<uint32_t> background;  // 0xFFRRGGBB shaded picture
-  std::vector<uint32_t> paper;       // the picture with no object (set by resize)
+  std::vector<uint8_t> sheen;      // the soft highlight, 0..255/256 of the way to white (0 on misses)
+  std::vector<uint32_t> background;  // 0xFFRRGGBB shaded picture (with_background)
 
   void resize(int w, int h) { resize_rows(w, h, 0, h); }
-  // Holds `count` rows from `first` (both clamped into the image); the paper is made for them.
+  // Holds `count` rows from `first` (both clamped into the image).
   // Allocates only when the held size grows, so moving a window of one size never allocates.
   void resize_rows(int w, int h, int first, int count);
   bool holds(int y) const { return y >= row0 && y < row0 + rows; }
   size_t index(int x, int y) const { return size_t(y - row0) * size_t(width) + size_t(x); }
   fx depth_at(int x, int y) const { return fx::from_raw(depth[index(x, y)]); }
+  // The shaded picture of pixels [x0, x1) of row y (a row held) into out[x0..x1): the paper
+  // where the ray missed, the lit object elsewhere; what render_rows writes to `background`.
+  void background_row(int y, int x0, int x1, uint32_t* out) const;
 };
 
 // Counters are added to (not reset), so each thread keeps its own RenderStats.
@@ -177,7 +187,8 @@ bool render_rows_reference(const Field& field, const Camera& camera, SurfaceBuff
 // gets a 3x3 tent filter of the colours around it (no field evaluations). Run it after
 // render_rows has filled every row: it reads depth, normal and shade of the neighbouring rows
 // and writes only `background` in its own rows, so disjoint row ranges may again run on
-// different threads, and any split gives the same pixels.
+// different threads, and any split gives the same pixels. The buffers must hold normals and
+// the background.
 bool antialias_rows(const Field& field, const Camera& camera, SurfaceBuffers& out, int row_begin, int row_end);
 
 // The march() settings render_rows uses for a view: min_step half and tolerance a sixteenth of

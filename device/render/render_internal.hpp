@@ -94,7 +94,7 @@ struct View {
 View make_view(const Field& field, const Camera& camera);
 // The buffers are sized to the camera.
 bool buffers_fit(const Camera& camera, const SurfaceBuffers& out);
-void write_miss(SurfaceBuffers& out, int x, int y);
+void write_miss(const View& v, SurfaceBuffers& out, int x, int y);
 // A pixel whose ray hit the surface (sh.hit.hit): its normal, shade and colour.
 void write_hit(const View& v, SurfaceBuffers& out, int x, int y, const Ray& r, const SurfaceHit& sh, RenderStats& s);
 

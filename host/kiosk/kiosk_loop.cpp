@@ -59,7 +59,10 @@ bool KioskLoop::show_background() {
       }
       rows.clear();
       job.take_finished(rows);
-      for (const Rect& r : rows) display_.upload_rows(canvas_.surface().background.data(), r.y0, r.y1);
+      for (const Rect& r : rows) {
+        canvas_.compose_rows(r.y0, r.y1);
+        display_.upload_rows(canvas_.framebuffer(), r.y0, r.y1);
+      }
       if (display_.present_due(monotonic_us())) present();
       else display_.wait(10);
     }
