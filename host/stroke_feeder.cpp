@@ -44,8 +44,20 @@ void StrokeFeeder::end_stroke() {
   if (!walker_ || !walker_->active()) return;
   walker_->end();
   finished_.push_back(Stroke{walker_->brush(), walker_->seed(), walker_->points()});
+  kept_bytes_ += stroke_bytes(finished_.back());
   if (options_.hooks.stroke_done) options_.hooks.stroke_done(finished_.back());
   if (sink_) sink_(finished_.back());
+  keep_to_budget();
+}
+
+// The oldest strokes go in one batch, down to three quarters of the budget, so a full budget
+// does not move the whole list at every stroke. The newest stroke always stays.
+void StrokeFeeder::keep_to_budget() {
+  if (kept_bytes_ <= options_.kept_strokes_budget_bytes || finished_.size() < 2) return;
+  const size_t target = options_.kept_strokes_budget_bytes / 4 * 3;
+  size_t drop = 0;
+  while (drop + 1 < finished_.size() && kept_bytes_ > target) kept_bytes_ -= stroke_bytes(finished_[drop++]);
+  finished_.erase(finished_.begin(), finished_.begin() + std::ptrdiff_t(drop));
 }
 
 void StrokeFeeder::on_event(Canvas& canvas, const gesture::GestureEvent& ev) {
@@ -112,7 +124,7 @@ void StrokeFeeder::on_pad(Canvas& canvas, const hal::PadEvent& e) {
       // The skeletons go with the ink: what is kept is what the screen shows.
       gestures_->cut(e.t_us, [&](const gesture::GestureEvent& ev) { on_event(canvas, ev); });
       canvas.clear_ink();
-      finished_.clear();
+      forget_strokes();
       break;
   }
   ++counts_.pad_actions;

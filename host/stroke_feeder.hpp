@@ -46,6 +46,9 @@ struct FeederOptions {
   FeederHooks hooks;
   gesture::PadActions pad_actions;  // what the tablet's frame controls do (none bound: nothing)
   std::optional<calib::Matrix> calibration;  // a pen display's (settings' calibration-matrix)
+  // The finished strokes kept (finished_strokes) take at most about this much memory: past it
+  // the oldest go (their ink stays), so a kiosk that is never reset does not grow for ever.
+  size_t kept_strokes_budget_bytes = size_t(8) << 20;
 };
 
 // Where the pen hovers, for the on-screen cursor (screen pixels).
@@ -83,10 +86,15 @@ class StrokeFeeder {
   const HoverState& hover() const { return hover_; }
   // The pen is in range (hovering or drawing).
   bool pen_in_range() const { return gestures_ && gestures_->in_proximity(); }
-  // Every stroke finished since the ink was last cleared, in order.
+  // The strokes finished since the ink was last cleared, in order: all of them, or the newest
+  // that fit FeederOptions::kept_strokes_budget_bytes.
   const std::vector<Stroke>& finished_strokes() const { return finished_; }
+  size_t kept_strokes_bytes() const { return kept_bytes_; }
   // Lets the visitor's strokes go (a reset; the canvas clears the ink).
-  void forget_strokes() { finished_.clear(); }
+  void forget_strokes() {
+    finished_.clear();
+    kept_bytes_ = 0;
+  }
   void on_stroke_end(StrokeSink sink) { sink_ = std::move(sink); }
   // Called with every gesture, after the feeder has drawn it.
   void on_gesture(std::function<void(const gesture::GestureEvent&)> f) { listener_ = std::move(f); }
@@ -103,6 +111,7 @@ class StrokeFeeder {
   void on_event(Canvas& canvas, const gesture::GestureEvent& ev);
   void on_pad(Canvas& canvas, const hal::PadEvent& e);
   void end_stroke();
+  void keep_to_budget();
   StrokeWalker& walker(Canvas& canvas);
 
   std::unique_ptr<hal::PenSource> source_;
@@ -116,6 +125,7 @@ class StrokeFeeder {
   std::vector<hal::PenSample> buffer_;
   std::vector<hal::PadEvent> pad_buffer_;
   std::vector<Stroke> finished_;
+  size_t kept_bytes_ = 0;  // of finished_: the strokes and their points
   std::function<void(const gesture::GestureEvent&)> listener_;
   bool claimed_ = false;  // the touch under way draws nothing
   StrokeSink sink_;

@@ -16,6 +16,7 @@
 // walker's constructor; drawing never allocates.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -84,6 +85,8 @@ struct Stroke {
   uint32_t seed = 0;  // of the brush's noise
   std::vector<StrokePoint> points;
 };
+// The memory a kept stroke takes: itself and its points.
+inline size_t stroke_bytes(const Stroke& s) { return sizeof(Stroke) + s.points.size() * sizeof(StrokePoint); }
 
 // The turtle of strokes lifts the pen where the normal turns by as much as the canvas's joins
 // did (CanvasLimits::lift_cos): a crease the hand draws across is drawn.

@@ -43,7 +43,7 @@ class History {
   size_t bytes() const { return bytes_; }
   size_t entries() const { return entries_.size(); }
   size_t undoable() const { return done_ - floor_; }
-  static size_t stroke_bytes(const Stroke& s) { return sizeof(Entry) + s.points.size() * sizeof(StrokePoint); }
+  static size_t stroke_bytes(const Stroke& s) { return sizeof(Entry) - sizeof(Stroke) + furrow::stroke_bytes(s); }
 
  private:
   struct Entry {
