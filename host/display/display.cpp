@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <thread>
@@ -122,19 +123,10 @@ std::unique_ptr<Display> Display::open(const DisplayOptions& options, std::strin
     error = "cannot open a window on video driver '" + d->driver_ + "': " + SDL_GetError();
     return nullptr;
   }
-  d->renderer_ = SDL_CreateRenderer(d->window_, -1, d->headless_ ? 0 : SDL_RENDERER_PRESENTVSYNC);
-  if (!d->renderer_) d->renderer_ = SDL_CreateRenderer(d->window_, -1, SDL_RENDERER_SOFTWARE);
-  if (!d->renderer_) {
-    error = "cannot create a renderer on video driver '" + d->driver_ + "': " + SDL_GetError();
-    return nullptr;
-  }
-  SDL_RendererInfo info;
-  if (SDL_GetRendererInfo(d->renderer_, &info) == 0) {
-    d->renderer_name_ = info.name ? info.name : "";
-    d->vsync_ = (info.flags & SDL_RENDERER_PRESENTVSYNC) != 0;
-  }
+  if (!d->create_renderer(error)) return nullptr;
   SDL_DisplayMode mode;
   const int index = SDL_GetWindowDisplayIndex(d->window_);
+  d->shown_on_ = index < 0 ? 0 : index;
   if (SDL_GetCurrentDisplayMode(index < 0 ? 0 : index, &mode) == 0 && mode.refresh_rate > 0) {
     d->refresh_hz_ = std::clamp(mode.refresh_rate, 24, 360);
   }
@@ -143,6 +135,59 @@ std::unique_ptr<Display> Display::open(const DisplayOptions& options, std::strin
   if (!d->choose_path(options.present, error)) return nullptr;
   d->last_present_us_ = now_us();
   return d;
+}
+
+bool Display::create_renderer(std::string& error) {
+  renderer_ = SDL_CreateRenderer(window_, -1, headless_ ? 0 : SDL_RENDERER_PRESENTVSYNC);
+  if (!renderer_) renderer_ = SDL_CreateRenderer(window_, -1, SDL_RENDERER_SOFTWARE);
+  if (!renderer_) {
+    error = "cannot create a renderer on video driver '" + driver_ + "': " + SDL_GetError();
+    return false;
+  }
+  SDL_RendererInfo info;
+  if (SDL_GetRendererInfo(renderer_, &info) == 0) {
+    renderer_name_ = info.name ? info.name : "";
+    vsync_ = (info.flags & SDL_RENDERER_PRESENTVSYNC) != 0;
+  }
+  return true;
+}
+
+void Display::rebuild() {
+  ++stats_.rebuilds;
+  reset_ = true;
+  needs_present_ = true;
+  for (SDL_Texture*& t : cursor_texture_) {
+    if (t) SDL_DestroyTexture(t);
+    t = nullptr;
+  }
+  if (overlay_texture_) SDL_DestroyTexture(overlay_texture_);
+  overlay_texture_ = nullptr;
+  if (texture_) SDL_DestroyTexture(texture_);
+  texture_ = nullptr;
+  if (renderer_) SDL_DestroyRenderer(renderer_);
+  renderer_ = nullptr;
+  pending_.clear();
+  // The path stays the one chosen at open; a failure leaves the display without a frame (uploads
+  // and presents do nothing) and logs once, and the next reset or reconnection tries again.
+  std::string error;
+  const bool ok = (path_ == PresentPath::surface || create_renderer(error)) && choose_path(path_, error) &&
+                  create_frame(frame_w_, frame_h_, error);
+  if (!ok) std::fprintf(stderr, "furrow: display: %s\n", error.c_str());
+  const int index = SDL_GetWindowDisplayIndex(window_);
+  shown_on_ = index < 0 ? 0 : index;
+}
+
+// A display removed under the window leaves it nowhere to show; a display connected while it is
+// so brings it back (SDL moves the window there).
+void Display::on_display_event(int display, int event) {
+  if (event == SDL_DISPLAYEVENT_DISCONNECTED && !screen_lost_ &&
+      (display == shown_on_ || SDL_GetNumVideoDisplays() <= 0)) {
+    screen_lost_ = true;
+    ++stats_.screen_losses;
+  } else if (event == SDL_DISPLAYEVENT_CONNECTED && screen_lost_) {
+    screen_lost_ = false;
+    rebuild();
+  }
 }
 
 bool Display::choose_path(PresentPath asked, std::string& error) {
@@ -366,7 +411,7 @@ void Display::finish_batch(uint64_t bytes) {
 }
 
 void Display::upload(const uint32_t* frame, DirtyRects& dirty) {
-  if (!has_frame() || dirty.size() == 0) {
+  if (!has_frame() || screen_lost_ || dirty.size() == 0) {
     dirty.clear();
     return;
   }
@@ -387,7 +432,7 @@ void Display::upload(const uint32_t* frame, DirtyRects& dirty) {
 }
 
 void Display::upload_rows(const uint32_t* frame, int row_begin, int row_end) {
-  if (!has_frame()) return;
+  if (!has_frame() || screen_lost_) return;
   const Rect r{0, std::max(0, row_begin), frame_w_, std::min(frame_h_, row_end)};
   if (r.empty()) return;
   const int64_t start = now_us();
@@ -470,16 +515,16 @@ DisplayEvent Display::poll_events(bool user_may_quit) {
         }
         break;
       case SDL_RENDER_TARGETS_RESET:
+        // Render targets lost their contents; the frame goes up again whole all the same.
+        reset_ = true;
         needs_present_ = true;
         break;
       case SDL_RENDER_DEVICE_RESET:
-        // Every texture is gone: make a new one; the caller uploads the whole frame again.
-        if (texture_) {
-          std::string ignored;
-          create_frame(frame_w_, frame_h_, ignored);
-        }
-        reset_ = true;
-        needs_present_ = true;
+        // Every texture is gone, and the renderer may be unusable: all of it is made again.
+        rebuild();
+        break;
+      case SDL_DISPLAYEVENT:
+        on_display_event(int(ev.display.display), ev.display.event);
         break;
       default:
         break;

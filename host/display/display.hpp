@@ -23,6 +23,13 @@
 // frame (the canvas's pixels and their hash do not know it), and on the surface path repaired
 // from the frame where it was, through rectangles. The tool strip is an overlay too, opaque:
 // laid again wherever the frame is copied under it.
+//
+// Losing the screen (the pen display's video unplugged, a GPU reset): SDL_RENDER_DEVICE_RESET
+// makes the renderer, its textures (or the window's surface) again; SDL_RENDER_TARGETS_RESET
+// and a new window size keep them; either way take_reset() then asks for the whole frame. A
+// display removed under the window makes the display headless (nothing uploaded or presented,
+// the loop goes on drawing) until a display is connected again: then it is made again as after
+// a device reset.
 #pragma once
 
 #include <cstdint>
@@ -75,6 +82,8 @@ struct DisplayStats {
   uint64_t upload_us = 0;             // time spent uploading (texture, or copying into the window surface)
   uint64_t present_us = 0;            // time spent presenting (drawing the texture or sending the rectangles)
   uint64_t pixels_sent = 0;           // pixels presents sent to the window system (the texture path: whole windows)
+  uint64_t rebuilds = 0;              // renderer and textures (or the window's surface) made again
+  uint64_t screen_losses = 0;         // displays removed under the window
 };
 
 enum class DisplayEvent : uint8_t {
@@ -93,7 +102,9 @@ class Display {
 
   bool headless() const { return headless_; }
   // Frames reach a screen (or, headless with present_headless, the driver's framebuffer).
-  bool presenting() const { return !headless_ || present_headless_; }
+  bool presenting() const { return !screen_lost_ && (!headless_ || present_headless_); }
+  // The window's display was removed and none has come back yet.
+  bool screen_lost() const { return screen_lost_; }
   PresentPath path() const { return path_; }
   const std::string& driver() const { return driver_; }
   const std::string& renderer_name() const { return renderer_name_; }
@@ -138,7 +149,8 @@ class Display {
   DisplayEvent poll_events(bool user_may_quit);
   // Sleeps until an event arrives or timeout_ms passes (or `fd` is readable, if >= 0).
   void wait(int timeout_ms, int fd = -1);
-  // True after the renderer lost its textures; the caller must upload_all() again.
+  // True after the renderer lost its textures, or the surface or screen changed; the caller
+  // must upload_all() again.
   bool take_reset() {
     const bool r = reset_;
     reset_ = false;
@@ -153,7 +165,11 @@ class Display {
 
  private:
   Display() = default;
+  bool create_renderer(std::string& error);
   bool choose_path(PresentPath asked, std::string& error);
+  // The renderer and its textures (or the window's surface) made again, the frame to follow.
+  void rebuild();
+  void on_display_event(int display, int event);
   bool has_frame() const { return frame_w_ > 0 && (path_ == PresentPath::surface || texture_ != nullptr); }
   void upload_rect(const uint32_t* frame, const Rect& r);
   void finish_batch(uint64_t bytes);
@@ -185,6 +201,8 @@ class Display {
   bool full_frame_upload_ = false;
   bool needs_present_ = false;
   bool reset_ = false;
+  bool screen_lost_ = false;
+  int shown_on_ = 0;  // the display the window is on
   int frame_w_ = 0, frame_h_ = 0;
   int refresh_hz_ = 60;
   bool vsync_ = false;
