@@ -38,3 +38,6 @@ furrow_bench(bench_gesture furrow_gesture furrow_hal_input furrow_hal_tablets fu
 furrow_bench(bench_kiosk furrow_host)
 # Writing frames as PNG: furrow's encoder against libpng's simplified API and other settings.
 furrow_bench(bench_png furrow_host PNG::PNG)
+# Months, not minutes: ten million pen events through the headless kiosk loop with the tools,
+# undo and idle resets; resident memory after the first pass and at the end.
+furrow_bench(bench_soak furrow_host)
