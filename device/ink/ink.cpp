@@ -1,5 +1,7 @@
 #include "device/ink/ink.hpp"
 
+#include <cstring>
+
 namespace furrow {
 
 Rect rect_union(const Rect& a, const Rect& b) {
@@ -223,10 +225,9 @@ Piece sub_piece(const Piece& o, int64_t t0, int64_t t1) {
 // held in `pixels`, `cover` and `depth`.
 struct Target {
   Rgba* pixels;
-  uint32_t* cover;
+  uint8_t* cover;
   int width, height;
   int row0, rows;
-  uint32_t mark_serial;  // stroke serial << 8
   const int32_t* depth;  // nullptr: no depth test
   int64_t tolerance;
 };
@@ -270,7 +271,6 @@ Rect raster_piece(const Target& out, const Piece& s) {
   const bool thin = imin(s.wa, s.wb) < sub;
   const bool one_colour = s.ca.a == s.cb.a && s.ca.r == s.cb.r && s.ca.g == s.cb.g && s.ca.b == s.cb.b;
   const uint32_t colour_a = 0xff000000u | uint32_t(s.ca.r << 16 | s.ca.g << 8 | s.ca.b);
-  const uint32_t mark_serial = out.mark_serial;
 
   // Rows whose centres can be within reach of the axis; per row, the columns within reach of
   // the part of the axis inside the row's band (a conservative span, so diagonal strokes do
@@ -362,14 +362,13 @@ Rect raster_piece(const Target& out, const Piece& s) {
         if (w < sub) strength = cover * imax<int64_t>(w, 0);
       }
 
-      const uint32_t mark = out.cover[index];
-      const uint32_t before = (mark & 0xffffff00u) == mark_serial ? (mark & 0xffu) : 0u;
+      const uint32_t before = out.cover[index];
       const Rgba old_pixel = out.pixels[index];
       Rgba new_pixel;
       if constexpr (Erase) {
         const uint32_t erased = uint32_t((255 * strength + 32768) >> 16);
         if (erased <= before) continue;
-        out.cover[index] = mark_serial | erased;
+        out.cover[index] = uint8_t(erased);
         if (old_pixel == 0) continue;
         // What is left is (1 - erased) of the ink under this eraser stroke; (1 - before) of it
         // is left already.
@@ -382,7 +381,7 @@ Rect raster_piece(const Target& out, const Piece& s) {
         const Channels c = one_colour ? s.ca : lerp_channels(s.ca, s.cb, t, 16);
         const uint32_t alpha = uint32_t((c.a * strength + 32768) >> 16);
         if (alpha <= before) continue;
-        out.cover[index] = mark_serial | alpha;
+        out.cover[index] = uint8_t(alpha);
         // Over with the increment that turns "stroke at `before` over the old ink" into
         // "stroke at `alpha` over the old ink".
         const uint32_t step = before == 0 ? alpha : scaled_ratio(alpha - before, 255 - before);
@@ -416,24 +415,28 @@ void InkLayer::resize_rows(int width, int height, int first, int count) {
   row0_ = iclamp(first, 0, height_ - rows_);
   pixels_.assign(size_t(width_) * size_t(rows_), 0u);
   stroke_cover_.assign(size_t(width_) * size_t(rows_), 0u);
-  serial_ = 0;
+  cover_rect_ = Rect{};
   stroke_open_ = false;
 }
 
 void InkLayer::clear() {
   pixels_.assign(pixels_.size(), 0u);
   stroke_cover_.assign(stroke_cover_.size(), 0u);
-  serial_ = 0;
+  cover_rect_ = Rect{};
   stroke_open_ = false;
+}
+
+// The coverage the last stroke laid goes: only where it could reach, so a stroke costs its own
+// area rather than the layer's.
+void InkLayer::forget_stroke_cover() {
+  const Rect c = rect_intersection(cover_rect_, Rect{0, row0_, width_, row0_ + rows_});
+  for (int32_t y = c.y0; y < c.y1; ++y) std::memset(stroke_cover_.data() + index(c.x0, y), 0, size_t(c.x1 - c.x0));
+  cover_rect_ = Rect{};
 }
 
 void InkLayer::continue_or_begin_stroke(const InkVertex& a, const InkVertex& b, bool erase) {
   if (!stroke_open_ || erase != stroke_erases_ || a.x != stroke_end_x_ || a.y != stroke_end_y_) {
-    if (++serial_ > 0xffffffu) {
-      // Serials are 24 bits: after 16 million strokes forget which stroke laid what.
-      stroke_cover_.assign(stroke_cover_.size(), 0u);
-      serial_ = 1;
-    }
+    forget_stroke_cover();
     stroke_open_ = true;
     stroke_erases_ = erase;
   }
@@ -482,7 +485,16 @@ Rect InkLayer::raster(const InkVertex& va, const InkVertex& vb, const int32_t* s
     if (t0 > 0 || t1 < t_one) s = sub_piece(s, t0, t1);
   }
 
-  const Target out{pixels_.data(), stroke_cover_.data(), width_, height_, row0_, rows_, serial_ << 8,
+  // Every pixel the piece can reach (a pixel more each way than the raster's own reach).
+  {
+    const int64_t reach = imax(s.ra, s.rb) + half_sub + 4 + sub;
+    const Rect piece{int32_t(floor_div(imin(s.ax, s.bx) - reach, sub)), int32_t(floor_div(imin(s.ay, s.by) - reach, sub)),
+                     int32_t(floor_div(imax(s.ax, s.bx) + reach, sub) + 1),
+                     int32_t(floor_div(imax(s.ay, s.by) + reach, sub) + 1)};
+    const Rect held = rect_intersection(piece, Rect{0, row0_, width_, row0_ + rows_});
+    if (!held.empty()) cover_rect_ = cover_rect_.empty() ? held : rect_union(cover_rect_, held);
+  }
+  const Target out{pixels_.data(), stroke_cover_.data(), width_, height_, row0_, rows_,
                    Erase ? nullptr : surface_depth, depth_tolerance.raw};
   // The shape's radius is max(width, 1 px) / 2, which is not linear where the width crosses
   // one pixel: split there. Both halves belong to the same stroke, so the seam is invisible.

@@ -119,12 +119,14 @@ class InkLayer {
   template <bool Erase>
   Rect raster(const InkVertex& a, const InkVertex& b, const int32_t* surface_depth, fx depth_tolerance);
   void continue_or_begin_stroke(const InkVertex& a, const InkVertex& b, bool erase);
+  void forget_stroke_cover();
   int width_ = 0, height_ = 0;
   int row0_ = 0, rows_ = 0;
   std::vector<Rgba> pixels_;
-  // Per pixel: (stroke serial << 8) | the largest coverage (0..255) that stroke laid there.
-  std::vector<uint32_t> stroke_cover_;
-  uint32_t serial_ = 0;  // 24 bits; 0 marks pixels no stroke has touched since the last reset
+  // Per pixel: the largest coverage (0..255) the stroke being laid gave it; 0 everywhere else
+  // (cleared inside cover_rect_ when a stroke begins).
+  std::vector<uint8_t> stroke_cover_;
+  Rect cover_rect_{};  // where the stroke being laid may have set coverage
   bool stroke_open_ = false;
   bool stroke_erases_ = false;
   fx stroke_end_x_{}, stroke_end_y_{};
