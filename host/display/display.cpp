@@ -315,7 +315,8 @@ void Display::copy_to_surface(const uint32_t* first, int pitch, const Rect& r) {
     SDL_ConvertPixels(w, h, SDL_PIXELFORMAT_ARGB8888, src, pitch * int(sizeof(uint32_t)), f, dst, surface->pitch);
   }
   if (SDL_MUSTLOCK(surface)) SDL_UnlockSurface(surface);
-  pending_.push_back(in_window);
+  // Only a present drains the list: a display that never presents (headless) keeps none.
+  if (presenting()) pending_.push_back(in_window);
 }
 
 void Display::blit_to_surface(const Rect& r) {
