@@ -107,7 +107,8 @@ class LoopedRecordings final : public hal::PenSource {
   std::string error_;
 };
 
-// Every pass of the recordings: the resident memory, once the first has touched every buffer.
+// The resident memory after the first pass of the recordings (every buffer touched), and every
+// 5% of the events.
 class Watch final : public LoopObserver, public IdleListener {
  public:
   explicit Watch(const LoopedRecordings& source) : source_(source) {}
@@ -116,10 +117,10 @@ class Watch final : public LoopObserver, public IdleListener {
     if (source_.passes() != seen_passes_) {
       seen_passes_ = source_.passes();
       if (seen_passes_ == 1) after_first_mb_ = resident_mb();
-      const uint64_t tenth = source_.events() * 10 / limit_;
-      if (tenth > printed_tenths_) {
-        printed_tenths_ = tenth;
-        std::printf("  %3d%%  %10llu events  %5llu passes  %4llu idle resets  resident %.1f MB\n", int(tenth * 10),
+      const uint64_t step = source_.events() * 20 / limit_;  // in twentieths
+      if (step > printed_steps_) {
+        printed_steps_ = step;
+        std::printf("  %3d%%  %10llu events  %5llu passes  %4llu idle resets  resident %.1f MB\n", int(step * 5),
                     (unsigned long long)source_.events(), (unsigned long long)seen_passes_,
                     (unsigned long long)idle_resets_, resident_mb());
         std::fflush(stdout);
@@ -129,7 +130,7 @@ class Watch final : public LoopObserver, public IdleListener {
   }
   void idle_reset() override { ++idle_resets_; }
   uint64_t limit_ = 1;
-  mutable uint64_t seen_passes_ = 0, printed_tenths_ = 0;
+  mutable uint64_t seen_passes_ = 0, printed_steps_ = 0;
   mutable double after_first_mb_ = 0;
   uint64_t idle_resets_ = 0;
 
