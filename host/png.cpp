@@ -119,15 +119,24 @@ bool encode_png(const uint32_t* pixels, int width, int height, std::vector<uint8
     error = path + ": PNG encoding failed: no compressor for level " + std::to_string(settings.level);
     return false;
   }
-  std::vector<uint8_t> zlib(libdeflate_zlib_compress_bound(compressor.get(), lines.size()));
-  const size_t zlib_size = libdeflate_zlib_compress(compressor.get(), lines.data(), lines.size(), zlib.data(), zlib.size());
+  // Left uninitialised: the bound is about the input's size, and only the pages the compressed
+  // stream is written to become resident.
+  const size_t bound = libdeflate_zlib_compress_bound(compressor.get(), lines.size());
+  const std::unique_ptr<uint8_t[]> zlib(new uint8_t[bound]);
+  const size_t zlib_size = libdeflate_zlib_compress(compressor.get(), lines.data(), lines.size(), zlib.get(), bound);
   if (zlib_size == 0) {
     error = path + ": PNG encoding failed: compression";
     return false;
   }
+  // The scanlines (3 or 4 bytes a pixel) go before the file is put together, and the file is
+  // sized once: a kiosk's snapshot at 1080p would otherwise hold three copies at its peak.
+  std::vector<uint8_t>().swap(lines);
 
   static constexpr uint8_t signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   static constexpr size_t idat_max = size_t(1) << 24;  // chunks stay far below PNG's 2^31 limit
+  const size_t chunks = (zlib_size + idat_max - 1) / idat_max;
+  encoded.clear();
+  encoded.reserve(8 + (12 + 13) + chunks * 12 + zlib_size + 12);
   encoded.assign(signature, signature + 8);
   std::vector<uint8_t> header;
   put_u32(header, uint32_t(width));
@@ -136,7 +145,7 @@ bool encode_png(const uint32_t* pixels, int width, int height, std::vector<uint8
   header.insert(header.end(), depth_and_type, depth_and_type + 5);
   put_chunk(encoded, "IHDR", header.data(), header.size());
   for (size_t at = 0; at < zlib_size; at += idat_max)
-    put_chunk(encoded, "IDAT", zlib.data() + at, std::min(idat_max, zlib_size - at));
+    put_chunk(encoded, "IDAT", zlib.get() + at, std::min(idat_max, zlib_size - at));
   put_chunk(encoded, "IEND", nullptr, 0);
   return true;
 }
