@@ -444,6 +444,43 @@ void frame_button_clears_the_ink(void**) {
   assert_true(from_full > 10 && from_background > 10);
 }
 
+// The finished strokes the feeder keeps stay within their budget, the oldest going first: the
+// demo's strokes played into a small budget leave the newest few, in order, ending with the last.
+void kept_strokes_keep_to_their_budget(void**) {
+  const Size size{320, 200};
+  const auto play = [&](size_t budget, std::vector<Stroke>& kept) {
+    Session s(Model::load("builtin:seashell"), size, default_view);
+    s.render_background();
+    FeederOptions o;
+    o.kept_strokes_budget_bytes = budget;
+    StrokeFeeder feeder(hal::make_replay_source(embedded_demo(), hal::ReplayPace::fast), size, o);
+    feeder.play_to_end(s.canvas());
+    kept = feeder.finished_strokes();
+    size_t bytes = 0;
+    for (const Stroke& k : kept) bytes += stroke_bytes(k);
+    assert_int_equal(bytes, feeder.kept_strokes_bytes());
+    return feeder.strokes();
+  };
+  std::vector<Stroke> all, few;
+  const uint64_t strokes = play(size_t(1) << 30, all);
+  assert_int_equal(all.size(), strokes);
+  size_t total = 0;
+  for (const Stroke& k : all) total += stroke_bytes(k);
+  const size_t budget = total / 4;
+  play(budget, few);
+  assert_true(!few.empty() && few.size() < all.size());
+  size_t bytes = 0;
+  for (const Stroke& k : few) bytes += stroke_bytes(k);
+  assert_true(bytes <= budget);
+  // The newest, in order.
+  for (size_t i = 0; i < few.size(); ++i) {
+    const Stroke& a = few[few.size() - 1 - i];
+    const Stroke& b = all[all.size() - 1 - i];
+    assert_int_equal(a.points.size(), b.points.size());
+    assert_int_equal(a.seed, b.seed);
+  }
+}
+
 void embedded_demo_is_the_data_file(void**) {
   std::string file;
   assert_true(furrow_test::read_file(std::string(FURROW_SOURCE_DIR) + "/data/demo.fpen", file));
@@ -480,6 +517,7 @@ int main() {
       cmocka_unit_test(background_job_reports_every_row_once),
       cmocka_unit_test(strokes_reach_the_canvas),
       cmocka_unit_test(frame_button_clears_the_ink),
+      cmocka_unit_test(kept_strokes_keep_to_their_budget),
       cmocka_unit_test(embedded_demo_is_the_data_file),
       cmocka_unit_test(recording_errors_name_the_file),
   };
