@@ -92,8 +92,9 @@ furrow_test(test_files furrow_files)
 furrow_test(test_session furrow_host furrow_scan)
 furrow_test(test_png furrow_host PNG::PNG)
 furrow_test(test_display furrow_display)
-# The display losing its screen and getting it back (SDL reset and display events pushed).
-furrow_test(test_display_reset furrow_display)
+# The display losing its screen and getting it back (SDL reset and display events pushed), alone
+# and under the kiosk loop.
+furrow_test(test_display_reset furrow_host)
 furrow_test(test_golden furrow_host)
 # What the kiosk draws from a pen: gestures, the turtle, the brushes, skeletons drawn again.
 furrow_test(test_drawing furrow_host)

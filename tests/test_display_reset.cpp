@@ -3,7 +3,8 @@
 // unplugged and plugged back are pushed into SDL's queue (SDL_PushEvent) and handled by
 // poll_events. After each, the renderer (or the window's surface) is usable again, the display
 // asks for the whole frame, and the frame uploaded then is what is shown; while the screen is
-// gone nothing is uploaded or presented.
+// gone nothing is uploaded or presented. The whole kiosk loop, given the same events while it
+// replays the demo, makes its display again and goes on, and ends showing its canvas exactly.
 #include <SDL.h>
 
 #include <cstdint>
@@ -11,7 +12,13 @@
 #include <string>
 #include <vector>
 
+#include "hal/replay/replay.hpp"
 #include "host/display/display.hpp"
+#include "host/kiosk/kiosk_loop.hpp"
+#include "host/kiosk/pen_connection.hpp"
+#include "host/model.hpp"
+#include "host/recordings.hpp"
+#include "host/session.hpp"
 
 // cmocka last: its fail() macro clashes with the standard library.
 #include <setjmp.h>
@@ -167,6 +174,65 @@ void screen_unplugged_and_back(PresentPath path) {
 void unplugged_texture(void**) { screen_unplugged_and_back(PresentPath::texture); }
 void unplugged_surface(void**) { screen_unplugged_and_back(PresentPath::surface); }
 
+// While the loop replays the demo: a device reset at the 10th present, the screen unplugged at
+// the 20th, back 150 turns later; the loop ends after 600 turns.
+class Unplugger final : public LoopObserver {
+ public:
+  void presented(int64_t, int64_t) override {
+    ++presents;
+    if (presents == 10) push(SDL_RENDER_DEVICE_RESET);
+    if (presents == 20) push_display(SDL_DISPLAYEVENT_DISCONNECTED, 0);
+  }
+  bool enough() const override {
+    ++turns;
+    if (presents >= 20 && !replugged && ++turns_unplugged == 150) {
+      push_display(SDL_DISPLAYEVENT_CONNECTED, 0);
+      replugged = true;
+      presents_at_replug = presents;
+    }
+    return turns >= 600;
+  }
+  int presents = 0;
+  mutable int turns = 0, turns_unplugged = 0, presents_at_replug = 0;
+  mutable bool replugged = false;
+};
+
+void the_kiosk_loop_goes_on(void**) {
+  setenv("SDL_VIDEODRIVER", "offscreen", 1);
+  const Size size{192, 120};
+  DisplayOptions o;
+  o.window_width = size.width;
+  o.window_height = size.height;
+  o.present = PresentPath::surface;
+  o.present_headless = true;
+  std::string error;
+  std::unique_ptr<Display> d = Display::open(o, error);
+  assert_non_null(d.get());
+  assert_true(d->create_frame(size.width, size.height, error));
+  Session session(Model::load("builtin:seashell"), size, default_view);
+  hal::ReplayOptions ro;
+  ro.pace = hal::ReplayPace::realtime;
+  ro.max_pause_us = 0;
+  PenConnection pen(open_embedded_demo(ro), size);
+  Unplugger watch;
+  KioskLoopOptions lo;
+  lo.threads = 2;
+  lo.observer = &watch;
+  KioskLoop loop(*d, session, pen, lo);
+  assert_true(loop.show_background());
+  loop.run();
+  loop.finish();
+  assert_int_equal(d->stats().rebuilds, 2);  // the device reset, and the screen coming back
+  assert_int_equal(d->stats().screen_losses, 1);
+  assert_false(d->screen_lost());
+  assert_true(watch.replugged);
+  assert_true(watch.presents > watch.presents_at_replug);  // presents went on once it was back
+  assert_true(pen.feeder()->strokes() > 0);
+  // What is shown is the canvas, strokes drawn while the screen was gone included.
+  assert_true(shown(*d) == std::vector<uint32_t>(session.canvas().framebuffer(),
+                                                 session.canvas().framebuffer() + size_t(size.width) * size.height));
+}
+
 }  // namespace
 
 int main() {
@@ -178,6 +244,7 @@ int main() {
       cmocka_unit_test(targets_reset_reuploads),
       cmocka_unit_test(unplugged_texture),
       cmocka_unit_test(unplugged_surface),
+      cmocka_unit_test(the_kiosk_loop_goes_on),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
