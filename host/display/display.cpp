@@ -83,6 +83,9 @@ uint32_t blend(uint32_t under, uint32_t over) {
   return 0xff000000u | ch(16) | ch(8) | ch(0);
 }
 
+// More than the dirty list, the cursor and the tool strip give a present.
+constexpr size_t max_pending_rects = 4 * DirtyRects::capacity;
+
 SDL_Rect sdl_rect(const Rect& r) { return SDL_Rect{r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0}; }
 
 }  // namespace
@@ -315,8 +318,15 @@ void Display::copy_to_surface(const uint32_t* first, int pitch, const Rect& r) {
     SDL_ConvertPixels(w, h, SDL_PIXELFORMAT_ARGB8888, src, pitch * int(sizeof(uint32_t)), f, dst, surface->pitch);
   }
   if (SDL_MUSTLOCK(surface)) SDL_UnlockSurface(surface);
-  // Only a present drains the list: a display that never presents (headless) keeps none.
-  if (presenting()) pending_.push_back(in_window);
+  // Only a present drains the list, and a headless display may never present: past a frame's
+  // worth of rectangles they become their union, so the list stays bounded.
+  if (pending_.size() >= max_pending_rects) {
+    Rect all = in_window;
+    for (const Rect& p : pending_) all = rect_union(all, p);
+    pending_.assign(1, all);
+    return;
+  }
+  pending_.push_back(in_window);
 }
 
 void Display::blit_to_surface(const Rect& r) {
