@@ -126,12 +126,14 @@ class InkLayer {
   Rect raster(const InkVertex& a, const InkVertex& b, const int32_t* surface_depth, fx depth_tolerance);
   void continue_or_begin_stroke(const InkVertex& a, const InkVertex& b, bool erase);
   Rect clip_or_all() const;
+  void forget_stroke_cover();
   int width_ = 0, height_ = 0;
   int row0_ = 0, rows_ = 0;
   std::vector<Rgba> pixels_;
-  // Per pixel: (stroke serial << 8) | the largest coverage (0..255) that stroke laid there.
-  std::vector<uint32_t> stroke_cover_;
-  uint32_t serial_ = 0;  // 24 bits; 0 marks pixels no stroke has touched since the last reset
+  // Per pixel: the largest coverage (0..255) the stroke being laid gave it; 0 everywhere else
+  // (cleared inside cover_rect_ when a stroke begins).
+  std::vector<uint8_t> stroke_cover_;
+  Rect cover_rect_{};  // where the stroke being laid may have set coverage
   bool stroke_open_ = false;
   bool stroke_erases_ = false;
   bool clipped_ = false;
@@ -142,5 +144,8 @@ class InkLayer {
 // frame = ink over background, inside r (clipped to the rows the layer holds) only; pixels
 // outside r are not written. background, frame: the rows the layer holds, 0xAARRGGBB.
 void composite(const uint32_t* background, const InkLayer& ink, uint32_t* frame, const Rect& r);
+// The same for pixels [x0, x1) of row y (a row the layer holds): background and frame are that
+// row's pixels, indexed by x.
+void composite_row(const uint32_t* background, const InkLayer& ink, uint32_t* frame, int y, int x0, int x1);
 
 }  // namespace furrow
