@@ -239,8 +239,11 @@ bool PadActions::parse(std::string_view text, PadActions& out, std::string& erro
   size_t i = 0;
   while (i <= text.size()) {
     const size_t comma = std::min(text.find(',', i), text.size());
-    const std::string_view binding = text.substr(i, comma - i);
+    std::string_view binding = text.substr(i, comma - i);
     i = comma + 1;
+    // Blanks around a binding are a list's spacing (a settings file's "a=x, b=y").
+    while (!binding.empty() && (binding.front() == ' ' || binding.front() == '\t')) binding.remove_prefix(1);
+    while (!binding.empty() && (binding.back() == ' ' || binding.back() == '\t')) binding.remove_suffix(1);
     if (binding.empty() && text.empty()) break;
     const size_t eq = binding.find('=');
     Binding b{};

@@ -175,13 +175,25 @@ void choose_models(const KioskOptions& o, KioskInputs& in) {
   for (const std::string& f : failed) std::fprintf(stderr, "furrow: %s%s (left out)\n", where.c_str(), f.c_str());
 }
 
+// What the frame controls do: --pad-actions, else the settings' pad-actions (named with its file
+// and line when it is wrong).
+void choose_pad_actions(const KioskOptions& o, KioskInputs& in) {
+  std::string error;
+  const hal::settings::KioskSettings& k = in.kiosk_settings;
+  if (!o.pad_actions.empty() || !k.pad_actions) {
+    if (!gesture::PadActions::parse(o.pad_actions, in.pad_actions, error)) throw CommandError("--pad-actions: " + error, 2);
+  } else if (!gesture::PadActions::parse(*k.pad_actions, in.pad_actions, error)) {
+    throw CommandError(files::printable(in.config) + ":" + std::to_string(k.pad_actions_line) + ": pad-actions: " + error);
+  }
+}
+
 KioskInputs gather_inputs(const KioskOptions& o) {
   KioskInputs in;
   std::string error;
   if (!o.snapshot.empty() && !files::check_outputs({o.model, o.replay, o.config, o.journal}, {o.snapshot}, error))
     throw CommandError(error);
   read_pen_settings(o, in);
-  if (!gesture::PadActions::parse(o.pad_actions, in.pad_actions, error)) throw CommandError("--pad-actions: " + error, 2);
+  choose_pad_actions(o, in);
   if (!o.size.empty()) in.size = parse_size(o.size);
   if (!o.windowed.empty()) in.window = parse_size(o.windowed, "--windowed");
   if (!o.view.empty()) in.view = parse_view(o.view);

@@ -70,6 +70,16 @@ static void bad_values(void** state) {
   write(scratch + "/garbage.conf", "[pen]\nrotate 90\n");
   one_line_error(run("kiosk --config " + scratch + "/garbage.conf"), (scratch + "/garbage.conf:2: expected [section]").c_str());
   one_line_error(run("kiosk --config " + scratch + "/missing.conf"), (scratch + "/missing.conf: cannot open: No such file").c_str());
+  // The frame controls' bindings from the file: a wrong one named with the file and line; the
+  // command line's take its place.
+  write(scratch + "/pad.conf", "[pen]\nrotate = 0\n[kiosk]\npad-actions = button:1=undo, dial:1+=erase\n");
+  one_line_error(run("kiosk --config " + scratch + "/pad.conf"),
+                 (scratch + "/pad.conf:4: pad-actions: 'dial:1+=erase': unknown action").c_str());
+  const Run overridden = run("kiosk --config " + scratch + "/pad.conf --pad-actions button:1=clear --model builtin:sphere "
+                             "--size 160x100 --threads 1 --exit-when-done --snapshot " + scratch + "/pad.png");
+  if (overridden.status != 0) fail_msg("--pad-actions over the file's: %s", overridden.err.c_str());
+  write(scratch + "/pad-empty.conf", "[kiosk]\npad-actions =\n");
+  one_line_error(run("kiosk --config " + scratch + "/pad-empty.conf"), (scratch + "/pad-empty.conf:2: pad-actions: expected").c_str());
   // The one found in $XDG_CONFIG_HOME is read the same way.
   write(scratch + "/xdg-bad/furrow/furrow.conf", "[pen]\ncolour = red\n");
   one_line_error(run("kiosk", scratch + "/xdg-bad"), "/xdg-bad/furrow/furrow.conf:2: colour: unknown key");

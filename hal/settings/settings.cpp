@@ -169,6 +169,7 @@ int on_key(void* user, const char* section, const char* name, const char* value)
   std::string e;
   const bool ok = sec == "pen" ? set(st->settings, name, value, e) : set(st->kiosk, name, value, e);
   if (!ok) return fail(shown(name) + ": " + e);
+  if (sec == "kiosk" && std::string_view(name) == "pad-actions") st->kiosk.pad_actions_line = st->line;
   return 1;
 }
 
@@ -380,6 +381,11 @@ bool set(KioskSettings& k, std::string_view key, std::string_view value, std::st
   if (key == "gallery-max-mb") return parse_count(value, max_gallery_count, k.gallery_max_mb, error);
   if (key == "attract-folder") return parse_attract_folder(value, k.attract_folder, error);
   if (key == "models") return parse_models(value, k.models, error);
+  if (key == "pad-actions") {
+    if (trim(value).empty()) return error = "expected CONTROL=ACTION,... (docs/INPUT.md)", false;
+    k.pad_actions = std::string(trim(value));
+    return true;
+  }
   std::string list;
   for (std::string_view n : kiosk_keys) list += (list.empty() ? "" : ", ") + std::string(n);
   return error = "unknown key in [kiosk] (expected " + list + ")", false;

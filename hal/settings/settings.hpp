@@ -30,6 +30,10 @@
 //   gallery-max-mb        M: the newest sessions that fit in M megabytes (1..1000000; default 2048)
 //   attract-folder        an absolute path: a folder of .fpen recordings that the idle kiosk
 //                         plays in turn, by name (default: the bundled demo)
+//   models                MODEL, MODEL, ...: the objects a visitor picks from (1 to 8)
+//   pad-actions           CONTROL=ACTION,...: what the tablet's frame controls do, as
+//                         --pad-actions takes it (kept as text here and read by the kiosk, which
+//                         names this file and line when it is wrong; the command line beats it)
 // The two filters are not sample processing: gesture/ runs them on whatever source is drawn
 // (a tablet, its recording, the demo), over the tablets file's choice.
 #pragma once
@@ -78,10 +82,13 @@ struct KioskSettings {
   std::optional<int64_t> gallery_keep_sessions, gallery_max_mb;
   std::optional<std::string> attract_folder;     // checked to hold at least one recording
   std::optional<std::vector<std::string>> models;  // model specs, as --model takes them
+  std::optional<std::string> pad_actions;           // gesture::PadActions::parse reads it
+  int pad_actions_line = 0;                         // where it was given
 };
-inline constexpr std::array<std::string_view, 9> kiosk_keys = {"palette", "tool-strip-side", "barrel-button",
-                                                               "idle-timeout", "gallery", "gallery-keep-sessions",
-                                                               "gallery-max-mb", "attract-folder", "models"};
+inline constexpr std::array<std::string_view, 10> kiosk_keys = {"palette", "tool-strip-side", "barrel-button",
+                                                                "idle-timeout", "gallery", "gallery-keep-sessions",
+                                                                "gallery-max-mb", "attract-folder", "models",
+                                                                "pad-actions"};
 inline constexpr int64_t max_gallery_count = 1'000'000;  // the largest gallery-keep-sessions and gallery-max-mb
 inline constexpr std::array<std::string_view, 5> tool_strip_sides = {"auto", "left", "right", "top", "bottom"};
 inline constexpr std::array<std::string_view, 2> barrel_buttons = {"undo", "turn"};

@@ -163,8 +163,10 @@ void Display::rebuild() {
     if (t) SDL_DestroyTexture(t);
     t = nullptr;
   }
-  if (overlay_texture_) SDL_DestroyTexture(overlay_texture_);
-  overlay_texture_ = nullptr;
+  for (Overlay& o : overlays_) {
+    if (o.texture) SDL_DestroyTexture(o.texture);
+    o.texture = nullptr;
+  }
   if (texture_) SDL_DestroyTexture(texture_);
   texture_ = nullptr;
   if (renderer_) SDL_DestroyRenderer(renderer_);
@@ -176,6 +178,9 @@ void Display::rebuild() {
   const bool ok = (path_ == PresentPath::surface || create_renderer(error)) && choose_path(path_, error) &&
                   create_frame(frame_w_, frame_h_, error);
   if (!ok) std::fprintf(stderr, "furrow: display: %s\n", error.c_str());
+  // The overlays keep their pixels: their textures are made again from them.
+  for (int i = 0; ok && i < overlay_layers; ++i)
+    if (!overlays_[i].rect.empty()) set_overlay_texture(i, overlays_[i].pixels.data(), true);
   const int index = SDL_GetWindowDisplayIndex(window_);
   shown_on_ = index < 0 ? 0 : index;
 }
@@ -359,8 +364,8 @@ void Display::set_overlay(const uint32_t* pixels, const Rect& where, OverlayLaye
     return;
   }
   const int w = where.x1 - where.x0, h = where.y1 - where.y0;
+  layer.pixels.assign(pixels, pixels + size_t(w) * size_t(h));  // kept on both paths: a reset makes textures again
   if (path_ == PresentPath::surface) {
-    layer.pixels.assign(pixels, pixels + size_t(w) * size_t(h));
     if (moved) blit_to_surface(before);
     overlay_on_surface(r);
     return;

@@ -194,7 +194,7 @@ class Display {
   SDL_Texture* cursor_texture_[2] = {nullptr, nullptr};  // pen, eraser
   struct Overlay {
     Rect rect{};
-    std::vector<uint32_t> pixels;     // surface path: what lies over the frame at rect
+    std::vector<uint32_t> pixels;     // what lies over the frame at rect (a reset makes the texture again)
     SDL_Texture* texture = nullptr;   // texture path
   };
   Overlay overlays_[overlay_layers];
