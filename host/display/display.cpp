@@ -576,6 +576,14 @@ void Display::wait(int timeout_ms, int fd) {
   SDL_WaitEventTimeout(nullptr, timeout_ms);
 }
 
+std::vector<Rect> Display::overlay_rects() const {
+  std::vector<Rect> out;
+  for (const Overlay& o : overlays_)
+    if (!o.rect.empty()) out.push_back(o.rect);
+  if (shown_cursor_.visible) out.push_back(cursor_rect(shown_cursor_));
+  return out;
+}
+
 bool Display::read_back(std::vector<uint32_t>& out, std::string& error) {
   if (path_ == PresentPath::surface) {
     SDL_Surface* surface = SDL_GetWindowSurface(window_);

@@ -165,6 +165,9 @@ class Display {
   // Reads the presented picture back (0xAARRGGBB, frame_width x frame_height); draws the
   // texture first. For tests and for checking the upload path headless.
   bool read_back(std::vector<uint32_t>& out, std::string& error);
+  // Where the overlays and the pen cursor lie over the frame now (read_back on the surface path
+  // shows them there, the canvas never does).
+  std::vector<Rect> overlay_rects() const;
 
   const DisplayStats& stats() const { return stats_; }
 

@@ -63,8 +63,18 @@ void print_display_check(Display& display, const Canvas& canvas) {
   std::vector<uint32_t> shown;
   std::string error;
   if (!display.headless() || !display.read_back(shown, error)) return;
-  const bool same = std::equal(shown.begin(), shown.end(), canvas.framebuffer());
-  std::printf("stats: displayed frame %s the canvas framebuffer\n", same ? "matches" : "DIFFERS FROM");
+  // The overlays (tool strip, hint, cursor) lie over the frame on the way to the screen only.
+  const std::vector<Rect> overlays = display.overlay_rects();
+  bool same = shown.size() == size_t(canvas.width()) * size_t(canvas.height());
+  for (int y = 0; same && y < canvas.height(); ++y)
+    for (int x = 0; same && x < canvas.width(); ++x) {
+      const bool covered = std::any_of(overlays.begin(), overlays.end(),
+                                       [&](const Rect& r) { return x >= r.x0 && x < r.x1 && y >= r.y0 && y < r.y1; });
+      const size_t i = size_t(y) * size_t(canvas.width()) + size_t(x);
+      same = covered || shown[i] == canvas.framebuffer()[i];
+    }
+  std::printf("stats: displayed frame %s the canvas framebuffer%s\n", same ? "matches" : "DIFFERS FROM",
+              overlays.empty() ? "" : " outside the overlays");
 }
 
 }  // namespace furrow::host
