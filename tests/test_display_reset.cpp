@@ -28,6 +28,8 @@ extern "C" {
 #include <cmocka.h>
 }
 
+#include "tests/support/display_frames.hpp"
+
 using namespace furrow;
 using namespace furrow::host;
 
@@ -51,22 +53,9 @@ std::unique_ptr<Display> open_presenting(const char* driver, PresentPath path) {
   return d;
 }
 
-std::vector<uint32_t> filled(uint32_t seed) {
-  std::vector<uint32_t> f(size_t(W) * H);
-  uint32_t s = seed;
-  for (uint32_t& p : f) {
-    s = s * 1664525u + 1013904223u;
-    p = 0xff000000u | (s >> 8);
-  }
-  return f;
-}
+std::vector<uint32_t> filled(uint32_t seed) { return furrow_test::noise_frame(W, H, seed); }
 
-std::vector<uint32_t> shown(Display& d) {
-  std::vector<uint32_t> out;
-  std::string error;
-  if (!d.read_back(out, error)) fail_msg("read back: %s", error.c_str());
-  return out;
-}
+std::vector<uint32_t> shown(Display& d) { return furrow_test::window_pixels(d); }
 
 void push(uint32_t type) {
   SDL_Event ev{};

@@ -230,30 +230,45 @@ int inked_in_rows(const Canvas& c, int y0, int y1) {
   return n;
 }
 
+// The sphere at 160x120 on a headless window, with the recording at `path` replayed on the
+// loop's clock (pauses kept unless `max_pause_us`).
+struct SphereReplay {
+  static constexpr host::Size size{160, 120};
+  std::unique_ptr<host::Display> display;
+  host::Session session{host::Model::load("builtin:sphere"), size, host::default_view};
+  std::unique_ptr<host::PenConnection> pen;
+  SphereReplay(const std::string& path, int64_t max_pause_us = 0, host::PresentPath present = host::PresentPath::automatic) {
+    setenv("SDL_VIDEODRIVER", "dummy", 1);
+    host::DisplayOptions d;
+    d.fullscreen = false;
+    d.window_width = size.width;
+    d.window_height = size.height;
+    d.present = present;
+    std::string error;
+    display = host::Display::open(d, error);
+    assert_non_null(display.get());
+    assert_true(display->create_frame(size.width, size.height, error));
+    hal::ReplayOptions ro;
+    ro.pace = hal::ReplayPace::realtime;
+    ro.max_pause_us = max_pause_us;
+    auto source = hal::open_replay_file(path, ro, error);
+    assert_non_null(source.get());
+    pen = std::make_unique<host::PenConnection>(std::move(source), size);
+  }
+};
+
 // The whole kiosk loop on a headless display, the recording replayed on its simulated clock:
 // the pen away for 5 s resets a kiosk with a 3 s timeout once (the listener hears of it while
 // the first stroke's ink is still there, to be saved; then it goes and the second stroke is
 // drawn on the clean object), and a 6 s
 // timeout never fires, both strokes staying.
 void the_loop_resets_after_the_idle_timeout_and_not_before(void**) {
-  setenv("SDL_VIDEODRIVER", "dummy", 1);
   for (int timeout_s : {3, 6}) {
-    host::DisplayOptions d;
-    d.fullscreen = false;
-    d.window_width = 160;
-    d.window_height = 120;
-    std::string error;
-    auto display = host::Display::open(d, error);
-    assert_non_null(display.get());
-    const host::Size size{160, 120};
-    host::Session session(host::Model::load("builtin:sphere"), size, host::default_view);
-    assert_true(display->create_frame(size.width, size.height, error));
-    hal::ReplayOptions ro;
-    ro.pace = hal::ReplayPace::realtime;
-    ro.max_pause_us = 0;
-    auto source = hal::open_replay_file(write_visits(5), ro, error);
-    assert_non_null(source.get());
-    host::PenConnection pen(std::move(source), size);
+    SphereReplay k(write_visits(5));
+    auto& display = k.display;
+    host::Session& session = k.session;
+    host::PenConnection& pen = *k.pen;
+    const host::Size size = SphereReplay::size;
     CountingListener listener;
     listener.canvas = &session.canvas();
     host::KioskLoopOptions o;
@@ -355,23 +370,13 @@ uint64_t clean_hash(host::Size size) {
 // and the frame the pen comes near in, attract mode has stopped and the canvas is the clean
 // object's, pixel for pixel; the visitor's second stroke is then the only ink.
 void attract_mode_draws_while_idle_and_the_pen_stops_it(void**) {
-  setenv("SDL_VIDEODRIVER", "dummy", 1);
-  host::DisplayOptions d;
-  d.fullscreen = false;
-  d.window_width = 160;
-  d.window_height = 120;
-  d.present = host::PresentPath::surface;  // the window's own pixels, overlays and all, read back
+  // The window's own pixels, overlays and all, are read back.
+  SphereReplay k(write_return_visit(), 0, host::PresentPath::surface);
+  auto& display = k.display;
+  host::Session& session = k.session;
+  host::PenConnection& pen = *k.pen;
+  const host::Size size = SphereReplay::size;
   std::string error;
-  auto display = host::Display::open(d, error);
-  assert_non_null(display.get());
-  const host::Size size{160, 120};
-  host::Session session(host::Model::load("builtin:sphere"), size, host::default_view);
-  assert_true(display->create_frame(size.width, size.height, error));
-  hal::ReplayOptions ro;
-  ro.pace = hal::ReplayPace::realtime;
-  auto source = hal::open_replay_file(write_return_visit(), ro, error);
-  assert_non_null(source.get());
-  host::PenConnection pen(std::move(source), size);
   const std::string journal_path = furrow_test::make_temp_dir("test-attract") + "/journal";
   const host::JournalScene scene{"builtin:sphere", size, host::default_view};
   std::unique_ptr<host::Journal> journal = host::Journal::open(journal_path, scene, error);
@@ -418,21 +423,11 @@ void attract_mode_draws_while_idle_and_the_pen_stops_it(void**) {
 // The final frame's hash of a headless kiosk replaying `path` with a 2 s idle timeout, with
 // attract mode (the bundled demo, then a gosper painted) or without.
 uint64_t final_hash(const std::string& path, bool attracting, uint64_t& attract_strokes) {
-  host::DisplayOptions d;
-  d.fullscreen = false;
-  d.window_width = 160;
-  d.window_height = 120;
-  std::string error;
-  auto display = host::Display::open(d, error);
-  assert_non_null(display.get());
-  const host::Size size{160, 120};
-  host::Session session(host::Model::load("builtin:sphere"), size, host::default_view);
-  assert_true(display->create_frame(size.width, size.height, error));
-  hal::ReplayOptions ro;
-  ro.pace = hal::ReplayPace::realtime;
-  auto source = hal::open_replay_file(path, ro, error);
-  assert_non_null(source.get());
-  host::PenConnection pen(std::move(source), size);
+  SphereReplay k(path);
+  auto& display = k.display;
+  host::Session& session = k.session;
+  host::PenConnection& pen = *k.pen;
+  const host::Size size = SphereReplay::size;
   const host::Motif gosper = host::load_motif("gosper", false);
   HatchParams params;
   params.count = 3;
