@@ -278,8 +278,8 @@ Rect raster_piece(const Target& out, const Piece& s) {
   // not scan their bounding box).
   const int64_t reach = r_max + half_sub + 4;
   const int64_t row_first =
-      imax<int64_t>(imax(out.row0, out.clip.y0), ceil_div(imin(s.ay, s.by) - reach - half_sub, sub));
-  const int64_t row_last = imin<int64_t>(imin(out.row0 + out.rows, out.clip.y1) - 1,
+      imax<int64_t>(imax<int64_t>(out.row0, out.clip.y0), ceil_div(imin(s.ay, s.by) - reach - half_sub, sub));
+  const int64_t row_last = imin<int64_t>(imin<int64_t>(out.row0 + out.rows, out.clip.y1) - 1,
                                          floor_div(imax(s.ay, s.by) + reach - half_sub, sub));
   const bool a_is_top = s.ay <= s.by;
   const int64_t top_x = a_is_top ? s.ax : s.bx, top_y = a_is_top ? s.ay : s.by;
