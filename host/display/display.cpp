@@ -475,6 +475,27 @@ void Display::upload_rows(const uint32_t* frame, int row_begin, int row_end) {
 
 void Display::upload_all(const uint32_t* frame) { upload_rows(frame, 0, frame_h_); }
 
+void Display::upload_shown_only(const uint32_t* rows, int begin, int end) {
+  if (!has_frame() || screen_lost_) return;
+  const Rect r{0, std::max(0, begin), frame_w_, std::min(frame_h_, end)};
+  if (r.empty()) return;
+  const int64_t start = now_us();
+  const uint32_t* first = rows + size_t(r.y0 - begin) * size_t(frame_w_);
+  ++stats_.rects_uploaded;
+  if (path_ == PresentPath::surface) {
+    copy_to_surface(first, frame_w_, r);
+    overlay_on_surface(r);
+  } else {
+    const SDL_Rect area = sdl_rect(r);
+    SDL_UpdateTexture(texture_, &area, first, frame_w_ * int(sizeof(uint32_t)));
+  }
+  stats_.upload_us += uint64_t(now_us() - start);
+  stats_.bytes_uploaded += uint64_t(r.area()) * sizeof(uint32_t);
+  // One picture is one batch: counted with its last band.
+  if (r.y1 == frame_h_) finish_batch(0);
+  needs_present_ = true;
+}
+
 void Display::draw() {
   SDL_SetRenderDrawColor(renderer_, 0, 0, 0, 255);
   SDL_RenderClear(renderer_);

@@ -129,6 +129,10 @@ class Display {
   void upload_rows(const uint32_t* frame, int row_begin, int row_end);
   // Uploads the whole frame (after a device reset, when textures are lost).
   void upload_all(const uint32_t* frame);
+  // Rows [begin, end) of a picture shown in the frame's place but not kept (the coarse view
+  // while the object turns, a band at a time: `rows` is row begin's first pixel, read during the
+  // call only). Nothing is repaired from it: the pen cursor is to be hidden meanwhile.
+  void upload_shown_only(const uint32_t* rows, int begin, int end);
 
   // The pen cursor drawn over the frame from the next present on.
   void set_cursor(const PenCursor& cursor);

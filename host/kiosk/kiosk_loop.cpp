@@ -180,7 +180,9 @@ int64_t KioskLoop::next_due_us() const {
 PenCursor KioskLoop::cursor() const {
   PenCursor c;
   const StrokeFeeder* f = pen_.feeder();
-  if (!f || !f->hover().in_range) return c;
+  // While the object turns the screen shows a view the display keeps no frame of to mend the
+  // cursor's place from: no cursor then.
+  if (!f || !f->hover().in_range || turning()) return c;
   c.visible = true;
   c.x = f->hover().x;
   c.y = f->hover().y;

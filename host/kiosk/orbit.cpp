@@ -1,5 +1,7 @@
 #include "host/kiosk/orbit.hpp"
 
+#include <algorithm>
+
 #include "host/background_job.hpp"
 
 namespace furrow::host {
@@ -100,7 +102,10 @@ void OrbitView::reframe() {
   framing_ = OrbitFraming::of(canvas_.camera(), canvas_.field().bounds());
 }
 
-const uint32_t* OrbitView::preview(ViewAngles view, const StrokeList& strokes, int threads) {
+// Rows enlarged per band of preview_bands: a band of 32 rows at 1080p is 240 KiB.
+constexpr int preview_band_rows = 32;
+
+void OrbitView::preview_bands(ViewAngles view, const StrokeList& strokes, int threads, const BandSink& sink) {
   const int w = canvas_.width(), h = canvas_.height();
   const int cw = (w + preview_factor - 1) / preview_factor, ch = (h + preview_factor - 1) / preview_factor;
   const Camera cam = framing_.camera(view, cw, ch);
@@ -108,24 +113,37 @@ const uint32_t* OrbitView::preview(ViewAngles view, const StrokeList& strokes, i
     CanvasLimits limits;
     limits.max_skeleton_points = 1 << 14;
     coarse_ = std::make_unique<Canvas>(canvas_.field(), cam, limits);
-    enlarged_.assign(size_t(w) * size_t(h), 0);
   } else {
     coarse_->set_camera(cam);
   }
   render_all(*coarse_, threads);
   lay_strokes(*coarse_, strokes, preview_factor);
   const uint32_t* src = coarse_->framebuffer();
-  for (int y = 0; y < h; ++y) {
-    const uint32_t* row = src + size_t(y / preview_factor) * cw;
-    uint32_t* out = enlarged_.data() + size_t(y) * w;
-    for (int x = 0; x < w; ++x) out[x] = row[x / preview_factor];
+  band_.resize(size_t(w) * preview_band_rows);
+  for (int y0 = 0; y0 < h; y0 += preview_band_rows) {
+    const int y1 = std::min(h, y0 + preview_band_rows);
+    for (int y = y0; y < y1; ++y) {
+      const uint32_t* row = src + size_t(y / preview_factor) * cw;
+      uint32_t* out = band_.data() + size_t(y - y0) * w;
+      for (int x = 0; x < w; ++x) out[x] = row[x / preview_factor];
+    }
+    sink(band_.data(), y0, y1);
   }
+}
+
+const uint32_t* OrbitView::preview(ViewAngles view, const StrokeList& strokes, int threads) {
+  const int w = canvas_.width();
+  enlarged_.resize(size_t(w) * size_t(canvas_.height()));
+  preview_bands(view, strokes, threads, [&](const uint32_t* rows, int begin, int end) {
+    std::copy(rows, rows + size_t(end - begin) * size_t(w), enlarged_.begin() + ptrdiff_t(begin) * w);
+  });
   return enlarged_.data();
 }
 
 void OrbitView::settle(ViewAngles view, const StrokeList& strokes, int threads) {
   coarse_.reset();
   std::vector<uint32_t>().swap(enlarged_);
+  std::vector<uint32_t>().swap(band_);
   canvas_.set_camera(framing_.camera(view, canvas_.width(), canvas_.height()));
   render_all(canvas_, threads);
   lay_strokes(canvas_, strokes, 1);
@@ -152,7 +170,8 @@ void KioskTurn::frame(int64_t now_us) {
   const ViewAngles v = drag_.view();
   const bool moved = coarse_shown_ ? !(v == previewed_) : !(v == shown_);
   if (moved) {
-    display_.upload_all(orbit_.preview(v, strokes_(), threads_));
+    orbit_.preview_bands(v, strokes_(), threads_,
+                         [this](const uint32_t* rows, int begin, int end) { display_.upload_shown_only(rows, begin, end); });
     previewed_ = v;
     coarse_shown_ = true;
     ++coarse_frames_;

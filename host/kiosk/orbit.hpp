@@ -86,6 +86,10 @@ class OrbitView {
   // A coarse frame of `view`, canvas-sized (width * height, 0xFFRRGGBB). Its storage lives
   // until settle.
   const uint32_t* preview(ViewAngles view, const StrokeList& strokes, int threads);
+  // The same frame handed over a band of rows at a time (`rows` is row `begin`'s first pixel,
+  // valid during the call), so no canvas-sized copy is held: the kiosk's way, 8 MB less at 1080p.
+  using BandSink = std::function<void(const uint32_t* rows, int begin, int end)>;
+  void preview_bands(ViewAngles view, const StrokeList& strokes, int threads, const BandSink& sink);
   // The framing taken again from the canvas (another object shown on it).
   void reframe();
   // The canvas turned to `view` at full quality: background rendered again, strokes laid again
@@ -96,7 +100,8 @@ class OrbitView {
   Canvas& canvas_;
   OrbitFraming framing_;
   std::unique_ptr<Canvas> coarse_;
-  std::vector<uint32_t> enlarged_;
+  std::vector<uint32_t> enlarged_;  // preview's whole frame
+  std::vector<uint32_t> band_;      // preview_bands' rows
 };
 
 // The kiosk's turning: a Turner over the canvas, the finished strokes and the display. Drags
