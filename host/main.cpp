@@ -1,6 +1,7 @@
 // furrow: the kiosk program and its tools, one subcommand each (see host/commands.hpp).
 
 #include <CLI/CLI.hpp>
+#include <malloc.h>
 
 #include <iostream>
 #include <new>
@@ -50,6 +51,10 @@ int usage_failure(const CLI::App& app, const CLI::ParseError& e) {
 int main(int argc, char** argv) {
   // A signal that ends a command mid-write leaves no temporary file behind.
   furrow::files::remove_temporaries_on_signals();
+  // Frame-sized buffers come and go (a turned view's small canvas, a PNG's rows): each is mapped
+  // on its own and given back when freed. glibc would otherwise raise its threshold to the
+  // largest block freed, after which such buffers stay in its heap for good.
+  mallopt(M_MMAP_THRESHOLD, 256 * 1024);
   CLI::App app{
       "Furrow: a pen-tablet drawing kiosk. Visitors paint on a 3D object; strokes and fractal curves\n"
       "are laid onto its surface as hatching.",

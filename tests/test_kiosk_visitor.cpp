@@ -268,7 +268,6 @@ void the_loop_resets_after_the_idle_timeout_and_not_before(void**) {
     auto& display = k.display;
     host::Session& session = k.session;
     host::PenConnection& pen = *k.pen;
-    const host::Size size = SphereReplay::size;
     CountingListener listener;
     listener.canvas = &session.canvas();
     host::KioskLoopOptions o;
