@@ -147,7 +147,11 @@ void Gallery::save(VisitWork w) {
   const Canvas& c = w.canvas;
   s.width = c.width();
   s.height = c.height();
-  s.pixels.assign(c.framebuffer(), c.framebuffer() + size_t(s.width) * s.height);
+  std::string error;
+  if (!encode_png(c.framebuffer(), s.width, s.height, s.png, session_picture_file, error)) {
+    log_line(error + " (the kiosk goes on)");
+    return;
+  }
   s.svg = strokes_svg(c, w.strokes, w.dpi);
   s.info = info_text(w);
   s.input = std::move(w.input);
@@ -184,10 +188,9 @@ void Gallery::write_loop() {
 }
 
 bool Gallery::write_files(const Session& s, const std::string& temp, std::string& error) const {
-  std::vector<uint8_t> png;
   const std::string picture = temp + "/" + session_picture_file;
-  return encode_png(s.pixels.data(), s.width, s.height, png, picture, error) &&
-         files::write_file_atomically(picture, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()), error) &&
+  return files::write_file_atomically(picture, std::string_view(reinterpret_cast<const char*>(s.png.data()), s.png.size()),
+                                      error) &&
          files::write_file_atomically(temp + "/" + session_strokes_file, s.svg, error) &&
          write_fpen(s.input, temp + "/" + session_input_file, error) &&
          files::write_file_atomically(temp + "/" + session_info_file, s.info, error);

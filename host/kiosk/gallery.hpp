@@ -55,9 +55,11 @@ class Gallery {
   Gallery(const Gallery&) = delete;
   Gallery& operator=(const Gallery&) = delete;
 
-  // Takes what the session needs (a copy of the frame, the SVG's text, the input) and hands it
-  // to the gallery's thread, which saves it, then drops the oldest past the quota. A save that
-  // fails costs one log line and leaves nothing half-written.
+  // Takes what the session needs (the frame encoded as PNG, the SVG's text, the input) and hands
+  // it to the gallery's thread, which writes it, then drops the oldest past the quota. A save
+  // that fails costs one log line and leaves nothing half-written. The PNG is made here, on the
+  // drawing thread, at the idle reset when nobody draws: a copy of the frame for the other
+  // thread would hold 4 bytes a pixel more at the kiosk's peak.
   void save(VisitWork work);
   // Until every save handed over is written (or has failed).
   void wait();
@@ -65,7 +67,7 @@ class Gallery {
 
  private:
   struct Session {
-    std::vector<uint32_t> pixels;
+    std::vector<uint8_t> png;  // empty: the picture could not be encoded (said already)
     int width = 0, height = 0;
     std::string svg, info;
     hal::Recording input;
