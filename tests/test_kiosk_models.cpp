@@ -34,6 +34,8 @@ extern "C" {
 #include <cmocka.h>
 }
 
+#include "tests/support/display_frames.hpp"
+
 #include "tests/support/cli.hpp"
 
 using namespace furrow;
@@ -195,14 +197,8 @@ const Rect& model_button(int model) {
 }
 
 LoopRun run_loop(const PenScript& script, int64_t idle_timeout_us = 600 * second) {
-  setenv("SDL_VIDEODRIVER", "dummy", 1);
-  DisplayOptions d;
-  d.fullscreen = false;
-  d.window_width = size.width;
-  d.window_height = size.height;
+  std::unique_ptr<Display> display = furrow_test::open_dummy_window(size.width, size.height);
   std::string error;
-  std::unique_ptr<Display> display = Display::open(d, error);
-  if (!display) fail_msg("%s", error.c_str());
   Session session(Model::load(first_model), size, default_view);
   session.add_model(Model::load(second_model), default_view);
   if (!display->create_frame(size.width, size.height, error)) fail_msg("%s", error.c_str());

@@ -31,6 +31,8 @@ extern "C" {
 #include <cmocka.h>
 }
 
+#include "tests/support/display_frames.hpp"
+
 using namespace furrow;
 using namespace furrow::host;
 
@@ -415,14 +417,8 @@ struct TurningKiosk : Kiosk {
   std::unique_ptr<Display> display;
   std::unique_ptr<KioskTurn> turn;
   TurningKiosk() {
-    setenv("SDL_VIDEODRIVER", "dummy", 1);
-    DisplayOptions d;
-    d.fullscreen = false;
-    d.window_width = size.width;
-    d.window_height = size.height;
+    display = furrow_test::open_dummy_window(size.width, size.height);
     std::string error;
-    display = Display::open(d, error);
-    assert_non_null(display.get());
     assert_true(display->create_frame(size.width, size.height, error));
     turn = std::make_unique<KioskTurn>(session.canvas(), default_view, [this] { return tools.history().in_force(); }, *display, 2);
     tools.set_turn_target(turn.get());
@@ -505,14 +501,8 @@ void a_drag_on_the_object_draws(void**) {
 // loop shows coarse frames (once a frame, not once a pen sample), the full view once during the
 // rest and once after the release; the stroke drawn before stays the only history entry.
 void the_loop_turns_coarse_then_refines_at_rest_and_release(void**) {
-  setenv("SDL_VIDEODRIVER", "dummy", 1);
-  DisplayOptions d;
-  d.fullscreen = false;
-  d.window_width = size.width;
-  d.window_height = size.height;
+  auto display = furrow_test::open_dummy_window(size.width, size.height);
   std::string error;
-  auto display = Display::open(d, error);
-  assert_non_null(display.get());
   assert_true(display->create_frame(size.width, size.height, error));
   Session session(Model::load("builtin:sphere"), size, default_view);
   VisitorTools tools(session.canvas(), size, test_setup());

@@ -620,6 +620,14 @@ struct HeadlessKiosk {
     loop = std::make_unique<host::KioskLoop>(*display, session, *pen, o);
     assert_true(loop->show_background());
   }
+  // 40 meanders with their default look painted over the sphere (`motif` must outlive the loop).
+  void start_meanders(const host::Motif& motif) {
+    host::HatchOptionText text;
+    text.motif = "meander";
+    HatchParams params = host::resolve_hatch_params(host::with_motif_look(text), session.model());
+    params.count = 40;
+    loop->start_hatching(motif, params);
+  }
 };
 
 // A drag moves the view at once but renders only in the loop's turn: a coarse frame while the
@@ -656,12 +664,8 @@ void a_resting_pen_refines_the_turned_view(void**) {
 // quarter round: ink on the visible surface, every facing skeleton point at the surface's depth.
 void hatching_is_laid_again_on_a_turned_view(void**) {
   HeadlessKiosk k;
-  host::HatchOptionText text;
-  text.motif = "meander";
-  const host::Motif motif = host::load_motif(text.motif, false);
-  HatchParams params = host::resolve_hatch_params(host::with_motif_look(text), k.session.model());
-  params.count = 40;
-  k.loop->start_hatching(motif, params);
+  const host::Motif motif = host::load_motif("meander", false);
+  k.start_meanders(motif);
   k.loop->run();  // the recording is empty: until the hatching is painted
   const Canvas& c = k.session.canvas();
   const int before = inked_pixels(c);
@@ -701,12 +705,8 @@ void hatching_is_laid_again_on_a_turned_view(void**) {
 // laid again, and the picture is exactly the one before the stroke.
 void undo_over_the_hatching_lays_again_only_its_region(void**) {
   HeadlessKiosk k;
-  host::HatchOptionText text;
-  text.motif = "meander";
-  const host::Motif motif = host::load_motif(text.motif, false);
-  HatchParams params = host::resolve_hatch_params(host::with_motif_look(text), k.session.model());
-  params.count = 40;
-  k.loop->start_hatching(motif, params);
+  const host::Motif motif = host::load_motif("meander", false);
+  k.start_meanders(motif);
   k.loop->run();
   Canvas& c = k.session.canvas();
   const uint64_t hatched = host::frame_hash(c.framebuffer(), W, H);
