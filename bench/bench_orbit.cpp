@@ -94,7 +94,7 @@ void draw_grid(Canvas& c, int count, History& history) {
 // `under`, the kiosk's hatching lies under the strokes (laid again with them).
 void bench_undo(Canvas& canvas, int count, int rounds, const Underlay* under) {
   canvas.clear_ink();
-  History history(size_t(1) << 30);
+  History history;
   history.set_underlay(under);
   if (under)
     for (const Stroke& piece : *under) draw_stroke(canvas, piece);

@@ -365,7 +365,7 @@ void run_kiosk(const KioskOptions& o) {
   std::unique_ptr<Display> display = open_display(o, in);
   const Size frame = frame_size(*display, in);
   const ViewAngles view = in.view ? *in.view : in.model->preferred_view();
-  Session session(std::move(*in.model), frame, view);
+  Session session(std::move(*in.model), frame, view, kiosk_canvas_limits());
   for (Model& m : in.more_models) {
     const ViewAngles v = in.view ? *in.view : m.preferred_view();
     session.add_model(std::move(m), v);
@@ -376,7 +376,10 @@ void run_kiosk(const KioskOptions& o) {
   FeederOptions drawing;
   drawing.brush = brush.brush;
   drawing.spacing = brush.spacing;
+  drawing.max_stroke_points = kiosk_stroke_points;
   const std::unique_ptr<VisitorTools> tools = open_tools(session, frame, *display, in);
+  // The strokes have one owner: the tools' history, or without tools the feeder, to the same bound.
+  drawing.kept_strokes_budget_bytes = tools ? 0 : visit_drawing_budget_bytes;
   if (tools) drawing.hooks = tools->feeder_hooks();
   const std::unique_ptr<StampPainter> stamps = tools ? std::make_unique<StampPainter>(session.canvas(), session.model(), *tools) : nullptr;
   drawing.pad_actions = in.pad_actions;

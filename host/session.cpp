@@ -4,10 +4,10 @@
 
 namespace furrow::host {
 
-Session::Session(Model model, Size size, ViewAngles view) {
+Session::Session(Model model, Size size, ViewAngles view, const CanvasLimits& limits) {
   models_.push_back(std::move(model));
   views_.push_back(view);
-  canvas_ = std::make_unique<Canvas>(models_[0].field(), framing(0, size));
+  canvas_ = std::make_unique<Canvas>(models_[0].field(), framing(0, size), limits);
 }
 
 Camera Session::framing(size_t index, Size size) const {

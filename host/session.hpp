@@ -18,7 +18,7 @@ namespace furrow::host {
 
 class Session {
  public:
-  Session(Model model, Size size, ViewAngles view);
+  Session(Model model, Size size, ViewAngles view, const CanvasLimits& limits = {});
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
 

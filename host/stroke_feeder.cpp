@@ -35,6 +35,7 @@ StrokeWalker& StrokeFeeder::walker(Canvas& canvas) {
     StrokeParams p;
     if (options_.walk) p = *options_.walk;
     else p.turtle.max_substep = turtle_step_for_view(canvas.field(), canvas.camera());
+    p.max_points = options_.max_stroke_points;
     walker_.emplace(canvas, p);
     walker_canvas_ = &canvas;
     walker_field_ = &canvas.field();
@@ -42,13 +43,22 @@ StrokeWalker& StrokeFeeder::walker(Canvas& canvas) {
   return *walker_;
 }
 
+// The stroke's number seeds its noise, so a replay draws the same engraving.
+void StrokeFeeder::begin_stroke(Canvas& canvas, const Brush& brush, const gesture::PenPoint& at) {
+  walker(canvas).begin(brush, uint32_t(counts_.strokes), options_.spacing);
+  walker_->to(at.x, at.y, at.pressure, at.t_us);
+  ++counts_.strokes;
+}
+
 void StrokeFeeder::end_stroke() {
   if (!walker_ || !walker_->active()) return;
   walker_->end();
-  finished_.push_back(Stroke{walker_->brush(), walker_->seed(), walker_->points()});
-  kept_bytes_ += stroke_bytes(finished_.back());
-  if (options_.hooks.stroke_done) options_.hooks.stroke_done(finished_.back());
-  if (sink_) sink_(finished_.back());
+  Stroke done{walker_->brush(), walker_->seed(), walker_->points()};
+  if (options_.hooks.stroke_done) options_.hooks.stroke_done(done);
+  if (sink_) sink_(done);
+  if (options_.kept_strokes_budget_bytes == 0) return;
+  kept_bytes_ += stroke_bytes(done);
+  finished_.push_back(std::move(done));
   keep_to_budget();
 }
 
@@ -72,14 +82,17 @@ void StrokeFeeder::on_event(Canvas& canvas, const gesture::GestureEvent& ev) {
       if (options_.hooks.brush) options_.hooks.brush(options_.brush, options_.spacing);
       Brush brush = options_.brush;
       brush.style.eraser = brush.style.eraser || ev.tool == hal::PenTool::eraser;
-      // The stroke's number seeds its noise, so a replay draws the same engraving.
-      walker(canvas).begin(brush, uint32_t(counts_.strokes), options_.spacing);
-      walker_->to(at.x, at.y, at.pressure, at.t_us);
-      ++counts_.strokes;
+      begin_stroke(canvas, brush, at);
       break;
     }
     case GestureType::stroke_point:
-      if (!claimed_ && walker_ && walker_->active()) walker_->to(at.x, at.y, at.pressure, at.t_us);
+      if (claimed_ || !walker_ || !walker_->active()) break;
+      walker_->to(at.x, at.y, at.pressure, at.t_us);
+      if (walker_->full()) {
+        const Brush brush = walker_->brush();
+        end_stroke();
+        begin_stroke(canvas, brush, at);
+      }
       break;
     case GestureType::stroke_end: end_stroke(); break;
     case GestureType::tap: ++counts_.taps; break;

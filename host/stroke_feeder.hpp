@@ -53,7 +53,11 @@ struct FeederOptions {
   std::function<void(const hal::PenDeviceInfo&, const hal::PenSample&)> sample_read;
   // The finished strokes kept (finished_strokes) take at most about this much memory: past it
   // the oldest go (their ink stays), so a kiosk that is never reset does not grow for ever.
+  // 0: none is kept (the visitor's tools keep them, in their history).
   size_t kept_strokes_budget_bytes = size_t(8) << 20;
+  // A stroke's skeleton holds at most this many points (48 bytes each): a longer one goes on
+  // as a new stroke from where it reached, so all of it is kept.
+  int max_stroke_points = StrokeParams{}.max_points;
 };
 
 // Where the pen hovers, for the on-screen cursor (screen pixels).
@@ -92,7 +96,7 @@ class StrokeFeeder {
   // The pen is in range (hovering or drawing).
   bool pen_in_range() const { return gestures_ && gestures_->in_proximity(); }
   // The strokes finished since the ink was last cleared, in order: all of them, or the newest
-  // that fit FeederOptions::kept_strokes_budget_bytes.
+  // that fit FeederOptions::kept_strokes_budget_bytes (none when it is 0).
   const std::vector<Stroke>& finished_strokes() const { return finished_; }
   size_t kept_strokes_bytes() const { return kept_bytes_; }
   // Lets the visitor's strokes go (a reset; the canvas clears the ink).
@@ -115,6 +119,7 @@ class StrokeFeeder {
   void follow_source_info();
   void on_event(Canvas& canvas, const gesture::GestureEvent& ev);
   void on_pad(Canvas& canvas, const hal::PadEvent& e);
+  void begin_stroke(Canvas& canvas, const Brush& brush, const gesture::PenPoint& at);
   void end_stroke();
   void keep_to_budget();
   StrokeWalker& walker(Canvas& canvas);

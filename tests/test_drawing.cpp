@@ -41,7 +41,7 @@ struct Drawn {
   GestureCounts counts;
 };
 
-Drawn draw_demo(BrushKind kind, ViewAngles view = default_view) {
+Drawn draw_demo(BrushKind kind, ViewAngles view = default_view, int max_stroke_points = FeederOptions{}.max_stroke_points) {
   Session session(Model::load("builtin:seashell"), size, view);
   session.render_background(2);
   Drawn d;
@@ -50,6 +50,7 @@ Drawn draw_demo(BrushKind kind, ViewAngles view = default_view) {
   const BrushSetup b = make_brush(kind, session.model().field(), session.camera());
   o.brush = b.brush;
   o.spacing = b.spacing;
+  o.max_stroke_points = max_stroke_points;
   StrokeFeeder feeder(open_embedded_demo(hal::ReplayOptions{hal::ReplayPace::fast}), size, o);
   feeder.play_to_end(session.canvas());
   d.hash = hash_of(session.canvas());
@@ -80,6 +81,28 @@ void skeletons_draw_the_same_picture_again(void**) {
     for (const Stroke& s : live.strokes) draw_stroke(again.canvas(), s);
     assert_true(hash_of(again.canvas()) == live.hash);
   }
+}
+
+// A stroke longer than its skeleton may hold goes on as a new stroke from where it reached:
+// every piece is kept (laying them again gives the live picture), none holds more than the
+// bound, and the pen's path is the same (the last point of each piece starts the next).
+void a_long_stroke_goes_on_as_new_strokes_all_kept(void**) {
+  const Drawn whole = draw_demo(BrushKind::plain);
+  const int max_points = int(StrokeWalker::walk_margin_points) + 64;
+  const Drawn split = draw_demo(BrushKind::plain, default_view, max_points);
+  assert_true(split.counts.strokes > whole.counts.strokes + 5);
+  assert_int_equal(split.strokes.size(), split.counts.strokes);
+  size_t whole_points = 0, split_points = 0;
+  for (const Stroke& s : whole.strokes) whole_points += s.points.size();
+  for (const Stroke& s : split.strokes) {
+    assert_true(s.points.size() <= size_t(max_points));
+    split_points += s.points.size();
+  }
+  assert_true(split_points >= whole_points * 9 / 10);
+  Session again(Model::load("builtin:seashell"), size, default_view);
+  again.render_background(1);
+  for (const Stroke& s : split.strokes) draw_stroke(again.canvas(), s);
+  assert_true(hash_of(again.canvas()) == split.hash);
 }
 
 void brushes_differ_and_repeat(void**) {
@@ -204,6 +227,7 @@ int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(the_demo_is_eleven_strokes_kept_as_skeletons),
       cmocka_unit_test(skeletons_draw_the_same_picture_again),
+      cmocka_unit_test(a_long_stroke_goes_on_as_new_strokes_all_kept),
       cmocka_unit_test(brushes_differ_and_repeat),
       cmocka_unit_test(a_half_turn_shows_only_what_faces_the_eye),
       cmocka_unit_test(the_hover_state_follows_the_pen),

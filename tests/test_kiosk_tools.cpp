@@ -56,6 +56,7 @@ struct Kiosk {
   VisitorTools tools{session.canvas(), size, test_setup()};
   StampPainter stamps{session.canvas(), session.model(), tools};
   Kiosk() { session.render_background(2); }
+  explicit Kiosk(const ToolsSetup& setup) : tools{session.canvas(), size, setup} { session.render_background(2); }
   const Rect& button(ToolKind kind, int index = 0) const { return tools.strip().find(ToolId{kind, index})->rect; }
   void play(const Script& script) {
     FeederOptions o;
@@ -277,22 +278,22 @@ void stamp_grows_at_the_tap(void**) {
   k.play(s);
   assert_true(k.tools.state().stamp == 3);
   assert_true(k.stamps.growing());
-  const int before_grow = k.session.canvas().skeleton_size();
+  const int canvas_points = k.session.canvas().skeleton_size();
   // Progressive: a budget smaller than the stamp (it takes about 700 sub-steps here, a fifth of
   // a kiosk frame's budget) leaves it growing.
   assert_true(k.stamps.grow(200));
-  assert_int_equal(before_grow, k.stamps.first_skeleton_point());
   assert_true(k.stamps.growing());
-  const int from = k.stamps.first_skeleton_point();
+  // The stamp keeps its own skeleton; the canvas keeps none of it.
+  assert_int_equal(k.session.canvas().skeleton_size(), canvas_points);
   vec3 tapped, normal;
   assert_true(k.session.canvas().pick(fx::ratio(601, 2), fx::ratio(361, 2), tapped, normal));
-  const SkeletonPoint first = k.session.canvas().skeleton()[size_t(from)];
-  const Projected p = k.session.camera().project(first.point), q = k.session.camera().project(tapped);
+  const std::vector<StrokePoint>& grown = k.stamps.growing_skeleton().points;
+  assert_true(grown.size() > 10);
+  const Projected p = k.session.camera().project(grown.front().point), q = k.session.camera().project(tapped);
   assert_true(std::fabs(double(p.x) - double(q.x)) <= 1 && std::fabs(double(p.y) - double(q.y)) <= 1);
   assert_true(std::fabs(double(p.x) - 300.5) <= 1 && std::fabs(double(p.y) - 180.5) <= 1);
-
-  const int after_one = k.session.canvas().skeleton_size();
-  assert_true(after_one > from + 10);
+  const size_t after_one = grown.size();
+  const vec3 first_point = grown.front().point;
 
   // A stroke (with a brush picked again) finishes it at once, before the stroke is drawn.
   Script stroke;
@@ -301,13 +302,72 @@ void stamp_grows_at_the_tap(void**) {
   k.play(stroke);
   assert_false(k.stamps.growing());
   assert_int_equal(k.tools.history().entries(), 2);
-  assert_true(k.session.canvas().skeleton_size() > after_one);
+  const std::vector<const Stroke*> kept = k.tools.history().in_force();
+  assert_true(kept[0]->points.size() > after_one);
+  assert_true(kept[0]->points.front().point == first_point);
 
   Script undo;
   undo.tap(k.button(ToolKind::undo));
   undo.tap(k.button(ToolKind::undo));
   k.play(undo);
   assert_true(k.hash() == blank);
+}
+
+// The visitor's drawing is held within its memory bound: past it a stroke or a stamp draws
+// nothing, the strip calls for undo and clear, and an undo makes room again (what only redo
+// could bring back goes first).
+void the_drawing_stays_within_its_memory_bound(void**) {
+  const auto stroke_at = [](Script& s, int dy) { s.line(230, 150 + dy, 410, 170 + dy); };
+  size_t one = 0;
+  {
+    Kiosk probe;
+    Script s;
+    stroke_at(s, 0);
+    probe.play(s);
+    one = probe.tools.visit().bytes();
+  }
+  assert_true(one > 1000);
+  ToolsSetup setup = test_setup();
+  setup.drawing_budget_bytes = one * 5 / 2;
+  Kiosk k(setup);
+  Script three;
+  for (int i = 0; i < 3; ++i) stroke_at(three, 30 * i);
+  k.play(three);
+  assert_int_equal(k.tools.history().entries(), 3);
+  assert_false(k.tools.state().drawing_full);
+  const uint64_t drawn = k.hash();
+  std::vector<uint32_t> open_strip;
+  k.tools.strip().paint(k.tools.state(), open_strip);
+
+  Script more;
+  stroke_at(more, 90);
+  more.tap(k.button(ToolKind::stamp, 1));
+  more.tap(320, 200);
+  k.play(more);
+  k.stamps.finish_growing();
+  assert_true(k.hash() == drawn);
+  assert_int_equal(k.tools.history().entries(), 3);
+  assert_true(k.tools.state().drawing_full);
+  assert_true(k.tools.visit().bytes() < setup.drawing_budget_bytes + one);
+  std::vector<uint32_t> full_strip;
+  k.tools.strip().paint(k.tools.state(), full_strip);
+  const Rect undo = k.button(ToolKind::undo), area = k.tools.strip().area();
+  const size_t at = size_t((undo.y0 + undo.y1) / 2 - area.y0) * size_t(area.x1 - area.x0) + size_t(undo.x0 + 3 - area.x0);
+  assert_true(full_strip[at] != open_strip[at]);
+
+  // Undo makes room; the next stroke takes the undone one's place.
+  Script undo_then_draw;
+  undo_then_draw.tap(k.button(ToolKind::undo));
+  undo_then_draw.tap(k.button(ToolKind::brush, 0));
+  k.play(undo_then_draw);
+  assert_false(k.tools.state().drawing_full);
+  Script again;
+  stroke_at(again, 90);
+  k.play(again);
+  assert_int_equal(k.tools.history().entries(), 3);
+  assert_false(k.tools.history().can_redo());
+  assert_true(k.hash() != drawn);
+  assert_true(k.tools.visit().bytes() < setup.drawing_budget_bytes + one);
 }
 
 // The stamp is laid again from its skeleton with the same pixels: undo then redo of a later
@@ -544,6 +604,7 @@ int main() {
       cmocka_unit_test(selection_is_visible),          cmocka_unit_test(stamp_grows_at_the_tap),
       cmocka_unit_test(stamp_lays_again_exactly),       cmocka_unit_test(turn_tool_drags_turn),
       cmocka_unit_test(undo_lays_again_only_the_strokes_in_its_region),
+      cmocka_unit_test(the_drawing_stays_within_its_memory_bound),
       cmocka_unit_test(a_drag_on_the_background_turns_the_object),
       cmocka_unit_test(a_drag_on_the_object_draws),
       cmocka_unit_test(the_loop_turns_coarse_then_refines_at_rest_and_release),

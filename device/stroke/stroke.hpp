@@ -123,7 +123,11 @@ class StrokeWalker final : private TurtleSink {
   const Brush& brush() const { return pen_.brush(); }
   uint32_t seed() const { return seed_; }
   const std::vector<StrokePoint>& points() const { return points_; }
+  // The stroke is within a pen sample's walk of max_points (the caller may go on with a new one,
+  // so nothing goes unkept).
+  bool full() const { return points_.capacity() > walk_margin_points && points_.size() + walk_margin_points >= points_.capacity(); }
   const Turtle& turtle() const { return turtle_; }
+  static constexpr size_t walk_margin_points = 1024;
 
  private:
   struct Hit {

@@ -41,6 +41,7 @@ AttractMode::AttractMode(Canvas& canvas, Size screen, AttractSetup setup)
   setup_.drawing.hooks = FeederHooks{};
   setup_.drawing.pad_actions = gesture::PadActions{};
   setup_.drawing.sample_read = nullptr;  // nor is its input a visitor's to keep
+  setup_.drawing.kept_strokes_budget_bytes = 0;  // nor its strokes
 }
 
 // The next recording in turn. One that cannot be read now (it was removed or changed since the

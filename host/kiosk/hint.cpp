@@ -45,6 +45,7 @@ std::vector<P> shoulder(double to_deg, double width) {
 const std::vector<Glyph>& font() {
   static const std::vector<Glyph> glyphs = {
       {' ', 0.45, {}},
+      {'U', 1.1, {joined(joined({{0, 1.5}}, arc(0.46, 0.46, 0.46, 0.46, 180, 360)), {{0.92, 1.5}})}},
       {'P', 0.95, {{{0, 0}, {0, 1.5}}, joined(joined({{0, 1.5}, {0.4, 1.5}}, arc(0.4, 1.12, 0.38, 0.38, 90, -90)), {{0, 0.74}})}},
       {'a', 1.0, {bowl(), {{0.84, 1}, {0.84, 0}}}},
       {'c', 0.85, {arc(0.42, 0.5, 0.42, 0.5, 45, 315)}},
@@ -52,6 +53,7 @@ const std::vector<Glyph>& font() {
       {'e', 0.92, {joined({{0.02, 0.5}, {0.84, 0.5}}, arc(0.42, 0.5, 0.42, 0.5, 0, 320))}},
       {'h', 0.98, {{{0, 0}, {0, 1.5}}, joined(shoulder(0, 0.76), {{0.76, 0}})}},
       {'i', 0.36, {{{0, 0}, {0, 1}}, {{0, 1.34}}}},
+      {'l', 0.36, {{{0, 0}, {0, 1.5}}}},
       {'k', 0.86, {{{0, 0}, {0, 1.5}}, {{0.72, 1}, {0, 0.38}}, {{0.24, 0.58}, {0.76, 0}}}},
       {'n', 0.98, {{{0, 0}, {0, 1}}, joined(shoulder(0, 0.76), {{0.76, 0}})}},
       {'o', 0.98, {bowl()}},
@@ -110,7 +112,7 @@ bool hint_font_has(std::string_view text) {
 
 // The card is a twentieth of the frame's smaller side high (at least 40 pixels), its shadow a
 // few pixels more, a little above the bottom edge, centred in what the strip leaves.
-Rect hint_place(Size frame, const Rect& avoid) {
+Rect hint_place(Size frame, const Rect& avoid, std::string_view text) {
   Rect free{0, 0, frame.width, frame.height};
   if (!avoid.empty()) {
     if (avoid.x0 <= 0 && avoid.x1 < frame.width && avoid.y1 - avoid.y0 >= frame.height) free.x0 = avoid.x1;
@@ -120,20 +122,21 @@ Rect hint_place(Size frame, const Rect& avoid) {
   }
   const int h = std::max(40, std::min(frame.width, frame.height) / 20);
   const double x_height = h * 0.3;
-  const int w = std::min(free.x1 - free.x0, int(std::ceil(text_width(attract_hint_text) * x_height + h * 1.4)));
+  const int w = std::min(free.x1 - free.x0, int(std::ceil(text_width(text) * x_height + h * 1.4)));
   const int total_h = h + h / 10;
   const int x0 = (free.x0 + free.x1 - w) / 2, y0 = free.y1 - total_h - (free.y1 - free.y0) / 28;
   if (w < h * 2 || y0 < free.y0) return Rect{};  // no room: no card
   return Rect{x0, y0, x0 + w, y0 + total_h};
 }
 
-void paint_hint(const Rect& where, const uint32_t* under, int frame_width, std::vector<uint32_t>& out) {
+void paint_hint(const Rect& where, const uint32_t* under, int frame_width, std::vector<uint32_t>& out,
+                std::string_view text) {
   const int w = where.x1 - where.x0, total_h = where.y1 - where.y0;
   const int h = total_h * 10 / 11;  // the card; the rest is its shadow
   const double s = h * 0.3, r = h / 2.0, drop = std::max(1.5, h / 24.0);
   std::vector<Placed> placed;
-  double x = -text_width(attract_hint_text) / 2;
-  for (char c : attract_hint_text) {
+  double x = -text_width(text) / 2;
+  for (char c : text) {
     const Glyph* g = glyph(c);
     placed.push_back({g, x});
     x += g->advance + letter_gap;

@@ -37,14 +37,10 @@ Brush skeleton_brush(const Brush& drawn) {
 }
 
 void History::add_stroke(const Stroke& stroke) {
-  while (entries_.size() > done_) {
-    bytes_ -= stroke_bytes(entries_.back().stroke);
-    entries_.pop_back();
-  }
+  forget_redo();
   entries_.push_back(Entry{false, stroke});
   bytes_ += stroke_bytes(stroke);
   ++done_;
-  keep_to_budget();
 }
 
 void History::clear(Canvas& canvas) {
@@ -53,31 +49,40 @@ void History::clear(Canvas& canvas) {
 }
 
 void History::clear() {
+  forget_redo();
+  entries_.push_back(Entry{true, {}});
+  bytes_ += stroke_bytes(entries_.back().stroke);
+  ++done_;
+}
+
+void History::forget_redo() {
   while (entries_.size() > done_) {
     bytes_ -= stroke_bytes(entries_.back().stroke);
     entries_.pop_back();
   }
-  entries_.push_back(Entry{true, {}});
-  bytes_ += stroke_bytes(entries_.back().stroke);
-  ++done_;
-  keep_to_budget();
 }
 
-// An old clear hid everything before it: those entries are dropped with the clear's undo.
-void History::keep_to_budget() {
-  if (bytes_ <= budget_) return;
-  size_t last_clear = 0;
+// Past the last clear in force, or 0.
+size_t History::last_clear_in_force() const {
+  size_t last = 0;
   for (size_t i = 0; i < done_; ++i)
-    if (entries_[i].clears) last_clear = i + 1;
-  if (last_clear > 0) {
-    for (size_t i = 0; i < last_clear; ++i) bytes_ -= stroke_bytes(entries_[i].stroke);
-    entries_.erase(entries_.begin(), entries_.begin() + std::ptrdiff_t(last_clear));
-    done_ -= last_clear;
-    floor_ = floor_ > last_clear ? floor_ - last_clear : 0;
-  }
-  // The strokes that must stay for the ink: undo cannot reach below as many as exceed the bound.
-  size_t kept = bytes_;
-  while (floor_ < done_ && kept > budget_) kept -= stroke_bytes(entries_[floor_++].stroke);
+    if (entries_[i].clears) last = i + 1;
+  return last;
+}
+
+size_t History::firm_bytes() const {
+  size_t n = 0;
+  for (size_t i = last_clear_in_force(); i < done_; ++i) n += stroke_bytes(entries_[i].stroke);
+  return n;
+}
+
+// An old clear hid everything before it: those entries go with the clear's undo.
+void History::forget_hidden() {
+  const size_t last = last_clear_in_force();
+  if (last == 0) return;
+  for (size_t i = 0; i < last; ++i) bytes_ -= stroke_bytes(entries_[i].stroke);
+  entries_.erase(entries_.begin(), entries_.begin() + std::ptrdiff_t(last));
+  done_ -= last;
 }
 
 bool History::undo() {
@@ -106,7 +111,7 @@ bool History::redo(Canvas& canvas) {
 
 void History::reset() {
   entries_.clear();
-  done_ = floor_ = bytes_ = 0;
+  done_ = bytes_ = 0;
 }
 
 namespace {
@@ -130,9 +135,7 @@ Rect reach(const Canvas& canvas, const Stroke& stroke) {
 }  // namespace
 
 std::vector<const Stroke*> History::in_force() const {
-  size_t from = 0;
-  for (size_t i = 0; i < done_; ++i)
-    if (entries_[i].clears) from = i + 1;
+  const size_t from = last_clear_in_force();
   std::vector<const Stroke*> out;
   if (from == 0 && under_)
     for (const Stroke& piece : *under_) out.push_back(&piece);

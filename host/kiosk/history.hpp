@@ -8,9 +8,9 @@
 // Under the entries may lie ink that is not the visitor's to undo (the kiosk's hatching, as its
 // skeleton): laid first whenever the ink is laid again, gone with a clear like the rest.
 //
-// Memory: the entries' skeletons count against a bound (history_budget_bytes); past it, entries
-// that can only be reached by redo go first, then what an old clear hid, then the oldest strokes
-// stop being undoable (they stay, as the ink depends on them, but the bound counts the rest).
+// Memory: the visit holds every model's history within one bound (visit.hpp): it asks each
+// history to let go of what only redo could bring back, then of what an old clear hid, and past
+// that no stroke begins until undo or clear makes room. Everything in force can be undone.
 #pragma once
 
 #include <cstddef>
@@ -37,18 +37,14 @@ void keep_skeleton_pieces(const Canvas& canvas, int from, const Brush& brush, Un
 // anew on each view (a width tone is in the pressures already).
 Brush skeleton_brush(const Brush& drawn);
 
-inline constexpr size_t history_budget_bytes = size_t(8) << 20;
-
 class History {
  public:
-  explicit History(size_t budget_bytes = history_budget_bytes) : budget_(budget_bytes) {}
-
   // A stroke drawn live (on the canvas already); forgets what redo could bring back.
   void add_stroke(const Stroke& stroke);
   // Clears the ink, as an entry of its own (undo brings the drawing back).
   void clear(Canvas& canvas);
 
-  bool can_undo() const { return done_ > floor_; }
+  bool can_undo() const { return done_ > 0; }
   bool can_redo() const { return done_ < entries_.size(); }
   // Each lays the ink again; false when there is nothing to undo (redo).
   bool undo(Canvas& canvas);
@@ -61,6 +57,10 @@ class History {
   void lay_ink(Canvas& canvas) const;
   // Forgets everything (a new visitor); the canvas is left as it is.
   void reset();
+  // Memory back, the ink unchanged: the entries only redo could bring back, and the entries an
+  // old clear hid (that clear can no longer be undone).
+  void forget_redo();
+  void forget_hidden();
 
   // The strokes and stamps on the canvas now, in order (from the last clear in force; the
   // underlay first when no clear is in force): what a turned view lays again.
@@ -71,8 +71,10 @@ class History {
   size_t relaid() const { return relaid_; }
 
   size_t bytes() const { return bytes_; }
+  // What forget_redo and forget_hidden would leave.
+  size_t firm_bytes() const;
   size_t entries() const { return entries_.size(); }
-  size_t undoable() const { return done_ - floor_; }
+  size_t undoable() const { return done_; }
   static size_t stroke_bytes(const Stroke& s) { return sizeof(Entry) - sizeof(Stroke) + furrow::stroke_bytes(s); }
 
  private:
@@ -81,13 +83,11 @@ class History {
     Stroke stroke;
   };
   void redraw(Canvas& canvas, const Entry& changed);
-  void keep_to_budget();
+  size_t last_clear_in_force() const;
 
   std::vector<Entry> entries_;
-  size_t done_ = 0;   // entries_[0, done_) are in force
-  size_t floor_ = 0;  // undo stops here
+  size_t done_ = 0;  // entries_[0, done_) are in force
   size_t bytes_ = 0;
-  size_t budget_;
   const Underlay* under_ = nullptr;
   size_t relaid_ = 0;
 };

@@ -134,6 +134,7 @@ bool KioskLoop::paint_hatching() {
   const int from = canvas_.skeleton_size();
   painter_->run(pen_.pen_in_range() ? HatchPainter::frame_budget / 4 : HatchPainter::frame_budget);
   keep_skeleton_pieces(canvas_, from, hatch_brush_, hatch_skeleton_);
+  canvas_.keep_skeleton(from);
   return true;
 }
 
@@ -142,6 +143,7 @@ bool KioskLoop::grow_stamp() { return options_.stamps && options_.stamps->grow()
 // The hint lies over the clean frame, clear of the tool strip, while attract mode draws.
 void KioskLoop::start_attract(int64_t now) {
   if (!options_.attract) return;
+  full_card_ = false;  // its card goes: the visitor's drawing has
   const Rect where = hint_place(session_.size(), options_.tools ? options_.tools->strip().area() : Rect{});
   if (!where.empty()) {
     paint_hint(where, canvas_.framebuffer(), canvas_.width(), hint_pixels_);
@@ -203,7 +205,23 @@ void KioskLoop::show_tools() {
   display_.set_overlay(strip_pixels_.data(), options_.tools->strip().area());
 }
 
+// While the drawing is at its bound, after a stroke it refused, a card says what makes room
+// (the strip marks undo and clear).
+void KioskLoop::show_full_card() {
+  const bool full = options_.tools && options_.tools->state().drawing_full && !attracting();
+  if (full == full_card_) return;
+  full_card_ = full;
+  const Rect where = full ? hint_place(session_.size(), options_.tools->strip().area(), full_drawing_hint_text) : Rect{};
+  if (where.empty()) {
+    display_.set_overlay(nullptr, Rect{}, OverlayLayer::hint);
+    return;
+  }
+  paint_hint(where, canvas_.framebuffer(), canvas_.width(), hint_pixels_, full_drawing_hint_text);
+  display_.set_overlay(hint_pixels_.data(), where, OverlayLayer::hint);
+}
+
 void KioskLoop::show_changes() {
+  show_full_card();
   show_tools();
   display_.upload(canvas_.framebuffer(), canvas_.dirty());
   display_.set_cursor(cursor());
@@ -259,6 +277,9 @@ void KioskLoop::run() {
     const bool hatched = paint_hatching();
     const bool painted = grow_stamp() || hatched || attracted;
     if (turn_) turn_->frame(now);
+    // Every skeleton has its owner by now (the history, the hatching's, the stamp's): the canvas
+    // need keep none, and stays within kiosk_canvas_limits().
+    canvas_.keep_skeleton(0);
     const bool painting = (painter_ && !painter_->finished() && !turning()) ||
                           (options_.stamps && options_.stamps->growing()) || (attracting() && options_.attract->painting());
     show_changes();

@@ -40,6 +40,18 @@ class LoopObserver {
   virtual bool enough() const { return false; }
 };
 
+// The kiosk's canvas holds the skeleton points of one turn of the loop only (a frame's hatching
+// or stamp increment, a pen read's strokes): each has its owner, and the loop drains the canvas
+// every turn. 1 MiB at 32 bytes a point.
+inline CanvasLimits kiosk_canvas_limits() {
+  CanvasLimits limits;
+  limits.max_skeleton_points = 1 << 15;
+  return limits;
+}
+// A visitor's stroke keeps at most this many points (48 bytes each, 768 KiB) before it goes on
+// as a new stroke (FeederOptions::max_stroke_points): about 23,000 pixels drawn without a lift.
+inline constexpr int kiosk_stroke_points = 1 << 14;
+
 struct KioskLoopOptions {
   int threads = 0;               // background render threads; 0: one per core
   bool exit_when_done = false;   // quit once the recording has played and the hatching is painted
@@ -112,6 +124,7 @@ class KioskLoop final : public ModelTarget {
   bool turning() const;
   void show_changes();
   void show_tools();
+  void show_full_card();
   void present();
   PenCursor cursor() const;
   bool done(bool painting) const;
@@ -139,6 +152,7 @@ class KioskLoop final : public ModelTarget {
   std::vector<uint32_t> strip_pixels_, hint_pixels_;
   Watchdog watchdog_;
   bool quit_ = false;
+  bool full_card_ = false;  // the hint layer holds the full drawing's card
 };
 
 }  // namespace furrow::host

@@ -37,30 +37,35 @@ void StampPainter::place(int motif, const vec3& point, const vec3& normal, fx wi
   params_.motif_size = model_->larger_side() * fx::ratio(1, 5) * width_scale;
   params_.tone = ToneMode::width;
   params_.style.color = tools_.strip().palette()[size_t(tools_.state().color)];
-  from_ = canvas_.skeleton_size();
+  growing_ = {};
+  growing_.brush.style = params_.style;
   const Motif& m = motifs_[size_t(motif)];
   painter_ = m.is_polyline() ? std::make_unique<HatchPainter>(canvas_, m.polyline.data(), int(m.polyline.size()), params_)
                              : std::make_unique<HatchPainter>(canvas_, m.lsystem, params_);
 }
 
+// The stamp's skeleton as the canvas kept it, pressures and lifts final (tone and dashes were
+// applied as it grew), so laying it again gives the same pixels; taken from the canvas after
+// each increment, which then keeps none of it.
 bool StampPainter::grow(int step_budget) {
   if (!painter_) return false;
+  const int from = canvas_.skeleton_size();
   painter_->run(step_budget);
+  keep_skeleton_since(canvas_, from, growing_);
+  canvas_.keep_skeleton(from);
   if (painter_->finished()) keep();
   return true;
 }
 
+// A frame's budget at a time, so no increment gives the canvas more than it keeps.
 void StampPainter::finish_growing() {
-  while (painter_) grow(INT_MAX / 2);
+  while (painter_) grow(HatchPainter::frame_budget);
 }
 
-// The stamp's skeleton as the canvas kept it, pressures and lifts final (tone and dashes were
-// applied as it grew), so laying it again gives the same pixels.
 void StampPainter::keep() {
   painter_.reset();
-  Stroke s;
-  s.brush.style = params_.style;
-  keep_skeleton_since(canvas_, from_, s);
+  Stroke s = std::move(growing_);
+  growing_ = {};
   if (!s.points.empty()) tools_.stamped(s);
 }
 

@@ -29,8 +29,8 @@ class StampPainter final : public StampTarget {
   // One frame's budget of the growing stamp; false when none grows.
   bool grow(int step_budget = HatchPainter::frame_budget);
   bool growing() const { return painter_ != nullptr; }
-  // Where the stamp under way (or the last one) began in the canvas's skeleton.
-  int first_skeleton_point() const { return from_; }
+  // The skeleton of the stamp under way, so far (the canvas keeps none of it).
+  const Stroke& growing_skeleton() const { return growing_; }
   // A new visitor: a stamp still growing is dropped.
   void reset() { painter_.reset(); }
   // Another model shown (a stamp growing was finished on the one before).
@@ -45,7 +45,7 @@ class StampPainter final : public StampTarget {
   std::vector<Motif> motifs_;
   std::unique_ptr<HatchPainter> painter_;
   HatchParams params_;
-  int from_ = 0;
+  Stroke growing_;
 };
 
 }  // namespace furrow::host

@@ -47,6 +47,11 @@ struct Icon {
   }
 };
 
+// A full drawing: the tools that make room are marked.
+bool calls_for_tap(ToolId id, const StripState& st) {
+  return st.drawing_full && (id.kind == ToolKind::undo || id.kind == ToolKind::clear);
+}
+
 Icon icon_for(const ToolButton& b, const StripSpec& spec, const StripState& st) {
   Icon icon;
   switch (b.id.kind) {
@@ -76,6 +81,7 @@ Icon icon_for(const ToolButton& b, const StripSpec& spec, const StripState& st) 
   const bool disabled = (b.id.kind == ToolKind::undo && !st.can_undo) || (b.id.kind == ToolKind::redo && !st.can_redo);
   if (disabled) icon.color = muted;
   if (b.id.kind == ToolKind::clear && st.clear_armed) icon.color = alarm_ink;
+  if (calls_for_tap(b.id, st)) icon.color = alarm_ink;
   return icon;
 }
 
@@ -207,7 +213,7 @@ void ToolStrip::paint(const StripState& state, std::vector<uint32_t>& out) const
     const bool on = selected(b.id, state);
     const double half = target_ / 2.0, cx = (b.rect.x0 + b.rect.x1) / 2.0, cy = (b.rect.y0 + b.rect.y1) / 2.0;
     const double ring = on ? std::max(2.0, target_ / 16.0) : 1.0;
-    const Rgba base = b.id.kind == ToolKind::clear && state.clear_armed ? alarm_face : face;
+    const Rgba base = (b.id.kind == ToolKind::clear && state.clear_armed) || calls_for_tap(b.id, state) ? alarm_face : face;
     const bool pictured = b.id.kind == ToolKind::model && size_t(b.id.index) < thumbnails_.size() &&
                           !thumbnails_[size_t(b.id.index)].empty();
     for (int y = b.rect.y0; y < b.rect.y1; ++y)

@@ -63,6 +63,9 @@ struct StripState {
   bool turn = false;
   bool clear_armed = false;
   bool can_undo = false, can_redo = false;
+  // The drawing is at its memory bound (visit.hpp) and a stroke was refused: undo and clear
+  // call for a tap.
+  bool drawing_full = false;
 };
 
 class ToolStrip {

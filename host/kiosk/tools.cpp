@@ -10,7 +10,7 @@ fx width_scale(int width) {
 }
 
 VisitorTools::VisitorTools(Canvas& canvas, Size screen, const ToolsSetup& setup)
-    : canvas_(canvas), strip_(screen, setup.strip), setup_(setup), visit_(size_t(std::max(1, setup.strip.models))) {
+    : canvas_(canvas), strip_(screen, setup.strip), setup_(setup), visit_(size_t(std::max(1, setup.strip.models)), setup.drawing_budget_bytes) {
   refresh_state();
 }
 
@@ -57,6 +57,7 @@ void VisitorTools::changed() {
   state_.model = int(visit_.model());
   state_.can_undo = history().can_undo();
   state_.can_redo = history().can_redo();
+  state_.drawing_full = state_.drawing_full && !visit_.has_room();
   strip_changed_ = true;
 }
 
@@ -67,7 +68,7 @@ bool VisitorTools::take_strip_changed() {
 }
 
 // A touch on the strip is the strip's; one on the background turns the object (a tap there
-// does nothing); on the object it turns, places a stamp or draws.
+// does nothing); on the object it turns, places a stamp or draws, when the drawing has room.
 bool VisitorTools::claims(const gesture::GestureEvent& ev) {
   if (strip_.contains(ev.at.x, ev.at.y)) touch_ = Touch::strip;
   else if (turning() || (turn_ && on_background(ev.at.x, ev.at.y))) touch_ = Touch::turn;
@@ -80,6 +81,11 @@ bool VisitorTools::claims(const gesture::GestureEvent& ev) {
     changed();
   }
   if (touch_ == Touch::turn && turn_) turn_->turn_begin(ev.at.x.to_int_floor(), ev.at.y.to_int_floor());
+  if ((touch_ == Touch::none || touch_ == Touch::stamp) && !visit_.make_room()) {
+    touch_ = Touch::full;
+    state_.drawing_full = true;
+    changed();
+  }
   return touch_ != Touch::none;
 }
 

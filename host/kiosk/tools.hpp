@@ -51,6 +51,7 @@ struct ToolsSetup {
   StripSpec strip;
   BarrelAction barrel = BarrelAction::undo;
   BrushKind first_brush = BrushKind::plain;
+  size_t drawing_budget_bytes = visit_drawing_budget_bytes;  // every model's drawing together
 };
 
 class VisitorTools {
@@ -115,7 +116,8 @@ class VisitorTools {
   ActionSink sink_;
   bool strip_changed_ = true;
   bool barrel_turn_ = false;
-  enum class Touch : uint8_t { none, strip, turn, stamp } touch_ = Touch::none;
+  // full: a stroke or stamp refused, the drawing being at its bound.
+  enum class Touch : uint8_t { none, strip, turn, stamp, full } touch_ = Touch::none;
 };
 
 }  // namespace furrow::host

@@ -30,4 +30,24 @@ void Visit::reset() {
   view_.reset();
 }
 
+size_t Visit::bytes() const {
+  size_t n = 0;
+  for (const History& h : histories_) n += h.bytes();
+  return n;
+}
+
+bool Visit::has_room() const {
+  size_t firm = 0;
+  for (const History& h : histories_) firm += h.firm_bytes();
+  return firm < budget_;
+}
+
+bool Visit::make_room() {
+  if (bytes() < budget_) return true;
+  for (History& h : histories_) h.forget_redo();
+  if (bytes() < budget_) return true;
+  for (History& h : histories_) h.forget_hidden();
+  return bytes() < budget_;
+}
+
 }  // namespace furrow::host

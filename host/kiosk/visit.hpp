@@ -24,12 +24,20 @@ struct VisitAction {
   ViewAngles view{};   // view: where the turn was released
 };
 
+// The visitor's drawing on every model (each history's skeletons, what redo could bring back
+// included) is held within this many bytes; a stroke or stamp begins only while there is room.
+// At 48 bytes a skeleton point that is about 65,000 points: some 300 strokes a third of a 1080p
+// screen long (docs/KIOSK.md). The stroke being drawn is bounded by the feeder
+// (FeederOptions::max_stroke_points), so the drawing never holds more than the two together.
+inline constexpr size_t visit_drawing_budget_bytes = size_t(3) << 20;
+
 // Told of each action once the kiosk has committed it (the journal makes it durable).
 using ActionSink = std::function<void(const VisitAction&)>;
 
 class Visit {
  public:
-  explicit Visit(size_t models = 1) : histories_(models < 1 ? 1 : models) {}
+  explicit Visit(size_t models = 1, size_t budget_bytes = visit_drawing_budget_bytes)
+      : histories_(models < 1 ? 1 : models), budget_(budget_bytes) {}
 
   History& history() { return histories_[model_]; }
   const History& history() const { return histories_[model_]; }
@@ -46,10 +54,21 @@ class Visit {
   // A new visitor: every drawing forgotten, the first model in its starting view.
   void reset();
 
+  // Every model's drawing, and its bound.
+  size_t bytes() const;
+  size_t budget() const { return budget_; }
+  // Room for another stroke or stamp: when the drawing is at its bound, what only redo could
+  // bring back goes (every model's), then what an old clear hid. False when what is in force
+  // fills the bound by itself: undo or clear must make room.
+  bool make_room();
+  // make_room would succeed.
+  bool has_room() const;
+
  private:
   std::vector<History> histories_;
   size_t model_ = 0;
   std::optional<ViewAngles> view_;
+  size_t budget_;
 };
 
 }  // namespace furrow::host
