@@ -278,12 +278,13 @@ std::unique_ptr<Journal> open_journal(const KioskOptions& o, const KioskInputs& 
 }
 
 void report(const KioskOptions& o, const KioskInputs& in, Display& display, const KioskLoop& loop,
-            const PenConnection& pen, const Canvas& canvas) {
+            const PenConnection& pen, const Canvas& canvas, const VisitorTools* tools) {
   if (display.headless() || !o.snapshot.empty())
     save_snapshot(o.snapshot.empty() ? default_snapshot_path() : o.snapshot, canvas);
   if (o.stats) {
     print_kiosk_stats(display, loop.drawing_stats(), pen.feeder());
     print_display_check(display, canvas);
+    if (tools) print_drawing_stats(*tools);
     if (loop.painter()) print_hatching_stats(*loop.painter(), in.hatch.count, in.motif->name);
   }
   std::fflush(stdout);
@@ -419,7 +420,7 @@ void run_kiosk(const KioskOptions& o) {
   loop.finish();
   archive.finish();
   if (journal) journal->flush();
-  report(o, in, *display, loop, pen, session.canvas());
+  report(o, in, *display, loop, pen, session.canvas(), tools.get());
   if (journal && o.stats) print_journal_stats(*journal);
 }
 

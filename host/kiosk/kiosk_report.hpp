@@ -7,6 +7,7 @@
 
 #include "device/hatch/hatch.hpp"
 #include "host/display/display.hpp"
+#include "host/kiosk/tools.hpp"
 #include "host/stroke_feeder.hpp"
 
 namespace furrow::host {
@@ -17,6 +18,8 @@ std::string default_snapshot_path();
 void save_snapshot(const std::string& path, const Canvas& canvas);
 // `feeder` may be null (no pen came).
 void print_kiosk_stats(const Display& display, const DisplayStats& drawing, const StrokeFeeder* feeder);
+// The visitor's drawing against its memory bound.
+void print_drawing_stats(const VisitorTools& tools);
 // Headless: whether the texture the display holds is the canvas's framebuffer.
 void print_display_check(Display& display, const Canvas& canvas);
 // `hatch_count` is how many motifs were asked for.

@@ -84,6 +84,7 @@ bool VisitorTools::claims(const gesture::GestureEvent& ev) {
   if ((touch_ == Touch::none || touch_ == Touch::stamp) && !visit_.make_room()) {
     touch_ = Touch::full;
     state_.drawing_full = true;
+    ++refused_;
     changed();
   }
   return touch_ != Touch::none;

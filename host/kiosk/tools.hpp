@@ -86,6 +86,8 @@ class VisitorTools {
   // the model and view they end on, lays the ink and calls changed().
   Visit& visit() { return visit_; }
   const Visit& visit() const { return visit_; }
+  // Strokes and stamps refused because the drawing was at its bound (since the start).
+  uint64_t refused() const { return refused_; }
   // A stamp finished growing: it joins the history.
   void stamped(const Stroke& skeleton);
   // The strip is shown anew (the display lost it).
@@ -116,6 +118,7 @@ class VisitorTools {
   ActionSink sink_;
   bool strip_changed_ = true;
   bool barrel_turn_ = false;
+  uint64_t refused_ = 0;
   // full: a stroke or stamp refused, the drawing being at its bound.
   enum class Touch : uint8_t { none, strip, turn, stamp, full } touch_ = Touch::none;
 };

@@ -41,6 +41,7 @@ class Visit {
 
   History& history() { return histories_[model_]; }
   const History& history() const { return histories_[model_]; }
+  const History& history(size_t model) const { return histories_[model]; }
   size_t model() const { return model_; }
   size_t models() const { return histories_.size(); }
   // Where the shown model is turned to; unset: its starting view.
