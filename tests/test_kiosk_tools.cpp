@@ -16,6 +16,7 @@
 #include "hal/replay/replay.hpp"
 #include "host/display/display.hpp"
 #include "host/frame_hash.hpp"
+#include "host/hatch_options.hpp"
 #include "host/kiosk/kiosk_loop.hpp"
 #include "host/kiosk/stamps.hpp"
 #include "host/kiosk/tools.hpp"
@@ -594,6 +595,71 @@ void the_loop_turns_coarse_then_refines_at_rest_and_release(void**) {
   assert_int_equal(tools.history().entries(), 1);
 }
 
+// The hatching's skeleton counts against the drawing's bound: with a bound smaller than the
+// hatching the painting stops at it (its skeleton within an increment of the bound), and a
+// visitor's stroke is then refused.
+struct Hatched {
+  size_t underlay = 0, skeleton = 0;
+  int motifs = 0;
+  bool finished = false;
+  uint64_t refused = 0;
+};
+Hatched hatch_within(size_t budget) {
+  auto display = furrow_test::open_dummy_window(size.width, size.height);
+  std::string error;
+  assert_true(display->create_frame(size.width, size.height, error));
+  Session session(Model::load("builtin:sphere"), size, default_view, kiosk_canvas_limits());
+  ToolsSetup setup = test_setup();
+  setup.drawing_budget_bytes = budget;
+  VisitorTools tools(session.canvas(), size, setup);
+  hal::Recording none = Script{}.recording();
+  PenConnection pen(hal::make_replay_source(none, hal::ReplayPace::fast), size);
+  KioskLoopOptions lo;
+  lo.threads = 2;
+  lo.exit_when_done = true;
+  lo.tools = &tools;
+  KioskLoop loop(*display, session, pen, lo);
+  assert_true(loop.show_background());
+  const Motif motif = load_motif("meander", false);
+  HatchOptionText text;
+  text.motif = "meander";
+  HatchParams params = resolve_hatch_params(with_motif_look(text), session.model());
+  params.count = 40;
+  loop.start_hatching(motif, params);
+  loop.run();
+  Hatched h;
+  h.underlay = tools.visit().underlay_bytes();
+  for (const Stroke& piece : loop.hatch_skeleton()) h.skeleton += History::stroke_bytes(piece);
+  h.motifs = loop.painter()->progress().motifs_done;
+  h.finished = loop.painter()->finished();
+  Script stroke;
+  first_stroke(stroke);
+  FeederOptions o;
+  o.hooks = tools.feeder_hooks();
+  StrokeFeeder feeder(hal::make_replay_source(stroke.recording(), hal::ReplayPace::fast), size, o);
+  feeder.play_to_end(session.canvas());
+  h.refused = tools.refused();
+  return h;
+}
+
+void the_hatching_stops_at_the_drawings_bound(void**) {
+  const Hatched whole = hatch_within(visit_drawing_budget_bytes);
+  assert_true(whole.finished && whole.motifs == 40);
+  assert_int_equal(whole.underlay, whole.skeleton);
+  assert_true(whole.underlay > 30000);
+  assert_int_equal(whole.refused, 0);
+  const size_t bound = whole.underlay / 3;
+  const Hatched cut = hatch_within(bound);
+  assert_true(cut.finished);
+  assert_true(cut.motifs < whole.motifs);
+  assert_int_equal(cut.underlay, cut.skeleton);
+  // An increment is a frame's budget of turtle sub-steps, a skeleton point or so each.
+  const size_t increment = size_t(HatchPainter::frame_budget) * 2 * sizeof(StrokePoint);
+  print_message("hatching %zu bytes whole, %zu at a bound of %zu\n", whole.underlay, cut.underlay, bound);
+  assert_true(cut.underlay >= bound && cut.underlay < bound + increment && cut.underlay < whole.underlay);
+  assert_int_equal(cut.refused, 1);
+}
+
 }  // namespace
 
 int main() {
@@ -605,6 +671,7 @@ int main() {
       cmocka_unit_test(stamp_lays_again_exactly),       cmocka_unit_test(turn_tool_drags_turn),
       cmocka_unit_test(undo_lays_again_only_the_strokes_in_its_region),
       cmocka_unit_test(the_drawing_stays_within_its_memory_bound),
+      cmocka_unit_test(the_hatching_stops_at_the_drawings_bound),
       cmocka_unit_test(a_drag_on_the_background_turns_the_object),
       cmocka_unit_test(a_drag_on_the_object_draws),
       cmocka_unit_test(the_loop_turns_coarse_then_refines_at_rest_and_release),

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <thread>
 #include <vector>
 
@@ -135,7 +136,21 @@ bool KioskLoop::paint_hatching() {
   painter_->run(pen_.pen_in_range() ? HatchPainter::frame_budget / 4 : HatchPainter::frame_budget);
   keep_skeleton_pieces(canvas_, from, hatch_brush_, hatch_skeleton_);
   canvas_.keep_skeleton(from);
+  keep_hatching_to_bound();
   return true;
+}
+
+// The hatching's skeleton counts against the drawing's bound (visit.hpp): the visitor has what
+// it leaves, and the painting stops at the bound.
+void KioskLoop::keep_hatching_to_bound() {
+  size_t bytes = 0;
+  for (const Stroke& piece : hatch_skeleton_) bytes += History::stroke_bytes(piece);
+  if (options_.tools) options_.tools->visit().set_underlay_bytes(bytes);
+  const size_t bound = options_.tools ? options_.tools->visit().budget() : visit_drawing_budget_bytes;
+  if (bytes < bound || painter_->finished()) return;
+  painter_->cancel();
+  std::fprintf(stderr, "furrow: the hatching stops at %d motifs: its skeleton reached the drawing's bound (%zu KiB)\n",
+               painter_->progress().motifs_done, bound >> 10);
 }
 
 bool KioskLoop::grow_stamp() { return options_.stamps && options_.stamps->grow(); }

@@ -125,6 +125,7 @@ class KioskLoop final : public ModelTarget {
   void show_changes();
   void show_tools();
   void show_full_card();
+  void keep_hatching_to_bound();
   void present();
   PenCursor cursor() const;
   bool done(bool painting) const;

@@ -81,8 +81,10 @@ void print_drawing_stats(const VisitorTools& tools) {
   const Visit& v = tools.visit();
   size_t entries = 0;
   for (size_t m = 0; m < v.models(); ++m) entries += v.history(m).entries();
-  std::printf("stats: drawing %zu KiB of its %zu KiB bound (%zu entries on %zu models), %llu strokes or stamps refused at the bound\n",
-              v.bytes() >> 10, v.budget() >> 10, entries, v.models(), static_cast<unsigned long long>(tools.refused()));
+  std::printf("stats: drawing %zu KiB and hatching %zu KiB of their %zu KiB bound (%zu entries on %zu models), %llu strokes "
+              "or stamps refused at the bound\n",
+              v.bytes() >> 10, v.underlay_bytes() >> 10, v.budget() >> 10, entries, v.models(),
+              static_cast<unsigned long long>(tools.refused()));
 }
 
 }  // namespace furrow::host

@@ -26,6 +26,7 @@ bool Visit::show_model(size_t model) {
 
 void Visit::reset() {
   for (History& h : histories_) h.reset();
+  underlay_bytes_ = 0;
   model_ = 0;
   view_.reset();
 }
@@ -37,17 +38,18 @@ size_t Visit::bytes() const {
 }
 
 bool Visit::has_room() const {
-  size_t firm = 0;
+  size_t firm = underlay_bytes_;
   for (const History& h : histories_) firm += h.firm_bytes();
   return firm < budget_;
 }
 
 bool Visit::make_room() {
-  if (bytes() < budget_) return true;
+  const auto room = [this] { return underlay_bytes_ + bytes() < budget_; };
+  if (room()) return true;
   for (History& h : histories_) h.forget_redo();
-  if (bytes() < budget_) return true;
+  if (room()) return true;
   for (History& h : histories_) h.forget_hidden();
-  return bytes() < budget_;
+  return room();
 }
 
 }  // namespace furrow::host

@@ -24,8 +24,9 @@ struct VisitAction {
   ViewAngles view{};   // view: where the turn was released
 };
 
-// The visitor's drawing on every model (each history's skeletons, what redo could bring back
-// included) is held within this many bytes; a stroke or stamp begins only while there is room.
+// The kiosk's drawing, the visitor's on every model (each history's skeletons, what redo could
+// bring back included) and the hatching's under it, is held within this many bytes; a stroke or
+// stamp begins only while there is room, and the hatching stops at it.
 // At 48 bytes a skeleton point that is about 65,000 points: some 140 strokes of 500 pixels at
 // 1080p, half the head's face covered densely (README.md). The stroke being drawn is bounded by the feeder
 // (FeederOptions::max_stroke_points), so the drawing never holds more than the two together.
@@ -57,6 +58,9 @@ class Visit {
 
   // Every model's drawing, and its bound.
   size_t bytes() const;
+  // The hatching's skeleton under the drawing counts against the same bound.
+  void set_underlay_bytes(size_t bytes) { underlay_bytes_ = bytes; }
+  size_t underlay_bytes() const { return underlay_bytes_; }
   size_t budget() const { return budget_; }
   // Room for another stroke or stamp: when the drawing is at its bound, what only redo could
   // bring back goes (every model's), then what an old clear hid. False when what is in force
@@ -70,6 +74,7 @@ class Visit {
   size_t model_ = 0;
   std::optional<ViewAngles> view_;
   size_t budget_;
+  size_t underlay_bytes_ = 0;
 };
 
 }  // namespace furrow::host
