@@ -1,4 +1,6 @@
-// furrow-make-demo: writes the bundled demo recording (data/demo.fpen).
+// furrow-make-demo: writes the bundled demo recording (data/demo.fpen), or with --full-drawing
+// a visitor who draws until the kiosk's drawing is at its memory bound (the worst case the
+// kiosk's memory is measured with, docs/PERFORMANCE.md).
 //
 // A scripted visitor on a medium Wacom-like tablet paints across the middle of the object:
 // five hatching waves, a spiral, a small flower with a stem and a leaf, and a looping flourish,
@@ -342,10 +344,35 @@ Visitor perform() {
   return v;
 }
 
+// A visitor who hatches the middle of the object with 300 wavy strokes (at 1920x1080 each
+// about 290 pixels across, more than the drawing's bound holds), turns the object with a drag
+// from the background, tries one more stroke, hovers 2 s and leaves for 5 s (an idle reset on
+// a short timeout).
+Visitor perform_full_drawing() {
+  Visitor v;
+  v.enter(Point{-7000, -8000});
+  for (int64_t k = 0; k < 300; ++k) {
+    const int64_t y = -6500 + (k * 290) % 10000;
+    const Point a{k % 2 ? 4200 : -4200, y}, b{k % 2 ? -4200 : 4200, y + 300};
+    v.hover_to(a, 100);
+    v.stroke(wave(a, b, 300, 12, 1, turns(k, 7)), 500, 650, turns(k, 5));
+  }
+  v.hover_to(Point{-20000, 0}, 400);
+  v.stroke(bezier(Point{-20000, 0}, Point{-17000, 200}, Point{-14000, 0}), 400, 600, 0);
+  v.hover_to(Point{-3000, 2000}, 300);
+  v.stroke(wave(Point{-3000, 2000}, Point{3000, 2000}, 300, 6, 1, 0), 300, 650, 0);
+  v.pause(2000);
+  v.leave(5000);
+  v.enter(Point{12500, 10500});
+  v.leave(0);
+  return v;
+}
+
 int usage(FILE* to) {
   std::fputs(
-      "usage: furrow-make-demo OUTPUT.fpen\n"
-      "Writes the bundled demo pen recording (the repository keeps it as data/demo.fpen).\n",
+      "usage: furrow-make-demo [--full-drawing] OUTPUT.fpen\n"
+      "Writes the bundled demo pen recording (the repository keeps it as data/demo.fpen); with\n"
+      "--full-drawing, a visitor who draws until the kiosk's drawing is at its memory bound.\n",
       to);
   return to == stdout ? 0 : 2;
 }
@@ -354,17 +381,19 @@ int usage(FILE* to) {
 
 int main(int argc, char** argv) {
   if (argc == 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) return usage(stdout);
-  if (argc != 2 || argv[1][0] == '\0' || argv[1][0] == '-') return usage(stderr);
-  const std::string path = argv[1];
+  const bool full = argc == 3 && std::strcmp(argv[1], "--full-drawing") == 0;
+  if ((argc != 2 && !full) || argv[argc - 1][0] == '\0' || argv[argc - 1][0] == '-') return usage(stderr);
+  const std::string path = argv[argc - 1];
 
-  const Visitor v = perform();
+  const Visitor v = full ? perform_full_drawing() : perform();
   furrow::hal::RecordingWriter writer;
   std::string error;
   if (!writer.open(path, demo_device, error)) {
     std::fprintf(stderr, "furrow-make-demo: %s\n", error.c_str());
     return 1;
   }
-  writer.write_comment("The bundled demo: written by furrow-make-demo (tools/make_demo_recording.cpp); regenerate it, do not edit it.");
+  writer.write_comment(full ? "A visitor who fills the drawing: written by furrow-make-demo --full-drawing (tools/make_demo_recording.cpp)."
+                            : "The bundled demo: written by furrow-make-demo (tools/make_demo_recording.cpp); regenerate it, do not edit it.");
   for (const PenSample& s : v.samples) writer.write(s);
   if (!writer.close(error)) {
     std::fprintf(stderr, "furrow-make-demo: %s\n", error.c_str());
