@@ -1,7 +1,7 @@
 #include "host/svg.hpp"
 
+#include <algorithm>
 #include <cstdio>
-#include <map>
 #include <sstream>
 
 namespace furrow::host {
@@ -36,7 +36,8 @@ void stroke_paths(const Canvas& canvas, const Stroke& stroke, double mm_per_px, 
       const PenStyle& st = stroke.brush.style;
       const double width = double(st.min_width) + (double(st.max_width) - double(st.min_width)) * pressure / points;
       std::snprintf(number, sizeof number, "\" stroke-width=\"%.3f\"/>\n", width * mm_per_px);
-      out += path + number;
+      out += path;
+      out += number;
     }
     path.clear();
     points = 0;
@@ -58,27 +59,36 @@ void stroke_paths(const Canvas& canvas, const Stroke& stroke, double mm_per_px, 
 
 }  // namespace
 
+// Written straight into one string reserved for the most a point can take (untouched pages of
+// a large allocation cost no memory): no copy per colour, no regrowth, so a full drawing's SVG
+// at an idle reset costs its own size once.
 std::string strokes_svg(const Canvas& canvas, const std::vector<const Stroke*>& strokes, double dpi) {
   const double mm_per_px = 25.4 / dpi;
   std::vector<uint32_t> colors;  // in the order first drawn
-  std::map<uint32_t, std::string> paths;
+  size_t points = 0;
   for (const Stroke* s : strokes) {
     if (s->brush.style.eraser) continue;
     const uint32_t c = s->brush.style.color & 0xffffffu;
-    if (!paths.count(c)) colors.push_back(c);
-    stroke_paths(canvas, *s, mm_per_px, paths[c]);
+    if (std::find(colors.begin(), colors.end(), c) == colors.end()) colors.push_back(c);
+    points += s->points.size();
   }
   char size[160];
   std::snprintf(size, sizeof size, "width=\"%.3fmm\" height=\"%.3fmm\" viewBox=\"0 0 %.3f %.3f\"",
                 canvas.width() * mm_per_px, canvas.height() * mm_per_px, canvas.width() * mm_per_px,
                 canvas.height() * mm_per_px);
-  std::string out = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" ";
-  out += std::string(size) + ">\n";
+  std::string out;
+  out.reserve(1024 + colors.size() * 128 + strokes.size() * 64 + points * 48);
+  out += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" ";
+  out += size;
+  out += ">\n";
   for (uint32_t c : colors) {
     out += "<g fill=\"none\" stroke=\"" + color_text(c) + "\" stroke-linecap=\"round\" stroke-linejoin=\"round\">\n";
-    out += paths[c] + "</g>\n";
+    for (const Stroke* s : strokes)
+      if (!s->brush.style.eraser && (s->brush.style.color & 0xffffffu) == c) stroke_paths(canvas, *s, mm_per_px, out);
+    out += "</g>\n";
   }
-  return out + "</svg>\n";
+  out += "</svg>\n";
+  return out;
 }
 
 std::string skeleton_svg(const Canvas& canvas, const PenStyle& style) {

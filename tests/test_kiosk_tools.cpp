@@ -279,13 +279,12 @@ void stamp_grows_at_the_tap(void**) {
   k.play(s);
   assert_true(k.tools.state().stamp == 3);
   assert_true(k.stamps.growing());
-  const int canvas_points = k.session.canvas().skeleton_size();
   // Progressive: a budget smaller than the stamp (it takes about 700 sub-steps here, a fifth of
   // a kiosk frame's budget) leaves it growing.
   assert_true(k.stamps.grow(200));
   assert_true(k.stamps.growing());
   // The stamp keeps its own skeleton; the canvas keeps none of it.
-  assert_int_equal(k.session.canvas().skeleton_size(), canvas_points);
+  assert_int_equal(k.session.canvas().skeleton_size(), 0);
   vec3 tapped, normal;
   assert_true(k.session.canvas().pick(fx::ratio(601, 2), fx::ratio(361, 2), tapped, normal));
   const std::vector<StrokePoint>& grown = k.stamps.growing_skeleton().points;

@@ -132,10 +132,10 @@ bool KioskLoop::paint_hatching() {
     painter_->cancel();
     return false;
   }
-  const int from = canvas_.skeleton_size();
+  canvas_.keep_skeleton(0);
   painter_->run(pen_.pen_in_range() ? HatchPainter::frame_budget / 4 : HatchPainter::frame_budget);
-  keep_skeleton_pieces(canvas_, from, hatch_brush_, hatch_skeleton_);
-  canvas_.keep_skeleton(from);
+  keep_skeleton_pieces(canvas_, 0, hatch_brush_, hatch_skeleton_);
+  canvas_.keep_skeleton(0);
   keep_hatching_to_bound();
   return true;
 }

@@ -40,17 +40,18 @@ class LoopObserver {
   virtual bool enough() const { return false; }
 };
 
-// The kiosk's canvas holds the skeleton points of one turn of the loop only (a frame's hatching
-// or stamp increment, a pen read's strokes): each has its owner, and the loop drains the canvas
-// every turn. 1 MiB at 32 bytes a point.
+// The kiosk's canvas keeps skeleton points for a moment only: each skeleton has its owner (the
+// history, the stroke walker, the hatching's, the stamp's), the hatching and a stamp take theirs
+// from an empty skeleton after each increment (a frame's budget of turtle steps, a point or so
+// each), and the loop drains it every turn. 256 KiB at 32 bytes a point.
 inline CanvasLimits kiosk_canvas_limits() {
   CanvasLimits limits;
-  limits.max_skeleton_points = 1 << 15;
+  limits.max_skeleton_points = 1 << 13;
   return limits;
 }
-// A visitor's stroke keeps at most this many points (48 bytes each, 768 KiB) before it goes on
-// as a new stroke (FeederOptions::max_stroke_points): about 23,000 pixels drawn without a lift.
-inline constexpr int kiosk_stroke_points = 1 << 14;
+// A visitor's stroke keeps at most this many points (48 bytes each, 384 KiB) before it goes on
+// as a new stroke (FeederOptions::max_stroke_points): about 11,000 pixels drawn without a lift.
+inline constexpr int kiosk_stroke_points = 1 << 13;
 
 struct KioskLoopOptions {
   int threads = 0;               // background render threads; 0: one per core

@@ -45,14 +45,14 @@ void StampPainter::place(int motif, const vec3& point, const vec3& normal, fx wi
 }
 
 // The stamp's skeleton as the canvas kept it, pressures and lifts final (tone and dashes were
-// applied as it grew), so laying it again gives the same pixels; taken from the canvas after
-// each increment, which then keeps none of it.
+// applied as it grew), so laying it again gives the same pixels; each increment is taken from
+// an empty canvas skeleton (the points there are all kept elsewhere), which then keeps none.
 bool StampPainter::grow(int step_budget) {
   if (!painter_) return false;
-  const int from = canvas_.skeleton_size();
+  canvas_.keep_skeleton(0);
   painter_->run(step_budget);
-  keep_skeleton_since(canvas_, from, growing_);
-  canvas_.keep_skeleton(from);
+  keep_skeleton_since(canvas_, 0, growing_);
+  canvas_.keep_skeleton(0);
   if (painter_->finished()) keep();
   return true;
 }
