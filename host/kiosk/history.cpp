@@ -36,10 +36,10 @@ Brush skeleton_brush(const Brush& drawn) {
   return b;
 }
 
-void History::add_stroke(const Stroke& stroke) {
+void History::add_stroke(Stroke&& stroke) {
   forget_redo();
-  entries_.push_back(Entry{false, stroke});
   bytes_ += stroke_bytes(stroke);
+  entries_.push_back(Entry{false, std::move(stroke)});
   ++done_;
 }
 

@@ -40,7 +40,8 @@ Brush skeleton_brush(const Brush& drawn);
 class History {
  public:
   // A stroke drawn live (on the canvas already); forgets what redo could bring back.
-  void add_stroke(const Stroke& stroke);
+  void add_stroke(const Stroke& stroke) { add_stroke(Stroke(stroke)); }
+  void add_stroke(Stroke&& stroke);
   // Clears the ink, as an entry of its own (undo brings the drawing back).
   void clear(Canvas& canvas);
 

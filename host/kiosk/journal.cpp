@@ -385,7 +385,8 @@ Journal::~Journal() {
 }
 
 size_t Journal::replay(Visit& visit) {
-  for (const JournalAction& a : restored_) visit.apply(a);
+  // Each stroke moves into the history: a full drawing is held once, not twice.
+  for (JournalAction& a : restored_) visit.apply(std::move(a));
   actions_ = restored_.size();
   const size_t n = restored_.size();
   restored_ = {};

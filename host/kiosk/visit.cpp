@@ -2,11 +2,11 @@
 
 namespace furrow::host {
 
-bool Visit::apply(const VisitAction& a) {
+bool Visit::apply(VisitAction&& a) {
   using Kind = VisitAction::Kind;
   switch (a.kind) {
     case Kind::stroke:
-    case Kind::stamp: history().add_stroke(a.stroke); return true;
+    case Kind::stamp: history().add_stroke(std::move(a.stroke)); return true;
     case Kind::clear: history().clear(); return true;
     case Kind::undo: history().undo(); return true;
     case Kind::redo: history().redo(); return true;

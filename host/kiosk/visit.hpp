@@ -49,7 +49,8 @@ class Visit {
   const std::optional<ViewAngles>& view() const { return view_; }
 
   // The bookkeeping of `a` (no ink laid); false for one that names a model not listed.
-  bool apply(const VisitAction& a);
+  bool apply(const VisitAction& a) { return apply(VisitAction(a)); }
+  bool apply(VisitAction&& a);  // its stroke moved into the history
   // Another model shown, in its starting view, its own drawing kept.
   bool show_model(size_t model);
   void set_view(ViewAngles view) { view_ = view; }
