@@ -96,9 +96,10 @@ endforeach()
 pkg_check_modules(SDL2 REQUIRED IMPORTED_TARGET sdl2)
 # sd_notify: the kiosk tells systemd it is up and still turning (host/kiosk/watchdog.hpp).
 pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+# PNG output streams its rows through zlib's deflate (a few rows of memory, whatever the height);
+# libpng reads pictures back (tests, tools).
+find_package(ZLIB REQUIRED)
 find_package(PNG REQUIRED)
-# PNG output compresses with libdeflate (fast at a given size); libpng reads pictures back (tests, tools).
-pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Eigen3 3.3 NO_MODULE)
 

@@ -1,7 +1,7 @@
-// Writing a frame as PNG: the encoder furrow uses (host/png.hpp: rows filtered here, compressed
-// by libdeflate) side by side with libpng's simplified API at its defaults (what furrow used
+// Writing a frame as PNG: the encoder furrow uses (host/png.hpp: rows filtered one at a time
+// and streamed through zlib's deflate) side by side with libpng's simplified API at its defaults (what furrow used
 // before), on 1920x1080 frames of the demo on the seashell and of the head. With --grid, the
-// encoder at other levels and filters, and libpng's full API with other zlib levels, filters and
+// encoder at other levels, filters and strategies, and libpng's full API with other zlib levels, filters and
 // strategies. Times are the thread's CPU time (steady on a shared machine) and wall time;
 // sizes are the encoded bytes, against libpng's defaults.
 //
@@ -18,9 +18,7 @@
 #include <vector>
 
 #include "host/png.hpp"
-#include "host/recordings.hpp"
-#include "host/session.hpp"
-#include "host/stroke_feeder.hpp"
+#include "tests/support/demo_frame.hpp"
 
 using namespace furrow;
 using namespace furrow::host;
@@ -33,25 +31,7 @@ double thread_cpu_ms() {
   return double(t.tv_sec) * 1e3 + double(t.tv_nsec) / 1e6;
 }
 
-struct Frame {
-  std::string name;
-  std::vector<uint32_t> pixels;
-  int width, height;
-};
-
-Frame make_frame(const std::string& model, bool demo, Size size) {
-  Model m = Model::load(model);
-  const ViewAngles view = m.preferred_view();
-  Session s(std::move(m), size, view);
-  s.render_background();
-  if (demo) {
-    StrokeFeeder f(open_embedded_demo(hal::ReplayOptions{hal::ReplayPace::fast}), size);
-    f.play_to_end(s.canvas());
-  }
-  const Canvas& c = s.canvas();
-  return Frame{model + (demo ? " + demo" : ""), std::vector<uint32_t>(c.framebuffer(), c.framebuffer() + size_t(c.width()) * c.height()),
-               c.width(), c.height()};
-}
+using furrow_test::Frame;
 
 // libpng's simplified API at its defaults, encoded once into a buffer of the largest size the
 // image can take: what furrow wrote with before.
@@ -129,13 +109,13 @@ void measure(const char* name, int repeat, size_t baseline, Encode encode) {
   for (int r = 0; r < repeat; ++r) {
     const double c0 = thread_cpu_ms(), w0 = wall_ms();
     if (!encode(out)) {
-      std::printf("%-42s failed\n", name);
+      std::printf("%-48s failed\n", name);
       return;
     }
     cpu.push_back(thread_cpu_ms() - c0);
     wall.push_back(wall_ms() - w0);
   }
-  std::printf("%-42s %8.1f ms %8.1f ms %10zu bytes %6.2fx\n", name, median(cpu), median(wall), out.size(),
+  std::printf("%-48s %8.1f ms %8.1f ms %10zu bytes %6.2fx\n", name, median(cpu), median(wall), out.size(),
               baseline ? double(out.size()) / double(baseline) : 1.0);
 }
 
@@ -146,6 +126,15 @@ const char* png_filter_name(PngFilter f) {
     case PngFilter::up: return "up";
     case PngFilter::paeth: return "paeth";
     case PngFilter::adaptive: return "adaptive";
+  }
+  return "?";
+}
+
+const char* png_strategy_name(PngStrategy s) {
+  switch (s) {
+    case PngStrategy::standard: return "default";
+    case PngStrategy::filtered: return "filtered";
+    case PngStrategy::rle: return "rle";
   }
   return "?";
 }
@@ -177,8 +166,8 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  const Frame frames[] = {make_frame("builtin:seashell", true, size), make_frame("builtin:head", false, size)};
-  std::printf("PNG encoding of %dx%d frames, median of %d\n%-42s %11s %11s %16s %7s\n", size.width, size.height, repeat, "",
+  const Frame frames[] = {furrow_test::demo_frame("builtin:seashell", true, size), furrow_test::demo_frame("builtin:head", false, size)};
+  std::printf("PNG encoding of %dx%d frames, median of %d\n%-48s %11s %11s %16s %7s\n", size.width, size.height, repeat, "",
               "thread CPU", "wall", "size", "ratio");
   for (const Frame& f : frames) {
     std::printf("\n%s\n", f.name.c_str());
@@ -191,14 +180,16 @@ int main(int argc, char** argv) {
     });
     if (!grid) continue;
     for (int level : {1, 2, 3, 4, 6, 9})
-      for (PngFilter filter : {PngFilter::none, PngFilter::sub, PngFilter::up, PngFilter::paeth, PngFilter::adaptive}) {
-        char name[64];
-        std::snprintf(name, sizeof name, "encode_png: libdeflate %d, filter %s", level, png_filter_name(filter));
-        measure(name, repeat, base.size(), [&](std::vector<uint8_t>& o) {
-          std::string e;
-          return encode_png(f.pixels.data(), f.width, f.height, o, "bench", e, PngSettings{level, filter});
-        });
-      }
+      for (PngFilter filter : {PngFilter::none, PngFilter::sub, PngFilter::up, PngFilter::paeth, PngFilter::adaptive})
+        for (PngStrategy strategy : {PngStrategy::standard, PngStrategy::filtered, PngStrategy::rle}) {
+          char name[64];
+          std::snprintf(name, sizeof name, "encode_png: zlib %d, filter %s, %s", level, png_filter_name(filter),
+                        png_strategy_name(strategy));
+          measure(name, repeat, base.size(), [&](std::vector<uint8_t>& o) {
+            std::string e;
+            return encode_png(f.pixels.data(), f.width, f.height, o, "bench", e, PngSettings{level, filter, strategy});
+          });
+        }
     for (int level : {1, 3, 6})
       for (int filters : {PNG_FILTER_NONE, PNG_FILTER_SUB, PNG_FILTER_PAETH, PNG_ALL_FILTERS})
         for (int strategy : {Z_DEFAULT_STRATEGY, Z_RLE}) {

@@ -93,7 +93,7 @@ target_include_directories(furrow_host PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(furrow_host
   PUBLIC furrow_device furrow_motif_files furrow_stroke_feeder furrow_files furrow_hal_replay furrow_hal_input furrow_hal_settings furrow_calib furrow_gesture
          furrow_display CLI11::CLI11 Threads::Threads
-  PRIVATE furrow_hal_import furrow_scan PkgConfig::LIBDEFLATE PNG::PNG PkgConfig::LIBSYSTEMD Eigen3::Eigen furrow_warnings)
+  PRIVATE furrow_hal_import furrow_scan ZLIB::ZLIB PNG::PNG PkgConfig::LIBSYSTEMD Eigen3::Eigen furrow_warnings)
 
 # The SDL2 display.
 add_library(furrow_display STATIC display/display.cpp)

@@ -2,12 +2,12 @@
 
 #include <png.h>
 
-#include <libdeflate.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
-#include <memory>
+#include <new>
 #include <vector>
 
 #include "files/files.hpp"
@@ -16,23 +16,21 @@ namespace furrow::host {
 
 namespace {
 
-// The frame's rows as PNG scanlines (a filter byte, then RGB or RGBA bytes), unfiltered.
-std::vector<uint8_t> scanlines(const uint32_t* pixels, int width, int height, int channels) {
-  const size_t stride = 1 + size_t(width) * size_t(channels);
-  std::vector<uint8_t> out(stride * size_t(height));
-  for (int y = 0; y < height; ++y) {
-    uint8_t* o = &out[stride * size_t(y)];
-    *o++ = 0;
-    const uint32_t* row = pixels + size_t(y) * size_t(width);
-    for (int x = 0; x < width; ++x, o += channels) {
-      const uint32_t p = row[x];
-      o[0] = uint8_t(p >> 16);
-      o[1] = uint8_t(p >> 8);
-      o[2] = uint8_t(p);
-      if (channels == 4) o[3] = uint8_t(p >> 24);
-    }
+bool opaque_frame(const uint32_t* pixels, size_t count) {
+  for (size_t i = 0; i < count; ++i)
+    if ((pixels[i] >> 24) != 0xffu) return false;
+  return true;
+}
+
+// One row of the frame as PNG bytes (RGB or RGBA), unfiltered.
+void raw_row(const uint32_t* row, int width, int channels, uint8_t* out) {
+  for (int x = 0; x < width; ++x, out += channels) {
+    const uint32_t p = row[x];
+    out[0] = uint8_t(p >> 16);
+    out[1] = uint8_t(p >> 8);
+    out[2] = uint8_t(p);
+    if (channels == 4) out[3] = uint8_t(p >> 24);
   }
-  return out;
 }
 
 uint8_t paeth(int a, int b, int c) {
@@ -40,14 +38,23 @@ uint8_t paeth(int a, int b, int c) {
   return uint8_t(pa <= pb && pa <= pc ? a : pb <= pc ? b : c);
 }
 
-// One row filtered with `type` (1 sub, 2 up, 4 paeth) from its raw bytes and the raw row above
-// (zeros for the first row).
+// One row filtered with `type` (0 none, 1 sub, 2 up, 4 paeth) from its raw bytes and the raw
+// row above (zeros for the first row). One loop per type: the type is not decided per byte.
 void filter_row(int type, const uint8_t* raw, const uint8_t* above, size_t n, int bpp, uint8_t* out) {
-  for (size_t i = 0; i < n; ++i) {
-    const int a = i >= size_t(bpp) ? raw[i - size_t(bpp)] : 0, b = above[i];
-    const int c = i >= size_t(bpp) ? above[i - size_t(bpp)] : 0;
-    const int predicted = type == 1 ? a : type == 2 ? b : type == 4 ? paeth(a, b, c) : 0;
-    out[i] = uint8_t(raw[i] - predicted);
+  const size_t b = size_t(bpp);  // the first pixel has nothing on its left: Sub keeps it, Paeth predicts `above`
+  switch (type) {
+    case 1:
+      std::memcpy(out, raw, b);
+      for (size_t i = b; i < n; ++i) out[i] = uint8_t(raw[i] - raw[i - b]);
+      return;
+    case 2:
+      for (size_t i = 0; i < n; ++i) out[i] = uint8_t(raw[i] - above[i]);
+      return;
+    case 4:
+      for (size_t i = 0; i < b; ++i) out[i] = uint8_t(raw[i] - above[i]);
+      for (size_t i = b; i < n; ++i) out[i] = uint8_t(raw[i] - paeth(raw[i - b], above[i], above[i - b]));
+      return;
+    default: std::memcpy(out, raw, n);
   }
 }
 
@@ -57,32 +64,44 @@ unsigned cost(const uint8_t* row, size_t n) {
   return sum;
 }
 
-// Filters every scanline in place, last row first so each row still sees the raw row above.
-void filter_scanlines(std::vector<uint8_t>& lines, int height, size_t stride, int bpp, PngFilter filter) {
-  if (filter == PngFilter::none) return;
-  const size_t n = stride - 1;
-  std::vector<uint8_t> zeros(n, 0), raw(n), trial(n), best(n);
-  for (int y = height - 1; y >= 0; --y) {
-    uint8_t* line = &lines[stride * size_t(y)];
-    const uint8_t* above = y > 0 ? &lines[stride * size_t(y - 1)] + 1 : zeros.data();
-    std::memcpy(raw.data(), line + 1, n);
-    int type = filter == PngFilter::sub ? 1 : filter == PngFilter::up ? 2 : 4;
-    if (filter == PngFilter::adaptive) {
-      unsigned least = cost(raw.data(), n);
-      type = 0;
-      best = raw;
-      for (int t : {1, 2, 4}) {
-        filter_row(t, raw.data(), above, n, bpp, trial.data());
-        const unsigned c = cost(trial.data(), n);
-        if (c < least) least = c, type = t, best.swap(trial);
-      }
-      std::memcpy(line + 1, best.data(), n);
-    } else {
-      filter_row(type, raw.data(), above, n, bpp, line + 1);
+// The frame's scanlines one at a time: the raw row and the raw row above, and the filtered
+// scanline (filter byte first). Four rows of memory, five with the adaptive filter's trial.
+class Scanlines {
+ public:
+  Scanlines(const uint32_t* pixels, int width, int channels, PngFilter filter)
+      : pixels_(pixels), width_(width), channels_(channels), n_(size_t(width) * size_t(channels)), filter_(filter),
+        memory_(n_ * (filter == PngFilter::adaptive ? 4 : 3) + 1, 0) {}
+
+  // Scanline `y` (called for y = 0, 1, ...), valid until the next call: 1 + width * channels bytes.
+  const uint8_t* row(int y) {
+    uint8_t* raw = memory_.data() + (y % 2) * n_;
+    const uint8_t* above = memory_.data() + ((y + 1) % 2) * n_;  // zeros before the first row
+    uint8_t* line = memory_.data() + 2 * n_;
+    raw_row(pixels_ + size_t(y) * size_t(width_), width_, channels_, raw);
+    line[0] = uint8_t(filter_ == PngFilter::none ? 0 : filter_ == PngFilter::sub ? 1 : filter_ == PngFilter::up ? 2 : 4);
+    if (filter_ != PngFilter::adaptive) {
+      filter_row(line[0], raw, above, n_, channels_, line + 1);
+      return line;
     }
-    line[0] = uint8_t(type);
+    uint8_t* trial = line + 1 + n_;
+    std::memcpy(line + 1, raw, n_);
+    unsigned least = cost(raw, n_);
+    line[0] = 0;
+    for (int t : {1, 2, 4}) {
+      filter_row(t, raw, above, n_, channels_, trial);
+      const unsigned c = cost(trial, n_);
+      if (c < least) least = c, line[0] = uint8_t(t), std::memcpy(line + 1, trial, n_);
+    }
+    return line;
   }
-}
+
+ private:
+  const uint32_t* pixels_;
+  int width_, channels_;
+  size_t n_;
+  PngFilter filter_;
+  std::vector<uint8_t> memory_;
+};
 
 void put_u32(std::vector<uint8_t>& out, uint32_t v) {
   const uint8_t b[4] = {uint8_t(v >> 24), uint8_t(v >> 16), uint8_t(v >> 8), uint8_t(v)};
@@ -94,12 +113,80 @@ void put_chunk(std::vector<uint8_t>& out, const char type[4], const uint8_t* dat
   const size_t start = out.size();
   out.insert(out.end(), type, type + 4);
   out.insert(out.end(), data, data + n);
-  put_u32(out, uint32_t(libdeflate_crc32(0, &out[start], n + 4)));
+  put_u32(out, uint32_t(crc32(0, &out[start], uInt(n + 4))));
 }
 
-struct CompressorDeleter {
-  void operator()(libdeflate_compressor* c) const { libdeflate_free_compressor(c); }
+// zlib's state comes from operator new like the encoder's other buffers (so one count covers
+// all of them), zeroed so that nothing but the input can reach the output.
+voidpf zlib_alloc(voidpf, uInt items, uInt size) {
+  void* p = ::operator new(size_t(items) * size, std::nothrow);
+  if (p) std::memset(p, 0, size_t(items) * size);
+  return p;
+}
+void zlib_free(voidpf, voidpf p) { ::operator delete(p); }
+
+// A zlib stream whose output becomes IDAT chunks of png_idat_bytes as it fills.
+class IdatStream {
+ public:
+  explicit IdatStream(std::vector<uint8_t>& out) : out_(out) {
+    z_.zalloc = zlib_alloc;
+    z_.zfree = zlib_free;
+  }
+  ~IdatStream() {
+    if (open_) deflateEnd(&z_);
+  }
+  IdatStream(const IdatStream&) = delete;
+  IdatStream& operator=(const IdatStream&) = delete;
+
+  bool open(const PngSettings& s) {
+    const int strategy = s.strategy == PngStrategy::rle ? Z_RLE : s.strategy == PngStrategy::filtered ? Z_FILTERED : Z_DEFAULT_STRATEGY;
+    open_ = deflateInit2(&z_, s.level, Z_DEFLATED, 15, 8, strategy) == Z_OK;
+    if (open_) chunk_.resize(png_idat_bytes);
+    return open_;
+  }
+  bool write(const uint8_t* data, size_t n) { return deflate_all(data, n, Z_NO_FLUSH) == Z_OK; }
+  bool finish() {
+    if (deflate_all(nullptr, 0, Z_FINISH) != Z_STREAM_END) return false;
+    emit();
+    return true;
+  }
+
+ private:
+  int deflate_all(const uint8_t* data, size_t n, int flush) {
+    z_.next_in = const_cast<Bytef*>(data);
+    z_.avail_in = uInt(n);
+    for (;;) {
+      if (z_.avail_out == 0) emit();
+      const int r = deflate(&z_, flush);
+      if (r == Z_STREAM_END || (r != Z_OK && r != Z_BUF_ERROR)) return r;
+      // Room left over: deflate has taken all the input (and, finishing, should have ended).
+      if (z_.avail_out != 0) return flush == Z_NO_FLUSH && z_.avail_in == 0 ? Z_OK : Z_DATA_ERROR;
+    }
+  }
+  // The bytes deflate wrote since the last chunk, as one IDAT chunk; the chunk buffer made free.
+  void emit() {
+    const size_t used = png_idat_bytes - (z_.next_out ? z_.avail_out : png_idat_bytes);
+    if (used) put_chunk(out_, "IDAT", chunk_.data(), used);
+    z_.next_out = chunk_.data();
+    z_.avail_out = uInt(png_idat_bytes);
+  }
+
+  std::vector<uint8_t>& out_;
+  z_stream z_{};
+  std::vector<uint8_t> chunk_;
+  bool open_ = false;
 };
+
+void put_header(std::vector<uint8_t>& out, int width, int height, bool opaque) {
+  static constexpr uint8_t signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  out.assign(signature, signature + 8);
+  std::vector<uint8_t> header;
+  put_u32(header, uint32_t(width));
+  put_u32(header, uint32_t(height));
+  const uint8_t depth_and_type[5] = {8, uint8_t(opaque ? 2 : 6), 0, 0, 0};  // 8 bits, RGB or RGBA, deflate, no interlace
+  header.insert(header.end(), depth_and_type, depth_and_type + 5);
+  put_chunk(out, "IHDR", header.data(), header.size());
+}
 
 }  // namespace
 
@@ -109,45 +196,24 @@ bool encode_png(const uint32_t* pixels, int width, int height, std::vector<uint8
     error = path + ": nothing to write (empty image)";
     return false;
   }
-  const size_t count = size_t(width) * size_t(height);
-  bool opaque = true;
-  for (size_t i = 0; i < count && opaque; ++i) opaque = (pixels[i] >> 24) == 0xffu;
+  const bool opaque = opaque_frame(pixels, size_t(width) * size_t(height));
   const int channels = opaque ? 3 : 4;
-  std::vector<uint8_t> lines = scanlines(pixels, width, height, channels);
-  filter_scanlines(lines, height, lines.size() / size_t(height), channels, settings.filter);
-
-  std::unique_ptr<libdeflate_compressor, CompressorDeleter> compressor(libdeflate_alloc_compressor(settings.level));
-  if (!compressor) {
+  const size_t stride = 1 + size_t(width) * size_t(channels);
+  IdatStream idat(encoded);
+  if (!idat.open(settings)) {
     error = path + ": PNG encoding failed: no compressor for level " + std::to_string(settings.level);
     return false;
   }
-  // Left uninitialised: the bound is about the input's size, and only the pages the compressed
-  // stream is written to become resident.
-  const size_t bound = libdeflate_zlib_compress_bound(compressor.get(), lines.size());
-  const std::unique_ptr<uint8_t[]> zlib(new uint8_t[bound]);
-  const size_t zlib_size = libdeflate_zlib_compress(compressor.get(), lines.data(), lines.size(), zlib.get(), bound);
-  if (zlib_size == 0) {
-    error = path + ": PNG encoding failed: compression";
-    return false;
-  }
-  // The scanlines (3 or 4 bytes a pixel) go before the file is put together, and the file is
-  // sized once: a kiosk's snapshot at 1080p would otherwise hold three copies at its peak.
-  std::vector<uint8_t>().swap(lines);
-
-  static constexpr uint8_t signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  static constexpr size_t idat_max = size_t(1) << 24;  // chunks stay far below PNG's 2^31 limit
-  const size_t chunks = (zlib_size + idat_max - 1) / idat_max;
+  // As much room as the stream can take, reserved and not filled: only the pages written to
+  // become resident (frame-sized blocks are mapped on their own), and nothing is copied as it grows.
+  const size_t raw = stride * size_t(height);
   encoded.clear();
-  encoded.reserve(8 + (12 + 13) + chunks * 12 + zlib_size + 12);
-  encoded.assign(signature, signature + 8);
-  std::vector<uint8_t> header;
-  put_u32(header, uint32_t(width));
-  put_u32(header, uint32_t(height));
-  const uint8_t depth_and_type[5] = {8, uint8_t(opaque ? 2 : 6), 0, 0, 0};  // 8 bits, RGB or RGBA, deflate, no interlace
-  header.insert(header.end(), depth_and_type, depth_and_type + 5);
-  put_chunk(encoded, "IHDR", header.data(), header.size());
-  for (size_t at = 0; at < zlib_size; at += idat_max)
-    put_chunk(encoded, "IDAT", zlib.get() + at, std::min(idat_max, zlib_size - at));
+  encoded.reserve(8 + 25 + raw + raw / 1000 + 64 + (raw / png_idat_bytes + 2) * 12 + 12);
+  put_header(encoded, width, height, opaque);
+  Scanlines lines(pixels, width, channels, settings.filter);
+  for (int y = 0; y < height; ++y)
+    if (!idat.write(lines.row(y), stride)) return error = path + ": PNG encoding failed: compression", false;
+  if (!idat.finish()) return error = path + ": PNG encoding failed: compression", false;
   put_chunk(encoded, "IEND", nullptr, 0);
   return true;
 }

@@ -2,6 +2,7 @@
 // reader (or a crash) never sees a half-written picture and an error leaves nothing behind.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -12,12 +13,23 @@ namespace furrow::host {
 // by the sum of absolute differences).
 enum class PngFilter { none, sub, up, paeth, adaptive };
 
-// The defaults encode a 1080p frame in about 25-30 ms (docs/PERFORMANCE.md): libdeflate's
-// fastest level on Sub-filtered rows, files about 1.12x the size libpng's defaults wrote in 0.7 s.
+// zlib's deflate strategies: its default matching, matches biased towards filtered data, or
+// run lengths only (distance 1).
+enum class PngStrategy { standard, filtered, rle };
+
+// The defaults encode a 1080p frame in about 45-50 ms of CPU (docs/PERFORMANCE.md, "Writing PNG"):
+// zlib's fastest level on Sub-filtered rows, the fastest of zlib's settings that is not much
+// larger; files about 1.3x the size libpng's defaults write in 0.35 s.
 struct PngSettings {
-  int level = 1;  // libdeflate's compression level, 0..12
+  int level = 1;  // zlib's compression level, 0..9
   PngFilter filter = PngFilter::sub;
+  PngStrategy strategy = PngStrategy::standard;
 };
+
+// The encoder works a row at a time: the frame's rows are filtered one by one (the raw row above
+// kept) and fed to zlib's deflate, whose output goes into IDAT chunks of this many bytes as it
+// fills. Its working memory is a few rows plus zlib's state (about 256 KiB), whatever the height.
+inline constexpr size_t png_idat_bytes = size_t(64) * 1024;
 
 // Opaque frames are stored as 8-bit RGB, others as 8-bit RGBA. On failure returns false and
 // sets `error` to "PATH: problem".

@@ -91,6 +91,7 @@ furrow_test(test_files furrow_files)
 # with the pen settings).
 furrow_test(test_session furrow_host furrow_scan)
 furrow_test(test_png furrow_host PNG::PNG)
+furrow_test(test_png_stream furrow_host PNG::PNG)
 furrow_test(test_display furrow_display)
 # The display losing its screen and getting it back (SDL reset and display events pushed), alone
 # and under the kiosk loop.

@@ -70,25 +70,21 @@ void every_filter_round_trips(void**) {
   const int w = 37, h = 23;
   for (bool opaque : {true, false})
     for (PngFilter filter : {PngFilter::none, PngFilter::sub, PngFilter::up, PngFilter::paeth, PngFilter::adaptive})
-      for (int level : {0, 1, 6, 12}) {
+      for (int level : {0, 1, 6, 9}) {
         const std::vector<uint32_t> px = pattern(w, h, opaque);
         std::vector<uint8_t> bytes;
         std::string error;
         assert_true(encode_png(px.data(), w, h, bytes, "memory", error, PngSettings{level, filter}));
-        png_image image;
-        std::memset(&image, 0, sizeof image);
-        image.version = PNG_IMAGE_VERSION;
-        if (!png_image_begin_read_from_memory(&image, bytes.data(), bytes.size())) fail_msg("read: %s", image.message);
-        image.format = PNG_FORMAT_BGRA;  // 0xAARRGGBB in memory on a little-endian machine
-        std::vector<uint32_t> back(size_t(w) * h);
-        if (!png_image_finish_read(&image, nullptr, back.data(), 0, nullptr)) fail_msg("decode: %s", image.message);
-        assert_memory_equal(back.data(), px.data(), px.size() * 4);
+        const furrow_test::DecodedPng back = furrow_test::read_png_bytes(bytes);
+        if (!back.error.empty()) fail_msg("%s", back.error.c_str());
+        assert_int_equal(back.argb.size(), px.size());
+        assert_memory_equal(back.argb.data(), px.data(), px.size() * 4);
       }
-  // A level libdeflate does not have is an error, not a crash.
+  // A level zlib does not have is an error, not a crash.
   std::vector<uint8_t> bytes;
   std::string error;
   const std::vector<uint32_t> px = pattern(4, 4, true);
-  assert_false(encode_png(px.data(), 4, 4, bytes, "memory", error, PngSettings{13, PngFilter::sub}));
+  assert_false(encode_png(px.data(), 4, 4, bytes, "memory", error, PngSettings{10, PngFilter::sub}));
   assert_int_equal(error.compare(0, 8, "memory: "), 0);
 }
 
