@@ -179,7 +179,7 @@ int main(int argc, char** argv) {
       return encode_png(f.pixels.data(), f.width, f.height, o, "bench", e);
     });
     if (!grid) continue;
-    for (int level : {1, 2, 3, 4, 6, 9})
+    for (int level : {0, 1, 2, 3, 4, 6, 9})
       for (PngFilter filter : {PngFilter::none, PngFilter::sub, PngFilter::up, PngFilter::paeth, PngFilter::adaptive})
         for (PngStrategy strategy : {PngStrategy::standard, PngStrategy::filtered, PngStrategy::rle}) {
           char name[64];

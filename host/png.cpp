@@ -65,7 +65,7 @@ unsigned cost(const uint8_t* row, size_t n) {
 }
 
 // The frame's scanlines one at a time: the raw row and the raw row above, and the filtered
-// scanline (filter byte first). Four rows of memory, five with the adaptive filter's trial.
+// scanline (filter byte first): three rows of memory, four with the adaptive filter's trial.
 class Scanlines {
  public:
   Scanlines(const uint32_t* pixels, int width, int channels, PngFilter filter)
@@ -144,6 +144,13 @@ class IdatStream {
     if (open_) chunk_.resize(png_idat_bytes);
     return open_;
   }
+  // Room in the output for all the chunks `raw` bytes of scanlines can become, reserved and not
+  // filled: only the pages written to become resident (frame-sized blocks are mapped on their
+  // own), and nothing is copied as the file grows.
+  void reserve(size_t raw) {
+    const size_t stream = deflateBound(&z_, uLong(raw));
+    out_.reserve(out_.size() + stream + (stream / png_idat_bytes + 1) * 12 + 12);  // + chunk framing, IEND
+  }
   bool write(const uint8_t* data, size_t n) { return deflate_all(data, n, Z_NO_FLUSH) == Z_OK; }
   bool finish() {
     if (deflate_all(nullptr, 0, Z_FINISH) != Z_STREAM_END) return false;
@@ -204,16 +211,12 @@ bool encode_png(const uint32_t* pixels, int width, int height, std::vector<uint8
     error = path + ": PNG encoding failed: no compressor for level " + std::to_string(settings.level);
     return false;
   }
-  // As much room as the stream can take, reserved and not filled: only the pages written to
-  // become resident (frame-sized blocks are mapped on their own), and nothing is copied as it grows.
-  const size_t raw = stride * size_t(height);
-  encoded.clear();
-  encoded.reserve(8 + 25 + raw + raw / 1000 + 64 + (raw / png_idat_bytes + 2) * 12 + 12);
   put_header(encoded, width, height, opaque);
+  idat.reserve(stride * size_t(height));
   Scanlines lines(pixels, width, channels, settings.filter);
-  for (int y = 0; y < height; ++y)
-    if (!idat.write(lines.row(y), stride)) return error = path + ": PNG encoding failed: compression", false;
-  if (!idat.finish()) return error = path + ": PNG encoding failed: compression", false;
+  bool compressed = true;
+  for (int y = 0; y < height && compressed; ++y) compressed = idat.write(lines.row(y), stride);
+  if (!compressed || !idat.finish()) return error = path + ": PNG encoding failed: compression", false;
   put_chunk(encoded, "IEND", nullptr, 0);
   return true;
 }
