@@ -28,7 +28,8 @@ struct PngSettings {
 
 // The encoder works a row at a time: the frame's rows are filtered one by one (the raw row above
 // kept) and fed to zlib's deflate, whose output goes into IDAT chunks of this many bytes as it
-// fills. Its working memory is a few rows plus zlib's state (about 256 KiB), whatever the height.
+// fills. Its working memory besides the file is three or four rows, one chunk and zlib's state
+// (about 262 KiB; 343 KiB in all at 1920 wide), whatever the height.
 inline constexpr size_t png_idat_bytes = size_t(64) * 1024;
 
 // Opaque frames are stored as 8-bit RGB, others as 8-bit RGBA. On failure returns false and
