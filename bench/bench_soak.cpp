@@ -8,7 +8,8 @@
 //                        [--undo-every STROKES]
 //
 // Defaults: 10 million pen events, 1920x1080, the seashell (the demo is drawn for it), an idle
-// reset every 4 passes, an undo every 5 strokes. Under the ASan build a shorter run
+// reset every 4 passes (0: never, so the drawing reaches its bound and stays there), an undo
+// every 5 strokes. Under the ASan build a shorter run
 // (--events 200000) ends with LeakSanitizer's report.
 #include <unistd.h>
 
@@ -198,10 +199,14 @@ int run(const Config& c) {
   }
   Model model = Model::load(c.model);
   const ViewAngles view = model.preferred_view();
-  Session session(std::move(model), c.size, view);
+  // As the kiosk sets them up (cmd_kiosk.cpp): its canvas limits, its stroke bound, one owner
+  // of the strokes.
+  Session session(std::move(model), c.size, view, kiosk_canvas_limits());
   VisitorTools tools(session.canvas(), c.size, ToolsSetup{});
   FeederOptions drawing;
   drawing.hooks = tools.feeder_hooks();
+  drawing.max_stroke_points = kiosk_stroke_points;
+  drawing.kept_strokes_budget_bytes = 0;
   // An undo every undo_every strokes, and a redo after every other undo.
   uint64_t strokes = 0, undos = 0, redos = 0;
   const auto done = drawing.hooks.stroke_done;
@@ -238,8 +243,9 @@ int run(const Config& c) {
               (unsigned long long)source.events(), (unsigned long long)source.passes(),
               (unsigned long long)(f ? f->strokes() : 0), (unsigned long long)undos, (unsigned long long)redos,
               (unsigned long long)watch.idle_resets_);
-  std::printf("kept: history %.2f MB, feeder %.2f MB, canvas skeleton %d points\n",
-              double(tools.history().bytes()) / (1 << 20), double(f ? f->kept_strokes_bytes() : 0) / (1 << 20),
+  std::printf("kept: drawing %.2f MB of its %.2f MB bound (%llu strokes refused there), feeder %.2f MB, canvas skeleton %d points\n",
+              double(tools.visit().bytes()) / (1 << 20), double(tools.visit().budget()) / (1 << 20),
+              (unsigned long long)tools.refused(), double(f ? f->kept_strokes_bytes() : 0) / (1 << 20),
               session.canvas().skeleton_size());
   std::printf("resident: %.1f MB before the display, %.1f MB after the background, %.1f MB after the first pass, "
               "%.1f MB at the end: growth %+.2f MB since the first pass\n",
