@@ -230,10 +230,10 @@ int run(const Config& c) {
   KioskLoop loop(*display, session, pen, o);
   if (!loop.show_background()) return 1;
   const double after_background_mb = resident_mb();
-  std::printf("soak: %s at %dx%d, %llu pen events from the demo and %zu other recordings, idle reset every %d passes, "
-              "undo every %d strokes\n",
-              c.model.c_str(), c.size.width, c.size.height, (unsigned long long)c.events,
-              soak_recordings().size() - 1, c.idle_every, c.undo_every);
+  const std::string idle = c.idle_every > 0 ? "an idle reset every " + std::to_string(c.idle_every) + " passes" : "no idle reset";
+  std::printf("soak: %s at %dx%d, %llu pen events from the demo and %zu other recordings, %s, undo every %d strokes\n",
+              c.model.c_str(), c.size.width, c.size.height, (unsigned long long)c.events, soak_recordings().size() - 1,
+              idle.c_str(), c.undo_every);
   std::fflush(stdout);
   loop.run();
   loop.finish();
