@@ -101,6 +101,13 @@ bool commit_together(std::initializer_list<AtomicFile*> outputs, std::string& er
 // The whole of `bytes` as the new content of `path`, through an AtomicFile.
 bool write_file_atomically(const std::string& path, std::string_view bytes, std::string& error);
 
+// A copy of the regular file `from` as `to`, read and written a chunk at a time (memory does not
+// grow with the file), through an AtomicFile: `to` appears whole or not at all.
+bool copy_file_atomically(const std::string& from, const std::string& to, std::string& error);
+// Renames `from` to `to` and syncs `to`'s folder; across file systems, copy_file_atomically and
+// then `from` is removed. On failure `from` is left as it was.
+bool move_file(const std::string& from, const std::string& to, std::string& error);
+
 // Makes the folder `path` and any missing folders above it, new ones with `mode` (a state or
 // cache folder of the program's own). True when it is (or already was) a folder.
 bool make_folders(const std::string& path, unsigned mode, std::string& error);

@@ -346,4 +346,46 @@ bool write_file_atomically(const std::string& path, std::string_view bytes, std:
   return file.commit(error);
 }
 
+bool copy_file_atomically(const std::string& from, const std::string& to, std::string& error) {
+  const int in = ::open(from.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+  struct stat st {};
+  if (in < 0 || ::fstat(in, &st) != 0 || !S_ISREG(st.st_mode)) {
+    error = in < 0 ? error_text(from, "cannot open", errno) : printable(from) + ": not a regular file";
+    if (in >= 0) ::close(in);
+    return false;
+  }
+  AtomicFile out;
+  bool ok = out.open(to, error);
+  char chunk[64 * 1024];
+  while (ok) {
+    const ssize_t n = ::read(in, chunk, sizeof chunk);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      error = error_text(from, "read error", errno);
+      ok = false;
+    } else if (n == 0) {
+      break;
+    } else if (!out.write(chunk, size_t(n))) {
+      error = out.error();
+      ok = false;
+    }
+  }
+  ::close(in);
+  return ok && out.commit(error);
+}
+
+bool move_file(const std::string& from, const std::string& to, std::string& error) {
+  if (std::rename(from.c_str(), to.c_str()) == 0) {
+    sync_folder(to);
+    return true;
+  }
+  if (errno != EXDEV) {
+    error = error_text(to, ("cannot move " + printable(from) + " here").c_str(), errno);
+    return false;
+  }
+  if (!copy_file_atomically(from, to, error)) return false;
+  ::unlink(from.c_str());
+  return true;
+}
+
 }  // namespace furrow::files

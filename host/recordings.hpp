@@ -40,8 +40,8 @@ hal::import::Imported import_recording(const std::string& path, const ImportFile
 
 // format "fpen" (the project's, through RecordingWriter) or "evemu"; never half-written.
 void write_recording(const hal::Recording& r, const std::string& path, const std::string& format);
-// The .fpen half of write_recording, for callers that go on after a failure (the kiosk's
-// visitors): false with `error` "PATH: problem", and nothing left behind.
+// The .fpen half of write_recording, for callers that go on after a failure: false with
+// `error` "PATH: problem", and nothing left behind.
 bool write_fpen(const hal::Recording& r, const std::string& path, std::string& error);
 
 }  // namespace furrow::host

@@ -16,7 +16,6 @@
 #include "host/kiosk/journal.hpp"
 #include "host/platform.hpp"
 #include "host/png.hpp"
-#include "host/recordings.hpp"
 #include "host/svg.hpp"
 
 namespace furrow::host {
@@ -150,11 +149,12 @@ void Gallery::save(VisitWork w) {
   std::string error;
   if (!encode_png(c.framebuffer(), s.width, s.height, s.png, session_picture_file, error)) {
     log_line(error + " (the kiosk goes on)");
+    if (!w.input_file.empty()) ::unlink(w.input_file.c_str());
     return;
   }
   s.svg = strokes_svg(c, w.strokes, w.dpi);
   s.info = info_text(w);
-  s.input = std::move(w.input);
+  s.input_file = std::move(w.input_file);
   s.when_s = w.when_s;
   s.strokes = w.strokes.size();
   s.handover_us = monotonic_us() - start;
@@ -180,7 +180,8 @@ void Gallery::write_loop() {
     queue_.pop_front();
     busy_ = true;
     lock.unlock();
-    write(s);
+    // A session not saved takes its input with it: no visitor's samples stay behind unlisted.
+    if (!write(s) && !s.input_file.empty()) ::unlink(s.input_file.c_str());
     lock.lock();
     busy_ = false;
     written_.notify_all();
@@ -192,7 +193,7 @@ bool Gallery::write_files(const Session& s, const std::string& temp, std::string
   return files::write_file_atomically(picture, std::string_view(reinterpret_cast<const char*>(s.png.data()), s.png.size()),
                                       error) &&
          files::write_file_atomically(temp + "/" + session_strokes_file, s.svg, error) &&
-         write_fpen(s.input, temp + "/" + session_input_file, error) &&
+         (s.input_file.empty() || files::move_file(s.input_file, temp + "/" + session_input_file, error)) &&
          files::write_file_atomically(temp + "/" + session_info_file, s.info, error);
 }
 

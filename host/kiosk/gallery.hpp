@@ -2,7 +2,8 @@
 // own (docs/KIOSK.md, "The visitors' gallery"):
 //   GALLERY/2026-12-21_183502/picture.png   the frame as it was before the reset
 //                             strokes.svg   the strokes in millimetres, one group per colour
-//                             input.fpen    the visitor's pen samples (replays to the picture)
+//                             input.fpen    the visitor's pen samples (replays to the picture),
+//                                           moved in from the spool they were written to
 //                             session.txt   when, how many strokes, the frame's size
 // A session folder is written as a temporary folder (.tmp-NAME-XXXXXX) and renamed into place:
 // it appears whole or not at all. A quota (the newest N sessions, the newest that fit in M
@@ -42,7 +43,9 @@ struct GalleryQuota {
 struct VisitWork {
   const Canvas& canvas;
   StrokeList strokes;
-  hal::Recording input;
+  // A closed recording the gallery takes: moved into the session (renamed, or copied across
+  // file systems), removed when the save fails. "": the session has no input.fpen.
+  std::string input_file;
   double dpi;      // of the screen: the SVG's millimetres
   int64_t when_s;  // seconds since the epoch
 };
@@ -55,7 +58,7 @@ class Gallery {
   Gallery(const Gallery&) = delete;
   Gallery& operator=(const Gallery&) = delete;
 
-  // Takes what the session needs (the frame encoded as PNG, the SVG's text, the input) and hands
+  // Takes what the session needs (the frame encoded as PNG, the SVG's text, the input's file) and hands
   // it to the gallery's thread, which writes it, then drops the oldest past the quota. A save
   // that fails costs one log line and leaves nothing half-written. The PNG is made here, on the
   // drawing thread, at the idle reset when nobody draws: a copy of the frame for the other
@@ -70,7 +73,7 @@ class Gallery {
     std::vector<uint8_t> png;  // empty: the picture could not be encoded (said already)
     int width = 0, height = 0;
     std::string svg, info;
-    hal::Recording input;
+    std::string input_file;
     int64_t when_s = 0;
     size_t strokes = 0;
     int64_t handover_us = 0, handover_cpu_us = 0;  // what taking it cost the drawing thread

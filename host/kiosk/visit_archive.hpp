@@ -1,5 +1,5 @@
 // What is kept of each visitor: their pen input (from the pen's first proximity after an idle
-// reset to the next reset), and at the reset, before the canvas is cleaned, the gallery's
+// reset to the next reset, spooled to disk as it comes), and at the reset, before the canvas is cleaned, the gallery's
 // session (gallery.hpp) and the input as an .fpen file of its own (`--record-sessions DIR`);
 // then the journal restarts empty for the next visitor.
 #pragma once
@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "device/canvas/canvas.hpp"
 #include "hal/replay/replay.hpp"
@@ -16,22 +17,42 @@
 
 namespace furrow::host {
 
-// A visitor's input is kept in memory up to this many samples (half an hour at 200 Hz, about
-// 14 MB); the rest of a longer visit is not recorded (one log line).
+// A visit is recorded up to this many samples (half an hour at 200 Hz, about 11 MB on disk);
+// the rest of a longer visit is not recorded (one log line).
 inline constexpr size_t max_visit_samples = 360'000;
 
+// The visitor's input, written to a spool file as it arrives (RecordingWriter: one line per
+// sample, so a crash keeps every sample read before it), from the first sample in proximity on.
+// It holds no samples: a few hundred bytes whatever the visit's length. A spool that cannot be
+// made, or a write that fails (a full disk), costs one log line a visit; the drawing goes on.
 class VisitRecorder {
  public:
-  // Every sample read; kept from the first one in proximity on.
+  // `folders`: where the spool may go, the first that can be written (none: nothing is recorded).
+  explicit VisitRecorder(std::vector<std::string> folders) : folders_(std::move(folders)) {}
+  // Every sample read; recorded from the first one in proximity on.
   void sample(const hal::PenDeviceInfo& info, const hal::PenSample& s);
-  bool empty() const { return visit_.samples.empty(); }
-  // The visitor's input; the next visitor starts at the pen's next proximity.
-  hal::Recording take();
+  bool recording() const { return writer_.is_open(); }
+  // Closes the visit's spool: the closed recording (the caller moves or removes it), or "" when
+  // nothing was recorded. The next visitor starts at the pen's next proximity.
+  std::string take();
 
  private:
-  hal::Recording visit_;
-  bool full_ = false;
+  void start(const hal::PenDeviceInfo& info);
+
+  std::vector<std::string> folders_;
+  hal::RecordingWriter writer_;
+  std::string spool_;  // where take() finds the closed spool
+  int64_t visits_ = 0;  // makes each spool's name unique
+  bool started_ = false, full_ = false, failed_ = false;
 };
+
+// The name every spool file starts with, in its folder (hidden: `furrow gallery` lists no such).
+inline constexpr const char* visit_spool_prefix = ".visit-input-";
+
+// Spools a kiosk that stopped without closing them left in `folders` (a crash, a power cut):
+// each is kept as that visitor's recording in `record_folder` (named after its last write) when
+// there is one, else removed; one log line each. A spool another process still writes is left.
+void recover_visit_spools(const std::vector<std::string>& folders, const std::string& record_folder);
 
 struct VisitArchiveSetup {
   Gallery* gallery = nullptr;  // none: no gallery
@@ -43,8 +64,9 @@ struct VisitArchiveSetup {
 class VisitArchive : public IdleListener {
  public:
   // `strokes`: the strokes in force now (the kiosk loop's).
-  VisitArchive(const Canvas& canvas, std::function<StrokeList()> strokes, VisitArchiveSetup setup)
-      : canvas_(canvas), strokes_(std::move(strokes)), setup_(std::move(setup)) {}
+  // The spool goes into the gallery's folder, else the --record-sessions folder; spools a crash
+  // left there are recovered first (recover_visit_spools).
+  VisitArchive(const Canvas& canvas, std::function<StrokeList()> strokes, VisitArchiveSetup setup);
   // The feeder's sample_read: the input of the visitor.
   std::function<void(const hal::PenDeviceInfo&, const hal::PenSample&)> sample_tap() {
     return [this](const hal::PenDeviceInfo& info, const hal::PenSample& s) { recorder_.sample(info, s); };
@@ -56,7 +78,9 @@ class VisitArchive : public IdleListener {
   void finish();
 
  private:
-  void record(const hal::Recording& input, int64_t when_s);
+  // The closed spool `input` becomes the --record-sessions file (a copy when the gallery takes
+  // it too), or is removed when there is no such folder.
+  void record(const std::string& input, int64_t when_s, bool gallery_takes_it);
 
   const Canvas& canvas_;
   std::function<StrokeList()> strokes_;
