@@ -129,6 +129,9 @@ add_dependencies(test_kiosk_crash furrow)
 # The visitors' gallery saved at each idle reset, --record-sessions, and `furrow gallery`.
 furrow_test(test_gallery furrow_host)
 add_dependencies(test_gallery furrow)
+# The visitor's input spooled to disk as it arrives: the cap, a flat heap, an unwritable folder,
+# a spool a killed kiosk left.
+furrow_test(test_visit_spool furrow_host)
 # The kiosk under systemd: sd_notify's READY, watchdog pings and status on a socket of the test's.
 furrow_test(test_watchdog)
 add_dependencies(test_watchdog furrow)

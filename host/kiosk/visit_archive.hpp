@@ -17,7 +17,7 @@
 
 namespace furrow::host {
 
-// A visit is recorded up to this many samples (half an hour at 200 Hz, about 11 MB on disk);
+// A visit is recorded up to this many samples (half an hour at 200 Hz, about 13 MB on disk);
 // the rest of a longer visit is not recorded (one log line).
 inline constexpr size_t max_visit_samples = 360'000;
 
