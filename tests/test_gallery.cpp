@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "hal/replay/replay.hpp"
 #include "host/kiosk/journal.hpp"
 #include "host/png.hpp"
 #include "tests/support/files.hpp"
@@ -43,9 +44,9 @@ const std::vector<std::string> scene{"--model", "builtin:sphere", "--size", "320
 
 std::string in_group(const std::string& name) { return furrow_test::group_dir() + "/" + name; }
 
-// A recording of visitors, each one stroke across the sphere at the given tablet row, with the
-// pen away `away_s` seconds after each (so the last visitor is reset too).
-std::string write_visits(const std::string& name, const std::vector<int>& rows, int away_s) {
+// A recording of visitors, each one stroke of `samples` + 1 samples across the sphere at the
+// given tablet row, with the pen away `away_s` seconds after each (so the last visitor is reset too).
+std::string write_visits(const std::string& name, const std::vector<int>& rows, int away_s, int samples = 40) {
   const std::string path = in_group(name);
   FILE* f = std::fopen(path.c_str(), "w");
   assert_non_null(f);
@@ -54,7 +55,8 @@ std::string write_visits(const std::string& name, const std::vector<int>& rows, 
   int64_t t = 0;
   for (int y : rows) {
     std::fprintf(f, "%lld 600 %d 0 0 0 p r\n", (long long)t, y);
-    for (int i = 0; i <= 40; ++i) std::fprintf(f, "%lld %d %d 700 0 0 p rd\n", (long long)(t += 5000), 600 + 10 * i, y);
+    for (int i = 0; i <= samples; ++i)
+      std::fprintf(f, "%lld %d %d 700 0 0 p rd\n", (long long)(t += 5000), 600 + 400 * i / samples, y);
     std::fprintf(f, "%lld 1000 %d 0 0 0 p r\n", (long long)(t += 5000), y);
     std::fprintf(f, "%lld 0 0 0 0 0 - -\n", (long long)(t += 5000));
     t += int64_t(away_s) * second;
@@ -213,6 +215,9 @@ void an_unwritable_gallery_logs_and_the_kiosk_goes_on(void**) {
                              in_group("plain-file") + "/gallery", "--snapshot", in_group("unwritable.png")});
   assert_int_equal(count_of(r.err, "furrow: gallery: "), 2);
   assert_int_equal(count_of(r.err, "(the kiosk goes on)"), 2);
+  // The visitor's input is spooled into the gallery's folder: that cannot be made either.
+  assert_int_equal(count_of(r.err, "furrow: visit input: "), 2);
+  assert_int_equal(count_of(r.err, "(this visitor's input is not kept; the kiosk goes on)\n"), 2);
   assert_true(contains(r.out, "hash: "));
 }
 
@@ -262,6 +267,52 @@ void a_full_disk_logs_and_the_kiosk_goes_on(void**) {
   assert_int_equal(r.status, 1);
   const size_t last_line = r.err.rfind('\n', r.err.size() - 2);
   assert_true(contains(r.err.substr(last_line + 1), "full.png"));
+}
+
+// A disk that fills in the middle of a visit (files limited to 96 KiB: the 60 KB snapshot fits,
+// the spool of a 4,000-sample stroke, about 150 KB, does not): one line, the drawing the same as
+// a kiosk's that recorded nothing, and the samples before the failure kept in --record-sessions.
+void a_disk_failing_mid_visit_logs_once_and_the_drawing_is_unaffected(void**) {
+  const std::string visit = write_visits("long-visit.fpen", {620}, 0, 4000), records = in_group("records-full");
+  const RunResult plain = kiosk({"--replay", visit, "--snapshot", in_group("long-plain.png"), "--gallery", "none"});
+  const RunResult r = kiosk_with_file_limit(
+      {"--replay", visit, "--gallery", "none", "--record-sessions", records, "--snapshot", in_group("long-full.png")}, 96 << 10);
+  assert_int_equal(r.status, 0);
+  assert_int_equal(count_of(r.err, "\n"), 1);
+  assert_true(contains(r.err, "furrow: visit input: ") && contains(r.err, ": write failed after ") &&
+              contains(r.err, "(the samples before it are kept; the kiosk goes on)\n"));
+  const std::string hash = plain.out.substr(plain.out.find("hash: "));
+  assert_true(hash.size() > 10);
+  assert_true(contains(r.out, hash));
+  const std::vector<std::string> kept = furrow_test::files_with_suffix(records, ".fpen");
+  assert_int_equal(kept.size(), 1);
+  furrow::hal::Recording back;
+  std::string error;
+  assert_true(furrow::hal::load_recording(kept[0], back, error));
+  assert_true(back.samples.size() > 1000 && back.samples.size() < 4000);
+  assert_int_equal(furrow_test::dir_entries(records).size(), 1);
+}
+
+// A kiosk that was killed left its visitor's spool in the gallery's folder: the next start keeps
+// it in --record-sessions beside the two visitors of this run, and the gallery holds no trace of it.
+void a_spool_left_by_a_killed_kiosk_is_kept_at_the_next_start(void**) {
+  made_gallery();
+  const std::string g = in_group("restarted"), records = in_group("records-restarted");
+  mkdir(g.c_str(), 0700);
+  furrow::hal::Recording left, back;
+  std::string error;
+  assert_true(furrow::hal::load_recording(in_group("visits.fpen"), left, error));
+  furrow_test::write_text(g + "/.visit-input-1-1.fpen", furrow_test::read_file(in_group("visits.fpen")));
+  const RunResult r = kiosk({"--replay", in_group("visits.fpen"), "--config", in_group("k.conf"), "--gallery", g,
+                             "--record-sessions", records});
+  assert_int_equal(count_of(r.err, "furrow: visit input: kept the input of a visit the kiosk did not close"), 1);
+  const std::vector<std::string> kept = furrow_test::files_with_suffix(records, ".fpen");
+  assert_int_equal(kept.size(), 3);
+  int same = 0;
+  for (const std::string& k : kept) same += furrow::hal::load_recording(k, back, error) && back.samples == left.samples;
+  assert_int_equal(same, 1);
+  assert_int_equal(sessions_in(g).size(), 2);
+  assert_int_equal(furrow_test::dir_entries(g).size(), 2);
 }
 
 void gallery_list_and_export(void**) {
@@ -342,6 +393,8 @@ int main() {
       cmocka_unit_test(the_megabyte_quota_drops_the_oldest),
       cmocka_unit_test(an_unwritable_gallery_logs_and_the_kiosk_goes_on),
       cmocka_unit_test(a_full_disk_logs_and_the_kiosk_goes_on),
+      cmocka_unit_test(a_disk_failing_mid_visit_logs_once_and_the_drawing_is_unaffected),
+      cmocka_unit_test(a_spool_left_by_a_killed_kiosk_is_kept_at_the_next_start),
       cmocka_unit_test(gallery_list_and_export),
       cmocka_unit_test(a_contact_sheet_of_the_days_pictures),
       cmocka_unit_test(bad_galleries_are_named),
