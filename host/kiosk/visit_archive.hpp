@@ -23,7 +23,7 @@ inline constexpr size_t max_visit_samples = 360'000;
 
 // The visitor's input, written to a spool file as it arrives (RecordingWriter: one line per
 // sample, so a crash keeps every sample read before it), from the first sample in proximity on.
-// It holds no samples: a few hundred bytes whatever the visit's length. A spool that cannot be
+// It holds no samples: 344 bytes and its folders' names, whatever the visit's length. A spool that cannot be
 // made, or a write that fails (a full disk), costs one log line a visit; the drawing goes on.
 class VisitRecorder {
  public:
