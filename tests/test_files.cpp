@@ -126,6 +126,43 @@ void keep_on_failure_keeps_the_temporary(void**) {
   unlink(temp.c_str());
 }
 
+// Within one file system a rename; across two (tmpfs in /dev/shm, when the machine has it) a
+// copy a chunk at a time, through a temporary, and the source removed. A failed move leaves the
+// source as it was.
+void files_are_moved_whole_within_and_across_file_systems(void**) {
+  std::string bytes;
+  for (int i = 0; bytes.size() < 200'000; ++i) bytes += "line " + std::to_string(i) + "\n";  // several chunks
+  const std::string from = g_dir + "/spool", to = g_dir + "/moved";
+  furrow_test::write_text(from, bytes);
+  struct stat before {}, after {};
+  assert_int_equal(stat(from.c_str(), &before), 0);
+  std::string error;
+  assert_true(files::move_file(from, to, error));
+  assert_int_equal(stat(to.c_str(), &after), 0);
+  assert_int_equal(after.st_ino, before.st_ino);  // renamed, not copied
+  assert_int_equal(access(from.c_str(), F_OK), -1);
+
+  assert_true(files::copy_file_atomically(to, g_dir + "/copy", error));
+  assert_true(furrow_test::read_file(g_dir + "/copy") == bytes);
+  assert_true(furrow_test::read_file(to) == bytes);
+
+  assert_false(files::move_file(to, g_dir + "/missing/x", error));
+  assert_true(starts_with(error, g_dir + "/missing/x: cannot move " + to + " here: No such file"));
+  assert_false(files::copy_file_atomically(g_dir + "/absent", g_dir + "/y", error));
+  assert_true(starts_with(error, g_dir + "/absent: cannot open: No such file"));
+  assert_true(furrow_test::read_file(to) == bytes);
+
+  struct stat shm {};
+  if (stat("/dev/shm", &shm) != 0 || shm.st_dev == after.st_dev || access("/dev/shm", W_OK) != 0) return;
+  std::string elsewhere = "/dev/shm/furrow-test_files-XXXXXX";
+  assert_non_null(mkdtemp(elsewhere.data()));
+  assert_true(files::move_file(to, elsewhere + "/moved", error));
+  assert_true(furrow_test::read_file(elsewhere + "/moved") == bytes);
+  assert_int_equal(access(to.c_str(), F_OK), -1);
+  assert_int_equal(furrow_test::dir_entries(elsewhere).size(), 1);  // no temporary left
+  furrow_test::remove_tree(elsewhere);
+}
+
 void output_paths_are_checked_before_work(void**) {
   std::string error;
   assert_true(files::check_output_path(g_dir + "/new.png", error));
@@ -289,6 +326,7 @@ int main() {
       cmocka_unit_test(atomic_file_replaces_only_on_commit),
       cmocka_unit_test(atomic_write_errors_name_the_file),
       cmocka_unit_test(keep_on_failure_keeps_the_temporary),
+      cmocka_unit_test(files_are_moved_whole_within_and_across_file_systems),
       cmocka_unit_test(output_paths_are_checked_before_work),
       cmocka_unit_test(outputs_that_are_not_regular_files_are_refused),
       cmocka_unit_test(outputs_are_compared_with_inputs_by_identity),
