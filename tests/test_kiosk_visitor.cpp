@@ -186,15 +186,22 @@ void the_pen_coming_near_stops_attract_mode_in_one_frame(void**) {
   assert_int_equal(int(watch.update(left + 10 * second, false)), int(IdleEvent::idle_reset));
 }
 
+// A recording file of the test pen (a 1600x1200 tablet), opened and its header written: the
+// samples follow.
+FILE* start_recording(const std::string& path) {
+  FILE* f = std::fopen(path.c_str(), "w");
+  assert_non_null(f);
+  std::fprintf(f, "furrow-pen 1\ndevice test pen\nx 0 1600 100\ny 0 1200 100\npressure 0 1023 0\n"
+                  "tilt_x -64 63 1\ntilt_y -64 63 1\nsamples\n");
+  return f;
+}
+
 // A recording: a stroke, the pen away for `away_s` seconds, then a second stroke lower down.
 // `touch_at_once`: the second stroke's first sample already touches (no hover before it).
 std::string write_visits(int away_s, bool touch_at_once = false) {
   const std::string path = std::string(FURROW_BINARY_DIR) + "/test_kiosk_visits_" + std::to_string(away_s) +
                            (touch_at_once ? "_touch" : "") + ".fpen";
-  FILE* f = std::fopen(path.c_str(), "w");
-  assert_non_null(f);
-  std::fprintf(f, "furrow-pen 1\ndevice test pen\nx 0 1600 100\ny 0 1200 100\npressure 0 1023 0\n"
-                  "tilt_x -64 63 1\ntilt_y -64 63 1\nsamples\n");
+  FILE* f = start_recording(path);
   int64_t t = 0;
   auto stroke = [&](int y) {
     if (!touch_at_once || y == 560) std::fprintf(f, "%lld 600 %d 0 0 0 p r\n", (long long)t, y);
@@ -297,10 +304,7 @@ void the_loop_resets_after_the_idle_timeout_and_not_before(void**) {
 // 100 ms (no touch) before a second stroke lower down, and away.
 std::string write_return_visit() {
   const std::string path = std::string(FURROW_BINARY_DIR) + "/test_kiosk_return_visit.fpen";
-  FILE* f = std::fopen(path.c_str(), "w");
-  assert_non_null(f);
-  std::fprintf(f, "furrow-pen 1\ndevice test pen\nx 0 1600 100\ny 0 1200 100\npressure 0 1023 0\n"
-                  "tilt_x -64 63 1\ntilt_y -64 63 1\nsamples\n");
+  FILE* f = start_recording(path);
   int64_t t = 0;
   auto stroke = [&](int y) {
     for (int i = 0; i <= 40; ++i) std::fprintf(f, "%lld %d %d 700 0 0 p rd\n", (long long)(t += 5000), 600 + 10 * i, y);
@@ -460,10 +464,7 @@ void a_stroke_begun_as_the_pen_comes_leaves_no_trace_of_attract_mode(void**) {
 
 // One stroke at row `y` of a 160x120 screen, 0.2 s long, the pen then leaving.
 void write_one_stroke(const std::string& path, int y) {
-  FILE* f = std::fopen(path.c_str(), "w");
-  assert_non_null(f);
-  std::fprintf(f, "furrow-pen 1\ndevice test pen\nx 0 1600 100\ny 0 1200 100\npressure 0 1023 0\n"
-                  "tilt_x -64 63 1\ntilt_y -64 63 1\nsamples\n");
+  FILE* f = start_recording(path);
   for (int i = 0; i <= 40; ++i) std::fprintf(f, "%d %d %d 700 0 0 p rd\n", i * 5000, 600 + 10 * i, y * 10);
   std::fprintf(f, "205000 0 0 0 0 0 - -\n");
   std::fclose(f);

@@ -27,8 +27,8 @@ struct VisitAction {
 // The kiosk's drawing, the visitor's on every model (each history's skeletons, what redo could
 // bring back included) and the hatching's under it, is held within this many bytes; a stroke or
 // stamp begins only while there is room, and the hatching stops at it.
-// At 48 bytes a skeleton point that is about 65,000 points: some 140 strokes of 500 pixels at
-// 1080p, half the head's face covered densely (README.md). The stroke being drawn is bounded by the feeder
+// At 48 bytes a skeleton point that is about 65,000 points: at 1080p, 249 of the wavy strokes
+// about 290 pixels across of `furrow-make-demo --full-drawing` (README.md). The stroke being drawn is bounded by the feeder
 // (FeederOptions::max_stroke_points), so the drawing never holds more than the two together.
 inline constexpr size_t visit_drawing_budget_bytes = size_t(3) << 20;
 
